@@ -1,0 +1,50 @@
+//! Linear `f32` RGBA images, the one type both renderers produce, with PNG/EXR I/O and metrics.
+//!
+//! Row 0 is the top of the image. Values are linear radiance (or linear OpenGL colour); encoding
+//! and tone mapping happen only when writing a PNG.
+
+use glam::Vec4;
+
+/// A linear RGBA image, row-major, row 0 at the top.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<Vec4>,
+}
+
+impl Image {
+    pub fn new(width: u32, height: u32, fill: Vec4) -> Self {
+        Self {
+            width,
+            height,
+            pixels: vec![fill; width as usize * height as usize],
+        }
+    }
+
+    pub fn get(&self, x: u32, y: u32) -> Vec4 {
+        self.pixels[y as usize * self.width as usize + x as usize]
+    }
+
+    pub fn set(&mut self, x: u32, y: u32, v: Vec4) {
+        self.pixels[y as usize * self.width as usize + x as usize] = v;
+    }
+}
+
+/// An extra image layer (AOV) stored beside the colour in an EXR: depth, normal, variance, ...
+/// `data` holds `channels.len()` interleaved values per pixel, in the colour image's pixel order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Layer {
+    /// Layer name, e.g. `normal`; channels are written as `normal.X`, `normal.Y`, ...
+    pub name: String,
+    /// Channel names, e.g. `["X", "Y", "Z"]` or `["R", "G", "B"]` or `["Z"]`.
+    pub channels: Vec<String>,
+    pub data: Vec<f32>,
+}
+
+/// What a renderer returns: the colour image and any extra layers it was asked for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rendered {
+    pub color: Image,
+    pub layers: Vec<Layer>,
+}

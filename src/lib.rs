@@ -1,0 +1,6 @@
+//! illum renders one scene two ways and shows the difference: with OpenGL's fixed-function
+//! *local* lighting model (ambient + diffuse + specular, on Vulkan) and with *global*
+//! illumination from a CPU BVH path tracer. Both read the same [`scene::Scene`].
+
+pub mod image;
+pub mod scene;

@@ -1,0 +1,2 @@
+//! The `illum` command line.
+fn main() {}

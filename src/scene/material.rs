@@ -1,0 +1,61 @@
+//! Materials: OpenGL's `glMaterial*` state, with separate front and back materials for
+//! two-sided lighting (`GL_FRONT`, `GL_BACK`, `GL_FRONT_AND_BACK`).
+
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+
+/// One face's material: the coefficients `K_a`, `K_d`, `K_s`, emission and the Phong exponent.
+///
+/// Defaults are OpenGL 2.1's: ambient 0.2, diffuse 0.8, specular 0, emission 0, shininess 0.
+/// Unlike OpenGL, shininess may exceed 128 (the notes use n = 270).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Material {
+    pub ambient: Vec3,
+    pub diffuse: Vec3,
+    pub specular: Vec3,
+    pub emission: Vec3,
+    pub shininess: f32,
+    /// Opacity (the alpha of `GL_DIFFUSE`); carried into the output alpha, not used for blending.
+    pub alpha: f32,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Self {
+            ambient: Vec3::splat(0.2),
+            diffuse: Vec3::splat(0.8),
+            specular: Vec3::ZERO,
+            emission: Vec3::ZERO,
+            shininess: 0.0,
+            alpha: 1.0,
+        }
+    }
+}
+
+impl Material {
+    pub fn has_specular(&self) -> bool {
+        self.specular != Vec3::ZERO
+    }
+
+    pub fn has_emission(&self) -> bool {
+        self.emission != Vec3::ZERO
+    }
+}
+
+/// The materials of both faces of a surface. With two-sided lighting off, only `front` is used
+/// (on both faces, as OpenGL does).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct FacedMaterial {
+    pub front: Material,
+    pub back: Material,
+}
+
+impl FacedMaterial {
+    /// The same material on both faces (`GL_FRONT_AND_BACK`).
+    pub fn both(m: Material) -> Self {
+        Self {
+            front: m.clone(),
+            back: m,
+        }
+    }
+}

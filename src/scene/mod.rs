@@ -1,0 +1,48 @@
+//! The scene model: plain data that both renderers read, and nothing that knows a backend.
+//!
+//! A [`Scene`] carries OpenGL 2.1's whole fixed-function lighting state (lights, front and back
+//! materials, the light model) with OpenGL's defaults, the camera, the geometry and the render
+//! settings. Scene files (TOML, OBJ/MTL, glTF) load into it; `raster` and `trace` render it.
+
+mod camera;
+mod error;
+mod features;
+mod light;
+mod light_model;
+mod material;
+mod mesh;
+mod object;
+mod settings;
+
+pub use camera::Camera;
+pub use error::SceneError;
+pub use features::SceneFeatures;
+pub use light::{Attenuation, Light, LightKind, LightSpace, ResolvedLight, Spot};
+pub use light_model::{LightModel, SpecularModel};
+pub use material::{FacedMaterial, Material};
+pub use mesh::Mesh;
+pub use object::{FlatSource, Object, Shading};
+pub use settings::RenderSettings;
+
+/// Everything needed to render one image, locally or globally.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Scene {
+    /// Shown in logs and reports; the file stem when loaded from a file.
+    pub name: String,
+    pub camera: Camera,
+    pub lights: Vec<Light>,
+    pub light_model: LightModel,
+    pub objects: Vec<Object>,
+    pub settings: RenderSettings,
+}
+
+impl Scene {
+    pub fn features(&self) -> SceneFeatures {
+        SceneFeatures::of(self)
+    }
+
+    /// Enabled lights only: disabled lights never reach a renderer.
+    pub fn enabled_lights(&self) -> impl Iterator<Item = &Light> {
+        self.lights.iter().filter(|l| l.enabled)
+    }
+}
