@@ -3,6 +3,16 @@
 //! Row 0 is the top of the image. Values are linear radiance (or linear OpenGL colour); encoding
 //! and tone mapping happen only when writing a PNG.
 
+mod atomic;
+mod error;
+mod png;
+mod tonemap;
+
+pub use atomic::write_atomic;
+pub use error::ImageError;
+pub use png::{PngOptions, read_png, write_png};
+pub use tonemap::{Display, Encoding, Tonemap, aces_narkowicz, reinhard, srgb_eotf, srgb_oetf};
+
 use glam::Vec4;
 
 /// A linear RGBA image, row-major, row 0 at the top.

@@ -1,0 +1,52 @@
+//! PNG/EXR I/O against the independent OpenGL references in `tests/data/gl/` (real Mesa renders).
+
+use std::path::Path;
+
+use illum::image::{Encoding, PngOptions, read_png, write_png};
+
+/// The default PNG options store values the way OpenGL's 8-bit framebuffer did: reading the
+/// 16-bit float-render reference and writing it with the defaults reproduces the 8-bit render.
+#[test]
+fn default_png_encoding_is_opengl_framebuffer() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gl/a_brass");
+    let linear = read_png(&data.join("render_rgb16.png"), Encoding::Linear).unwrap();
+    assert_eq!((linear.width, linear.height), (256, 256));
+
+    let dir = tempfile::tempdir().unwrap();
+    let ours = dir.path().join("brass8.png");
+    write_png(&ours, &linear, &PngOptions::default()).unwrap();
+
+    let ours = image::open(&ours).unwrap().into_rgb8().into_raw();
+    let gl = image::open(data.join("render_rgb8.png"))
+        .unwrap()
+        .into_rgb8()
+        .into_raw();
+    assert_eq!(ours.len(), gl.len());
+    // The 16-bit file rounds v to 1/65535, so a value within 1/131070 of a half step of 1/255
+    // may round the other way: allow off-by-one there, and nothing more.
+    let differing = ours.iter().zip(&gl).filter(|(a, b)| a != b).count();
+    let worst = ours
+        .iter()
+        .zip(&gl)
+        .map(|(&a, &b)| (a as i32 - b as i32).abs())
+        .max()
+        .unwrap();
+    assert!(worst <= 1, "worst difference {worst}");
+    assert!(
+        differing * 1000 < ours.len(),
+        "{differing} of {} values differ",
+        ours.len()
+    );
+    // The picture is not trivially black: the brass sphere is lit.
+    assert!(gl.iter().filter(|&&v| v > 100).count() > 1000);
+
+    // An sRGB-encoded write would not match: the default really is linear.
+    let srgb = PngOptions {
+        encoding: Encoding::Srgb,
+        ..PngOptions::default()
+    };
+    let srgb_path = dir.path().join("brass_srgb.png");
+    write_png(&srgb_path, &linear, &srgb).unwrap();
+    let srgb = image::open(&srgb_path).unwrap().into_rgb8().into_raw();
+    assert!(srgb.iter().zip(&gl).filter(|(a, b)| a != b).count() > ours.len() / 10);
+}
