@@ -50,3 +50,29 @@ fn default_png_encoding_is_opengl_framebuffer() {
     let srgb = image::open(&srgb_path).unwrap().into_rgb8().into_raw();
     assert!(srgb.iter().zip(&gl).filter(|(a, b)| a != b).count() > ours.len() / 10);
 }
+
+/// A real EXR from another writer (Mitsuba 3) reads with the mean Mitsuba itself recorded.
+#[test]
+fn reads_mitsuba_reference_exr() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gi/cbox-area");
+    let rendered = illum::image::read_exr(&data.join("reference.exr")).unwrap();
+    assert_eq!((rendered.color.width, rendered.color.height), (256, 256));
+    let info: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(data.join("reference_info.json")).unwrap())
+            .unwrap();
+    let n = rendered.color.pixels.len() as f64;
+    for c in 0..3 {
+        let mean = rendered
+            .color
+            .pixels
+            .iter()
+            .map(|p| p[c] as f64)
+            .sum::<f64>()
+            / n;
+        let recorded = info["image_mean_rgb"][c].as_f64().unwrap();
+        assert!(
+            (mean - recorded).abs() < 1e-5 * recorded,
+            "{c}: {mean} vs {recorded}"
+        );
+    }
+}

@@ -27,7 +27,7 @@ pub enum ImageError {
         path: PathBuf,
         action: &'static str,
         #[source]
-        source: exr::error::Error,
+        source: ::exr::error::Error,
     },
     #[error("{path}: unsupported file extension (expected .png or .exr)")]
     UnsupportedExtension { path: PathBuf },

@@ -5,12 +5,16 @@
 
 mod atomic;
 mod error;
+mod exr;
+mod file;
 mod png;
 mod tonemap;
 
+pub use self::exr::{ExrOptions, ExrPrecision, read_exr, write_exr};
+pub use self::png::{PngOptions, read_png, write_png};
 pub use atomic::write_atomic;
 pub use error::ImageError;
-pub use png::{PngOptions, read_png, write_png};
+pub use file::{FileFormat, read_image, write_image};
 pub use tonemap::{Display, Encoding, Tonemap, aces_narkowicz, reinhard, srgb_eotf, srgb_oetf};
 
 use glam::Vec4;

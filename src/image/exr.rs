@@ -1,0 +1,501 @@
+//! OpenEXR files: linear colour (RGB or RGBA, float32 or half) plus named extra layers, and back.
+//!
+//! Everything goes into one part with flat channel names, the layout most tools read: colour as
+//! `R`, `G`, `B` (and `A`), each [`Layer`] as `name.channel` (`normal.X`, `variance.R`, ...). A
+//! one-channel layer whose channel is named like the layer (`Z` in layer `Z`) is written bare as
+//! `Z`. Compression is ZIP (16 scan lines), lossless. Values are written as they are: no exposure,
+//! tone map or clamp; NaN and ∞ survive.
+//!
+//! Reading accepts single- and multi-part files. The first part is the main one (what viewers
+//! show) and its channel names are taken as they are; in every later part the part's name becomes
+//! the prefix of its channels (`depth` part, channel `Z` -> layer `depth`, channel `Z`). Colour is `R`, `G`, `B` (or a grey `Y`), alpha `A` (1 when absent); every other
+//! channel is grouped into a [`Layer`] by the text before its last `.`. Channels of a layer come
+//! back in the order R, G, B, A, X, Y, Z, W, then alphabetically (EXR itself stores them sorted).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use ::exr::prelude as x;
+use ::exr::prelude::{ReadChannels, ReadLayers, WritableImage};
+use glam::Vec4;
+
+use super::atomic::write_atomic;
+use super::png::check_layout;
+use super::{Image, ImageError, Layer, Rendered};
+
+/// Sample type of every channel in the file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ExrPrecision {
+    /// 32-bit float: exact for everything the renderers produce.
+    #[default]
+    F32,
+    /// 16-bit half float: about 3 significant digits, max 65504; half the size.
+    F16,
+}
+
+/// What [`write_exr`] stores.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ExrOptions {
+    pub precision: ExrPrecision,
+    /// Store the alpha channel `A` as well as `R`, `G`, `B`.
+    pub alpha: bool,
+}
+
+/// Writes colour and extra layers to `path` as an EXR, atomically (see [`write_atomic`]).
+pub fn write_exr(
+    path: &Path,
+    color: &Image,
+    layers: &[Layer],
+    options: &ExrOptions,
+) -> Result<(), ImageError> {
+    write_atomic(path, |writer| {
+        let channels = channel_list(path, color, layers, options)?;
+        let size = (color.width as usize, color.height as usize);
+        let layer = x::Layer::new(
+            size,
+            x::LayerAttributes::default(),
+            x::Encoding::SMALL_LOSSLESS,
+            x::AnyChannels::sort(channels.into()),
+        );
+        x::Image::from_layer(layer)
+            .write()
+            .to_buffered(writer)
+            .map_err(|source| ImageError::Exr {
+                path: path.to_path_buf(),
+                action: "encoding",
+                source,
+            })
+    })
+}
+
+/// Validates the inputs and builds one EXR channel per colour and layer channel.
+fn channel_list(
+    path: &Path,
+    color: &Image,
+    layers: &[Layer],
+    options: &ExrOptions,
+) -> Result<Vec<x::AnyChannel<x::FlatSamples>>, ImageError> {
+    check_layout(path, color)?;
+    let pixels = color.pixels.len();
+    let samples = |values: Vec<f32>| match options.precision {
+        ExrPrecision::F32 => x::FlatSamples::F32(values),
+        ExrPrecision::F16 => {
+            x::FlatSamples::F16(values.into_iter().map(x::f16::from_f32).collect())
+        }
+    };
+    let mut names = std::collections::HashSet::new();
+    let mut channel = |name: String, values: Vec<f32>, layer: &str| {
+        let layer_error = |reason: String| ImageError::Layer {
+            path: path.to_path_buf(),
+            layer: layer.to_string(),
+            reason,
+        };
+        let text = x::Text::new_or_none(&name)
+            .ok_or_else(|| layer_error(format!("channel name `{name}` is not Latin-1 text")))?;
+        if !names.insert(name.clone()) {
+            return Err(layer_error(format!("channel `{name}` appears twice")));
+        }
+        Ok(x::AnyChannel::new(text, samples(values)))
+    };
+    let mut list = Vec::new();
+    let colour_channels = if options.alpha { 4 } else { 3 };
+    for (c, name) in ["R", "G", "B", "A"]
+        .into_iter()
+        .enumerate()
+        .take(colour_channels)
+    {
+        let values = color.pixels.iter().map(|p| p[c]).collect();
+        list.push(channel(name.to_string(), values, "colour")?);
+    }
+    for layer in layers {
+        let layer_error = |reason: String| ImageError::Layer {
+            path: path.to_path_buf(),
+            layer: layer.name.clone(),
+            reason,
+        };
+        if layer.name.is_empty() {
+            return Err(layer_error("a layer needs a name".into()));
+        }
+        if layer.channels.is_empty() {
+            return Err(layer_error("a layer needs at least one channel".into()));
+        }
+        if let Some(bad) = layer
+            .channels
+            .iter()
+            .find(|c| c.is_empty() || c.contains('.'))
+        {
+            return Err(layer_error(format!(
+                "channel name `{bad}` must be non-empty and contain no `.`"
+            )));
+        }
+        let n = layer.channels.len();
+        if layer.data.len() != n * pixels {
+            return Err(layer_error(format!(
+                "holds {} values, but {n} channel(s) x {pixels} pixels need {}",
+                layer.data.len(),
+                n * pixels
+            )));
+        }
+        for (c, channel_name) in layer.channels.iter().enumerate() {
+            let full = if n == 1 && *channel_name == layer.name {
+                layer.name.clone()
+            } else {
+                format!("{}.{channel_name}", layer.name)
+            };
+            let values = layer.data.iter().skip(c).step_by(n).copied().collect();
+            list.push(channel(full, values, &layer.name)?);
+        }
+    }
+    Ok(list)
+}
+
+/// Reads an EXR: colour (R, G, B or Y; A or 1) and every other channel as layers.
+pub fn read_exr(path: &Path) -> Result<Rendered, ImageError> {
+    let image = x::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .all_layers()
+        .all_attributes()
+        .from_file(path)
+        .map_err(|source| ImageError::Exr {
+            path: path.to_path_buf(),
+            action: "decoding",
+            source,
+        })?;
+    let mut size = None;
+    let mut channels: BTreeMap<String, Vec<f32>> = BTreeMap::new();
+    for (index, part) in image.layer_data.iter().enumerate() {
+        let part_size = (part.size.0, part.size.1);
+        if *size.get_or_insert(part_size) != part_size {
+            return Err(ImageError::Layer {
+                path: path.to_path_buf(),
+                layer: part
+                    .attributes
+                    .layer_name
+                    .as_ref()
+                    .map(|t| t.to_string())
+                    .unwrap_or_default(),
+                reason: format!(
+                    "parts differ in size ({}x{} vs {}x{})",
+                    part_size.0,
+                    part_size.1,
+                    size.unwrap().0,
+                    size.unwrap().1
+                ),
+            });
+        }
+        let prefix = match &part.attributes.layer_name {
+            Some(name) if index > 0 && !name.as_slice().is_empty() => format!("{name}."),
+            _ => String::new(),
+        };
+        for channel in &part.channel_data.list {
+            let name = format!("{prefix}{}", channel.name);
+            channels.insert(name, channel.sample_data.values_as_f32().collect());
+        }
+    }
+    let (width, height) = size.unwrap_or((0, 0));
+    let missing = |channel: &str| ImageError::MissingChannel {
+        path: path.to_path_buf(),
+        channel: channel.to_string(),
+    };
+    let (r, g, b) = match (
+        channels.remove("R"),
+        channels.remove("G"),
+        channels.remove("B"),
+    ) {
+        (Some(r), Some(g), Some(b)) => (r, g, b),
+        (None, None, None) => {
+            let y = channels.remove("Y").ok_or_else(|| missing("R"))?;
+            (y.clone(), y.clone(), y)
+        }
+        (r, g, _) => {
+            return Err(missing(if r.is_none() {
+                "R"
+            } else if g.is_none() {
+                "G"
+            } else {
+                "B"
+            }));
+        }
+    };
+    let a = channels.remove("A");
+    let pixels = (0..r.len())
+        .map(|i| Vec4::new(r[i], g[i], b[i], a.as_ref().map_or(1.0, |a| a[i])))
+        .collect();
+    let color = Image {
+        width: width as u32,
+        height: height as u32,
+        pixels,
+    };
+    Ok(Rendered {
+        color,
+        layers: group_layers(channels),
+    })
+}
+
+/// Groups `layer.channel` names into layers with interleaved data.
+fn group_layers(channels: BTreeMap<String, Vec<f32>>) -> Vec<Layer> {
+    let mut grouped: BTreeMap<String, Vec<(String, Vec<f32>)>> = BTreeMap::new();
+    for (full, values) in channels {
+        let (layer, channel) = match full.rsplit_once('.') {
+            Some((layer, channel)) => (layer.to_string(), channel.to_string()),
+            None => (full.clone(), full),
+        };
+        grouped.entry(layer).or_default().push((channel, values));
+    }
+    grouped
+        .into_iter()
+        .map(|(name, mut list)| {
+            list.sort_by(|a, b| channel_rank(&a.0).cmp(&channel_rank(&b.0)));
+            let pixels = list[0].1.len();
+            let mut data = Vec::with_capacity(pixels * list.len());
+            for i in 0..pixels {
+                data.extend(list.iter().map(|(_, v)| v[i]));
+            }
+            Layer {
+                name,
+                channels: list.into_iter().map(|(c, _)| c).collect(),
+                data,
+            }
+        })
+        .collect()
+}
+
+/// R, G, B, A, X, Y, Z, W first, then the rest alphabetically.
+fn channel_rank(name: &str) -> (usize, &str) {
+    let known = ["R", "G", "B", "A", "X", "Y", "Z", "W"];
+    (
+        known.iter().position(|k| *k == name).unwrap_or(known.len()),
+        name,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn test_image(width: u32, height: u32) -> Image {
+        let mut img = Image::new(width, height, Vec4::ZERO);
+        for y in 0..height {
+            for x in 0..width {
+                let v = Vec4::new(
+                    x as f32 * 0.37,
+                    y as f32 * 1.5 + 0.001,
+                    1e-5 * x as f32,
+                    0.5,
+                );
+                img.set(x, y, v);
+            }
+        }
+        img
+    }
+
+    fn layers(pixels: usize) -> Vec<Layer> {
+        let normal = (0..pixels * 3).map(|i| (i as f32 * 0.1).sin()).collect();
+        let depth = (0..pixels).map(|i| 1.0 + i as f32 * 0.25).collect();
+        let variance = (0..pixels * 3).map(|i| 1e-3 * i as f32).collect();
+        vec![
+            Layer {
+                name: "Z".into(),
+                channels: vec!["Z".into()],
+                data: depth,
+            },
+            Layer {
+                name: "normal".into(),
+                channels: vec!["X".into(), "Y".into(), "Z".into()],
+                data: normal,
+            },
+            Layer {
+                name: "variance".into(),
+                channels: vec!["R".into(), "G".into(), "B".into()],
+                data: variance,
+            },
+        ]
+    }
+
+    #[test]
+    fn float32_round_trip_with_layers_is_exact() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.exr");
+        let img = test_image(7, 5);
+        let layers = layers(35);
+        let opts = ExrOptions {
+            precision: ExrPrecision::F32,
+            alpha: true,
+        };
+        write_exr(&path, &img, &layers, &opts).unwrap();
+        let back = read_exr(&path).unwrap();
+        assert_eq!(back.color, img);
+        // Read back in name order: Z, normal, variance.
+        assert_eq!(back.layers, layers);
+    }
+
+    #[test]
+    fn half_round_trip_is_within_half_precision_and_rgb_drops_alpha() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("h.exr");
+        let img = test_image(6, 4);
+        let opts = ExrOptions {
+            precision: ExrPrecision::F16,
+            alpha: false,
+        };
+        write_exr(&path, &img, &layers(24), &opts).unwrap();
+        let back = read_exr(&path).unwrap();
+        for (a, b) in img.pixels.iter().zip(&back.color.pixels) {
+            for c in 0..3 {
+                // half: 10 mantissa bits, relative error ≤ 2^-11 for normal numbers;
+                // 1e-5 is subnormal in half (step 2^-24 ≈ 6e-8).
+                let tol = (a[c].abs() * 2f32.powi(-11)).max(6e-8);
+                assert!((a[c] - b[c]).abs() <= tol, "{} vs {}", a[c], b[c]);
+            }
+            assert_eq!(b.w, 1.0, "alpha not stored reads as 1");
+        }
+        assert_ne!(back.color, img, "half really is lossy here");
+        let names: Vec<_> = back.layers.iter().map(|l| l.name.as_str()).collect();
+        assert_eq!(names, ["Z", "normal", "variance"]);
+        let depth = &back.layers[0].data;
+        assert_eq!(depth[3], 1.75, "small multiples of 1/4 are exact in half");
+    }
+
+    #[test]
+    fn layer_mistakes_are_errors_naming_the_layer_and_leave_no_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bad.exr");
+        let img = test_image(4, 4);
+        let mut short = layers(16);
+        short[1].data.pop();
+        let msg = write_exr(&path, &img, &short, &ExrOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            msg.contains("bad.exr") && msg.contains("`normal`") && msg.contains("47"),
+            "{msg}"
+        );
+
+        let mut twice = layers(16);
+        twice.push(twice[1].clone());
+        let msg = write_exr(&path, &img, &twice, &ExrOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("normal.X") && msg.contains("twice"), "{msg}");
+
+        let dotted = vec![Layer {
+            name: "albedo".into(),
+            channels: vec!["R.x".into()],
+            data: vec![0.0; 16],
+        }];
+        assert!(write_exr(&path, &img, &dotted, &ExrOptions::default()).is_err());
+        let mut absurd = img.clone();
+        absurd.height = u32::MAX;
+        assert!(matches!(
+            write_exr(&path, &absurd, &[], &ExrOptions::default()),
+            Err(ImageError::PixelCount { .. })
+        ));
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn reads_grey_and_multipart_files_from_other_writers() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("parts.exr");
+        let size = (2, 2);
+        let part = |name: Option<&str>, channels: Vec<(&str, Vec<f32>)>| {
+            let list = channels
+                .into_iter()
+                .map(|(c, v)| x::AnyChannel::new(c, x::FlatSamples::F32(v)))
+                .collect::<Vec<_>>();
+            let attributes = match name {
+                Some(n) => x::LayerAttributes::named(n),
+                None => x::LayerAttributes::default(),
+            };
+            x::Layer::new(
+                size,
+                attributes,
+                x::Encoding::UNCOMPRESSED,
+                x::AnyChannels::sort(list.into()),
+            )
+        };
+        let grey = part(Some("main"), vec![("Y", vec![0.1, 0.2, 0.3, 0.4])]);
+        let depth = part(Some("depth"), vec![("Z", vec![5.0, 6.0, 7.0, 8.0])]);
+        x::Image::from_layers(x::ImageAttributes::with_size(size), vec![grey, depth])
+            .write()
+            .to_file(&path)
+            .unwrap();
+        let back = read_exr(&path).unwrap();
+        assert_eq!(back.color.get(1, 1), Vec4::new(0.4, 0.4, 0.4, 1.0));
+        assert_eq!(back.layers[0].name, "depth");
+        assert_eq!(back.layers[0].channels, ["Z"]);
+        assert_eq!(back.layers[0].data, [5.0, 6.0, 7.0, 8.0]);
+
+        let path = dir.path().join("no_colour.exr");
+        let only_depth = part(None, vec![("Z", vec![5.0, 6.0, 7.0, 8.0])]);
+        x::Image::from_layer(only_depth)
+            .write()
+            .to_file(&path)
+            .unwrap();
+        let err = read_exr(&path).unwrap_err().to_string();
+        assert!(err.contains("missing channel `R`"), "{err}");
+
+        let path = dir.path().join("grey.exr");
+        let grey = part(None, vec![("Y", vec![0.1, 0.2, 0.3, 0.4])]);
+        x::Image::from_layer(grey).write().to_file(&path).unwrap();
+        let back = read_exr(&path).unwrap();
+        assert_eq!(back.color.get(1, 0), Vec4::new(0.2, 0.2, 0.2, 1.0));
+        assert_eq!(back.color.get(0, 1), Vec4::new(0.3, 0.3, 0.3, 1.0));
+    }
+
+    #[test]
+    fn multipart_layer_names_become_channel_prefixes() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("mp.exr");
+        let size = (1, 2);
+        let part = |name: &str, channels: &[&str]| {
+            let list = channels
+                .iter()
+                .map(|c| x::AnyChannel::new(*c, x::FlatSamples::F32(vec![1.0, 2.0])))
+                .collect::<Vec<_>>();
+            x::Layer::new(
+                size,
+                x::LayerAttributes::named(name),
+                x::Encoding::UNCOMPRESSED,
+                x::AnyChannels::sort(list.into()),
+            )
+        };
+        let colour = x::Layer::new(
+            size,
+            x::LayerAttributes::named("rgba"),
+            x::Encoding::UNCOMPRESSED,
+            x::AnyChannels::sort(
+                ["R", "G", "B"]
+                    .iter()
+                    .map(|c| x::AnyChannel::new(*c, x::FlatSamples::F32(vec![0.5, 0.25])))
+                    .collect::<Vec<_>>()
+                    .into(),
+            ),
+        );
+        let albedo = part("albedo", &["B", "G", "R"]);
+        x::Image::from_layers(x::ImageAttributes::with_size(size), vec![colour, albedo])
+            .write()
+            .to_file(&path)
+            .unwrap();
+        let back = read_exr(&path).unwrap();
+        assert_eq!(back.color.get(0, 1), Vec4::new(0.25, 0.25, 0.25, 1.0));
+        assert_eq!(back.layers.len(), 1);
+        assert_eq!(back.layers[0].name, "albedo");
+        assert_eq!(back.layers[0].channels, ["R", "G", "B"]);
+        assert_eq!(back.layers[0].data, [1.0, 1.0, 1.0, 2.0, 2.0, 2.0]);
+    }
+
+    #[test]
+    fn garbage_is_an_error_naming_the_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("junk.exr");
+        std::fs::write(&path, b"definitely not openexr").unwrap();
+        let msg = read_exr(&path).unwrap_err().to_string();
+        assert!(
+            msg.contains("junk.exr") && msg.contains("EXR decoding"),
+            "{msg}"
+        );
+    }
+}
