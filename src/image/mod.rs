@@ -7,6 +7,7 @@ mod atomic;
 mod error;
 mod exr;
 mod file;
+pub mod metrics;
 mod png;
 mod tonemap;
 
