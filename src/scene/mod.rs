@@ -13,6 +13,7 @@ mod material;
 mod mesh;
 mod object;
 mod settings;
+pub mod teapot;
 
 pub use camera::Camera;
 pub use error::SceneError;
@@ -23,6 +24,7 @@ pub use material::{FacedMaterial, Material};
 pub use mesh::Mesh;
 pub use object::{FlatSource, Object, Shading};
 pub use settings::RenderSettings;
+pub use teapot::teapot;
 
 /// Everything needed to render one image, locally or globally.
 #[derive(Debug, Clone, PartialEq, Default)]
