@@ -7,6 +7,7 @@
 mod camera;
 mod error;
 mod features;
+pub mod gltf_import;
 mod light;
 mod light_model;
 mod material;
@@ -18,6 +19,7 @@ pub mod teapot;
 pub use camera::Camera;
 pub use error::SceneError;
 pub use features::SceneFeatures;
+pub use gltf_import::load_gltf;
 pub use light::{Attenuation, Light, LightKind, LightSpace, ResolvedLight, Spot};
 pub use light_model::{LightModel, SpecularModel};
 pub use material::{FacedMaterial, Material};

@@ -16,7 +16,6 @@ mod data;
 mod tests;
 
 use std::collections::HashMap;
-use std::ops::Range;
 
 use glam::{DVec3, Vec3};
 
@@ -26,17 +25,17 @@ use data::{PATCHES, VERTICES};
 /// Finest tessellation accepted: 64·256² ≈ 4.2 M triangles. Larger requests are clamped.
 pub const MAX_DIVISIONS: u32 = 256;
 
-/// Parts whose patches meet along shared edges; samples are welded within a part only, so the
+/// Parts (half-open patch ranges) whose patches meet along shared edges; samples are welded within a part only, so the
 /// handle's end that touches the body at (−2, 0.9, 0) stays a separate vertex with its own normal.
-const PARTS: [&[Range<usize>]; 4] = [
+const PARTS: [&[(usize, usize)]; 4] = [
     // Rim, body and bottom.
-    &[0..12, 28..32],
+    &[(0, 12), (28, 32)],
     // Handle.
-    &[12..16],
+    &[(12, 16)],
     // Spout.
-    &[16..20],
+    &[(16, 20)],
     // Lid.
-    &[20..28],
+    &[(20, 28)],
 ];
 
 /// Samples closer than this (in Newell's units) are one vertex.
@@ -52,8 +51,8 @@ pub fn teapot(divisions: u32) -> Mesh {
     let mut normal_sums: Vec<DVec3> = Vec::new();
     for part in PARTS {
         let mut welder = Welder::default();
-        for range in part {
-            for patch in range.clone() {
+        for &(start, end) in part.iter() {
+            for patch in start..end {
                 tessellate_patch(patch, d, &mut welder, &mut mesh, &mut normal_sums);
             }
         }

@@ -1,0 +1,520 @@
+//! glTF import checked against the numbers written in hand-made files (tests/data/gltf/), not
+//! against the importer's own output. Expected values are worked out in the comments.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use glam::{Mat4, Vec2, Vec3, Vec4};
+use illum::scene::gltf_import::{gltf_spot_falloff, spot_exponent};
+use illum::scene::{Camera, Scene, SceneError, load_gltf};
+use serde_json::{Value, json};
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/gltf")
+        .join(name)
+}
+
+fn base() -> Scene {
+    load_gltf(&data("lights_camera.gltf")).expect("lights_camera.gltf loads")
+}
+
+fn close(a: Vec3, b: Vec3, eps: f32) -> bool {
+    (a - b).abs().max_element() < eps
+}
+
+fn object<'a>(scene: &'a Scene, name: &str) -> &'a illum::scene::Object {
+    scene
+        .objects
+        .iter()
+        .find(|o| o.name == name)
+        .unwrap_or_else(|| panic!("no object {name}"))
+}
+
+#[test]
+fn point_light_candela_becomes_watts_per_steradian() {
+    let scene = base();
+    let light = scene
+        .lights
+        .iter()
+        .find(|l| l.name.as_deref() == Some("blender_50W_point"))
+        .unwrap();
+    // 2717.57 cd / 683 lm/W = 3.97887 W/sr, times colour (1, 0.5, 0.25).
+    let expected = Vec3::new(3.97887, 1.989436, 0.994718);
+    assert!(close(light.diffuse, expected, 1e-4), "{}", light.diffuse);
+    assert_eq!(light.specular, light.diffuse);
+    assert_eq!(light.ambient, Vec3::ZERO);
+    // Node "lamp_point" at (0, 4, 0); inverse-square falloff.
+    assert_eq!(light.position, Vec4::new(0.0, 4.0, 0.0, 1.0));
+    let att = light.attenuation;
+    assert_eq!((att.constant, att.linear, att.quadratic), (0.0, 0.0, 1.0));
+    assert!(!light.is_spot());
+}
+
+#[test]
+fn spot_light_cone_maps_to_cutoff_and_exponent() {
+    let scene = base();
+    let spot = scene
+        .lights
+        .iter()
+        .find(|l| l.name.as_deref() == Some("spot_15_30"))
+        .unwrap();
+    assert!(spot.is_spot());
+    // 683 cd → 1 W/sr; node at (2, 3, 0) rotated −90° about x: its −Z points down −Y.
+    assert!(close(spot.diffuse, Vec3::ONE, 1e-6));
+    assert!(close(
+        spot.position.truncate(),
+        Vec3::new(2.0, 3.0, 0.0),
+        1e-6
+    ));
+    assert_eq!(spot.position.w, 1.0);
+    assert!(
+        close(spot.spot.direction, Vec3::NEG_Y, 1e-6),
+        "{}",
+        spot.spot.direction
+    );
+    // outerConeAngle 0.5235988 rad = 30°.
+    assert!(
+        (spot.spot.cutoff_deg - 30.0).abs() < 1e-4,
+        "{}",
+        spot.spot.cutoff_deg
+    );
+    // Mid angle 22.5°: t = (cos 22.5° − cos 30°)/(cos 15° − cos 30°) = 0.579118, t² = 0.335378,
+    // e = ln 0.335378 / ln cos 22.5° = 13.7988.
+    assert!(
+        (spot.spot.exponent - 13.7988).abs() < 1e-3,
+        "{}",
+        spot.spot.exponent
+    );
+}
+
+#[test]
+fn spot_exponent_matches_gltf_falloff_at_the_mid_angle() {
+    for (inner, outer) in [(0.0f32, 45.0f32), (15.0, 30.0), (40.0, 60.0), (5.0, 85.0)] {
+        let (i, o) = (inner.to_radians(), outer.to_radians());
+        let e = spot_exponent(i, o);
+        let mid = 0.5 * (i + o);
+        let gl = mid.cos().powf(e);
+        assert!(
+            (gl - gltf_spot_falloff(i, o, mid)).abs() < 1e-4,
+            "{inner}..{outer}"
+        );
+        // Both are 1 on the axis and fall off monotonically.
+        assert!(gltf_spot_falloff(i, o, 0.0) == 1.0 && e > 0.0);
+    }
+    // glTF's falloff by hand for inner 0, outer 60°: at 30°, t = (cos 30° − ½)/(1 − ½) = 0.732051.
+    let f = gltf_spot_falloff(0.0, 60f32.to_radians(), 30f32.to_radians());
+    assert!((f - 0.732051f32.powi(2)).abs() < 1e-5, "{f}");
+    assert_eq!(spot_exponent(0.5, 0.5), 0.0);
+}
+
+#[test]
+fn directional_light_lux_and_direction() {
+    let scene = base();
+    let sun = scene
+        .lights
+        .iter()
+        .find(|l| l.name.as_deref() == Some("sun_1W"))
+        .unwrap();
+    // 683 lx → 1 W/m²; the node's −Z is −Y, so the light comes from +Y: position (0, 1, 0, 0).
+    assert!(close(sun.diffuse, Vec3::ONE, 1e-6));
+    assert!(sun.is_directional());
+    assert!(
+        close(sun.position.truncate(), Vec3::Y, 1e-6),
+        "{}",
+        sun.position
+    );
+    assert_eq!(scene.lights.len(), 3);
+}
+
+#[test]
+fn camera_from_its_node() {
+    let scene = base();
+    // Node at (0, 1, 10) rotated +90° about y: looking down −Z turns into looking down −X.
+    let Camera::LookAt {
+        eye,
+        target,
+        up,
+        fovy_deg,
+        near,
+        far,
+    } = scene.camera
+    else {
+        panic!("expected a LookAt camera, got {:?}", scene.camera);
+    };
+    assert!(close(eye, Vec3::new(0.0, 1.0, 10.0), 1e-6));
+    assert!(close(target, Vec3::new(-1.0, 1.0, 10.0), 1e-6), "{target}");
+    assert!(close(up, Vec3::Y, 1e-6));
+    assert!((fovy_deg - 45.0).abs() < 1e-4);
+    assert_eq!((near, far), (0.1, 100.0));
+    // aspectRatio 1.5 with the default width 512: height round(512 / 1.5) = 341.
+    assert_eq!((scene.settings.width, scene.settings.height), (512, 341));
+}
+
+#[test]
+fn node_transforms_compose_down_the_tree() {
+    let scene = base();
+    // root = T(1,2,3)·S(2); child = T(0,0,−1)·R_y(90°); grandchild = T(1,0,0); R_y(90°) x = −z.
+    // child's vertex (1,0,0): R → (0,0,−1), + (0,0,−1) → (0,0,−2), root → (1,2,3) + 2·(0,0,−2).
+    let child = object(&scene, "child");
+    let p = child.transform.transform_point3(Vec3::X);
+    assert!(close(p, Vec3::new(1.0, 2.0, -1.0), 1e-5), "{p}");
+    assert!(close(
+        child.transform.transform_point3(Vec3::ZERO),
+        Vec3::new(1.0, 2.0, 1.0),
+        1e-5
+    ));
+    // grandchild's vertex (1,0,0): (2,0,0) in child → (0,0,−2) + (0,0,−1) → root: (1,2,3) + 2·(0,0,−3).
+    let grandchild = object(&scene, "grandchild");
+    let p = grandchild.transform.transform_point3(Vec3::X);
+    assert!(close(p, Vec3::new(1.0, 2.0, -3.0), 1e-5), "{p}");
+    // instance = root · T(−3,0,0): origin (1,2,3) + 2·(−3,0,0).
+    let instance = object(&scene, "instance");
+    let origin = instance.transform.transform_point3(Vec3::ZERO);
+    assert!(close(origin, Vec3::new(-5.0, 2.0, 3.0), 1e-5), "{origin}");
+    let flat = object(&scene, "flat");
+    assert_eq!(
+        flat.transform,
+        Mat4::from_translation(Vec3::new(0.0, 0.0, 5.0))
+    );
+    assert_eq!(scene.objects.len(), 4);
+}
+
+#[test]
+fn shared_meshes_are_instanced_not_copied() {
+    let scene = base();
+    let (child, instance) = (object(&scene, "child"), object(&scene, "instance"));
+    assert!(Arc::ptr_eq(&child.mesh, &instance.mesh));
+    assert!(!Arc::ptr_eq(
+        &child.mesh,
+        &object(&scene, "grandchild").mesh
+    ));
+    let mesh = &child.mesh;
+    assert_eq!(mesh.indices, vec![[0, 1, 2]]);
+    assert_eq!(mesh.positions, vec![Vec3::ZERO, Vec3::X, Vec3::Y]);
+    assert_eq!(mesh.normals, vec![Vec3::Z; 3]);
+    let uvs = mesh.uvs.as_ref().expect("TEXCOORD_0");
+    assert_eq!(uvs, &vec![Vec2::ZERO, Vec2::X, Vec2::Y]);
+    assert!(object(&scene, "grandchild").mesh.uvs.is_none());
+}
+
+#[test]
+fn pbr_material_maps_to_phong() {
+    let scene = base();
+    let m = &object(&scene, "child").material.front;
+    // base (1, 0.766, 0.336), metallic 0.25: diffuse = base·0.75 = (0.75, 0.5745, 0.252).
+    assert!(
+        close(m.diffuse, Vec3::new(0.75, 0.5745, 0.252), 1e-6),
+        "{}",
+        m.diffuse
+    );
+    assert_eq!(m.ambient, m.diffuse);
+    // specular = 0.04·0.75 + base·0.25 = (0.28, 0.2215, 0.114).
+    assert!(
+        close(m.specular, Vec3::new(0.28, 0.2215, 0.114), 1e-6),
+        "{}",
+        m.specular
+    );
+    // roughness 0.5: α = 0.25, n = 2/0.0625 − 2 = 30.
+    assert!((m.shininess - 30.0).abs() < 1e-4, "{}", m.shininess);
+    // emissive (0.1, 0.2, 0.3) × strength 5.
+    assert!(
+        close(m.emission, Vec3::new(0.5, 1.0, 1.5), 1e-6),
+        "{}",
+        m.emission
+    );
+    // BLEND keeps base alpha 0.5; doubleSided turns on two-sided lighting with back = front.
+    assert_eq!(m.alpha, 0.5);
+    assert_eq!(object(&scene, "child").material.back, *m);
+    assert!(scene.light_model.two_sided);
+}
+
+#[test]
+fn extras_give_exact_phong_values() {
+    let scene = base();
+    let m = &object(&scene, "grandchild").material.front;
+    assert_eq!(m.ambient, Vec3::new(0.329412, 0.223529, 0.027451));
+    assert_eq!(m.diffuse, Vec3::new(0.780392, 0.568627, 0.113725));
+    assert_eq!(m.specular, Vec3::new(0.992157, 0.941176, 0.807843));
+    assert_eq!(m.shininess, 27.8974);
+    // Not in extras: emission from the (absent) emissive factor, alpha from OPAQUE.
+    assert_eq!((m.emission, m.alpha), (Vec3::ZERO, 1.0));
+}
+
+#[test]
+fn missing_normals_are_flat_and_missing_material_is_opengl_default() {
+    let scene = base();
+    let flat = object(&scene, "flat");
+    // The triangle (0,0,0), (1,0,0), (0,1,0) faces +z.
+    assert!(
+        flat.mesh.normals.iter().all(|&n| n == Vec3::Z),
+        "{:?}",
+        flat.mesh.normals
+    );
+    assert_eq!(flat.material, illum::scene::FacedMaterial::default());
+}
+
+/// A minimal GLB writer: header, JSON chunk padded with spaces, BIN chunk padded with zeros.
+fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
+    let mut j = serde_json::to_vec(json).unwrap();
+    while j.len() % 4 != 0 {
+        j.push(b' ');
+    }
+    let mut b = bin.to_vec();
+    while b.len() % 4 != 0 {
+        b.push(0);
+    }
+    let total = 12 + 8 + j.len() + 8 + b.len();
+    let mut out = Vec::new();
+    out.extend(b"glTF");
+    out.extend(2u32.to_le_bytes());
+    out.extend((total as u32).to_le_bytes());
+    out.extend((j.len() as u32).to_le_bytes());
+    out.extend(b"JSON");
+    out.extend(j);
+    out.extend((b.len() as u32).to_le_bytes());
+    out.extend(b"BIN\0");
+    out.extend(b);
+    out
+}
+
+/// A unit quad as a triangle strip with u8 indices, an orthographic camera, a mirror material.
+fn quad_glb() -> Vec<u8> {
+    let mut bin = Vec::new();
+    for v in [
+        0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0,
+    ] {
+        bin.extend(v.to_le_bytes());
+    }
+    bin.extend([0u8, 1, 2, 3]);
+    let json = json!({
+        "asset": {"version": "2.0"},
+        "scenes": [{"nodes": [0, 1]}],
+        "nodes": [
+            {"name": "quad", "mesh": 0,
+             "matrix": [2.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 4.0, 5.0, 6.0, 1.0]},
+            {"name": "ortho", "camera": 0, "translation": [0.0, 0.0, 3.0]}
+        ],
+        "cameras": [{"type": "orthographic",
+                     "orthographic": {"xmag": 2.0, "ymag": 1.0, "znear": 0.5, "zfar": 10.0}}],
+        "materials": [{"pbrMetallicRoughness":
+            {"baseColorFactor": [0.9, 0.9, 0.9, 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.0}}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "mode": 5, "material": 0}]}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+             "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0]},
+            {"bufferView": 1, "componentType": 5121, "count": 4, "type": "SCALAR"}
+        ],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 48},
+            {"buffer": 0, "byteOffset": 48, "byteLength": 4}
+        ],
+        "buffers": [{"byteLength": 52}]
+    });
+    glb(&json, &bin)
+}
+
+#[test]
+fn glb_with_strip_matrix_and_orthographic_camera() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("quad.glb");
+    std::fs::write(&path, quad_glb()).unwrap();
+    let scene = load_gltf(&path).unwrap();
+    assert_eq!(scene.name, "quad");
+    let quad = object(&scene, "quad");
+    // Strip 0,1,2,3 → (0,1,2) and (2,1,3) (glTF's strip order), both facing +z.
+    assert_eq!(quad.mesh.indices, vec![[0, 1, 2], [2, 1, 3]]);
+    assert!(quad.mesh.normals.iter().all(|&n| n == Vec3::Z));
+    // Column-major matrix: scale 2, translation (4, 5, 6); vertex (1,1,0) → (6, 7, 6).
+    let p = quad.transform.transform_point3(Vec3::new(1.0, 1.0, 0.0));
+    assert_eq!(p, Vec3::new(6.0, 7.0, 6.0));
+    // metallic 1: diffuse 0, specular = base; roughness 0 is clamped to α = 0.01 → n = 19998.
+    let m = &quad.material.front;
+    assert_eq!(m.diffuse, Vec3::ZERO);
+    assert!(close(m.specular, Vec3::splat(0.9), 1e-6));
+    assert!((m.shininess - 19998.0).abs() < 0.5, "{}", m.shininess);
+    assert!(!scene.light_model.two_sided);
+    // glTF's orthographic matrix: 1/xmag, 1/ymag, 2/(n−f) = −0.2105263, (f+n)/(n−f) = −1.1052632.
+    let Camera::Matrices { view, projection } = scene.camera else {
+        panic!("orthographic camera → explicit matrices");
+    };
+    assert_eq!(projection.x_axis.x, 0.5);
+    assert_eq!(projection.y_axis.y, 1.0);
+    assert!((projection.z_axis.z + 0.2105263).abs() < 1e-6);
+    assert!((projection.w_axis.z + 1.1052632).abs() < 1e-6);
+    // Camera at (0, 0, 3) looking down −z: the view matrix moves the world by −3 in z.
+    assert!(close(
+        view.transform_point3(Vec3::ZERO),
+        Vec3::new(0.0, 0.0, -3.0),
+        1e-6
+    ));
+}
+
+#[test]
+fn external_buffer_resolves_next_to_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut json: Value =
+        serde_json::from_str(&std::fs::read_to_string(data("lights_camera.gltf")).unwrap())
+            .unwrap();
+    let uri = json["buffers"][0]["uri"].as_str().unwrap().to_string();
+    let bytes = base64_decode(uri.split_once(";base64,").unwrap().1);
+    std::fs::write(dir.path().join("tri data.bin"), bytes).unwrap();
+    json["buffers"][0]["uri"] = json!("tri%20data.bin");
+    let path = dir.path().join("external.gltf");
+    std::fs::write(&path, serde_json::to_vec(&json).unwrap()).unwrap();
+    let scene = load_gltf(&path).unwrap();
+    assert_eq!(object(&scene, "child").mesh.positions[1], Vec3::X);
+}
+
+/// Test-side base64 decoder (RFC 4648), independent of the importer's.
+fn base64_decode(s: &str) -> Vec<u8> {
+    let alphabet = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let vals: Vec<u32> = s
+        .bytes()
+        .filter(|&c| c != b'=')
+        .map(|c| alphabet.iter().position(|&a| a == c).unwrap() as u32)
+        .collect();
+    let mut out = Vec::new();
+    for chunk in vals.chunks(4) {
+        let n = chunk.iter().fold(0u32, |acc, v| (acc << 6) | v) << (6 * (4 - chunk.len()));
+        let bytes = n.to_be_bytes();
+        out.extend(&bytes[1..chunk.len()]);
+    }
+    out
+}
+
+/// Writes the base file with `edit` applied and loads it.
+fn load_edited(edit: impl FnOnce(&mut Value)) -> Result<Scene, SceneError> {
+    let mut json: Value =
+        serde_json::from_str(&std::fs::read_to_string(data("lights_camera.gltf")).unwrap())
+            .unwrap();
+    edit(&mut json);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("edited.gltf");
+    std::fs::write(&path, serde_json::to_vec(&json).unwrap()).unwrap();
+    load_gltf(&path)
+}
+
+fn invalid_field(result: Result<Scene, SceneError>) -> (String, String) {
+    match result {
+        Err(SceneError::Invalid {
+            path,
+            field,
+            message,
+        }) => {
+            assert!(path.ends_with("edited.gltf"), "{}", path.display());
+            (field, message)
+        }
+        other => panic!("expected SceneError::Invalid, got {other:?}"),
+    }
+}
+
+#[test]
+fn index_out_of_range_is_rejected() {
+    let (field, message) = invalid_field(load_edited(|j| {
+        j["accessors"].as_array_mut().unwrap().push(json!(
+            {"bufferView": 0, "componentType": 5126, "count": 2, "type": "VEC3",
+             "min": [0.0, 0.0, 0.0], "max": [1.0, 0.0, 0.0]}));
+        j["meshes"][2]["primitives"][0]["attributes"]["POSITION"] = json!(4);
+    }));
+    assert_eq!(field, "meshes[2].primitives[0].indices");
+    assert!(
+        message.contains("index 2 is 2") && message.contains("only 2 vertices"),
+        "{message}"
+    );
+}
+
+#[test]
+fn wrong_accessor_type_is_rejected() {
+    let (field, message) = invalid_field(load_edited(|j| {
+        j["accessors"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!({"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC2"}));
+        j["meshes"][2]["primitives"][0]["attributes"]["NORMAL"] = json!(4);
+    }));
+    assert_eq!(
+        field,
+        "meshes[2].primitives[0].attributes.NORMAL (accessor 4)"
+    );
+    assert!(message.contains("expected Vec3"), "{message}");
+    // Texture coordinates as plain (not normalised) integers have no meaning.
+    let (field, message) = invalid_field(load_edited(|j| {
+        j["accessors"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!({"bufferView": 2, "componentType": 5123, "count": 3, "type": "VEC2"}));
+        j["meshes"][2]["primitives"][0]["attributes"]["TEXCOORD_0"] = json!(4);
+    }));
+    assert_eq!(
+        field,
+        "meshes[2].primitives[0].attributes.TEXCOORD_0 (accessor 4)"
+    );
+    assert!(message.contains("U16"), "{message}");
+}
+
+#[test]
+fn accessor_overrunning_its_view_is_rejected() {
+    let (field, message) = invalid_field(load_edited(|j| {
+        j["accessors"][3]["count"] = json!(30);
+    }));
+    assert_eq!(field, "meshes[0].primitives[0].indices (accessor 3)");
+    assert!(message.contains("overrun"), "{message}");
+}
+
+#[test]
+fn malformed_extras_are_rejected() {
+    let (field, message) = invalid_field(load_edited(|j| {
+        j["materials"][1]["extras"]["illum"]["diffuse"] = json!([1.0, 2.0]);
+    }));
+    assert_eq!(field, "materials[1].extras.illum");
+    assert!(message.contains("length 2"), "{message}");
+    let (_, message) = invalid_field(load_edited(|j| {
+        j["materials"][1]["extras"]["illum"]["shinyness"] = json!(3.0);
+    }));
+    assert!(message.contains("shinyness"), "{message}");
+    let (field, _) = invalid_field(load_edited(|j| {
+        j["materials"][1]["extras"]["illum"]["shininess"] = json!(-1.0);
+    }));
+    assert_eq!(field, "materials[1].extras.illum.shininess");
+    // Other tools' extras are not ours to judge.
+    assert!(load_edited(|j| j["materials"][1]["extras"] = json!({"blender": 1})).is_ok());
+}
+
+#[test]
+fn spot_cone_out_of_range_is_rejected() {
+    let (field, _) = invalid_field(load_edited(|j| {
+        j["extensions"]["KHR_lights_punctual"]["lights"][1]["spot"]["outerConeAngle"] = json!(2.0);
+    }));
+    assert_eq!(field, "KHR_lights_punctual.lights[1].spot.outerConeAngle");
+    let (field, _) = invalid_field(load_edited(|j| {
+        j["extensions"]["KHR_lights_punctual"]["lights"][1]["spot"]["innerConeAngle"] = json!(0.6);
+    }));
+    assert_eq!(field, "KHR_lights_punctual.lights[1].spot.innerConeAngle");
+}
+
+#[test]
+fn node_cycle_is_rejected() {
+    let (field, message) = invalid_field(load_edited(|j| j["nodes"][3]["children"] = json!([0])));
+    assert_eq!(field, "nodes[0]");
+    assert!(message.contains("reached twice"), "{message}");
+}
+
+#[test]
+fn broken_containers_are_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("short.glb");
+    let mut bytes = quad_glb();
+    bytes.truncate(40);
+    std::fs::write(&path, &bytes).unwrap();
+    let err = load_gltf(&path).unwrap_err();
+    assert!(matches!(err, SceneError::Gltf { .. }), "{err}");
+    assert!(
+        err.to_string().contains("short.glb") && err.to_string().contains("GLB"),
+        "{err}"
+    );
+    let err = load_gltf(&dir.path().join("missing.gltf")).unwrap_err();
+    assert!(matches!(err, SceneError::Io { .. }), "{err}");
+    let err = load_edited(|j| j["buffers"][0]["uri"] = json!("data:;base64,@@@@")).unwrap_err();
+    assert!(err.to_string().contains("buffers[0].uri"), "{err}");
+}
