@@ -7,22 +7,26 @@
 mod camera;
 mod error;
 mod features;
+pub mod gltf_import;
 mod light;
 mod light_model;
 mod material;
 mod mesh;
 mod object;
 mod settings;
+pub mod teapot;
 
 pub use camera::Camera;
 pub use error::SceneError;
 pub use features::SceneFeatures;
+pub use gltf_import::load_gltf;
 pub use light::{Attenuation, Light, LightKind, LightSpace, ResolvedLight, Spot};
 pub use light_model::{LightModel, SpecularModel};
 pub use material::{FacedMaterial, Material};
 pub use mesh::Mesh;
 pub use object::{FlatSource, Object, Shading};
 pub use settings::RenderSettings;
+pub use teapot::teapot;
 
 /// Everything needed to render one image, locally or globally.
 #[derive(Debug, Clone, PartialEq, Default)]
