@@ -7,22 +7,33 @@
 mod camera;
 mod error;
 mod features;
+mod file;
 mod light;
 mod light_model;
 mod material;
 mod mesh;
+pub mod obj;
 mod object;
+pub mod presets;
+pub mod primitives;
 mod settings;
+pub mod validate;
 
 pub use camera::Camera;
 pub use error::SceneError;
 pub use features::SceneFeatures;
+pub use file::{
+    DEFAULT_SCENE_TOML, default_scene, frame_bounds, load_scene, parse_scene, scene_from_obj,
+};
 pub use light::{Attenuation, Light, LightKind, LightSpace, ResolvedLight, Spot};
 pub use light_model::{LightModel, SpecularModel};
 pub use material::{FacedMaterial, Material};
 pub use mesh::Mesh;
+pub use obj::{ObjShape, load_obj};
 pub use object::{FlatSource, Object, Shading};
+pub use presets::{preset, preset_names};
 pub use settings::RenderSettings;
+pub use validate::validate;
 
 /// Everything needed to render one image, locally or globally.
 #[derive(Debug, Clone, PartialEq, Default)]

@@ -1,0 +1,139 @@
+//! Loading scenes from files: the native TOML format (`docs/scene-format.md`), Wavefront OBJ
+//! as a whole scene, and the dispatch by extension. Every loaded scene passes
+//! [`validate`](super::validate::validate) before it is returned.
+
+mod convert;
+mod locate;
+mod schema;
+
+use std::path::Path;
+use std::sync::Arc;
+
+use glam::{Vec3, Vec4};
+
+use super::obj::load_obj;
+use super::validate::validate;
+use super::{Camera, Light, LightSpace, Object, Scene, SceneError};
+
+/// The embedded default scene: the notes' three materials on three spheres.
+pub const DEFAULT_SCENE_TOML: &str = include_str!("../../../scenes/default.toml");
+
+/// Loads a scene by its extension: `.toml` (native), `.obj` (the OBJ as a whole scene),
+/// `.gltf` / `.glb` (glTF 2.0).
+pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    match ext.as_str() {
+        "toml" => {
+            let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
+            parse_scene(&text, path)
+        }
+        "obj" => {
+            let scene = scene_from_obj(path)?;
+            validate(&scene, path)?;
+            Ok(scene)
+        }
+        // lead: replace this arm's body with `super::gltf_import::load_gltf(path)` at merge.
+        "gltf" | "glb" => Err(SceneError::Gltf {
+            path: path.to_path_buf(),
+            message: "glTF import not built in this tree".into(),
+        }),
+        _ => Err(SceneError::invalid(
+            path,
+            "",
+            format!("unknown scene file extension `{ext}` (expected .toml, .obj, .gltf or .glb)"),
+        )),
+    }
+}
+
+/// Parses native TOML scene text; `path` names the file in errors and relative paths in the
+/// scene (OBJ files) resolve against its folder.
+pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneError> {
+    let file: schema::SceneFile = toml::from_str(text).map_err(|e| {
+        let offset = e.span().map(|s| s.start).unwrap_or(0);
+        let (line, column) = locate::line_column(text, offset);
+        let key = locate::key_path(text, e.span());
+        let message = e.message().trim_end().to_owned();
+        SceneError::Parse {
+            path: path.to_path_buf(),
+            line,
+            column,
+            message: if key.is_empty() {
+                message
+            } else {
+                format!("`{key}`: {message}")
+            },
+        }
+    })?;
+    let scene = convert::scene_from_file(file, path)?;
+    validate(&scene, path)?;
+    Ok(scene)
+}
+
+/// The embedded `scenes/default.toml`: black plastic, brass and polished silver spheres under
+/// one white point light, 512x512.
+pub fn default_scene() -> Scene {
+    parse_scene(DEFAULT_SCENE_TOML, Path::new("scenes/default.toml"))
+        .expect("the embedded default scene loads (tested by scene_file tests)")
+}
+
+/// An OBJ file as a scene: one object per shape with its MTL material, a camera on +z framing
+/// the bounds, and OpenGL's default `GL_LIGHT0` (white, from +z in eye space: a headlight).
+pub fn scene_from_obj(path: &Path) -> Result<Scene, SceneError> {
+    let shapes = load_obj(path)?;
+    let objects: Vec<Object> = shapes
+        .into_iter()
+        .map(|s| Object {
+            name: s.name,
+            mesh: Arc::new(s.mesh),
+            material: super::FacedMaterial::both(s.material.unwrap_or_default()),
+            transform: glam::Mat4::IDENTITY,
+            shading: None,
+        })
+        .collect();
+    let bounds = objects
+        .iter()
+        .filter_map(|o| o.mesh.bounds())
+        .reduce(|(a, b), (c, d)| (a.min(c), b.max(d)));
+    let Some((lo, hi)) = bounds else {
+        return Err(SceneError::Obj {
+            path: path.to_path_buf(),
+            message: "no geometry to show".into(),
+        });
+    };
+    Ok(Scene {
+        name: path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        camera: frame_bounds(lo, hi, 45.0),
+        lights: vec![Light {
+            space: LightSpace::Eye,
+            position: Vec4::new(0.0, 0.0, 1.0, 0.0),
+            ..Light::gl_light0()
+        }],
+        objects,
+        ..Scene::default()
+    })
+}
+
+/// A camera on the +z side of the box `lo..hi`, looking at its centre, with the bounding
+/// sphere filling the vertical field of view `fovy_deg`.
+pub fn frame_bounds(lo: Vec3, hi: Vec3, fovy_deg: f32) -> Camera {
+    let centre = (lo + hi) / 2.0;
+    let radius = ((hi - lo).length() / 2.0).max(1e-3);
+    let distance = radius / (fovy_deg.to_radians() / 2.0).sin();
+    Camera::LookAt {
+        eye: centre + Vec3::Z * distance,
+        target: centre,
+        up: Vec3::Y,
+        fovy_deg,
+        near: (distance - radius) * 0.5,
+        far: distance + 2.0 * radius,
+    }
+}

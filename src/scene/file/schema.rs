@@ -1,0 +1,215 @@
+//! The native TOML scene file as serde sees it: every table denies unknown keys, so a typo is
+//! an error rather than a silent default. Absent keys are `None` here and take OpenGL's
+//! defaults when the file is turned into a [`Scene`](crate::scene::Scene) (see `build.rs`).
+//! `docs/scene-format.md` documents every key.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::PathBuf;
+
+use serde::Deserialize;
+use serde::de::{self, MapAccess, SeqAccess, Visitor};
+
+use crate::scene::{FlatSource, LightSpace, Shading, SpecularModel};
+
+pub type Rgb = [f32; 3];
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    pub name: Option<String>,
+    pub camera: Option<CameraSpec>,
+    #[serde(default, rename = "light")]
+    pub lights: Vec<LightSpec>,
+    pub light_model: Option<LightModelSpec>,
+    #[serde(default)]
+    pub materials: BTreeMap<String, MaterialSpec>,
+    #[serde(default, rename = "object")]
+    pub objects: Vec<ObjectSpec>,
+    pub render: Option<RenderSpec>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSpec {
+    pub eye: Option<[f32; 3]>,
+    pub target: Option<[f32; 3]>,
+    pub up: Option<[f32; 3]>,
+    pub fovy: Option<f32>,
+    pub near: Option<f32>,
+    pub far: Option<f32>,
+    /// Column-major world → eye matrix; needs `projection` too.
+    pub view: Option<[f32; 16]>,
+    /// Column-major eye → clip matrix; needs `view` too.
+    pub projection: Option<[f32; 16]>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LightSpec {
+    pub name: Option<String>,
+    pub enabled: Option<bool>,
+    pub ambient: Option<Rgb>,
+    pub diffuse: Option<Rgb>,
+    pub specular: Option<Rgb>,
+    pub position: Option<[f32; 4]>,
+    pub space: Option<LightSpace>,
+    /// `[constant, linear, quadratic]`.
+    pub attenuation: Option<[f32; 3]>,
+    pub spot_direction: Option<[f32; 3]>,
+    pub spot_cutoff: Option<f32>,
+    pub spot_exponent: Option<f32>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LightModelSpec {
+    pub ambient: Option<Rgb>,
+    pub local_viewer: Option<bool>,
+    pub two_sided: Option<bool>,
+    pub specular_model: Option<SpecularModel>,
+    pub lighting: Option<bool>,
+}
+
+/// A material: a preset (or OpenGL's defaults) with any of its values overridden.
+#[derive(Debug, Default, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    pub preset: Option<String>,
+    pub ambient: Option<Rgb>,
+    pub diffuse: Option<Rgb>,
+    pub specular: Option<Rgb>,
+    pub emission: Option<Rgb>,
+    pub shininess: Option<f32>,
+    pub alpha: Option<f32>,
+}
+
+/// `material = "name"` (a `[materials.NAME]` table or a preset) or an inline material table.
+#[derive(Debug, Clone)]
+pub enum MaterialRef {
+    Named(String),
+    Inline(MaterialSpec),
+}
+
+impl<'de> Deserialize<'de> for MaterialRef {
+    fn deserialize<D: de::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = MaterialRef;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a material name or a material table")
+            }
+            fn visit_str<E: de::Error>(self, s: &str) -> Result<MaterialRef, E> {
+                Ok(MaterialRef::Named(s.to_owned()))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<MaterialRef, A::Error> {
+                MaterialSpec::deserialize(de::value::MapAccessDeserializer::new(map))
+                    .map(MaterialRef::Inline)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// Which mesh an object draws: `mesh = { kind = "sphere", stacks = 32, ... }`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum MeshSpec {
+    Sphere {
+        stacks: Option<u32>,
+        slices: Option<u32>,
+        radius: Option<f32>,
+    },
+    Icosphere {
+        subdivisions: Option<u32>,
+        radius: Option<f32>,
+    },
+    Plane {
+        cells_x: Option<u32>,
+        cells_y: Option<u32>,
+        size: Option<f32>,
+    },
+    Cube {
+        size: Option<f32>,
+    },
+    Cylinder {
+        segments: Option<u32>,
+        radius: Option<f32>,
+        height: Option<f32>,
+        capped: Option<bool>,
+    },
+    Teapot {
+        divisions: Option<u32>,
+    },
+    Obj {
+        file: PathBuf,
+        use_mtl: Option<bool>,
+        crease: Option<f32>,
+    },
+}
+
+/// `rotate = { axis = [x, y, z], angle = deg }` or `rotate = { euler = [x, y, z] }` (degrees).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotateSpec {
+    pub axis: Option<[f32; 3]>,
+    pub angle: Option<f32>,
+    pub euler: Option<[f32; 3]>,
+}
+
+/// `scale = 2.0` (uniform) or `scale = [x, y, z]`.
+#[derive(Debug, Clone, Copy)]
+pub struct Scale(pub [f32; 3]);
+
+impl<'de> Deserialize<'de> for Scale {
+    fn deserialize<D: de::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Scale;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number or an array of three numbers")
+            }
+            fn visit_f64<E: de::Error>(self, x: f64) -> Result<Scale, E> {
+                Ok(Scale([x as f32; 3]))
+            }
+            fn visit_i64<E: de::Error>(self, x: i64) -> Result<Scale, E> {
+                Ok(Scale([x as f32; 3]))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Scale, A::Error> {
+                <[f32; 3]>::deserialize(de::value::SeqAccessDeserializer::new(seq)).map(Scale)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectSpec {
+    pub name: Option<String>,
+    pub mesh: MeshSpec,
+    pub material: Option<MaterialRef>,
+    pub back_material: Option<MaterialRef>,
+    pub translate: Option<[f32; 3]>,
+    pub rotate: Option<RotateSpec>,
+    pub scale: Option<Scale>,
+    /// Column-major model → world matrix, instead of translate/rotate/scale.
+    pub matrix: Option<[f32; 16]>,
+    pub shading: Option<Shading>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RenderSpec {
+    pub width: Option<u32>,
+    pub height: Option<u32>,
+    /// RGB or RGBA.
+    pub background: Option<Vec<f32>>,
+    pub shading: Option<Shading>,
+    pub flat_source: Option<FlatSource>,
+    pub spp: Option<u32>,
+    pub max_depth: Option<u32>,
+    pub seed: Option<u64>,
+    pub time_budget: Option<f64>,
+    pub target_error: Option<f64>,
+}
