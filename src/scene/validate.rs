@@ -12,9 +12,9 @@ use glam::{Mat4, Vec3};
 
 use super::{Camera, Light, Material, Mesh, Object, Scene, SceneError};
 
-/// The largest image side, and the largest pixel count (2²⁸ pixels: 4 GiB of RGBA f32).
+/// The largest image side, and the largest pixel count (2²⁶ = 8192², 1 GiB of RGBA f32).
 pub const MAX_IMAGE_SIDE: u32 = 16384;
-pub const MAX_IMAGE_PIXELS: u64 = 1 << 28;
+pub const MAX_IMAGE_PIXELS: u64 = 1 << 26;
 
 /// Checks everything a renderer relies on; the first problem found is returned.
 pub fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
