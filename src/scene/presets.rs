@@ -119,7 +119,7 @@ mod tests {
             assert_eq!(canonical_name(n), *n);
             assert!(!names[i + 1..].contains(n), "duplicate preset {n}");
         }
-        assert_eq!(names.len(), 27);
+        assert_eq!(names.len(), 26);
     }
 
     #[test]
