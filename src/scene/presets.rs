@@ -123,6 +123,42 @@ mod tests {
     }
 
     #[test]
+    fn notes_table_exactly() {
+        // Typed from the notes' "Adding Color" table: Ka, Kd, Ks, n.
+        let notes = [
+            (
+                "black plastic",
+                [0.0, 0.0, 0.0],
+                [0.01, 0.01, 0.01],
+                [0.5, 0.5, 0.5],
+                32.0,
+            ),
+            (
+                "brass",
+                [0.329412, 0.223529, 0.027451],
+                [0.780392, 0.568627, 0.113725],
+                [0.992157, 0.941176, 0.807843],
+                27.8974,
+            ),
+            (
+                "polished silver",
+                [0.23125, 0.23125, 0.23125],
+                [0.2775, 0.2775, 0.2775],
+                [0.773911, 0.773911, 0.773911],
+                89.6,
+            ),
+        ];
+        for (name, ka, kd, ks, n) in notes {
+            let m = preset(name).unwrap();
+            assert_eq!(m.ambient.to_array(), ka, "{name}");
+            assert_eq!(m.diffuse.to_array(), kd, "{name}");
+            assert_eq!(m.specular.to_array(), ks, "{name}");
+            assert_eq!(m.shininess, n, "{name}");
+            assert_eq!((m.emission, m.alpha), (Vec3::ZERO, 1.0));
+        }
+    }
+
+    #[test]
     fn name_forms_resolve_to_the_same_preset() {
         let a = preset("polished-silver").expect("kebab");
         assert_eq!(preset("polished_silver"), Some(a.clone()));
