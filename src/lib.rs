@@ -3,5 +3,6 @@
 //! illumination from a CPU BVH path tracer. Both read the same [`scene::Scene`].
 
 pub mod image;
+pub mod raster;
 pub mod scene;
 pub mod shading;

@@ -1,0 +1,126 @@
+// OpenGL 2.1 §2.14.1 lighting in eye space, shared by local.vert (Gouraud, flat) and
+// local.frag (per-pixel Phong). Spliced in by build.rs; feature blocks are chosen with
+// naga defines: SPOT, ATTENUATION, SPECULAR (+ LOCAL_VIEWER, PHONG_SPECULAR), TWO_SIDED.
+// The f64 reference is src/shading.rs; the conventions (0^0 = 1, zero vectors for degenerate
+// directions, the attenuation floor) are documented there.
+
+struct Light {
+    vec4 position;  // eye space; w = 0: unit direction towards the light, w = 1: position
+    vec4 ambient;
+    vec4 diffuse;
+    vec4 specular;
+    vec4 spot;      // xyz: unit spot direction (eye space); w: cos(cutoff), -2 without a cone
+    vec4 params;    // xyz: constant, linear, quadratic attenuation; w: spot exponent
+};
+
+struct Material {
+    vec4 ambient;   // rgb
+    vec4 diffuse;   // rgb, a: alpha
+    vec4 specular;  // rgb, a: shininess
+    vec4 emission;  // rgb
+};
+
+struct Object {
+    mat4 modelview;
+    mat4 mvp;            // model -> Vulkan clip space (GL projection with the y/z correction)
+    mat4 normal_matrix;  // upper 3x3: inverse transpose of the modelview, rescaled
+    Material front;
+    Material back;
+};
+
+layout(std430, set = 0, binding = 0) readonly buffer Lights {
+    Light lights[];
+};
+
+layout(std430, set = 0, binding = 1) readonly buffer Objects {
+    Object objects[];
+};
+
+layout(push_constant) uniform Push {
+    vec4 global_ambient;  // rgb
+    uint object_index;
+    uint light_count;
+    uint clamp_color;     // 1: clamp to [0, 1] as OpenGL does
+} pc;
+
+const float MIN_ATTENUATION_DENOMINATOR = 1e-30;
+
+vec3 safe_normalize(vec3 v) {
+    float len2 = dot(v, v);
+    if (len2 > 0.0 && len2 < 3.0e38) {
+        return v * inversesqrt(len2);
+    }
+    return vec3(0.0);
+}
+
+// base^e for base >= 0 with 0^0 = 1.
+float power(float base, float e) {
+    if (e == 0.0) {
+        return 1.0;
+    }
+    if (base > 0.0) {
+        return pow(base, e);
+    }
+    return 0.0;
+}
+
+vec4 shade(vec3 p, vec3 normal, bool front_facing) {
+    uint index = pc.object_index;
+    Material m = objects[index].front;
+    vec3 n = safe_normalize(normal);
+#ifdef TWO_SIDED
+    if (!front_facing) {
+        m = objects[index].back;
+        n = -n;
+    }
+#endif
+    vec3 c = m.emission.rgb + m.ambient.rgb * pc.global_ambient.rgb;
+#ifdef SPECULAR
+#ifdef LOCAL_VIEWER
+    vec3 v = safe_normalize(-p);
+#else
+    vec3 v = vec3(0.0, 0.0, 1.0);
+#endif
+#endif
+    for (uint i = 0u; i < pc.light_count; i++) {
+        vec4 position = lights[i].position;
+        vec3 l = position.xyz;
+        float factor = 1.0;
+        if (position.w != 0.0) {
+            vec3 to_light = position.xyz - p;
+            float d = sqrt(dot(to_light, to_light));
+            l = d > 0.0 ? to_light / d : vec3(0.0);
+#ifdef ATTENUATION
+            vec4 k = lights[i].params;
+            factor = 1.0 / max(k.x + k.y * d + k.z * d * d, MIN_ATTENUATION_DENOMINATOR);
+#endif
+#ifdef SPOT
+            vec4 spot = lights[i].spot;
+            float cos_angle = dot(-l, spot.xyz);
+            factor *= cos_angle >= spot.w ? power(max(cos_angle, 0.0), lights[i].params.w) : 0.0;
+#endif
+        }
+        float n_dot_l = dot(n, l);
+        vec3 term = m.ambient.rgb * lights[i].ambient.rgb
+            + max(n_dot_l, 0.0) * m.diffuse.rgb * lights[i].diffuse.rgb;
+#ifdef SPECULAR
+        if (n_dot_l > 0.0) {
+#ifdef PHONG_SPECULAR
+            float base = dot(2.0 * n_dot_l * n - l, v);
+#else
+            float base = dot(n, safe_normalize(l + v));
+#endif
+            term += power(max(base, 0.0), m.specular.a) * m.specular.rgb * lights[i].specular.rgb;
+        }
+#endif
+        c += factor * term;
+    }
+    return vec4(c, m.diffuse.a);
+}
+
+vec4 finish(vec4 c) {
+    if (pc.clamp_color != 0u) {
+        return clamp(c, vec4(0.0), vec4(1.0));
+    }
+    return c;
+}

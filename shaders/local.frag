@@ -1,0 +1,44 @@
+#version 450
+// Fragment stage of the local model (see local.vert for the modes). PHONG_SHADING lights each
+// pixel with the interpolated normal; the other modes show the interpolated (or flat) colour,
+// front or back by gl_FrontFacing. AOV adds the eye-space position and the normal each pixel
+// saw, so a test can evaluate the f64 equation at exactly those inputs.
+
+#include "lighting.glsl"
+
+#ifdef PHONG_SHADING
+layout(location = 0) in vec3 v_position;
+layout(location = 1) in vec3 v_normal;
+#else
+#if defined(FLAT) || defined(FLAT_FACE)
+layout(location = 0) flat in vec4 v_front;
+layout(location = 1) flat in vec4 v_back;
+#else
+layout(location = 0) in vec4 v_front;
+layout(location = 1) in vec4 v_back;
+#endif
+#ifdef AOV
+layout(location = 2) in vec3 v_position;
+layout(location = 3) in vec3 v_normal;
+#endif
+#endif
+
+layout(location = 0) out vec4 o_color;
+#ifdef AOV
+// xyz: eye-space position; w: 1 for a front face, 0 for a back face.
+layout(location = 1) out vec4 o_position;
+// xyz: eye-space normal as interpolated (before normalisation); w: object index.
+layout(location = 2) out vec4 o_normal;
+#endif
+
+void main() {
+#ifdef PHONG_SHADING
+    o_color = finish(shade(v_position, v_normal, gl_FrontFacing));
+#else
+    o_color = gl_FrontFacing ? v_front : v_back;
+#endif
+#ifdef AOV
+    o_position = vec4(v_position, gl_FrontFacing ? 1.0 : 0.0);
+    o_normal = vec4(v_normal, float(pc.object_index));
+#endif
+}

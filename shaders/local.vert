@@ -1,0 +1,65 @@
+#version 450
+// Vertex stage of the local model. Modes (one define each): GOURAUD and FLAT light every
+// vertex (FLAT passes the provoking vertex's colour unchanged), FLAT_FACE lights at the
+// triangle's centroid with the face normal (both supplied per corner), PHONG_SHADING passes
+// eye position and normal on for per-pixel lighting, UNLIT passes the front diffuse colour.
+// With TWO_SIDED the front and back colours are both computed, as OpenGL does, and the
+// fragment stage picks one by window-space winding.
+
+#include "lighting.glsl"
+
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
+#ifdef FLAT_FACE
+layout(location = 2) in vec3 a_centroid;
+#endif
+
+#ifdef PHONG_SHADING
+layout(location = 0) out vec3 v_position;
+layout(location = 1) out vec3 v_normal;
+#else
+#if defined(FLAT) || defined(FLAT_FACE)
+layout(location = 0) flat out vec4 v_front;
+layout(location = 1) flat out vec4 v_back;
+#else
+layout(location = 0) out vec4 v_front;
+layout(location = 1) out vec4 v_back;
+#endif
+#ifdef AOV
+layout(location = 2) out vec3 v_position;
+layout(location = 3) out vec3 v_normal;
+#endif
+#endif
+
+void main() {
+    uint index = pc.object_index;
+    vec4 model = vec4(a_position, 1.0);
+    gl_Position = objects[index].mvp * model;
+    vec3 p = (objects[index].modelview * model).xyz;
+    vec3 n = mat3(objects[index].normal_matrix) * a_normal;
+#ifdef PHONG_SHADING
+    v_position = p;
+    v_normal = n;
+#else
+#ifdef AOV
+    v_position = p;
+    v_normal = n;
+#endif
+#ifdef FLAT_FACE
+    vec3 shade_point = (objects[index].modelview * vec4(a_centroid, 1.0)).xyz;
+#else
+    vec3 shade_point = p;
+#endif
+#ifdef UNLIT
+    v_front = finish(objects[index].front.diffuse);
+    v_back = v_front;
+#else
+    v_front = finish(shade(shade_point, n, true));
+#ifdef TWO_SIDED
+    v_back = finish(shade(shade_point, n, false));
+#else
+    v_back = v_front;
+#endif
+#endif
+#endif
+}

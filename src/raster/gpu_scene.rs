@@ -1,0 +1,219 @@
+//! A scene on the GPU: lights (enabled ones only, in eye space) and per-object matrices and
+//! materials in storage buffers, and each object's vertices and indices, arranged for its
+//! shading mode. Matrices are composed in `f64` and rounded once.
+
+use std::sync::Arc;
+
+use ash::vk;
+use glam::{DMat3, DMat4, DVec3, Mat4};
+
+use super::context::Context;
+use super::error::RasterError;
+use super::memory::Buffer;
+use super::variant::Variant;
+use crate::scene::{FlatSource, Material, Mesh, Object, Scene, Shading};
+use crate::shading::EyeLight;
+
+/// Floats per light in the shader's `Light` struct (six vec4).
+pub const LIGHT_FLOATS: usize = 24;
+/// Floats per object in the shader's `Object` struct (three mat4, two materials of four vec4).
+pub const OBJECT_FLOATS: usize = 3 * 16 + 2 * 16;
+
+/// GL clip space (y up, z in [-w, w]) to Vulkan's (y down, z in [0, w]): the image then shows
+/// what OpenGL shows, row 0 at the top, with the same window-space winding and depth values.
+pub fn gl_to_vulkan_clip() -> DMat4 {
+    DMat4::from_cols_array(&[
+        1.0, 0.0, 0.0, 0.0, //
+        0.0, -1.0, 0.0, 0.0, //
+        0.0, 0.0, 0.5, 0.0, //
+        0.0, 0.0, 0.5, 1.0,
+    ])
+}
+
+/// The shader's `Light` for each enabled light, in eye space.
+pub fn pack_lights(scene: &Scene) -> Vec<f32> {
+    let view = scene.camera.view().as_dmat4();
+    let mut out = Vec::new();
+    for light in scene.enabled_lights() {
+        let e = EyeLight::from_light(light, view);
+        // Without a cone every direction passes (cos ≥ -2) with exponent 0: a factor of 1.
+        let (cos_cutoff, exponent) = if light.is_spot() {
+            (e.spot_cutoff_deg.to_radians().cos(), e.spot_exponent)
+        } else {
+            (-2.0, 0.0)
+        };
+        let vec4 = |v: DVec3, w: f64| [v.x, v.y, v.z, w];
+        let rows = [
+            e.position.to_array(),
+            vec4(e.ambient, 1.0),
+            vec4(e.diffuse, 1.0),
+            vec4(e.specular, 1.0),
+            vec4(e.spot_direction, cos_cutoff),
+            vec4(e.attenuation, exponent),
+        ];
+        out.extend(rows.iter().flatten().map(|&x| x as f32));
+    }
+    out
+}
+
+fn pack_material(m: &Material, out: &mut Vec<f32>) {
+    let v = |c: glam::Vec3, w: f32| [c.x, c.y, c.z, w];
+    out.extend(v(m.ambient, 1.0));
+    out.extend(v(m.diffuse, m.alpha));
+    out.extend(v(m.specular, m.shininess));
+    out.extend(v(m.emission, 1.0));
+}
+
+/// The normal matrix (inverse transpose of the modelview's 3x3), scaled so that its largest
+/// entry is 1: the shader normalises anyway, and this keeps tiny or huge scene scales in range.
+fn normal_matrix(modelview: DMat4) -> DMat4 {
+    let n = DMat3::from_mat4(modelview).inverse().transpose();
+    let largest = n.to_cols_array().iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let n = if largest > 0.0 && largest.is_finite() {
+        n * (1.0 / largest)
+    } else {
+        n
+    };
+    DMat4::from_mat3(n)
+}
+
+/// The shader's `Object` for one object.
+pub fn pack_object(object: &Object, view: DMat4, projection: DMat4, out: &mut Vec<f32>) {
+    let modelview = view * object.transform.as_dmat4();
+    let mvp = gl_to_vulkan_clip() * projection * modelview;
+    for m in [modelview, mvp, normal_matrix(modelview)] {
+        out.extend(m.to_cols_array().iter().map(|&x| x as f32));
+    }
+    pack_material(&object.material.front, out);
+    pack_material(&object.material.back, out);
+}
+
+/// Checks what the GPU would otherwise read out of bounds.
+pub fn check_mesh(scene: &Scene, index: usize, mesh: &Mesh) -> Result<(), RasterError> {
+    let err = |field: String, message: String| RasterError::Scene {
+        scene: scene.name.clone(),
+        field,
+        message,
+    };
+    if mesh.normals.len() != mesh.positions.len() {
+        return Err(err(
+            format!("objects[{index}].mesh.normals"),
+            format!(
+                "{} normals for {} positions",
+                mesh.normals.len(),
+                mesh.positions.len()
+            ),
+        ));
+    }
+    let n = mesh.positions.len() as u32;
+    if let Some(t) = mesh.indices.iter().position(|t| t.iter().any(|&i| i >= n)) {
+        return Err(err(
+            format!("objects[{index}].mesh.indices[{t}]"),
+            format!("index out of range for {n} vertices: {:?}", mesh.indices[t]),
+        ));
+    }
+    Ok(())
+}
+
+/// Unit normal in `f64` (zero stays zero), so normals of any length upload as unit vectors.
+fn unit(n: glam::Vec3) -> [f32; 3] {
+    let d = n.as_dvec3();
+    let len = d.length();
+    let u = if len > 0.0 && len.is_finite() {
+        d / len
+    } else {
+        DVec3::ZERO
+    };
+    u.as_vec3().to_array()
+}
+
+/// Vertex words and index list for one object in its shading mode.
+///
+/// * Flat, last vertex (OpenGL's default): each triangle `(a, b, c)` is drawn as `(c, a, b)`,
+///   which keeps its winding and makes `c` Vulkan's provoking (first) vertex.
+/// * Flat, face normal: every corner gets its own vertex carrying the geometric face normal
+///   and the triangle's centroid, where the colour is lit once.
+pub fn vertex_data(mesh: &Mesh, shading: Shading, flat: FlatSource) -> (Vec<u32>, Vec<u32>) {
+    let bits = |v: [f32; 3]| v.map(f32::to_bits);
+    if shading == Shading::Flat && flat == FlatSource::FaceNormal {
+        let mut words = Vec::with_capacity(mesh.indices.len() * 27);
+        for t in 0..mesh.indices.len() {
+            let corners = mesh.triangle(t);
+            let [a, b, c] = corners.map(|p| p.as_dvec3());
+            let normal = (b - a).cross(c - a);
+            let centroid = ((a + b + c) / 3.0).as_vec3();
+            for p in corners {
+                words.extend(bits(p.to_array()));
+                words.extend(bits(unit(normal.as_vec3())));
+                words.extend(bits(centroid.to_array()));
+            }
+        }
+        let indices = (0..mesh.indices.len() as u32 * 3).collect();
+        return (words, indices);
+    }
+    let mut words = Vec::with_capacity(mesh.positions.len() * 6);
+    for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
+        words.extend(bits(p.to_array()));
+        words.extend(bits(unit(*n)));
+    }
+    let last_first = shading == Shading::Flat && flat == FlatSource::LastVertex;
+    let indices = mesh
+        .indices
+        .iter()
+        .flat_map(|&[a, b, c]| if last_first { [c, a, b] } else { [a, b, c] })
+        .collect();
+    (words, indices)
+}
+
+pub(crate) struct GpuObject {
+    pub variant: Variant,
+    pub vertices: Buffer,
+    pub indices: Buffer,
+    pub index_count: u32,
+}
+
+/// A scene uploaded once and drawable many times by the [`super::Renderer`] that made it.
+pub struct GpuScene {
+    pub(crate) ctx: Arc<Context>,
+    /// Bound through the descriptor set; kept alive here.
+    pub(crate) _lights: Buffer,
+    pub(crate) light_count: u32,
+    pub(crate) _objects_buffer: Buffer,
+    pub(crate) objects: Vec<GpuObject>,
+    pub(crate) descriptor_pool: vk::DescriptorPool,
+    pub(crate) descriptor_set: vk::DescriptorSet,
+    pub(crate) global_ambient: [f32; 4],
+    pub(crate) width: u32,
+    pub(crate) height: u32,
+    pub(crate) background: [f32; 4],
+    pub(crate) view: Mat4,
+}
+
+impl GpuScene {
+    /// The shader variant of each object, by name (e.g. `gouraud+specular`).
+    pub fn variant_names(&self) -> Vec<String> {
+        self.objects.iter().map(|o| o.variant.name()).collect()
+    }
+
+    pub fn variants(&self) -> Vec<Variant> {
+        self.objects.iter().map(|o| o.variant).collect()
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.objects
+            .iter()
+            .map(|o| o.index_count as usize / 3)
+            .sum()
+    }
+}
+
+impl Drop for GpuScene {
+    fn drop(&mut self) {
+        // SAFETY: frames wait for their fence, so the pool is idle; sets go with the pool.
+        unsafe {
+            self.ctx
+                .device
+                .destroy_descriptor_pool(self.descriptor_pool, None)
+        };
+    }
+}

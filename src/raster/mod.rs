@@ -1,0 +1,83 @@
+//! OpenGL's fixed-function local lighting on Vulkan (ash), headless: the only module that
+//! touches `ash`.
+//!
+//! A [`Scene`] is uploaded once into a [`GpuScene`] (enabled lights in eye space in a storage
+//! buffer, per-object matrices and materials, vertices and indices), drawn into an offscreen
+//! RGBA32F + D32 target (optionally multisampled), copied into a host-visible buffer and read
+//! back into an [`Image`](crate::image::Image) with row 0 at the top. Shaders are GLSL 450
+//! compiled by `build.rs` with naga into one variant per feature set; [`Variant::select`]
+//! picks the smallest one a scene needs.
+//!
+//! Conventions (the same as OpenGL's, checked against Mesa's fixed-function renders):
+//! * the GL projection is used unchanged, followed by a fixed clip-space correction (y flip,
+//!   z from [-1, 1] to [0, 1]), so images, depth values and window-space winding match GL's;
+//! * front faces wind counter-clockwise in the window; two-sided lighting picks the back
+//!   material and the negated normal by that winding (`gl_FrontFacing`);
+//! * Gouraud: lighting per vertex, clamped per vertex *before* interpolation when clamping,
+//!   as OpenGL does; flat: one colour per triangle from the last vertex (GL's provoking
+//!   vertex, by reordering each triangle's indices to `(c, a, b)`), the first vertex, or lit
+//!   once at the centroid with the face normal ([`FlatSource`](crate::scene::FlatSource));
+//!   phong: normals interpolated, lighting per pixel, clamped per pixel;
+//! * with clamping off (HDR) colours are left as computed.
+//!
+//! In debug builds (and so in tests) the Khronos validation layer is enabled when installed,
+//! and any message it reports makes the frame fail with [`RasterError::Validation`].
+
+mod context;
+mod error;
+mod gpu_scene;
+mod memory;
+mod pipeline;
+mod readback;
+mod renderer;
+mod target;
+pub mod variant;
+
+pub use context::{DeviceInfo, devices};
+pub use error::RasterError;
+pub use gpu_scene::{GpuScene, gl_to_vulkan_clip, pack_lights};
+pub use renderer::Renderer;
+pub use variant::Variant;
+
+use crate::image::Rendered;
+use crate::scene::Scene;
+
+/// How to render. Image size, background, shading and flat source come from `scene.settings`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RasterOptions {
+    /// Device index or part of its name (`illum devices` lists them); `None`: a real GPU when
+    /// present, else lavapipe.
+    pub device: Option<String>,
+    /// Samples per pixel: 1 (off), 4 or 8 where the device allows.
+    pub msaa: u32,
+    /// Clamp colours to [0, 1] as OpenGL does (the default, for PNG); off keeps HDR values
+    /// (for EXR).
+    pub clamp: bool,
+    /// Also return AOV layers (eye/world position, normal, depth, object); needs `msaa = 1`.
+    pub aovs: bool,
+    /// Enable the Khronos validation layer when installed; its messages fail the frame.
+    pub validation: bool,
+    /// Use the variant with spot, attenuation and specular code even where the scene needs
+    /// none (for benchmarks and tests of the feature skips).
+    pub all_features: bool,
+}
+
+impl Default for RasterOptions {
+    fn default() -> Self {
+        Self {
+            device: None,
+            msaa: 1,
+            clamp: true,
+            aovs: false,
+            validation: cfg!(debug_assertions),
+            all_features: false,
+        }
+    }
+}
+
+/// Renders `scene` once: creates a renderer, uploads, draws and reads back.
+pub fn render(scene: &Scene, opts: &RasterOptions) -> Result<Rendered, RasterError> {
+    let mut renderer = Renderer::new(opts)?;
+    let gpu = renderer.upload(scene)?;
+    renderer.render(&gpu)
+}

@@ -1,0 +1,89 @@
+//! Turns the readback buffer (RGBA32F colour, then the two AOV images) into an [`Image`] and
+//! AOV [`Layer`]s. Framebuffer row 0 is the top of the image, as in [`Image`].
+//!
+//! AOV layers (only with `aovs`):
+//! * `position` (X, Y, Z): eye-space position each pixel was shaded at;
+//! * `position_world` (X, Y, Z): the same point in world space (inverse view, in `f64`);
+//! * `normal` (X, Y, Z): the eye-space normal the pixel saw, unit length, before the two-sided
+//!   flip (0 where no surface is seen);
+//! * `depth` (Z): distance along the view axis, `-z_eye` (0 where no surface is seen);
+//! * `object` (index, front): object index and 1 for a front face, 0 for a back face; both -1
+//!   where no surface is seen.
+
+use glam::{DVec3, Vec4};
+
+use super::error::RasterError;
+use super::gpu_scene::GpuScene;
+use super::target::PIXEL_BYTES;
+use crate::image::{Image, Layer, Rendered};
+
+fn pixels(bytes: &[u8]) -> impl Iterator<Item = Vec4> + '_ {
+    bytes.chunks_exact(16).map(|p| {
+        let f = |i: usize| f32::from_ne_bytes([p[i], p[i + 1], p[i + 2], p[i + 3]]);
+        Vec4::new(f(0), f(4), f(8), f(12))
+    })
+}
+
+fn layer(name: &str, channels: &[&str], data: Vec<f32>) -> Layer {
+    Layer {
+        name: name.into(),
+        channels: channels.iter().map(|c| c.to_string()).collect(),
+        data,
+    }
+}
+
+pub(crate) fn decode(bytes: &[u8], scene: &GpuScene, aov: bool) -> Result<Rendered, RasterError> {
+    let n = scene.width as usize * scene.height as usize;
+    let layer_bytes = n * PIXEL_BYTES as usize;
+    let needed = layer_bytes * if aov { 3 } else { 1 };
+    if bytes.len() < needed {
+        return Err(RasterError::Option(format!(
+            "readback buffer holds {} bytes, frame needs {needed}",
+            bytes.len()
+        )));
+    }
+    let color = Image {
+        width: scene.width,
+        height: scene.height,
+        pixels: pixels(&bytes[..layer_bytes]).collect(),
+    };
+    let mut layers = Vec::new();
+    if aov {
+        let inverse_view = scene.view.as_dmat4().inverse();
+        let positions: Vec<Vec4> = pixels(&bytes[layer_bytes..2 * layer_bytes]).collect();
+        let normals: Vec<Vec4> = pixels(&bytes[2 * layer_bytes..3 * layer_bytes]).collect();
+        let mut eye = Vec::with_capacity(3 * n);
+        let mut world = Vec::with_capacity(3 * n);
+        let mut normal = Vec::with_capacity(3 * n);
+        let mut depth = Vec::with_capacity(n);
+        let mut object = Vec::with_capacity(2 * n);
+        for (p, nrm) in positions.iter().zip(&normals) {
+            let covered = p.w >= 0.0;
+            eye.extend(p.truncate().to_array());
+            let w = if covered {
+                inverse_view
+                    .transform_point3(p.truncate().as_dvec3())
+                    .as_vec3()
+            } else {
+                glam::Vec3::ZERO
+            };
+            world.extend(w.to_array());
+            let u = nrm.truncate().as_dvec3();
+            let len = u.length();
+            let u = if len > 0.0 && len.is_finite() {
+                u / len
+            } else {
+                DVec3::ZERO
+            };
+            normal.extend(u.as_vec3().to_array());
+            depth.push(if covered { -p.z } else { 0.0 });
+            object.extend([nrm.w, if covered { p.w } else { -1.0 }]);
+        }
+        layers.push(layer("position", &["X", "Y", "Z"], eye));
+        layers.push(layer("position_world", &["X", "Y", "Z"], world));
+        layers.push(layer("normal", &["X", "Y", "Z"], normal));
+        layers.push(layer("depth", &["Z"], depth));
+        layers.push(layer("object", &["index", "front"], object));
+    }
+    Ok(Rendered { color, layers })
+}

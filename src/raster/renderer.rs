@@ -1,0 +1,413 @@
+//! The reusable renderer: one Vulkan context, cached pipelines and render target, a command
+//! buffer and a fence. Upload a scene once ([`Renderer::upload`]), then draw it as often as
+//! wanted ([`Renderer::draw`]) and read the result back ([`Renderer::read_back`]).
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::RasterOptions;
+use super::context::{Context, DeviceInfo};
+use super::error::{RasterError, VkContext};
+use super::gpu_scene::{self, GpuObject, GpuScene, LIGHT_FLOATS, OBJECT_FLOATS};
+use super::memory::Buffer;
+use super::pipeline::Pipelines;
+use super::readback;
+use super::target::{self, Target};
+use super::variant::Variant;
+use crate::image::Rendered;
+use crate::scene::Scene;
+
+pub struct Renderer {
+    opts: RasterOptions,
+    command_pool: vk::CommandPool,
+    command_buffer: vk::CommandBuffer,
+    fence: vk::Fence,
+    target: Option<Target>,
+    pipelines: Pipelines,
+    ctx: Arc<Context>,
+}
+
+impl Renderer {
+    pub fn new(opts: &RasterOptions) -> Result<Self, RasterError> {
+        if ![1, 2, 4, 8, 16].contains(&opts.msaa) {
+            return Err(RasterError::Option(format!(
+                "--msaa {}: use 1, 4 or 8",
+                opts.msaa
+            )));
+        }
+        if opts.aovs && opts.msaa > 1 {
+            return Err(RasterError::Option(
+                "AOVs need --msaa 1 (averaged positions and normals are meaningless)".into(),
+            ));
+        }
+        let ctx = Arc::new(Context::new(opts.device.as_deref(), opts.validation)?);
+        let supported = target::supported_samples(&ctx);
+        if !supported.contains(&opts.msaa) {
+            return Err(RasterError::Msaa {
+                requested: opts.msaa,
+                supported,
+                device: ctx.info.name.clone(),
+            });
+        }
+        let pipelines = Pipelines::new(&ctx)?;
+        let d = &ctx.device;
+        // SAFETY: valid create infos on a live device; destroyed in Drop.
+        let command_pool = unsafe {
+            d.create_command_pool(
+                &vk::CommandPoolCreateInfo::default()
+                    .queue_family_index(ctx.queue_family)
+                    .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER),
+                None,
+            )
+        }
+        .call("vkCreateCommandPool")?;
+        let mut this = Self {
+            opts: opts.clone(),
+            command_pool,
+            command_buffer: vk::CommandBuffer::null(),
+            fence: vk::Fence::null(),
+            target: None,
+            pipelines,
+            ctx: ctx.clone(),
+        };
+        this.command_buffer = unsafe {
+            d.allocate_command_buffers(
+                &vk::CommandBufferAllocateInfo::default()
+                    .command_pool(command_pool)
+                    .level(vk::CommandBufferLevel::PRIMARY)
+                    .command_buffer_count(1),
+            )
+        }
+        .call("vkAllocateCommandBuffers")?[0];
+        this.fence = unsafe { d.create_fence(&vk::FenceCreateInfo::default(), None) }
+            .call("vkCreateFence")?;
+        Ok(this)
+    }
+
+    pub fn device(&self) -> &DeviceInfo {
+        &self.ctx.info
+    }
+
+    /// True when the Khronos validation layer is on (its messages fail every frame).
+    pub fn validating(&self) -> bool {
+        self.ctx.validating()
+    }
+
+    /// Pipelines created so far (one per shader variant and sample count in use).
+    pub fn pipeline_count(&self) -> usize {
+        self.pipelines.len()
+    }
+
+    pub fn options(&self) -> &RasterOptions {
+        &self.opts
+    }
+
+    /// Uploads a scene: enabled lights in eye space, object data, vertices and indices.
+    pub fn upload(&mut self, scene: &Scene) -> Result<GpuScene, RasterError> {
+        let s = &scene.settings;
+        if s.width == 0 || s.height == 0 {
+            return Err(RasterError::Scene {
+                scene: scene.name.clone(),
+                field: "settings.width/height".into(),
+                message: format!("image size {}x{} is empty", s.width, s.height),
+            });
+        }
+        let features = scene.features();
+        let view = scene.camera.view();
+        let projection = scene.camera.projection(s.aspect()).as_dmat4();
+        let lights = gpu_scene::pack_lights(scene);
+        let light_count = (lights.len() / LIGHT_FLOATS) as u32;
+        let mut object_words = Vec::with_capacity(scene.objects.len() * OBJECT_FLOATS);
+        let mut objects = Vec::with_capacity(scene.objects.len());
+        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        for (i, object) in scene.objects.iter().enumerate() {
+            gpu_scene::check_mesh(scene, i, &object.mesh)?;
+            gpu_scene::pack_object(object, view.as_dmat4(), projection, &mut object_words);
+            let shading = object.shading.unwrap_or(s.shading);
+            let variant = Variant::select(
+                &features,
+                shading,
+                s.flat_source,
+                self.opts.aovs,
+                self.opts.all_features,
+            );
+            let (vertices, indices) = gpu_scene::vertex_data(&object.mesh, shading, s.flat_source);
+            objects.push(GpuObject {
+                variant,
+                vertices: Buffer::with_words(
+                    &self.ctx,
+                    "vertices",
+                    &vertices,
+                    vk::BufferUsageFlags::VERTEX_BUFFER,
+                )?,
+                index_count: indices.len() as u32,
+                indices: Buffer::with_words(
+                    &self.ctx,
+                    "indices",
+                    &indices,
+                    vk::BufferUsageFlags::INDEX_BUFFER,
+                )?,
+            });
+        }
+        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
+        let lights = Buffer::with_words(&self.ctx, "lights", &bits(&lights), storage)?;
+        let objects_buffer =
+            Buffer::with_words(&self.ctx, "objects", &bits(&object_words), storage)?;
+        let d = &self.ctx.device;
+        let sizes = [vk::DescriptorPoolSize {
+            ty: vk::DescriptorType::STORAGE_BUFFER,
+            descriptor_count: 2,
+        }];
+        // SAFETY: valid create infos; the pool is destroyed by GpuScene's Drop.
+        let descriptor_pool = unsafe {
+            d.create_descriptor_pool(
+                &vk::DescriptorPoolCreateInfo::default()
+                    .max_sets(1)
+                    .pool_sizes(&sizes),
+                None,
+            )
+        }
+        .call("vkCreateDescriptorPool")?;
+        let set_layouts = [self.pipelines.set_layout];
+        let allocated = unsafe {
+            d.allocate_descriptor_sets(
+                &vk::DescriptorSetAllocateInfo::default()
+                    .descriptor_pool(descriptor_pool)
+                    .set_layouts(&set_layouts),
+            )
+        };
+        let descriptor_set = match allocated {
+            Ok(sets) => sets[0],
+            Err(e) => {
+                unsafe { d.destroy_descriptor_pool(descriptor_pool, None) };
+                return Err(RasterError::Vulkan {
+                    call: "vkAllocateDescriptorSets",
+                    result: e,
+                });
+            }
+        };
+        let infos = [&lights, &objects_buffer].map(|b| {
+            [vk::DescriptorBufferInfo {
+                buffer: b.buffer,
+                offset: 0,
+                range: vk::WHOLE_SIZE,
+            }]
+        });
+        let writes = [0, 1].map(|i| {
+            vk::WriteDescriptorSet::default()
+                .dst_set(descriptor_set)
+                .dst_binding(i as u32)
+                .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                .buffer_info(&infos[i])
+        });
+        unsafe { d.update_descriptor_sets(&writes, &[]) };
+        let a = scene.light_model.ambient;
+        Ok(GpuScene {
+            ctx: self.ctx.clone(),
+            _lights: lights,
+            light_count,
+            _objects_buffer: objects_buffer,
+            objects,
+            descriptor_pool,
+            descriptor_set,
+            global_ambient: [a.x, a.y, a.z, 1.0],
+            width: s.width,
+            height: s.height,
+            background: s.background.to_array(),
+            view,
+        })
+    }
+
+    fn check_validation(&self) -> Result<(), RasterError> {
+        let messages = self.ctx.take_messages();
+        if messages.is_empty() {
+            Ok(())
+        } else {
+            Err(RasterError::Validation(messages))
+        }
+    }
+
+    /// Draws one frame of `scene` and copies it into the host-visible readback buffer; returns
+    /// when the GPU is done.
+    pub fn draw(&mut self, scene: &GpuScene) -> Result<(), RasterError> {
+        if !Arc::ptr_eq(&scene.ctx, &self.ctx) {
+            return Err(RasterError::Option(
+                "a GpuScene can only be drawn by the Renderer that uploaded it".into(),
+            ));
+        }
+        let (w, h, msaa, aov) = (scene.width, scene.height, self.opts.msaa, self.opts.aovs);
+        if !self
+            .target
+            .as_ref()
+            .is_some_and(|t| t.matches(w, h, msaa, aov))
+        {
+            self.target = None;
+            self.target = Some(Target::new(&self.ctx, w, h, msaa, aov)?);
+        }
+        let target = self.target.as_ref().expect("just created");
+        let (render_pass, samples) = (target.render_pass, target.samples);
+        let mut pipelines = Vec::with_capacity(scene.objects.len());
+        for o in &scene.objects {
+            pipelines.push(self.pipelines.get(o.variant, render_pass, samples)?);
+        }
+        let target = self.target.as_ref().expect("just created");
+        let d = &self.ctx.device;
+        let cb = self.command_buffer;
+        // SAFETY: the command buffer is idle (every submit waits on the fence); all handles
+        // recorded belong to this device and outlive the submission.
+        unsafe {
+            d.reset_command_buffer(cb, vk::CommandBufferResetFlags::empty())
+                .call("vkResetCommandBuffer")?;
+            d.begin_command_buffer(
+                cb,
+                &vk::CommandBufferBeginInfo::default()
+                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+            )
+            .call("vkBeginCommandBuffer")?;
+            let clears = target.clear_values(scene.background);
+            let area = vk::Rect2D {
+                offset: vk::Offset2D::default(),
+                extent: target.extent,
+            };
+            d.cmd_begin_render_pass(
+                cb,
+                &vk::RenderPassBeginInfo::default()
+                    .render_pass(target.render_pass)
+                    .framebuffer(target.framebuffer)
+                    .render_area(area)
+                    .clear_values(&clears),
+                vk::SubpassContents::INLINE,
+            );
+            d.cmd_set_viewport(
+                cb,
+                0,
+                &[vk::Viewport {
+                    x: 0.0,
+                    y: 0.0,
+                    width: w as f32,
+                    height: h as f32,
+                    min_depth: 0.0,
+                    max_depth: 1.0,
+                }],
+            );
+            d.cmd_set_scissor(cb, 0, &[area]);
+            d.cmd_bind_descriptor_sets(
+                cb,
+                vk::PipelineBindPoint::GRAPHICS,
+                self.pipelines.layout,
+                0,
+                &[scene.descriptor_set],
+                &[],
+            );
+            let mut bound = vk::Pipeline::null();
+            for (i, (o, &p)) in scene.objects.iter().zip(&pipelines).enumerate() {
+                if o.index_count == 0 {
+                    continue;
+                }
+                if p != bound {
+                    d.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, p);
+                    bound = p;
+                }
+                let mut push = Vec::with_capacity(28);
+                for x in scene.global_ambient {
+                    push.extend(x.to_ne_bytes());
+                }
+                for x in [i as u32, scene.light_count, self.opts.clamp as u32] {
+                    push.extend(x.to_ne_bytes());
+                }
+                d.cmd_push_constants(
+                    cb,
+                    self.pipelines.layout,
+                    vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                    0,
+                    &push,
+                );
+                d.cmd_bind_vertex_buffers(cb, 0, &[o.vertices.buffer], &[0]);
+                d.cmd_bind_index_buffer(cb, o.indices.buffer, 0, vk::IndexType::UINT32);
+                d.cmd_draw_indexed(cb, o.index_count, 1, 0, 0, 0);
+            }
+            d.cmd_end_render_pass(cb);
+            let layer_bytes = w as u64 * h as u64 * target::PIXEL_BYTES;
+            for (k, img) in target.readable.iter().enumerate() {
+                let region = vk::BufferImageCopy::default()
+                    .buffer_offset(k as u64 * layer_bytes)
+                    .image_subresource(
+                        vk::ImageSubresourceLayers::default()
+                            .aspect_mask(vk::ImageAspectFlags::COLOR)
+                            .layer_count(1),
+                    )
+                    .image_extent(vk::Extent3D {
+                        width: w,
+                        height: h,
+                        depth: 1,
+                    });
+                d.cmd_copy_image_to_buffer(
+                    cb,
+                    img.image,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    target.readback.buffer,
+                    &[region],
+                );
+            }
+            let to_host = vk::BufferMemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+                .dst_access_mask(vk::AccessFlags::HOST_READ)
+                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .buffer(target.readback.buffer)
+                .size(vk::WHOLE_SIZE);
+            d.cmd_pipeline_barrier(
+                cb,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::HOST,
+                vk::DependencyFlags::empty(),
+                &[],
+                &[to_host],
+                &[],
+            );
+            d.end_command_buffer(cb).call("vkEndCommandBuffer")?;
+            let cbs = [cb];
+            d.queue_submit(
+                self.ctx.queue,
+                &[vk::SubmitInfo::default().command_buffers(&cbs)],
+                self.fence,
+            )
+            .call("vkQueueSubmit")?;
+            let waited = d.wait_for_fences(&[self.fence], true, u64::MAX);
+            d.reset_fences(&[self.fence]).call("vkResetFences")?;
+            waited.call("vkWaitForFences")?;
+        }
+        self.check_validation()
+    }
+
+    /// The last frame drawn, as an [`Image`](crate::image::Image) (row 0 at the top) plus the
+    /// AOV layers when they were asked for.
+    pub fn read_back(&self, scene: &GpuScene) -> Result<Rendered, RasterError> {
+        let target = self
+            .target
+            .as_ref()
+            .ok_or_else(|| RasterError::Option("read_back before draw".into()))?;
+        readback::decode(target.readback.mapped()?, scene, target.aov)
+    }
+
+    /// Draws and reads back one frame.
+    pub fn render(&mut self, scene: &GpuScene) -> Result<Rendered, RasterError> {
+        self.draw(scene)?;
+        self.read_back(scene)
+    }
+}
+
+impl Drop for Renderer {
+    fn drop(&mut self) {
+        // SAFETY: wait for the GPU, then destroy in reverse creation order; the target and
+        // pipelines (fields) follow, and the context goes with its last Arc.
+        unsafe {
+            let d = &self.ctx.device;
+            let _ = d.device_wait_idle();
+            d.destroy_fence(self.fence, None);
+            d.destroy_command_pool(self.command_pool, None);
+        }
+        self.target = None;
+    }
+}

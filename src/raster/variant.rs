@@ -1,0 +1,137 @@
+//! Shader variants: which compiled SPIR-V pair an object is drawn with, chosen from
+//! [`SceneFeatures`] so that code a scene does not need (spots, attenuation, specular,
+//! two-sided lighting, ...) is not even in the shader.
+
+use crate::scene::{FlatSource, SceneFeatures, Shading};
+
+include!("variant_flags.rs");
+
+mod table {
+    include!(concat!(env!("OUT_DIR"), "/shader_table.rs"));
+}
+
+/// One shader variant: a mode (index into [`MODES`]) and feature flags (bits of [`FLAGS`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Variant {
+    pub mode: usize,
+    pub flags: u32,
+}
+
+fn mode_index(name: &str) -> usize {
+    MODES
+        .iter()
+        .position(|m| *m == name)
+        .expect("mode names are constants of variant_flags.rs")
+}
+
+impl Variant {
+    /// The variant for an object drawn with `shading` in a scene with `features`. With
+    /// `all_features`, spot, attenuation and specular code are included whether or not the
+    /// scene needs them (they compute the same colour there: a factor of 1, or `+0`), which is
+    /// what the benchmark compares against.
+    pub fn select(
+        features: &SceneFeatures,
+        shading: Shading,
+        flat_source: FlatSource,
+        aov: bool,
+        all_features: bool,
+    ) -> Self {
+        let aov_flag = if aov { FLAG_AOV } else { 0 };
+        if !features.lighting {
+            return Self {
+                mode: mode_index("UNLIT"),
+                flags: aov_flag,
+            };
+        }
+        let mode = mode_index(match (shading, flat_source) {
+            (Shading::Flat, FlatSource::FaceNormal) => "FLAT_FACE",
+            (Shading::Flat, _) => "FLAT",
+            (Shading::Gouraud, _) => "GOURAUD",
+            (Shading::Phong, _) => "PHONG_SHADING",
+        });
+        let mut flags = aov_flag;
+        let set = |flags: &mut u32, on: bool, flag: u32| {
+            if on {
+                *flags |= flag;
+            }
+        };
+        set(
+            &mut flags,
+            features.spot_lights > 0 || all_features,
+            FLAG_SPOT,
+        );
+        set(
+            &mut flags,
+            features.attenuation || all_features,
+            FLAG_ATTENUATION,
+        );
+        let specular = features.specular || all_features;
+        set(&mut flags, specular, FLAG_SPECULAR);
+        set(
+            &mut flags,
+            specular && features.local_viewer,
+            FLAG_LOCAL_VIEWER,
+        );
+        set(
+            &mut flags,
+            specular && features.phong_specular,
+            FLAG_PHONG_SPECULAR,
+        );
+        set(&mut flags, features.two_sided, FLAG_TWO_SIDED);
+        Self { mode, flags }
+    }
+
+    pub fn name(&self) -> String {
+        variant_name(self.mode, self.flags)
+    }
+
+    pub fn has(&self, flag: u32) -> bool {
+        self.flags & flag != 0
+    }
+
+    pub fn mode_name(&self) -> &'static str {
+        MODES[self.mode]
+    }
+
+    /// Flat face-normal shading draws de-indexed corners with a third attribute (the centroid).
+    pub fn face_normal(&self) -> bool {
+        self.mode_name() == "FLAT_FACE"
+    }
+
+    /// The compiled (vertex, fragment) SPIR-V, as bytes.
+    pub fn spirv(&self) -> Option<(&'static [u8], &'static [u8])> {
+        let name = self.name();
+        table::SHADERS
+            .iter()
+            .find(|(n, _, _)| *n == name)
+            .map(|(_, v, f)| (*v, *f))
+    }
+}
+
+/// Number of compiled variants (each a vertex and a fragment stage).
+pub fn compiled_variant_count() -> usize {
+    table::SHADERS.len()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_valid_variant_is_compiled() {
+        let mut n = 0;
+        for mode in 0..MODES.len() {
+            for flags in 0..(1u32 << FLAGS.len()) {
+                if variant_is_valid(mode, flags) {
+                    n += 1;
+                    let v = Variant { mode, flags };
+                    let (vert, frag) = v.spirv().expect("compiled");
+                    // SPIR-V magic number, little-endian.
+                    assert_eq!(&vert[..4], &[0x03, 0x02, 0x23, 0x07], "{}", v.name());
+                    assert_eq!(&frag[..4], &[0x03, 0x02, 0x23, 0x07], "{}", v.name());
+                }
+            }
+        }
+        assert_eq!(n, compiled_variant_count());
+    }
+}

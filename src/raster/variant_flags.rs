@@ -1,0 +1,57 @@
+// The list of shader variants, shared by build.rs (which compiles each one) and by
+// src/raster/variant.rs (which picks one per object): included in both with `include!`.
+// A variant is a mode plus a set of feature flags, each passed to naga as a define.
+
+/// Shading modes, one define each.
+pub const MODES: [&str; 5] = ["UNLIT", "FLAT", "FLAT_FACE", "GOURAUD", "PHONG_SHADING"];
+
+/// Feature flags, bit `i` of a variant's flag set is `FLAGS[i]`.
+pub const FLAGS: [&str; 7] = [
+    "SPOT",
+    "ATTENUATION",
+    "SPECULAR",
+    "LOCAL_VIEWER",
+    "PHONG_SPECULAR",
+    "TWO_SIDED",
+    "AOV",
+];
+
+pub const FLAG_SPOT: u32 = 1 << 0;
+pub const FLAG_ATTENUATION: u32 = 1 << 1;
+pub const FLAG_SPECULAR: u32 = 1 << 2;
+pub const FLAG_LOCAL_VIEWER: u32 = 1 << 3;
+pub const FLAG_PHONG_SPECULAR: u32 = 1 << 4;
+pub const FLAG_TWO_SIDED: u32 = 1 << 5;
+pub const FLAG_AOV: u32 = 1 << 6;
+
+/// Flags that change lighting; the unlit mode takes none of them.
+pub const LIGHTING_FLAGS: u32 = FLAG_SPOT
+    | FLAG_ATTENUATION
+    | FLAG_SPECULAR
+    | FLAG_LOCAL_VIEWER
+    | FLAG_PHONG_SPECULAR
+    | FLAG_TWO_SIDED;
+
+/// True for the combinations build.rs compiles: the view-vector flags need specular, and the
+/// unlit mode has no lighting flags.
+#[allow(dead_code)]
+pub fn variant_is_valid(mode: usize, flags: u32) -> bool {
+    let view_flags = FLAG_LOCAL_VIEWER | FLAG_PHONG_SPECULAR;
+    mode < MODES.len()
+        && flags < (1 << FLAGS.len())
+        && (flags & view_flags == 0 || flags & FLAG_SPECULAR != 0)
+        && (MODES[mode] != "UNLIT" || flags & LIGHTING_FLAGS == 0)
+}
+
+/// The file stem of a variant's SPIR-V, e.g. `gouraud+spot+specular`.
+#[allow(dead_code)]
+pub fn variant_name(mode: usize, flags: u32) -> String {
+    let mut name = MODES[mode].to_lowercase();
+    for (i, flag) in FLAGS.iter().enumerate() {
+        if flags & (1 << i) != 0 {
+            name.push('+');
+            name.push_str(&flag.to_lowercase());
+        }
+    }
+    name
+}
