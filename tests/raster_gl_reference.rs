@@ -64,7 +64,8 @@ fn first_vertex_flat_differs_from_opengl_default() {
     };
     let mut scene = gl_reference::load("k_flat_last_vertex");
     scene.settings.flat_source = illum::scene::FlatSource::FirstVertex;
-    let ours = r.render(&r.upload(&scene).unwrap()).unwrap().color;
+    let gpu = r.upload(&scene).unwrap();
+    let ours = r.render(&gpu).unwrap().color;
     let reference = gl_reference::reference_image("k_flat_last_vertex", "render_rgb16.png");
     let within = common::fraction_within(&reference, &ours, 2.0 / 255.0 + 1e-6);
     assert!(within < 0.9, "first vertex matched {:.2}%", within * 100.0);
@@ -78,7 +79,8 @@ fn one_sided_lighting_differs_from_two_sided_reference() {
     };
     let mut scene = gl_reference::load("i_two_side_on");
     scene.light_model.two_sided = false;
-    let ours = r.render(&r.upload(&scene).unwrap()).unwrap().color;
+    let gpu = r.upload(&scene).unwrap();
+    let ours = r.render(&gpu).unwrap().color;
     let reference = gl_reference::reference_image("i_two_side_on", "render_rgb16.png");
     let within = common::fraction_within(&reference, &ours, 2.0 / 255.0 + 1e-6);
     assert!(within < 0.9, "one-sided matched {:.2}%", within * 100.0);
