@@ -2,6 +2,7 @@
 //! a minimal UV sphere, scene builders and image comparison.
 #![allow(dead_code)]
 
+pub mod aov;
 pub mod gl_reference;
 
 use std::path::PathBuf;
