@@ -33,7 +33,7 @@ mod renderer;
 mod target;
 pub mod variant;
 
-pub use context::{DeviceInfo, devices};
+pub use context::{DeviceInfo, devices, validation_layer_installed};
 pub use error::RasterError;
 pub use gpu_scene::{GpuScene, gl_to_vulkan_clip, pack_lights};
 pub use renderer::Renderer;

@@ -1,0 +1,67 @@
+//! Every path of the renderer runs clean under the Khronos validation layer: any message it
+//! reports makes `Renderer::render` fail, so these renders prove there were none.
+
+mod common;
+
+use illum::raster::{self, RasterOptions};
+use illum::scene::{FlatSource, Shading};
+
+#[test]
+fn all_modes_msaa_and_aovs_run_without_validation_messages() {
+    let mut configs = vec![common::options()];
+    configs.push(RasterOptions {
+        aovs: true,
+        clamp: false,
+        ..common::options()
+    });
+    configs.push(RasterOptions {
+        msaa: 4,
+        ..common::options()
+    });
+    for opts in configs {
+        let Some(mut r) = common::renderer(&opts) else {
+            return;
+        };
+        if raster::validation_layer_installed() {
+            assert!(r.validating(), "layer installed but not enabled");
+        }
+        let mut scene = common::gl_reference::load("i_two_side_on");
+        scene.settings.width = 64;
+        scene.settings.height = 64;
+        for (shading, source) in [
+            (Shading::Gouraud, FlatSource::LastVertex),
+            (Shading::Phong, FlatSource::LastVertex),
+            (Shading::Flat, FlatSource::FirstVertex),
+            (Shading::Flat, FlatSource::FaceNormal),
+        ] {
+            scene.settings.shading = shading;
+            scene.settings.flat_source = source;
+            let gpu = r.upload(&scene).expect("upload");
+            r.render(&gpu)
+                .unwrap_or_else(|e| panic!("{shading:?} {opts:?}: {e}"));
+        }
+        // A different size rebuilds the target; lighting off picks the unlit pipeline.
+        scene.settings.width = 40;
+        scene.light_model.lighting = false;
+        let gpu = r.upload(&scene).expect("upload");
+        r.render(&gpu).expect("render after resize");
+    }
+}
+
+#[test]
+fn one_shot_render_api() {
+    if common::renderer(&common::options()).is_none() {
+        return;
+    }
+    let scene = common::lit_sphere(32, Shading::Gouraud);
+    let out = raster::render(&scene, &common::options()).expect("render");
+    assert_eq!((out.color.width, out.color.height), (32, 32));
+    assert!(out.layers.is_empty());
+    // Row 0 is the top: the light is above, so the upper half is brighter.
+    let rows = |r: std::ops::Range<u32>| -> f32 {
+        r.flat_map(|y| (0..32).map(move |x| (x, y)))
+            .map(|(x, y)| out.color.get(x, y).x)
+            .sum()
+    };
+    assert!(rows(0..16) > rows(16..32));
+}
