@@ -1,0 +1,235 @@
+//! The acceleration structure: an obvhs compressed wide BVH (CWBVH, Ylitie et al. 2017), built in
+//! parallel, with the triangles reordered by `primitive_indices` so that traversal indexes them
+//! directly, and the watertight test of [`super::triangle`] in the traversal callback.
+//!
+//! Robustness at any scene scale: obvhs's node test clamps `t` below at a fixed `1e-4` and
+//! inverts direction components below `f32::EPSILON` to a finite value. Both would cull real
+//! hits in tiny scenes or for axis-parallel rays, so the BVH lives in a frame scaled by a power
+//! of two (exact in floating point) that brings the scene to about 2¹⁶ units, node boxes are
+//! built from triangle bounds padded by a few ulps, and inverse directions are formed here.
+
+use std::time::{Duration, Instant};
+
+use glam::{UVec2, Vec3, Vec3A};
+use obvhs::{
+    BvhBuildParams, aabb::Aabb, cwbvh::CwBvh, cwbvh::builder::build_cwbvh, ray::Ray, traverse,
+};
+
+use super::triangle::{RayFrame, intersect};
+
+/// Scene extent that the BVH frame is scaled to (about 2¹⁶): far above obvhs's fixed `1e-4`
+/// node epsilon, far below overflow.
+const TARGET_EXTENT_LOG2: i32 = 16;
+
+/// A closest hit: the (reordered) triangle index, the world-space distance and barycentrics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hit {
+    pub prim: u32,
+    pub t: f32,
+    pub b: [f32; 3],
+}
+
+pub struct Accel {
+    bvh: CwBvh,
+    /// Triangles in BVH order, in the scaled frame.
+    tris: Vec<[Vec3A; 3]>,
+    scale: f32,
+    inv_scale: f32,
+    pub build_time: Duration,
+}
+
+impl Accel {
+    /// Builds the BVH over world-space triangles. Returns it with the order in which the caller
+    /// must lay out its per-triangle data: BVH triangle `i` is input triangle `order[i]`.
+    pub fn build(triangles: &[[Vec3; 3]]) -> (Self, Vec<u32>) {
+        let start = Instant::now();
+        let (lo, hi) = triangles.iter().flatten().fold(
+            (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+            |(lo, hi), &p| (lo.min(p), hi.max(p)),
+        );
+        let extent = (hi - lo).max_element();
+        let scale = if triangles.is_empty() || !(extent > 0.0) {
+            1.0
+        } else {
+            let max_abs = lo.abs().max(hi.abs()).max_element();
+            let mut k = TARGET_EXTENT_LOG2 - extent.log2().ceil() as i32;
+            // Keep scaled coordinates comfortably finite.
+            while k > 0 && max_abs * 2f32.powi(k) > 1e30 {
+                k -= 1;
+            }
+            2f32.powi(k.clamp(-100, 100))
+        };
+        let scaled: Vec<[Vec3A; 3]> = triangles
+            .iter()
+            .map(|t| t.map(|p| Vec3A::from(p * scale)))
+            .collect();
+        if scaled.is_empty() {
+            return (
+                Self {
+                    bvh: CwBvh::default(),
+                    tris: Vec::new(),
+                    scale,
+                    inv_scale: 1.0 / scale,
+                    build_time: start.elapsed(),
+                },
+                Vec::new(),
+            );
+        }
+        let boxes: Vec<Aabb> = scaled.iter().map(padded_bounds).collect();
+        let bvh = build_cwbvh(
+            &boxes,
+            BvhBuildParams::fast_build(),
+            &mut Duration::default(),
+        );
+        let order = bvh.primitive_indices.clone();
+        let tris = order.iter().map(|&i| scaled[i as usize]).collect();
+        (
+            Self {
+                bvh,
+                tris,
+                scale,
+                inv_scale: 1.0 / scale,
+                build_time: start.elapsed(),
+            },
+            order,
+        )
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.tris.len()
+    }
+
+    /// Bytes held by the BVH nodes, index list and triangles.
+    pub fn memory_bytes(&self) -> usize {
+        std::mem::size_of_val(self.bvh.nodes.as_slice())
+            + std::mem::size_of_val(self.bvh.primitive_indices.as_slice())
+            + std::mem::size_of_val(self.tris.as_slice())
+    }
+
+    fn ray(&self, origin: Vec3, dir: Vec3, t_max: f32) -> (Ray, RayFrame) {
+        let o = Vec3A::from(origin * self.scale);
+        let d = Vec3A::from(dir);
+        // The sign must agree with obvhs's `direction < 0` octant test, also for -0.0.
+        let inv = |c: f32| {
+            let m = c.abs().max(1e-20);
+            if c < 0.0 { -1.0 / m } else { 1.0 / m }
+        };
+        let ray = Ray {
+            origin: o,
+            direction: d,
+            inv_direction: Vec3A::new(inv(d.x), inv(d.y), inv(d.z)),
+            tmin: 0.0,
+            tmax: t_max * self.scale,
+        };
+        (ray, RayFrame::new(o, d))
+    }
+
+    /// The closest hit along `origin + t·dir`, `0 < t < t_max`; `dir` should be unit length.
+    pub fn closest_hit(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<Hit> {
+        let (mut ray, frame) = self.ray(origin, dir, t_max);
+        let mut best: Option<Hit> = None;
+        let mut state = self.bvh.new_traversal(ray.direction);
+        let mut node;
+        traverse!(
+            self.bvh,
+            node,
+            state,
+            node.intersect_ray(&ray, state.oct_inv4),
+            {
+                let id = state.primitive_id;
+                if let Some(h) = intersect(&frame, &self.tris[id as usize], ray.tmax) {
+                    ray.tmax = h.t;
+                    best = Some(Hit {
+                        prim: id,
+                        t: h.t,
+                        b: h.b,
+                    });
+                }
+            }
+        );
+        best.map(|h| Hit {
+            t: h.t * self.inv_scale,
+            ..h
+        })
+    }
+
+    /// True when anything lies along `origin + t·dir` for `0 < t < t_max`.
+    pub fn occluded(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
+        let (ray, frame) = self.ray(origin, dir, t_max);
+        let mut state = self.bvh.new_traversal(ray.direction);
+        let mut node;
+        let mut hit = false;
+        traverse!(
+            self.bvh,
+            node,
+            state,
+            node.intersect_ray(&ray, state.oct_inv4),
+            {
+                if intersect(&frame, &self.tris[state.primitive_id as usize], ray.tmax).is_some() {
+                    hit = true;
+                    break;
+                }
+            }
+        );
+        hit
+    }
+}
+
+/// Triangle bounds grown by a few ulps of their largest coordinate, so that the quantised node
+/// boxes and the slab test cannot cull a ray that the watertight test would accept.
+fn padded_bounds(t: &[Vec3A; 3]) -> Aabb {
+    let lo = t[0].min(t[1]).min(t[2]);
+    let hi = t[0].max(t[1]).max(t[2]);
+    let pad = lo.abs().max(hi.abs()).max_element() * (4.0 * f32::EPSILON) + f32::MIN_POSITIVE;
+    Aabb::new(lo - pad, hi + pad)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quad(scale: f32) -> Vec<[Vec3; 3]> {
+        let p = |x: f32, y: f32| Vec3::new(x * scale, y * scale, 0.0);
+        vec![
+            [p(-1.0, -1.0), p(1.0, -1.0), p(1.0, 1.0)],
+            [p(-1.0, -1.0), p(1.0, 1.0), p(-1.0, 1.0)],
+        ]
+    }
+
+    #[test]
+    fn hits_at_every_scale_and_reports_world_distance() {
+        for scale in [1e-4, 1.0, 1e5] {
+            let (accel, order) = Accel::build(&quad(scale));
+            assert_eq!(order.len(), 2);
+            let o = Vec3::new(0.1 * scale, 0.2 * scale, 3.0 * scale);
+            let h = accel.closest_hit(o, -Vec3::Z, f32::INFINITY).expect("hit");
+            assert!((h.t / (3.0 * scale) - 1.0).abs() < 1e-5, "{scale}: {}", h.t);
+            assert!(accel.occluded(o, -Vec3::Z, 4.0 * scale));
+            assert!(!accel.occluded(o, -Vec3::Z, 2.9 * scale));
+            assert!(accel.closest_hit(o, Vec3::Z, f32::INFINITY).is_none());
+        }
+    }
+
+    #[test]
+    fn axis_parallel_rays_near_a_box_face_still_hit() {
+        // A wall at z = 0 spanning x in [-1, 1]; a ray at x just inside the edge, along -z.
+        let (accel, _) = Accel::build(&quad(1.0));
+        let x = 1.0f32.next_down();
+        assert!(
+            accel
+                .closest_hit(Vec3::new(x, 0.0, 1.0), -Vec3::Z, f32::INFINITY)
+                .is_some()
+        );
+    }
+
+    #[test]
+    fn empty_scene_misses() {
+        let (accel, _) = Accel::build(&[]);
+        assert!(
+            accel
+                .closest_hit(Vec3::ZERO, Vec3::X, f32::INFINITY)
+                .is_none()
+        );
+        assert!(!accel.occluded(Vec3::ZERO, Vec3::X, f32::INFINITY));
+    }
+}

@@ -1,0 +1,287 @@
+//! The physical reading of an OpenGL material: a Lambertian lobe `K_d/π` plus the
+//! energy-normalised specular lobe of the scene's specular model, importance-sampled.
+//!
+//! - Phong: `K_s (n+2)/(2π) cosⁿα`, `α` between `wi` and the mirror direction of `wo`
+//!   (Lafortune & Willems 1994, "Using the modified Phong reflectance model for physically based
+//!   rendering"); sampled with pdf `(n+1)/(2π) cosⁿα`.
+//! - Blinn-Phong: `K_s (n+2)(n+4) / (8π (2^(−n/2) + n)) cosⁿθ_h`, the factor that makes the
+//!   albedo exactly `K_s` at normal incidence (F. Giesen, "Derivation of Phong and Blinn-Phong
+//!   BRDF normalization factors", 2009; ≈ the popular `(n+8)/(8π)`, which overshoots for small
+//!   `n`); half vectors sampled with pdf `(n+1)/(2π) cosⁿθ_h`.
+//!
+//! Materials whose `K_d + K_s` exceeds 1 in a channel are scaled down to conserve energy; a
+//! material without `K_s` has no specular lobe at all.
+
+use std::f32::consts::{FRAC_1_PI, PI};
+
+use glam::Vec3;
+
+use crate::scene::{Material, SpecularModel};
+
+/// An orthonormal basis around `n` (Duff et al. 2017, "Building an Orthonormal Basis, Revisited").
+pub fn basis(n: Vec3) -> (Vec3, Vec3) {
+    let sign = 1.0f32.copysign(n.z);
+    let a = -1.0 / (sign + n.z);
+    let b = n.x * n.y * a;
+    (
+        Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x),
+        Vec3::new(b, sign + n.y * n.y * a, -n.y),
+    )
+}
+
+/// A direction around `axis` at polar cosine `cos_t` and azimuth `2π·u`.
+fn around(axis: Vec3, cos_t: f32, u: f32) -> Vec3 {
+    let (t, b) = basis(axis);
+    let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+    let phi = 2.0 * PI * u;
+    (t * phi.cos() + b * phi.sin()) * sin_t + axis * cos_t
+}
+
+/// Cosine-weighted direction in the hemisphere of `n` (Malley's method on a concentric disk).
+pub fn cosine_hemisphere(n: Vec3, u: [f32; 2]) -> Vec3 {
+    let a = 2.0 * u[0] - 1.0;
+    let b = 2.0 * u[1] - 1.0;
+    let (r, phi) = if a == 0.0 && b == 0.0 {
+        (0.0, 0.0)
+    } else if a.abs() > b.abs() {
+        (a, PI / 4.0 * (b / a))
+    } else {
+        (b, PI / 2.0 - PI / 4.0 * (a / b))
+    };
+    let (x, y) = (r * phi.cos(), r * phi.sin());
+    let z = (1.0 - x * x - y * y).max(0.0).sqrt();
+    let (t, bt) = basis(n);
+    (t * x + bt * y + n * z).normalize()
+}
+
+fn reflect(w: Vec3, n: Vec3) -> Vec3 {
+    2.0 * n.dot(w) * n - w
+}
+
+/// Reflectance of one face.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bsdf {
+    pub kd: Vec3,
+    pub ks: Vec3,
+    pub exponent: f32,
+    pub model: SpecularModel,
+    /// Probability of sampling the specular lobe.
+    p_spec: f32,
+}
+
+/// A sampled direction with the BSDF value (both lobes) and the pdf of the whole mixture.
+#[derive(Debug, Clone, Copy)]
+pub struct BsdfSample {
+    pub wi: Vec3,
+    pub f: Vec3,
+    pub pdf: f32,
+}
+
+impl Bsdf {
+    /// The physical reading of `m`; also returns the factor applied to conserve energy when
+    /// `K_d + K_s > 1` in some channel.
+    pub fn from_material(m: &Material, model: SpecularModel) -> (Self, Option<f32>) {
+        let kd = m.diffuse.max(Vec3::ZERO);
+        let ks = m.specular.max(Vec3::ZERO);
+        let total = (kd + ks).max_element();
+        let scale = (total > 1.0).then(|| 1.0 / total);
+        let s = scale.unwrap_or(1.0);
+        let (kd, ks) = (kd * s, ks * s);
+        let wd = kd.element_sum();
+        let ws = ks.element_sum();
+        let p_spec = if ws > 0.0 { ws / (wd + ws) } else { 0.0 };
+        (
+            Self {
+                kd,
+                ks,
+                exponent: m.shininess.max(0.0),
+                model,
+                p_spec,
+            },
+            scale,
+        )
+    }
+
+    pub fn is_black(&self) -> bool {
+        self.kd == Vec3::ZERO && self.ks == Vec3::ZERO
+    }
+
+    pub fn has_specular(&self) -> bool {
+        self.p_spec > 0.0
+    }
+
+    /// The albedo shown in the `albedo` AOV.
+    pub fn albedo(&self) -> Vec3 {
+        self.kd + self.ks
+    }
+
+    /// The specular lobe's cosine and normalisation for `wo`, `wi` around `n`.
+    fn specular(&self, n: Vec3, wo: Vec3, wi: Vec3) -> (f32, f32) {
+        let e = self.exponent;
+        match self.model {
+            SpecularModel::Phong => {
+                let c = reflect(wo, n).dot(wi).max(0.0);
+                (c, (e + 2.0) / (2.0 * PI))
+            }
+            SpecularModel::Blinn => {
+                let h = (wo + wi).normalize_or_zero();
+                let norm = (e + 2.0) * (e + 4.0) / (8.0 * PI * ((-e / 2.0).exp2() + e));
+                (n.dot(h).max(0.0), norm)
+            }
+        }
+    }
+
+    /// The diffuse and specular parts of `f(wo, wi)`; zero unless both lie above `n`.
+    pub fn eval(&self, n: Vec3, wo: Vec3, wi: Vec3) -> (Vec3, Vec3) {
+        if n.dot(wi) <= 0.0 || n.dot(wo) <= 0.0 {
+            return (Vec3::ZERO, Vec3::ZERO);
+        }
+        let fd = self.kd * FRAC_1_PI;
+        if !self.has_specular() {
+            return (fd, Vec3::ZERO);
+        }
+        let (c, norm) = self.specular(n, wo, wi);
+        let lobe = if c > 0.0 {
+            norm * c.powf(self.exponent)
+        } else {
+            0.0
+        };
+        (fd, self.ks * lobe)
+    }
+
+    /// Solid-angle pdf of [`Bsdf::sample`] returning `wi`.
+    pub fn pdf(&self, n: Vec3, wo: Vec3, wi: Vec3) -> f32 {
+        let cos_i = n.dot(wi);
+        if cos_i <= 0.0 || n.dot(wo) <= 0.0 {
+            return 0.0;
+        }
+        let pd = cos_i * FRAC_1_PI;
+        if !self.has_specular() {
+            return pd;
+        }
+        let e = self.exponent;
+        let ps = match self.model {
+            SpecularModel::Phong => {
+                let c = reflect(wo, n).dot(wi).max(0.0);
+                (e + 1.0) / (2.0 * PI) * c.powf(e)
+            }
+            SpecularModel::Blinn => {
+                let h = (wo + wi).normalize_or_zero();
+                let c = n.dot(h).max(0.0);
+                let wo_h = wo.dot(h);
+                if wo_h <= 0.0 {
+                    0.0
+                } else {
+                    (e + 1.0) / (2.0 * PI) * c.powf(e) / (4.0 * wo_h)
+                }
+            }
+        };
+        (1.0 - self.p_spec) * pd + self.p_spec * ps
+    }
+
+    /// Samples `wi` from the lobe mixture; `u_lobe` picks the lobe, `u` the direction.
+    pub fn sample(&self, n: Vec3, wo: Vec3, u_lobe: f32, u: [f32; 2]) -> Option<BsdfSample> {
+        if n.dot(wo) <= 0.0 || self.is_black() {
+            return None;
+        }
+        let wi = if u_lobe >= self.p_spec {
+            cosine_hemisphere(n, u)
+        } else {
+            let cos_t = u[0].powf(1.0 / (self.exponent + 1.0));
+            match self.model {
+                SpecularModel::Phong => around(reflect(wo, n), cos_t, u[1]),
+                SpecularModel::Blinn => reflect(wo, around(n, cos_t, u[1])),
+            }
+        };
+        let pdf = self.pdf(n, wo, wi);
+        if !(pdf > 0.0) || !pdf.is_finite() {
+            return None;
+        }
+        let (fd, fs) = self.eval(n, wo, wi);
+        Some(BsdfSample {
+            wi,
+            f: fd + fs,
+            pdf,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::trace::sampler::Sampler;
+
+    fn material(kd: f32, ks: f32, n: f32) -> Material {
+        Material {
+            diffuse: Vec3::splat(kd),
+            specular: Vec3::splat(ks),
+            shininess: n,
+            ..Material::default()
+        }
+    }
+
+    /// Directional albedo `∫ f cos dωi` by importance sampling, and by uniform sampling.
+    fn albedo(b: &Bsdf, wo: Vec3) -> (f32, f32) {
+        let n = Vec3::Z;
+        let count = 1 << 16;
+        let (mut is, mut uni) = (0.0f64, 0.0f64);
+        for i in 0..count {
+            let mut s = Sampler::new(1, i, 7);
+            let (ul, u) = (s.next_1d(), s.next_2d());
+            if let Some(x) = b.sample(n, wo, ul, u) {
+                is += (x.f.x * x.wi.z / x.pdf) as f64;
+            }
+            let z = u[0];
+            let r = (1.0 - z * z).sqrt();
+            let phi = 2.0 * PI * u[1];
+            let wi = Vec3::new(r * phi.cos(), r * phi.sin(), z);
+            let (fd, fs) = b.eval(n, wo, wi);
+            uni += ((fd + fs).x * z * 2.0 * PI) as f64;
+        }
+        ((is / count as f64) as f32, (uni / count as f64) as f32)
+    }
+
+    #[test]
+    fn lambertian_albedo_is_kd() {
+        let (b, _) = Bsdf::from_material(&material(0.6, 0.0, 0.0), SpecularModel::Phong);
+        assert!(!b.has_specular());
+        let (is, uni) = albedo(&b, Vec3::new(0.3, 0.0, 0.9).normalize());
+        assert!((is - 0.6).abs() < 1e-3, "{is}");
+        assert!((uni - 0.6).abs() < 1e-2, "{uni}");
+    }
+
+    #[test]
+    fn sampling_matches_evaluation_and_conserves_energy() {
+        for model in [SpecularModel::Phong, SpecularModel::Blinn] {
+            for n in [0.0, 1.0, 10.0, 50.0] {
+                let (b, _) = Bsdf::from_material(&material(0.0, 1.0, n), model);
+                for wo in [
+                    Vec3::Z,
+                    Vec3::new(0.6, 0.0, 0.8),
+                    Vec3::new(0.0, 0.95, 0.3122),
+                ] {
+                    let (is, uni) = albedo(&b, wo.normalize());
+                    let tol = 0.03 * uni.max(0.1);
+                    assert!(
+                        (is - uni).abs() < tol,
+                        "{model:?} n={n} {wo}: {is} vs {uni}"
+                    );
+                    assert!(is <= 1.005, "{model:?} n={n} {wo}: albedo {is}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn brass_like_materials_are_scaled_to_conserve_energy() {
+        let (b, scale) = Bsdf::from_material(&material(0.8, 0.9, 27.9), SpecularModel::Blinn);
+        let s = scale.expect("scaled");
+        assert!((s - 1.0 / 1.7).abs() < 1e-6);
+        assert!((b.kd + b.ks).max_element() <= 1.0 + 1e-6);
+        assert!(
+            Bsdf::from_material(&material(0.5, 0.5, 1.0), SpecularModel::Blinn)
+                .1
+                .is_none()
+        );
+    }
+}

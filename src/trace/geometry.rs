@@ -1,0 +1,216 @@
+//! The scene as the tracer sees it: one world-space triangle soup in BVH order, each triangle
+//! knowing its object, plus each object's two faces read physically (BSDF and emission).
+
+use glam::Vec3;
+
+use super::TraceError;
+use super::accel::{Accel, Hit};
+use super::bsdf::Bsdf;
+use super::triangle::{double_area, hit_point};
+use crate::scene::{Scene, Shading};
+
+/// Per-triangle data, in BVH order.
+#[derive(Debug, Clone)]
+pub struct Triangle {
+    pub p: [Vec3; 3],
+    /// World-space vertex normals (the face normal for flat objects).
+    pub n: [Vec3; 3],
+    /// Unit geometric normal on the front (counter-clockwise) side.
+    pub ng: Vec3,
+    pub area: f32,
+    pub object: u32,
+}
+
+/// One object's faces: reflectance and emitted radiance (zero where a side does not emit).
+#[derive(Debug, Clone)]
+pub struct Faces {
+    pub front: Bsdf,
+    pub back: Bsdf,
+    pub emit_front: Vec3,
+    pub emit_back: Vec3,
+    /// OpenGL's `K_a` per side, used only when ambient terms are kept (a hybrid view).
+    pub ambient_front: Vec3,
+    pub ambient_back: Vec3,
+}
+
+/// A ray's hit, resolved: point with error bounds, normals facing the incoming ray.
+#[derive(Debug, Clone, Copy)]
+pub struct Surface {
+    pub p: Vec3,
+    pub err: Vec3,
+    /// Geometric normal on the side the ray came from.
+    pub ng: Vec3,
+    /// Shading normal on the same side.
+    pub ns: Vec3,
+    /// True when the ray hit the front (counter-clockwise) side.
+    pub front: bool,
+    pub prim: u32,
+    pub object: u32,
+    pub t: f32,
+}
+
+pub struct Geometry {
+    pub accel: Accel,
+    pub tris: Vec<Triangle>,
+    pub faces: Vec<Faces>,
+    pub two_sided: bool,
+}
+
+impl Geometry {
+    pub fn new(scene: &Scene) -> Result<Self, TraceError> {
+        let lm = &scene.light_model;
+        let mut tris = Vec::with_capacity(scene.features().triangle_count);
+        let mut faces = Vec::with_capacity(scene.objects.len());
+        for (oi, obj) in scene.objects.iter().enumerate() {
+            let m = &obj.material;
+            let face = |mat, side: &str| {
+                let (bsdf, scale) = Bsdf::from_material(mat, lm.specular_model);
+                if let Some(s) = scale {
+                    log::warn!(
+                        "object '{}' {side} material: K_d + K_s exceeds 1; the path tracer scales \
+                         it by {s:.4} to conserve energy",
+                        obj.name
+                    );
+                }
+                bsdf
+            };
+            let front = face(&m.front, "front");
+            let back = if lm.two_sided {
+                face(&m.back, "back")
+            } else {
+                front.clone()
+            };
+            faces.push(Faces {
+                front,
+                back,
+                emit_front: m.front.emission.max(Vec3::ZERO),
+                emit_back: if lm.two_sided {
+                    m.back.emission.max(Vec3::ZERO)
+                } else {
+                    Vec3::ZERO
+                },
+                ambient_front: m.front.ambient,
+                ambient_back: if lm.two_sided {
+                    m.back.ambient
+                } else {
+                    m.front.ambient
+                },
+            });
+            let flat = obj.shading.unwrap_or(scene.settings.shading) == Shading::Flat;
+            let mesh = &obj.mesh;
+            let nm = obj.normal_matrix();
+            let world: Vec<Vec3> = mesh
+                .positions
+                .iter()
+                .map(|&p| obj.transform.transform_point3(p))
+                .collect();
+            let has_normals = mesh.normals.len() == mesh.positions.len();
+            for (ti, idx) in mesh.indices.iter().enumerate() {
+                let mut p = [Vec3::ZERO; 3];
+                for k in 0..3 {
+                    let i = idx[k] as usize;
+                    p[k] = *world.get(i).ok_or_else(|| TraceError::Geometry {
+                        object: obj.name.clone(),
+                        message: format!(
+                            "triangle {ti} uses vertex {i} of {}",
+                            mesh.positions.len()
+                        ),
+                    })?;
+                }
+                if !p.iter().all(|v| v.is_finite()) {
+                    return Err(TraceError::Geometry {
+                        object: obj.name.clone(),
+                        message: format!("triangle {ti} has a non-finite vertex"),
+                    });
+                }
+                let area = (0.5 * double_area(&p)) as f32;
+                let ng = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+                let n = if flat || !has_normals {
+                    [ng; 3]
+                } else {
+                    idx.map(|i| {
+                        let v = (nm * mesh.normals[i as usize]).normalize_or_zero();
+                        if v == Vec3::ZERO || !v.is_finite() {
+                            ng
+                        } else {
+                            v
+                        }
+                    })
+                };
+                tris.push(Triangle {
+                    p,
+                    n,
+                    ng,
+                    area,
+                    object: oi as u32,
+                });
+            }
+        }
+        let soup: Vec<[Vec3; 3]> = tris.iter().map(|t| t.p).collect();
+        let (accel, order) = Accel::build(&soup);
+        let tris = order.iter().map(|&i| tris[i as usize].clone()).collect();
+        Ok(Self {
+            accel,
+            tris,
+            faces,
+            two_sided: lm.two_sided,
+        })
+    }
+
+    /// Resolves a hit of the ray with direction `dir`.
+    pub fn surface(&self, hit: &Hit, dir: Vec3) -> Surface {
+        let tri = &self.tris[hit.prim as usize];
+        let (p, err) = hit_point(&tri.p, hit.b);
+        let mut ng = tri.ng;
+        // Degenerate triangles are never hit (zero determinant); keep a usable normal anyway.
+        if ng == Vec3::ZERO {
+            ng = -dir;
+        }
+        let front = ng.dot(dir) < 0.0;
+        let mut ns =
+            (hit.b[0] * tri.n[0] + hit.b[1] * tri.n[1] + hit.b[2] * tri.n[2]).normalize_or_zero();
+        if ns == Vec3::ZERO || !ns.is_finite() {
+            ns = ng;
+        }
+        if ns.dot(ng) < 0.0 {
+            ns = -ns;
+        }
+        let (ng, ns) = if front { (ng, ns) } else { (-ng, -ns) };
+        Surface {
+            p,
+            err,
+            ng,
+            ns,
+            front,
+            prim: hit.prim,
+            object: tri.object,
+            t: hit.t,
+        }
+    }
+
+    /// The reflectance seen from the side that `s` was hit on.
+    pub fn bsdf(&self, s: &Surface) -> &Bsdf {
+        let f = &self.faces[s.object as usize];
+        if s.front || !self.two_sided {
+            &f.front
+        } else {
+            &f.back
+        }
+    }
+
+    /// OpenGL's ambient coefficient on the side that `s` was hit on.
+    pub fn ambient(&self, s: &Surface) -> Vec3 {
+        let f = &self.faces[s.object as usize];
+        if s.front {
+            f.ambient_front
+        } else {
+            f.ambient_back
+        }
+    }
+
+    /// Radiance emitted by the surface towards the ray that hit it.
+    pub fn emitted(&self, s: &Surface) -> Vec3 {
+        let f = &self.faces[s.object as usize];
+        if s.front { f.emit_front } else { f.emit_back }
+    }
+}

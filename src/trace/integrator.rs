@@ -1,0 +1,218 @@
+//! Unidirectional path tracing with next-event estimation (Kajiya 1986; Veach 1997).
+//!
+//! `max_depth` counts path segments from the camera, as Mitsuba 3 does: 1 shows only emitters
+//! seen directly, 2 is direct lighting only, `D` allows `D − 1` scattering vertices. At each
+//! vertex every delta light is connected (one shadow ray each, none when the light cannot
+//! contribute), one emissive triangle is sampled by power, and the BSDF is sampled to continue;
+//! emission found by BSDF sampling and by light sampling are combined with the power heuristic.
+//! Russian roulette (Mitsuba's rule: from the fifth scattering vertex on, continue with
+//! probability `min(max(throughput), 0.95)`) leaves the expected image unchanged.
+
+use glam::Vec3;
+
+use super::geometry::Geometry;
+use super::lights::Lights;
+use super::sampler::Sampler;
+use super::triangle::offset_ray_origin;
+use crate::scene::Scene;
+
+/// pbrt's shadow-ray shortening, relative to the distance between offset end points.
+const SHADOW_EPSILON: f32 = 1e-4;
+/// First scattering vertex subject to Russian roulette.
+const RR_DEPTH: u32 = 5;
+
+pub struct Integrator<'a> {
+    pub geo: &'a Geometry,
+    pub lights: &'a Lights,
+    pub max_depth: u32,
+    pub keep_ambient: bool,
+    pub global_ambient: Vec3,
+    pub lighting: bool,
+    pub background: Vec3,
+    pub eye: Vec3,
+}
+
+/// One camera path's contributions and first-hit AOVs.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PathSample {
+    pub radiance: Vec3,
+    /// Emission seen directly plus direct lighting at the first vertex.
+    pub direct: Vec3,
+    pub albedo: Vec3,
+    pub normal: Vec3,
+    pub depth: f32,
+    pub hit: bool,
+    pub rays: u32,
+}
+
+fn power_heuristic(a: f32, b: f32) -> f32 {
+    let (a2, b2) = (a * a, b * b);
+    if a2.is_infinite() {
+        1.0
+    } else if a2 + b2 > 0.0 {
+        a2 / (a2 + b2)
+    } else {
+        0.0
+    }
+}
+
+impl<'a> Integrator<'a> {
+    pub fn new(
+        scene: &Scene,
+        geo: &'a Geometry,
+        lights: &'a Lights,
+        max_depth: u32,
+        keep_ambient: bool,
+    ) -> Self {
+        Self {
+            geo,
+            lights,
+            max_depth,
+            keep_ambient,
+            global_ambient: scene.light_model.ambient,
+            lighting: scene.light_model.lighting,
+            background: scene.settings.background.truncate(),
+            eye: scene.camera.eye(),
+        }
+    }
+
+    /// Traces one camera path; `sampler` has already given the pixel position.
+    pub fn trace(&self, mut o: Vec3, mut d: Vec3, sampler: &mut Sampler) -> PathSample {
+        let geo = self.geo;
+        let mut out = PathSample::default();
+        let mut beta = Vec3::ONE;
+        // Solid-angle pdf of the BSDF sample that produced the current ray (none for camera rays).
+        let mut prev_pdf: Option<f32> = None;
+        let mut depth = 1;
+        loop {
+            out.rays += 1;
+            let Some(hit) = geo.accel.closest_hit(o, d, f32::INFINITY) else {
+                if depth == 1 {
+                    out.radiance = self.background;
+                    out.direct = self.background;
+                }
+                break;
+            };
+            let s = geo.surface(&hit, d);
+            let bsdf = geo.bsdf(&s);
+            if depth == 1 {
+                out.hit = true;
+                out.normal = s.ns;
+                out.depth = (s.p - self.eye).length();
+                let le = geo.emitted(&s);
+                out.albedo = if bsdf.is_black() { le } else { bsdf.albedo() };
+                if !self.lighting {
+                    out.radiance = geo.faces[s.object as usize].front.kd;
+                    out.direct = out.radiance;
+                    break;
+                }
+            }
+            let le = geo.emitted(&s);
+            if le != Vec3::ZERO {
+                let w = match prev_pdf {
+                    None => 1.0,
+                    Some(pdf) => power_heuristic(pdf, self.lights.area_pdf(geo, &s, d)),
+                };
+                let c = beta * le * w;
+                out.radiance += c;
+                if depth <= 2 {
+                    out.direct += c;
+                }
+            }
+            // Draw this vertex's dimensions up front so that every path uses the same layout.
+            let u_sel = sampler.next_1d();
+            let u_light = sampler.next_2d();
+            let u_lobe = sampler.next_1d();
+            let u_bsdf = sampler.next_2d();
+            let u_rr = sampler.next_1d();
+            if depth >= self.max_depth || bsdf.is_black() {
+                break;
+            }
+            let wo = -d;
+            let n = s.ns;
+            let mut direct = Vec3::ZERO;
+            let origin_to = |w: Vec3| offset_ray_origin(s.p, s.err, s.ng, w);
+            let usable = |w: Vec3| w.dot(s.ng) > 0.0 && w.dot(n) > 0.0;
+
+            if depth == 1 && self.keep_ambient {
+                let ka = geo.ambient(&s);
+                let mut amb = self.global_ambient;
+                for l in &self.lights.delta {
+                    amb += l.ambient * l.factor(s.p).2;
+                }
+                direct += ka * amb;
+            }
+            for light in &self.lights.delta {
+                let Some(inc) = light.incident(s.p) else {
+                    continue;
+                };
+                if !usable(inc.wi) {
+                    continue;
+                }
+                let (fd, fs) = bsdf.eval(n, wo, inc.wi);
+                let c = (fd * inc.diffuse + fs * inc.specular) * inc.wi.dot(n);
+                if c == Vec3::ZERO {
+                    continue;
+                }
+                let po = origin_to(inc.wi);
+                let t_max = if inc.dist.is_finite() {
+                    (inc.dist - (po - s.p).length()) * (1.0 - SHADOW_EPSILON)
+                } else {
+                    f32::INFINITY
+                };
+                out.rays += 1;
+                if !geo.accel.occluded(po, inc.wi, t_max) {
+                    direct += c;
+                }
+            }
+            if self.lights.has_area()
+                && let Some(ls) = self.lights.sample_area(geo, s.p, u_sel, u_light)
+                && usable(ls.wi)
+            {
+                let (fd, fs) = bsdf.eval(n, wo, ls.wi);
+                let f = fd + fs;
+                if f != Vec3::ZERO {
+                    let po = origin_to(ls.wi);
+                    let v = ls.point - po;
+                    let dist = v.length();
+                    let w = power_heuristic(ls.pdf, bsdf.pdf(n, wo, ls.wi));
+                    out.rays += 1;
+                    if dist > 0.0
+                        && !geo
+                            .accel
+                            .occluded(po, v / dist, dist * (1.0 - SHADOW_EPSILON))
+                    {
+                        direct += f * ls.le * (ls.wi.dot(n) * w / ls.pdf);
+                    }
+                }
+            }
+            out.radiance += beta * direct;
+            if depth == 1 {
+                out.direct += beta * direct;
+            }
+
+            let Some(bs) = bsdf.sample(n, wo, u_lobe, u_bsdf) else {
+                break;
+            };
+            if !usable(bs.wi) {
+                break;
+            }
+            beta *= bs.f * (bs.wi.dot(n) / bs.pdf);
+            if !beta.is_finite() || beta == Vec3::ZERO {
+                break;
+            }
+            if depth >= RR_DEPTH {
+                let q = beta.max_element().min(0.95);
+                if u_rr >= q {
+                    break;
+                }
+                beta /= q;
+            }
+            prev_pdf = Some(bs.pdf);
+            o = origin_to(bs.wi);
+            d = bs.wi;
+            depth += 1;
+        }
+        out
+    }
+}

@@ -1,0 +1,239 @@
+//! Lights for next-event estimation.
+//!
+//! - Delta lights (point, spot, directional) from the scene's OpenGL lights. A light of diffuse
+//!   colour `I` acts on the diffuse lobe with incident `π·I·att(d)·spot` (so a Lambertian point
+//!   shows exactly OpenGL's `K_d·I·att(d)·cosθ`), and its specular colour acts on the specular
+//!   lobe the same way. All delta lights are evaluated at every vertex (OpenGL has at most
+//!   eight), with no shadow ray when a light cannot contribute (behind the surface, outside the
+//!   spot cone, zero colour).
+//! - Area lights: every emissive triangle, chosen with probability proportional to its power
+//!   (`area · π · luminance(E)` per emitting side), sampled uniformly by area.
+
+use std::f32::consts::PI;
+
+use glam::{Mat4, Vec3};
+
+use super::geometry::{Geometry, Surface};
+use crate::scene::{Attenuation, LightKind, Scene};
+
+pub fn luminance(c: Vec3) -> f32 {
+    c.dot(Vec3::new(0.2126, 0.7152, 0.0722))
+}
+
+#[derive(Debug, Clone)]
+pub enum DeltaKind {
+    Point {
+        position: Vec3,
+        attenuation: Attenuation,
+        /// `(direction, cos cutoff, exponent)` for spots.
+        spot: Option<(Vec3, f32, f32)>,
+    },
+    /// `direction` points towards the light.
+    Directional { direction: Vec3 },
+}
+
+#[derive(Debug, Clone)]
+pub struct DeltaLight {
+    pub kind: DeltaKind,
+    /// `π·I_d` and `π·I_s`.
+    pub diffuse: Vec3,
+    pub specular: Vec3,
+    pub ambient: Vec3,
+}
+
+/// What a delta light delivers to a point: direction, distance (infinite for directional
+/// lights) and incident strength for the diffuse and specular lobes.
+pub struct Incident {
+    pub wi: Vec3,
+    pub dist: f32,
+    pub diffuse: Vec3,
+    pub specular: Vec3,
+}
+
+impl DeltaLight {
+    /// OpenGL's distance and spot factor towards `p`, and the direction to the light.
+    pub fn factor(&self, p: Vec3) -> (Vec3, f32, f32) {
+        match &self.kind {
+            DeltaKind::Directional { direction } => (*direction, f32::INFINITY, 1.0),
+            DeltaKind::Point {
+                position,
+                attenuation,
+                spot,
+            } => {
+                let v = *position - p;
+                let d = v.length();
+                if !(d > 0.0) {
+                    return (Vec3::ZERO, 0.0, 0.0);
+                }
+                let wi = v / d;
+                let mut f = attenuation.factor(d);
+                if let Some((dir, cos_cut, exp)) = spot {
+                    let c = (-wi).dot(*dir);
+                    f *= if c < *cos_cut {
+                        0.0
+                    } else {
+                        c.max(0.0).powf(*exp)
+                    };
+                }
+                (wi, d, if f.is_finite() { f.max(0.0) } else { 0.0 })
+            }
+        }
+    }
+
+    pub fn incident(&self, p: Vec3) -> Option<Incident> {
+        let (wi, dist, f) = self.factor(p);
+        (f > 0.0).then(|| Incident {
+            wi,
+            dist,
+            diffuse: self.diffuse * f,
+            specular: self.specular * f,
+        })
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct AreaSample {
+    pub wi: Vec3,
+    /// The sampled point on the light.
+    pub point: Vec3,
+    pub le: Vec3,
+    /// Solid-angle pdf at the shading point, light selection included.
+    pub pdf: f32,
+}
+
+pub struct Lights {
+    pub delta: Vec<DeltaLight>,
+    /// Emissive triangles (BVH indices) and their cumulative selection distribution.
+    emissive: Vec<u32>,
+    cdf: Vec<f32>,
+    /// Selection probability per BVH triangle; empty without emission.
+    select_pdf: Vec<f32>,
+}
+
+impl Lights {
+    pub fn new(scene: &Scene, geometry: &Geometry) -> Self {
+        let view: Mat4 = scene.camera.view();
+        let delta = scene
+            .enabled_lights()
+            .filter(|l| {
+                l.diffuse != Vec3::ZERO || l.specular != Vec3::ZERO || l.ambient != Vec3::ZERO
+            })
+            .map(|l| {
+                let r = l.in_world(view);
+                let kind = match r.kind {
+                    LightKind::Directional { direction } => DeltaKind::Directional { direction },
+                    LightKind::Point { position } => DeltaKind::Point {
+                        position,
+                        attenuation: l.attenuation,
+                        spot: l.spot.is_spot().then(|| {
+                            (
+                                r.spot_direction,
+                                l.spot.cutoff_deg.to_radians().cos(),
+                                l.spot.exponent,
+                            )
+                        }),
+                    },
+                };
+                DeltaLight {
+                    kind,
+                    diffuse: PI * l.diffuse.max(Vec3::ZERO),
+                    specular: PI * l.specular.max(Vec3::ZERO),
+                    ambient: l.ambient,
+                }
+            })
+            .collect();
+        let mut emissive = Vec::new();
+        let mut power = Vec::new();
+        for (i, t) in geometry.tris.iter().enumerate() {
+            let f = &geometry.faces[t.object as usize];
+            let w = t.area * PI * (luminance(f.emit_front) + luminance(f.emit_back));
+            if w > 0.0 && w.is_finite() {
+                emissive.push(i as u32);
+                power.push(w as f64);
+            }
+        }
+        let total: f64 = power.iter().sum();
+        let mut select_pdf = Vec::new();
+        let mut cdf = Vec::with_capacity(power.len());
+        if !emissive.is_empty() {
+            select_pdf = vec![0.0; geometry.tris.len()];
+            let mut acc = 0.0;
+            for (&i, &w) in emissive.iter().zip(&power) {
+                acc += w;
+                cdf.push((acc / total) as f32);
+                select_pdf[i as usize] = (w / total) as f32;
+            }
+        }
+        Self {
+            delta,
+            emissive,
+            cdf,
+            select_pdf,
+        }
+    }
+
+    pub fn has_area(&self) -> bool {
+        !self.emissive.is_empty()
+    }
+
+    /// Picks an emissive triangle (no search with one) and a point on it, as seen from `p`.
+    pub fn sample_area(
+        &self,
+        geo: &Geometry,
+        p: Vec3,
+        u_sel: f32,
+        u: [f32; 2],
+    ) -> Option<AreaSample> {
+        let k = if self.emissive.len() == 1 {
+            0
+        } else {
+            self.cdf
+                .partition_point(|&c| c <= u_sel)
+                .min(self.emissive.len() - 1)
+        };
+        let prim = self.emissive[k];
+        let tri = &geo.tris[prim as usize];
+        let su = u[0].sqrt();
+        let b = [1.0 - su, u[1] * su, 0.0];
+        let b = [b[0], b[1], (1.0 - b[0] - b[1]).max(0.0)];
+        let x = b[0] * tri.p[0] + b[1] * tri.p[1] + b[2] * tri.p[2];
+        let v = x - p;
+        let d2 = v.length_squared();
+        let dist = d2.sqrt();
+        if !(dist > 0.0) {
+            return None;
+        }
+        let wi = v / dist;
+        let cos_l = tri.ng.dot(-wi);
+        let f = &geo.faces[tri.object as usize];
+        let le = if cos_l > 0.0 {
+            f.emit_front
+        } else {
+            f.emit_back
+        };
+        if le == Vec3::ZERO || cos_l == 0.0 {
+            return None;
+        }
+        let pdf = self.select_pdf[prim as usize] / tri.area * d2 / cos_l.abs();
+        (pdf.is_finite() && pdf > 0.0).then_some(AreaSample {
+            wi,
+            point: x,
+            le,
+            pdf,
+        })
+    }
+
+    /// Solid-angle pdf with which [`Lights::sample_area`] would pick the point `s` hit from a
+    /// vertex at distance `s.t` along `dir`.
+    pub fn area_pdf(&self, geo: &Geometry, s: &Surface, dir: Vec3) -> f32 {
+        let Some(&sel) = self.select_pdf.get(s.prim as usize) else {
+            return 0.0;
+        };
+        let tri = &geo.tris[s.prim as usize];
+        let cos_l = tri.ng.dot(dir).abs();
+        if sel == 0.0 || cos_l == 0.0 {
+            return 0.0;
+        }
+        sel / tri.area * s.t * s.t / cos_l
+    }
+}

@@ -1,0 +1,131 @@
+//! Global illumination: a CPU path tracer over an obvhs CWBVH (the only module that imports
+//! obvhs). It reads the same [`Scene`] as the raster path, with the physical reading of OpenGL's
+//! lights and materials written down in `docs/conventions.md`.
+//!
+//! ```no_run
+//! # fn main() -> Result<(), illum::trace::TraceError> {
+//! let scene = illum::scene::Scene::default();
+//! let mut opts = illum::trace::TraceOptions::from_scene(&scene);
+//! opts.spp = 16;
+//! let out = illum::trace::render(&scene, &opts)?;
+//! println!("{} spp in {:?}", out.stats.spp_mean, out.stats.time);
+//! # Ok(()) }
+//! ```
+
+mod accel;
+mod bsdf;
+mod camera;
+mod film;
+mod geometry;
+mod integrator;
+mod lights;
+mod render;
+mod sampler;
+mod triangle;
+
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+pub use accel::{Accel, Hit};
+pub use render::render;
+
+use crate::image::Rendered;
+use crate::scene::Scene;
+
+/// How long and how to render. [`TraceOptions::from_scene`] takes the defaults from
+/// `scene.settings`; rendering stops at the first of `spp`, `time_budget`, `target_error`,
+/// cancellation, or every pixel converged (with `adaptive`).
+#[derive(Debug, Clone)]
+pub struct TraceOptions {
+    /// Samples per pixel to stop at; 0 = no limit (then a time budget or target error is needed).
+    pub spp: u32,
+    pub time_budget: Option<Duration>,
+    /// Stop when the estimated relative standard error of the image mean falls below this.
+    pub target_error: Option<f64>,
+    /// Worker threads; `None` uses every core.
+    pub threads: Option<usize>,
+    pub seed: u64,
+    /// Path segments from the camera: 1 = emitters seen directly, 2 = direct lighting only.
+    pub max_depth: u32,
+    /// Show an indicatif progress bar on stderr.
+    pub progress: bool,
+    /// Clamp each sample's largest channel to this (biased; off by default).
+    pub clamp: Option<f32>,
+    /// Add the local model's ambient terms at the first vertex (a hybrid, non-physical view).
+    pub keep_ambient: bool,
+    /// Set from another thread (Ctrl-C) to stop after the current pass.
+    pub cancel: Option<Arc<AtomicBool>>,
+    /// Adaptive sampling: a pixel stops being sampled once the standard error of its mean
+    /// luminance is below this fraction of its mean (checked from 16 samples on).
+    pub adaptive: Option<f32>,
+}
+
+impl TraceOptions {
+    pub fn from_scene(scene: &Scene) -> Self {
+        let s = &scene.settings;
+        Self {
+            spp: s.samples_per_pixel,
+            time_budget: s.time_budget_s.map(Duration::from_secs_f64),
+            target_error: s.target_error,
+            threads: None,
+            seed: s.seed,
+            max_depth: s.max_depth,
+            progress: false,
+            clamp: None,
+            keep_ambient: false,
+            cancel: None,
+            adaptive: None,
+        }
+    }
+}
+
+/// Why rendering stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    Spp,
+    TimeBudget,
+    TargetError,
+    Cancelled,
+    Converged,
+}
+
+#[derive(Debug, Clone)]
+pub struct TraceStats {
+    pub spp_min: u32,
+    pub spp_max: u32,
+    pub spp_mean: f64,
+    pub passes: u32,
+    /// Wall time of the whole render, BVH build included.
+    pub time: Duration,
+    pub build_time: Duration,
+    pub triangles: usize,
+    pub bvh_bytes: usize,
+    pub rays: u64,
+    pub rays_per_s: f64,
+    pub paths: u64,
+    /// Samples that were NaN or infinite and were dropped.
+    pub dropped_samples: u64,
+    /// Estimated relative standard error of the image's mean luminance.
+    pub rel_error: f64,
+    pub stop: StopReason,
+}
+
+#[derive(Debug, Clone)]
+pub struct TraceOutput {
+    pub rendered: Rendered,
+    pub stats: TraceStats,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum TraceError {
+    #[error("path tracer option `{option}`: {message}")]
+    Invalid {
+        option: &'static str,
+        message: String,
+    },
+    #[error("object '{object}': {message}")]
+    Geometry { object: String, message: String },
+    #[error("path tracer thread pool: {0}")]
+    ThreadPool(#[from] rayon::ThreadPoolBuildError),
+}

@@ -1,0 +1,274 @@
+//! Progressive rendering: passes over row tiles in parallel (rayon), each pass adding samples
+//! `[s₀, s₁)` to every unconverged pixel; stopping checks between passes.
+//!
+//! Pass boundaries fall on powers of two up to 64 spp (so each pass completes a stratified
+//! prefix of the low-discrepancy sequence), then every 64 spp; with a time budget a pass is
+//! shortened to what fits in the time left.
+
+use std::sync::atomic::Ordering;
+use std::time::{Duration, Instant};
+
+use rayon::prelude::*;
+
+use super::camera::Camera;
+use super::film::{Film, Pixel};
+use super::geometry::Geometry;
+use super::integrator::Integrator;
+use super::lights::{Lights, luminance};
+use super::sampler::Sampler;
+use super::{StopReason, TraceError, TraceOptions, TraceOutput, TraceStats};
+use crate::scene::Scene;
+
+/// Rows per parallel work item.
+const TILE_ROWS: usize = 2;
+/// Adaptive sampling decides from this many samples on.
+const ADAPTIVE_MIN_SPP: u32 = 16;
+
+fn validate(scene: &Scene, opts: &TraceOptions) -> Result<(), TraceError> {
+    let bad = |option, message: &str| {
+        Err(TraceError::Invalid {
+            option,
+            message: message.to_string(),
+        })
+    };
+    let s = &scene.settings;
+    if s.width == 0 || s.height == 0 {
+        return bad("width/height", "the image must have at least one pixel");
+    }
+    if opts.max_depth == 0 {
+        return bad(
+            "max_depth",
+            "must be at least 1 (1 = emitters seen directly)",
+        );
+    }
+    if opts.spp == 0 && opts.time_budget.is_none() && opts.target_error.is_none() {
+        return bad(
+            "spp",
+            "0 means no limit: give a time budget or a target error",
+        );
+    }
+    if let Some(c) = opts.clamp
+        && !(c > 0.0)
+    {
+        return bad("clamp", "must be positive");
+    }
+    if let Some(e) = opts.target_error
+        && !(e > 0.0)
+    {
+        return bad("target_error", "must be positive");
+    }
+    if opts.threads == Some(0) {
+        return bad("threads", "must be at least 1");
+    }
+    Ok(())
+}
+
+/// Renders `scene` with global illumination. The BVH is built here, so nothing is spent on the
+/// tracer unless it is asked for.
+pub fn render(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, TraceError> {
+    validate(scene, opts)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads.unwrap_or(0))
+        .build()?;
+    pool.install(|| render_in_pool(scene, opts))
+}
+
+fn next_pass_end(done: u32) -> u32 {
+    if done == 0 {
+        1
+    } else if done < 64 {
+        done * 2
+    } else {
+        done + 64
+    }
+}
+
+fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, TraceError> {
+    let start = Instant::now();
+    let geo = Geometry::new(scene)?;
+    let lights = Lights::new(scene, &geo);
+    let integ = Integrator::new(scene, &geo, &lights, opts.max_depth, opts.keep_ambient);
+    let camera = Camera::new(scene);
+    let (w, h) = (scene.settings.width, scene.settings.height);
+    let alpha_miss = scene.settings.background.w;
+    let mut film = Film::new(w, h);
+    let mut converged = vec![false; film.pixels.len()];
+    let bar = opts.progress.then(|| progress_bar(opts.spp));
+
+    let render_start = Instant::now();
+    let (mut done, mut passes, mut rays, mut paths, mut dropped) = (0u32, 0u32, 0u64, 0u64, 0u64);
+    let stop = loop {
+        let mut end = next_pass_end(done);
+        if opts.spp > 0 {
+            end = end.min(opts.spp);
+        }
+        if let (Some(budget), true) = (opts.time_budget, done > 0) {
+            let left = budget.saturating_sub(start.elapsed()).as_secs_f64();
+            let per_spp = render_start.elapsed().as_secs_f64() / done as f64;
+            let fit = (left / per_spp.max(1e-9)).floor() as u32;
+            if fit == 0 {
+                break StopReason::TimeBudget;
+            }
+            end = end.min(done + fit);
+        }
+        let row = w as usize * TILE_ROWS;
+        let seed = opts.seed;
+        let (r, p, d) = film
+            .pixels
+            .par_chunks_mut(row)
+            .zip(converged.par_chunks(row))
+            .enumerate()
+            .map(|(tile, (px, conv))| {
+                let mut acc = (0u64, 0u64, 0u64);
+                for (k, (pixel, &c)) in px.iter_mut().zip(conv).enumerate() {
+                    if c {
+                        continue;
+                    }
+                    let index = tile * row + k;
+                    let (x, y) = ((index % w as usize) as u32, (index / w as usize) as u32);
+                    for s in done..end {
+                        let (rays, kept) = sample(
+                            &integ,
+                            &camera,
+                            pixel,
+                            [x, y, index as u32, s],
+                            seed,
+                            opts,
+                            alpha_miss,
+                        );
+                        acc.0 += rays as u64;
+                        acc.1 += 1;
+                        acc.2 += (!kept) as u64;
+                    }
+                }
+                acc
+            })
+            .reduce(|| (0, 0, 0), |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2));
+        rays += r;
+        paths += p;
+        dropped += d;
+        done = end;
+        passes += 1;
+        let err = film.relative_error();
+        if let Some(bar) = &bar {
+            let secs = render_start.elapsed().as_secs_f64().max(1e-9);
+            bar.set_position(done as u64);
+            bar.set_message(format!(
+                "{:.1} Mrays/s, error {:.4}",
+                rays as f64 / secs / 1e6,
+                err
+            ));
+        }
+        if let Some(thr) = opts.adaptive
+            && done >= ADAPTIVE_MIN_SPP
+        {
+            mark_converged(&film.pixels, &mut converged, thr);
+        }
+        if opts
+            .cancel
+            .as_ref()
+            .is_some_and(|c| c.load(Ordering::Relaxed))
+        {
+            break StopReason::Cancelled;
+        }
+        if opts.target_error.is_some_and(|t| err <= t) {
+            break StopReason::TargetError;
+        }
+        if opts.spp > 0 && done >= opts.spp {
+            break StopReason::Spp;
+        }
+        if opts.time_budget.is_some_and(|b| start.elapsed() >= b) {
+            break StopReason::TimeBudget;
+        }
+        if converged.iter().all(|&c| c) {
+            break StopReason::Converged;
+        }
+    };
+    if let Some(bar) = bar {
+        bar.finish();
+    }
+    if dropped > 0 {
+        log::warn!("path tracer dropped {dropped} NaN/Inf samples");
+    }
+    let (spp_min, spp_max, spp_mean) = film.spp_range();
+    let time = start.elapsed();
+    let trace_secs = render_start.elapsed().as_secs_f64().max(1e-9);
+    Ok(TraceOutput {
+        rendered: film.to_rendered(),
+        stats: TraceStats {
+            spp_min,
+            spp_max,
+            spp_mean,
+            passes,
+            time,
+            build_time: geo.accel.build_time,
+            triangles: geo.accel.triangle_count(),
+            bvh_bytes: geo.accel.memory_bytes(),
+            rays,
+            rays_per_s: rays as f64 / trace_secs,
+            paths,
+            dropped_samples: dropped,
+            rel_error: film.relative_error(),
+            stop,
+        },
+    })
+}
+
+/// Traces sample `s` of the pixel at `(x, y)` (linear index `index`) into `pixel`; returns the
+/// rays cast and whether the sample was finite (and kept).
+fn sample(
+    integ: &Integrator,
+    camera: &Camera,
+    pixel: &mut Pixel,
+    [x, y, index, s]: [u32; 4],
+    seed: u64,
+    opts: &TraceOptions,
+    alpha_miss: f32,
+) -> (u32, bool) {
+    let mut sampler = Sampler::new(index, s, seed);
+    let (o, d) = camera.ray(x, y, sampler.next_2d());
+    let mut ps = integ.trace(o, d, &mut sampler);
+    let finite = ps.radiance.is_finite() && ps.direct.is_finite();
+    if !finite {
+        return (ps.rays, false);
+    }
+    if let Some(c) = opts.clamp {
+        let m = ps.radiance.max_element();
+        if m > c {
+            let k = c / m;
+            ps.radiance *= k;
+            ps.direct *= k;
+        }
+    }
+    pixel.add(&ps, alpha_miss);
+    (ps.rays, true)
+}
+
+fn mark_converged(pixels: &[Pixel], converged: &mut [bool], threshold: f32) {
+    for (p, c) in pixels.iter().zip(converged.iter_mut()) {
+        if *c {
+            continue;
+        }
+        let m = p.mean();
+        let mean = luminance(glam::Vec3::new(m[0] as f32, m[1] as f32, m[2] as f32)) as f64;
+        let se = p.lum_variance_of_mean().sqrt();
+        *c = se <= threshold as f64 * mean.max(1e-3);
+    }
+}
+
+fn progress_bar(spp: u32) -> indicatif::ProgressBar {
+    let bar = if spp > 0 {
+        indicatif::ProgressBar::new(spp as u64)
+    } else {
+        indicatif::ProgressBar::new_spinner()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} spp  {msg}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    bar.enable_steady_tick(Duration::from_millis(200));
+    bar
+}

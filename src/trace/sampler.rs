@@ -1,0 +1,147 @@
+//! Low-discrepancy samples: Owen-scrambled, index-shuffled Sobol (0,2)-sequences in every pair of
+//! dimensions ("padding"), after Burley, "Practical Hash-based Owen Scrambling" (JCGT 2020,
+//! <https://jcgt.org/published/0009/04/01/>), the scheme behind pbrt-v4's padded Sobol sampler.
+//!
+//! Each draw depends only on (pixel, sample index, dimension, seed), never on thread or tile
+//! order, so images are bit-identical for any thread count. Any prefix of `2^k` samples of a
+//! pixel is stratified in each 2D projection, so error falls faster than `1/√spp` where the
+//! integrand is smooth.
+
+/// Van der Corput (Sobol dimension 0) as a 32-bit fraction.
+#[inline(always)]
+fn sobol0(i: u32) -> u32 {
+    i.reverse_bits()
+}
+
+/// Sobol dimension 1: direction numbers `v₀ = 2³¹`, `vₖ₊₁ = vₖ ^ (vₖ >> 1)`.
+#[inline(always)]
+fn sobol1(mut i: u32) -> u32 {
+    let mut v = 1u32 << 31;
+    let mut r = 0;
+    while i != 0 {
+        if i & 1 != 0 {
+            r ^= v;
+        }
+        i >>= 1;
+        v ^= v >> 1;
+    }
+    r
+}
+
+/// Laine–Karras style hash permutation: scrambles higher bits depending only on lower ones.
+#[inline(always)]
+fn laine_karras(mut x: u32, seed: u32) -> u32 {
+    x = x.wrapping_add(seed);
+    x ^= x.wrapping_mul(0x6c50_b47c);
+    x ^= x.wrapping_mul(0xb82f_1e52);
+    x ^= x.wrapping_mul(0xc7af_e638);
+    x ^= x.wrapping_mul(0x8d22_f6e6);
+    x
+}
+
+/// Owen scrambling of a 32-bit fraction (nested uniform scramble).
+#[inline(always)]
+fn owen(x: u32, seed: u32) -> u32 {
+    laine_karras(x.reverse_bits(), seed).reverse_bits()
+}
+
+/// A 32-bit integer hash (Wellons' lowbias32).
+#[inline(always)]
+pub fn hash(mut x: u32) -> u32 {
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x21f0_aaad);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x735a_2d97);
+    x ^= x >> 15;
+    x
+}
+
+#[inline(always)]
+fn hash2(a: u32, b: u32) -> u32 {
+    hash(a ^ hash(b).wrapping_add(0x9e37_79b9))
+}
+
+#[inline(always)]
+fn to_unit(x: u32) -> f32 {
+    // 24 bits so the result is strictly below 1.
+    (x >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
+}
+
+/// The sample stream of one (pixel, sample index): each call takes the next dimension.
+#[derive(Debug, Clone)]
+pub struct Sampler {
+    pixel_seed: u32,
+    index: u32,
+    dim: u32,
+}
+
+impl Sampler {
+    /// `pixel` is the pixel's linear index; `seed` the render's seed.
+    pub fn new(pixel: u32, index: u32, seed: u64) -> Self {
+        let s = hash2((seed as u32) ^ hash((seed >> 32) as u32), pixel);
+        Self {
+            pixel_seed: s,
+            index,
+            dim: 0,
+        }
+    }
+
+    fn next_seed(&mut self) -> u32 {
+        let s = hash2(self.pixel_seed, self.dim);
+        self.dim += 1;
+        s
+    }
+
+    /// A point of a shuffled, Owen-scrambled Sobol (0,2)-sequence in `[0,1)²`.
+    pub fn next_2d(&mut self) -> [f32; 2] {
+        let s = self.next_seed();
+        let i = owen(self.index, s);
+        [
+            to_unit(owen(sobol0(i), hash(s ^ 0x5bd1_e995))),
+            to_unit(owen(sobol1(i), hash(s ^ 0x68e3_1da4))),
+        ]
+    }
+
+    /// A shuffled, Owen-scrambled van der Corput point in `[0,1)`.
+    pub fn next_1d(&mut self) -> f32 {
+        let s = self.next_seed();
+        let i = owen(self.index, s);
+        to_unit(owen(sobol0(i), hash(s ^ 0x1b87_3593)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sobol_first_points() {
+        let xs: Vec<u32> = (0..4).map(sobol1).collect();
+        assert_eq!(xs, vec![0, 1 << 31, 3 << 30, 1 << 30]);
+    }
+
+    #[test]
+    fn power_of_two_prefixes_are_stratified() {
+        // 16 samples of one pixel: exactly one in each 4x4 cell (a (0,2)-net stays one when
+        // Owen-scrambled and its index shuffled).
+        for pixel in [0, 7, 12345] {
+            let mut cells = [0u32; 16];
+            for i in 0..16 {
+                let mut s = Sampler::new(pixel, i, 3);
+                s.next_1d();
+                let [x, y] = s.next_2d();
+                cells[(x * 4.0) as usize * 4 + (y * 4.0) as usize] += 1;
+            }
+            assert!(cells.iter().all(|&c| c == 1), "{cells:?}");
+        }
+    }
+
+    #[test]
+    fn depends_only_on_pixel_index_and_seed() {
+        let a = Sampler::new(5, 9, 1).next_2d();
+        let b = Sampler::new(5, 9, 1).next_2d();
+        let c = Sampler::new(5, 9, 2).next_2d();
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+    }
+}

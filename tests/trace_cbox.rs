@@ -1,0 +1,79 @@
+//! The Cornell box against Mitsuba 3's 32768-spp reference (tests/data/cbox-area): the image
+//! mean agrees, the error falls at least as fast as 1/√spp, and a per-pixel Z-test against the
+//! reference passes (Mitsuba's own render test: Šidák-corrected, ≥ 99.75 % of pixels).
+
+mod common;
+
+use common::*;
+use illum::trace::{TraceOptions, TraceOutput, render};
+
+/// The reference's own noise per pixel (shared/refs/gi/README.md).
+const REFERENCE_SIGMA: f64 = 0.0011;
+
+fn render_cbox(spp: u32) -> TraceOutput {
+    let scene = cbox_scene(256);
+    let mut opts = TraceOptions::from_scene(&scene);
+    opts.spp = spp;
+    render(&scene, &opts).expect("render")
+}
+
+#[test]
+fn error_falls_at_least_as_fast_as_inverse_sqrt_spp_and_mean_agrees() {
+    let reference = cbox_reference();
+    let e4 = rmse(&render_cbox(4).rendered.color, &reference);
+    let out = render_cbox(16);
+    let e16 = rmse(&out.rendered.color, &reference);
+    // Independent samples give a ratio of 2 (= √(16/4)); stratified samples do better. The 5 %
+    // allows for the noise of the RMSE itself.
+    assert!(
+        e4 / e16 >= 2.0 * 0.95,
+        "RMSE {e4} at 4 spp, {e16} at 16 spp"
+    );
+    let (m, r) = (mean_rgb(&out.rendered.color), mean_rgb(&reference));
+    for c in 0..3 {
+        assert!(
+            (m[c] / r[c] - 1.0).abs() < 0.01,
+            "mean {m} vs reference {r}"
+        );
+    }
+    assert_eq!(out.stats.dropped_samples, 0);
+}
+
+/// Two-sided p-value of a standard normal deviate.
+fn p_value(z: f64) -> f64 {
+    // erfc via Abramowitz & Stegun 7.1.26 (|error| < 1.5e-7), enough for a threshold test.
+    let x = z.abs() / std::f64::consts::SQRT_2;
+    let t = 1.0 / (1.0 + 0.327_591_1 * x);
+    let poly = t
+        * (0.254_829_592
+            + t * (-0.284_496_736
+                + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    poly * (-x * x).exp()
+}
+
+#[test]
+fn per_pixel_z_test_against_the_reference_passes() {
+    let reference = cbox_reference();
+    let out = render_cbox(32);
+    let img = &out.rendered.color;
+    let var = out
+        .rendered
+        .layers
+        .iter()
+        .find(|l| l.name == "variance")
+        .expect("variance layer");
+    let n = img.pixels.len();
+    // Šidák correction of α = 0.01 over every pixel and channel tested.
+    let alpha = 1.0 - (1.0 - 0.01f64).powf(1.0 / (3 * n) as f64);
+    let mut pass = 0;
+    for i in 0..n {
+        let ok = (0..3).all(|c| {
+            let d = (img.pixels[i][c] - reference.pixels[i][c]) as f64;
+            let v = var.data[3 * i + c] as f64 + REFERENCE_SIGMA * REFERENCE_SIGMA;
+            p_value(d / v.sqrt()) > alpha
+        });
+        pass += ok as usize;
+    }
+    let frac = pass as f64 / n as f64;
+    assert!(frac >= 0.9975, "{:.3} % of pixels pass", 100.0 * frac);
+}
