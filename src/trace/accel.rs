@@ -5,7 +5,8 @@
 //! Robustness at any scene scale: obvhs's node test clamps `t` below at a fixed `1e-4` and
 //! inverts direction components below `f32::EPSILON` to a finite value. Both would cull real
 //! hits in tiny scenes or for axis-parallel rays, so the BVH lives in a frame scaled by a power
-//! of two (exact in floating point) that brings the scene to about 2¹⁶ units, node boxes are
+//! of two (exact in floating point) that brings the scene to about 16 units (so `1e-4` is
+//! 6·10⁻⁶ of its size, and obvhs's debug validation, absolute to 1e-5, holds), node boxes are
 //! built from triangle bounds padded by a few ulps, and inverse directions are formed here.
 
 use std::time::{Duration, Instant};
@@ -17,9 +18,9 @@ use obvhs::{
 
 use super::triangle::{RayFrame, intersect};
 
-/// Scene extent that the BVH frame is scaled to (about 2¹⁶): far above obvhs's fixed `1e-4`
-/// node epsilon, far below overflow.
-const TARGET_EXTENT_LOG2: i32 = 16;
+/// Scene extent that the BVH frame is scaled to (2⁴): large against obvhs's fixed `1e-4` node
+/// epsilon, small enough for its debug validation's absolute 1e-5 tolerance.
+const TARGET_EXTENT_LOG2: i32 = 4;
 
 /// A closest hit: the (reordered) triangle index, the world-space distance and barycentrics.
 #[derive(Debug, Clone, Copy, PartialEq)]
