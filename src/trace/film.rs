@@ -85,8 +85,12 @@ impl Film {
     }
 
     /// Relative standard error of the image's mean luminance:
-    /// `sqrt(Σ Var(pixel mean)) / N / mean` (pixels are independent).
+    /// `sqrt(Σ Var(pixel mean)) / N / mean` (pixels are independent); infinite (unknown) while
+    /// some pixel has fewer than two samples.
     pub fn relative_error(&self) -> f64 {
+        if self.pixels.iter().any(|p| p.count < 2) {
+            return f64::INFINITY;
+        }
         let n = self.pixels.len() as f64;
         let (mut mean, mut var) = (0.0, 0.0);
         let w = [0.2126, 0.7152, 0.0722];
