@@ -6,3 +6,4 @@ pub mod image;
 pub mod raster;
 pub mod scene;
 pub mod shading;
+pub mod trace;
