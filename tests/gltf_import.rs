@@ -518,3 +518,13 @@ fn broken_containers_are_rejected() {
     let err = load_edited(|j| j["buffers"][0]["uri"] = json!("data:;base64,@@@@")).unwrap_err();
     assert!(err.to_string().contains("buffers[0].uri"), "{err}");
 }
+
+#[test]
+fn dangling_position_accessor_is_an_error_not_a_panic() {
+    // gltf-json 1.4.1's own validation would index out of bounds here.
+    let (field, message) = invalid_field(load_edited(|j| {
+        j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = json!(4294967295u64);
+    }));
+    assert_eq!(field, "meshes[0].primitives[0].attributes.POSITION");
+    assert!(message.contains("does not exist"), "{message}");
+}

@@ -27,10 +27,12 @@ pub(super) fn parse(path: &Path, bytes: &[u8]) -> Result<Document, SceneError> {
     } else {
         (bytes, None)
     };
-    let gltf = gltf::Gltf::from_slice(json).map_err(|e| gltf_error(path, e.to_string()))?;
+    let root = gltf::json::Root::from_slice(json).map_err(|e| gltf_error(path, e.to_string()))?;
+    check_position_indices(path, &root)?;
+    let gltf = gltf::Document::from_json(root).map_err(|e| gltf_error(path, e.to_string()))?;
     let base = path.parent().unwrap_or(Path::new("."));
     let mut buffers = Vec::new();
-    for buffer in gltf.document.buffers() {
+    for buffer in gltf.buffers() {
         let field = format!("buffers[{}]", buffer.index());
         let data = match buffer.source() {
             gltf::buffer::Source::Bin => blob
@@ -51,10 +53,30 @@ pub(super) fn parse(path: &Path, bytes: &[u8]) -> Result<Document, SceneError> {
         }
         buffers.push(data);
     }
-    Ok(Document {
-        gltf: gltf.document,
-        buffers,
-    })
+    Ok(Document { gltf, buffers })
+}
+
+/// gltf-json 1.4.1's validation indexes `accessors` with each primitive's POSITION index before
+/// checking it (a panic on a dangling index), so we check those indices first.
+fn check_position_indices(path: &Path, root: &gltf::json::Root) -> Result<(), SceneError> {
+    use gltf::json::validation::Checked;
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            let position = primitive
+                .attributes
+                .get(&Checked::Valid(gltf::Semantic::Positions));
+            if let Some(index) = position
+                && index.value() >= root.accessors.len()
+            {
+                return Err(invalid(
+                    path,
+                    &format!("meshes[{m}].primitives[{p}].attributes.POSITION"),
+                    format!("accessor {} does not exist", index.value()),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn gltf_error(path: &Path, message: impl Into<String>) -> SceneError {
