@@ -528,3 +528,19 @@ fn dangling_position_accessor_is_an_error_not_a_panic() {
     assert_eq!(field, "meshes[0].primitives[0].attributes.POSITION");
     assert!(message.contains("does not exist"), "{message}");
 }
+
+#[test]
+fn required_unknown_extension_is_rejected() {
+    let err = load_edited(|j| j["extensionsRequired"] = json!(["KHR_draco_mesh_compression"]))
+        .unwrap_err();
+    assert!(matches!(err, SceneError::Gltf { .. }), "{err}");
+    assert!(err.to_string().contains("extensionsRequired"), "{err}");
+}
+
+#[test]
+fn light_range_is_ignored_not_applied() {
+    // The base file's point light has range 10; at any distance the factor is still 1/d².
+    let scene = base();
+    let light = &scene.lights[0];
+    assert_eq!(light.attenuation.factor(20.0), 1.0 / 400.0);
+}
