@@ -21,7 +21,7 @@ fn base_glb() -> Vec<u8> {
     let bin = decode(uri.split_once(";base64,").unwrap().1);
     json["buffers"][0] = json!({"byteLength": bin.len()});
     let mut j = serde_json::to_vec(&json).unwrap();
-    while j.len() % 4 != 0 {
+    while !j.len().is_multiple_of(4) {
         j.push(b' ');
     }
     let mut out = Vec::new();

@@ -257,11 +257,11 @@ fn missing_normals_are_flat_and_missing_material_is_opengl_default() {
 /// A minimal GLB writer: header, JSON chunk padded with spaces, BIN chunk padded with zeros.
 fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
     let mut j = serde_json::to_vec(json).unwrap();
-    while j.len() % 4 != 0 {
+    while !j.len().is_multiple_of(4) {
         j.push(b' ');
     }
     let mut b = bin.to_vec();
-    while b.len() % 4 != 0 {
+    while !b.len().is_multiple_of(4) {
         b.push(0);
     }
     let total = 12 + 8 + j.len() + 8 + b.len();
