@@ -544,3 +544,56 @@ fn light_range_is_ignored_not_applied() {
     let light = &scene.lights[0];
     assert_eq!(light.attenuation.factor(20.0), 1.0 / 400.0);
 }
+
+#[test]
+fn lights_inherit_their_parents_transforms() {
+    // Move the spot onto a new node T(0,1,0) under "child" (world T(1,2,1)·S(2)·R_y(90°)):
+    // position (1,2,1) + 2·(0,1,0) = (1,4,1); direction R_y(90°)·(0,0,−1) = (−1,0,0).
+    let scene = load_edited(|j| {
+        j["nodes"][6]["extensions"] = json!({});
+        j["nodes"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!({"name": "held", "translation": [0.0, 1.0, 0.0],
+                         "extensions": {"KHR_lights_punctual": {"light": 1}}}));
+        j["nodes"][1]["children"] = json!([3, 9]);
+    })
+    .unwrap();
+    let spot = scene.lights.iter().find(|l| l.is_spot()).unwrap();
+    assert!(
+        close(spot.position.truncate(), Vec3::new(1.0, 4.0, 1.0), 1e-5),
+        "{}",
+        spot.position
+    );
+    assert!(
+        close(spot.spot.direction, Vec3::NEG_X, 1e-5),
+        "{}",
+        spot.spot.direction
+    );
+}
+
+#[test]
+fn textures_are_ignored_and_factors_kept() {
+    let scene = load_edited(|j| {
+        j["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = json!({"index": 0});
+        j["textures"] = json!([{"source": 0}]);
+        j["images"] = json!([{"uri": "not_there.png"}]);
+    })
+    .unwrap();
+    let m = &object(&scene, "child").material.front;
+    assert!(close(m.diffuse, Vec3::new(0.75, 0.5745, 0.252), 1e-6));
+}
+
+#[test]
+fn roughness_one_gives_shininess_zero() {
+    use illum::scene::gltf_import::{pbr_to_phong, shininess_from_roughness};
+    assert_eq!(shininess_from_roughness(1.0), 0.0);
+    // roughness 0.5 → α = 0.25 → n = 30; roughness √0.1 → α = 0.1 → n = 198.
+    assert!((shininess_from_roughness(0.5) - 30.0).abs() < 1e-4);
+    assert!((shininess_from_roughness(0.1f32.sqrt()) - 198.0).abs() < 1e-2);
+    let m = pbr_to_phong(Vec3::new(0.5, 0.5, 0.5), 0.0, 1.0, Vec3::ZERO, 1.0);
+    assert_eq!(
+        (m.diffuse, m.specular, m.shininess),
+        (Vec3::splat(0.5), Vec3::splat(0.04), 0.0)
+    );
+}
