@@ -3,53 +3,26 @@
 //! JSON with values swapped for hostile ones (so they pass the JSON parser and reach the
 //! importer). Case counts are modest for 2-core CI.
 
-use std::path::{Path, PathBuf};
+mod gltf_support;
 
+use std::path::PathBuf;
+
+use gltf_support::{base64_decode, data, glb};
 use illum::scene::load_gltf;
 use proptest::prelude::*;
 use serde_json::{Value, json};
 
 fn base_json() -> String {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gltf/lights_camera.gltf");
-    std::fs::read_to_string(path).unwrap()
+    std::fs::read_to_string(data("lights_camera.gltf")).unwrap()
 }
 
 /// A valid GLB: the base document's JSON with its buffer moved into the BIN chunk.
 fn base_glb() -> Vec<u8> {
     let mut json: Value = serde_json::from_str(&base_json()).unwrap();
     let uri = json["buffers"][0]["uri"].as_str().unwrap().to_string();
-    let bin = decode(uri.split_once(";base64,").unwrap().1);
+    let bin = base64_decode(uri.split_once(";base64,").unwrap().1);
     json["buffers"][0] = json!({"byteLength": bin.len()});
-    let mut j = serde_json::to_vec(&json).unwrap();
-    while !j.len().is_multiple_of(4) {
-        j.push(b' ');
-    }
-    let mut out = Vec::new();
-    out.extend(b"glTF");
-    out.extend(2u32.to_le_bytes());
-    out.extend(((12 + 8 + j.len() + 8 + bin.len()) as u32).to_le_bytes());
-    out.extend((j.len() as u32).to_le_bytes());
-    out.extend(b"JSON");
-    out.extend(j);
-    out.extend((bin.len() as u32).to_le_bytes());
-    out.extend(b"BIN\0");
-    out.extend(bin);
-    out
-}
-
-fn decode(s: &str) -> Vec<u8> {
-    let alphabet = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let bits: Vec<u32> = s
-        .bytes()
-        .filter(|&c| c != b'=')
-        .map(|c| alphabet.iter().position(|&a| a == c).unwrap() as u32)
-        .collect();
-    let mut out = Vec::new();
-    for chunk in bits.chunks(4) {
-        let n = chunk.iter().fold(0u32, |acc, v| (acc << 6) | v) << (6 * (4 - chunk.len()));
-        out.extend(&n.to_be_bytes()[1..chunk.len()]);
-    }
-    out
+    glb(&json, &bin)
 }
 
 /// Writes `bytes` to a fresh temporary file named `name` and loads it; the result is dropped,

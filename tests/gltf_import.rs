@@ -1,35 +1,16 @@
 //! glTF import checked against the numbers written in hand-made files (tests/data/gltf/), not
 //! against the importer's own output. Expected values are worked out in the comments.
 
-use std::path::{Path, PathBuf};
+mod gltf_support;
+
 use std::sync::Arc;
 
 use glam::{Mat4, Vec2, Vec3, Vec4};
 use illum::scene::gltf_import::{gltf_spot_falloff, spot_exponent};
-use illum::scene::{Camera, Scene, SceneError, load_gltf};
+use illum::scene::{Camera, load_gltf};
 use serde_json::{Value, json};
 
-fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/gltf")
-        .join(name)
-}
-
-fn base() -> Scene {
-    load_gltf(&data("lights_camera.gltf")).expect("lights_camera.gltf loads")
-}
-
-fn close(a: Vec3, b: Vec3, eps: f32) -> bool {
-    (a - b).abs().max_element() < eps
-}
-
-fn object<'a>(scene: &'a Scene, name: &str) -> &'a illum::scene::Object {
-    scene
-        .objects
-        .iter()
-        .find(|o| o.name == name)
-        .unwrap_or_else(|| panic!("no object {name}"))
-}
+use gltf_support::*;
 
 #[test]
 fn point_light_candela_becomes_watts_per_steradian() {
@@ -254,66 +235,6 @@ fn missing_normals_are_flat_and_missing_material_is_opengl_default() {
     assert_eq!(flat.material, illum::scene::FacedMaterial::default());
 }
 
-/// A minimal GLB writer: header, JSON chunk padded with spaces, BIN chunk padded with zeros.
-fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
-    let mut j = serde_json::to_vec(json).unwrap();
-    while !j.len().is_multiple_of(4) {
-        j.push(b' ');
-    }
-    let mut b = bin.to_vec();
-    while !b.len().is_multiple_of(4) {
-        b.push(0);
-    }
-    let total = 12 + 8 + j.len() + 8 + b.len();
-    let mut out = Vec::new();
-    out.extend(b"glTF");
-    out.extend(2u32.to_le_bytes());
-    out.extend((total as u32).to_le_bytes());
-    out.extend((j.len() as u32).to_le_bytes());
-    out.extend(b"JSON");
-    out.extend(j);
-    out.extend((b.len() as u32).to_le_bytes());
-    out.extend(b"BIN\0");
-    out.extend(b);
-    out
-}
-
-/// A unit quad as a triangle strip with u8 indices, an orthographic camera, a mirror material.
-fn quad_glb() -> Vec<u8> {
-    let mut bin = Vec::new();
-    for v in [
-        0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0,
-    ] {
-        bin.extend(v.to_le_bytes());
-    }
-    bin.extend([0u8, 1, 2, 3]);
-    let json = json!({
-        "asset": {"version": "2.0"},
-        "scenes": [{"nodes": [0, 1]}],
-        "nodes": [
-            {"name": "quad", "mesh": 0,
-             "matrix": [2.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 4.0, 5.0, 6.0, 1.0]},
-            {"name": "ortho", "camera": 0, "translation": [0.0, 0.0, 3.0]}
-        ],
-        "cameras": [{"type": "orthographic",
-                     "orthographic": {"xmag": 2.0, "ymag": 1.0, "znear": 0.5, "zfar": 10.0}}],
-        "materials": [{"pbrMetallicRoughness":
-            {"baseColorFactor": [0.9, 0.9, 0.9, 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.0}}],
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "mode": 5, "material": 0}]}],
-        "accessors": [
-            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
-             "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0]},
-            {"bufferView": 1, "componentType": 5121, "count": 4, "type": "SCALAR"}
-        ],
-        "bufferViews": [
-            {"buffer": 0, "byteOffset": 0, "byteLength": 48},
-            {"buffer": 0, "byteOffset": 48, "byteLength": 4}
-        ],
-        "buffers": [{"byteLength": 52}]
-    });
-    glb(&json, &bin)
-}
-
 #[test]
 fn glb_with_strip_matrix_and_orthographic_camera() {
     let dir = tempfile::tempdir().unwrap();
@@ -364,177 +285,6 @@ fn external_buffer_resolves_next_to_the_file() {
     std::fs::write(&path, serde_json::to_vec(&json).unwrap()).unwrap();
     let scene = load_gltf(&path).unwrap();
     assert_eq!(object(&scene, "child").mesh.positions[1], Vec3::X);
-}
-
-/// Test-side base64 decoder (RFC 4648), independent of the importer's.
-fn base64_decode(s: &str) -> Vec<u8> {
-    let alphabet = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let vals: Vec<u32> = s
-        .bytes()
-        .filter(|&c| c != b'=')
-        .map(|c| alphabet.iter().position(|&a| a == c).unwrap() as u32)
-        .collect();
-    let mut out = Vec::new();
-    for chunk in vals.chunks(4) {
-        let n = chunk.iter().fold(0u32, |acc, v| (acc << 6) | v) << (6 * (4 - chunk.len()));
-        let bytes = n.to_be_bytes();
-        out.extend(&bytes[1..chunk.len()]);
-    }
-    out
-}
-
-/// Writes the base file with `edit` applied and loads it.
-fn load_edited(edit: impl FnOnce(&mut Value)) -> Result<Scene, SceneError> {
-    let mut json: Value =
-        serde_json::from_str(&std::fs::read_to_string(data("lights_camera.gltf")).unwrap())
-            .unwrap();
-    edit(&mut json);
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("edited.gltf");
-    std::fs::write(&path, serde_json::to_vec(&json).unwrap()).unwrap();
-    load_gltf(&path)
-}
-
-fn invalid_field(result: Result<Scene, SceneError>) -> (String, String) {
-    match result {
-        Err(SceneError::Invalid {
-            path,
-            field,
-            message,
-        }) => {
-            assert!(path.ends_with("edited.gltf"), "{}", path.display());
-            (field, message)
-        }
-        other => panic!("expected SceneError::Invalid, got {other:?}"),
-    }
-}
-
-#[test]
-fn index_out_of_range_is_rejected() {
-    let (field, message) = invalid_field(load_edited(|j| {
-        j["accessors"].as_array_mut().unwrap().push(json!(
-            {"bufferView": 0, "componentType": 5126, "count": 2, "type": "VEC3",
-             "min": [0.0, 0.0, 0.0], "max": [1.0, 0.0, 0.0]}));
-        j["meshes"][2]["primitives"][0]["attributes"]["POSITION"] = json!(4);
-    }));
-    assert_eq!(field, "meshes[2].primitives[0].indices");
-    assert!(
-        message.contains("index 2 is 2") && message.contains("only 2 vertices"),
-        "{message}"
-    );
-}
-
-#[test]
-fn wrong_accessor_type_is_rejected() {
-    let (field, message) = invalid_field(load_edited(|j| {
-        j["accessors"]
-            .as_array_mut()
-            .unwrap()
-            .push(json!({"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC2"}));
-        j["meshes"][2]["primitives"][0]["attributes"]["NORMAL"] = json!(4);
-    }));
-    assert_eq!(
-        field,
-        "meshes[2].primitives[0].attributes.NORMAL (accessor 4)"
-    );
-    assert!(message.contains("expected Vec3"), "{message}");
-    // Texture coordinates as plain (not normalised) integers have no meaning.
-    let (field, message) = invalid_field(load_edited(|j| {
-        j["accessors"]
-            .as_array_mut()
-            .unwrap()
-            .push(json!({"bufferView": 2, "componentType": 5123, "count": 3, "type": "VEC2"}));
-        j["meshes"][2]["primitives"][0]["attributes"]["TEXCOORD_0"] = json!(4);
-    }));
-    assert_eq!(
-        field,
-        "meshes[2].primitives[0].attributes.TEXCOORD_0 (accessor 4)"
-    );
-    assert!(message.contains("U16"), "{message}");
-}
-
-#[test]
-fn accessor_overrunning_its_view_is_rejected() {
-    let (field, message) = invalid_field(load_edited(|j| {
-        j["accessors"][3]["count"] = json!(30);
-    }));
-    assert_eq!(field, "meshes[0].primitives[0].indices (accessor 3)");
-    assert!(message.contains("overrun"), "{message}");
-}
-
-#[test]
-fn malformed_extras_are_rejected() {
-    let (field, message) = invalid_field(load_edited(|j| {
-        j["materials"][1]["extras"]["illum"]["diffuse"] = json!([1.0, 2.0]);
-    }));
-    assert_eq!(field, "materials[1].extras.illum");
-    assert!(message.contains("length 2"), "{message}");
-    let (_, message) = invalid_field(load_edited(|j| {
-        j["materials"][1]["extras"]["illum"]["shinyness"] = json!(3.0);
-    }));
-    assert!(message.contains("shinyness"), "{message}");
-    let (field, _) = invalid_field(load_edited(|j| {
-        j["materials"][1]["extras"]["illum"]["shininess"] = json!(-1.0);
-    }));
-    assert_eq!(field, "materials[1].extras.illum.shininess");
-    // Other tools' extras are not ours to judge.
-    assert!(load_edited(|j| j["materials"][1]["extras"] = json!({"blender": 1})).is_ok());
-}
-
-#[test]
-fn spot_cone_out_of_range_is_rejected() {
-    let (field, _) = invalid_field(load_edited(|j| {
-        j["extensions"]["KHR_lights_punctual"]["lights"][1]["spot"]["outerConeAngle"] = json!(2.0);
-    }));
-    assert_eq!(field, "KHR_lights_punctual.lights[1].spot.outerConeAngle");
-    let (field, _) = invalid_field(load_edited(|j| {
-        j["extensions"]["KHR_lights_punctual"]["lights"][1]["spot"]["innerConeAngle"] = json!(0.6);
-    }));
-    assert_eq!(field, "KHR_lights_punctual.lights[1].spot.innerConeAngle");
-}
-
-#[test]
-fn node_cycle_is_rejected() {
-    let (field, message) = invalid_field(load_edited(|j| j["nodes"][3]["children"] = json!([0])));
-    assert_eq!(field, "nodes[0]");
-    assert!(message.contains("reached twice"), "{message}");
-}
-
-#[test]
-fn broken_containers_are_rejected() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("short.glb");
-    let mut bytes = quad_glb();
-    bytes.truncate(40);
-    std::fs::write(&path, &bytes).unwrap();
-    let err = load_gltf(&path).unwrap_err();
-    assert!(matches!(err, SceneError::Gltf { .. }), "{err}");
-    assert!(
-        err.to_string().contains("short.glb") && err.to_string().contains("GLB"),
-        "{err}"
-    );
-    let err = load_gltf(&dir.path().join("missing.gltf")).unwrap_err();
-    assert!(matches!(err, SceneError::Io { .. }), "{err}");
-    let err = load_edited(|j| j["buffers"][0]["uri"] = json!("data:;base64,@@@@")).unwrap_err();
-    assert!(err.to_string().contains("buffers[0].uri"), "{err}");
-}
-
-#[test]
-fn dangling_position_accessor_is_an_error_not_a_panic() {
-    // gltf-json 1.4.1's own validation would index out of bounds here.
-    let (field, message) = invalid_field(load_edited(|j| {
-        j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = json!(4294967295u64);
-    }));
-    assert_eq!(field, "meshes[0].primitives[0].attributes.POSITION");
-    assert!(message.contains("does not exist"), "{message}");
-}
-
-#[test]
-fn required_unknown_extension_is_rejected() {
-    let err = load_edited(|j| j["extensionsRequired"] = json!(["KHR_draco_mesh_compression"]))
-        .unwrap_err();
-    assert!(matches!(err, SceneError::Gltf { .. }), "{err}");
-    assert!(err.to_string().contains("extensionsRequired"), "{err}");
 }
 
 #[test]
