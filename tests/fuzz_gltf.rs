@@ -34,20 +34,22 @@ fn load_bytes(name: &str, bytes: &[u8]) {
     let _ = load_gltf(&path);
 }
 
-/// Every leaf of a JSON value, as a JSON pointer.
-fn leaves(v: &Value, at: String, out: &mut Vec<String>) {
+/// Every value inside a JSON value (objects, arrays and leaves), as JSON pointers.
+fn pointers(v: &Value, at: String, out: &mut Vec<String>) {
     match v {
         Value::Object(map) => {
             for (k, child) in map {
-                leaves(child, format!("{at}/{k}"), out);
+                out.push(format!("{at}/{k}"));
+                pointers(child, format!("{at}/{k}"), out);
             }
         }
         Value::Array(items) => {
             for (i, child) in items.iter().enumerate() {
-                leaves(child, format!("{at}/{i}"), out);
+                out.push(format!("{at}/{i}"));
+                pointers(child, format!("{at}/{i}"), out);
             }
         }
-        _ => out.push(at),
+        _ => {}
     }
 }
 
@@ -135,7 +137,7 @@ proptest! {
         let mut json: Value = serde_json::from_str(&base_json()).unwrap();
         for (at, value) in edits {
             let mut paths = Vec::new();
-            leaves(&json, String::new(), &mut paths);
+            pointers(&json, String::new(), &mut paths);
             if paths.is_empty() {
                 break;
             }

@@ -134,3 +134,14 @@ fn required_unknown_extension_is_rejected() {
     assert!(matches!(err, SceneError::Gltf { .. }), "{err}");
     assert!(err.to_string().contains("extensionsRequired"), "{err}");
 }
+
+#[test]
+fn dangling_light_references_are_errors() {
+    let err = load_edited(|j| j["extensions"] = json!({})).unwrap_err();
+    assert!(err.to_string().contains("nodes[5]"), "{err}");
+    let err = load_edited(|j| {
+        j["nodes"][5]["extensions"]["KHR_lights_punctual"]["light"] = json!(3);
+    })
+    .unwrap_err();
+    assert!(err.to_string().contains("nodes[5]"), "{err}");
+}
