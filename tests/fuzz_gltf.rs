@@ -114,7 +114,10 @@ proptest! {
 
     #[test]
     fn byte_mutated_files_never_panic(
-        edits in proptest::collection::vec((any::<prop::sample::Index>(), any::<u8>(), 0u8..3), 1..8),
+        edits in proptest::collection::vec(
+            (any::<prop::sample::Index>(), any::<u8>(), 0u8..3),
+            1..8,
+        ),
         glb in any::<bool>(),
     ) {
         let mut bytes = if glb { base_glb() } else { base_json().into_bytes() };

@@ -145,7 +145,8 @@ fn node_transforms_compose_down_the_tree() {
         Vec3::new(1.0, 2.0, 1.0),
         1e-5
     ));
-    // grandchild's vertex (1,0,0): (2,0,0) in child → (0,0,−2) + (0,0,−1) → root: (1,2,3) + 2·(0,0,−3).
+    // grandchild's vertex (1,0,0): (2,0,0) in child → (0,0,−2) + (0,0,−1),
+    // then root: (1,2,3) + 2·(0,0,−3).
     let grandchild = object(&scene, "grandchild");
     let p = grandchild.transform.transform_point3(Vec3::X);
     assert!(close(p, Vec3::new(1.0, 2.0, -3.0), 1e-5), "{p}");

@@ -70,14 +70,17 @@ pub fn quad_glb() -> Vec<u8> {
         "scenes": [{"nodes": [0, 1]}],
         "nodes": [
             {"name": "quad", "mesh": 0,
-             "matrix": [2.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 4.0, 5.0, 6.0, 1.0]},
+             "matrix": [2.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0,
+                        0.0, 0.0, 2.0, 0.0, 4.0, 5.0, 6.0, 1.0]},
             {"name": "ortho", "camera": 0, "translation": [0.0, 0.0, 3.0]}
         ],
         "cameras": [{"type": "orthographic",
                      "orthographic": {"xmag": 2.0, "ymag": 1.0, "znear": 0.5, "zfar": 10.0}}],
         "materials": [{"pbrMetallicRoughness":
-            {"baseColorFactor": [0.9, 0.9, 0.9, 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.0}}],
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "mode": 5, "material": 0}]}],
+            {"baseColorFactor": [0.9, 0.9, 0.9, 1.0],
+             "metallicFactor": 1.0, "roughnessFactor": 0.0}}],
+        "meshes": [{"primitives": [
+            {"attributes": {"POSITION": 0}, "indices": 1, "mode": 5, "material": 0}]}],
         "accessors": [
             {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
              "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0]},

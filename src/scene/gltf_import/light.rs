@@ -17,10 +17,11 @@ pub const LUMENS_PER_WATT: f32 = 683.0;
 
 /// OpenGL spot exponent standing in for glTF's smooth inner-to-outer cone falloff.
 ///
-/// glTF's reference falloff is `t²` with `t = clamp((cos θ − cos outer)/(cos inner − cos outer), 0, 1)`;
-/// OpenGL's is `cos^e θ` inside the cutoff. We choose `e` so that both agree at the mid angle
-/// `θm = (inner + outer)/2`: `e = ln(tm²)/ln(cos θm)`. Both are then 1 on the axis, equal at θm,
-/// and small near the outer edge. A hard-edged cone (`inner ≥ outer`) gets `e = 0`.
+/// glTF's reference falloff is `t²` with
+/// `t = clamp((cos θ − cos outer)/(cos inner − cos outer), 0, 1)`; OpenGL's is `cos^e θ` inside
+/// the cutoff. We choose `e` so that both agree at the mid angle `θm = (inner + outer)/2`:
+/// `e = ln(tm²)/ln(cos θm)`. Both are then 1 on the axis, equal at θm, and small near the outer
+/// edge. A hard-edged cone (`inner ≥ outer`) gets `e = 0`.
 pub fn spot_exponent(inner_rad: f32, outer_rad: f32) -> f32 {
     if inner_rad >= outer_rad || outer_rad <= 0.0 {
         return 0.0;

@@ -1,12 +1,13 @@
 //! glTF 2.0 import (`.gltf` with embedded or external buffers, `.glb`) into a [`Scene`].
 //!
 //! What is read: the default scene's node tree (world transforms multiplied down the tree;
-//! nodes sharing a mesh share its [`Mesh`] through `Arc`), triangle primitives (positions,
-//! normals — flat ones generated when missing, as glTF requires — `TEXCOORD_0`, indices; strips
-//! and fans are unrolled), the first camera met in the tree, KHR_lights_punctual lights, and
-//! materials mapped to OpenGL's model ([`material`]), with `extras.illum` for exact values.
-//! What is ignored with a warning: textures, skins, morph targets, animations, vertex colours,
-//! point and line primitives, light `range`. The full mapping is in docs/gltf-mapping.md.
+//! nodes sharing a mesh share its [`Mesh`](super::Mesh) through `Arc`), triangle primitives
+//! (positions, normals — flat ones generated when missing, as glTF requires — `TEXCOORD_0`,
+//! indices; strips and fans are unrolled), the first camera met in the tree,
+//! KHR_lights_punctual lights, and materials mapped to OpenGL's model ([`pbr_to_phong`]), with
+//! `extras.illum` for exact values. What is ignored with a warning: textures, skins, morph
+//! targets, animations, vertex colours, point and line primitives, light `range`. The full
+//! mapping is in docs/gltf-mapping.md.
 
 mod data;
 mod light;

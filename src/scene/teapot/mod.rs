@@ -1,4 +1,5 @@
-//! The Utah teapot, tessellated from Martin Newell's 32 bicubic Bézier patches (see [`data`]).
+//! The Utah teapot, tessellated from Martin Newell's 32 bicubic Bézier patches (the data, with
+//! its origin, is in `teapot/data.rs`).
 //!
 //! [`teapot`] samples each patch on a `(divisions + 1)²` grid, takes positions and analytic
 //! normals from the patch and its derivatives (in `f64`), welds coincident samples within each
@@ -25,8 +26,9 @@ use data::{PATCHES, VERTICES};
 /// Finest tessellation accepted: 64·256² ≈ 4.2 M triangles. Larger requests are clamped.
 pub const MAX_DIVISIONS: u32 = 256;
 
-/// Parts (half-open patch ranges) whose patches meet along shared edges; samples are welded within a part only, so the
-/// handle's end that touches the body at (−2, 0.9, 0) stays a separate vertex with its own normal.
+/// Parts (half-open patch ranges) whose patches meet along shared edges. Samples are welded
+/// within a part only, so the handle's end that touches the body at (−2, 0.9, 0) stays a
+/// separate vertex with its own normal.
 const PARTS: [&[(usize, usize)]; 4] = [
     // Rim, body and bottom.
     &[(0, 12), (28, 32)],
@@ -97,7 +99,7 @@ fn tessellate_patch(
             let b = grid[(i + 1) * n + j];
             let c = grid[(i + 1) * n + j + 1];
             let e = grid[i * n + j + 1];
-            // The outward normal is ∂P/∂v × ∂P/∂u, so this winding is counter-clockwise from outside.
+            // The outward normal is ∂P/∂v × ∂P/∂u: this winding is counter-clockwise from outside.
             for tri in [[a, c, b], [a, e, c]] {
                 if tri[0] != tri[1] && tri[1] != tri[2] && tri[0] != tri[2] {
                     mesh.indices.push(tri);
