@@ -1,35 +1,16 @@
 //! glTF import checked against the numbers written in hand-made files (tests/data/gltf/), not
 //! against the importer's own output. Expected values are worked out in the comments.
 
-use std::path::{Path, PathBuf};
+mod gltf_support;
+
 use std::sync::Arc;
 
 use glam::{Mat4, Vec2, Vec3, Vec4};
 use illum::scene::gltf_import::{gltf_spot_falloff, spot_exponent};
-use illum::scene::{Camera, Scene, SceneError, load_gltf};
+use illum::scene::{Camera, load_gltf};
 use serde_json::{Value, json};
 
-fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/gltf")
-        .join(name)
-}
-
-fn base() -> Scene {
-    load_gltf(&data("lights_camera.gltf")).expect("lights_camera.gltf loads")
-}
-
-fn close(a: Vec3, b: Vec3, eps: f32) -> bool {
-    (a - b).abs().max_element() < eps
-}
-
-fn object<'a>(scene: &'a Scene, name: &str) -> &'a illum::scene::Object {
-    scene
-        .objects
-        .iter()
-        .find(|o| o.name == name)
-        .unwrap_or_else(|| panic!("no object {name}"))
-}
+use gltf_support::*;
 
 #[test]
 fn point_light_candela_becomes_watts_per_steradian() {
@@ -164,7 +145,8 @@ fn node_transforms_compose_down_the_tree() {
         Vec3::new(1.0, 2.0, 1.0),
         1e-5
     ));
-    // grandchild's vertex (1,0,0): (2,0,0) in child → (0,0,−2) + (0,0,−1) → root: (1,2,3) + 2·(0,0,−3).
+    // grandchild's vertex (1,0,0): (2,0,0) in child → (0,0,−2) + (0,0,−1),
+    // then root: (1,2,3) + 2·(0,0,−3).
     let grandchild = object(&scene, "grandchild");
     let p = grandchild.transform.transform_point3(Vec3::X);
     assert!(close(p, Vec3::new(1.0, 2.0, -3.0), 1e-5), "{p}");
@@ -254,66 +236,6 @@ fn missing_normals_are_flat_and_missing_material_is_opengl_default() {
     assert_eq!(flat.material, illum::scene::FacedMaterial::default());
 }
 
-/// A minimal GLB writer: header, JSON chunk padded with spaces, BIN chunk padded with zeros.
-fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
-    let mut j = serde_json::to_vec(json).unwrap();
-    while j.len() % 4 != 0 {
-        j.push(b' ');
-    }
-    let mut b = bin.to_vec();
-    while b.len() % 4 != 0 {
-        b.push(0);
-    }
-    let total = 12 + 8 + j.len() + 8 + b.len();
-    let mut out = Vec::new();
-    out.extend(b"glTF");
-    out.extend(2u32.to_le_bytes());
-    out.extend((total as u32).to_le_bytes());
-    out.extend((j.len() as u32).to_le_bytes());
-    out.extend(b"JSON");
-    out.extend(j);
-    out.extend((b.len() as u32).to_le_bytes());
-    out.extend(b"BIN\0");
-    out.extend(b);
-    out
-}
-
-/// A unit quad as a triangle strip with u8 indices, an orthographic camera, a mirror material.
-fn quad_glb() -> Vec<u8> {
-    let mut bin = Vec::new();
-    for v in [
-        0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0,
-    ] {
-        bin.extend(v.to_le_bytes());
-    }
-    bin.extend([0u8, 1, 2, 3]);
-    let json = json!({
-        "asset": {"version": "2.0"},
-        "scenes": [{"nodes": [0, 1]}],
-        "nodes": [
-            {"name": "quad", "mesh": 0,
-             "matrix": [2.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 4.0, 5.0, 6.0, 1.0]},
-            {"name": "ortho", "camera": 0, "translation": [0.0, 0.0, 3.0]}
-        ],
-        "cameras": [{"type": "orthographic",
-                     "orthographic": {"xmag": 2.0, "ymag": 1.0, "znear": 0.5, "zfar": 10.0}}],
-        "materials": [{"pbrMetallicRoughness":
-            {"baseColorFactor": [0.9, 0.9, 0.9, 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.0}}],
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "mode": 5, "material": 0}]}],
-        "accessors": [
-            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
-             "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0]},
-            {"bufferView": 1, "componentType": 5121, "count": 4, "type": "SCALAR"}
-        ],
-        "bufferViews": [
-            {"buffer": 0, "byteOffset": 0, "byteLength": 48},
-            {"buffer": 0, "byteOffset": 48, "byteLength": 4}
-        ],
-        "buffers": [{"byteLength": 52}]
-    });
-    glb(&json, &bin)
-}
-
 #[test]
 fn glb_with_strip_matrix_and_orthographic_camera() {
     let dir = tempfile::tempdir().unwrap();
@@ -366,155 +288,63 @@ fn external_buffer_resolves_next_to_the_file() {
     assert_eq!(object(&scene, "child").mesh.positions[1], Vec3::X);
 }
 
-/// Test-side base64 decoder (RFC 4648), independent of the importer's.
-fn base64_decode(s: &str) -> Vec<u8> {
-    let alphabet = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let vals: Vec<u32> = s
-        .bytes()
-        .filter(|&c| c != b'=')
-        .map(|c| alphabet.iter().position(|&a| a == c).unwrap() as u32)
-        .collect();
-    let mut out = Vec::new();
-    for chunk in vals.chunks(4) {
-        let n = chunk.iter().fold(0u32, |acc, v| (acc << 6) | v) << (6 * (4 - chunk.len()));
-        let bytes = n.to_be_bytes();
-        out.extend(&bytes[1..chunk.len()]);
-    }
-    out
-}
-
-/// Writes the base file with `edit` applied and loads it.
-fn load_edited(edit: impl FnOnce(&mut Value)) -> Result<Scene, SceneError> {
-    let mut json: Value =
-        serde_json::from_str(&std::fs::read_to_string(data("lights_camera.gltf")).unwrap())
-            .unwrap();
-    edit(&mut json);
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("edited.gltf");
-    std::fs::write(&path, serde_json::to_vec(&json).unwrap()).unwrap();
-    load_gltf(&path)
-}
-
-fn invalid_field(result: Result<Scene, SceneError>) -> (String, String) {
-    match result {
-        Err(SceneError::Invalid {
-            path,
-            field,
-            message,
-        }) => {
-            assert!(path.ends_with("edited.gltf"), "{}", path.display());
-            (field, message)
-        }
-        other => panic!("expected SceneError::Invalid, got {other:?}"),
-    }
+#[test]
+fn light_range_is_ignored_not_applied() {
+    // The base file's point light has range 10; at any distance the factor is still 1/d².
+    let scene = base();
+    let light = &scene.lights[0];
+    assert_eq!(light.attenuation.factor(20.0), 1.0 / 400.0);
 }
 
 #[test]
-fn index_out_of_range_is_rejected() {
-    let (field, message) = invalid_field(load_edited(|j| {
-        j["accessors"].as_array_mut().unwrap().push(json!(
-            {"bufferView": 0, "componentType": 5126, "count": 2, "type": "VEC3",
-             "min": [0.0, 0.0, 0.0], "max": [1.0, 0.0, 0.0]}));
-        j["meshes"][2]["primitives"][0]["attributes"]["POSITION"] = json!(4);
-    }));
-    assert_eq!(field, "meshes[2].primitives[0].indices");
-    assert!(
-        message.contains("index 2 is 2") && message.contains("only 2 vertices"),
-        "{message}"
-    );
-}
-
-#[test]
-fn wrong_accessor_type_is_rejected() {
-    let (field, message) = invalid_field(load_edited(|j| {
-        j["accessors"]
+fn lights_inherit_their_parents_transforms() {
+    // Move the spot onto a new node T(0,1,0) under "child" (world T(1,2,1)·S(2)·R_y(90°)):
+    // position (1,2,1) + 2·(0,1,0) = (1,4,1); direction R_y(90°)·(0,0,−1) = (−1,0,0).
+    let scene = load_edited(|j| {
+        j["nodes"][6]["extensions"] = json!({});
+        j["nodes"]
             .as_array_mut()
             .unwrap()
-            .push(json!({"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC2"}));
-        j["meshes"][2]["primitives"][0]["attributes"]["NORMAL"] = json!(4);
-    }));
-    assert_eq!(
-        field,
-        "meshes[2].primitives[0].attributes.NORMAL (accessor 4)"
-    );
-    assert!(message.contains("expected Vec3"), "{message}");
-    // Texture coordinates as plain (not normalised) integers have no meaning.
-    let (field, message) = invalid_field(load_edited(|j| {
-        j["accessors"]
-            .as_array_mut()
-            .unwrap()
-            .push(json!({"bufferView": 2, "componentType": 5123, "count": 3, "type": "VEC2"}));
-        j["meshes"][2]["primitives"][0]["attributes"]["TEXCOORD_0"] = json!(4);
-    }));
-    assert_eq!(
-        field,
-        "meshes[2].primitives[0].attributes.TEXCOORD_0 (accessor 4)"
-    );
-    assert!(message.contains("U16"), "{message}");
-}
-
-#[test]
-fn accessor_overrunning_its_view_is_rejected() {
-    let (field, message) = invalid_field(load_edited(|j| {
-        j["accessors"][3]["count"] = json!(30);
-    }));
-    assert_eq!(field, "meshes[0].primitives[0].indices (accessor 3)");
-    assert!(message.contains("overrun"), "{message}");
-}
-
-#[test]
-fn malformed_extras_are_rejected() {
-    let (field, message) = invalid_field(load_edited(|j| {
-        j["materials"][1]["extras"]["illum"]["diffuse"] = json!([1.0, 2.0]);
-    }));
-    assert_eq!(field, "materials[1].extras.illum");
-    assert!(message.contains("length 2"), "{message}");
-    let (_, message) = invalid_field(load_edited(|j| {
-        j["materials"][1]["extras"]["illum"]["shinyness"] = json!(3.0);
-    }));
-    assert!(message.contains("shinyness"), "{message}");
-    let (field, _) = invalid_field(load_edited(|j| {
-        j["materials"][1]["extras"]["illum"]["shininess"] = json!(-1.0);
-    }));
-    assert_eq!(field, "materials[1].extras.illum.shininess");
-    // Other tools' extras are not ours to judge.
-    assert!(load_edited(|j| j["materials"][1]["extras"] = json!({"blender": 1})).is_ok());
-}
-
-#[test]
-fn spot_cone_out_of_range_is_rejected() {
-    let (field, _) = invalid_field(load_edited(|j| {
-        j["extensions"]["KHR_lights_punctual"]["lights"][1]["spot"]["outerConeAngle"] = json!(2.0);
-    }));
-    assert_eq!(field, "KHR_lights_punctual.lights[1].spot.outerConeAngle");
-    let (field, _) = invalid_field(load_edited(|j| {
-        j["extensions"]["KHR_lights_punctual"]["lights"][1]["spot"]["innerConeAngle"] = json!(0.6);
-    }));
-    assert_eq!(field, "KHR_lights_punctual.lights[1].spot.innerConeAngle");
-}
-
-#[test]
-fn node_cycle_is_rejected() {
-    let (field, message) = invalid_field(load_edited(|j| j["nodes"][3]["children"] = json!([0])));
-    assert_eq!(field, "nodes[0]");
-    assert!(message.contains("reached twice"), "{message}");
-}
-
-#[test]
-fn broken_containers_are_rejected() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("short.glb");
-    let mut bytes = quad_glb();
-    bytes.truncate(40);
-    std::fs::write(&path, &bytes).unwrap();
-    let err = load_gltf(&path).unwrap_err();
-    assert!(matches!(err, SceneError::Gltf { .. }), "{err}");
+            .push(json!({"name": "held", "translation": [0.0, 1.0, 0.0],
+                         "extensions": {"KHR_lights_punctual": {"light": 1}}}));
+        j["nodes"][1]["children"] = json!([3, 9]);
+    })
+    .unwrap();
+    let spot = scene.lights.iter().find(|l| l.is_spot()).unwrap();
     assert!(
-        err.to_string().contains("short.glb") && err.to_string().contains("GLB"),
-        "{err}"
+        close(spot.position.truncate(), Vec3::new(1.0, 4.0, 1.0), 1e-5),
+        "{}",
+        spot.position
     );
-    let err = load_gltf(&dir.path().join("missing.gltf")).unwrap_err();
-    assert!(matches!(err, SceneError::Io { .. }), "{err}");
-    let err = load_edited(|j| j["buffers"][0]["uri"] = json!("data:;base64,@@@@")).unwrap_err();
-    assert!(err.to_string().contains("buffers[0].uri"), "{err}");
+    assert!(
+        close(spot.spot.direction, Vec3::NEG_X, 1e-5),
+        "{}",
+        spot.spot.direction
+    );
+}
+
+#[test]
+fn textures_are_ignored_and_factors_kept() {
+    let scene = load_edited(|j| {
+        j["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = json!({"index": 0});
+        j["textures"] = json!([{"source": 0}]);
+        j["images"] = json!([{"uri": "not_there.png"}]);
+    })
+    .unwrap();
+    let m = &object(&scene, "child").material.front;
+    assert!(close(m.diffuse, Vec3::new(0.75, 0.5745, 0.252), 1e-6));
+}
+
+#[test]
+fn roughness_one_gives_shininess_zero() {
+    use illum::scene::gltf_import::{pbr_to_phong, shininess_from_roughness};
+    assert_eq!(shininess_from_roughness(1.0), 0.0);
+    // roughness 0.5 → α = 0.25 → n = 30; roughness √0.1 → α = 0.1 → n = 198.
+    assert!((shininess_from_roughness(0.5) - 30.0).abs() < 1e-4);
+    assert!((shininess_from_roughness(0.1f32.sqrt()) - 198.0).abs() < 1e-2);
+    let m = pbr_to_phong(Vec3::new(0.5, 0.5, 0.5), 0.0, 1.0, Vec3::ZERO, 1.0);
+    assert_eq!(
+        (m.diffuse, m.specular, m.shininess),
+        (Vec3::splat(0.5), Vec3::splat(0.04), 0.0)
+    );
 }
