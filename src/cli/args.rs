@@ -1,0 +1,185 @@
+//! What `illum` accepts: subcommands, their flags and the help text with examples.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+const EXAMPLES: &str = "\
+Examples:
+  illum                                   render the built-in scene both ways into ./out/
+  illum render scenes/cbox-area.toml      local and global images into ./out/
+  illum render scenes/spotlight.toml --mode local -o spot.png --shading phong
+  illum render scenes/cbox-area.toml --mode global --spp 256 -o cbox.exr
+  illum render scene.gltf --mode global --time 30s --target-error 0.01
+  illum info scenes/default.toml          what the scene uses (lights, features, triangles)
+  illum presets                           the material table
+  illum devices                           the Vulkan devices illum can use";
+
+#[derive(Debug, Parser)]
+#[command(name = "illum", version, about, long_about = None, after_help = EXAMPLES)]
+pub struct Cli {
+    /// More log output (-v info, -vv debug, -vvv trace); RUST_LOG overrides.
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    pub verbose: u8,
+    /// Only errors.
+    #[arg(short, long, global = true)]
+    pub quiet: bool,
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Render a scene (TOML, OBJ, glTF) locally, globally or both.
+    #[command(after_help = EXAMPLES)]
+    Render(RenderArgs),
+    /// Print what a scene contains and which renderer features it needs.
+    Info {
+        scene: PathBuf,
+        /// Machine-readable output.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print the named material presets (the notes' table and the classic OpenGL table).
+    Presets {
+        #[arg(long)]
+        json: bool,
+    },
+    /// List the Vulkan devices and which one `--device` would pick.
+    Devices,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Mode {
+    /// OpenGL's fixed-function lighting on Vulkan.
+    Local,
+    /// Global illumination with the CPU path tracer.
+    Global,
+    /// Both, one image each.
+    Both,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ShadingArg {
+    Flat,
+    Gouraud,
+    Phong,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TonemapArg {
+    Clamp,
+    Reinhard,
+    Aces,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EncodingArg {
+    Linear,
+    Srgb,
+}
+
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// Scene file: .toml (illum's format), .obj (+ .mtl), .gltf or .glb.
+    pub scene: PathBuf,
+    #[arg(long, value_enum, default_value_t = Mode::Both)]
+    pub mode: Mode,
+    /// Output file, .png or .exr. With `--mode both`, `-local` and `-global` are inserted before
+    /// the extension. Default: ./out/NAME-local.{png,exr} and ./out/NAME-global.{png,exr}.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Image width (overrides the scene's).
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height (overrides the scene's).
+    #[arg(long)]
+    pub height: Option<u32>,
+
+    /// Local: shading of objects without their own override.
+    #[arg(long, value_enum, help_heading = "Local (Vulkan)")]
+    pub shading: Option<ShadingArg>,
+    /// Local: Vulkan device index or part of its name (see `illum devices`).
+    #[arg(long, help_heading = "Local (Vulkan)")]
+    pub device: Option<String>,
+    /// Local: multisampling, 1, 4 or 8 samples per pixel.
+    #[arg(long, default_value_t = 1, value_parser = parse_msaa, help_heading = "Local (Vulkan)")]
+    pub msaa: u32,
+    /// Local: keep values above 1 (the default for EXR output).
+    #[arg(long, conflicts_with = "clamp", help_heading = "Local (Vulkan)")]
+    pub hdr: bool,
+    /// Local: clamp colours to [0, 1] per vertex as OpenGL does (the default for PNG output).
+    #[arg(long, help_heading = "Local (Vulkan)")]
+    pub clamp: bool,
+    /// Local: add position, normal and depth layers to EXR output.
+    #[arg(long, help_heading = "Local (Vulkan)")]
+    pub aov: bool,
+    /// Local: enable the Khronos validation layer (on by default in debug builds).
+    #[arg(long, help_heading = "Local (Vulkan)")]
+    pub validate: bool,
+
+    /// Global: samples per pixel (overrides the scene's; 0 = until --time or --target-error).
+    #[arg(long, help_heading = "Global (path tracer)")]
+    pub spp: Option<u32>,
+    /// Global: stop after this long, e.g. 30s, 2m, 500ms.
+    #[arg(long, value_parser = humantime::parse_duration, help_heading = "Global (path tracer)")]
+    pub time: Option<Duration>,
+    /// Global: stop when the relative standard error of the image mean falls below this.
+    #[arg(long, help_heading = "Global (path tracer)")]
+    pub target_error: Option<f64>,
+    /// Global: worker threads (default: every core); the image does not depend on it.
+    #[arg(long, help_heading = "Global (path tracer)")]
+    pub threads: Option<usize>,
+    /// Global: path segments from the camera (1 = emitters only, 2 = direct lighting).
+    #[arg(long, help_heading = "Global (path tracer)")]
+    pub max_depth: Option<u32>,
+    /// Global: seed of the sample sequences.
+    #[arg(long, help_heading = "Global (path tracer)")]
+    pub seed: Option<u64>,
+    /// Global: clamp each sample's largest channel to this (removes fireflies; biased).
+    #[arg(long, help_heading = "Global (path tracer)")]
+    pub clamp_fireflies: Option<f32>,
+    /// Global: stop sampling a pixel once its relative standard error is below this.
+    #[arg(long, help_heading = "Global (path tracer)")]
+    pub adaptive: Option<f32>,
+    /// Global: add the local model's ambient terms (a hybrid, non-physical view).
+    #[arg(long, help_heading = "Global (path tracer)")]
+    pub keep_ambient: bool,
+    /// Global: no progress bar.
+    #[arg(long, help_heading = "Global (path tracer)")]
+    pub no_progress: bool,
+
+    /// PNG: exposure in stops (values are multiplied by 2^EXPOSURE).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, help_heading = "Output")]
+    pub exposure: f32,
+    /// PNG: tone map.
+    #[arg(long, value_enum, default_value_t = TonemapArg::Clamp, help_heading = "Output")]
+    pub tonemap: TonemapArg,
+    /// PNG: `linear` writes values as OpenGL did (no gamma); `srgb` applies the sRGB curve.
+    #[arg(long, value_enum, default_value_t = EncodingArg::Linear, help_heading = "Output")]
+    pub encoding: EncodingArg,
+    /// PNG: bits per channel.
+    #[arg(long, default_value_t = 8, value_parser = parse_bits, help_heading = "Output")]
+    pub bits: u8,
+    /// EXR: 16-bit half floats instead of 32-bit.
+    #[arg(long, help_heading = "Output")]
+    pub half: bool,
+}
+
+fn parse_msaa(s: &str) -> Result<u32, String> {
+    match s {
+        "1" => Ok(1),
+        "4" => Ok(4),
+        "8" => Ok(8),
+        _ => Err(format!("`{s}` is not 1, 4 or 8")),
+    }
+}
+
+fn parse_bits(s: &str) -> Result<u8, String> {
+    match s {
+        "8" => Ok(8),
+        "16" => Ok(16),
+        _ => Err(format!("`{s}` is not 8 or 16")),
+    }
+}

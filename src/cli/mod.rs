@@ -1,0 +1,20 @@
+//! Argument definitions and dispatch for the `illum` binary.
+
+mod args;
+mod info;
+mod render;
+
+use std::process::ExitCode;
+
+pub use args::Cli;
+use args::Command;
+
+pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        None => render::default_scene(cli.quiet),
+        Some(Command::Render(args)) => render::render(&args, cli.quiet),
+        Some(Command::Info { scene, json }) => info::info(&scene, json),
+        Some(Command::Presets { json }) => info::presets(json),
+        Some(Command::Devices) => info::devices(),
+    }
+}

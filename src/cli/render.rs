@@ -1,0 +1,248 @@
+//! `illum render` and `illum` with no arguments: load, render with the chosen backends, write.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use anyhow::Context;
+use illum::image::{
+    Encoding, ExrOptions, ExrPrecision, FileFormat, PngOptions, Rendered, Tonemap, write_image,
+};
+use illum::raster::{self, RasterOptions};
+use illum::scene::{self, Scene, Shading};
+use illum::trace::{self, TraceOptions};
+
+use super::args::{EncodingArg, Mode, RenderArgs, ShadingArg, TonemapArg};
+
+/// `illum` alone: the embedded default scene, with every renderer this machine has.
+pub fn default_scene(quiet: bool) -> anyhow::Result<ExitCode> {
+    let scene = scene::default_scene();
+    let outputs = default_outputs(Path::new("out"), &scene.name);
+    let png = PngOptions::default();
+    let exr = ExrOptions::default();
+    let mut wrote = Vec::new();
+    match render_local(&scene, &RasterOptions::default(), &outputs.local, &png, &exr) {
+        Ok(files) => wrote.extend(files),
+        Err(e) => eprintln!("illum: local renderer unavailable, skipping it: {e:#}"),
+    }
+    let opts = TraceOptions { progress: !quiet, ..TraceOptions::from_scene(&scene) };
+    wrote.extend(render_global(&scene, opts, &outputs.global, &png, &exr, quiet)?);
+    report(&wrote, quiet);
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
+    let mut scene = scene::load_scene(&args.scene)?;
+    apply_overrides(&mut scene, args);
+    scene::validate(&scene, &args.scene)?;
+
+    let outputs = match &args.output {
+        Some(file) => {
+            FileFormat::from_path(file)?;
+            explicit_outputs(file, args.mode)
+        }
+        None => default_outputs(Path::new("out"), &scene.name),
+    };
+    let png = PngOptions {
+        bits: args.bits,
+        exposure: args.exposure,
+        tonemap: match args.tonemap {
+            TonemapArg::Clamp => Tonemap::Clamp,
+            TonemapArg::Reinhard => Tonemap::Reinhard,
+            TonemapArg::Aces => Tonemap::Aces,
+        },
+        encoding: match args.encoding {
+            EncodingArg::Linear => Encoding::Linear,
+            EncodingArg::Srgb => Encoding::Srgb,
+        },
+        ..PngOptions::default()
+    };
+    let exr = ExrOptions {
+        precision: if args.half { ExrPrecision::F16 } else { ExrPrecision::F32 },
+        ..ExrOptions::default()
+    };
+
+    let mut wrote = Vec::new();
+    if matches!(args.mode, Mode::Local | Mode::Both) {
+        let opts = RasterOptions {
+            device: args.device.clone(),
+            msaa: args.msaa,
+            aovs: args.aov,
+            validation: args.validate || RasterOptions::default().validation,
+            ..RasterOptions::default()
+        };
+        let clamp = match (args.hdr, args.clamp) {
+            (true, _) => Some(false),
+            (_, true) => Some(true),
+            _ => None,
+        };
+        let local: Vec<_> = outputs.local.iter().map(|p| (p.clone(), clamp)).collect();
+        wrote.extend(render_local_with(&scene, &opts, &local, &png, &exr)?);
+    }
+    if matches!(args.mode, Mode::Global | Mode::Both) {
+        let mut opts = TraceOptions::from_scene(&scene);
+        if let Some(spp) = args.spp {
+            opts.spp = spp;
+        }
+        opts.time_budget = args.time.or(opts.time_budget);
+        opts.target_error = args.target_error.or(opts.target_error);
+        opts.threads = args.threads;
+        opts.max_depth = args.max_depth.unwrap_or(opts.max_depth);
+        opts.seed = args.seed.unwrap_or(opts.seed);
+        opts.clamp = args.clamp_fireflies;
+        opts.adaptive = args.adaptive;
+        opts.keep_ambient = args.keep_ambient;
+        opts.progress = !(args.no_progress || quiet);
+        wrote.extend(render_global(&scene, opts, &outputs.global, &png, &exr, quiet)?);
+    }
+    report(&wrote, quiet);
+    Ok(ExitCode::SUCCESS)
+}
+
+fn apply_overrides(scene: &mut Scene, args: &RenderArgs) {
+    if let Some(w) = args.width {
+        scene.settings.width = w;
+    }
+    if let Some(h) = args.height {
+        scene.settings.height = h;
+    }
+    if let Some(s) = args.shading {
+        scene.settings.shading = match s {
+            ShadingArg::Flat => Shading::Flat,
+            ShadingArg::Gouraud => Shading::Gouraud,
+            ShadingArg::Phong => Shading::Phong,
+        };
+    }
+}
+
+struct Outputs {
+    local: Vec<PathBuf>,
+    global: Vec<PathBuf>,
+}
+
+fn default_outputs(dir: &Path, name: &str) -> Outputs {
+    let file = |mode: &str, ext: &str| dir.join(format!("{name}-{mode}.{ext}"));
+    Outputs {
+        local: vec![file("local", "png"), file("local", "exr")],
+        global: vec![file("global", "png"), file("global", "exr")],
+    }
+}
+
+/// `-o FILE`: that file, or with `--mode both` FILE with `-local` / `-global` before the extension.
+fn explicit_outputs(file: &Path, mode: Mode) -> Outputs {
+    let suffixed = |suffix: &str| {
+        let stem = file.file_stem().unwrap_or_default().to_string_lossy();
+        let ext = file.extension().unwrap_or_default().to_string_lossy();
+        file.with_file_name(format!("{stem}-{suffix}.{ext}"))
+    };
+    match mode {
+        Mode::Local => Outputs { local: vec![file.to_path_buf()], global: vec![] },
+        Mode::Global => Outputs { local: vec![], global: vec![file.to_path_buf()] },
+        Mode::Both => Outputs { local: vec![suffixed("local")], global: vec![suffixed("global")] },
+    }
+}
+
+fn render_local(
+    scene: &Scene,
+    opts: &RasterOptions,
+    files: &[PathBuf],
+    png: &PngOptions,
+    exr: &ExrOptions,
+) -> anyhow::Result<Vec<PathBuf>> {
+    let files: Vec<_> = files.iter().map(|p| (p.clone(), None)).collect();
+    render_local_with(scene, opts, &files, png, exr)
+}
+
+/// Renders once per clamping mode the files need: clamped (per vertex, like OpenGL) for PNG
+/// unless `--hdr`, unclamped for EXR unless `--clamp`.
+fn render_local_with(
+    scene: &Scene,
+    opts: &RasterOptions,
+    files: &[(PathBuf, Option<bool>)],
+    png: &PngOptions,
+    exr: &ExrOptions,
+) -> anyhow::Result<Vec<PathBuf>> {
+    let mut wrote = Vec::new();
+    for clamp in [true, false] {
+        let mine: Vec<&PathBuf> = files
+            .iter()
+            .filter(|(p, forced)| {
+                forced.unwrap_or(FileFormat::from_path(p).ok() == Some(FileFormat::Png)) == clamp
+            })
+            .map(|(p, _)| p)
+            .collect();
+        if mine.is_empty() {
+            continue;
+        }
+        let start = Instant::now();
+        let rendered = raster::render(scene, &RasterOptions { clamp, ..opts.clone() })
+            .context("local renderer (Vulkan)")?;
+        log::info!("local render took {:.3} s", start.elapsed().as_secs_f64());
+        for path in mine {
+            write(path, &rendered, png, exr)?;
+            wrote.push(path.clone());
+        }
+    }
+    Ok(wrote)
+}
+
+fn render_global(
+    scene: &Scene,
+    mut opts: TraceOptions,
+    files: &[PathBuf],
+    png: &PngOptions,
+    exr: &ExrOptions,
+    quiet: bool,
+) -> anyhow::Result<Vec<PathBuf>> {
+    if files.is_empty() {
+        return Ok(Vec::new());
+    }
+    // Ctrl-C finishes the current pass and writes what it has.
+    let cancel = Arc::new(AtomicBool::new(false));
+    let flag = cancel.clone();
+    if let Err(e) = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed)) {
+        log::debug!("no Ctrl-C handler: {e}");
+    }
+    opts.cancel = Some(cancel);
+    let out = trace::render(scene, &opts).context("global renderer (path tracer)")?;
+    let s = &out.stats;
+    if !quiet {
+        eprintln!(
+            "global: {:.1} spp (min {}, max {}) in {:.2} s, BVH {:.3} s, {:.2} Mrays/s, \
+             relative error {:.4}, stopped by {:?}",
+            s.spp_mean,
+            s.spp_min,
+            s.spp_max,
+            s.time.as_secs_f64(),
+            s.build_time.as_secs_f64(),
+            s.rays_per_s / 1e6,
+            s.rel_error,
+            s.stop
+        );
+        if s.dropped_samples > 0 {
+            eprintln!("global: dropped {} non-finite samples", s.dropped_samples);
+        }
+    }
+    for path in files {
+        write(path, &out.rendered, png, exr)?;
+    }
+    Ok(files.to_vec())
+}
+
+fn write(path: &Path, rendered: &Rendered, png: &PngOptions, exr: &ExrOptions) -> anyhow::Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    write_image(path, rendered, png, exr)?;
+    Ok(())
+}
+
+fn report(files: &[PathBuf], quiet: bool) {
+    if !quiet {
+        for f in files {
+            println!("wrote {}", f.display());
+        }
+    }
+}
