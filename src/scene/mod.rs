@@ -17,6 +17,7 @@ mod object;
 pub mod presets;
 pub mod primitives;
 mod settings;
+mod summary;
 pub mod validate;
 
 pub use camera::Camera;
@@ -33,6 +34,7 @@ pub use obj::{ObjShape, load_obj};
 pub use object::{FlatSource, Object, Shading};
 pub use presets::{preset, preset_names};
 pub use settings::RenderSettings;
+pub use summary::summary;
 pub use validate::validate;
 
 /// Everything needed to render one image, locally or globally.

@@ -72,7 +72,6 @@ pub fn parse_obj(
         single_index: true,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let (models, materials) =
         tobj::load_obj_buf(&mut BufReader::new(bytes), &load_options, |mtl: &Path| {
@@ -147,7 +146,7 @@ fn mesh_from_tobj(m: &tobj::Mesh, crease_deg: f32) -> Result<Mesh, String> {
     let count = positions.len();
     let normals = vec3s(&m.normals);
     let uvs: Vec<Vec2> = m.texcoords.chunks_exact(2).map(Vec2::from_slice).collect();
-    if m.indices.len() % 3 != 0 {
+    if !m.indices.len().is_multiple_of(3) {
         return Err(format!("{} indices do not make triangles", m.indices.len()));
     }
     let indices: Vec<[u32; 3]> = m
