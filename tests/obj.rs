@@ -177,3 +177,20 @@ fn an_obj_file_is_a_scene() {
         assert!(d > near && d < far);
     }
 }
+
+#[test]
+fn a_bad_vertex_is_reported_on_the_mesh() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = dir.path().join("nan.obj");
+    std::fs::write(
+        &obj,
+        "o tri\nv 0 0 0\nv 1 nan 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n",
+    )
+    .unwrap();
+    let err = load_scene(&obj).unwrap_err();
+    let message = err.to_string();
+    assert!(
+        message.contains("nan.obj") && message.contains("`objects[0].mesh.positions[1]`"),
+        "{message}"
+    );
+}

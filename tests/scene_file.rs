@@ -256,6 +256,19 @@ fn parse_errors_give_line_column_and_key() {
     );
     assert!(err.to_string().contains("`object[0].mesh`"), "{err}");
 
+    let err = parse_err("[camera]\nfovy = 30\n[lights]\n");
+    let SceneError::Parse { line, message, .. } = &err else {
+        panic!("{err:?}")
+    };
+    assert_eq!(*line, 3);
+    assert!(
+        message.starts_with("`lights`: unknown field `lights`"),
+        "{message}"
+    );
+
+    let err = parse_err("[materials.x]\npreset = \"gold\"\nshine = 3\n");
+    assert!(err.to_string().contains("`materials.x.shine`"), "{err}");
+
     let err = parse_err("[camera\n");
     assert!(matches!(err, SceneError::Parse { line: 1, .. }), "{err:?}");
 

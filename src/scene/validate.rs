@@ -19,14 +19,15 @@ pub const MAX_IMAGE_PIXELS: u64 = 1 << 26;
 /// Checks everything a renderer relies on; the first problem found is returned.
 pub fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
     let v = Validator { path };
+    // Geometry first: a bad vertex also spoils a camera framed on the bounds.
+    for (i, object) in scene.objects.iter().enumerate() {
+        v.object(object, &format!("objects[{i}]"))?;
+    }
     v.camera(&scene.camera)?;
     for (i, light) in scene.lights.iter().enumerate() {
         v.light(light, &format!("lights[{i}]"))?;
     }
     v.colour(scene.light_model.ambient, "light_model.ambient")?;
-    for (i, object) in scene.objects.iter().enumerate() {
-        v.object(object, &format!("objects[{i}]"))?;
-    }
     v.settings(scene)
 }
 

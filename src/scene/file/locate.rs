@@ -48,13 +48,15 @@ pub fn key_path(text: &str, span: Option<std::ops::Range<usize>>) -> String {
         .map(|i| start + i)
         .unwrap_or(text.len());
     let line = &text[line_start..line_end];
+    if let Some(header) = line.trim().strip_prefix('[') {
+        // An error in a table header (an unknown table): the header names the key.
+        return header.trim_matches(['[', ']']).trim().to_owned();
+    }
     let mut parts: Vec<String> = Vec::new();
     if !table.is_empty() {
         parts.push(table);
     }
-    let is_header = line.trim_start().starts_with('[');
     if let Some((key, _)) = line.split_once('=')
-        && !is_header
         && start - line_start > key.len()
     {
         parts.push(key.trim().to_owned());
@@ -64,7 +66,7 @@ pub fn key_path(text: &str, span: Option<std::ops::Range<usize>>) -> String {
         && spanned
             .chars()
             .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
-    if bare && parts.last().map(String::as_str) != Some(spanned) && !is_header {
+    if bare && parts.last().map(String::as_str) != Some(spanned) {
         // The span is a key itself (an unknown field): name it after its table.
         if line[..start - line_start].trim_end().ends_with(['{', ','])
             || line

@@ -45,7 +45,7 @@ pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
         }),
         _ => Err(SceneError::invalid(
             path,
-            "",
+            "extension",
             format!("unknown scene file extension `{ext}` (expected .toml, .obj, .gltf or .glb)"),
         )),
     }
