@@ -134,9 +134,8 @@ fn spotlight_on_a_fine_plane() {
         (30.0, 8.0)
     );
     assert_eq!(s.objects[0].mesh.triangle_count(), 2 * 128 * 128);
-    // The floor faces up after its -90° turn about x.
-    let up = s.objects[0].normal_matrix() * Vec3::Z;
-    assert!((up - Vec3::Y).length() < 1e-6);
+    // The floor faces up.
+    assert!(s.objects[0].mesh.normals.iter().all(|n| *n == Vec3::Y));
 }
 
 #[test]

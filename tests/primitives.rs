@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 
 use glam::{DVec3, Vec3};
 use illum::scene::Mesh;
-use illum::scene::primitives::{cube, cylinder, icosphere, plane, uv_sphere};
+use illum::scene::primitives::{cube, cylinder, icosphere, open_sphere, plane, uv_sphere};
 
 fn d(v: Vec3) -> DVec3 {
     v.as_dvec3()
@@ -127,17 +127,79 @@ fn icosphere_counts_and_shape() {
 }
 
 #[test]
-fn plane_is_a_flat_square_facing_z() {
+fn plane_is_a_flat_floor_facing_y() {
     let m = plane(128, 64, 3.0);
     assert_eq!(m.positions.len(), 129 * 65);
     assert_eq!(m.triangle_count(), 2 * 128 * 64);
-    assert_normals(&m, |_| Vec3::Z);
+    assert_normals(&m, |_| Vec3::Y);
     assert!((area(&m) - 9.0).abs() < 1e-3);
     let (lo, hi) = m.bounds().unwrap();
     assert_eq!(
         (lo, hi),
-        (Vec3::new(-1.5, -1.5, 0.0), Vec3::new(1.5, 1.5, 0.0))
+        (Vec3::new(-1.5, 0.0, -1.5), Vec3::new(1.5, 0.0, 1.5))
     );
+}
+
+#[test]
+fn plane_matches_the_gl_reference_grid() {
+    // shared/refs/gl/meshes/plane_128x128_size8.obj: "16641 vertices, 32768 triangles",
+    // v -4 0 -4, v -3.9375 0 -4, ..., f 1//1 130//130 131//131, f 1//1 131//131 2//2.
+    let m = plane(128, 128, 8.0);
+    assert_eq!((m.positions.len(), m.triangle_count()), (16641, 32768));
+    assert_eq!(m.positions[0], Vec3::new(-4.0, 0.0, -4.0));
+    assert_eq!(m.positions[1], Vec3::new(-3.9375, 0.0, -4.0));
+    assert_eq!(m.positions[129], Vec3::new(-4.0, 0.0, -3.9375));
+    assert_eq!(m.indices[0], [0, 129, 130]);
+    assert_eq!(m.indices[1], [0, 130, 1]);
+    assert_eq!(*m.positions.last().unwrap(), Vec3::new(4.0, 0.0, 4.0));
+}
+
+/// Reads the `v`, `vn` and `f a//a b//b c//c` lines of a reference OBJ.
+fn reference_obj(name: &str) -> (Vec<Vec3>, Vec<Vec3>, Vec<[u32; 3]>) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/gl-meshes")
+        .join(name);
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut positions = Vec::new();
+    let mut normals = Vec::new();
+    let mut faces = Vec::new();
+    for line in text.lines() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => positions.push(Vec3::from_slice(
+                &words.map(|w| w.parse::<f32>().unwrap()).collect::<Vec<_>>(),
+            )),
+            Some("vn") => normals.push(Vec3::from_slice(
+                &words.map(|w| w.parse::<f32>().unwrap()).collect::<Vec<_>>(),
+            )),
+            Some("f") => {
+                let v: Vec<u32> = words
+                    .map(|w| w.split('/').next().unwrap().parse::<u32>().unwrap() - 1)
+                    .collect();
+                faces.push([v[0], v[1], v[2]]);
+            }
+            _ => {}
+        }
+    }
+    (positions, normals, faces)
+}
+
+fn assert_matches_reference(m: &Mesh, name: &str) {
+    let (positions, normals, faces) = reference_obj(name);
+    assert_eq!(m.positions.len(), positions.len(), "{name}");
+    for (i, (a, b)) in m.positions.iter().zip(&positions).enumerate() {
+        assert_eq!(a, b, "{name} vertex {i}");
+    }
+    assert_eq!(m.normals, normals, "{name}: normals");
+    assert_eq!(m.indices, faces, "{name}: triangle order");
+}
+
+#[test]
+fn uv_sphere_and_bowl_match_the_gl_reference_meshes_bit_for_bit() {
+    assert_matches_reference(&uv_sphere(12, 20, 1.0), "sphere_12x20.obj");
+    let bowl = open_sphere(24, 48, 1.0, 50.0);
+    assert_matches_reference(&bowl, "bowl_24x48_open50.obj");
+    assert_normals(&bowl, |p| p);
 }
 
 #[test]

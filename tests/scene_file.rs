@@ -325,7 +325,7 @@ fn loader_errors_name_the_key() {
             "> 0",
         ),
         (
-            "[[object]]\nmesh = { kind = \"plane\", cells_x = 100000, cells_y = 100000 }\n",
+            "[[object]]\nmesh = { kind = \"plane\", cells_x = 100000, cells_z = 100000 }\n",
             "object[0].mesh",
             "vertices",
         ),

@@ -1,60 +1,76 @@
-//! Built-in meshes, the classic lighting test objects: UV sphere, icosphere, plane grid, cube and
-//! cylinder. All are centred on the origin, wind counter-clockwise seen from outside (the front),
-//! and carry unit normals; all but the icosphere carry UVs.
+//! Built-in meshes, the classic lighting test objects: UV sphere (and its open bowl), icosphere,
+//! plane grid, cube and cylinder. All are centred on the origin, wind counter-clockwise seen
+//! from outside (the front), and carry unit normals; all but the icosphere carry UVs.
 //!
 //! Parameters are clamped to the smallest mesh that makes sense (a sphere needs 2 stacks and 3
 //! slices), so these never fail; scene files reject such values before calling.
 
 use std::collections::HashMap;
-use std::f32::consts::{PI, TAU};
+use std::f32::consts::TAU;
 
 use glam::{Vec2, Vec3};
 
 use super::Mesh;
 
-/// A UV sphere like `gluSphere`: `stacks` bands from pole to pole and `slices` wedges around
-/// the axis. The axis is +y; `u` runs around from +z towards +x, `v` from
-/// the south pole (0) to the north pole (1). Each ring, poles included, has `slices + 1` vertices
-/// (the seam is duplicated for UVs) and the degenerate triangles at the poles are left out, so
-/// there are `(stacks + 1)(slices + 1)` vertices and `2 slices (stacks - 1)` triangles.
+/// A UV sphere like `gluSphere` around the +y axis: `stacks` bands from the north pole (+y)
+/// to the south pole and `slices` wedges, vertex `(i, j)` at polar angle `θ = π i / stacks`
+/// and azimuth `φ = 2π j / slices` at `(sin θ cos φ, cos θ, −sin θ sin φ)`. Each ring, poles
+/// included, has `slices + 1` vertices (the seam is duplicated for UVs; `u = j / slices`,
+/// `v = 1 − i / stacks`) and the degenerate triangles at the poles are left out:
+/// `(stacks + 1)(slices + 1)` vertices and `2 slices (stacks − 1)` triangles.
+///
+/// Vertex and triangle order are those of the OpenGL references' meshes
+/// (`shared/refs/gl/meshes/sphere_*.obj`), so flat shading picks the same provoking vertices.
 pub fn uv_sphere(stacks: u32, slices: u32, radius: f32) -> Mesh {
+    open_sphere(stacks, slices, radius, 0.0)
+}
+
+/// A UV sphere that starts at polar angle `theta_min_deg` from +y instead of at the north
+/// pole: for `theta_min_deg > 0` an open bowl with a round hole at the top, the test surface
+/// for two-sided lighting (`shared/refs/gl/meshes/bowl_24x48_open50.obj` is
+/// `open_sphere(24, 48, 1.0, 50.0)`). The `stacks` bands span `theta_min_deg..180°`.
+pub fn open_sphere(stacks: u32, slices: u32, radius: f32, theta_min_deg: f32) -> Mesh {
     let (stacks, slices) = (stacks.max(2), slices.max(3));
+    let theta_min = (theta_min_deg as f64)
+        .to_radians()
+        .clamp(0.0, std::f64::consts::PI * 0.999);
+    let closed_top = theta_min == 0.0;
     let mut mesh = Mesh {
         uvs: Some(Vec::new()),
         ..Mesh::default()
     };
+    // Computed in f64 and rounded once, as the references' generator does.
     for i in 0..=stacks {
-        let v = i as f32 / stacks as f32;
-        let theta = PI * (1.0 - v); // polar angle from +y
+        let t = i as f64 / stacks as f64;
+        let theta = theta_min + (std::f64::consts::PI - theta_min) * t;
         for j in 0..=slices {
-            let u = j as f32 / slices as f32;
-            let phi = TAU * u;
-            let n = Vec3::new(
-                theta.sin() * phi.sin(),
-                theta.cos(),
-                theta.sin() * phi.cos(),
-            );
-            // Exact poles, whatever the rounding of sin(π).
-            let n = if i == 0 || i == stacks {
-                Vec3::new(0.0, n.y.signum(), 0.0)
+            let phi = std::f64::consts::TAU * (j % slices) as f64 / slices as f64;
+            let n = if (i == 0 && closed_top) || i == stacks {
+                Vec3::new(0.0, if i == 0 { 1.0 } else { -1.0 }, 0.0)
             } else {
-                n.normalize()
+                let (st, ct) = theta.sin_cos();
+                // Exact zeros where the trigonometry leaves rounding dust (cos 90° = 6e-17).
+                let snap = |x: f64| if x.abs() < 1e-12 { 0.0 } else { x };
+                glam::DVec3::new(snap(st * phi.cos()), snap(ct), snap(-st * phi.sin())).as_vec3()
             };
             mesh.positions.push(n * radius);
             mesh.normals.push(n);
-            push_uv(&mut mesh, Vec2::new(u, v));
+            push_uv(
+                &mut mesh,
+                Vec2::new(j as f32 / slices as f32, 1.0 - t as f32),
+            );
         }
     }
     let ring = slices + 1;
     for i in 0..stacks {
         for j in 0..slices {
-            let a = i * ring + j; // lower ring
-            let b = a + ring; // upper ring
-            if i != 0 {
-                mesh.indices.push([a, a + 1, b + 1]);
-            }
+            let a = i * ring + j; // upper ring
+            let b = a + ring; // lower ring
             if i != stacks - 1 {
-                mesh.indices.push([a, b + 1, b]);
+                mesh.indices.push([a, b, b + 1]);
+            }
+            if i != 0 || !closed_top {
+                mesh.indices.push([a, b + 1, a + 1]);
             }
         }
     }
@@ -131,29 +147,33 @@ pub fn icosphere(subdivisions: u32, radius: f32) -> Mesh {
     }
 }
 
-/// A flat grid in the xy plane facing +z, `size` on each side, split into `cells_x × cells_y`
-/// squares of two triangles: `(cells_x + 1)(cells_y + 1)` vertices, `2 cells_x cells_y`
-/// triangles. UV (0,0) at (-size/2, -size/2). A fine grid lets Gouraud shading show a spotlight.
-pub fn plane(cells_x: u32, cells_y: u32, size: f32) -> Mesh {
-    let (cx, cy) = (cells_x.max(1), cells_y.max(1));
+/// A flat grid in the xz plane facing +y (a floor), `size` on each side, split into
+/// `cells_x × cells_z` squares of two triangles: `(cells_x + 1)(cells_z + 1)` vertices, x
+/// varying fastest from `(−size/2, 0, −size/2)`, and `2 cells_x cells_z` triangles. UV (0, 0)
+/// at the first vertex, (1, 1) at `(size/2, 0, size/2)`. A fine grid lets Gouraud shading
+/// show a spotlight. Vertex and triangle order are those of the OpenGL references' mesh
+/// (`shared/refs/gl/meshes/plane_128x128_size8.obj` is `plane(128, 128, 8.0)`).
+pub fn plane(cells_x: u32, cells_z: u32, size: f32) -> Mesh {
+    let (cx, cz) = (cells_x.max(1), cells_z.max(1));
     let mut mesh = Mesh {
         uvs: Some(Vec::new()),
         ..Mesh::default()
     };
-    for j in 0..=cy {
+    for k in 0..=cz {
         for i in 0..=cx {
-            let uv = Vec2::new(i as f32 / cx as f32, j as f32 / cy as f32);
-            mesh.positions.push(((uv - 0.5) * size).extend(0.0));
-            mesh.normals.push(Vec3::Z);
+            let uv = Vec2::new(i as f32 / cx as f32, k as f32 / cz as f32);
+            let xz = (uv - 0.5) * size;
+            mesh.positions.push(Vec3::new(xz.x, 0.0, xz.y));
+            mesh.normals.push(Vec3::Y);
             push_uv(&mut mesh, uv);
         }
     }
     let row = cx + 1;
-    for j in 0..cy {
+    for k in 0..cz {
         for i in 0..cx {
-            let a = j * row + i;
-            mesh.indices.push([a, a + 1, a + row + 1]);
-            mesh.indices.push([a, a + row + 1, a + row]);
+            let a = k * row + i;
+            mesh.indices.push([a, a + row, a + row + 1]);
+            mesh.indices.push([a, a + row + 1, a + 1]);
         }
     }
     mesh

@@ -308,13 +308,23 @@ fn builtin_mesh(spec: &MeshSpec, at: &str, path: &Path) -> Result<Mesh, SceneErr
             stacks,
             slices,
             radius,
+            theta_min,
         } => {
             let (st, sl) = (
                 count(stacks, 32, 2, "stacks")?,
                 count(slices, 64, 3, "slices")?,
             );
             limit((st as u64 + 1) * (sl as u64 + 1))?;
-            primitives::uv_sphere(st, sl, positive(radius, 1.0, "radius")?)
+            let theta_min = theta_min.unwrap_or(0.0);
+            if !(0.0..180.0).contains(&theta_min) {
+                return Err(SceneError::invalid(
+                    path,
+                    format!("{at}.theta_min"),
+                    format!("{theta_min}° is outside [0, 180)"),
+                ));
+            }
+            let radius = positive(radius, 1.0, "radius")?;
+            primitives::open_sphere(st, sl, radius, theta_min)
         }
         MeshSpec::Icosphere {
             subdivisions,
@@ -332,12 +342,12 @@ fn builtin_mesh(spec: &MeshSpec, at: &str, path: &Path) -> Result<Mesh, SceneErr
         }
         MeshSpec::Plane {
             cells_x,
-            cells_y,
+            cells_z,
             size,
         } => {
             let (cx, cy) = (
                 count(cells_x, 1, 1, "cells_x")?,
-                count(cells_y, 1, 1, "cells_y")?,
+                count(cells_z, 1, 1, "cells_z")?,
             );
             limit((cx as u64 + 1) * (cy as u64 + 1))?;
             primitives::plane(cx, cy, positive(size, 2.0, "size")?)

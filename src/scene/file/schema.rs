@@ -119,6 +119,8 @@ pub enum MeshSpec {
         stacks: Option<u32>,
         slices: Option<u32>,
         radius: Option<f32>,
+        /// Polar angle (degrees from +y) where the surface starts: > 0 opens a hole on top.
+        theta_min: Option<f32>,
     },
     Icosphere {
         subdivisions: Option<u32>,
@@ -126,7 +128,7 @@ pub enum MeshSpec {
     },
     Plane {
         cells_x: Option<u32>,
-        cells_y: Option<u32>,
+        cells_z: Option<u32>,
         size: Option<f32>,
     },
     Cube {
