@@ -194,3 +194,73 @@ fn a_bad_vertex_is_reported_on_the_mesh() {
         "{message}"
     );
 }
+
+#[test]
+fn transparency_tr_is_one_minus_alpha() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("t.mtl"),
+        "newmtl glass\nKd 1 1 1\nTr 0.75\n",
+    )
+    .unwrap();
+    let obj = dir.path().join("t.obj");
+    std::fs::write(
+        &obj,
+        "mtllib t.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl glass\nf 1 2 3\n",
+    )
+    .unwrap();
+    assert_eq!(
+        load_obj(&obj).unwrap()[0].material.as_ref().unwrap().alpha,
+        0.25
+    );
+}
+
+/// An icosahedron written without normals: crease 180 smooths every vertex onto the sphere's
+/// normal; a crease below the icosahedron's dihedral turn (41.8°) keeps every face flat.
+#[test]
+fn generated_normals_follow_the_crease_angle() {
+    let ico = illum::scene::primitives::icosphere(0, 1.0);
+    let mut text = String::from("o ico\n");
+    for p in &ico.positions {
+        text.push_str(&format!("v {} {} {}\n", p.x, p.y, p.z));
+    }
+    for [a, b, c] in &ico.indices {
+        text.push_str(&format!("f {} {} {}\n", a + 1, b + 1, c + 1));
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let obj = dir.path().join("ico.obj");
+    std::fs::write(&obj, text).unwrap();
+
+    let smooth = load_obj_with(
+        &obj,
+        ObjOptions {
+            use_mtl: true,
+            crease_deg: 180.0,
+        },
+    )
+    .unwrap();
+    let m = &smooth[0].mesh;
+    assert_eq!(m.positions.len(), 12);
+    for (n, p) in m.normals.iter().zip(&m.positions) {
+        assert!(n.dot(p.normalize()) > 1.0 - 1e-6, "{n} vs {p}");
+    }
+    let flat = load_obj_with(
+        &obj,
+        ObjOptions {
+            use_mtl: true,
+            crease_deg: 30.0,
+        },
+    )
+    .unwrap();
+    let m = &flat[0].mesh;
+    for t in 0..m.triangle_count() {
+        let f = m.face_normal(t).normalize();
+        for v in m.indices[t] {
+            assert!(f.dot(m.normals[v as usize]) > 1.0 - 1e-6);
+        }
+    }
+    // Default crease (60°): the icosahedron's faces deviate by about 37° from the vertex
+    // average, so it stays smooth.
+    let default = load_obj(&obj).unwrap();
+    assert_eq!(default[0].mesh.positions.len(), 12);
+}

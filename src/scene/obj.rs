@@ -1,9 +1,9 @@
 //! Wavefront OBJ/MTL through tobj: triangulated, single-indexed meshes with their MTL materials.
 //!
 //! MTL is the Phong model and maps one to one: `Ka` → ambient, `Kd` → diffuse, `Ks` → specular,
-//! `Ns` → shininess, `Ke` → emission, `d` → alpha. A statement the MTL leaves out keeps OpenGL's
-//! default ([`Material::default`]). Shapes without normals get smooth normals split at a crease
-//! angle ([`Mesh::generate_normals`]).
+//! `Ns` → shininess, `Ke` → emission, `d` → alpha (or `1 − Tr`). A statement the MTL leaves out
+//! keeps OpenGL's default ([`Material::default`]). Shapes without normals get smooth normals
+//! split at a crease angle ([`Mesh::generate_normals`]).
 
 use std::io::BufReader;
 use std::path::Path;
@@ -136,7 +136,14 @@ pub fn material_from_mtl(m: &tobj::Material) -> Material {
         specular: rgb(m.specular, d.specular),
         emission: rgb(emission, d.emission),
         shininess: m.shininess.unwrap_or(d.shininess),
-        alpha: m.dissolve.unwrap_or(d.alpha),
+        // `Tr` is the transparency some exporters write instead of `d`: alpha = 1 − Tr.
+        alpha: m
+            .dissolve
+            .or_else(|| {
+                let tr: f32 = m.unknown_param.get("Tr")?.trim().parse().ok()?;
+                Some(1.0 - tr)
+            })
+            .unwrap_or(d.alpha),
     }
 }
 
