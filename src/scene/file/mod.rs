@@ -25,30 +25,35 @@ pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
-    match ext.as_str() {
+    let scene = match ext.as_str() {
         "toml" => {
             let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
                 path: path.to_path_buf(),
                 source,
             })?;
-            parse_scene(&text, path)
+            // parse_scene validates.
+            return parse_scene(&text, path);
         }
-        "obj" => {
-            let scene = scene_from_obj(path)?;
-            validate(&scene, path)?;
-            Ok(scene)
+        "obj" => scene_from_obj(path)?,
+        // lead: replace this arm's body with `super::gltf_import::load_gltf(path)?` at merge.
+        "gltf" | "glb" => {
+            return Err(SceneError::Gltf {
+                path: path.to_path_buf(),
+                message: "glTF import not built in this tree".into(),
+            });
         }
-        // lead: replace this arm's body with `super::gltf_import::load_gltf(path)` at merge.
-        "gltf" | "glb" => Err(SceneError::Gltf {
-            path: path.to_path_buf(),
-            message: "glTF import not built in this tree".into(),
-        }),
-        _ => Err(SceneError::invalid(
-            path,
-            "extension",
-            format!("unknown scene file extension `{ext}` (expected .toml, .obj, .gltf or .glb)"),
-        )),
-    }
+        _ => {
+            return Err(SceneError::invalid(
+                path,
+                "extension",
+                format!(
+                    "unknown scene file extension `{ext}` (expected .toml, .obj, .gltf or .glb)"
+                ),
+            ));
+        }
+    };
+    validate(&scene, path)?;
+    Ok(scene)
 }
 
 /// Parses native TOML scene text; `path` names the file in errors and relative paths in the
