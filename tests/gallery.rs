@@ -182,3 +182,25 @@ fn the_gallery_exercises_every_feature() {
         .any(|p| matches!(load_scene(p).unwrap().camera, Camera::Matrices { .. }));
     assert!(camera_matrices);
 }
+
+/// Every object but the floors lies wholly inside the view volume (NDC x, y, z in [-1, 1]), so
+/// no gallery scene crops what it shows or loses it to the near/far planes.
+#[test]
+fn every_camera_sees_its_objects() {
+    for path in scene_files() {
+        let s = load_scene(&path).unwrap();
+        let clip = s.camera.projection(s.settings.aspect()) * s.camera.view();
+        for o in s.objects.iter().filter(|o| o.name != "floor") {
+            for &p in &o.mesh.positions {
+                let c = clip * o.transform.transform_point3(p).extend(1.0);
+                let ndc = c.truncate() / c.w;
+                assert!(
+                    c.w > 0.0 && ndc.abs().max_element() <= 1.0,
+                    "{}: `{}` vertex {p} is outside the view (NDC {ndc})",
+                    path.display(),
+                    o.name
+                );
+            }
+        }
+    }
+}
