@@ -179,6 +179,16 @@ fn zero_length_directions() {
 }
 
 #[test]
+fn directions_too_long_to_normalise() {
+    bad_camera("up = [3e38, 3e38, 0]", "camera.up", "too long");
+    expect_invalid(
+        "[camera]\neye = [-3e38, 0, 0]\ntarget = [3e38, 0, 0]\n",
+        "camera.target",
+        "too far",
+    );
+}
+
+#[test]
 fn up_parallel_to_view() {
     bad_camera("up = [0, 0, -3]", "camera.up", "parallel");
 }

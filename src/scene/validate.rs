@@ -65,8 +65,12 @@ impl Validator<'_> {
 
     fn direction(&self, d: Vec3, field: &str) -> Result<(), SceneError> {
         self.finite(&d.to_array(), field)?;
-        if d.length_squared() == 0.0 || !d.normalize_or_zero().is_finite() {
+        if d == Vec3::ZERO {
             return Err(self.fail(field, "zero-length direction"));
+        }
+        // Lengths beyond f32's range cannot be normalised either.
+        if d.normalize_or_zero() == Vec3::ZERO {
+            return Err(self.fail(field, format!("direction {d} is too long to normalise")));
         }
         Ok(())
     }
@@ -94,10 +98,14 @@ impl Validator<'_> {
                 self.finite(&target.to_array(), "camera.target")?;
                 self.direction(up, "camera.up")?;
                 let forward = target - eye;
-                if forward.length_squared() == 0.0 {
+                if forward == Vec3::ZERO {
                     return Err(self.fail("camera.target", "eye and target are the same point"));
                 }
-                if forward.normalize().cross(up.normalize()).length() < 1e-6 {
+                let forward = forward.normalize_or_zero();
+                if forward == Vec3::ZERO {
+                    return Err(self.fail("camera.target", "target is too far from the eye"));
+                }
+                if forward.cross(up.normalize()).length() < 1e-6 {
                     return Err(self.fail("camera.up", "up is parallel to the view direction"));
                 }
                 self.finite(&[fovy_deg], "camera.fovy")?;
