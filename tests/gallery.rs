@@ -134,9 +134,8 @@ fn spotlight_on_a_fine_plane() {
         (30.0, 8.0)
     );
     assert_eq!(s.objects[0].mesh.triangle_count(), 2 * 128 * 128);
-    // The floor faces up after its -90° turn about x.
-    let up = s.objects[0].normal_matrix() * Vec3::Z;
-    assert!((up - Vec3::Y).length() < 1e-6);
+    // The floor faces up.
+    assert!(s.objects[0].mesh.normals.iter().all(|n| *n == Vec3::Y));
 }
 
 #[test]
@@ -182,4 +181,26 @@ fn the_gallery_exercises_every_feature() {
         .iter()
         .any(|p| matches!(load_scene(p).unwrap().camera, Camera::Matrices { .. }));
     assert!(camera_matrices);
+}
+
+/// Every object but the floors lies wholly inside the view volume (NDC x, y, z in [-1, 1]), so
+/// no gallery scene crops what it shows or loses it to the near/far planes.
+#[test]
+fn every_camera_sees_its_objects() {
+    for path in scene_files() {
+        let s = load_scene(&path).unwrap();
+        let clip = s.camera.projection(s.settings.aspect()) * s.camera.view();
+        for o in s.objects.iter().filter(|o| o.name != "floor") {
+            for &p in &o.mesh.positions {
+                let c = clip * o.transform.transform_point3(p).extend(1.0);
+                let ndc = c.truncate() / c.w;
+                assert!(
+                    c.w > 0.0 && ndc.abs().max_element() <= 1.0,
+                    "{}: `{}` vertex {p} is outside the view (NDC {ndc})",
+                    path.display(),
+                    o.name
+                );
+            }
+        }
+    }
 }

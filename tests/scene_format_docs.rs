@@ -36,13 +36,8 @@ fn every_toml_example_loads() {
     let blocks = toml_blocks(&text);
     assert!(blocks.len() >= 10, "only {} examples", blocks.len());
     for (line, block) in blocks {
-        match parse_scene(&block, &path) {
-            Ok(_) => {}
-            // lead: remove this allowance once scene::teapot is merged and enabled.
-            Err(SceneError::Invalid { message, .. })
-                if block.contains("kind = \"teapot\"")
-                    && message.contains("not built in this tree") => {}
-            Err(e) => panic!("example at docs/scene-format.md:{line} does not load: {e}"),
+        if let Err(e) = parse_scene(&block, &path) {
+            panic!("example at docs/scene-format.md:{line} does not load: {e}");
         }
     }
 }
@@ -98,9 +93,10 @@ fn every_key_and_preset_is_documented() {
         "stacks",
         "slices",
         "radius",
+        "theta_min",
         "subdivisions",
         "cells_x",
-        "cells_y",
+        "cells_z",
         "size",
         "segments",
         "capped",

@@ -151,7 +151,12 @@ pub struct RenderArgs {
     pub no_progress: bool,
 
     /// PNG: exposure in stops (values are multiplied by 2^EXPOSURE).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, help_heading = "Output")]
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        allow_negative_numbers = true,
+        help_heading = "Output"
+    )]
     pub exposure: f32,
     /// PNG: tone map.
     #[arg(long, value_enum, default_value_t = TonemapArg::Clamp, help_heading = "Output")]

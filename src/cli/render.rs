@@ -23,12 +23,28 @@ pub fn default_scene(quiet: bool) -> anyhow::Result<ExitCode> {
     let png = PngOptions::default();
     let exr = ExrOptions::default();
     let mut wrote = Vec::new();
-    match render_local(&scene, &RasterOptions::default(), &outputs.local, &png, &exr) {
+    match render_local(
+        &scene,
+        &RasterOptions::default(),
+        &outputs.local,
+        &png,
+        &exr,
+    ) {
         Ok(files) => wrote.extend(files),
         Err(e) => eprintln!("illum: local renderer unavailable, skipping it: {e:#}"),
     }
-    let opts = TraceOptions { progress: !quiet, ..TraceOptions::from_scene(&scene) };
-    wrote.extend(render_global(&scene, opts, &outputs.global, &png, &exr, quiet)?);
+    let opts = TraceOptions {
+        progress: !quiet,
+        ..TraceOptions::from_scene(&scene)
+    };
+    wrote.extend(render_global(
+        &scene,
+        opts,
+        &outputs.global,
+        &png,
+        &exr,
+        quiet,
+    )?);
     report(&wrote, quiet);
     Ok(ExitCode::SUCCESS)
 }
@@ -60,7 +76,11 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         ..PngOptions::default()
     };
     let exr = ExrOptions {
-        precision: if args.half { ExrPrecision::F16 } else { ExrPrecision::F32 },
+        precision: if args.half {
+            ExrPrecision::F16
+        } else {
+            ExrPrecision::F32
+        },
         ..ExrOptions::default()
     };
 
@@ -95,7 +115,14 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         opts.adaptive = args.adaptive;
         opts.keep_ambient = args.keep_ambient;
         opts.progress = !(args.no_progress || quiet);
-        wrote.extend(render_global(&scene, opts, &outputs.global, &png, &exr, quiet)?);
+        wrote.extend(render_global(
+            &scene,
+            opts,
+            &outputs.global,
+            &png,
+            &exr,
+            quiet,
+        )?);
     }
     report(&wrote, quiet);
     Ok(ExitCode::SUCCESS)
@@ -138,9 +165,18 @@ fn explicit_outputs(file: &Path, mode: Mode) -> Outputs {
         file.with_file_name(format!("{stem}-{suffix}.{ext}"))
     };
     match mode {
-        Mode::Local => Outputs { local: vec![file.to_path_buf()], global: vec![] },
-        Mode::Global => Outputs { local: vec![], global: vec![file.to_path_buf()] },
-        Mode::Both => Outputs { local: vec![suffixed("local")], global: vec![suffixed("global")] },
+        Mode::Local => Outputs {
+            local: vec![file.to_path_buf()],
+            global: vec![],
+        },
+        Mode::Global => Outputs {
+            local: vec![],
+            global: vec![file.to_path_buf()],
+        },
+        Mode::Both => Outputs {
+            local: vec![suffixed("local")],
+            global: vec![suffixed("global")],
+        },
     }
 }
 
@@ -177,8 +213,14 @@ fn render_local_with(
             continue;
         }
         let start = Instant::now();
-        let rendered = raster::render(scene, &RasterOptions { clamp, ..opts.clone() })
-            .context("local renderer (Vulkan)")?;
+        let rendered = raster::render(
+            scene,
+            &RasterOptions {
+                clamp,
+                ..opts.clone()
+            },
+        )
+        .context("local renderer (Vulkan)")?;
         log::info!("local render took {:.3} s", start.elapsed().as_secs_f64());
         for path in mine {
             write(path, &rendered, png, exr)?;
@@ -231,7 +273,12 @@ fn render_global(
     Ok(files.to_vec())
 }
 
-fn write(path: &Path, rendered: &Rendered, png: &PngOptions, exr: &ExrOptions) -> anyhow::Result<()> {
+fn write(
+    path: &Path,
+    rendered: &Rendered,
+    png: &PngOptions,
+    exr: &ExrOptions,
+) -> anyhow::Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }

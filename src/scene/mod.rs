@@ -18,6 +18,7 @@ mod object;
 pub mod presets;
 pub mod primitives;
 mod settings;
+mod summary;
 pub mod teapot;
 pub mod validate;
 
@@ -36,6 +37,7 @@ pub use obj::{ObjShape, load_obj};
 pub use object::{FlatSource, Object, Shading};
 pub use presets::{preset, preset_names};
 pub use settings::RenderSettings;
+pub use summary::summary;
 pub use teapot::teapot;
 pub use validate::validate;
 

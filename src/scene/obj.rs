@@ -1,9 +1,9 @@
 //! Wavefront OBJ/MTL through tobj: triangulated, single-indexed meshes with their MTL materials.
 //!
 //! MTL is the Phong model and maps one to one: `Ka` → ambient, `Kd` → diffuse, `Ks` → specular,
-//! `Ns` → shininess, `Ke` → emission, `d` → alpha. A statement the MTL leaves out keeps OpenGL's
-//! default ([`Material::default`]). Shapes without normals get smooth normals split at a crease
-//! angle ([`Mesh::generate_normals`]).
+//! `Ns` → shininess, `Ke` → emission, `d` → alpha (or `1 − Tr`). A statement the MTL leaves out
+//! keeps OpenGL's default ([`Material::default`]). Shapes without normals get smooth normals
+//! split at a crease angle ([`Mesh::generate_normals`]).
 
 use std::io::BufReader;
 use std::path::Path;
@@ -72,7 +72,6 @@ pub fn parse_obj(
         single_index: true,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let (models, materials) =
         tobj::load_obj_buf(&mut BufReader::new(bytes), &load_options, |mtl: &Path| {
@@ -137,7 +136,14 @@ pub fn material_from_mtl(m: &tobj::Material) -> Material {
         specular: rgb(m.specular, d.specular),
         emission: rgb(emission, d.emission),
         shininess: m.shininess.unwrap_or(d.shininess),
-        alpha: m.dissolve.unwrap_or(d.alpha),
+        // `Tr` is the transparency some exporters write instead of `d`: alpha = 1 − Tr.
+        alpha: m
+            .dissolve
+            .or_else(|| {
+                let tr: f32 = m.unknown_param.get("Tr")?.trim().parse().ok()?;
+                Some(1.0 - tr)
+            })
+            .unwrap_or(d.alpha),
     }
 }
 
@@ -147,7 +153,7 @@ fn mesh_from_tobj(m: &tobj::Mesh, crease_deg: f32) -> Result<Mesh, String> {
     let count = positions.len();
     let normals = vec3s(&m.normals);
     let uvs: Vec<Vec2> = m.texcoords.chunks_exact(2).map(Vec2::from_slice).collect();
-    if m.indices.len() % 3 != 0 {
+    if !m.indices.len().is_multiple_of(3) {
         return Err(format!("{} indices do not make triangles", m.indices.len()));
     }
     let indices: Vec<[u32; 3]> = m
