@@ -58,8 +58,7 @@ impl Display {
                 Tonemap::Reinhard => reinhard(x.max(0.0)),
                 Tonemap::Aces => aces_narkowicz(x.max(0.0)),
             };
-            // `clamp` keeps NaN, `max`/`min` drop it: this order sends NaN to 0.
-            let t = t.max(0.0).min(1.0);
+            let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
             self.encoding.encode(t)
         };
         Vec3::new(f(linear.x), f(linear.y), f(linear.z))

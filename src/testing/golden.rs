@@ -1,0 +1,539 @@
+//! Deterministic golden-image comparison: one metric against one threshold.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use glam::Vec4;
+
+use super::artifacts::{ArtifactPaths, test_name};
+use super::{ImageTestError, update_requested};
+use crate::image::metrics::{FlipOptions, flip, flip_heatmap, relative_mse, rmse};
+use crate::image::{
+    Display, ExrOptions, FileFormat, Image, PngOptions, Rendered, Tonemap, read_image, write_image,
+};
+
+/// What a deterministic check measures. Smaller is better for all of them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Metric {
+    /// Mean FLIP error (perceptual, in [0, 1]).
+    FlipMean,
+    /// 99th percentile of the FLIP error: catches small, strong changes the mean dilutes.
+    FlipP99,
+    /// RMSE over R, G, B.
+    Rmse,
+    /// Relative MSE (pbrt's, ε = 0.01).
+    RelMse,
+}
+
+impl FromStr for Metric {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "flip-mean" => Ok(Metric::FlipMean),
+            "flip-p99" => Ok(Metric::FlipP99),
+            "rmse" => Ok(Metric::Rmse),
+            "relmse" => Ok(Metric::RelMse),
+            _ => Err(format!(
+                "unknown metric `{s}` (expected flip-mean, flip-p99, rmse or relmse)"
+            )),
+        }
+    }
+}
+
+impl fmt::Display for Metric {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Metric::FlipMean => "flip-mean",
+            Metric::FlipP99 => "flip-p99",
+            Metric::Rmse => "rmse",
+            Metric::RelMse => "relmse",
+        })
+    }
+}
+
+/// When to write `<name>-actual.png` and `<name>-difference.png`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Artifacts {
+    /// Only when the check fails (for `cargo test`).
+    #[default]
+    OnFailure,
+    /// Every time (for `illum check`).
+    Always,
+    Never,
+}
+
+/// Settings of a deterministic check.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckOptions {
+    pub metric: Metric,
+    /// Passes when the metric is ≤ this (NaN never passes).
+    pub threshold: f64,
+    /// Where the pictures go; `None` puts them beside the reference. Created if missing.
+    pub output_dir: Option<PathBuf>,
+    /// Write the render as the new reference instead of comparing.
+    pub update: bool,
+    pub artifacts: Artifacts,
+    /// How `-actual.png` and a PNG reference are written, and how a PNG reference is decoded
+    /// (its `encoding`). Also FLIP's display transform for EXR references.
+    pub png: PngOptions,
+}
+
+impl CheckOptions {
+    /// The given metric and threshold, update from `ILLUM_UPDATE_REFERENCES`, pictures beside the
+    /// reference on failure, default PNG options.
+    pub fn new(metric: Metric, threshold: f64) -> Self {
+        Self {
+            metric,
+            threshold,
+            output_dir: None,
+            update: update_requested(),
+            artifacts: Artifacts::OnFailure,
+            png: PngOptions::default(),
+        }
+    }
+}
+
+/// The outcome of a deterministic check.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Comparison {
+    /// The reference's file stem.
+    pub name: String,
+    pub reference: PathBuf,
+    pub metric: Metric,
+    /// The metric's value; 0 when the reference was just (re)written.
+    pub value: f64,
+    pub threshold: f64,
+    pub passed: bool,
+    /// The reference was written from this render (update mode).
+    pub updated: bool,
+    /// The pictures, when written.
+    pub actual_path: Option<PathBuf>,
+    pub difference_path: Option<PathBuf>,
+}
+
+impl fmt::Display for Comparison {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.updated {
+            return write!(
+                f,
+                "{}: reference {} updated",
+                self.name,
+                self.reference.display()
+            );
+        }
+        let verdict = if self.passed { "passed" } else { "FAILED" };
+        let relation = if self.passed { "<=" } else { "exceeds" };
+        write!(
+            f,
+            "{}: {verdict}: {} = {:.6} {relation} threshold {} (reference {})",
+            self.name,
+            self.metric,
+            self.value,
+            self.threshold,
+            self.reference.display()
+        )?;
+        if let (Some(a), Some(d)) = (&self.actual_path, &self.difference_path) {
+            write!(f, "; wrote {} and {}", a.display(), d.display())?;
+        }
+        Ok(())
+    }
+}
+
+/// Compares `actual` with the reference image at `reference` (`.png` or `.exr`) and returns the
+/// outcome, passed or not; `Err` only when the check could not run (missing or unreadable
+/// reference, size mismatch, unwritable pictures). `illum check` calls this.
+///
+/// With a PNG reference the render is first stored the way the PNG writer would store it
+/// (`options.png`: exposure, tone map, encoding, quantisation) and decoded back, so that a render
+/// compared with its own blessed PNG scores exactly 0. With an EXR reference linear values are
+/// compared as they are.
+pub fn check_render(
+    actual: &Image,
+    reference: &Path,
+    options: &CheckOptions,
+) -> Result<Comparison, ImageTestError> {
+    if options.threshold.is_nan() || options.threshold < 0.0 {
+        return Err(ImageTestError::InvalidSetting {
+            setting: "threshold",
+            reason: format!("{} is not a number ≥ 0", options.threshold),
+        });
+    }
+    let format = FileFormat::from_path(reference)?;
+    let mut comparison = Comparison {
+        name: test_name(reference),
+        reference: reference.to_path_buf(),
+        metric: options.metric,
+        value: 0.0,
+        threshold: options.threshold,
+        passed: true,
+        updated: false,
+        actual_path: None,
+        difference_path: None,
+    };
+    if options.update {
+        let rendered = Rendered {
+            color: actual.clone(),
+            layers: Vec::new(),
+        };
+        let exr = ExrOptions {
+            alpha: true,
+            ..ExrOptions::default()
+        };
+        write_image(reference, &rendered, &options.png, &exr)?;
+        comparison.updated = true;
+        return Ok(comparison);
+    }
+    if !reference.exists() {
+        return Err(ImageTestError::MissingReference {
+            path: reference.to_path_buf(),
+        });
+    }
+    let expected = read_image(reference, options.png.encoding)?.color;
+    let metric_error = |source| ImageTestError::Metric {
+        reference: reference.to_path_buf(),
+        source,
+    };
+    let (test, display) = match format {
+        FileFormat::Png => (
+            as_stored_in_png(actual, &options.png),
+            // Both sides are decoded code values now: only the encoding is left to apply.
+            Display {
+                exposure: 0.0,
+                tonemap: Tonemap::Clamp,
+                encoding: options.png.encoding,
+            },
+        ),
+        FileFormat::Exr => (actual.clone(), options.png.display()),
+    };
+    let flip_options = FlipOptions {
+        display,
+        ..FlipOptions::default()
+    };
+    let needs_flip = matches!(options.metric, Metric::FlipMean | Metric::FlipP99);
+    let flip_result = if needs_flip || options.artifacts != Artifacts::Never {
+        Some(flip(&test, &expected, &flip_options).map_err(metric_error)?)
+    } else {
+        None
+    };
+    comparison.value = match options.metric {
+        Metric::FlipMean => flip_result.as_ref().map_or(f64::NAN, |f| f.mean),
+        Metric::FlipP99 => flip_result.as_ref().map_or(f64::NAN, |f| f.p99),
+        Metric::Rmse => rmse(&test, &expected).map_err(metric_error)?.all,
+        Metric::RelMse => relative_mse(&test, &expected).map_err(metric_error)?.all,
+    };
+    comparison.passed = comparison.value <= options.threshold;
+    let write = match options.artifacts {
+        Artifacts::Always => true,
+        Artifacts::OnFailure => !comparison.passed,
+        Artifacts::Never => false,
+    };
+    if write {
+        let paths = ArtifactPaths::new(reference, options.output_dir.as_deref());
+        let difference = match (options.metric, &flip_result) {
+            (Metric::FlipMean | Metric::FlipP99, Some(f)) => flip_heatmap(&f.map),
+            _ => scaled_difference(&test, &expected),
+        };
+        paths.write(actual, &options.png, &difference)?;
+        comparison.actual_path = Some(paths.actual);
+        comparison.difference_path = Some(paths.difference);
+    }
+    Ok(comparison)
+}
+
+/// [`check_render`] with [`CheckOptions::new`]: `Ok` when the render matches (or the reference
+/// was updated), [`ImageTestError::Mismatch`] when it does not. For `cargo test`:
+/// `assert_render_matches(...).unwrap()` panics with a message naming both pictures.
+pub fn assert_render_matches(
+    actual: &Image,
+    reference: &Path,
+    metric: Metric,
+    threshold: f64,
+) -> Result<Comparison, ImageTestError> {
+    let comparison = check_render(actual, reference, &CheckOptions::new(metric, threshold))?;
+    if comparison.passed {
+        Ok(comparison)
+    } else {
+        Err(ImageTestError::Mismatch(Box::new(comparison)))
+    }
+}
+
+/// The image a PNG written with `png` would read back as (decoded with the same encoding).
+fn as_stored_in_png(image: &Image, png: &PngOptions) -> Image {
+    let max = if png.bits == 16 { 65535.0 } else { 255.0 };
+    let display = png.display();
+    let pixels = image
+        .pixels
+        .iter()
+        .map(|p| {
+            let d = display.apply(p.truncate());
+            let q = |v: f32| png.encoding.decode((v * max).round() / max);
+            Vec4::new(q(d.x), q(d.y), q(d.z), p.w)
+        })
+        .collect();
+    Image {
+        width: image.width,
+        height: image.height,
+        pixels,
+    }
+}
+
+/// `|test − reference|` per channel, scaled so the largest difference is 1 (white).
+fn scaled_difference(test: &Image, reference: &Image) -> Image {
+    let diffs: Vec<Vec4> = test
+        .pixels
+        .iter()
+        .zip(&reference.pixels)
+        .map(|(a, b)| (*a - *b).abs())
+        .collect();
+    let largest = diffs
+        .iter()
+        .map(|d| d.truncate().max_element())
+        .fold(0.0f32, f32::max);
+    let scale = if largest > 0.0 { 1.0 / largest } else { 0.0 };
+    Image {
+        width: test.width,
+        height: test.height,
+        pixels: diffs
+            .into_iter()
+            .map(|d| (d.truncate() * scale).extend(1.0))
+            .collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small scene-like picture: a lit gradient disc on a dark background.
+    fn picture() -> Image {
+        let mut img = Image::new(32, 24, Vec4::new(0.05, 0.05, 0.08, 1.0));
+        for y in 0..24 {
+            for x in 0..32 {
+                let (dx, dy) = (x as f32 - 16.0, y as f32 - 12.0);
+                if dx * dx + dy * dy < 81.0 {
+                    let shade = 0.3 + 0.05 * (9.0 - dy);
+                    img.set(x, y, Vec4::new(shade, shade * 0.8, 0.2, 1.0));
+                }
+            }
+        }
+        img
+    }
+
+    fn options(metric: Metric, threshold: f64) -> CheckOptions {
+        CheckOptions {
+            update: false,
+            ..CheckOptions::new(metric, threshold)
+        }
+    }
+
+    fn files(dir: &Path) -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    }
+
+    #[test]
+    fn blessed_reference_matches_itself_with_every_metric_and_format() {
+        let dir = tempfile::tempdir().unwrap();
+        let img = picture();
+        for file in ["golden.png", "golden.exr"] {
+            let reference = dir.path().join(file);
+            let bless = CheckOptions {
+                update: true,
+                ..options(Metric::Rmse, 0.0)
+            };
+            assert!(check_render(&img, &reference, &bless).unwrap().updated);
+            for metric in [
+                Metric::FlipMean,
+                Metric::FlipP99,
+                Metric::Rmse,
+                Metric::RelMse,
+            ] {
+                let c = check_render(&img, &reference, &options(metric, 0.0)).unwrap();
+                assert!(c.passed && c.value == 0.0, "{file} {metric}: {c}");
+            }
+        }
+        assert_eq!(
+            files(dir.path()),
+            ["golden.exr", "golden.png"],
+            "no pictures on success"
+        );
+    }
+
+    #[test]
+    fn planted_change_fails_and_writes_both_pictures_beside_the_reference() {
+        let dir = tempfile::tempdir().unwrap();
+        let reference = dir.path().join("disc.png");
+        let bless = CheckOptions {
+            update: true,
+            ..options(Metric::FlipMean, 0.01)
+        };
+        check_render(&picture(), &reference, &bless).unwrap();
+
+        // The planted bug: a 4x4 block of the disc lit green.
+        let mut changed = picture();
+        for y in 10..14 {
+            for x in 14..18 {
+                changed.set(x, y, Vec4::new(0.0, 1.0, 0.0, 1.0));
+            }
+        }
+        // Without the change the same check passes.
+        let opts = options(Metric::FlipMean, 0.01);
+        assert!(check_render(&picture(), &reference, &opts).unwrap().passed);
+
+        let c = check_render(&changed, &reference, &opts).unwrap();
+        assert!(!c.passed && c.value > 0.01, "{c}");
+        assert_eq!(c.actual_path, Some(dir.path().join("disc-actual.png")));
+        assert_eq!(
+            c.difference_path,
+            Some(dir.path().join("disc-difference.png"))
+        );
+        let actual =
+            crate::image::read_png(&dir.path().join("disc-actual.png"), Default::default())
+                .unwrap();
+        assert_eq!(
+            actual.get(15, 11).y,
+            1.0,
+            "the actual picture is the render"
+        );
+        let diff =
+            crate::image::read_png(&dir.path().join("disc-difference.png"), Default::default())
+                .unwrap();
+        assert!(
+            diff.get(15, 11).x > diff.get(2, 2).x,
+            "the heat map shows where"
+        );
+        let msg = c.to_string();
+        assert!(
+            msg.contains("FAILED") && msg.contains("disc-difference.png"),
+            "{msg}"
+        );
+
+        for metric in [Metric::FlipP99, Metric::Rmse, Metric::RelMse] {
+            assert!(
+                !check_render(&changed, &reference, &options(metric, 0.01))
+                    .unwrap()
+                    .passed
+            );
+        }
+    }
+
+    #[test]
+    fn assert_form_returns_a_mismatch_error_and_honours_output_dir() {
+        let dir = tempfile::tempdir().unwrap();
+        let reference = dir.path().join("ref.exr");
+        let bless = CheckOptions {
+            update: true,
+            ..options(Metric::Rmse, 0.0)
+        };
+        check_render(&picture(), &reference, &bless).unwrap();
+        let mut brighter = picture();
+        for p in &mut brighter.pixels {
+            *p *= 1.1;
+        }
+        let out = dir.path().join("failures");
+        let opts = CheckOptions {
+            output_dir: Some(out.clone()),
+            ..options(Metric::Rmse, 1e-3)
+        };
+        let c = check_render(&brighter, &reference, &opts).unwrap();
+        assert!(!c.passed);
+        assert_eq!(files(&out), ["ref-actual.png", "ref-difference.png"]);
+        // RMSE of a 10 % brighter picture, computed here by hand.
+        let n = picture().pixels.len() as f64;
+        let expected = (picture()
+            .pixels
+            .iter()
+            .map(|p| (0..3).map(|c| (p[c] as f64 * 0.1).powi(2)).sum::<f64>())
+            .sum::<f64>()
+            / (3.0 * n))
+            .sqrt();
+        assert!(
+            (c.value - expected).abs() < 1e-6 * expected,
+            "{} vs {expected}",
+            c.value
+        );
+
+        if update_requested() {
+            return; // the assert form would bless instead of failing
+        }
+        match assert_render_matches(&brighter, &reference, Metric::Rmse, 1e-3) {
+            Err(ImageTestError::Mismatch(c)) => assert!(!c.passed),
+            other => panic!("expected a mismatch, got {other:?}"),
+        }
+        assert!(assert_render_matches(&picture(), &reference, Metric::Rmse, 1e-6).is_ok());
+    }
+
+    #[test]
+    fn always_writes_pictures_when_asked() {
+        let dir = tempfile::tempdir().unwrap();
+        let reference = dir.path().join("a.png");
+        let bless = CheckOptions {
+            update: true,
+            ..options(Metric::Rmse, 0.0)
+        };
+        check_render(&picture(), &reference, &bless).unwrap();
+        let opts = CheckOptions {
+            artifacts: Artifacts::Always,
+            ..options(Metric::Rmse, 0.0)
+        };
+        let c = check_render(&picture(), &reference, &opts).unwrap();
+        assert!(c.passed && c.actual_path.is_some());
+        assert_eq!(
+            files(dir.path()),
+            ["a-actual.png", "a-difference.png", "a.png"]
+        );
+    }
+
+    #[test]
+    fn missing_reference_and_bad_settings_are_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let missing = dir.path().join("nothing.png");
+        let err = check_render(&picture(), &missing, &options(Metric::Rmse, 0.1)).unwrap_err();
+        let msg = err.to_string();
+        assert!(
+            msg.contains("nothing.png") && msg.contains("ILLUM_UPDATE_REFERENCES=1"),
+            "{msg}"
+        );
+        let err = check_render(&picture(), &missing, &options(Metric::Rmse, f64::NAN)).unwrap_err();
+        assert!(err.to_string().contains("threshold"));
+        let err = check_render(
+            &picture(),
+            &dir.path().join("r.tif"),
+            &options(Metric::Rmse, 0.1),
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("unsupported file extension"));
+
+        let small = dir.path().join("small.png");
+        let bless = CheckOptions {
+            update: true,
+            ..options(Metric::Rmse, 0.1)
+        };
+        check_render(&Image::new(8, 8, Vec4::ONE), &small, &bless).unwrap();
+        let msg = check_render(&picture(), &small, &options(Metric::Rmse, 0.1))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            msg.contains("small.png") && msg.contains("sizes differ"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn metric_names_parse() {
+        for m in [
+            Metric::FlipMean,
+            Metric::FlipP99,
+            Metric::Rmse,
+            Metric::RelMse,
+        ] {
+            assert_eq!(m.to_string().parse::<Metric>(), Ok(m));
+        }
+        assert!("psnr".parse::<Metric>().unwrap_err().contains("flip-mean"));
+    }
+}

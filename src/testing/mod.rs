@@ -1,0 +1,103 @@
+//! Golden-image tests for `cargo test` (ours and users') and for `illum check`.
+//!
+//! Two ways to compare a render with a committed reference:
+//! - **Deterministic** ([`check_render`], [`assert_render_matches`]): one [`Metric`] (FLIP mean or
+//!   99th percentile, RMSE, relative MSE) against a threshold. For the rasteriser, whose output is
+//!   the same on every run.
+//! - **Statistical** ([`check_statistical`], [`assert_statistically_matches`]): for path-traced
+//!   output, whose noise would make any fixed threshold either flaky or blind. A per-pixel Welch
+//!   t-test of the render's mean against the reference's mean, using both variances and sample
+//!   counts, Šidák-corrected; the render passes when at least 99.75 % of pixels accept, as
+//!   Mitsuba 3's `test_renders.py` does.
+//!
+//! On failure (or always, if asked) both write `<name>-actual.png` and `<name>-difference.png`,
+//! `<name>` being the reference's file stem, beside the reference or in a chosen directory, in the
+//! style of wgpu's test harness. Setting `ILLUM_UPDATE_REFERENCES=1` (or
+//! [`CheckOptions::update`]) blesses the current render as the new reference instead of comparing.
+//!
+//! ```no_run
+//! use std::path::Path;
+//! use illum::testing::{Metric, assert_render_matches};
+//! # fn render() -> illum::image::Image { unimplemented!() }
+//! let image = render();
+//! // FLIP mean 0.01: well under what a one-texel shift of an edge costs on this scene.
+//! assert_render_matches(&image, Path::new("tests/data/golden/brass.png"), Metric::FlipMean, 0.01)
+//!     .unwrap();
+//! ```
+
+mod artifacts;
+mod golden;
+mod statistical;
+mod student_t;
+
+use std::path::PathBuf;
+
+pub use golden::{
+    Artifacts, CheckOptions, Comparison, Metric, assert_render_matches, check_render,
+};
+pub use statistical::{
+    SAMPLES_LAYER, StatisticalComparison, StatisticalOptions, VARIANCE_LAYER,
+    assert_statistically_matches, check_statistical, statistics_layers,
+};
+
+use crate::image::ImageError;
+use crate::image::metrics::MetricError;
+
+/// The environment variable that blesses renders as references: `1`, `true` or `yes`.
+pub const UPDATE_ENV: &str = "ILLUM_UPDATE_REFERENCES";
+
+/// Whether [`UPDATE_ENV`] asks to bless references.
+pub fn update_requested() -> bool {
+    update_flag(std::env::var(UPDATE_ENV).ok().as_deref())
+}
+
+fn update_flag(value: Option<&str>) -> bool {
+    matches!(
+        value.map(|v| v.trim().to_ascii_lowercase()).as_deref(),
+        Some("1" | "true" | "yes")
+    )
+}
+
+/// Why an image test could not run, or that it ran and failed.
+#[derive(Debug, thiserror::Error)]
+pub enum ImageTestError {
+    #[error(transparent)]
+    Image(#[from] ImageError),
+    #[error("{}: cannot compare with the render: {source}", reference.display())]
+    Metric {
+        reference: PathBuf,
+        #[source]
+        source: MetricError,
+    },
+    #[error(
+        "reference {} does not exist; run with {UPDATE_ENV}=1 (or `illum check --update`) to create it from this render",
+        path.display()
+    )]
+    MissingReference { path: PathBuf },
+    #[error("{}: {reason}", path.display())]
+    InvalidReference { path: PathBuf, reason: String },
+    #[error("invalid test setting {setting}: {reason}")]
+    InvalidSetting {
+        setting: &'static str,
+        reason: String,
+    },
+    #[error("{0}")]
+    Mismatch(Box<Comparison>),
+    #[error("{0}")]
+    StatisticalMismatch(Box<StatisticalComparison>),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn update_flag_values() {
+        for yes in ["1", "true", "YES", " 1 "] {
+            assert!(update_flag(Some(yes)), "{yes}");
+        }
+        for no in [None, Some(""), Some("0"), Some("no"), Some("false")] {
+            assert!(!update_flag(no), "{no:?}");
+        }
+    }
+}

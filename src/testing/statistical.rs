@@ -1,0 +1,363 @@
+//! Statistical image test for Monte Carlo renders (after Mitsuba 3's `test_renders.py`).
+//!
+//! Per pixel and channel, the render's mean `a` (from `n_a` samples with per-sample variance
+//! `s_a²`) is tested against the reference mean `r` (`n_r`, `s_r²`) with Welch's t-test:
+//! `t = (a − r) / sqrt(s_a²/n_a + s_r²/n_r)` with Welch–Satterthwaite degrees of freedom. If the
+//! render carries no variance layer, the reference's `s_r²` stands in for `s_a²` (what Mitsuba
+//! does). Where both variances are 0 (background, directly seen emitters) the pixel accepts only
+//! when the means agree to 1e-5 relative.
+//!
+//! With `m = 3 · pixels` tests at family-wise level α (default 0.01), each test rejects when its
+//! p-value is below the Šidák level `1 − (1 − α)^(1/m)`; a pixel accepts when its three channels
+//! do; the image passes when at least [`StatisticalOptions::min_accepted`] (99.75 %) of pixels
+//! accept. A render from the same distribution as the reference then passes with probability
+//! ≥ 99 %, while a bias of a few standard errors fails nearly every pixel.
+//!
+//! Layers (EXR, see [`statistics_layers`]): [`VARIANCE_LAYER`] `variance` with channels R, G, B,
+//! the unbiased variance of one sample; [`SAMPLES_LAYER`] `samples` with channel N, the number
+//! of samples averaged into the pixel.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use glam::{Vec3, Vec4};
+
+use super::artifacts::{ArtifactPaths, test_name};
+use super::student_t::two_sided_p;
+use super::{ImageTestError, update_requested};
+use crate::image::metrics::flip_heatmap;
+use crate::image::{
+    ExrOptions, FileFormat, Image, Layer, PngOptions, Rendered, read_exr, write_exr,
+};
+
+/// Name of the per-sample variance layer (channels R, G, B).
+pub const VARIANCE_LAYER: &str = "variance";
+/// Name of the sample-count layer (channel N).
+pub const SAMPLES_LAYER: &str = "samples";
+
+/// Builds the two layers a statistical reference or render carries: per-pixel per-sample
+/// variance and per-pixel sample counts, in the image's pixel order.
+pub fn statistics_layers(variance: &[Vec3], samples: &[f32]) -> [Layer; 2] {
+    [
+        Layer {
+            name: VARIANCE_LAYER.into(),
+            channels: vec!["R".into(), "G".into(), "B".into()],
+            data: variance.iter().flat_map(|v| v.to_array()).collect(),
+        },
+        samples_layer(samples),
+    ]
+}
+
+fn samples_layer(samples: &[f32]) -> Layer {
+    Layer {
+        name: SAMPLES_LAYER.into(),
+        channels: vec!["N".into()],
+        data: samples.to_vec(),
+    }
+}
+
+/// Settings of a statistical check.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StatisticalOptions {
+    /// Family-wise significance level before the Šidák correction (Mitsuba: 0.01).
+    pub alpha: f64,
+    /// Fraction of pixels that must accept (Mitsuba: 0.9975).
+    pub min_accepted: f64,
+    /// Samples per pixel of the render when it has no `samples` layer.
+    pub samples: Option<f64>,
+    /// Where the pictures go; `None` puts them beside the reference. Created if missing.
+    pub output_dir: Option<PathBuf>,
+    /// Write the render (with its layers) as the new reference instead of comparing.
+    pub update: bool,
+    pub artifacts: super::Artifacts,
+    /// How `-actual.png` is written.
+    pub png: PngOptions,
+}
+
+impl Default for StatisticalOptions {
+    /// Mitsuba's α = 0.01 and 99.75 %; update from `ILLUM_UPDATE_REFERENCES`; pictures on failure.
+    fn default() -> Self {
+        Self {
+            alpha: 0.01,
+            min_accepted: 0.9975,
+            samples: None,
+            output_dir: None,
+            update: update_requested(),
+            artifacts: super::Artifacts::OnFailure,
+            png: PngOptions::default(),
+        }
+    }
+}
+
+/// The outcome of a statistical check.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StatisticalComparison {
+    pub name: String,
+    pub reference: PathBuf,
+    /// Fraction of pixels whose three channels all accept.
+    pub accepted: f64,
+    pub min_accepted: f64,
+    /// The Šidák-corrected per-test significance level.
+    pub per_test_level: f64,
+    /// Number of pixels rejected.
+    pub rejected_pixels: usize,
+    pub passed: bool,
+    pub updated: bool,
+    pub actual_path: Option<PathBuf>,
+    pub difference_path: Option<PathBuf>,
+}
+
+impl fmt::Display for StatisticalComparison {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.updated {
+            return write!(
+                f,
+                "{}: reference {} updated",
+                self.name,
+                self.reference.display()
+            );
+        }
+        write!(
+            f,
+            "{}: {}: {:.3} % of pixels accept the t-test (need {:.3} %), {} rejected, per-test level {:.3e} (reference {})",
+            self.name,
+            if self.passed { "passed" } else { "FAILED" },
+            100.0 * self.accepted,
+            100.0 * self.min_accepted,
+            self.rejected_pixels,
+            self.per_test_level,
+            self.reference.display()
+        )?;
+        if let (Some(a), Some(d)) = (&self.actual_path, &self.difference_path) {
+            write!(f, "; wrote {} and {}", a.display(), d.display())?;
+        }
+        Ok(())
+    }
+}
+
+/// Per-pixel statistics of one image: mean, per-sample variance (if known) and sample count.
+struct Stats {
+    mean: Vec<Vec4>,
+    variance: Option<Vec<Vec3>>,
+    samples: Vec<f64>,
+}
+
+fn stats(rendered: &Rendered, samples: Option<f64>, what: &Path) -> Result<Stats, ImageTestError> {
+    let pixels = rendered.color.pixels.len();
+    let invalid = |reason: String| ImageTestError::InvalidReference {
+        path: what.to_path_buf(),
+        reason,
+    };
+    let find = |name: &str, channels: usize| -> Result<Option<&Layer>, ImageTestError> {
+        match rendered.layers.iter().find(|l| l.name == name) {
+            None => Ok(None),
+            Some(l) if l.channels.len() == channels && l.data.len() == channels * pixels => {
+                Ok(Some(l))
+            }
+            Some(l) => Err(invalid(format!(
+                "layer `{name}` has {} channel(s) and {} values; expected {channels} and {}",
+                l.channels.len(),
+                l.data.len(),
+                channels * pixels
+            ))),
+        }
+    };
+    let variance = find(VARIANCE_LAYER, 3)?.map(|l| {
+        l.data
+            .chunks_exact(3)
+            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .collect()
+    });
+    let samples: Vec<f64> = match (find(SAMPLES_LAYER, 1)?, samples) {
+        (Some(l), _) => l.data.iter().map(|&n| n as f64).collect(),
+        (None, Some(n)) => vec![n; pixels],
+        (None, None) => {
+            return Err(invalid(format!(
+                "no `{SAMPLES_LAYER}` layer and no sample count given"
+            )));
+        }
+    };
+    if let Some(bad) = samples.iter().find(|&&n| n.is_nan() || n < 2.0) {
+        return Err(invalid(format!(
+            "sample count {bad}: the t-test needs at least 2 samples per pixel"
+        )));
+    }
+    Ok(Stats {
+        mean: rendered.color.pixels.clone(),
+        variance,
+        samples,
+    })
+}
+
+/// Runs the statistical test of `actual` against the reference EXR (colour = mean, layers
+/// `variance` and `samples`) and returns the outcome, passed or not; `Err` only when the test
+/// could not run. `illum check` calls this for path-traced output.
+pub fn check_statistical(
+    actual: &Rendered,
+    reference: &Path,
+    options: &StatisticalOptions,
+) -> Result<StatisticalComparison, ImageTestError> {
+    if FileFormat::from_path(reference)? != FileFormat::Exr {
+        return Err(ImageTestError::InvalidReference {
+            path: reference.to_path_buf(),
+            reason: "a statistical reference must be an EXR with variance and samples layers"
+                .into(),
+        });
+    }
+    if !(options.alpha > 0.0 && options.alpha < 1.0) {
+        return Err(ImageTestError::InvalidSetting {
+            setting: "alpha",
+            reason: format!("{} is not in (0, 1)", options.alpha),
+        });
+    }
+    let mut outcome = StatisticalComparison {
+        name: test_name(reference),
+        reference: reference.to_path_buf(),
+        accepted: 1.0,
+        min_accepted: options.min_accepted,
+        per_test_level: 0.0,
+        rejected_pixels: 0,
+        passed: true,
+        updated: false,
+        actual_path: None,
+        difference_path: None,
+    };
+    let test = stats(actual, options.samples, Path::new("the render"))?;
+    if options.update {
+        if test.variance.is_none() {
+            return Err(ImageTestError::InvalidReference {
+                path: reference.to_path_buf(),
+                reason: format!("the render has no `{VARIANCE_LAYER}` layer to bless"),
+            });
+        }
+        let mut layers = actual.layers.clone();
+        if !layers.iter().any(|l| l.name == SAMPLES_LAYER) {
+            let n: Vec<f32> = test.samples.iter().map(|&n| n as f32).collect();
+            layers.push(samples_layer(&n));
+        }
+        let exr = ExrOptions {
+            alpha: true,
+            ..ExrOptions::default()
+        };
+        write_exr(reference, &actual.color, &layers, &exr)?;
+        outcome.updated = true;
+        return Ok(outcome);
+    }
+    if !reference.exists() {
+        return Err(ImageTestError::MissingReference {
+            path: reference.to_path_buf(),
+        });
+    }
+    let expected_file = read_exr(reference)?;
+    let expected = stats(&expected_file, None, reference)?;
+    let Some(expected_variance) = &expected.variance else {
+        return Err(ImageTestError::InvalidReference {
+            path: reference.to_path_buf(),
+            reason: format!("no `{VARIANCE_LAYER}` layer"),
+        });
+    };
+    let (a, r) = (&actual.color, &expected_file.color);
+    if (a.width, a.height) != (r.width, r.height) {
+        return Err(ImageTestError::Metric {
+            reference: reference.to_path_buf(),
+            source: crate::image::metrics::MetricError::SizeMismatch {
+                test_width: a.width,
+                test_height: a.height,
+                reference_width: r.width,
+                reference_height: r.height,
+            },
+        });
+    }
+
+    let pixels = test.mean.len();
+    let tests = 3.0 * pixels as f64;
+    // 1 − (1 − α)^(1/m), computed without cancellation.
+    let level = -((-options.alpha).ln_1p() / tests).exp_m1();
+    let mut worst = vec![0.0f32; pixels]; // min p-value / level, capped at 1, for the picture
+    let mut rejected = 0;
+    for i in 0..pixels {
+        let mut min_p = 1.0f64;
+        for c in 0..3 {
+            let var_r = expected_variance[i][c] as f64;
+            let var_a = test.variance.as_ref().map_or(var_r, |v| v[i][c] as f64);
+            let p = welch_p(
+                test.mean[i][c] as f64,
+                var_a,
+                test.samples[i],
+                expected.mean[i][c] as f64,
+                var_r,
+                expected.samples[i],
+            );
+            min_p = min_p.min(p);
+        }
+        // A NaN p-value (NaN in either image) rejects.
+        if min_p.is_nan() || min_p <= level {
+            rejected += 1;
+        }
+        // Picture: 0 (dark) for a comfortable accept, 1 (bright) at or past rejection, on a log
+        // scale between p = 1 and p = level.
+        worst[i] = (min_p.max(1e-300).ln() / level.ln()).clamp(0.0, 1.0) as f32;
+    }
+    outcome.per_test_level = level;
+    outcome.rejected_pixels = rejected;
+    outcome.accepted = 1.0 - rejected as f64 / pixels as f64;
+    outcome.passed = outcome.accepted >= options.min_accepted;
+
+    let write = match options.artifacts {
+        super::Artifacts::Always => true,
+        super::Artifacts::OnFailure => !outcome.passed,
+        super::Artifacts::Never => false,
+    };
+    if write {
+        let paths = ArtifactPaths::new(reference, options.output_dir.as_deref());
+        let map = Image {
+            width: a.width,
+            height: a.height,
+            pixels: worst.iter().map(|&e| Vec4::new(e, e, e, 1.0)).collect(),
+        };
+        paths.write(a, &options.png, &flip_heatmap(&map))?;
+        outcome.actual_path = Some(paths.actual);
+        outcome.difference_path = Some(paths.difference);
+    }
+    Ok(outcome)
+}
+
+/// [`check_statistical`] with [`StatisticalOptions::default`] (plus the given sample count for
+/// renders without a `samples` layer): `Ok` on pass or update,
+/// [`ImageTestError::StatisticalMismatch`] on failure.
+pub fn assert_statistically_matches(
+    actual: &Rendered,
+    reference: &Path,
+    samples: Option<f64>,
+) -> Result<StatisticalComparison, ImageTestError> {
+    let options = StatisticalOptions {
+        samples,
+        ..StatisticalOptions::default()
+    };
+    let outcome = check_statistical(actual, reference, &options)?;
+    if outcome.passed {
+        Ok(outcome)
+    } else {
+        Err(ImageTestError::StatisticalMismatch(Box::new(outcome)))
+    }
+}
+
+/// Two-sided p-value of Welch's t-test for one pixel channel.
+fn welch_p(mean_a: f64, var_a: f64, n_a: f64, mean_r: f64, var_r: f64, n_r: f64) -> f64 {
+    let (se_a, se_r) = (var_a.max(0.0) / n_a, var_r.max(0.0) / n_r);
+    let se2 = se_a + se_r;
+    let diff = mean_a - mean_r;
+    if diff.is_nan() || se2.is_nan() {
+        return 0.0;
+    }
+    if se2 == 0.0 {
+        let tolerance = 1e-5 * mean_a.abs().max(mean_r.abs()) + 1e-7;
+        return if diff.abs() <= tolerance { 1.0 } else { 0.0 };
+    }
+    let dof = se2 * se2 / (se_a * se_a / (n_a - 1.0) + se_r * se_r / (n_r - 1.0));
+    two_sided_p(diff / se2.sqrt(), dof)
+}
+
+#[cfg(test)]
+#[path = "statistical_tests.rs"]
+mod tests;
