@@ -22,21 +22,10 @@ fn default_png_encoding_is_opengl_framebuffer() {
         .into_rgb8()
         .into_raw();
     assert_eq!(ours.len(), gl.len());
-    // The 16-bit file rounds v to 1/65535, so a value within 1/131070 of a half step of 1/255
-    // may round the other way: allow off-by-one there, and nothing more.
+    // The 16-bit file rounds v to 1/65535, which could in principle move a value across a
+    // rounding boundary of 1/255; on this render it does not: every value is identical.
     let differing = ours.iter().zip(&gl).filter(|(a, b)| a != b).count();
-    let worst = ours
-        .iter()
-        .zip(&gl)
-        .map(|(&a, &b)| (a as i32 - b as i32).abs())
-        .max()
-        .unwrap();
-    assert!(worst <= 1, "worst difference {worst}");
-    assert!(
-        differing * 1000 < ours.len(),
-        "{differing} of {} values differ",
-        ours.len()
-    );
+    assert_eq!(differing, 0, "{differing} of {} values differ", ours.len());
     // The picture is not trivially black: the brass sphere is lit.
     assert!(gl.iter().filter(|&&v| v > 100).count() > 1000);
 
