@@ -210,11 +210,11 @@ pub fn check_render(
         display,
         ..FlipOptions::default()
     };
-    let needs_flip = matches!(options.metric, Metric::FlipMean | Metric::FlipP99);
-    let flip_result = if needs_flip || options.artifacts != Artifacts::Never {
-        Some(flip(&test, &expected, &flip_options).map_err(metric_error)?)
-    } else {
-        None
+    let flip_result = match options.metric {
+        Metric::FlipMean | Metric::FlipP99 => {
+            Some(flip(&test, &expected, &flip_options).map_err(metric_error)?)
+        }
+        Metric::Rmse | Metric::RelMse => None,
     };
     comparison.value = match options.metric {
         Metric::FlipMean => flip_result.as_ref().map_or(f64::NAN, |f| f.mean),

@@ -17,10 +17,13 @@
 //!
 //! ```no_run
 //! use std::path::Path;
+//! use illum::image::Image;
 //! use illum::testing::{Metric, assert_render_matches};
-//! # fn render() -> illum::image::Image { unimplemented!() }
-//! let image = render();
-//! // FLIP mean 0.01: well under what a one-texel shift of an edge costs on this scene.
+//!
+//! // In a real test this is the renderer's output.
+//! let image = Image::new(64, 64, glam::Vec4::new(0.2, 0.4, 0.6, 1.0));
+//! // Document what sets each threshold, e.g.: FLIP mean 0.01 is well under what a one-pixel
+//! // shift of the silhouette costs on this scene.
 //! assert_render_matches(&image, Path::new("tests/data/golden/brass.png"), Metric::FlipMean, 0.01)
 //!     .unwrap();
 //! ```
@@ -76,6 +79,8 @@ pub enum ImageTestError {
     MissingReference { path: PathBuf },
     #[error("{}: {reason}", path.display())]
     InvalidReference { path: PathBuf, reason: String },
+    #[error("the render cannot be tested: {reason}")]
+    InvalidRender { reason: String },
     #[error("invalid test setting {setting}: {reason}")]
     InvalidSetting {
         setting: &'static str,

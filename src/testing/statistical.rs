@@ -142,11 +142,19 @@ struct Stats {
     samples: Vec<f64>,
 }
 
-fn stats(rendered: &Rendered, samples: Option<f64>, what: &Path) -> Result<Stats, ImageTestError> {
+/// Reads the statistics layers; `file` is the reference's path, `None` for the render.
+fn stats(
+    rendered: &Rendered,
+    samples: Option<f64>,
+    file: Option<&Path>,
+) -> Result<Stats, ImageTestError> {
     let pixels = rendered.color.pixels.len();
-    let invalid = |reason: String| ImageTestError::InvalidReference {
-        path: what.to_path_buf(),
-        reason,
+    let invalid = |reason: String| match file {
+        Some(path) => ImageTestError::InvalidReference {
+            path: path.to_path_buf(),
+            reason,
+        },
+        None => ImageTestError::InvalidRender { reason },
     };
     let find = |name: &str, channels: usize| -> Result<Option<&Layer>, ImageTestError> {
         match rendered.layers.iter().find(|l| l.name == name) {
@@ -222,12 +230,11 @@ pub fn check_statistical(
         actual_path: None,
         difference_path: None,
     };
-    let test = stats(actual, options.samples, Path::new("the render"))?;
+    let test = stats(actual, options.samples, None)?;
     if options.update {
         if test.variance.is_none() {
-            return Err(ImageTestError::InvalidReference {
-                path: reference.to_path_buf(),
-                reason: format!("the render has no `{VARIANCE_LAYER}` layer to bless"),
+            return Err(ImageTestError::InvalidRender {
+                reason: format!("it has no `{VARIANCE_LAYER}` layer to bless as a reference"),
             });
         }
         let mut layers = actual.layers.clone();
@@ -249,7 +256,7 @@ pub fn check_statistical(
         });
     }
     let expected_file = read_exr(reference)?;
-    let expected = stats(&expected_file, None, reference)?;
+    let expected = stats(&expected_file, None, Some(reference))?;
     let Some(expected_variance) = &expected.variance else {
         return Err(ImageTestError::InvalidReference {
             path: reference.to_path_buf(),

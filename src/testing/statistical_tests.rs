@@ -217,6 +217,19 @@ fn unusable_references_are_errors() {
     let err = check_statistical(&render(1, 1, 1.0), &plain, &options()).unwrap_err();
     assert!(err.to_string().contains("at least 2 samples"), "{err}");
 
+    let bless = StatisticalOptions {
+        update: true,
+        samples: Some(64.0),
+        ..options()
+    };
+    let bare = Rendered {
+        color: Image::new(W, H, Vec4::ONE),
+        layers: Vec::new(),
+    };
+    let err = check_statistical(&bare, &dir.path().join("new.exr"), &bless).unwrap_err();
+    assert!(err.to_string().contains("no `variance` layer to bless"), "{err}");
+    assert!(!dir.path().join("new.exr").exists());
+
     let opts = StatisticalOptions {
         alpha: 1.5,
         artifacts: Artifacts::Never,
