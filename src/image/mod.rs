@@ -1,7 +1,16 @@
 //! Linear `f32` RGBA images, the one type both renderers produce, with PNG/EXR I/O and metrics.
 //!
-//! Row 0 is the top of the image. Values are linear radiance (or linear OpenGL colour); encoding
-//! and tone mapping happen only when writing a PNG.
+//! Row 0 is the top of the image. Values are linear radiance (or linear OpenGL colour); exposure,
+//! tone mapping and encoding happen only when writing a PNG (or when FLIP looks at an image).
+//!
+//! - [`write_png`] / [`read_png`]: 8- or 16-bit, through [`PngOptions`]. The one default both
+//!   renderers use is 8-bit, exposure 0, [`Tonemap::Clamp`], [`Encoding::Linear`]: classic
+//!   OpenGL's framebuffer, `round(clamp(v, 0, 1) · 255)`, byte-identical to the Mesa references.
+//! - [`write_exr`] / [`read_exr`]: float32 or half, RGB(A) plus named [`Layer`]s.
+//! - [`write_image`] / [`read_image`]: either, by extension.
+//! - Every writer is atomic ([`write_atomic`]): temporary file in the target directory, then
+//!   rename; a failure leaves no file and no temporary behind, and never touches an existing one.
+//! - [`metrics`]: RMSE, relative MSE, PSNR, SSIM, FLIP, mean luminance, signed difference.
 
 mod atomic;
 mod error;

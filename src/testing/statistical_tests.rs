@@ -227,7 +227,10 @@ fn unusable_references_are_errors() {
         layers: Vec::new(),
     };
     let err = check_statistical(&bare, &dir.path().join("new.exr"), &bless).unwrap_err();
-    assert!(err.to_string().contains("no `variance` layer to bless"), "{err}");
+    assert!(
+        err.to_string().contains("no `variance` layer to bless"),
+        "{err}"
+    );
     assert!(!dir.path().join("new.exr").exists());
 
     let opts = StatisticalOptions {

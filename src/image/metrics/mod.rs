@@ -10,9 +10,11 @@
 //!   [`MetricError`], never a panic. A NaN in either image makes the result NaN, which fails any
 //!   threshold test.
 
+mod difference;
 mod flip;
 mod ssim;
 
+pub use difference::signed_difference;
 pub use flip::{Flip, FlipOptions, flip, flip_heatmap};
 pub use ssim::{SsimWindow, ssim_luminance, ssim_per_channel};
 
