@@ -43,8 +43,71 @@ pub use statistical::{
     assert_statistically_matches, check_statistical, statistics_layers,
 };
 
-use crate::image::ImageError;
+use std::fmt;
+use std::path::Path;
+
 use crate::image::metrics::MetricError;
+use crate::image::{ImageError, Rendered};
+
+/// Which check to run: what `illum check` chooses between with `--metric` or `--statistical`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Check {
+    /// Deterministic: one metric against a threshold (raster output).
+    Metric(CheckOptions),
+    /// Statistical: per-pixel t-test against a mean + variance reference (path-traced output).
+    Statistical(StatisticalOptions),
+}
+
+/// The outcome of [`check`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    Metric(Comparison),
+    Statistical(StatisticalComparison),
+}
+
+impl Outcome {
+    /// Passed (or the reference was updated).
+    pub fn passed(&self) -> bool {
+        match self {
+            Outcome::Metric(c) => c.passed,
+            Outcome::Statistical(s) => s.passed,
+        }
+    }
+
+    /// The `-actual.png` and `-difference.png` written, if any.
+    pub fn pictures(&self) -> Option<(&Path, &Path)> {
+        let (a, d) = match self {
+            Outcome::Metric(c) => (&c.actual_path, &c.difference_path),
+            Outcome::Statistical(s) => (&s.actual_path, &s.difference_path),
+        };
+        Some((a.as_deref()?, d.as_deref()?))
+    }
+}
+
+impl fmt::Display for Outcome {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Outcome::Metric(c) => c.fmt(f),
+            Outcome::Statistical(s) => s.fmt(f),
+        }
+    }
+}
+
+/// Runs either check on a render: [`check_render`] on its colour, or [`check_statistical`] on
+/// colour and layers. `Ok` whether it passed or not (see [`Outcome::passed`]); `Err` when it
+/// could not run. This is the one call `illum check` needs.
+pub fn check(
+    actual: &Rendered,
+    reference: &Path,
+    check: &Check,
+) -> Result<Outcome, ImageTestError> {
+    Ok(match check {
+        Check::Metric(options) => Outcome::Metric(check_render(&actual.color, reference, options)?),
+        Check::Statistical(options) => {
+            Outcome::Statistical(check_statistical(actual, reference, options)?)
+        }
+    })
+}
 
 /// The environment variable that blesses renders as references: `1`, `true` or `yes`.
 pub const UPDATE_ENV: &str = "ILLUM_UPDATE_REFERENCES";
@@ -95,6 +158,41 @@ pub enum ImageTestError {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec4;
+
+    #[test]
+    fn check_dispatches_and_reports() {
+        let dir = tempfile::tempdir().unwrap();
+        let rendered = Rendered {
+            color: crate::image::Image::new(4, 4, Vec4::splat(0.5)),
+            layers: Vec::new(),
+        };
+        let reference = dir.path().join("r.png");
+        let metric = |update| {
+            Check::Metric(CheckOptions {
+                update,
+                artifacts: Artifacts::Always,
+                ..CheckOptions::new(Metric::Rmse, 0.0)
+            })
+        };
+        assert!(
+            check(&rendered, &reference, &metric(true))
+                .unwrap()
+                .passed()
+        );
+        let outcome = check(&rendered, &reference, &metric(false)).unwrap();
+        assert!(outcome.passed());
+        let (actual, difference) = outcome.pictures().unwrap();
+        assert!(actual.ends_with("r-actual.png") && difference.exists());
+        assert!(outcome.to_string().contains("rmse = 0.000000"));
+
+        let statistical = Check::Statistical(StatisticalOptions {
+            update: false,
+            ..StatisticalOptions::default()
+        });
+        let err = check(&rendered, &reference, &statistical).unwrap_err();
+        assert!(err.to_string().contains("must be an EXR"));
+    }
 
     #[test]
     fn update_flag_values() {
