@@ -25,7 +25,9 @@ pub use self::png::{PngOptions, read_png, write_png};
 pub use atomic::write_atomic;
 pub use error::ImageError;
 pub use file::{FileFormat, read_image, write_image};
-pub use tonemap::{Display, Encoding, Tonemap, aces_narkowicz, reinhard, srgb_eotf, srgb_oetf};
+pub use tonemap::{
+    DisplayTransform, Encoding, Tonemap, aces_narkowicz, reinhard, srgb_eotf, srgb_oetf,
+};
 
 use glam::Vec4;
 

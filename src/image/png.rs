@@ -1,7 +1,7 @@
-//! PNG files: 8- or 16-bit RGB(A) through a [`Display`] transform, and back to linear.
+//! PNG files: 8- or 16-bit RGB(A) through a [`DisplayTransform`], and back to linear.
 //!
 //! Writing: each colour channel `v` becomes `round(d · (2^bits − 1))` where `d` is
-//! [`Display::apply`] of `v` (exposure, tone map, encoding; always in [0, 1]). With the default
+//! [`DisplayTransform::apply`] of `v` (exposure, tone map, encoding; always in [0, 1]). With the default
 //! options (8 bits, exposure 0, [`Tonemap::Clamp`], [`Encoding::Linear`]) that is
 //! `round(clamp(v, 0, 1) · 255)`, exactly how the OpenGL references were stored. NaN is an error
 //! naming the pixel (a NaN in a render is a bug to surface, not a colour); ±∞ clamp like any other
@@ -23,7 +23,7 @@ use ::image::{ExtendedColorType, ImageEncoder, ImageFormat, ImageReader};
 use glam::Vec4;
 
 use super::atomic::write_atomic;
-use super::tonemap::{Display, Encoding, Tonemap};
+use super::tonemap::{DisplayTransform, Encoding, Tonemap};
 use super::{Image, ImageError};
 
 /// How a linear image becomes PNG code values. See the module docs for the exact formula.
@@ -54,8 +54,8 @@ impl Default for PngOptions {
 
 impl PngOptions {
     /// The display transform these options apply to colour.
-    pub fn display(&self) -> Display {
-        Display {
+    pub fn display(&self) -> DisplayTransform {
+        DisplayTransform {
             exposure: self.exposure,
             tonemap: self.tonemap,
             encoding: self.encoding,

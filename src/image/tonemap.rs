@@ -2,7 +2,7 @@
 //! image becomes 8- or 16-bit display values (PNG, FLIP).
 //!
 //! The order is fixed: `v · 2^exposure`, then the tone map per channel (result in [0, 1]), then
-//! the encoding. The default, [`Display::default`] = exposure 0, [`Tonemap::Clamp`],
+//! the encoding. The default, [`DisplayTransform::default`] = exposure 0, [`Tonemap::Clamp`],
 //! [`Encoding::Linear`], is what classic OpenGL did (values straight into the framebuffer, no
 //! gamma) and is what both renderers use so their PNGs compare byte for byte.
 
@@ -39,14 +39,14 @@ pub enum Encoding {
 
 /// Exposure, tone map and encoding together: linear radiance to display values in [0, 1].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Display {
+pub struct DisplayTransform {
     /// In stops: values are multiplied by `2^exposure` before tone mapping.
     pub exposure: f32,
     pub tonemap: Tonemap,
     pub encoding: Encoding,
 }
 
-impl Display {
+impl DisplayTransform {
     /// Linear colour to display values in [0, 1]. NaN maps to 0 (callers that must reject NaN
     /// check before, as the PNG writer does).
     pub fn apply(&self, linear: Vec3) -> Vec3 {
@@ -206,7 +206,7 @@ mod tests {
 
     #[test]
     fn display_applies_exposure_then_tonemap_then_encoding() {
-        let d = Display {
+        let d = DisplayTransform {
             exposure: 1.0,
             tonemap: Tonemap::Reinhard,
             encoding: Encoding::Srgb,
@@ -214,9 +214,9 @@ mod tests {
         // 0.5 · 2 = 1 -> Reinhard 0.5 -> sRGB(0.5).
         let v = d.apply(Vec3::splat(0.5));
         close(v.x, 1.055 * 0.5f64.powf(1.0 / 2.4) - 0.055, 1e-6);
-        let default = Display::default().apply(Vec3::new(-0.5, 0.25, 7.0));
+        let default = DisplayTransform::default().apply(Vec3::new(-0.5, 0.25, 7.0));
         assert_eq!(default, Vec3::new(0.0, 0.25, 1.0));
-        assert_eq!(Display::default().apply(Vec3::NAN), Vec3::ZERO);
+        assert_eq!(DisplayTransform::default().apply(Vec3::NAN), Vec3::ZERO);
     }
 
     #[test]

@@ -10,7 +10,8 @@ use super::artifacts::{ArtifactPaths, test_name};
 use super::{ImageTestError, update_requested};
 use crate::image::metrics::{FlipOptions, flip, flip_heatmap, relative_mse, rmse};
 use crate::image::{
-    Display, ExrOptions, FileFormat, Image, PngOptions, Rendered, Tonemap, read_image, write_image,
+    DisplayTransform, ExrOptions, FileFormat, Image, PngOptions, Rendered, Tonemap, read_image,
+    write_image,
 };
 
 /// What a deterministic check measures. Smaller is better for all of them.
@@ -198,7 +199,7 @@ pub fn check_render(
         FileFormat::Png => (
             as_stored_in_png(actual, &options.png),
             // Both sides are decoded code values now: only the encoding is left to apply.
-            Display {
+            DisplayTransform {
                 exposure: 0.0,
                 tonemap: Tonemap::Clamp,
                 encoding: options.png.encoding,

@@ -1,7 +1,7 @@
 //! FLIP (Andersson et al. 2020, "FLIP: A Difference Evaluator for Alternating Images", HPG),
 //! through NVIDIA's reference implementation in the `nv-flip` crate.
 //!
-//! LDR-FLIP compares what a display shows: both images go through a [`Display`] transform to
+//! LDR-FLIP compares what a display shows: both images go through a [`DisplayTransform`] to
 //! 8-bit code values, which FLIP reads as sRGB. With the default (linear, clamp: the PNG default)
 //! that is exactly the bytes of the PNGs illum writes, as a viewer would show them. NaN becomes 0
 //! there (use RMSE to catch NaN). The per-pixel error lies in [0, 1]; percentiles are nearest-rank
@@ -10,13 +10,13 @@
 use glam::Vec4;
 
 use super::{Image, MetricError, check_pair};
-use crate::image::Display;
+use crate::image::DisplayTransform;
 
 /// How FLIP sees the images.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlipOptions {
     /// Linear values to display values; the default matches the PNG writer's default.
-    pub display: Display,
+    pub display: DisplayTransform,
     /// Pixels per degree of visual angle; FLIP's default 67 is a 0.7 m distance from a 24-inch
     /// 4K monitor.
     pub pixels_per_degree: f32,
@@ -25,7 +25,7 @@ pub struct FlipOptions {
 impl Default for FlipOptions {
     fn default() -> Self {
         Self {
-            display: Display::default(),
+            display: DisplayTransform::default(),
             pixels_per_degree: nv_flip::DEFAULT_PIXELS_PER_DEGREE,
         }
     }
@@ -165,9 +165,9 @@ mod tests {
         let b = Image::new(16, 16, Vec4::new(4.0, 4.0, 4.0, 1.0));
         assert_eq!(flip(&a, &b, &FlipOptions::default()).unwrap().mean, 0.0);
         let dark = FlipOptions {
-            display: Display {
+            display: DisplayTransform {
                 exposure: -2.0,
-                ..Display::default()
+                ..DisplayTransform::default()
             },
             ..FlipOptions::default()
         };
