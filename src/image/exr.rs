@@ -8,9 +8,10 @@
 //!
 //! Reading accepts single- and multi-part files. The first part is the main one (what viewers
 //! show) and its channel names are taken as they are; in every later part the part's name becomes
-//! the prefix of its channels (`depth` part, channel `Z` -> layer `depth`, channel `Z`). Colour is `R`, `G`, `B` (or a grey `Y`), alpha `A` (1 when absent); every other
-//! channel is grouped into a [`Layer`] by the text before its last `.`. Channels of a layer come
-//! back in the order R, G, B, A, X, Y, Z, W, then alphabetically (EXR itself stores them sorted).
+//! the prefix of its channels (`depth` part, channel `Z` -> layer `depth`, channel `Z`). Colour
+//! is `R`, `G`, `B` (or a grey `Y`), alpha `A` (1 when absent); every other channel is grouped
+//! into a [`Layer`] by the text before its last `.`. Channels of a layer come back in the order
+//! R, G, B, A, X, Y, Z, W, then alphabetically (EXR itself stores them sorted).
 
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -1,8 +1,8 @@
 //! PNG files: 8- or 16-bit RGB(A) through a [`DisplayTransform`], and back to linear.
 //!
 //! Writing: each colour channel `v` becomes `round(d · (2^bits − 1))` where `d` is
-//! [`DisplayTransform::apply`] of `v` (exposure, tone map, encoding; always in [0, 1]). With the default
-//! options (8 bits, exposure 0, [`Tonemap::Clamp`], [`Encoding::Linear`]) that is
+//! [`DisplayTransform::apply`] of `v` (exposure, tone map, encoding; always in [0, 1]). With the
+//! default options (8 bits, exposure 0, [`Tonemap::Clamp`], [`Encoding::Linear`]) that is
 //! `round(clamp(v, 0, 1) · 255)`, exactly how the OpenGL references were stored. NaN is an error
 //! naming the pixel (a NaN in a render is a bug to surface, not a colour); ±∞ clamp like any other
 //! value.
