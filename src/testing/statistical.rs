@@ -13,6 +13,9 @@
 //! accept. A render from the same distribution as the reference then passes with probability
 //! ≥ 99 %, while a bias of a few standard errors fails nearly every pixel.
 //!
+//! With [`StatisticalOptions::reference_exact`] the reference is a plain EXR taken as noise-free
+//! (`s_r² = 0`), and the test becomes a one-sample t-test with `n_a − 1` degrees of freedom.
+//!
 //! Layers (EXR, see [`statistics_layers`]): [`VARIANCE_LAYER`] `variance` with channels R, G, B,
 //! the unbiased variance of one sample; [`SAMPLES_LAYER`] `samples` with channel N, the number
 //! of samples averaged into the pixel.
@@ -65,6 +68,11 @@ pub struct StatisticalOptions {
     pub min_accepted: f64,
     /// Samples per pixel of the render when it has no `samples` layer.
     pub samples: Option<f64>,
+    /// Take the reference's colour as the exact expected value (variance 0, no layers needed):
+    /// a one-sample t-test of the render, which must then carry its `variance` layer. For a
+    /// converged reference from another renderer (e.g. Mitsuba's 32768-spp EXR, whose own noise
+    /// is small next to the render's).
+    pub reference_exact: bool,
     /// Where the pictures go; `None` puts them beside the reference. Created if missing.
     pub output_dir: Option<PathBuf>,
     /// Write the render (with its layers) as the new reference instead of comparing.
@@ -81,6 +89,7 @@ impl Default for StatisticalOptions {
             alpha: 0.01,
             min_accepted: 0.9975,
             samples: None,
+            reference_exact: false,
             output_dir: None,
             update: update_requested(),
             artifacts: super::Artifacts::OnFailure,
@@ -256,7 +265,23 @@ pub fn check_statistical(
         });
     }
     let expected_file = read_exr(reference)?;
-    let expected = stats(&expected_file, None, Some(reference))?;
+    let expected = if options.reference_exact {
+        if test.variance.is_none() {
+            return Err(ImageTestError::InvalidRender {
+                reason: format!(
+                    "it needs a `{VARIANCE_LAYER}` layer when the reference is taken as exact"
+                ),
+            });
+        }
+        let pixels = expected_file.color.pixels.len();
+        Stats {
+            mean: expected_file.color.pixels.clone(),
+            variance: Some(vec![Vec3::ZERO; pixels]),
+            samples: vec![f64::INFINITY; pixels],
+        }
+    } else {
+        stats(&expected_file, None, Some(reference))?
+    };
     let Some(expected_variance) = &expected.variance else {
         return Err(ImageTestError::InvalidReference {
             path: reference.to_path_buf(),

@@ -240,3 +240,45 @@ fn unusable_references_are_errors() {
     };
     assert!(check_statistical(&render(1, 4, 1.0), &plain, &opts).is_err());
 }
+
+#[test]
+fn exact_reference_without_layers_runs_a_one_sample_test() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut truth_image = Image::new(W, H, Vec4::ONE);
+    for y in 0..H {
+        for x in 0..W {
+            let t = |c| truth(x, y, c) as f32;
+            truth_image.set(x, y, Vec4::new(t(0), t(1), t(2), 1.0));
+        }
+    }
+    let path = dir.path().join("exact.exr");
+    write_exr(&path, &truth_image, &[], &ExrOptions::default()).unwrap();
+    let exact = StatisticalOptions {
+        reference_exact: true,
+        ..options()
+    };
+    assert!(
+        check_statistical(&render(5, 256, 1.0), &path, &exact)
+            .unwrap()
+            .passed
+    );
+    assert!(
+        !check_statistical(&render(5, 256, 1.02), &path, &exact)
+            .unwrap()
+            .passed
+    );
+    // Without the flag the plain EXR is not a statistical reference.
+    let err = check_statistical(&render(5, 256, 1.0), &path, &options()).unwrap_err();
+    assert!(err.to_string().contains("no `samples` layer"), "{err}");
+    // And the render must bring its own variance.
+    let bare = Rendered {
+        color: truth_image.clone(),
+        layers: Vec::new(),
+    };
+    let exact_with_n = StatisticalOptions {
+        samples: Some(64.0),
+        ..exact
+    };
+    let err = check_statistical(&bare, &path, &exact_with_n).unwrap_err();
+    assert!(err.to_string().contains("taken as exact"), "{err}");
+}
