@@ -57,3 +57,17 @@ pub(crate) fn test_name(reference: &Path) -> String {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| reference.display().to_string())
 }
+
+/// Creates the directory a new reference goes into (blessing may start a new folder).
+pub(crate) fn create_parent(reference: &Path) -> Result<(), ImageError> {
+    match reference.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => {
+            std::fs::create_dir_all(dir).map_err(|source| ImageError::Io {
+                path: dir.to_path_buf(),
+                action: "create the reference's directory",
+                source,
+            })
+        }
+        _ => Ok(()),
+    }
+}

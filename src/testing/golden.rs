@@ -6,7 +6,7 @@ use std::str::FromStr;
 
 use glam::Vec4;
 
-use super::artifacts::{ArtifactPaths, test_name};
+use super::artifacts::{ArtifactPaths, create_parent, test_name};
 use super::{ImageTestError, update_requested};
 use crate::image::metrics::{FlipOptions, flip, flip_heatmap, relative_mse, rmse};
 use crate::image::{
@@ -72,7 +72,7 @@ pub struct CheckOptions {
     pub threshold: f64,
     /// Where the pictures go; `None` puts them beside the reference. Created if missing.
     pub output_dir: Option<PathBuf>,
-    /// Write the render as the new reference instead of comparing.
+    /// Write the render as the new reference (creating its directory) instead of comparing.
     pub update: bool,
     pub artifacts: Artifacts,
     /// How `-actual.png` and a PNG reference are written, and how a PNG reference is decoded
@@ -173,6 +173,7 @@ pub fn check_render(
         difference_path: None,
     };
     if options.update {
+        create_parent(reference)?;
         let rendered = Rendered {
             color: actual.clone(),
             layers: Vec::new(),

@@ -166,12 +166,14 @@ fn assert_form_returns_a_mismatch_error_and_honours_output_dir() {
 #[test]
 fn always_writes_pictures_when_asked() {
     let dir = tempfile::tempdir().unwrap();
-    let reference = dir.path().join("a.png");
+    // Blessing creates a new reference folder.
+    let reference = dir.path().join("golden/a.png");
     let bless = CheckOptions {
         update: true,
         ..options(Metric::Rmse, 0.0)
     };
     check_render(&picture(), &reference, &bless).unwrap();
+    let folder = dir.path().join("golden");
     let opts = CheckOptions {
         artifacts: Artifacts::Always,
         ..options(Metric::Rmse, 0.0)
@@ -179,7 +181,7 @@ fn always_writes_pictures_when_asked() {
     let c = check_render(&picture(), &reference, &opts).unwrap();
     assert!(c.passed && c.actual_path.is_some());
     assert_eq!(
-        files(dir.path()),
+        files(&folder),
         ["a-actual.png", "a-difference.png", "a.png"]
     );
 }

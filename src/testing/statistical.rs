@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 
 use glam::{Vec3, Vec4};
 
-use super::artifacts::{ArtifactPaths, test_name};
+use super::artifacts::{ArtifactPaths, create_parent, test_name};
 use super::student_t::two_sided_p;
 use super::{ImageTestError, update_requested};
 use crate::image::metrics::flip_heatmap;
@@ -75,7 +75,8 @@ pub struct StatisticalOptions {
     pub reference_exact: bool,
     /// Where the pictures go; `None` puts them beside the reference. Created if missing.
     pub output_dir: Option<PathBuf>,
-    /// Write the render (with its layers) as the new reference instead of comparing.
+    /// Write the render (with its layers) as the new reference (creating its directory) instead
+    /// of comparing.
     pub update: bool,
     pub artifacts: super::Artifacts,
     /// How `-actual.png` is written.
@@ -255,6 +256,7 @@ pub fn check_statistical(
             alpha: true,
             ..ExrOptions::default()
         };
+        create_parent(reference)?;
         write_exr(reference, &actual.color, &layers, &exr)?;
         outcome.updated = true;
         return Ok(outcome);
