@@ -6,4 +6,5 @@ pub mod image;
 pub mod raster;
 pub mod scene;
 pub mod shading;
+pub mod testing;
 pub mod trace;
