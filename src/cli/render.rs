@@ -220,7 +220,7 @@ fn render_local_with(
                 ..opts.clone()
             },
         )
-        .context("local renderer (Vulkan)")?;
+        .context("local renderer (Vulkan; `bash scripts/setup.sh` installs lavapipe, or use --mode global)")?;
         log::info!("local render took {:.3} s", start.elapsed().as_secs_f64());
         for path in mine {
             write(path, &rendered, png, exr)?;

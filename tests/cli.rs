@@ -1,0 +1,249 @@
+//! The `illum` binary: exit codes, messages that name the file and field, outputs written whole.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn illum(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_illum"))
+        .args(args)
+        .current_dir(dir)
+        .env_remove("RUST_LOG")
+        .output()
+        .expect("run illum")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn scene(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
+}
+
+#[test]
+fn help_lists_the_subcommands_and_examples() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = illum(&["--help"], dir.path());
+    assert_eq!(o.status.code(), Some(0));
+    for word in ["render", "info", "presets", "devices", "Examples:"] {
+        assert!(stdout(&o).contains(word), "{word} missing from --help");
+    }
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = illum(
+        &["render", &scene("default.toml"), "--msaa", "3"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not 1, 4 or 8"), "{}", stderr(&o));
+    let o = illum(&["render"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn a_missing_scene_names_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = illum(&["render", "nowhere/missing.toml"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("nowhere/missing.toml"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.path().join("out").exists(), "nothing may be written");
+}
+
+#[test]
+fn a_typo_names_file_line_column_and_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("typo.toml");
+    std::fs::write(
+        &file,
+        "[[light]]\nposition = [0, 0, 1, 0]\ndifuse = [1, 1, 1]\n",
+    )
+    .unwrap();
+    let o = illum(&["info", file.to_str().unwrap()], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.contains("typo.toml:3:1"), "{err}");
+    assert!(err.contains("difuse"), "{err}");
+}
+
+#[test]
+fn an_invalid_value_names_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("nan.toml");
+    std::fs::write(
+        &file,
+        "[[light]]\nposition = [0, 0, 1, 0]\n[render]\nwidth = 0\n",
+    )
+    .unwrap();
+    let o = illum(
+        &["render", file.to_str().unwrap(), "--mode", "global"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("width"), "{}", stderr(&o));
+    // An absurd size from the command line is caught by the same validation.
+    let o = illum(
+        &[
+            "render",
+            &scene("default.toml"),
+            "--mode",
+            "global",
+            "--width",
+            "100000",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("width"), "{}", stderr(&o));
+}
+
+#[test]
+fn global_render_writes_png_and_exr_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    for out in ["g.png", "g.exr"] {
+        let o = illum(
+            &[
+                "render",
+                &scene("cbox-point.toml"),
+                "--mode",
+                "global",
+                "--width",
+                "24",
+                "--height",
+                "16",
+                "--spp",
+                "2",
+                "--no-progress",
+                "-o",
+                out,
+            ],
+            dir.path(),
+        );
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        assert!(
+            stdout(&o).contains(&format!("wrote {out}")),
+            "{}",
+            stdout(&o)
+        );
+        let img = illum::image::read_image(&dir.path().join(out), illum::image::Encoding::Linear)
+            .unwrap();
+        assert_eq!((img.color.width, img.color.height), (24, 16));
+    }
+    // Only the two outputs: no temporary files left behind.
+    let mut names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["g.exr", "g.png"]);
+}
+
+#[test]
+fn an_unknown_output_format_fails_before_rendering() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = illum(
+        &[
+            "render",
+            &scene("default.toml"),
+            "--mode",
+            "global",
+            "-o",
+            "x.jpg",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("x.jpg"), "{}", stderr(&o));
+    assert!(!dir.path().join("x.jpg").exists());
+}
+
+#[test]
+fn both_modes_write_suffixed_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = illum(
+        &[
+            "render",
+            &scene("default.toml"),
+            "--width",
+            "32",
+            "--height",
+            "32",
+            "--spp",
+            "1",
+            "--no-progress",
+            "-o",
+            "d.png",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(dir.path().join("d-local.png").exists());
+    assert!(dir.path().join("d-global.png").exists());
+}
+
+#[test]
+fn no_vulkan_is_a_clear_error_and_global_still_works() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |mode: &str| {
+        Command::new(env!("CARGO_BIN_EXE_illum"))
+            .args(["render", &scene("default.toml"), "--mode", mode])
+            .args([
+                "--width",
+                "16",
+                "--height",
+                "16",
+                "--spp",
+                "1",
+                "--no-progress",
+            ])
+            .args(["-o", &format!("{mode}.png")])
+            .current_dir(dir.path())
+            // No driver manifest the loader can use: as on a machine without Vulkan.
+            .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+            .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+            .output()
+            .unwrap()
+    };
+    let o = run("local");
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("Vulkan"), "{}", stderr(&o));
+    assert!(!dir.path().join("local.png").exists());
+    let o = run("global");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(dir.path().join("global.png").exists());
+}
+
+#[test]
+fn info_and_presets_print_the_scene_and_the_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = illum(&["info", &scene("default.toml")], dir.path());
+    assert_eq!(o.status.code(), Some(0));
+    assert!(stdout(&o).contains("brass"));
+    assert!(stdout(&o).contains("triangle_count"));
+    let o = illum(&["info", &scene("default.toml"), "--json"], dir.path());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["light_count"], 1);
+    assert_eq!(v["spot_lights"], 0);
+    let o = illum(&["presets"], dir.path());
+    assert_eq!(o.status.code(), Some(0));
+    // The notes' table: brass 0.329412 0.223529 0.027451 / ... / 27.8974.
+    let out = stdout(&o);
+    let brass = out.lines().find(|l| l.starts_with("brass")).unwrap();
+    for v in ["0.329412", "0.780392", "0.992157", "27.8974"] {
+        assert!(brass.contains(v), "{brass}");
+    }
+}
