@@ -12,10 +12,14 @@ layout(location = 1) in vec3 v_normal;
 #else
 #if defined(FLAT) || defined(FLAT_FACE)
 layout(location = 0) flat in vec4 v_front;
+#ifdef TWO_SIDED
 layout(location = 1) flat in vec4 v_back;
+#endif
 #else
 layout(location = 0) in vec4 v_front;
+#ifdef TWO_SIDED
 layout(location = 1) in vec4 v_back;
+#endif
 #endif
 #ifdef AOV
 layout(location = 2) in vec3 v_position;
@@ -35,7 +39,11 @@ void main() {
 #ifdef PHONG_SHADING
     o_color = finish(shade(v_position, v_normal, gl_FrontFacing));
 #else
+#ifdef TWO_SIDED
     o_color = gl_FrontFacing ? v_front : v_back;
+#else
+    o_color = v_front;
+#endif
 #endif
 #ifdef AOV
     o_position = vec4(v_position, gl_FrontFacing ? 1.0 : 0.0);

@@ -4,7 +4,8 @@
 // triangle's centroid with the face normal (both supplied per corner), PHONG_SHADING passes
 // eye position and normal on for per-pixel lighting, UNLIT passes the front diffuse colour.
 // With TWO_SIDED the front and back colours are both computed, as OpenGL does, and the
-// fragment stage picks one by window-space winding.
+// fragment stage picks one by window-space winding. Without it there is no back colour
+// (OpenGL then lights back faces like front faces).
 
 #include "lighting.glsl"
 
@@ -20,10 +21,14 @@ layout(location = 1) out vec3 v_normal;
 #else
 #if defined(FLAT) || defined(FLAT_FACE)
 layout(location = 0) flat out vec4 v_front;
+#ifdef TWO_SIDED
 layout(location = 1) flat out vec4 v_back;
+#endif
 #else
 layout(location = 0) out vec4 v_front;
+#ifdef TWO_SIDED
 layout(location = 1) out vec4 v_back;
+#endif
 #endif
 #ifdef AOV
 layout(location = 2) out vec3 v_position;
@@ -52,13 +57,10 @@ void main() {
 #endif
 #ifdef UNLIT
     v_front = finish(objects[index].front.diffuse);
-    v_back = v_front;
 #else
     v_front = finish(shade(shade_point, n, true));
 #ifdef TWO_SIDED
     v_back = finish(shade(shade_point, n, false));
-#else
-    v_back = v_front;
 #endif
 #endif
 #endif

@@ -1,0 +1,114 @@
+//! Frame time of the Vulkan renderer at 1920x1080 (on lavapipe in CI): a UV sphere of ~100k
+//! and ~1M triangles with 1, 8 and 64 point lights, Gouraud and Phong shading. Upload is
+//! measured on its own; a frame is draw + copy into the host-visible buffer + wait, and the
+//! readback into an `Image` is measured separately. `skip` compares the smallest shader variant
+//! a scene needs (one light, no spot/attenuation/specular) against the all-features variant.
+//!
+//! Run: `cargo bench --bench raster` (targets on lavapipe: 100k Gouraud 1 light ≤ 40 ms,
+//! 1M ≤ 165 ms).
+
+#[path = "../tests/common/mod.rs"]
+#[allow(dead_code, unused_imports)]
+mod common;
+
+use std::sync::Arc;
+
+use divan::Bencher;
+use glam::{Vec3, Vec4};
+use illum::raster::{GpuScene, RasterOptions, Renderer};
+use illum::scene::{Light, Mesh, Scene, Shading};
+
+fn main() {
+    divan::main();
+}
+
+/// Stacks (= slices) of a UV sphere with about this many triangles (2·n² in all).
+fn stacks_for(triangles: usize) -> u32 {
+    ((triangles as f64 / 2.0).sqrt()).round() as u32
+}
+
+fn sphere_scene(triangles: usize, lights: usize, shading: Shading) -> Scene {
+    let mut scene = common::lit_sphere(64, shading);
+    scene.settings.width = 1920;
+    scene.settings.height = 1080;
+    let n = stacks_for(triangles);
+    let mesh: Mesh = common::uv_sphere(n, n, 1.0);
+    scene.objects[0].mesh = Arc::new(mesh);
+    scene.lights = (0..lights)
+        .map(|i| {
+            let a = i as f32 * 2.399_963; // golden angle: spread the lights around
+            let y = 1.0 - 2.0 * (i as f32 + 0.5) / lights as f32;
+            let r = (1.0 - y * y).sqrt();
+            Light {
+                position: (Vec3::new(r * a.cos(), y, r * a.sin().abs()) * 4.0 + Vec3::Z)
+                    .extend(1.0),
+                diffuse: Vec3::splat(1.0 / lights as f32),
+                specular: Vec3::splat(1.0 / lights as f32),
+                ..Light::default()
+            }
+        })
+        .collect();
+    scene
+}
+
+fn options(all_features: bool) -> RasterOptions {
+    RasterOptions {
+        validation: false,
+        all_features,
+        ..RasterOptions::default()
+    }
+}
+
+fn setup(scene: &Scene, all_features: bool) -> (Renderer, GpuScene) {
+    let mut r = Renderer::new(&options(all_features)).expect("Vulkan renderer");
+    let gpu = r.upload(scene).expect("upload");
+    r.draw(&gpu).expect("warm-up frame (pipeline creation)");
+    (r, gpu)
+}
+
+const TRIANGLES: [usize; 2] = [100_000, 1_000_000];
+const LIGHTS: [usize; 3] = [1, 8, 64];
+
+#[divan::bench(args = TRIANGLES, consts = LIGHTS, sample_count = 5, sample_size = 1)]
+fn frame_gouraud<const L: usize>(bencher: Bencher, triangles: usize) {
+    let (mut r, gpu) = setup(&sphere_scene(triangles, L, Shading::Gouraud), false);
+    bencher.bench_local(|| r.draw(&gpu).expect("frame"));
+}
+
+#[divan::bench(args = TRIANGLES, consts = LIGHTS, sample_count = 5, sample_size = 1)]
+fn frame_phong<const L: usize>(bencher: Bencher, triangles: usize) {
+    let (mut r, gpu) = setup(&sphere_scene(triangles, L, Shading::Phong), false);
+    bencher.bench_local(|| r.draw(&gpu).expect("frame"));
+}
+
+#[divan::bench(args = TRIANGLES, sample_count = 5, sample_size = 1)]
+fn upload(bencher: Bencher, triangles: usize) {
+    let scene = sphere_scene(triangles, 1, Shading::Gouraud);
+    let mut r = Renderer::new(&options(false)).expect("Vulkan renderer");
+    bencher.bench_local(|| r.upload(&scene).expect("upload"));
+}
+
+/// Readback of a 1920x1080 RGBA32F frame into an `Image`.
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn read_back(bencher: Bencher) {
+    let (r, gpu) = setup(&sphere_scene(100_000, 1, Shading::Gouraud), false);
+    bencher.bench_local(|| r.read_back(&gpu).expect("read back"));
+}
+
+/// A scene that needs little (no spot, attenuation or specular): its own variant vs the
+/// all-features one.
+#[divan::bench(args = [false, true], sample_count = 5, sample_size = 1)]
+fn skip(bencher: Bencher, all_features: bool) {
+    let mut scene = sphere_scene(1_000_000, 8, Shading::Phong);
+    scene.objects[0].material.front.specular = Vec3::ZERO;
+    scene.settings.background = Vec4::ZERO;
+    let (mut r, gpu) = setup(&scene, all_features);
+    bencher.bench_local(|| r.draw(&gpu).expect("frame"));
+}
+
+/// The fixed cost of a 1920x1080 frame: clears, an 8-triangle sphere, copy to the host buffer.
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn frame_fixed_cost(bencher: Bencher) {
+    let (mut r, gpu) = setup(&sphere_scene(8, 1, Shading::Gouraud), false);
+    bencher.bench_local(|| r.draw(&gpu).expect("frame"));
+}
