@@ -141,13 +141,13 @@ fn main() {
          pub static SHADERS: &[(&str, &[u8], &[u8])] = &[\n",
     );
     let mut errors = Vec::new();
-    for mode in 0..MODES.len() {
+    for (mode, mode_define) in MODES.iter().enumerate() {
         for flags in 0..(1u32 << FLAGS.len()) {
             if !variant_is_valid(mode, flags) {
                 continue;
             }
             let name = variant_name(mode, flags);
-            let mut defines = vec![MODES[mode]];
+            let mut defines = vec![*mode_define];
             defines.extend(
                 FLAGS
                     .iter()

@@ -8,7 +8,6 @@
 //! 1M ≤ 165 ms).
 
 #[path = "../tests/common/mod.rs"]
-#[allow(dead_code, unused_imports)]
 mod common;
 
 use std::sync::Arc;

@@ -28,6 +28,21 @@ pub struct DeviceInfo {
     pub usable: bool,
 }
 
+impl std::fmt::Display for DeviceInfo {
+    /// One line of `illum devices`: `[0] llvmpipe (LLVM 15.0.6, 256 bits): CPU, Vulkan 1.3.230`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "[{}] {}: {}, Vulkan {}{}",
+            self.index,
+            self.name,
+            self.kind,
+            self.api_version,
+            if self.usable { "" } else { " (not usable)" }
+        )
+    }
+}
+
 fn version_string(v: u32) -> String {
     format!(
         "{}.{}.{}",

@@ -81,7 +81,9 @@ pub fn compare(renderer: &mut Renderer, scene: &Scene, floor: f64) -> Agreement 
         let expected = shade_eye(&env, material, p, n, front);
         let got = c.truncate().as_dvec3();
         let rel = ((got - expected).abs() / expected.abs().max(DVec3::splat(floor))).max_element();
-        if !(rel <= a.worst_relative) {
+        // A NaN error counts as the worst possible.
+        let rel = if rel.is_nan() { f64::INFINITY } else { rel };
+        if rel > a.worst_relative {
             a.worst_relative = rel;
             a.worst_pixel = Some((i, *c, expected));
         }
