@@ -40,9 +40,9 @@ void main() {
     o_color = finish(shade(v_position, v_normal, gl_FrontFacing));
 #else
 #ifdef TWO_SIDED
-    o_color = gl_FrontFacing ? v_front : v_back;
+    o_color = min(gl_FrontFacing ? v_front : v_back, vec4(HDR_MAX));
 #else
-    o_color = v_front;
+    o_color = min(v_front, vec4(HDR_MAX));
 #endif
 #endif
 #ifdef AOV

@@ -356,3 +356,103 @@ fn disabled_lights_are_not_uploaded() {
     });
     assert_eq!(raster::pack_lights(&scene).len(), one);
 }
+
+/// A light given in eye space at the eye-space image of a world-space light lights the scene
+/// identically; moving the camera moves an eye light with it, but not a world light.
+#[test]
+fn eye_space_lights_move_with_the_camera() {
+    let Some(mut r) = common::renderer(&common::options()) else {
+        return;
+    };
+    let world = common::lit_sphere(48, Shading::Gouraud);
+    let view = world.camera.view();
+    let mut eye = world.clone();
+    eye.lights[0].space = illum::scene::LightSpace::Eye;
+    eye.lights[0].position = view * world.lights[0].position;
+    let mut draw = |s: &Scene| {
+        let gpu = r.upload(s).unwrap();
+        r.render(&gpu).unwrap().color
+    };
+    let (a, b) = (draw(&world), draw(&eye));
+    let diff = |x: &illum::image::Image, y: &illum::image::Image| {
+        x.pixels
+            .iter()
+            .zip(&y.pixels)
+            .map(|(p, q)| (*p - *q).abs().max_element())
+            .fold(0.0f32, f32::max)
+    };
+    assert!(diff(&a, &b) < 1e-5, "{}", diff(&a, &b));
+    // Orbit the camera: the sphere looks the same, so only the light's space matters.
+    let orbit = |mut s: Scene| {
+        s.camera = illum::scene::Camera::LookAt {
+            eye: Vec3::new(5.0, 0.0, 0.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fovy_deg: 30.0,
+            near: 1.0,
+            far: 20.0,
+        };
+        s
+    };
+    let (a2, b2) = (draw(&orbit(world)), draw(&orbit(eye)));
+    assert!(diff(&b, &b2) < 1e-4, "the eye light followed the camera");
+    assert!(diff(&a, &a2) > 0.2, "the world light stayed in the world");
+}
+
+/// Shading is chosen per object: an object's override wins over the scene default.
+#[test]
+fn shading_is_per_object() {
+    let Some(mut r) = common::renderer(&common::options()) else {
+        return;
+    };
+    let mut scene = common::lit_sphere(64, Shading::Flat);
+    scene.objects[0].mesh = Arc::new(common::uv_sphere(8, 16, 1.0));
+    let mut right = scene.objects[0].clone();
+    scene.objects[0].transform = Mat4::from_translation(Vec3::new(-1.1, 0.0, 0.0));
+    right.transform = Mat4::from_translation(Vec3::new(1.1, 0.0, 0.0));
+    scene.objects.push(right);
+    let mut draw = |s: &Scene| {
+        let gpu = r.upload(s).unwrap();
+        r.render(&gpu).unwrap().color
+    };
+    let all_flat = draw(&scene);
+    let mut all_phong = scene.clone();
+    all_phong.settings.shading = Shading::Phong;
+    let all_phong = draw(&all_phong);
+    scene.objects[1].shading = Some(Shading::Phong);
+    let mixed = draw(&scene);
+    for y in 0..64 {
+        for x in 0..64 {
+            let expected = if x < 32 { &all_flat } else { &all_phong };
+            assert_eq!(mixed.get(x, y), expected.get(x, y), "pixel {x},{y}");
+        }
+    }
+    assert_ne!(all_flat.get(48, 32), all_phong.get(48, 32));
+}
+
+/// Sums beyond the f32 range are held finite in HDR; clamped output stays in [0, 1].
+#[test]
+fn overflowing_light_stays_finite() {
+    let mut scene = common::lit_sphere(32, Shading::Phong);
+    scene.lights[0].diffuse = Vec3::splat(3e38);
+    scene.lights[0].specular = Vec3::splat(3e38);
+    for clamp in [false, true] {
+        let opts = RasterOptions {
+            clamp,
+            ..common::options()
+        };
+        for shading in [Shading::Phong, Shading::Gouraud] {
+            scene.settings.shading = shading;
+            let Some(img) = render(&scene, &opts) else {
+                return;
+            };
+            assert!(common::all_finite(&img.color), "{shading:?} clamp {clamp}");
+            assert!(
+                img.color
+                    .pixels
+                    .iter()
+                    .any(|p| p.x >= if clamp { 1.0 } else { 1e29 })
+            );
+        }
+    }
+}

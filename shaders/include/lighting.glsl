@@ -44,6 +44,9 @@ layout(push_constant) uniform Push {
 } pc;
 
 const float MIN_ATTENUATION_DENOMINATOR = 1e-30;
+// HDR colours are held below this: far from f32's 3.4e38, so that interpolating them (which
+// scales by 1/w and the triangle's size) cannot overflow either.
+const float HDR_MAX = 1.0e30;
 
 vec3 safe_normalize(vec3 v) {
     float len2 = dot(v, v);
@@ -118,9 +121,11 @@ vec4 shade(vec3 p, vec3 normal, bool front_facing) {
     return vec4(c, m.diffuse.a);
 }
 
+// OpenGL's clamp to [0, 1]; in HDR, huge sums are held at HDR_MAX so that no Inf reaches an
+// image.
 vec4 finish(vec4 c) {
     if (pc.clamp_color != 0u) {
         return clamp(c, vec4(0.0), vec4(1.0));
     }
-    return c;
+    return min(c, vec4(HDR_MAX));
 }

@@ -18,7 +18,8 @@
 //!   vertex, by reordering each triangle's indices to `(c, a, b)`), the first vertex, or lit
 //!   once at the centroid with the face normal ([`FlatSource`](crate::scene::FlatSource));
 //!   phong: normals interpolated, lighting per pixel, clamped per pixel;
-//! * with clamping off (HDR) colours are left as computed.
+//! * with clamping off (HDR) colours are left as computed, except that sums beyond 1e30 are
+//!   held there (so no Inf can reach an image, even after interpolation).
 //!
 //! In debug builds (and so in tests) the Khronos validation layer is enabled when installed,
 //! and any message it reports makes the frame fail with [`RasterError::Validation`].
