@@ -77,3 +77,26 @@ fn per_pixel_z_test_against_the_reference_passes() {
     let frac = pass as f64 / n as f64;
     assert!(frac >= 0.9975, "{:.3} % of pixels pass", 100.0 * frac);
 }
+
+/// The speed target: RMSE 0.0065 against the reference in less wall time than
+/// Mitsuba 3's best (0.94 s, 64 spp, 2 threads). Heavy and timing-dependent, so ignored; run
+/// `cargo test --release --test trace_cbox -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn cbox_time_to_rmse() {
+    let reference = cbox_reference();
+    for spp in [16, 32, 48, 64, 96] {
+        let scene = cbox_scene(256);
+        let mut opts = TraceOptions::from_scene(&scene);
+        opts.spp = spp;
+        opts.threads = Some(2);
+        let out = render(&scene, &opts).expect("render");
+        let e = rmse(&out.rendered.color, &reference);
+        println!(
+            "cbox-area 256x256 {spp:3} spp: RMSE {e:.5} in {:.3} s ({:.1} Mrays/s, BVH {:?})",
+            out.stats.time.as_secs_f64(),
+            out.stats.rays_per_s / 1e6,
+            out.stats.build_time
+        );
+    }
+}

@@ -79,7 +79,7 @@ impl Accel {
         let boxes: Vec<Aabb> = scaled.iter().map(padded_bounds).collect();
         let bvh = build_cwbvh(
             &boxes,
-            BvhBuildParams::fast_build(),
+            BvhBuildParams::medium_build(),
             &mut Duration::default(),
         );
         let order = bvh.primitive_indices.clone();

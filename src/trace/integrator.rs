@@ -120,7 +120,6 @@ impl<'a> Integrator<'a> {
                 }
             }
             // Draw this vertex's dimensions up front so that every path uses the same layout.
-            let u_sel = sampler.next_1d();
             let u_light = sampler.next_2d();
             let u_lobe = sampler.next_1d();
             let u_bsdf = sampler.next_2d();
@@ -166,7 +165,7 @@ impl<'a> Integrator<'a> {
                 }
             }
             if self.lights.has_area()
-                && let Some(ls) = self.lights.sample_area(geo, s.p, u_sel, u_light)
+                && let Some(ls) = self.lights.sample_area(geo, s.p, u_light)
                 && usable(ls.wi)
             {
                 let (fd, fs) = bsdf.eval(n, wo, ls.wi);

@@ -1,0 +1,180 @@
+//! Path tracer benchmarks (divan): BVH build, closest-hit and occlusion rays per second on a
+//! ~1M-triangle sphere and on the Cornell box (coherent and incoherent sets, 1 and 2 threads),
+//! and the Cornell box render at 256x256, 64 spp (the spp at which it reaches RMSE 0.0065 against
+//! Mitsuba's reference; see the ignored test `cbox_time_to_rmse`).
+//!
+//! Ray sets, chosen to compare with other tracers:
+//! - coherent: 1000x1000 pinhole rays from (0,0,4) towards the origin, vertical FOV 39.3077°
+//!   (on the Cornell box: its camera, from (0,1,3.9) towards (0,1,0));
+//! - incoherent: 1M rays, origins uniform in [-1,1]³ ([-1,1]x[0,2]x[-1,1] for the box),
+//!   directions uniform on the sphere.
+//!
+//! `cargo bench --bench trace`
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use std::sync::OnceLock;
+
+use divan::Bencher;
+use divan::counter::ItemsCount;
+use glam::Vec3;
+use illum::trace::{Accel, TraceOptions, render};
+use rayon::prelude::*;
+
+fn main() {
+    divan::main();
+}
+
+const RAYS: usize = 1_000_000;
+
+fn sphere_tris() -> &'static Vec<[Vec3; 3]> {
+    static T: OnceLock<Vec<[Vec3; 3]>> = OnceLock::new();
+    T.get_or_init(|| {
+        triangles(&[common::object(
+            "sphere",
+            common::sphere(1.0, 500, 1000, false),
+            common::lambert(Vec3::ONE, Vec3::ZERO),
+        )])
+    })
+}
+
+fn cbox_tris() -> &'static Vec<[Vec3; 3]> {
+    static T: OnceLock<Vec<[Vec3; 3]>> = OnceLock::new();
+    T.get_or_init(|| triangles(&common::cbox_scene(256).objects))
+}
+
+fn triangles(objects: &[illum::scene::Object]) -> Vec<[Vec3; 3]> {
+    objects
+        .iter()
+        .flat_map(|o| (0..o.mesh.triangle_count()).map(|t| o.mesh.triangle(t)))
+        .collect()
+}
+
+fn accel(which: &str) -> &'static Accel {
+    static S: OnceLock<Accel> = OnceLock::new();
+    static C: OnceLock<Accel> = OnceLock::new();
+    match which {
+        "sphere" => S.get_or_init(|| Accel::build(sphere_tris()).0),
+        _ => C.get_or_init(|| Accel::build(cbox_tris()).0),
+    }
+}
+
+fn hash(mut x: u32) -> u32 {
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x21f0_aaad);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x735a_2d97);
+    x ^ (x >> 15)
+}
+
+fn unit(i: u32, k: u32) -> f32 {
+    (hash(i.wrapping_mul(4).wrapping_add(k) ^ 0x9e37_79b9) >> 8) as f32 / (1u32 << 24) as f32
+}
+
+fn coherent(eye: Vec3, target: Vec3) -> Vec<(Vec3, Vec3)> {
+    let fwd = (target - eye).normalize();
+    let right = fwd.cross(Vec3::Y).normalize();
+    let up = right.cross(fwd);
+    let half = (39.3077f32.to_radians() / 2.0).tan();
+    (0..RAYS)
+        .map(|i| {
+            let (x, y) = ((i % 1000) as f32, (i / 1000) as f32);
+            let sx = (2.0 * (x + 0.5) / 1000.0 - 1.0) * half;
+            let sy = (1.0 - 2.0 * (y + 0.5) / 1000.0) * half;
+            (eye, (fwd + sx * right + sy * up).normalize())
+        })
+        .collect()
+}
+
+fn incoherent(lo: Vec3, hi: Vec3) -> Vec<(Vec3, Vec3)> {
+    (0..RAYS as u32)
+        .map(|i| {
+            let o = lo + (hi - lo) * Vec3::new(unit(i, 0), unit(i, 1), unit(i, 2));
+            let z = 1.0 - 2.0 * unit(i, 3);
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            let phi = 2.0 * std::f32::consts::PI * unit(i ^ 0x5555, 3);
+            (o, Vec3::new(r * phi.cos(), r * phi.sin(), z))
+        })
+        .collect()
+}
+
+fn rays(set: &str) -> &'static Vec<(Vec3, Vec3)> {
+    static R: [OnceLock<Vec<(Vec3, Vec3)>>; 4] = [const { OnceLock::new() }; 4];
+    match set {
+        "sphere-coherent" => R[0].get_or_init(|| coherent(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO)),
+        "sphere-incoherent" => R[1].get_or_init(|| incoherent(Vec3::splat(-1.0), Vec3::ONE)),
+        "cbox-coherent" => {
+            R[2].get_or_init(|| coherent(Vec3::new(0.0, 1.0, 3.9), Vec3::new(0.0, 1.0, 0.0)))
+        }
+        _ => R[3].get_or_init(|| incoherent(Vec3::new(-1.0, 0.0, -1.0), Vec3::new(1.0, 2.0, 1.0))),
+    }
+}
+
+fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("pool")
+}
+
+const SETS: [&str; 4] = [
+    "sphere-coherent",
+    "sphere-incoherent",
+    "cbox-coherent",
+    "cbox-incoherent",
+];
+
+#[divan::bench(args = [1, 2], sample_count = 5)]
+fn build_1m_triangles(bencher: Bencher, threads: usize) {
+    let tris = sphere_tris();
+    let pool = pool(threads);
+    bencher
+        .counter(ItemsCount::new(tris.len()))
+        .bench(|| pool.install(|| Accel::build(tris)));
+}
+
+fn trace_set(bencher: Bencher, set: &str, threads: usize, occlusion: bool) {
+    let accel = accel(set.split('-').next().unwrap_or("cbox"));
+    let rays = rays(set);
+    let pool = pool(threads);
+    bencher.counter(ItemsCount::new(rays.len())).bench(|| {
+        pool.install(|| {
+            rays.par_chunks(4096)
+                .map(|c| {
+                    c.iter()
+                        .filter(|(o, d)| {
+                            if occlusion {
+                                accel.occluded(*o, *d, f32::INFINITY)
+                            } else {
+                                accel.closest_hit(*o, *d, f32::INFINITY).is_some()
+                            }
+                        })
+                        .count()
+                })
+                .sum::<usize>()
+        })
+    });
+}
+
+#[divan::bench(consts = [1, 2], args = SETS, sample_count = 5)]
+fn closest_hit<const THREADS: usize>(bencher: Bencher, set: &str) {
+    trace_set(bencher, set, THREADS, false);
+}
+
+#[divan::bench(consts = [1, 2], args = SETS, sample_count = 5)]
+fn occlusion<const THREADS: usize>(bencher: Bencher, set: &str) {
+    trace_set(bencher, set, THREADS, true);
+}
+
+/// The whole Cornell box render at 256x256, 64 spp, 2 threads, BVH build included.
+#[divan::bench(sample_count = 5)]
+fn cbox_256_64spp(bencher: Bencher) {
+    let scene = common::cbox_scene(256);
+    let mut opts = TraceOptions::from_scene(&scene);
+    opts.spp = 64;
+    opts.threads = Some(2);
+    bencher
+        .counter(ItemsCount::new(256usize * 256 * 64))
+        .bench(|| render(&scene, &opts).expect("render"));
+}
