@@ -16,7 +16,7 @@ use obvhs::{
     BvhBuildParams, aabb::Aabb, cwbvh::CwBvh, cwbvh::builder::build_cwbvh, ray::Ray, traverse,
 };
 
-use super::triangle::{RayFrame, intersect};
+use super::triangle::{RayFrame, intersect_k};
 
 /// Scene extent that the BVH frame is scaled to (2⁴): large against obvhs's fixed `1e-4` node
 /// epsilon, small enough for its debug validation's absolute 1e-5 tolerance.
@@ -49,7 +49,7 @@ impl Accel {
             |(lo, hi), &p| (lo.min(p), hi.max(p)),
         );
         let extent = (hi - lo).max_element();
-        let scale = if triangles.is_empty() || !(extent > 0.0) {
+        let scale = if triangles.is_empty() || extent.is_nan() || extent <= 0.0 {
             1.0
         } else {
             let max_abs = lo.abs().max(hi.abs()).max_element();
@@ -127,7 +127,25 @@ impl Accel {
 
     /// The closest hit along `origin + t·dir`, `0 < t < t_max`; `dir` should be unit length.
     pub fn closest_hit(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<Hit> {
-        let (mut ray, frame) = self.ray(origin, dir, t_max);
+        let (ray, frame) = self.ray(origin, dir, t_max);
+        match frame.kz {
+            0 => self.closest::<0>(ray, &frame),
+            1 => self.closest::<1>(ray, &frame),
+            _ => self.closest::<2>(ray, &frame),
+        }
+    }
+
+    /// True when anything lies along `origin + t·dir` for `0 < t < t_max`.
+    pub fn occluded(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
+        let (ray, frame) = self.ray(origin, dir, t_max);
+        match frame.kz {
+            0 => self.any::<0>(ray, &frame),
+            1 => self.any::<1>(ray, &frame),
+            _ => self.any::<2>(ray, &frame),
+        }
+    }
+
+    fn closest<const KZ: usize>(&self, mut ray: Ray, frame: &RayFrame) -> Option<Hit> {
         let mut best: Option<Hit> = None;
         let mut state = self.bvh.new_traversal(ray.direction);
         let mut node;
@@ -138,7 +156,7 @@ impl Accel {
             node.intersect_ray(&ray, state.oct_inv4),
             {
                 let id = state.primitive_id;
-                if let Some(h) = intersect(&frame, &self.tris[id as usize], ray.tmax) {
+                if let Some(h) = intersect_k::<KZ>(frame, &self.tris[id as usize], ray.tmax) {
                     ray.tmax = h.t;
                     best = Some(Hit {
                         prim: id,
@@ -154,9 +172,7 @@ impl Accel {
         })
     }
 
-    /// True when anything lies along `origin + t·dir` for `0 < t < t_max`.
-    pub fn occluded(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
-        let (ray, frame) = self.ray(origin, dir, t_max);
+    fn any<const KZ: usize>(&self, ray: Ray, frame: &RayFrame) -> bool {
         let mut state = self.bvh.new_traversal(ray.direction);
         let mut node;
         let mut hit = false;
@@ -166,7 +182,9 @@ impl Accel {
             state,
             node.intersect_ray(&ray, state.oct_inv4),
             {
-                if intersect(&frame, &self.tris[state.primitive_id as usize], ray.tmax).is_some() {
+                if intersect_k::<KZ>(frame, &self.tris[state.primitive_id as usize], ray.tmax)
+                    .is_some()
+                {
                     hit = true;
                     break;
                 }

@@ -194,7 +194,7 @@ impl Bsdf {
             }
         };
         let pdf = self.pdf(n, wo, wi);
-        if !(pdf > 0.0) || !pdf.is_finite() {
+        if pdf.is_nan() || pdf <= 0.0 || !pdf.is_finite() {
             return None;
         }
         let (fd, fs) = self.eval(n, wo, wi);

@@ -62,7 +62,7 @@ impl DeltaLight {
             } => {
                 let v = *position - p;
                 let d = v.length();
-                if !(d > 0.0) {
+                if d.is_nan() || d <= 0.0 {
                     return (Vec3::ZERO, 0.0, 0.0);
                 }
                 let wi = v / d;
@@ -206,7 +206,7 @@ impl Lights {
         let v = x - p;
         let d2 = v.length_squared();
         let dist = d2.sqrt();
-        if !(dist > 0.0) {
+        if dist.is_nan() || dist <= 0.0 {
             return None;
         }
         let wi = v / dist;

@@ -48,12 +48,12 @@ fn validate(scene: &Scene, opts: &TraceOptions) -> Result<(), TraceError> {
         );
     }
     if let Some(c) = opts.clamp
-        && !(c > 0.0)
+        && (c.is_nan() || c <= 0.0)
     {
         return bad("clamp", "must be positive");
     }
     if let Some(e) = opts.target_error
-        && !(e > 0.0)
+        && (e.is_nan() || e <= 0.0)
     {
         return bad("target_error", "must be positive");
     }

@@ -17,9 +17,8 @@ pub fn gamma(n: i32) -> f32 {
 #[derive(Debug, Clone, Copy)]
 pub struct RayFrame {
     pub origin: Vec3A,
-    kx: usize,
-    ky: usize,
-    kz: usize,
+    /// The dominant axis; the permutation is `(kz+1, kz+2, kz) mod 3`.
+    pub kz: usize,
     sx: f32,
     sy: f32,
     sz: f32,
@@ -40,18 +39,21 @@ impl RayFrame {
         let d = [dir[kx], dir[ky], dir[kz]];
         Self {
             origin,
-            kx,
-            ky,
             kz,
             sx: -d[0] / d[2],
             sy: -d[1] / d[2],
             sz: 1.0 / d[2],
         }
     }
+}
 
-    #[inline(always)]
-    fn permute(&self, v: Vec3A) -> Vec3A {
-        Vec3A::new(v[self.kx], v[self.ky], v[self.kz])
+/// The axis permutation for dominant axis `KZ`, resolved at compile time.
+#[inline(always)]
+fn permute<const KZ: usize>(v: Vec3A) -> Vec3A {
+    match KZ {
+        0 => Vec3A::new(v.y, v.z, v.x),
+        1 => Vec3A::new(v.z, v.x, v.y),
+        _ => v,
     }
 }
 
@@ -63,11 +65,25 @@ pub struct TriangleHit {
 }
 
 /// Intersects the ray with triangle `p` for `t` in `(0, t_max)`; both faces count.
-#[inline(always)]
+#[cfg(test)]
 pub fn intersect(ray: &RayFrame, p: &[Vec3A; 3], t_max: f32) -> Option<TriangleHit> {
-    let mut p0 = ray.permute(p[0] - ray.origin);
-    let mut p1 = ray.permute(p[1] - ray.origin);
-    let mut p2 = ray.permute(p[2] - ray.origin);
+    match ray.kz {
+        0 => intersect_k::<0>(ray, p, t_max),
+        1 => intersect_k::<1>(ray, p, t_max),
+        _ => intersect_k::<2>(ray, p, t_max),
+    }
+}
+
+/// [`intersect`] for a ray whose dominant axis is `KZ` (traversal dispatches once per ray).
+#[inline(always)]
+pub fn intersect_k<const KZ: usize>(
+    ray: &RayFrame,
+    p: &[Vec3A; 3],
+    t_max: f32,
+) -> Option<TriangleHit> {
+    let mut p0 = permute::<KZ>(p[0] - ray.origin);
+    let mut p1 = permute::<KZ>(p[1] - ray.origin);
+    let mut p2 = permute::<KZ>(p[2] - ray.origin);
     p0.x += ray.sx * p0.z;
     p0.y += ray.sy * p0.z;
     p1.x += ray.sx * p1.z;
@@ -107,7 +123,7 @@ pub fn intersect(ray: &RayFrame, p: &[Vec3A; 3], t_max: f32) -> Option<TriangleH
     }
     let inv_det = 1.0 / det;
     let t = t_scaled * inv_det;
-    if !(t < t_max) {
+    if t.is_nan() || t >= t_max {
         return None;
     }
     // Conservatively reject hits whose t is not provably positive (pbrt-v4 §6.8.4).
