@@ -178,3 +178,36 @@ fn cbox_256_64spp(bencher: Bencher) {
         .counter(ItemsCount::new(256usize * 256 * 64))
         .bench(|| render(&scene, &opts).expect("render"));
 }
+
+/// What skipping saves: the same Cornell box (128x128, 64 spp) as given; with a negligible
+/// specular lobe on every material (K_s = 1e-6: the lobe is sampled and evaluated but adds
+/// nothing); and with adaptive sampling (pixels stop at 5 % relative standard error).
+#[divan::bench(args = ["as-is", "with-specular-lobe", "adaptive"], sample_count = 5)]
+fn cbox_skips(bencher: Bencher, variant: &str) {
+    let mut scene = common::cbox_scene(128);
+    if variant == "with-specular-lobe" {
+        for o in &mut scene.objects {
+            o.material.front.specular = Vec3::splat(1e-6);
+            o.material.front.shininess = 10.0;
+        }
+    }
+    let mut opts = TraceOptions::from_scene(&scene);
+    opts.spp = 64;
+    opts.threads = Some(2);
+    if variant == "adaptive" {
+        opts.adaptive = Some(0.05);
+    }
+    bencher.bench(|| render(&scene, &opts).expect("render"));
+}
+
+/// BVH memory for the 1M-triangle sphere (printed once; divan measures time only).
+#[divan::bench(sample_count = 1)]
+fn bvh_memory_1m_triangles() -> usize {
+    let a = accel("sphere");
+    eprintln!(
+        "BVH for {} triangles: {:.1} MiB (nodes, indices, triangles)",
+        a.triangle_count(),
+        a.memory_bytes() as f64 / (1 << 20) as f64
+    );
+    a.memory_bytes()
+}
