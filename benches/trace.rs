@@ -11,7 +11,7 @@
 //!
 //! `cargo bench --bench trace`
 
-#[path = "../tests/common/mod.rs"]
+#[path = "../tests/trace_support/mod.rs"]
 mod common;
 
 use std::sync::OnceLock;

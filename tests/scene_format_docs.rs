@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use illum::scene::{SceneError, parse_scene, preset_names};
+use illum::scene::{parse_scene, preset_names};
 
 fn document() -> (std::path::PathBuf, String) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/scene-format.md");
