@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Installs what illum needs from the system and is missing: the Vulkan loader, Mesa's lavapipe
-# (a CPU Vulkan driver, so the local renderer runs without a GPU) and the Khronos validation
-# layer (the tests run with it). Safe to run again: it installs nothing that is already there.
+# (a CPU Vulkan driver, so the local renderer runs without a GPU), the Khronos validation layer
+# (the tests run with it) and Chromium (the test that opens `illum compare`'s report).
+# Safe to run again: it installs nothing that is already there.
 set -euo pipefail
 
-packages=(libvulkan1 mesa-vulkan-drivers vulkan-validationlayers)
+packages=(libvulkan1 mesa-vulkan-drivers vulkan-validationlayers chromium)
 
 missing=()
 if command -v dpkg-query >/dev/null 2>&1; then
@@ -19,7 +20,7 @@ else
 fi
 
 if ((${#missing[@]} == 0)); then
-    echo "setup: Vulkan loader, lavapipe and validation layer present"
+    echo "setup: Vulkan loader, lavapipe, validation layer and Chromium present"
     exit 0
 fi
 
