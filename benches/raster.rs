@@ -3,6 +3,8 @@
 //! measured on its own; a frame is draw + copy into the host-visible buffer + wait, and the
 //! readback into an `Image` is measured separately. `skip` compares the smallest shader variant
 //! a scene needs (one light, no spot/attenuation/specular) against the all-features variant.
+//! `frame_gouraud_unorm` uses 8- and 16-bit UNORM colour (clamped output only) instead of
+//! RGBA32F, which lavapipe writes and copies much more slowly.
 //!
 //! Run: `cargo bench --bench raster` (targets on lavapipe: 100k Gouraud 1 light ≤ 40 ms,
 //! 1M ≤ 165 ms).
@@ -14,7 +16,7 @@ use std::sync::Arc;
 
 use divan::Bencher;
 use glam::{Vec3, Vec4};
-use illum::raster::{GpuScene, RasterOptions, Renderer};
+use illum::raster::{ColorFormat, GpuScene, RasterOptions, Renderer};
 use illum::scene::{Light, Mesh, Scene, Shading};
 
 fn main() {
@@ -59,7 +61,11 @@ fn options(all_features: bool) -> RasterOptions {
 }
 
 fn setup(scene: &Scene, all_features: bool) -> (Renderer, GpuScene) {
-    let mut r = Renderer::new(&options(all_features)).expect("Vulkan renderer");
+    setup_with(scene, options(all_features))
+}
+
+fn setup_with(scene: &Scene, opts: RasterOptions) -> (Renderer, GpuScene) {
+    let mut r = Renderer::new(&opts).expect("Vulkan renderer");
     let gpu = r.upload(scene).expect("upload");
     r.draw(&gpu).expect("warm-up frame (pipeline creation)");
     (r, gpu)
@@ -77,6 +83,21 @@ fn frame_gouraud<const L: usize>(bencher: Bencher, triangles: usize) {
 #[divan::bench(args = TRIANGLES, consts = LIGHTS, sample_count = 5, sample_size = 1)]
 fn frame_phong<const L: usize>(bencher: Bencher, triangles: usize) {
     let (mut r, gpu) = setup(&sphere_scene(triangles, L, Shading::Phong), false);
+    bencher.bench_local(|| r.draw(&gpu).expect("frame"));
+}
+
+/// Gouraud, one light, with the clamped-only colour formats (RGBA32F is `frame_gouraud`).
+#[divan::bench(args = TRIANGLES, consts = [8, 16], sample_count = 5, sample_size = 1)]
+fn frame_gouraud_unorm<const BITS: usize>(bencher: Bencher, triangles: usize) {
+    let opts = RasterOptions {
+        color_format: if BITS == 8 {
+            ColorFormat::Rgba8
+        } else {
+            ColorFormat::Rgba16
+        },
+        ..options(false)
+    };
+    let (mut r, gpu) = setup_with(&sphere_scene(triangles, 1, Shading::Gouraud), opts);
     bencher.bench_local(|| r.draw(&gpu).expect("frame"));
 }
 

@@ -301,6 +301,12 @@ fn bad_options_and_scenes_are_clear_errors() {
         ..common::options()
     });
     assert!(matches!(e, Err(RasterError::Option(_))));
+    let e = raster::Renderer::new(&RasterOptions {
+        color_format: raster::ColorFormat::Rgba8,
+        clamp: false,
+        ..common::options()
+    });
+    assert!(matches!(e, Err(RasterError::Option(_))), "HDR into 8 bits");
     let Some(mut r) = common::renderer(&common::options()) else {
         return;
     };

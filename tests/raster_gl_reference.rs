@@ -8,7 +8,11 @@ mod common;
 use common::gl_reference::{self, SCENES};
 
 fn check(name: &str, file: &str) {
-    let Some(mut r) = common::renderer(&common::options()) else {
+    check_with(name, file, common::options());
+}
+
+fn check_with(name: &str, file: &str, opts: illum::raster::RasterOptions) {
+    let Some(mut r) = common::renderer(&opts) else {
         return;
     };
     let scene = gl_reference::load(name);
@@ -53,6 +57,25 @@ fn k_flat_last_vertex_matches_opengl() {
 #[test]
 fn a_brass_matches_the_8_bit_render() {
     check(SCENES[0], "render_rgb8.png");
+}
+
+/// The UNORM colour formats (for clamped output) match too: 8-bit against GL's RGBA8 render,
+/// 16-bit against the 16-bit PNG.
+#[test]
+fn unorm_formats_match_opengl() {
+    use illum::raster::{ColorFormat, RasterOptions};
+    for (format, file) in [
+        (ColorFormat::Rgba8, "render_rgb8.png"),
+        (ColorFormat::Rgba16, "render_rgb16.png"),
+    ] {
+        for name in [SCENES[1], SCENES[2]] {
+            let opts = RasterOptions {
+                color_format: format,
+                ..common::options()
+            };
+            check_with(name, file, opts);
+        }
+    }
 }
 
 /// The flat reference really depends on the provoking vertex: the first-vertex convention

@@ -26,6 +26,7 @@
 
 mod context;
 mod error;
+mod format;
 mod gpu_scene;
 mod memory;
 mod pipeline;
@@ -36,6 +37,7 @@ pub mod variant;
 
 pub use context::{DeviceInfo, devices, validation_layer_installed};
 pub use error::RasterError;
+pub use format::ColorFormat;
 pub use gpu_scene::{GpuScene, gl_to_vulkan_clip, pack_lights};
 pub use renderer::Renderer;
 pub use variant::Variant;
@@ -61,6 +63,16 @@ pub struct RasterOptions {
     /// Use the variant with spot, attenuation and specular code even where the scene needs
     /// none (for benchmarks and tests of the feature skips).
     pub all_features: bool,
+    /// Colour attachment format: RGBA32F (default, needed for HDR), or 16/8-bit UNORM for
+    /// clamped output (faster on lavapipe).
+    pub color_format: ColorFormat,
+}
+
+impl RasterOptions {
+    /// True when the colour format cannot hold HDR values, so `clamp` must be on.
+    pub fn clamp_required(&self) -> bool {
+        !self.color_format.is_hdr()
+    }
 }
 
 impl Default for RasterOptions {
@@ -72,6 +84,7 @@ impl Default for RasterOptions {
             aovs: false,
             validation: cfg!(debug_assertions),
             all_features: false,
+            color_format: ColorFormat::Rgba32F,
         }
     }
 }

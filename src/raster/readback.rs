@@ -13,15 +13,15 @@
 use glam::{DVec3, Vec4};
 
 use super::error::RasterError;
+use super::format::ColorFormat;
 use super::gpu_scene::GpuScene;
-use super::target::PIXEL_BYTES;
+use super::target::Target;
 use crate::image::{Image, Layer, Rendered};
 
-fn pixels(bytes: &[u8]) -> impl Iterator<Item = Vec4> + '_ {
-    bytes.chunks_exact(16).map(|p| {
-        let f = |i: usize| f32::from_ne_bytes([p[i], p[i + 1], p[i + 2], p[i + 3]]);
-        Vec4::new(f(0), f(4), f(8), f(12))
-    })
+fn pixels(bytes: &[u8], format: ColorFormat) -> impl Iterator<Item = Vec4> + '_ {
+    bytes
+        .chunks_exact(format.bytes())
+        .map(move |p| format.decode(p))
 }
 
 fn layer(name: &str, channels: &[&str], data: Vec<f32>) -> Layer {
@@ -32,10 +32,16 @@ fn layer(name: &str, channels: &[&str], data: Vec<f32>) -> Layer {
     }
 }
 
-pub(crate) fn decode(bytes: &[u8], scene: &GpuScene, aov: bool) -> Result<Rendered, RasterError> {
+pub(crate) fn decode(
+    bytes: &[u8],
+    scene: &GpuScene,
+    target: &Target,
+) -> Result<Rendered, RasterError> {
+    let aov = target.aov;
     let n = scene.width as usize * scene.height as usize;
-    let layer_bytes = n * PIXEL_BYTES as usize;
-    let needed = layer_bytes * if aov { 3 } else { 1 };
+    let color_bytes = n * target.color.bytes();
+    let aov_bytes = n * 16;
+    let needed = color_bytes + if aov { 2 * aov_bytes } else { 0 };
     if bytes.len() < needed {
         return Err(RasterError::Option(format!(
             "readback buffer holds {} bytes, frame needs {needed}",
@@ -45,13 +51,15 @@ pub(crate) fn decode(bytes: &[u8], scene: &GpuScene, aov: bool) -> Result<Render
     let color = Image {
         width: scene.width,
         height: scene.height,
-        pixels: pixels(&bytes[..layer_bytes]).collect(),
+        pixels: pixels(&bytes[..color_bytes], target.color).collect(),
     };
     let mut layers = Vec::new();
     if aov {
         let inverse_view = scene.view.as_dmat4().inverse();
-        let positions: Vec<Vec4> = pixels(&bytes[layer_bytes..2 * layer_bytes]).collect();
-        let normals: Vec<Vec4> = pixels(&bytes[2 * layer_bytes..3 * layer_bytes]).collect();
+        let f32s = ColorFormat::Rgba32F;
+        let (p0, p1) = (color_bytes, color_bytes + aov_bytes);
+        let positions: Vec<Vec4> = pixels(&bytes[p0..p1], f32s).collect();
+        let normals: Vec<Vec4> = pixels(&bytes[p1..p1 + aov_bytes], f32s).collect();
         let mut eye = Vec::with_capacity(3 * n);
         let mut world = Vec::with_capacity(3 * n);
         let mut normal = Vec::with_capacity(3 * n);

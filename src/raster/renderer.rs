@@ -36,6 +36,12 @@ impl Renderer {
                 opts.msaa
             )));
         }
+        if opts.clamp_required() && !opts.clamp {
+            return Err(RasterError::Option(format!(
+                "colour format {:?} holds only [0, 1]: HDR (--hdr) needs rgba32f",
+                opts.color_format
+            )));
+        }
         if opts.aovs && opts.msaa > 1 {
             return Err(RasterError::Option(
                 "AOVs need --msaa 1 (averaged positions and normals are meaningless)".into(),
@@ -237,13 +243,16 @@ impl Renderer {
             ));
         }
         let (w, h, msaa, aov) = (scene.width, scene.height, self.opts.msaa, self.opts.aovs);
+        // Samples, AOVs and format are fixed per renderer, so every target it makes has a
+        // compatible render pass and the cached pipelines stay valid; only the size changes.
+        let format = self.opts.color_format;
         if !self
             .target
             .as_ref()
-            .is_some_and(|t| t.matches(w, h, msaa, aov))
+            .is_some_and(|t| t.matches(w, h, msaa, aov, format))
         {
             self.target = None;
-            self.target = Some(Target::new(&self.ctx, w, h, msaa, aov)?);
+            self.target = Some(Target::new(&self.ctx, w, h, msaa, aov, format)?);
         }
         let target = self.target.as_ref().expect("just created");
         let (render_pass, samples) = (target.render_pass, target.samples);
@@ -328,10 +337,9 @@ impl Renderer {
                 d.cmd_draw_indexed(cb, o.index_count, 1, 0, 0, 0);
             }
             d.cmd_end_render_pass(cb);
-            let layer_bytes = w as u64 * h as u64 * target::PIXEL_BYTES;
             for (k, img) in target.readable.iter().enumerate() {
                 let region = vk::BufferImageCopy::default()
-                    .buffer_offset(k as u64 * layer_bytes)
+                    .buffer_offset(target.layer_offset(k))
                     .image_subresource(
                         vk::ImageSubresourceLayers::default()
                             .aspect_mask(vk::ImageAspectFlags::COLOR)
@@ -388,7 +396,7 @@ impl Renderer {
             .target
             .as_ref()
             .ok_or_else(|| RasterError::Option("read_back before draw".into()))?;
-        readback::decode(target.readback.mapped()?, scene, target.aov)
+        readback::decode(target.readback.mapped()?, scene, target)
     }
 
     /// Draws and reads back one frame.

@@ -10,12 +10,14 @@ use gpu_allocator::MemoryLocation;
 
 use super::context::Context;
 use super::error::{RasterError, VkContext};
+use super::format::ColorFormat;
 use super::memory::{Buffer, Image2d};
 
-pub const COLOR_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+/// AOV attachments (positions, normals) are always 32-bit floats.
+pub const AOV_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
-/// Bytes per RGBA32F pixel.
-pub const PIXEL_BYTES: u64 = 16;
+/// Bytes per AOV pixel.
+pub const AOV_PIXEL_BYTES: u64 = 16;
 
 /// MSAA sample counts the device offers for both RGBA32F colour and D32 depth.
 pub fn supported_samples(ctx: &Context) -> Vec<u32> {
@@ -33,6 +35,7 @@ pub(crate) struct Target {
     pub extent: vk::Extent2D,
     pub samples: vk::SampleCountFlags,
     pub aov: bool,
+    pub color: ColorFormat,
     pub render_pass: vk::RenderPass,
     pub framebuffer: vk::Framebuffer,
     /// Images copied to `readback`, in order: colour, then the AOVs.
@@ -49,6 +52,7 @@ impl Target {
         height: u32,
         msaa: u32,
         aov: bool,
+        color_format: ColorFormat,
     ) -> Result<Self, RasterError> {
         let extent = vk::Extent2D { width, height };
         let samples = vk::SampleCountFlags::from_raw(msaa);
@@ -57,12 +61,19 @@ impl Target {
         let one = vk::SampleCountFlags::TYPE_1;
         let readable_count = if aov { 3 } else { 1 };
         let mut readable = Vec::new();
-        for _ in 0..readable_count {
+        let format_of = |k: usize| {
+            if k == 0 {
+                color_format.vk()
+            } else {
+                AOV_FORMAT
+            }
+        };
+        for k in 0..readable_count {
             readable.push(Image2d::new(
                 ctx,
                 "readable",
                 extent,
-                COLOR_FORMAT,
+                format_of(k),
                 one,
                 read_usage,
             )?);
@@ -73,7 +84,7 @@ impl Target {
                 ctx,
                 "msaa colour",
                 extent,
-                COLOR_FORMAT,
+                color_format.vk(),
                 samples,
                 vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
             )?);
@@ -88,9 +99,12 @@ impl Target {
         )?);
 
         // Attachment order: colour (msaa or readable), AOVs, depth, [resolve].
-        let color = |s: vk::SampleCountFlags, final_layout: vk::ImageLayout, store: bool| {
+        let color = |format: vk::Format,
+                     s: vk::SampleCountFlags,
+                     final_layout: vk::ImageLayout,
+                     store: bool| {
             vk::AttachmentDescription::default()
-                .format(COLOR_FORMAT)
+                .format(format)
                 .samples(s)
                 .load_op(vk::AttachmentLoadOp::CLEAR)
                 .store_op(if store {
@@ -106,9 +120,9 @@ impl Target {
         let src = vk::ImageLayout::TRANSFER_SRC_OPTIMAL;
         let att = vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL;
         let mut descs = vec![if multisampled {
-            color(samples, att, false)
+            color(color_format.vk(), samples, att, false)
         } else {
-            color(one, src, true)
+            color(color_format.vk(), one, src, true)
         }];
         let mut views = vec![if multisampled {
             attachments[0].view
@@ -116,7 +130,7 @@ impl Target {
             readable[0].view
         }];
         for img in readable.iter().skip(1) {
-            descs.push(color(one, src, true));
+            descs.push(color(AOV_FORMAT, one, src, true));
             views.push(img.view);
         }
         let depth_index = descs.len() as u32;
@@ -147,7 +161,9 @@ impl Target {
             layout: att,
         }];
         if multisampled {
-            descs.push(color(one, src, true).load_op(vk::AttachmentLoadOp::DONT_CARE));
+            descs.push(
+                color(color_format.vk(), one, src, true).load_op(vk::AttachmentLoadOp::DONT_CARE),
+            );
             views.push(readable[0].view);
         }
         let mut subpass = vk::SubpassDescription::default()
@@ -187,7 +203,9 @@ impl Target {
         let readback = Buffer::new(
             ctx,
             "readback",
-            width as u64 * height as u64 * PIXEL_BYTES * readable_count as u64,
+            width as u64
+                * height as u64
+                * (color_format.bytes() as u64 + (readable_count as u64 - 1) * AOV_PIXEL_BYTES),
             vk::BufferUsageFlags::TRANSFER_DST,
             MemoryLocation::GpuToCpu,
         )?;
@@ -196,6 +214,7 @@ impl Target {
             extent,
             samples,
             aov,
+            color: color_format,
             render_pass: vk::RenderPass::null(),
             framebuffer: vk::Framebuffer::null(),
             readable,
@@ -216,11 +235,29 @@ impl Target {
         Ok(this)
     }
 
-    pub fn matches(&self, width: u32, height: u32, msaa: u32, aov: bool) -> bool {
+    pub fn matches(
+        &self,
+        width: u32,
+        height: u32,
+        msaa: u32,
+        aov: bool,
+        color: ColorFormat,
+    ) -> bool {
         self.extent.width == width
             && self.extent.height == height
             && self.samples.as_raw() == msaa
             && self.aov == aov
+            && self.color == color
+    }
+
+    /// Byte offset of readable image `k` (colour first, then the AOVs) in `readback`.
+    pub fn layer_offset(&self, k: usize) -> u64 {
+        let pixels = self.extent.width as u64 * self.extent.height as u64;
+        if k == 0 {
+            0
+        } else {
+            pixels * (self.color.bytes() as u64 + (k as u64 - 1) * AOV_PIXEL_BYTES)
+        }
     }
 
     /// Clear values in attachment order: background, AOV "no surface" markers, depth 1.

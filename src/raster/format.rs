@@ -1,0 +1,106 @@
+//! The colour attachment's format. RGBA32F is the default: HDR values survive into EXR. With
+//! clamping on, 16-bit UNORM holds exactly what a 16-bit PNG stores, and 8-bit UNORM what an
+//! 8-bit PNG stores (and OpenGL's RGBA8 buffers); both are much cheaper on lavapipe, whose
+//! float render targets take about twice as long per frame at 1920x1080.
+
+use ash::vk;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum ColorFormat {
+    /// `R32G32B32A32_SFLOAT`: linear HDR (or clamped) floats.
+    #[default]
+    Rgba32F,
+    /// `R16G16B16A16_UNORM`: [0, 1] in steps of 1/65535; needs clamping.
+    Rgba16,
+    /// `R8G8B8A8_UNORM`: [0, 1] in steps of 1/255; needs clamping.
+    Rgba8,
+}
+
+impl ColorFormat {
+    pub(crate) fn vk(self) -> vk::Format {
+        match self {
+            ColorFormat::Rgba32F => vk::Format::R32G32B32A32_SFLOAT,
+            ColorFormat::Rgba16 => vk::Format::R16G16B16A16_UNORM,
+            ColorFormat::Rgba8 => vk::Format::R8G8B8A8_UNORM,
+        }
+    }
+
+    /// Bytes per pixel.
+    pub(crate) fn bytes(self) -> usize {
+        match self {
+            ColorFormat::Rgba32F => 16,
+            ColorFormat::Rgba16 => 8,
+            ColorFormat::Rgba8 => 4,
+        }
+    }
+
+    /// True when the format can hold values outside [0, 1].
+    pub fn is_hdr(self) -> bool {
+        self == ColorFormat::Rgba32F
+    }
+
+    /// Decodes one pixel's bytes (native byte order, as the device wrote them).
+    pub(crate) fn decode(self, p: &[u8]) -> glam::Vec4 {
+        match self {
+            ColorFormat::Rgba32F => {
+                let f = |i: usize| f32::from_ne_bytes([p[i], p[i + 1], p[i + 2], p[i + 3]]);
+                glam::Vec4::new(f(0), f(4), f(8), f(12))
+            }
+            ColorFormat::Rgba16 => {
+                let f = |i: usize| u16::from_ne_bytes([p[i], p[i + 1]]) as f32 / 65535.0;
+                glam::Vec4::new(f(0), f(2), f(4), f(6))
+            }
+            ColorFormat::Rgba8 => {
+                let f = |i: usize| p[i] as f32 / 255.0;
+                glam::Vec4::new(f(0), f(1), f(2), f(3))
+            }
+        }
+    }
+}
+
+impl std::str::FromStr for ColorFormat {
+    type Err = String;
+
+    /// `rgba32f`, `rgba16` or `rgba8` (for a `--format` flag).
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "rgba32f" => Ok(ColorFormat::Rgba32F),
+            "rgba16" => Ok(ColorFormat::Rgba16),
+            "rgba8" => Ok(ColorFormat::Rgba8),
+            other => Err(format!(
+                "unknown colour format `{other}`: use rgba32f, rgba16 or rgba8"
+            )),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decodes_each_format() {
+        let f: Vec<u8> = [0.5f32, 2.0, -1.0, 1.0]
+            .iter()
+            .flat_map(|x| x.to_ne_bytes())
+            .collect();
+        assert_eq!(
+            ColorFormat::Rgba32F.decode(&f),
+            glam::Vec4::new(0.5, 2.0, -1.0, 1.0)
+        );
+        let h: Vec<u8> = [0u16, 65535, 32768, 65535]
+            .iter()
+            .flat_map(|x| x.to_ne_bytes())
+            .collect();
+        assert_eq!(
+            ColorFormat::Rgba16.decode(&h),
+            glam::Vec4::new(0.0, 1.0, 32768.0 / 65535.0, 1.0)
+        );
+        assert_eq!(
+            ColorFormat::Rgba8.decode(&[0, 255, 51, 255]),
+            glam::Vec4::new(0.0, 1.0, 0.2, 1.0)
+        );
+        assert_eq!("RGBA8".parse::<ColorFormat>(), Ok(ColorFormat::Rgba8));
+        assert!("rgb565".parse::<ColorFormat>().is_err());
+    }
+}
