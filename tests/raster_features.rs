@@ -69,8 +69,23 @@ fn a_scene_needing_little_gets_the_smallest_variant() {
         gpu.variant_names(),
         ["phong_shading+spot+attenuation+specular+local_viewer+two_sided"]
     );
+    // Specular is skipped per object: a matte second object gets no specular code.
+    let mut matte = scene.objects[0].clone();
+    matte.material.front.specular = Vec3::ZERO;
+    matte.material.back.specular = Vec3::ZERO;
+    scene.objects.push(matte);
+    assert_eq!(
+        r.upload(&scene).unwrap().variant_names(),
+        [
+            "phong_shading+spot+attenuation+specular+local_viewer+two_sided",
+            "phong_shading+spot+attenuation+two_sided"
+        ]
+    );
     scene.light_model.lighting = false;
-    assert_eq!(r.upload(&scene).unwrap().variant_names(), ["unlit"]);
+    assert_eq!(
+        r.upload(&scene).unwrap().variant_names(),
+        ["unlit", "unlit"]
+    );
 }
 
 #[test]
@@ -301,6 +316,20 @@ fn bad_options_and_scenes_are_clear_errors() {
         ..common::options()
     });
     assert!(matches!(e, Err(RasterError::Option(_))));
+    match raster::Renderer::new(&RasterOptions {
+        msaa: 8,
+        ..common::options()
+    }) {
+        Ok(_) => {}
+        Err(RasterError::Msaa { supported, .. }) => {
+            assert!(
+                supported.contains(&1) && !supported.contains(&8),
+                "{supported:?}"
+            )
+        }
+        Err(e) if std::env::var_os("CI").is_some() => panic!("{e}"),
+        Err(e) => eprintln!("no Vulkan: {e}"),
+    }
     let e = raster::Renderer::new(&RasterOptions {
         color_format: raster::ColorFormat::Rgba8,
         clamp: false,

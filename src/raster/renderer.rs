@@ -131,8 +131,13 @@ impl Renderer {
             gpu_scene::check_mesh(scene, i, &object.mesh)?;
             gpu_scene::pack_object(object, view.as_dmat4(), projection, &mut object_words);
             let shading = object.shading.unwrap_or(s.shading);
+            // Specular code only for objects whose materials have some (on a visible face).
+            let mut object_features = features.clone();
+            let m = &object.material;
+            object_features.specular &=
+                m.front.has_specular() || (scene.light_model.two_sided && m.back.has_specular());
             let variant = Variant::select(
-                &features,
+                &object_features,
                 shading,
                 s.flat_source,
                 self.opts.aovs,
