@@ -15,7 +15,7 @@ mod common;
 use std::sync::Arc;
 
 use divan::Bencher;
-use glam::{Vec3, Vec4};
+use glam::Vec3;
 use illum::raster::{ColorFormat, GpuScene, RasterOptions, Renderer};
 use illum::scene::{Light, Mesh, Scene, Shading};
 
@@ -115,14 +115,26 @@ fn read_back(bencher: Bencher) {
     bencher.bench_local(|| r.read_back(&gpu).expect("read back"));
 }
 
-/// A scene that needs little (no spot, attenuation or specular): its own variant vs the
-/// all-features one.
-#[divan::bench(args = [false, true], sample_count = 5, sample_size = 1)]
-fn skip(bencher: Bencher, all_features: bool) {
-    let mut scene = sphere_scene(1_000_000, 8, Shading::Phong);
+/// What each skip saves: a Phong scene that needs little (8 point lights, no spot, no
+/// attenuation, no specular) drawn with its own variant, with the code of one feature switched
+/// on (by a light or material that needs it but changes the image by ~nothing), and with the
+/// all-features variant.
+#[divan::bench(
+    args = ["minimal", "+spot", "+attenuation", "+specular", "all-features"],
+    sample_count = 5,
+    sample_size = 1
+)]
+fn skip(bencher: Bencher, config: &str) {
+    let mut scene = sphere_scene(100_000, 8, Shading::Phong);
     scene.objects[0].material.front.specular = Vec3::ZERO;
-    scene.settings.background = Vec4::ZERO;
-    let (mut r, gpu) = setup(&scene, all_features);
+    let light = &mut scene.lights[0];
+    match config {
+        "+spot" => light.spot.cutoff_deg = 179.0,
+        "+attenuation" => light.attenuation.linear = 1e-9,
+        "+specular" => scene.objects[0].material.front.specular = Vec3::splat(1e-9),
+        _ => {}
+    }
+    let (mut r, gpu) = setup(&scene, config == "all-features");
     bencher.bench_local(|| r.draw(&gpu).expect("frame"));
 }
 
