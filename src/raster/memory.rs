@@ -79,7 +79,35 @@ impl Buffer {
         for (dst, w) in bytes.chunks_exact_mut(4).zip(words) {
             dst.copy_from_slice(&w.to_ne_bytes());
         }
+        b.sync_host(true)?;
         Ok(b)
+    }
+
+    /// For memory that is not host-coherent: flushes host writes (`to_device`) or invalidates
+    /// the host's view before reading device writes. The whole memory block is synchronised
+    /// (offset 0, `WHOLE_SIZE`), which needs no alignment to `nonCoherentAtomSize`.
+    pub fn sync_host(&self, to_device: bool) -> Result<(), RasterError> {
+        let Some(a) = self.allocation.as_ref() else {
+            return Ok(());
+        };
+        if a.memory_properties()
+            .contains(vk::MemoryPropertyFlags::HOST_COHERENT)
+        {
+            return Ok(());
+        }
+        // SAFETY: the memory is mapped by gpu-allocator for the allocation's lifetime.
+        let range = [vk::MappedMemoryRange::default()
+            .memory(unsafe { a.memory() })
+            .offset(0)
+            .size(vk::WHOLE_SIZE)];
+        unsafe {
+            if to_device {
+                self.ctx.device.flush_mapped_memory_ranges(&range)
+            } else {
+                self.ctx.device.invalidate_mapped_memory_ranges(&range)
+            }
+        }
+        .call("vkFlush/InvalidateMappedMemoryRanges")
     }
 
     fn not_mapped() -> RasterError {

@@ -401,6 +401,7 @@ impl Renderer {
             .target
             .as_ref()
             .ok_or_else(|| RasterError::Option("read_back before draw".into()))?;
+        target.readback.sync_host(false)?;
         readback::decode(target.readback.mapped()?, scene, target)
     }
 
