@@ -3,6 +3,8 @@
 //! measured on its own; a frame is draw + copy into the host-visible buffer + wait, and the
 //! readback into an `Image` is measured separately. `skip` compares the smallest shader variant
 //! a scene needs (one light, no spot/attenuation/specular) against the all-features variant.
+//! `frame_gouraud_unorm` uses 8- and 16-bit UNORM colour (clamped output only) instead of
+//! RGBA32F, which lavapipe writes and copies much more slowly.
 //!
 //! Run: `cargo bench --bench raster` (targets on lavapipe: 100k Gouraud 1 light ≤ 40 ms,
 //! 1M ≤ 165 ms).
@@ -13,8 +15,8 @@ mod common;
 use std::sync::Arc;
 
 use divan::Bencher;
-use glam::{Vec3, Vec4};
-use illum::raster::{GpuScene, RasterOptions, Renderer};
+use glam::Vec3;
+use illum::raster::{ColorFormat, GpuScene, RasterOptions, Renderer};
 use illum::scene::{Light, Mesh, Scene, Shading};
 
 fn main() {
@@ -59,7 +61,11 @@ fn options(all_features: bool) -> RasterOptions {
 }
 
 fn setup(scene: &Scene, all_features: bool) -> (Renderer, GpuScene) {
-    let mut r = Renderer::new(&options(all_features)).expect("Vulkan renderer");
+    setup_with(scene, options(all_features))
+}
+
+fn setup_with(scene: &Scene, opts: RasterOptions) -> (Renderer, GpuScene) {
+    let mut r = Renderer::new(&opts).expect("Vulkan renderer");
     let gpu = r.upload(scene).expect("upload");
     r.draw(&gpu).expect("warm-up frame (pipeline creation)");
     (r, gpu)
@@ -80,6 +86,21 @@ fn frame_phong<const L: usize>(bencher: Bencher, triangles: usize) {
     bencher.bench_local(|| r.draw(&gpu).expect("frame"));
 }
 
+/// Gouraud, one light, with the clamped-only colour formats (RGBA32F is `frame_gouraud`).
+#[divan::bench(args = TRIANGLES, consts = [8, 16], sample_count = 5, sample_size = 1)]
+fn frame_gouraud_unorm<const BITS: usize>(bencher: Bencher, triangles: usize) {
+    let opts = RasterOptions {
+        color_format: if BITS == 8 {
+            ColorFormat::Rgba8
+        } else {
+            ColorFormat::Rgba16
+        },
+        ..options(false)
+    };
+    let (mut r, gpu) = setup_with(&sphere_scene(triangles, 1, Shading::Gouraud), opts);
+    bencher.bench_local(|| r.draw(&gpu).expect("frame"));
+}
+
 #[divan::bench(args = TRIANGLES, sample_count = 5, sample_size = 1)]
 fn upload(bencher: Bencher, triangles: usize) {
     let scene = sphere_scene(triangles, 1, Shading::Gouraud);
@@ -94,14 +115,26 @@ fn read_back(bencher: Bencher) {
     bencher.bench_local(|| r.read_back(&gpu).expect("read back"));
 }
 
-/// A scene that needs little (no spot, attenuation or specular): its own variant vs the
-/// all-features one.
-#[divan::bench(args = [false, true], sample_count = 5, sample_size = 1)]
-fn skip(bencher: Bencher, all_features: bool) {
-    let mut scene = sphere_scene(1_000_000, 8, Shading::Phong);
+/// What each skip saves: a Phong scene that needs little (8 point lights, no spot, no
+/// attenuation, no specular) drawn with its own variant, with the code of one feature switched
+/// on (by a light or material that needs it but changes the image by ~nothing), and with the
+/// all-features variant.
+#[divan::bench(
+    args = ["minimal", "+spot", "+attenuation", "+specular", "all-features"],
+    sample_count = 5,
+    sample_size = 1
+)]
+fn skip(bencher: Bencher, config: &str) {
+    let mut scene = sphere_scene(100_000, 8, Shading::Phong);
     scene.objects[0].material.front.specular = Vec3::ZERO;
-    scene.settings.background = Vec4::ZERO;
-    let (mut r, gpu) = setup(&scene, all_features);
+    let light = &mut scene.lights[0];
+    match config {
+        "+spot" => light.spot.cutoff_deg = 179.0,
+        "+attenuation" => light.attenuation.linear = 1e-9,
+        "+specular" => scene.objects[0].material.front.specular = Vec3::splat(1e-9),
+        _ => {}
+    }
+    let (mut r, gpu) = setup(&scene, config == "all-features");
     bencher.bench_local(|| r.draw(&gpu).expect("frame"));
 }
 
