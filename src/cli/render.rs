@@ -90,10 +90,13 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
             device: args.device.clone(),
             msaa: args.msaa,
             aovs: args.aov,
+            color_format: args.color_format,
             validation: args.validate || RasterOptions::default().validation,
             ..RasterOptions::default()
         };
-        let clamp = match (args.hdr, args.clamp) {
+        // The UNORM formats hold only [0, 1]: they imply clamping.
+        let unorm = args.color_format != illum::raster::ColorFormat::Rgba32F;
+        let clamp = match (args.hdr, args.clamp || unorm) {
             (true, _) => Some(false),
             (_, true) => Some(true),
             _ => None,
