@@ -7,15 +7,8 @@
 //! pixel is stratified in each 2D projection, so error falls faster than `1/√spp` where the
 //! integrand is smooth.
 
-/// Van der Corput (Sobol dimension 0) as a 32-bit fraction.
-#[inline(always)]
-fn sobol0(i: u32) -> u32 {
-    i.reverse_bits()
-}
-
-/// Sobol dimension 1: direction numbers `v₀ = 2³¹`, `vₖ₊₁ = vₖ ^ (vₖ >> 1)`.
-#[inline(always)]
-fn sobol1(mut i: u32) -> u32 {
+/// Sobol dimension 1, bit by bit: direction numbers `v₀ = 2³¹`, `vₖ₊₁ = vₖ ^ (vₖ >> 1)`.
+const fn sobol1_slow(mut i: u32) -> u32 {
     let mut v = 1u32 << 31;
     let mut r = 0;
     while i != 0 {
@@ -26,6 +19,30 @@ fn sobol1(mut i: u32) -> u32 {
         v ^= v >> 1;
     }
     r
+}
+
+/// `SOBOL1[k][b]`: the XOR of the direction numbers selected by byte `b` at byte position `k`
+/// (the generator is linear over GF(2), so a 32-bit index takes four lookups).
+static SOBOL1: [[u32; 256]; 4] = {
+    let mut t = [[0u32; 256]; 4];
+    let mut k = 0;
+    while k < 4 {
+        let mut b = 0;
+        while b < 256 {
+            t[k][b] = sobol1_slow((b as u32) << (8 * k));
+            b += 1;
+        }
+        k += 1;
+    }
+    t
+};
+
+#[inline(always)]
+fn sobol1(i: u32) -> u32 {
+    SOBOL1[0][(i & 0xff) as usize]
+        ^ SOBOL1[1][((i >> 8) & 0xff) as usize]
+        ^ SOBOL1[2][((i >> 16) & 0xff) as usize]
+        ^ SOBOL1[3][(i >> 24) as usize]
 }
 
 /// Laine–Karras style hash permutation: scrambles higher bits depending only on lower ones.
@@ -39,7 +56,8 @@ fn laine_karras(mut x: u32, seed: u32) -> u32 {
     x
 }
 
-/// Owen scrambling of a 32-bit fraction (nested uniform scramble).
+/// Owen scrambling of a 32-bit fraction (nested uniform scramble). Sobol dimension 0 is the
+/// van der Corput sequence `reverse_bits(i)`, so its scrambled form is `reverse(lk(i))`.
 #[inline(always)]
 fn owen(x: u32, seed: u32) -> u32 {
     laine_karras(x.reverse_bits(), seed).reverse_bits()
@@ -96,8 +114,9 @@ impl Sampler {
     pub fn next_2d(&mut self) -> [f32; 2] {
         let s = self.next_seed();
         let i = owen(self.index, s);
+        // owen(sobol0(i)) = reverse(lk(reverse(reverse(i)))) = reverse(lk(i)).
         [
-            to_unit(owen(sobol0(i), hash(s ^ 0x5bd1_e995))),
+            to_unit(laine_karras(i, hash(s ^ 0x5bd1_e995)).reverse_bits()),
             to_unit(owen(sobol1(i), hash(s ^ 0x68e3_1da4))),
         ]
     }
@@ -106,7 +125,7 @@ impl Sampler {
     pub fn next_1d(&mut self) -> f32 {
         let s = self.next_seed();
         let i = owen(self.index, s);
-        to_unit(owen(sobol0(i), hash(s ^ 0x1b87_3593)))
+        to_unit(laine_karras(i, hash(s ^ 0x1b87_3593)).reverse_bits())
     }
 }
 
@@ -115,9 +134,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn sobol_first_points() {
+    fn sobol_first_points_and_table_lookup() {
         let xs: Vec<u32> = (0..4).map(sobol1).collect();
         assert_eq!(xs, vec![0, 1 << 31, 3 << 30, 1 << 30]);
+        for i in [5u32, 0xdead_beef, u32::MAX, 1 << 31, 0x0102_0304] {
+            assert_eq!(sobol1(i), sobol1_slow(i));
+        }
     }
 
     #[test]
