@@ -11,9 +11,14 @@ use illum::trace::{TraceOptions, TraceOutput, render};
 const REFERENCE_SIGMA: f64 = 0.0011;
 
 fn render_cbox(spp: u32) -> TraceOutput {
+    render_cbox_depth(spp, 65)
+}
+
+fn render_cbox_depth(spp: u32, max_depth: u32) -> TraceOutput {
     let scene = cbox_scene(256);
     let mut opts = TraceOptions::from_scene(&scene);
     opts.spp = spp;
+    opts.max_depth = max_depth;
     render(&scene, &opts).expect("render")
 }
 
@@ -51,10 +56,9 @@ fn p_value(z: f64) -> f64 {
     poly * (-x * x).exp()
 }
 
-#[test]
-fn per_pixel_z_test_against_the_reference_passes() {
+/// Fraction of pixels whose three channels all pass the Šidák-corrected Z-test.
+fn z_test_pass_fraction(out: &TraceOutput) -> f64 {
     let reference = cbox_reference();
-    let out = render_cbox(32);
     let img = &out.rendered.color;
     let var = out
         .rendered
@@ -74,8 +78,25 @@ fn per_pixel_z_test_against_the_reference_passes() {
         });
         pass += ok as usize;
     }
-    let frac = pass as f64 / n as f64;
+    pass as f64 / n as f64
+}
+
+#[test]
+fn per_pixel_z_test_against_the_reference_passes() {
+    let frac = z_test_pass_fraction(&render_cbox(32));
     assert!(frac >= 0.9975, "{:.3} % of pixels pass", 100.0 * frac);
+}
+
+#[test]
+fn per_pixel_z_test_rejects_a_biased_render() {
+    // Control: paths cut at two bounces (max_depth 3) miss about 10 % of the light; the test
+    // must notice.
+    let frac = z_test_pass_fraction(&render_cbox_depth(32, 3));
+    assert!(
+        frac < 0.9,
+        "{:.3} % of pixels pass a biased render",
+        100.0 * frac
+    );
 }
 
 /// The speed target: RMSE 0.0065 against the reference in less wall time than
