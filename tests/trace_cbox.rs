@@ -99,6 +99,26 @@ fn per_pixel_z_test_rejects_a_biased_render() {
     );
 }
 
+/// User + system CPU seconds of this process (Linux `/proc/self/stat`; 0 elsewhere).
+fn process_cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return 0.0;
+    };
+    let fields: Vec<&str> = stat
+        .rsplit(')')
+        .next()
+        .unwrap_or("")
+        .split_whitespace()
+        .collect();
+    let tick = |i: usize| {
+        fields
+            .get(i)
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    (tick(11) + tick(12)) / 100.0
+}
+
 /// The issue's speed target: RMSE 0.0065 against the reference in less wall time than
 /// Mitsuba 3's best (0.94 s, 64 spp, 2 threads). Heavy and timing-dependent, so ignored; run
 /// `cargo test --release --test trace_cbox -- --ignored --nocapture`.
@@ -111,12 +131,18 @@ fn cbox_time_to_rmse() {
         let mut opts = TraceOptions::from_scene(&scene);
         opts.spp = spp;
         opts.threads = Some(2);
+        let cpu0 = process_cpu_seconds();
         let out = render(&scene, &opts).expect("render");
+        let cpu = process_cpu_seconds() - cpu0;
         let e = rmse(&out.rendered.color, &reference);
+        // On a shared machine wall time is inflated by other load; CPU seconds / 2 estimates
+        // the wall time on two otherwise idle cores.
         println!(
-            "cbox-area 256x256 {spp:3} spp: RMSE {e:.5} in {:.3} s ({:.1} Mrays/s, BVH {:?})",
+            "cbox-area 256x256 {spp:3} spp: RMSE {e:.5} in {:.3} s wall, {cpu:.2} CPU-s \
+             ({:.1} Mrays/s wall, {:.1} Mrays per CPU-s, BVH {:?})",
             out.stats.time.as_secs_f64(),
             out.stats.rays_per_s / 1e6,
+            out.stats.rays as f64 / cpu / 1e6,
             out.stats.build_time
         );
     }

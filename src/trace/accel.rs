@@ -242,6 +242,18 @@ mod tests {
     }
 
     #[test]
+    fn single_and_duplicated_triangles_build_and_hit() {
+        let one = vec![quad(1.0)[0]];
+        let (accel, order) = Accel::build(&one);
+        assert_eq!(order, vec![0]);
+        let o = Vec3::new(0.5, -0.5, 1.0);
+        assert!(accel.closest_hit(o, -Vec3::Z, f32::INFINITY).is_some());
+        let twice = vec![one[0], one[0], one[0]];
+        let (accel, _) = Accel::build(&twice);
+        assert!(accel.occluded(o, -Vec3::Z, 2.0));
+    }
+
+    #[test]
     fn empty_scene_misses() {
         let (accel, _) = Accel::build(&[]);
         assert!(
