@@ -184,6 +184,16 @@ impl Bsdf {
         if n.dot(wo) <= 0.0 || self.is_black() {
             return None;
         }
+        if !self.has_specular() {
+            // Lambertian only: f = K_d/π, pdf = cos θ/π, no need to evaluate the mixture.
+            let wi = cosine_hemisphere(n, u);
+            let pdf = n.dot(wi) * FRAC_1_PI;
+            return (pdf > 0.0).then(|| BsdfSample {
+                wi,
+                f: self.kd * FRAC_1_PI,
+                pdf,
+            });
+        }
         let wi = if u_lobe >= self.p_spec {
             cosine_hemisphere(n, u)
         } else {
