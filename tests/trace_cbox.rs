@@ -12,9 +12,14 @@ use illum::trace::{TraceOptions, TraceOutput, render};
 const REFERENCE_SIGMA: f64 = 0.0011;
 
 fn render_cbox(spp: u32) -> TraceOutput {
+    render_cbox_depth(spp, 65)
+}
+
+fn render_cbox_depth(spp: u32, max_depth: u32) -> TraceOutput {
     let scene = cbox_scene(256);
     let mut opts = TraceOptions::from_scene(&scene);
     opts.spp = spp;
+    opts.max_depth = max_depth;
     render(&scene, &opts).expect("render")
 }
 
@@ -52,10 +57,9 @@ fn p_value(z: f64) -> f64 {
     poly * (-x * x).exp()
 }
 
-#[test]
-fn per_pixel_z_test_against_the_reference_passes() {
+/// Fraction of pixels whose three channels all pass the Šidák-corrected Z-test.
+fn z_test_pass_fraction(out: &TraceOutput) -> f64 {
     let reference = cbox_reference();
-    let out = render_cbox(32);
     let img = &out.rendered.color;
     let var = out
         .rendered
@@ -75,8 +79,45 @@ fn per_pixel_z_test_against_the_reference_passes() {
         });
         pass += ok as usize;
     }
-    let frac = pass as f64 / n as f64;
+    pass as f64 / n as f64
+}
+
+#[test]
+fn per_pixel_z_test_against_the_reference_passes() {
+    let frac = z_test_pass_fraction(&render_cbox(32));
     assert!(frac >= 0.9975, "{:.3} % of pixels pass", 100.0 * frac);
+}
+
+#[test]
+fn per_pixel_z_test_rejects_a_biased_render() {
+    // Control: paths cut at two bounces (max_depth 3) miss about 10 % of the light; the test
+    // must notice.
+    let frac = z_test_pass_fraction(&render_cbox_depth(32, 3));
+    assert!(
+        frac < 0.9,
+        "{:.3} % of pixels pass a biased render",
+        100.0 * frac
+    );
+}
+
+/// User + system CPU seconds of this process (Linux `/proc/self/stat`; 0 elsewhere).
+fn process_cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return 0.0;
+    };
+    let fields: Vec<&str> = stat
+        .rsplit(')')
+        .next()
+        .unwrap_or("")
+        .split_whitespace()
+        .collect();
+    let tick = |i: usize| {
+        fields
+            .get(i)
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    (tick(11) + tick(12)) / 100.0
 }
 
 /// The issue's speed target: RMSE 0.0065 against the reference in less wall time than
@@ -91,12 +132,18 @@ fn cbox_time_to_rmse() {
         let mut opts = TraceOptions::from_scene(&scene);
         opts.spp = spp;
         opts.threads = Some(2);
+        let cpu0 = process_cpu_seconds();
         let out = render(&scene, &opts).expect("render");
+        let cpu = process_cpu_seconds() - cpu0;
         let e = rmse(&out.rendered.color, &reference);
+        // On a shared machine wall time is inflated by other load; CPU seconds / 2 estimates
+        // the wall time on two otherwise idle cores.
         println!(
-            "cbox-area 256x256 {spp:3} spp: RMSE {e:.5} in {:.3} s ({:.1} Mrays/s, BVH {:?})",
+            "cbox-area 256x256 {spp:3} spp: RMSE {e:.5} in {:.3} s wall, {cpu:.2} CPU-s \
+             ({:.1} Mrays/s wall, {:.1} Mrays per CPU-s, BVH {:?})",
             out.stats.time.as_secs_f64(),
             out.stats.rays_per_s / 1e6,
+            out.stats.rays as f64 / cpu / 1e6,
             out.stats.build_time
         );
     }
