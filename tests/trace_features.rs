@@ -1,6 +1,7 @@
 //! Smaller features: no shadow rays where a light cannot contribute, two-sided materials and
 //! emission, unlit mode, dropped non-finite samples.
 
+#[path = "trace_support/mod.rs"]
 mod common;
 
 use common::*;
