@@ -48,6 +48,8 @@ pub enum Command {
     },
     /// List the Vulkan devices and which one `--device` would pick.
     Devices,
+    /// Render locally and globally, compare, and write images, summary.json and report.html.
+    Compare(super::compare::CompareArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -1,6 +1,7 @@
 //! Argument definitions and dispatch for the `illum` binary.
 
 mod args;
+mod compare;
 mod info;
 mod render;
 
@@ -16,5 +17,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Some(Command::Info { scene, json }) => info::info(&scene, json),
         Some(Command::Presets { json }) => info::presets(json),
         Some(Command::Devices) => info::devices(),
+        Some(Command::Compare(args)) => compare::compare(&args, cli.quiet),
     }
 }
