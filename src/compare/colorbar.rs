@@ -34,7 +34,11 @@ pub fn with_colorbar(map: &Image, colormap: impl Fn(f64) -> Vec4, ticks: &[Tick]
     let top = map.height + gap;
     let x_of = |t: f64| ((t.clamp(0.0, 1.0) * (w - 1) as f64).round()) as u32;
     for x in 0..w {
-        let c = colormap(if w > 1 { x as f64 / (w - 1) as f64 } else { 0.0 });
+        let c = colormap(if w > 1 {
+            x as f64 / (w - 1) as f64
+        } else {
+            0.0
+        });
         for y in top..top + band {
             out.set(x, y, c);
         }

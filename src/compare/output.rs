@@ -182,10 +182,11 @@ impl Comparison {
 
 fn write_text(path: &Path, text: &str) -> Result<(), ImageError> {
     write_atomic(path, |w| {
-        w.write_all(text.as_bytes()).map_err(|source| ImageError::Io {
-            path: path.to_path_buf(),
-            action: "write",
-            source,
-        })
+        w.write_all(text.as_bytes())
+            .map_err(|source| ImageError::Io {
+                path: path.to_path_buf(),
+                action: "write",
+                source,
+            })
     })
 }

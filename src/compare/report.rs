@@ -4,7 +4,8 @@
 //! model, the shadow mask, the metrics tables, the fitted ambient and two small plots.
 //!
 //! When every image has decoded, the page sets its title to `ok` (an error sets it to
-//! `error: ...`), which a headless browser test reads back.
+//! `error: ...`) and `data-decoded` on `<body>` to the number of decoded images, which a
+//! headless browser test reads back.
 
 use std::fmt::Write;
 use std::path::Path;
@@ -38,6 +39,7 @@ window.addEventListener('load', function () {
   var bad = Array.prototype.filter.call(document.images, function (i) {
     return !(i.complete && i.naturalWidth > 0);
   });
+  document.body.setAttribute('data-decoded', document.images.length - bad.length);
   if (document.title.indexOf('error') !== 0) {
     document.title = bad.length === 0 ? 'ok' : 'broken images: ' + bad.length;
   }
@@ -49,7 +51,11 @@ pub fn base64(bytes: &[u8]) -> String {
     const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
     for chunk in bytes.chunks(3) {
-        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
         let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
         for i in 0..4 {
             if i <= chunk.len() {
@@ -112,7 +118,10 @@ fn metrics_table(m: &MetricsSummary) -> String {
     row("relative MSE", &m.relative_mse);
     row("PSNR (dB)", &m.psnr);
     row("SSIM", &m.ssim);
-    row(&format!("mean {} (all: luminance)", escape(&m.test)), &m.mean_test);
+    row(
+        &format!("mean {} (all: luminance)", escape(&m.test)),
+        &m.mean_test,
+    );
     row(
         &format!("mean {} (all: luminance)", escape(&m.reference)),
         &m.mean_reference,
@@ -360,6 +369,9 @@ mod tests {
         ] {
             assert_eq!(base64(i.as_bytes()), o);
         }
-        assert_eq!(escape("<a href=\"x\">&</a>"), "&lt;a href=&quot;x&quot;&gt;&amp;&lt;/a&gt;");
+        assert_eq!(
+            escape("<a href=\"x\">&</a>"),
+            "&lt;a href=&quot;x&quot;&gt;&amp;&lt;/a&gt;"
+        );
     }
 }

@@ -42,7 +42,9 @@ pub fn shadow_mask(scene: &Scene) -> ShadowMask {
     let extent = if tris.is_empty() {
         1.0
     } else {
-        (hi - lo).max_element().max(lo.abs().max(hi.abs()).max_element())
+        (hi - lo)
+            .max_element()
+            .max(lo.abs().max(hi.abs()).max_element())
     };
     let eps = 1e-4 * extent.max(f32::MIN_POSITIVE);
     let (accel, order) = Accel::build(&tris);
@@ -52,8 +54,8 @@ pub fn shadow_mask(scene: &Scene) -> ShadowMask {
         .filter(|l| l.diffuse.max_element() > 0.0 || l.specular.max_element() > 0.0)
         .map(|l| l.in_world(view))
         .collect();
-    let inv = (scene.camera.projection(scene.settings.aspect()).as_dmat4() * view.as_dmat4())
-        .inverse();
+    let inv =
+        (scene.camera.projection(scene.settings.aspect()).as_dmat4() * view.as_dmat4()).inverse();
 
     let mut image = Image::new(w, h, Vec4::new(0.0, 0.0, 0.0, 1.0));
     let (mut surface_pixels, mut shadowed_pixels) = (0, 0);
@@ -77,7 +79,7 @@ pub fn shadow_mask(scene: &Scene) -> ShadowMask {
                     LightKind::Point { position } => {
                         let v = position - start;
                         let dist = v.length();
-                        if !(dist > eps) {
+                        if dist.is_nan() || dist <= eps {
                             return false;
                         }
                         (v / dist, dist)

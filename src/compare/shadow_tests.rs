@@ -58,7 +58,7 @@ fn mask_is_one_exactly_in_the_analytic_shadow() {
     // The shadow on the floor: the blocker projected from the light, scale k about the light.
     let k = LIGHT.y / (LIGHT.y - H);
     let shadow_centre = LIGHT + (DVec3::new(0.0, H, 0.0) - LIGHT) * k;
-    let (mut checked, mut shadowed) = (0, 0);
+    let (mut checked, mut shadowed, mut skipped, mut surface) = (0, 0, 0, 0);
     for y in 0..96 {
         for x in 0..96 {
             let ndc = glam::DVec4::new(
@@ -72,6 +72,7 @@ fn mask_is_one_exactly_in_the_analytic_shadow() {
             let at = |h: f64| eye + d * ((h - eye.y) / d.y);
             let top = at(H);
             let floor = at(0.0);
+            let seen = inside(top, DVec3::ZERO, B) >= 0.0 || inside(floor, DVec3::ZERO, 2.0) > 0.0;
             let (expected, margin) = if inside(top, DVec3::ZERO, B) >= 0.0 {
                 (false, inside(top, DVec3::ZERO, B))
             } else if inside(floor, DVec3::ZERO, 2.0) > 0.0 {
@@ -82,9 +83,11 @@ fn mask_is_one_exactly_in_the_analytic_shadow() {
             };
             // Pixels whose centre lies within a hair of an edge could go either way.
             if margin < 1e-3 {
+                skipped += 1;
                 continue;
             }
             checked += 1;
+            surface += seen as usize;
             shadowed += expected as usize;
             let got = mask.image.get(x, y);
             assert_eq!(
@@ -98,8 +101,16 @@ fn mask_is_one_exactly_in_the_analytic_shadow() {
             );
         }
     }
-    assert!(checked > 9000 && shadowed > 300, "{checked} {shadowed}");
-    assert_eq!(mask.shadowed_pixels, shadowed);
+    assert!(
+        checked > 9000 && shadowed > 300 && surface > 8000,
+        "{checked} {shadowed}"
+    );
+    assert!(
+        (shadowed..=shadowed + skipped).contains(&mask.shadowed_pixels),
+        "{} shadowed, expected {shadowed} + up to {skipped} edge pixels",
+        mask.shadowed_pixels
+    );
+    assert!((surface..=surface + skipped).contains(&mask.surface_pixels));
 }
 
 #[test]
