@@ -224,6 +224,11 @@ fn summary_agrees_with_metrics_recomputed_from_the_exrs() {
         );
     }
     close_channels(&s["ambient_fit"]["rmse_before"], &m.rmse, "rmse_before");
+    close(
+        &s["ambient_fit"]["mse_reduction"],
+        fit.mse_reduction,
+        "mse_reduction",
+    );
     close_channels(
         &s["ambient_fit"]["rmse_after"],
         &fit.rmse_after,

@@ -120,12 +120,14 @@ pub fn compare(args: &CompareArgs, quiet: bool) -> anyhow::Result<ExitCode> {
             m.rmse.all, m.relative_mse.all, m.psnr.all, m.ssim.all, m.flip_mean, m.flip_p99
         );
         println!(
-            "fitted ambient ({}, {}, {}): RMSE {:.4} -> {:.4}; shadowed {:.1} % of the surface",
+            "fitted ambient ({}, {}, {}): RMSE {:.4} -> {:.4} (removes {:.1} % of the squared error); \
+             shadowed {:.1} % of the surface",
             g(f.ambient[0]),
             g(f.ambient[1]),
             g(f.ambient[2]),
             f.rmse_before.all,
             f.rmse_after.all,
+            100.0 * f.mse_reduction,
             100.0 * s.shadow.shadowed_fraction
         );
         println!(

@@ -29,6 +29,9 @@ pub struct AmbientFit {
     /// RMSE of the fitted image `L₀ + g·a` (channels without a fit keep `local`).
     #[serde(serialize_with = "super::summary::per_channel")]
     pub rmse_after: PerChannel,
+    /// Share of the squared error (all channels) the fit removes, `1 − (after / before)²`:
+    /// near 1, a constant ambient explains the global illumination; near 0, it does not.
+    pub mse_reduction: f64,
 }
 
 /// Solves for `g` given the local render `local` (made with the scene's global ambient
@@ -75,12 +78,19 @@ pub fn fit_ambient(
             })
             .collect(),
     };
+    let (rmse_before, rmse_after) = (rmse(local, global)?, rmse(&fitted, global)?);
+    let mse_reduction = if rmse_before.all > 0.0 {
+        1.0 - (rmse_after.all / rmse_before.all).powi(2)
+    } else {
+        0.0
+    };
     Ok((
         AmbientFit {
             ambient,
             pixels,
-            rmse_before: rmse(local, global)?,
-            rmse_after: rmse(&fitted, global)?,
+            rmse_before,
+            rmse_after,
+            mse_reduction,
         },
         fitted,
     ))
@@ -136,6 +146,7 @@ mod tests {
         assert_eq!(fit.pixels, ((w - 2) * h) as usize);
         assert!(fit.rmse_before.all > 0.01);
         assert!(fit.rmse_after.all < 1e-6, "{:?}", fit.rmse_after);
+        assert!(fit.mse_reduction > 0.999_999);
         assert!(fitted.get(5, 5).abs_diff_eq(global.get(5, 5), 1e-6));
 
         // A residual that does not correlate with `a` leaves g alone and stays as the error.
@@ -155,6 +166,7 @@ mod tests {
         assert_eq!(fit.pixels, 0);
         assert_eq!(fitted, one);
         assert_eq!(fit.rmse_before, fit.rmse_after);
+        assert_eq!(fit.mse_reduction, 0.0);
         assert!(fit_ambient(&one, [0.2; 3], &Image::new(3, 4, Vec4::ZERO), &zero).is_err());
     }
 }

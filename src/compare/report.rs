@@ -298,7 +298,8 @@ pub fn html(c: &Comparison, s: &Summary, dir: &Path) -> Result<String, CompareEr
          <tr><td>scene's global ambient</td><td>{}</td><td>{}</td><td>{}</td><td></td></tr>\
          <tr><td>fitted global ambient</td><td>{}</td><td>{}</td><td>{}</td><td></td></tr>\
          <tr><td>RMSE before</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\
-         <tr><td>RMSE after</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr></table>",
+         <tr><td>RMSE after</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr></table>\
+         <p>The fit removes {} % of the squared error.</p>",
         f.pixels,
         num(s.local.scene_ambient[0] as f64),
         num(s.local.scene_ambient[1] as f64),
@@ -314,6 +315,7 @@ pub fn html(c: &Comparison, s: &Summary, dir: &Path) -> Result<String, CompareEr
         num(f.rmse_after.g),
         num(f.rmse_after.b),
         num(f.rmse_after.all),
+        num(100.0 * f.mse_reduction),
     );
     h.push_str("<div class=\"row\">");
     h.push_str(&figure(
