@@ -447,3 +447,33 @@ fn cli_compare_writes_the_report_and_rejects_two_stopping_rules() {
     assert_eq!(s["local"]["shading"], "phong");
     assert!(out.join("report.html").is_file());
 }
+
+#[test]
+fn with_lighting_off_nothing_depends_on_ambient() {
+    if output().is_none() {
+        return;
+    }
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut scene = load_scene(&root.join("scenes/cbox-point.toml")).unwrap();
+    scene.settings.width = 24;
+    scene.settings.height = 24;
+    scene.light_model.lighting = false;
+    scene.light_model.ambient = glam::Vec3::splat(0.3);
+    let mut trace = TraceOptions::from_scene(&scene);
+    trace.spp = 1;
+    let opts = CompareOptions {
+        raster: RasterOptions::default(),
+        trace,
+        reference: None,
+    };
+    let c = compare::compare(&scene, &opts).unwrap();
+    assert_eq!(c.fit.ambient, [None, None, None]);
+    assert!(
+        c.local
+            .ambient
+            .pixels
+            .iter()
+            .all(|p| p.truncate() == glam::Vec3::ZERO)
+    );
+    assert_eq!(c.local.direct, c.local.hdr);
+}

@@ -7,7 +7,8 @@
 //! - the *ambient probe* `a = K_a` per pixel: global ambient 1, every light's colours, every
 //!   emission and the background zero; the fitted ambient needs it.
 //!
-//! Plus the render as OpenGL shows it (clamped per vertex or per pixel) for the PNG.
+//! Plus the render as OpenGL shows it (clamped per vertex or per pixel) for the PNG. With
+//! `GL_LIGHTING` off the whole image is "direct" (unlit colours) and the probe is zero.
 
 use std::time::{Duration, Instant};
 
@@ -102,8 +103,16 @@ pub fn render_local_parts(scene: &Scene, opts: &RasterOptions) -> Result<LocalPa
         Ok(hdr_renderer.render(&gpu)?.color)
     };
     let hdr = render(scene)?;
-    let direct = render(&without_ambient(scene))?;
-    let probe = render(&ambient_probe(scene))?;
+    // With lighting off, surfaces show their diffuse colour and nothing depends on ambient.
+    let (direct, probe) = if scene.light_model.lighting {
+        (
+            render(&without_ambient(scene))?,
+            render(&ambient_probe(scene))?,
+        )
+    } else {
+        let zero = Image::new(hdr.width, hdr.height, Vec4::new(0.0, 0.0, 0.0, 1.0));
+        (hdr.clone(), zero)
+    };
     let ambient = subtract(&hdr, &direct);
     Ok(LocalParts {
         clamped,
