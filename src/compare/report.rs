@@ -187,7 +187,7 @@ fn parts_chart(s: &Summary) -> String {
         .map(|b| b.1.max(0.0) + b.2.max(0.0))
         .fold(1e-9, f64::max);
     let mut svg = String::from(
-        "<svg width=\"420\" height=\"110\" viewBox=\"0 0 420 110\" role=\"img\">\
+        "<svg width=\"640\" height=\"110\" viewBox=\"0 0 640 110\" role=\"img\">\
          <title>Mean luminance by part</title>",
     );
     for (i, (name, direct, extra, extra_name)) in bars.iter().enumerate() {
@@ -299,7 +299,7 @@ pub fn html(c: &Comparison, s: &Summary, dir: &Path) -> Result<String, CompareEr
          <tr><td>fitted global ambient</td><td>{}</td><td>{}</td><td>{}</td><td></td></tr>\
          <tr><td>RMSE before</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\
          <tr><td>RMSE after</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr></table>\
-         <p>The fit removes {} % of the squared error.</p>",
+         <p>The fit removes {:.1} % of the squared error.</p>",
         f.pixels,
         num(s.local.scene_ambient[0] as f64),
         num(s.local.scene_ambient[1] as f64),
@@ -315,7 +315,7 @@ pub fn html(c: &Comparison, s: &Summary, dir: &Path) -> Result<String, CompareEr
         num(f.rmse_after.g),
         num(f.rmse_after.b),
         num(f.rmse_after.all),
-        num(100.0 * f.mse_reduction),
+        100.0 * f.mse_reduction,
     );
     h.push_str("<div class=\"row\">");
     h.push_str(&figure(
