@@ -36,8 +36,10 @@ pub struct CompareArgs {
     /// Also measure both renders against this image (.png read as stored, or .exr).
     #[arg(long)]
     pub reference: Option<PathBuf>,
+    /// Image width (overrides the scene's).
     #[arg(long)]
     pub width: Option<u32>,
+    /// Image height (overrides the scene's).
     #[arg(long)]
     pub height: Option<u32>,
     /// Local: Vulkan device index or part of its name.
