@@ -477,3 +477,67 @@ fn with_lighting_off_nothing_depends_on_ambient() {
     );
     assert_eq!(c.local.direct, c.local.hdr);
 }
+
+#[test]
+fn local_parts_match_the_ambient_terms_by_hand() {
+    if output().is_none() {
+        return;
+    }
+    use illum::scene::{Camera, FacedMaterial, Light, Material, Object, Scene, primitives};
+    // A floor seen from above, K_a = (0.5, 0.25, 1), global ambient 0.2, one light with
+    // ambient 0.1 (no attenuation): the ambient part is K_a·0.3, the probe K_a.
+    let ka = glam::Vec3::new(0.5, 0.25, 1.0);
+    let mut scene = Scene {
+        camera: Camera::LookAt {
+            eye: glam::Vec3::new(0.0, 3.0, 0.01),
+            target: glam::Vec3::ZERO,
+            up: glam::Vec3::Y,
+            fovy_deg: 40.0,
+            near: 0.1,
+            far: 10.0,
+        },
+        lights: vec![Light {
+            ambient: glam::Vec3::splat(0.1),
+            position: Vec4::new(0.0, 1.0, 0.0, 0.0),
+            ..Light::gl_light0()
+        }],
+        objects: vec![Object {
+            name: "floor".into(),
+            mesh: std::sync::Arc::new(primitives::plane(2, 2, 8.0)),
+            material: FacedMaterial::both(Material {
+                ambient: ka,
+                emission: glam::Vec3::splat(0.05),
+                ..Material::default()
+            }),
+            transform: glam::Mat4::IDENTITY,
+            shading: None,
+        }],
+        ..Scene::default()
+    };
+    scene.light_model.ambient = glam::Vec3::splat(0.2);
+    scene.settings.width = 16;
+    scene.settings.height = 16;
+    let parts =
+        compare::local_parts::render_local_parts(&scene, &RasterOptions::default()).unwrap();
+    // Directional light straight down on a +y floor: diffuse 0.8, plus emission 0.05.
+    let direct = glam::Vec3::splat(0.8 + 0.05);
+    for i in 0..parts.hdr.pixels.len() {
+        let close = |a: Vec4, b: glam::Vec3| (a.truncate() - b).abs().max_element() < 1e-5;
+        assert!(
+            close(parts.ambient.pixels[i], ka * 0.3),
+            "{}",
+            parts.ambient.pixels[i]
+        );
+        assert!(
+            close(parts.probe.pixels[i], ka),
+            "{}",
+            parts.probe.pixels[i]
+        );
+        assert!(
+            close(parts.direct.pixels[i], direct),
+            "{}",
+            parts.direct.pixels[i]
+        );
+        assert!(close(parts.hdr.pixels[i], direct + ka * 0.3));
+    }
+}
