@@ -12,6 +12,7 @@ Examples:
   illum render scenes/spotlight.toml --mode local -o spot.png --shading phong
   illum render scenes/cbox-area.toml --mode global --spp 256 -o cbox.exr
   illum render scene.gltf --mode global --time 30s --target-error 0.01
+  illum compare scenes/cbox-point.toml -o cmp   local vs global: images, metrics, report.html
   illum info scenes/default.toml          what the scene uses (lights, features, triangles)
   illum presets                           the material table
   illum devices                           the Vulkan devices illum can use";

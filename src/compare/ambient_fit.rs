@@ -139,9 +139,9 @@ mod tests {
         let local = make(g_scene);
         let global = make(truth);
         let (fit, fitted) = fit_ambient(&local, g_scene, &probe, &global).unwrap();
-        for c in 0..3 {
-            let g = fit.ambient[c].unwrap();
-            assert!((g - truth[c]).abs() < 1e-5, "channel {c}: {g}");
+        for (c, (g, want)) in fit.ambient.iter().zip(truth).enumerate() {
+            let g = g.unwrap();
+            assert!((g - want).abs() < 1e-5, "channel {c}: {g}");
         }
         assert_eq!(fit.pixels, ((w - 2) * h) as usize);
         assert!(fit.rmse_before.all > 0.01);

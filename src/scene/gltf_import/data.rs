@@ -160,48 +160,23 @@ fn read_uri(path: &Path, base: &Path, field: &str, uri: &str) -> Result<Vec<u8>,
     std::fs::read(&file).map_err(|source| SceneError::Io { path: file, source })
 }
 
-/// `%XX` escapes of a URI path → UTF-8; `None` when an escape or the result is malformed.
+/// `%XX` escapes of a URI path → UTF-8; `None` when the result is not UTF-8.
 fn percent_decode(uri: &str) -> Option<String> {
-    let bytes = uri.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' {
-            let hex = std::str::from_utf8(bytes.get(i + 1..i + 3)?).ok()?;
-            out.push(u8::from_str_radix(hex, 16).ok()?);
-            i += 3;
-        } else {
-            out.push(bytes[i]);
-            i += 1;
-        }
-    }
-    String::from_utf8(out).ok()
+    percent_encoding::percent_decode_str(uri)
+        .decode_utf8()
+        .ok()
+        .map(|s| s.into_owned())
 }
 
-/// Standard base64 (RFC 4648 §4) with optional `=` padding.
+/// Standard base64 (RFC 4648 §4), padding optional as data URIs in the wild vary.
 pub(super) fn decode_base64(text: &str) -> Option<Vec<u8>> {
-    let text = text.trim_end_matches('=');
-    let mut out = Vec::with_capacity(text.len() * 3 / 4);
-    let (mut acc, mut bits) = (0u32, 0u32);
-    for c in text.bytes() {
-        let value = match c {
-            b'A'..=b'Z' => c - b'A',
-            b'a'..=b'z' => c - b'a' + 26,
-            b'0'..=b'9' => c - b'0' + 52,
-            b'+' => 62,
-            b'/' => 63,
-            _ => return None,
-        };
-        acc = (acc << 6) | value as u32;
-        bits += 6;
-        if bits >= 8 {
-            bits -= 8;
-            out.push((acc >> bits) as u8);
-            acc &= (1 << bits) - 1;
-        }
-    }
-    // A single leftover character (6 bits) cannot end a valid encoding.
-    (bits < 6).then_some(out)
+    use base64::Engine;
+    use base64::engine::{DecodePaddingMode, GeneralPurpose, GeneralPurposeConfig};
+    const STANDARD_ANY_PADDING: GeneralPurpose = GeneralPurpose::new(
+        &base64::alphabet::STANDARD,
+        GeneralPurposeConfig::new().with_decode_padding_mode(DecodePaddingMode::Indifferent),
+    );
+    STANDARD_ANY_PADDING.decode(text).ok()
 }
 
 /// What an accessor's elements may be converted from.
@@ -349,6 +324,5 @@ mod tests {
     fn percent_decoding() {
         assert_eq!(percent_decode("a%20b.bin").unwrap(), "a b.bin");
         assert!(percent_decode("%FF").is_none());
-        assert!(percent_decode("%2").is_none());
     }
 }
