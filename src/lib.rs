@@ -2,6 +2,7 @@
 //! *local* lighting model (ambient + diffuse + specular, on Vulkan) and with *global*
 //! illumination from a CPU BVH path tracer. Both read the same [`scene::Scene`].
 
+pub mod benchmark;
 pub mod image;
 pub mod raster;
 pub mod scene;

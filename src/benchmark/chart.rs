@@ -1,0 +1,287 @@
+//! The time-against-error chart: RMSE over seconds on log-log axes, one series per method
+//! (path tracer by spp; local model per shading across tessellation levels, as set up and with
+//! the fitted ambient), and the 1/√t slope through the path tracer's first point, which an
+//! unbiased Monte Carlo estimator follows. PNG or SVG by the file's extension (plotters); text
+//! uses an embedded DejaVu Sans subset so no system font library is needed.
+
+use std::path::Path;
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use super::{BenchError, BenchRow, Method};
+use crate::scene::Shading;
+
+const SIZE: (u32, u32) = (960, 640);
+const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans-subset.ttf");
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        if plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_err() {
+            log::warn!("the embedded chart font did not load; labels will be missing");
+        }
+    });
+}
+
+/// One line on the chart.
+struct Series {
+    label: String,
+    colour: RGBColor,
+    marker: Marker,
+    points: Vec<(f64, f64)>,
+}
+
+#[derive(Clone, Copy)]
+enum Marker {
+    Square,
+    Circle,
+    Triangle,
+}
+
+fn shading_colour(shading: Option<Shading>, fitted: bool) -> RGBColor {
+    match (shading, fitted) {
+        (Some(Shading::Flat), false) => RGBColor(230, 120, 40),
+        (Some(Shading::Flat), true) => RGBColor(160, 60, 0),
+        (Some(Shading::Gouraud), false) => RGBColor(60, 170, 60),
+        (Some(Shading::Gouraud), true) => RGBColor(0, 100, 20),
+        (Some(Shading::Phong), false) => RGBColor(70, 130, 230),
+        (Some(Shading::Phong), true) => RGBColor(20, 40, 160),
+        (None, _) => RGBColor(0, 0, 0),
+    }
+}
+
+/// Groups rows into series: the path tracer in spp order, each (method, shading) of the local
+/// model in tessellation order. Points with a non-positive time or error cannot sit on log axes
+/// and are left out.
+fn series(rows: &[BenchRow]) -> Vec<Series> {
+    let mut out: Vec<Series> = Vec::new();
+    let mut keys: Vec<(Method, Option<Shading>)> = Vec::new();
+    for row in rows {
+        let key = (row.method, row.shading);
+        if !keys.contains(&key) {
+            keys.push(key);
+        }
+    }
+    for (method, shading) in keys {
+        let mut mine: Vec<&BenchRow> = rows
+            .iter()
+            .filter(|r| r.method == method && r.shading == shading)
+            .collect();
+        mine.sort_by(|a, b| {
+            (a.spp, a.tessellation)
+                .partial_cmp(&(b.spp, b.tessellation))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+        let points: Vec<(f64, f64)> = mine
+            .iter()
+            .map(|r| (r.seconds, r.errors.rmse))
+            .filter(|&(t, e)| t > 0.0 && e > 0.0 && t.is_finite() && e.is_finite())
+            .collect();
+        let shading_name = shading.map(|s| format!("{s:?}").to_lowercase()).unwrap_or_default();
+        let levels = || {
+            let t: Vec<String> = mine
+                .iter()
+                .filter_map(|r| r.tessellation)
+                .map(|t| format!("{t}"))
+                .collect();
+            if t.len() > 1 {
+                format!(" (tess. x{})", t.join(", x"))
+            } else {
+                String::new()
+            }
+        };
+        let (label, marker) = match method {
+            Method::PathTracer => {
+                let spp: Vec<u32> = mine.iter().filter_map(|r| r.spp).collect();
+                let range = match (spp.first(), spp.last()) {
+                    (Some(a), Some(b)) => format!(" ({a}-{b} spp)"),
+                    _ => String::new(),
+                };
+                (format!("path tracer{range}"), Marker::Square)
+            }
+            Method::Local => (format!("local {shading_name}{}", levels()), Marker::Circle),
+            Method::LocalFittedAmbient => (
+                format!("local {shading_name} + fitted ambient"),
+                Marker::Triangle,
+            ),
+        };
+        out.push(Series {
+            label,
+            colour: shading_colour(shading, method == Method::LocalFittedAmbient),
+            marker,
+            points,
+        });
+    }
+    out
+}
+
+/// Draws the chart into `path` (`.png` or `.svg`).
+pub fn draw(rows: &[BenchRow], title: &str, path: &Path) -> Result<(), BenchError> {
+    register_font();
+    let chart_error = |message: String| BenchError::Chart {
+        path: path.to_path_buf(),
+        message,
+    };
+    let svg = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
+    let result = if svg {
+        plot(SVGBackend::new(path, SIZE).into_drawing_area(), rows, title)
+    } else {
+        plot(BitMapBackend::new(path, SIZE).into_drawing_area(), rows, title)
+    };
+    result.map_err(chart_error)
+}
+
+fn plot<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    rows: &[BenchRow],
+    title: &str,
+) -> Result<(), String> {
+    let e = |err: DrawingAreaErrorKind<DB::ErrorType>| err.to_string();
+    let all = series(rows);
+    let points: Vec<(f64, f64)> = all.iter().flat_map(|s| s.points.iter().copied()).collect();
+    if points.is_empty() {
+        return Err("nothing to plot (no positive times and errors)".into());
+    }
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in &points {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    let (x0, x1, y0, y1) = (x0 / 1.5, x1 * 1.5, y0 / 1.5, y1 * 1.5);
+
+    root.fill(&WHITE).map_err(e)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(16)
+        .x_label_area_size(48)
+        .y_label_area_size(72)
+        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("seconds (wall time per image)")
+        .y_desc("RMSE against the reference")
+        .x_label_formatter(&|x| format!("{x:.3}"))
+        .y_label_formatter(&|y| format!("{y:.4}"))
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
+        .draw()
+        .map_err(e)?;
+
+    // 1/√t through the path tracer's first point.
+    if let Some(&(t0, e0)) = all
+        .iter()
+        .find(|s| s.label.starts_with("path tracer"))
+        .and_then(|s| s.points.first())
+    {
+        let slope: Vec<(f64, f64)> = (0..=64)
+            .map(|i| x0 * (x1 / x0).powf(i as f64 / 64.0))
+            .map(|t| (t, e0 * (t0 / t).sqrt()))
+            .filter(|&(_, y)| y >= y0 && y <= y1)
+            .collect();
+        let grey = RGBColor(150, 150, 150);
+        chart
+            .draw_series(LineSeries::new(slope, grey.stroke_width(1)))
+            .map_err(e)?
+            .label("1/sqrt(t) through the first path-traced point")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey));
+    }
+    for s in &all {
+        let colour = s.colour;
+        chart
+            .draw_series(LineSeries::new(s.points.clone(), colour.stroke_width(2)))
+            .map_err(e)?
+            .label(s.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+        match s.marker {
+            Marker::Square => chart.draw_series(
+                s.points
+                    .iter()
+                    .map(|&p| Rectangle::new([p, p], colour.filled()).into_dyn()),
+            ),
+            Marker::Circle => chart.draw_series(
+                s.points
+                    .iter()
+                    .map(|&p| Circle::new(p, 4, colour.filled()).into_dyn()),
+            ),
+            Marker::Triangle => chart.draw_series(
+                s.points
+                    .iter()
+                    .map(|&p| TriangleMarker::new(p, 6, colour.filled()).into_dyn()),
+            ),
+        }
+        .map_err(e)?;
+    }
+    chart
+        .configure_series_labels()
+        .label_font(("sans-serif", 14))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerLeft)
+        .draw()
+        .map_err(e)?;
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::benchmark::Errors;
+
+    fn row(method: Method, shading: Option<Shading>, spp: Option<u32>, t: f64, e: f64) -> BenchRow {
+        BenchRow {
+            method,
+            shading,
+            tessellation: shading.map(|_| 1.0),
+            triangles: 10,
+            spp,
+            seconds: t,
+            errors: Errors {
+                rmse: e,
+                relmse: e,
+                flip: e,
+            },
+            ambient: None,
+        }
+    }
+
+    #[test]
+    fn writes_png_and_svg_with_labels() {
+        let rows = vec![
+            row(Method::PathTracer, None, Some(1), 0.1, 0.2),
+            row(Method::PathTracer, None, Some(2), 0.2, 0.14),
+            row(Method::Local, Some(Shading::Phong), None, 0.01, 0.3),
+            row(Method::LocalFittedAmbient, Some(Shading::Phong), None, 0.01, 0.1),
+            // Zero error cannot be drawn on log axes and is skipped, not an error.
+            row(Method::Local, Some(Shading::Flat), None, 0.01, 0.0),
+        ];
+        let dir = tempfile::tempdir().unwrap();
+        let (png, svg) = (dir.path().join("c.png"), dir.path().join("c.svg"));
+        draw(&rows, "test chart", &png).unwrap();
+        draw(&rows, "test chart", &svg).unwrap();
+        let image = image::open(&png).unwrap().to_rgb8();
+        assert_eq!(image.dimensions(), SIZE);
+        // Text was drawn: the embedded font loaded (dark pixels near the title row).
+        let dark_in_title = (0..SIZE.0)
+            .flat_map(|x| (0..30).map(move |y| (x, y)))
+            .filter(|&(x, y)| image.get_pixel(x, y).0[0] < 100)
+            .count();
+        assert!(dark_in_title > 50, "title not drawn: {dark_in_title} dark pixels");
+        let text = std::fs::read_to_string(&svg).unwrap();
+        assert!(text.contains("path tracer (1-2 spp)"), "legend names the spp range");
+        assert!(text.contains("local phong + fitted ambient"));
+        assert!(text.contains("1/sqrt(t)"));
+    }
+
+    #[test]
+    fn nothing_to_plot_is_an_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let rows = vec![row(Method::Local, Some(Shading::Flat), None, 0.0, 0.1)];
+        assert!(draw(&rows, "t", &dir.path().join("c.png")).is_err());
+    }
+}
