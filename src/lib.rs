@@ -3,6 +3,7 @@
 //! illumination from a CPU BVH path tracer. Both read the same [`scene::Scene`].
 
 pub mod benchmark;
+pub mod check;
 pub mod image;
 pub mod raster;
 pub mod scene;

@@ -118,6 +118,16 @@ fn series(rows: &[BenchRow]) -> Vec<Series> {
     out
 }
 
+/// A log-axis tick label with one significant digit past the leading zeros: 0.0003, 0.02, 5.
+fn tick(v: f64) -> String {
+    if v >= 1.0 || v <= 0.0 {
+        format!("{v:.0}")
+    } else {
+        let digits = (-v.log10()).ceil().max(0.0) as usize;
+        format!("{v:.digits$}")
+    }
+}
+
 /// Draws the chart into `path` (`.png` or `.svg`).
 pub fn draw(rows: &[BenchRow], title: &str, path: &Path) -> Result<(), BenchError> {
     register_font();
@@ -165,8 +175,8 @@ fn plot<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc("seconds (wall time per image)")
         .y_desc("RMSE against the reference")
-        .x_label_formatter(&|x| format!("{x:.3}"))
-        .y_label_formatter(&|y| format!("{y:.4}"))
+        .x_label_formatter(&|x| tick(*x))
+        .y_label_formatter(&|y| tick(*y))
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 16))
         .draw()
@@ -197,22 +207,19 @@ fn plot<DB: DrawingBackend>(
             .map_err(e)?
             .label(s.label.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+        let pts = s.points.iter().copied();
         match s.marker {
-            Marker::Square => chart.draw_series(
-                s.points
-                    .iter()
-                    .map(|&p| Rectangle::new([p, p], colour.filled()).into_dyn()),
-            ),
-            Marker::Circle => chart.draw_series(
-                s.points
-                    .iter()
-                    .map(|&p| Circle::new(p, 4, colour.filled()).into_dyn()),
-            ),
-            Marker::Triangle => chart.draw_series(
-                s.points
-                    .iter()
-                    .map(|&p| TriangleMarker::new(p, 6, colour.filled()).into_dyn()),
-            ),
+            Marker::Square => chart
+                .draw_series(pts.map(|p| {
+                    EmptyElement::at(p) + Rectangle::new([(-3, -3), (3, 3)], colour.filled())
+                }))
+                .map(|_| ()),
+            Marker::Circle => chart
+                .draw_series(pts.map(|p| Circle::new(p, 4, colour.filled())))
+                .map(|_| ()),
+            Marker::Triangle => chart
+                .draw_series(pts.map(|p| TriangleMarker::new(p, 6, colour.filled())))
+                .map(|_| ()),
         }
         .map_err(e)?;
     }
@@ -276,6 +283,14 @@ mod tests {
         assert!(text.contains("path tracer (1-2 spp)"), "legend names the spp range");
         assert!(text.contains("local phong + fitted ambient"));
         assert!(text.contains("1/sqrt(t)"));
+    }
+
+    #[test]
+    fn tick_labels_keep_small_values() {
+        assert_eq!(tick(0.0003), "0.0003");
+        assert_eq!(tick(0.02), "0.02");
+        assert_eq!(tick(0.5), "0.5");
+        assert_eq!(tick(5.0), "5");
     }
 
     #[test]

@@ -7,7 +7,7 @@ use std::time::Instant;
 use super::ambient::{ambient_probe_scene, fit_ambient, with_global_ambient};
 use super::tessellate::{can_tessellate, load_tessellated};
 use super::{BenchError, BenchOptions, BenchRow, Errors, Method};
-use crate::image::{Image, Rendered};
+use crate::image::{Image, PngOptions, Rendered, write_png};
 use crate::raster::{RasterError, Renderer};
 use crate::scene::{Scene, Shading};
 
@@ -33,10 +33,13 @@ pub(super) fn with_shading(scene: &Scene, shading: Shading) -> Scene {
     s
 }
 
+/// Renders every configuration; the pictures at tessellation 1 go into `dir` as
+/// `local-<shading>.png` and `local-<shading>-fitted.png`.
 pub(super) fn sweep(
     scene: &Scene,
     scene_path: &Path,
     reference: &Image,
+    dir: &Path,
     options: &BenchOptions,
 ) -> Result<Vec<BenchRow>, LocalError> {
     let mut renderer = Renderer::new(&options.raster).map_err(LocalError::Unavailable)?;
@@ -51,9 +54,9 @@ pub(super) fn sweep(
     } else {
         vec![1.0]
     };
-    if factors.is_empty() {
-        factors.push(1.0);
-    }
+    // The scene's own meshes first, so that a factor that changes nothing is recorded as 1.
+    factors.retain(|&f| f != 1.0);
+    factors.insert(0, 1.0);
     let mut rows = Vec::new();
     let mut seen_triangles = Vec::new();
     for &factor in &factors {
@@ -77,6 +80,10 @@ pub(super) fn sweep(
         for &shading in &options.shadings {
             let shaded = with_shading(&tessellated, shading);
             let (seconds, image) = timed(&mut renderer, &shaded, options.local_repeats)?;
+            let name = format!("{shading:?}").to_lowercase();
+            if factor == 1.0 {
+                picture(dir, &format!("local-{name}.png"), &image.color)?;
+            }
             rows.push(BenchRow {
                 method: Method::Local,
                 shading: Some(shading),
@@ -101,6 +108,9 @@ pub(super) fn sweep(
             })?;
             let fitted = with_global_ambient(&shaded, g);
             let (seconds, image) = timed(&mut renderer, &fitted, options.local_repeats)?;
+            if factor == 1.0 {
+                picture(dir, &format!("local-{name}-fitted.png"), &image.color)?;
+            }
             log::info!(
                 "local {shading:?} x{factor}: {triangles} triangles, fitted ambient {g}, {seconds:.4} s"
             );
@@ -117,6 +127,10 @@ pub(super) fn sweep(
         }
     }
     Ok(rows)
+}
+
+fn picture(dir: &Path, name: &str, image: &Image) -> Result<(), BenchError> {
+    Ok(write_png(&dir.join(name), image, &PngOptions::default())?)
 }
 
 fn render(renderer: &mut Renderer, scene: &Scene) -> Result<Rendered, BenchError> {

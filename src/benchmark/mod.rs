@@ -202,6 +202,11 @@ pub fn run(
     })?;
     let (reference_path, reference, reference_rendered) =
         reference::obtain(scene, dir, options)?;
+    crate::image::write_png(
+        &dir.join("reference.png"),
+        &reference,
+        &crate::image::PngOptions::default(),
+    )?;
     let metric_error = |source| BenchError::Metric {
         reference: reference_path.clone(),
         source,
@@ -209,7 +214,7 @@ pub fn run(
     let mut rows = global_sweep(scene, &reference, options, &metric_error)?;
     let mut local_skipped = None;
     if options.local {
-        match local::sweep(scene, scene_path, &reference, options) {
+        match local::sweep(scene, scene_path, &reference, dir, options) {
             Ok(local_rows) => rows.extend(local_rows),
             Err(local::LocalError::Unavailable(e)) => {
                 log::warn!("local model left out: {e}");

@@ -48,6 +48,12 @@ pub enum Command {
     },
     /// List the Vulkan devices and which one `--device` would pick.
     Devices,
+    /// Run time against error: the path tracer by spp and the local model by shading and
+    /// tessellation, against a converged reference; CSV and log-log chart into DIR.
+    Bench(super::bench::BenchArgs),
+    /// Render and compare with a reference image; exit 0 on match, 1 on mismatch or error,
+    /// 2 on bad usage.
+    Check(super::check::CheckArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -1,6 +1,8 @@
 //! Argument definitions and dispatch for the `illum` binary.
 
 mod args;
+mod bench;
+mod check;
 mod info;
 mod render;
 
@@ -16,5 +18,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Some(Command::Info { scene, json }) => info::info(&scene, json),
         Some(Command::Presets { json }) => info::presets(json),
         Some(Command::Devices) => info::devices(),
+        Some(Command::Bench(args)) => bench::bench(&args, cli.quiet),
+        Some(Command::Check(args)) => check::check(&args, cli.quiet),
     }
 }

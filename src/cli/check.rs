@@ -1,0 +1,151 @@
+//! `illum check SCENE --reference REF`: render, compare, exit non-zero on failure.
+//!
+//! Exit codes: 0 the render matches (or the reference was blessed with `--update`); 1 it does
+//! not match, or the check could not run (missing reference, unreadable file, no renderer: the
+//! message says which); 2 bad usage (clap's own code, and `--statistical` without
+//! `--mode global`).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, ValueEnum};
+use illum::check::{self, CheckError, Mode};
+use illum::raster::RasterOptions;
+use illum::scene;
+use illum::testing::{Artifacts, Check, CheckOptions, Metric, StatisticalOptions};
+use illum::trace::TraceOptions;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CheckMode {
+    /// OpenGL's fixed-function lighting on Vulkan.
+    Local,
+    /// The path tracer.
+    Global,
+}
+
+#[derive(Debug, Args)]
+#[command(after_help = "\
+Always writes NAME-actual.png and NAME-difference.png (NAME: the reference's file stem) into
+-o DIR, or beside the reference. Exit status: 0 match (or blessed), 1 mismatch or error,
+2 bad usage.
+
+Examples:
+  illum check scenes/spotlight.toml --reference tests/data/references/spotlight-local.png
+  illum check scenes/cbox-area.toml --mode global --statistical --spp 64 \\
+      --reference tests/data/references/cbox-area-global.exr
+  illum check scenes/spotlight.toml --reference ref.png --update    bless the current render")]
+pub struct CheckArgs {
+    /// Scene file: .toml, .obj, .gltf or .glb.
+    pub scene: PathBuf,
+    /// Reference image: .png or .exr (statistical: an EXR with variance and samples layers).
+    #[arg(long)]
+    pub reference: PathBuf,
+    #[arg(long, value_enum, default_value_t = CheckMode::Local)]
+    pub mode: CheckMode,
+    /// Metric of the deterministic check.
+    #[arg(long, default_value = "flip-mean", value_parser = |s: &str| s.parse::<Metric>())]
+    pub metric: Metric,
+    /// Pass when the metric is at most this.
+    #[arg(long, default_value_t = 0.01)]
+    pub threshold: f64,
+    /// Statistical test (per-pixel Welch t-test, Šidák-corrected, ≥ 99.75 % of pixels accept)
+    /// against a mean + variance EXR; needs `--mode global`.
+    #[arg(long)]
+    pub statistical: bool,
+    /// Bless: write the render as the new reference (then compare with it).
+    #[arg(long)]
+    pub update: bool,
+    /// Where the -actual and -difference pictures go (default: beside the reference).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Image width (overrides the scene's).
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height (overrides the scene's).
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Global: samples per pixel (overrides the scene's).
+    #[arg(long)]
+    pub spp: Option<u32>,
+    /// Global: seed of the sample sequences (overrides the scene's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Local: Vulkan device index or part of its name.
+    #[arg(long)]
+    pub device: Option<String>,
+}
+
+pub fn check(args: &CheckArgs, quiet: bool) -> anyhow::Result<ExitCode> {
+    if args.statistical && args.mode != CheckMode::Global {
+        eprintln!("illum: error: --statistical needs --mode global (path-traced output)");
+        return Ok(ExitCode::from(2));
+    }
+    let mut scene = scene::load_scene(&args.scene)?;
+    if let Some(w) = args.width {
+        scene.settings.width = w;
+    }
+    if let Some(h) = args.height {
+        scene.settings.height = h;
+    }
+    scene::validate(&scene, &args.scene)?;
+    let update = args.update || illum::testing::update_requested();
+    let test = if args.statistical {
+        Check::Statistical(StatisticalOptions {
+            output_dir: args.output.clone(),
+            update,
+            artifacts: Artifacts::Always,
+            ..StatisticalOptions::default()
+        })
+    } else {
+        Check::Metric(CheckOptions {
+            output_dir: args.output.clone(),
+            update,
+            artifacts: Artifacts::Always,
+            ..CheckOptions::new(args.metric, args.threshold)
+        })
+    };
+    // A PNG reference holds what OpenGL shows (clamped); an EXR keeps HDR values.
+    let png_reference = args
+        .reference
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    let raster_options = RasterOptions {
+        device: args.device.clone(),
+        clamp: png_reference,
+        ..RasterOptions::default()
+    };
+    let mut trace_options = TraceOptions::from_scene(&scene);
+    if let Some(spp) = args.spp {
+        trace_options.spp = spp;
+    }
+    if let Some(seed) = args.seed {
+        trace_options.seed = seed;
+    }
+    let mode = match args.mode {
+        CheckMode::Local => Mode::Local,
+        CheckMode::Global => Mode::Global,
+    };
+    let outcome = match check::check_scene(
+        &scene,
+        mode,
+        &args.reference,
+        &test,
+        &raster_options,
+        &trace_options,
+    ) {
+        Ok(outcome) => outcome,
+        Err(CheckError::StatisticalNeedsGlobal) => {
+            eprintln!("illum: error: {}", CheckError::StatisticalNeedsGlobal);
+            return Ok(ExitCode::from(2));
+        }
+        Err(e) => return Err(e.into()),
+    };
+    if !quiet || !outcome.passed() {
+        println!("{outcome}");
+    }
+    Ok(if outcome.passed() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
