@@ -118,13 +118,17 @@ fn series(rows: &[BenchRow]) -> Vec<Series> {
     out
 }
 
-/// A log-axis tick label with one significant digit past the leading zeros: 0.0003, 0.02, 5.
+/// A log-axis tick label with two significant digits, trailing zeros dropped: 0.0003, 0.12, 5.
 fn tick(v: f64) -> String {
-    if v >= 1.0 || v <= 0.0 {
-        format!("{v:.0}")
+    if v >= 10.0 || v <= 0.0 {
+        return format!("{v:.0}");
+    }
+    let digits = ((-v.log10()).floor() + 2.0).max(0.0) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
     } else {
-        let digits = (-v.log10()).ceil().max(0.0) as usize;
-        format!("{v:.digits$}")
+        s
     }
 }
 
@@ -138,12 +142,26 @@ pub fn draw(rows: &[BenchRow], title: &str, path: &Path) -> Result<(), BenchErro
     let svg = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
-    let result = if svg {
-        plot(SVGBackend::new(path, SIZE).into_drawing_area(), rows, title)
-    } else {
-        plot(BitMapBackend::new(path, SIZE).into_drawing_area(), rows, title)
-    };
-    result.map_err(chart_error)
+    if svg {
+        return plot(SVGBackend::new(path, SIZE).into_drawing_area(), rows, title)
+            .map_err(chart_error);
+    }
+    let mut rgb = vec![0u8; 3 * (SIZE.0 * SIZE.1) as usize];
+    plot(
+        BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area(),
+        rows,
+        title,
+    )
+    .map_err(chart_error)?;
+    image::save_buffer_with_format(
+        path,
+        &rgb,
+        SIZE.0,
+        SIZE.1,
+        image::ExtendedColorType::Rgb8,
+        image::ImageFormat::Png,
+    )
+    .map_err(|e| chart_error(e.to_string()))
 }
 
 fn plot<DB: DrawingBackend>(
@@ -290,7 +308,9 @@ mod tests {
         assert_eq!(tick(0.0003), "0.0003");
         assert_eq!(tick(0.02), "0.02");
         assert_eq!(tick(0.5), "0.5");
+        assert_eq!(tick(0.11), "0.11");
         assert_eq!(tick(5.0), "5");
+        assert_eq!(tick(20.0), "20");
     }
 
     #[test]
