@@ -27,7 +27,9 @@ fn vulkan() -> bool {
         ..Default::default()
     }) {
         Ok(_) => true,
-        Err(e) if std::env::var_os("CI").is_some() => panic!("CI is set and Vulkan is unavailable: {e}"),
+        Err(e) if std::env::var_os("CI").is_some() => {
+            panic!("CI is set and Vulkan is unavailable: {e}")
+        }
         Err(e) => {
             eprintln!("skipping: no Vulkan here ({e})");
             false
@@ -55,13 +57,19 @@ fn local_check_blesses_passes_and_fails_a_planted_change() {
 
     let blessed = run("scenes/spotlight.toml", &["--update"]);
     assert_eq!(blessed.status.code(), Some(0), "{}", text(&blessed));
-    assert!(reference.exists(), "--update writes the reference (and its folder)");
+    assert!(
+        reference.exists(),
+        "--update writes the reference (and its folder)"
+    );
     for f in ["spot-actual.png", "spot-difference.png"] {
         assert!(out.join(f).exists(), "{f} is written on update too");
         std::fs::remove_file(out.join(f)).unwrap();
     }
 
-    let same = run("scenes/spotlight.toml", &["--metric", "rmse", "--threshold", "0"]);
+    let same = run(
+        "scenes/spotlight.toml",
+        &["--metric", "rmse", "--threshold", "0"],
+    );
     assert_eq!(same.status.code(), Some(0), "{}", text(&same));
     assert!(String::from_utf8_lossy(&same.stdout).contains("passed"));
     assert!(out.join("spot-actual.png").exists() && out.join("spot-difference.png").exists());
@@ -90,18 +98,45 @@ fn errors_exit_1_and_usage_exits_2() {
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("none.png");
     let m = missing.to_str().unwrap();
-    let o = illum(&["check", "scenes/spotlight.toml", "--reference", m, "--width", "8", "--height", "8"]);
+    let o = illum(&[
+        "check",
+        "scenes/spotlight.toml",
+        "--reference",
+        m,
+        "--width",
+        "8",
+        "--height",
+        "8",
+    ]);
     // Without Vulkan this fails before the comparison, also with exit 1.
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     if vulkan() {
         assert!(text(&o).contains("does not exist"), "{}", text(&o));
     }
-    let o = illum(&["check", "scenes/spotlight.toml", "--reference", m, "--metric", "psnr"]);
+    let o = illum(&[
+        "check",
+        "scenes/spotlight.toml",
+        "--reference",
+        m,
+        "--metric",
+        "psnr",
+    ]);
     assert_eq!(o.status.code(), Some(2), "unknown metric: {}", text(&o));
     let o = illum(&["check", "scenes/spotlight.toml"]);
     assert_eq!(o.status.code(), Some(2), "no --reference: {}", text(&o));
-    let o = illum(&["check", "scenes/spotlight.toml", "--reference", m, "--statistical"]);
-    assert_eq!(o.status.code(), Some(2), "statistical needs global: {}", text(&o));
+    let o = illum(&[
+        "check",
+        "scenes/spotlight.toml",
+        "--reference",
+        m,
+        "--statistical",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "statistical needs global: {}",
+        text(&o)
+    );
     let o = illum(&["check", "scenes/no-such-scene.toml", "--reference", m]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
 }
@@ -112,16 +147,38 @@ fn global_statistical_check_blesses_and_passes() {
     let reference = dir.path().join("cbox.exr");
     let r = reference.to_str().unwrap();
     let common = [
-        "check", "scenes/cbox-area.toml", "--mode", "global", "--statistical", "--reference", r,
-        "--width", "24", "--height", "24",
+        "check",
+        "scenes/cbox-area.toml",
+        "--mode",
+        "global",
+        "--statistical",
+        "--reference",
+        r,
+        "--width",
+        "24",
+        "--height",
+        "24",
     ];
-    let bless: Vec<&str> = common.iter().copied().chain(["--spp", "64", "--seed", "1", "--update"]).collect();
+    let bless: Vec<&str> = common
+        .iter()
+        .copied()
+        .chain(["--spp", "64", "--seed", "1", "--update"])
+        .collect();
     let o = illum(&bless);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     assert!(Path::new(r).exists());
-    let test: Vec<&str> = common.iter().copied().chain(["--spp", "32", "--seed", "2"]).collect();
+    let test: Vec<&str> = common
+        .iter()
+        .copied()
+        .chain(["--spp", "32", "--seed", "2"])
+        .collect();
     let o = illum(&test);
-    assert_eq!(o.status.code(), Some(0), "independent samples pass: {}", text(&o));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "independent samples pass: {}",
+        text(&o)
+    );
     assert!(dir.path().join("cbox-actual.png").exists());
     assert!(dir.path().join("cbox-difference.png").exists());
 }

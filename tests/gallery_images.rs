@@ -39,7 +39,9 @@ fn reference(name: &str) -> PathBuf {
 
 /// The gallery scene at `width` pixels wide, its aspect kept.
 fn scene(file: &str, width: u32) -> Scene {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(file);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(file);
     let mut s = load_scene(&path).unwrap();
     let h = (width as f32 * s.settings.height as f32 / s.settings.width as f32).round() as u32;
     s.settings.width = width;
@@ -116,8 +118,14 @@ fn local_test(file: &str, threshold: f64) {
     }
     let shift = flip_mean(&local(&shifted(&s)), &path, threshold);
     let planted = flip_mean(&local(&dimmer(&s)), &path, threshold);
-    eprintln!("{file}: 1/16-pixel shift {:.4}, 5 % dimmer {:.4}", shift.value, planted.value);
-    assert!(shift.passed, "threshold too tight for another rasteriser: {shift}");
+    eprintln!(
+        "{file}: 1/16-pixel shift {:.4}, 5 % dimmer {:.4}",
+        shift.value, planted.value
+    );
+    assert!(
+        shift.passed,
+        "threshold too tight for another rasteriser: {shift}"
+    );
     assert!(!planted.passed, "a 5 % dimmer light must fail: {planted}");
 }
 
@@ -241,8 +249,14 @@ fn statistical_check_is_what_illum_check_runs() {
         update: false,
         ..StatisticalOptions::default()
     });
-    let outcome =
-        check::check_scene(&s, Mode::Global, &path, &check, &RasterOptions::default(), &opts)
-            .unwrap();
+    let outcome = check::check_scene(
+        &s,
+        Mode::Global,
+        &path,
+        &check,
+        &RasterOptions::default(),
+        &opts,
+    )
+    .unwrap();
     assert!(outcome.passed(), "{outcome}");
 }

@@ -21,7 +21,12 @@ pub fn fit_ambient(ambient: &Image, base: &Image, reference: &Image) -> Result<V
     check_pair(base, reference)?;
     let mut num = [0.0f64; 3];
     let mut den = [0.0f64; 3];
-    for ((a, l0), g) in ambient.pixels.iter().zip(&base.pixels).zip(&reference.pixels) {
+    for ((a, l0), g) in ambient
+        .pixels
+        .iter()
+        .zip(&base.pixels)
+        .zip(&reference.pixels)
+    {
         for c in 0..3 {
             let (a, l0, g) = (a[c] as f64, l0[c] as f64, g[c] as f64);
             num[c] += a * (g - l0);
@@ -73,14 +78,27 @@ mod tests {
         Image {
             width: values.len() as u32,
             height: 1,
-            pixels: values.iter().map(|v| Vec3::from_array(*v).extend(1.0)).collect(),
+            pixels: values
+                .iter()
+                .map(|v| Vec3::from_array(*v).extend(1.0))
+                .collect(),
         }
     }
 
     #[test]
     fn recovers_an_exact_ambient() {
-        let a = image(&[[0.2, 0.1, 0.0], [0.5, 0.3, 0.4], [0.0, 0.0, 0.0], [0.9, 0.7, 0.1]]);
-        let l0 = image(&[[0.1, 0.0, 0.3], [0.2, 0.2, 0.2], [0.0, 0.0, 0.0], [0.05, 0.4, 0.0]]);
+        let a = image(&[
+            [0.2, 0.1, 0.0],
+            [0.5, 0.3, 0.4],
+            [0.0, 0.0, 0.0],
+            [0.9, 0.7, 0.1],
+        ]);
+        let l0 = image(&[
+            [0.1, 0.0, 0.3],
+            [0.2, 0.2, 0.2],
+            [0.0, 0.0, 0.0],
+            [0.05, 0.4, 0.0],
+        ]);
         let g = Vec3::new(0.3, 0.7, 1.5);
         let reference = Image {
             pixels: a
@@ -144,7 +162,12 @@ mod tests {
         let probe = ambient_probe_scene(&scene);
         assert!(probe.enabled_lights().next().is_none());
         assert_eq!(probe.light_model.ambient, Vec3::ONE);
-        assert!(probe.objects.iter().all(|o| o.material.front.emission == Vec3::ZERO));
+        assert!(
+            probe
+                .objects
+                .iter()
+                .all(|o| o.material.front.emission == Vec3::ZERO)
+        );
         assert_eq!(probe.objects.len(), scene.objects.len());
     }
 }

@@ -80,7 +80,9 @@ fn series(rows: &[BenchRow]) -> Vec<Series> {
             .map(|r| (r.seconds, r.errors.rmse))
             .filter(|&(t, e)| t > 0.0 && e > 0.0 && t.is_finite() && e.is_finite())
             .collect();
-        let shading_name = shading.map(|s| format!("{s:?}").to_lowercase()).unwrap_or_default();
+        let shading_name = shading
+            .map(|s| format!("{s:?}").to_lowercase())
+            .unwrap_or_default();
         let levels = || {
             let t: Vec<String> = mine
                 .iter()
@@ -224,7 +226,9 @@ fn plot<DB: DrawingBackend>(
             .draw_series(LineSeries::new(s.points.clone(), colour.stroke_width(2)))
             .map_err(e)?
             .label(s.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+            });
         let pts = s.points.iter().copied();
         match s.marker {
             Marker::Square => chart
@@ -281,7 +285,13 @@ mod tests {
             row(Method::PathTracer, None, Some(1), 0.1, 0.2),
             row(Method::PathTracer, None, Some(2), 0.2, 0.14),
             row(Method::Local, Some(Shading::Phong), None, 0.01, 0.3),
-            row(Method::LocalFittedAmbient, Some(Shading::Phong), None, 0.01, 0.1),
+            row(
+                Method::LocalFittedAmbient,
+                Some(Shading::Phong),
+                None,
+                0.01,
+                0.1,
+            ),
             // Zero error cannot be drawn on log axes and is skipped, not an error.
             row(Method::Local, Some(Shading::Flat), None, 0.01, 0.0),
         ];
@@ -296,9 +306,15 @@ mod tests {
             .flat_map(|x| (0..30).map(move |y| (x, y)))
             .filter(|&(x, y)| image.get_pixel(x, y).0[0] < 100)
             .count();
-        assert!(dark_in_title > 50, "title not drawn: {dark_in_title} dark pixels");
+        assert!(
+            dark_in_title > 50,
+            "title not drawn: {dark_in_title} dark pixels"
+        );
         let text = std::fs::read_to_string(&svg).unwrap();
-        assert!(text.contains("path tracer (1-2 spp)"), "legend names the spp range");
+        assert!(
+            text.contains("path tracer (1-2 spp)"),
+            "legend names the spp range"
+        );
         assert!(text.contains("local phong + fitted ambient"));
         assert!(text.contains("1/sqrt(t)"));
     }

@@ -200,8 +200,7 @@ pub fn run(
         action: "create the output directory",
         source,
     })?;
-    let (reference_path, reference, reference_rendered) =
-        reference::obtain(scene, dir, options)?;
+    let (reference_path, reference, reference_rendered) = reference::obtain(scene, dir, options)?;
     crate::image::write_png(
         &dir.join("reference.png"),
         &reference,

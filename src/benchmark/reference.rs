@@ -44,10 +44,7 @@ pub fn scene_hash(scene: &Scene) -> u64 {
 
 /// Where the cached reference for `scene` at `spp` lives in `dir`.
 pub fn cached_path(scene: &Scene, spp: u32, dir: &Path) -> PathBuf {
-    dir.join(format!(
-        "reference-{:016x}-{spp}spp.exr",
-        scene_hash(scene)
-    ))
+    dir.join(format!("reference-{:016x}-{spp}spp.exr", scene_hash(scene)))
 }
 
 /// The reference's path and colour, and whether it was rendered now.

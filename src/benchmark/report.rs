@@ -106,7 +106,10 @@ mod tests {
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 3);
         let columns = CSV_HEADER.split(',').count();
-        assert!(lines.iter().all(|l| l.split(',').count() == columns), "{text}");
+        assert!(
+            lines.iter().all(|l| l.split(',').count() == columns),
+            "{text}"
+        );
         assert!(lines[1].starts_with("path-tracer,,,4,0.500000,1.000000e-1"));
         assert!(lines[2].starts_with("local-fitted-ambient,phong,0.5,,"));
         assert!(lines[2].ends_with(",100,0.1 0.2 0.3"));

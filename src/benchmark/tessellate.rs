@@ -14,9 +14,15 @@ use toml::{Table, Value};
 
 use crate::scene::{Scene, SceneError, parse_scene};
 
-/// Per kind: `(key, the loader's default, the smallest value it accepts, the largest)`.
-const KEYS: &[(&str, &[(&str, i64, i64, i64)])] = &[
-    ("sphere", &[("stacks", 32, 2, 1024), ("slices", 64, 3, 2048)]),
+/// `(key, the loader's default, the smallest value it accepts, the largest)`.
+type CountKey = (&'static str, i64, i64, i64);
+
+/// The tessellation keys of each primitive kind.
+const KEYS: &[(&str, &[CountKey])] = &[
+    (
+        "sphere",
+        &[("stacks", 32, 2, 1024), ("slices", 64, 3, 2048)],
+    ),
     ("plane", &[("cells_x", 1, 1, 2048), ("cells_z", 1, 1, 2048)]),
     ("cylinder", &[("segments", 32, 3, 4096)]),
     ("teapot", &[("divisions", 8, 1, 64)]),
@@ -51,7 +57,11 @@ pub fn tessellated_text(text: &str, factor: f64, path: &Path) -> Result<String, 
         let Some(Value::Table(mesh)) = object.get_mut("mesh") else {
             continue;
         };
-        let kind = mesh.get("kind").and_then(Value::as_str).unwrap_or("").to_owned();
+        let kind = mesh
+            .get("kind")
+            .and_then(Value::as_str)
+            .unwrap_or("")
+            .to_owned();
         if kind == "icosphere" {
             let level = mesh
                 .get("subdivisions")
@@ -108,7 +118,11 @@ mesh = { kind = "cube" }
     fn triangles(factor: f64) -> Vec<usize> {
         let path = Path::new("t.toml");
         let scene = parse_scene(&tessellated_text(TEXT, factor, path).unwrap(), path).unwrap();
-        scene.objects.iter().map(|o| o.mesh.triangle_count()).collect()
+        scene
+            .objects
+            .iter()
+            .map(|o| o.mesh.triangle_count())
+            .collect()
     }
 
     #[test]
@@ -139,7 +153,10 @@ mesh = { kind = "cube" }
         let path = Path::new("t.toml");
         assert!(tiny.iter().all(|&t| t > 0));
         let text = tessellated_text(TEXT, 1e-3, path).unwrap();
-        assert!(text.contains("stacks = 2") && text.contains("slices = 3"), "{text}");
+        assert!(
+            text.contains("stacks = 2") && text.contains("slices = 3"),
+            "{text}"
+        );
     }
 
     #[test]

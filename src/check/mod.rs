@@ -132,7 +132,12 @@ mod tests {
             .to_vec(),
         };
         let out = per_sample_variance(rendered);
-        let v = &out.layers.iter().find(|l| l.name == VARIANCE_LAYER).unwrap().data;
+        let v = &out
+            .layers
+            .iter()
+            .find(|l| l.name == VARIANCE_LAYER)
+            .unwrap()
+            .data;
         assert_eq!(v, &[2.0, 2.0, 2.0, 10.0, 20.0, 30.0]);
     }
 
