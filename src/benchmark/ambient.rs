@@ -2,8 +2,11 @@
 //! squares, to a global-illumination reference.
 //!
 //! With clamping off the local image is affine in the global ambient `g` (per channel):
-//! `L(g) = L0 + g · a`, where `L0` is the render with `g = 0` and `a` the material-ambient image
-//! (the render with `g = 1`, every light off and no emission). Minimising `Σ (L0 + g·a − G)²`
+//! `L(g) = L0 + g · a`, where `L0` is the render with `g = 0` and `a` the material-ambient image.
+//! The bench measures `a` as `L(1) − L0` ([`ambient_image`]): in theory the same as a render with
+//! `g = 1`, every light off and no emission, but on the raster backend that lights-off render
+//! differs from `L(1) − L0` by up to 0.15 (default scene, flat shading; reported), while
+//! `L0 + g · (L(1) − L0)` matches the render at `g` to 1e-7. Minimising `Σ (L0 + g·a − G)²`
 //! over the pixels gives `g = Σ a·(G − L0) / Σ a²`; pixels where no surface is seen have `a = 0`
 //! and drop out. A one-variable convex quadratic's minimum over `g ≥ 0` is that value clamped at
 //! 0 (OpenGL's ambient cannot be negative in any useful sense).
@@ -12,7 +15,7 @@ use glam::Vec3;
 
 use crate::image::Image;
 use crate::image::metrics::{MetricError, check_pair};
-use crate::scene::{Material, Scene};
+use crate::scene::Scene;
 
 /// Least-squares global ambient per channel (≥ 0) such that `base + g · ambient` is closest to
 /// `reference`. A channel whose ambient image is all zero (nothing reflects ambient) gets 0.
@@ -43,23 +46,19 @@ pub fn fit_ambient(ambient: &Image, base: &Image, reference: &Image) -> Result<V
     Ok(Vec3::new(fit(0), fit(1), fit(2)))
 }
 
-/// The scene whose local render is the material-ambient image `a`: global ambient 1, every light
-/// off, no emission (front and back).
-pub fn ambient_probe_scene(scene: &Scene) -> Scene {
-    let mut probe = scene.clone();
-    probe.light_model.ambient = Vec3::ONE;
-    for light in &mut probe.lights {
-        light.enabled = false;
-    }
-    let dark = |m: &Material| Material {
-        emission: Vec3::ZERO,
-        ..m.clone()
-    };
-    for object in &mut probe.objects {
-        object.material.front = dark(&object.material.front);
-        object.material.back = dark(&object.material.back);
-    }
-    probe
+/// The material-ambient image `a = L(1) − L(0)` from renders at global ambient 1 and 0.
+pub fn ambient_image(at_one: &Image, at_zero: &Image) -> Result<Image, MetricError> {
+    check_pair(at_one, at_zero)?;
+    Ok(Image {
+        width: at_one.width,
+        height: at_one.height,
+        pixels: at_one
+            .pixels
+            .iter()
+            .zip(&at_zero.pixels)
+            .map(|(one, zero)| (one.truncate() - zero.truncate()).extend(1.0))
+            .collect(),
+    })
 }
 
 /// `scene` with its global ambient replaced.
@@ -157,17 +156,16 @@ mod tests {
     }
 
     #[test]
-    fn probe_scene_turns_off_lights_and_emission() {
-        let scene = crate::scene::default_scene();
-        let probe = ambient_probe_scene(&scene);
-        assert!(probe.enabled_lights().next().is_none());
-        assert_eq!(probe.light_model.ambient, Vec3::ONE);
+    fn ambient_image_is_the_difference() {
+        let one = image(&[[0.5, 0.4, 0.3]]);
+        let zero = image(&[[0.1, 0.1, 0.1]]);
+        let a = ambient_image(&one, &zero).unwrap();
         assert!(
-            probe
-                .objects
-                .iter()
-                .all(|o| o.material.front.emission == Vec3::ZERO)
+            (a.pixels[0].truncate() - Vec3::new(0.4, 0.3, 0.2))
+                .abs()
+                .max_element()
+                < 1e-6
         );
-        assert_eq!(probe.objects.len(), scene.objects.len());
+        assert!(ambient_image(&one, &Image::new(2, 1, Vec4::ONE)).is_err());
     }
 }

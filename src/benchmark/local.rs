@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use super::ambient::{ambient_probe_scene, fit_ambient, with_global_ambient};
+use super::ambient::{ambient_image, fit_ambient, with_global_ambient};
 use super::tessellate::{can_tessellate, load_tessellated};
 use super::{BenchError, BenchOptions, BenchRow, Errors, Method};
 use crate::image::{Image, PngOptions, Rendered, write_png};
@@ -95,17 +95,20 @@ pub(super) fn sweep(
                 ambient: None,
             });
 
-            let probe = render(&mut renderer, &ambient_probe_scene(&shaded))?;
+            let one = render(
+                &mut renderer,
+                &with_global_ambient(&shaded, glam::Vec3::ONE),
+            )?;
             let base = render(
                 &mut renderer,
                 &with_global_ambient(&shaded, glam::Vec3::ZERO),
             )?;
-            let g = fit_ambient(&probe.color, &base.color, reference).map_err(|source| {
-                BenchError::Metric {
-                    reference: scene_path.to_path_buf(),
-                    source,
-                }
-            })?;
+            let metric_error = |source| BenchError::Metric {
+                reference: scene_path.to_path_buf(),
+                source,
+            };
+            let a = ambient_image(&one.color, &base.color).map_err(metric_error)?;
+            let g = fit_ambient(&a, &base.color, reference).map_err(metric_error)?;
             let fitted = with_global_ambient(&shaded, g);
             let (seconds, image) = timed(&mut renderer, &fitted, options.local_repeats)?;
             if factor == 1.0 {
