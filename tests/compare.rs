@@ -93,7 +93,8 @@ fn close(json: &Value, want: f64, what: &str) {
         .as_f64()
         .unwrap_or_else(|| panic!("{what}: {json} is no number"));
     assert!(
-        (got - want).abs() <= 1e-9 * want.abs().max(1.0),
+        // f64 sums over f32 pixels: the order of summation may differ in the last digits.
+        (got - want).abs() <= 1e-7 * want.abs().max(1.0),
         "{what}: summary {got}, recomputed {want}"
     );
 }

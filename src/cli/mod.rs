@@ -1,6 +1,8 @@
 //! Argument definitions and dispatch for the `illum` binary.
 
 mod args;
+mod bench;
+mod check;
 mod compare;
 mod info;
 mod render;
@@ -18,5 +20,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Some(Command::Presets { json }) => info::presets(json),
         Some(Command::Devices) => info::devices(),
         Some(Command::Compare(args)) => compare::compare(&args, cli.quiet),
+        Some(Command::Bench(args)) => bench::bench(&args, cli.quiet),
+        Some(Command::Check(args)) => check::check(&args, cli.quiet),
     }
 }
