@@ -33,7 +33,7 @@ fn sphere_scene(triangles: usize, lights: usize, shading: Shading) -> Scene {
     scene.settings.width = 1920;
     scene.settings.height = 1080;
     let n = stacks_for(triangles);
-    let mesh: Mesh = common::uv_sphere(n, n, 1.0);
+    let mesh: Mesh = illum::scene::primitives::uv_sphere(n, n, 1.0);
     scene.objects[0].mesh = Arc::new(mesh);
     scene.lights = (0..lights)
         .map(|i| {

@@ -8,6 +8,7 @@ use ash::vk;
 use glam::{DMat3, DMat4, DVec3, Mat4};
 
 use super::context::Context;
+use super::cull::HiddenFaces;
 use super::error::RasterError;
 use super::memory::Buffer;
 use super::variant::Variant;
@@ -75,6 +76,11 @@ fn normal_matrix(modelview: DMat4) -> DMat4 {
         n
     };
     DMat4::from_mat3(n)
+}
+
+/// Model → GL clip space (before [`gl_to_vulkan_clip`]), composed in `f64`.
+pub fn model_view_projection(object: &Object, view: DMat4, projection: DMat4) -> DMat4 {
+    projection * view * object.transform.as_dmat4()
 }
 
 /// The shader's `Object` for one object.
@@ -167,6 +173,7 @@ pub fn vertex_data(mesh: &Mesh, shading: Shading, flat: FlatSource) -> (Vec<u32>
 
 pub(crate) struct GpuObject {
     pub variant: Variant,
+    pub hidden: HiddenFaces,
     pub vertices: Buffer,
     pub indices: Buffer,
     pub index_count: u32,
@@ -193,6 +200,11 @@ impl GpuScene {
     /// The shader variant of each object, by name (e.g. `gouraud+specular`).
     pub fn variant_names(&self) -> Vec<String> {
         self.objects.iter().map(|o| o.variant.name()).collect()
+    }
+
+    /// Which faces each object culls (hidden by the object itself).
+    pub fn hidden_faces(&self) -> Vec<HiddenFaces> {
+        self.objects.iter().map(|o| o.hidden).collect()
     }
 
     pub fn variants(&self) -> Vec<Variant> {

@@ -25,6 +25,7 @@
 //! and any message it reports makes the frame fail with [`RasterError::Validation`].
 
 mod context;
+mod cull;
 mod error;
 mod format;
 mod gpu_scene;
@@ -36,6 +37,7 @@ mod target;
 pub mod variant;
 
 pub use context::{DeviceInfo, devices, validation_layer_installed};
+pub use cull::HiddenFaces;
 pub use error::RasterError;
 pub use format::ColorFormat;
 pub use gpu_scene::{GpuScene, gl_to_vulkan_clip, pack_lights};
@@ -66,6 +68,9 @@ pub struct RasterOptions {
     /// Colour attachment format: RGBA32F (default, needed for HDR), or 16/8-bit UNORM for
     /// clamped output (faster on lavapipe).
     pub color_format: ColorFormat,
+    /// Cull the faces of closed meshes that the mesh itself hides (see [`HiddenFaces`]): the
+    /// image does not change, lavapipe draws about half the triangles. Off draws everything.
+    pub cull_hidden_faces: bool,
 }
 
 impl RasterOptions {
@@ -85,6 +90,7 @@ impl Default for RasterOptions {
             validation: cfg!(debug_assertions),
             all_features: false,
             color_format: ColorFormat::Rgba32F,
+            cull_hidden_faces: true,
         }
     }
 }

@@ -8,6 +8,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::context::Context;
+use super::cull::HiddenFaces;
 use super::error::{RasterError, VkContext};
 use super::variant::Variant;
 
@@ -19,7 +20,7 @@ pub(crate) struct Pipelines {
     pub set_layout: vk::DescriptorSetLayout,
     pub layout: vk::PipelineLayout,
     cache: vk::PipelineCache,
-    pipelines: HashMap<(Variant, vk::SampleCountFlags), vk::Pipeline>,
+    pipelines: HashMap<(Variant, HiddenFaces, vk::SampleCountFlags), vk::Pipeline>,
 }
 
 impl Pipelines {
@@ -72,19 +73,20 @@ impl Pipelines {
         self.pipelines.len()
     }
 
-    /// The pipeline for `variant` in a render pass with `samples` and, with AOVs, three
+    /// The pipeline for `variant`, culling `hidden` faces, in a render pass with `samples` and, with AOVs, three
     /// colour attachments. Pipelines of compatible render passes are reused.
     pub fn get(
         &mut self,
         variant: Variant,
+        hidden: HiddenFaces,
         render_pass: vk::RenderPass,
         samples: vk::SampleCountFlags,
     ) -> Result<vk::Pipeline, RasterError> {
-        if let Some(&p) = self.pipelines.get(&(variant, samples)) {
+        if let Some(&p) = self.pipelines.get(&(variant, hidden, samples)) {
             return Ok(p);
         }
-        let p = self.create(variant, render_pass, samples)?;
-        self.pipelines.insert((variant, samples), p);
+        let p = self.create(variant, hidden, render_pass, samples)?;
+        self.pipelines.insert((variant, hidden, samples), p);
         Ok(p)
     }
 
@@ -103,6 +105,7 @@ impl Pipelines {
     fn create(
         &self,
         variant: Variant,
+        hidden: HiddenFaces,
         render_pass: vk::RenderPass,
         samples: vk::SampleCountFlags,
     ) -> Result<vk::Pipeline, RasterError> {
@@ -154,7 +157,11 @@ impl Pipelines {
         // coordinates, y down) is OpenGL's counter-clockwise (window coordinates, y up).
         let raster = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
-            .cull_mode(vk::CullModeFlags::NONE)
+            .cull_mode(match hidden {
+                HiddenFaces::None => vk::CullModeFlags::NONE,
+                HiddenFaces::Back => vk::CullModeFlags::BACK,
+                HiddenFaces::Front => vk::CullModeFlags::FRONT,
+            })
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
             .line_width(1.0);
         let multisample =

@@ -8,6 +8,7 @@ use ash::vk;
 
 use super::RasterOptions;
 use super::context::{Context, DeviceInfo};
+use super::cull::{self, HiddenFaces};
 use super::error::{RasterError, VkContext};
 use super::gpu_scene::{self, GpuObject, GpuScene, LIGHT_FLOATS, OBJECT_FLOATS};
 use super::memory::Buffer;
@@ -144,8 +145,15 @@ impl Renderer {
                 self.opts.all_features,
             );
             let (vertices, indices) = gpu_scene::vertex_data(&object.mesh, shading, s.flat_source);
+            let hidden = if self.opts.cull_hidden_faces {
+                let mvp = gpu_scene::model_view_projection(object, view.as_dmat4(), projection);
+                cull::hidden_faces(&object.mesh, mvp)
+            } else {
+                HiddenFaces::None
+            };
             objects.push(GpuObject {
                 variant,
+                hidden,
                 vertices: Buffer::with_words(
                     &self.ctx,
                     "vertices",
@@ -263,7 +271,10 @@ impl Renderer {
         let (render_pass, samples) = (target.render_pass, target.samples);
         let mut pipelines = Vec::with_capacity(scene.objects.len());
         for o in &scene.objects {
-            pipelines.push(self.pipelines.get(o.variant, render_pass, samples)?);
+            pipelines.push(
+                self.pipelines
+                    .get(o.variant, o.hidden, render_pass, samples)?,
+            );
         }
         let target = self.target.as_ref().expect("just created");
         let d = &self.ctx.device;

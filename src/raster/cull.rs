@@ -1,0 +1,199 @@
+//! Face culling where it provably changes nothing: the faces of a closed mesh that face away
+//! from the viewer are always behind one that faces it, so the depth test hides them anyway.
+//! Culling them saves lavapipe half its triangle setup, binning and rasterization (about half
+//! the frame for a 1M-triangle sphere). OpenGL's references do not cull; this only skips work.
+//!
+//! A mesh qualifies when
+//! * it is closed and consistently oriented: after welding corners with bit-identical positions,
+//!   every directed edge `(a, b)` of a non-degenerate triangle occurs once and `(b, a)` once
+//!   (identical positions transform to identical window positions, so the rasterizer leaves
+//!   no cracks between the triangles of such an edge);
+//! * every vertex lies beyond the near plane (`w > 0` and `z > -w` in GL clip space): the
+//!   near plane opens no hole into the inside, and the eye is outside the mesh;
+//! * its signed volume is not zero, which gives its orientation.
+//!
+//! Along any view ray the first surface hit is then where the ray enters the volume, a face
+//! turned towards the viewer. Which window-space winding that is follows from the sign of the
+//! volume and of `det(projection · modelview)` (the Jacobian of the projective map has the
+//! sign of the matrix's determinant where `w > 0`): for an outward mesh under OpenGL's usual
+//! projection (`det < 0`) the hidden faces are the back faces; under a mirroring transform
+//! they are the front faces.
+
+use std::collections::HashMap;
+
+use glam::{DMat4, DVec4};
+
+use crate::scene::Mesh;
+
+/// Which window-space faces of an object are hidden by the object itself.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum HiddenFaces {
+    /// None provably: draw every triangle.
+    None,
+    /// The back faces (clockwise in the window): cull them.
+    Back,
+    /// The front faces (a mirroring transform): cull them.
+    Front,
+}
+
+/// Position bits with -0 folded into +0, for exact welding.
+fn key(p: glam::Vec3) -> [u32; 3] {
+    (p + glam::Vec3::ZERO).to_array().map(f32::to_bits)
+}
+
+/// True when every vertex is strictly beyond the near plane of `mvp` (GL clip space).
+fn beyond_near_plane(mesh: &Mesh, mvp: DMat4) -> bool {
+    mesh.positions.iter().all(|p| {
+        let c: DVec4 = mvp * p.as_dvec3().extend(1.0);
+        // A relative margin keeps vertices that only rounding puts in front out.
+        c.w > 0.0 && c.z + c.w > 1e-9 * c.w.abs() && c.is_finite()
+    })
+}
+
+/// Welded vertex ids, one per position.
+fn weld(mesh: &Mesh) -> Vec<u32> {
+    let mut ids: HashMap<[u32; 3], u32> = HashMap::with_capacity(mesh.positions.len());
+    mesh.positions
+        .iter()
+        .map(|&p| {
+            let next = ids.len() as u32;
+            *ids.entry(key(p)).or_insert(next)
+        })
+        .collect()
+}
+
+/// Closed and consistently oriented (see the module comment); degenerate triangles (two
+/// corners welded together) cover no pixel and are left out.
+fn closed(mesh: &Mesh, ids: &[u32]) -> bool {
+    let mut edges: Vec<u64> = Vec::with_capacity(mesh.indices.len() * 3);
+    for t in &mesh.indices {
+        let [a, b, c] = t.map(|i| ids[i as usize]);
+        if a == b || b == c || c == a {
+            continue;
+        }
+        for (u, v) in [(a, b), (b, c), (c, a)] {
+            edges.push((u as u64) << 32 | v as u64);
+        }
+    }
+    if edges.is_empty() {
+        return false;
+    }
+    edges.sort_unstable();
+    if edges.windows(2).any(|w| w[0] == w[1]) {
+        return false;
+    }
+    edges.iter().all(|&e| {
+        let reverse = (e << 32) | (e >> 32);
+        edges.binary_search(&reverse).is_ok()
+    })
+}
+
+/// Six times the signed volume (positive for faces wound counter-clockwise seen from outside).
+fn signed_volume(mesh: &Mesh) -> f64 {
+    let Some(origin) = mesh.positions.first().map(|p| p.as_dvec3()) else {
+        return 0.0;
+    };
+    let at = |i: u32| mesh.positions[i as usize].as_dvec3() - origin;
+    mesh.indices
+        .iter()
+        .map(|&[a, b, c]| at(a).dot(at(b).cross(at(c))))
+        .sum()
+}
+
+/// The faces of `mesh` that its own front faces hide, drawn with `mvp` (model → GL clip).
+pub fn hidden_faces(mesh: &Mesh, mvp: DMat4) -> HiddenFaces {
+    if mesh.indices.is_empty() || !beyond_near_plane(mesh, mvp) {
+        return HiddenFaces::None;
+    }
+    let volume = signed_volume(mesh);
+    let det = mvp.determinant();
+    if volume == 0.0 || !volume.is_finite() || det == 0.0 || !det.is_finite() {
+        return HiddenFaces::None;
+    }
+    if !closed(mesh, &weld(mesh)) {
+        return HiddenFaces::None;
+    }
+    // OpenGL's projections have det < 0: an outward mesh then hides its back faces.
+    if (volume < 0.0) == (det < 0.0) {
+        HiddenFaces::Front
+    } else {
+        HiddenFaces::Back
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::primitives;
+    use glam::{DVec3, Mat4};
+
+    fn camera(eye: DVec3, mirror: bool) -> DMat4 {
+        let view =
+            glam::camera::rh::view::look_at_mat4(eye.as_vec3(), glam::Vec3::ZERO, glam::Vec3::Y);
+        let proj = glam::camera::rh::proj::opengl::perspective(45f32.to_radians(), 1.0, 0.1, 100.0);
+        let model = if mirror {
+            Mat4::from_scale(glam::Vec3::new(-1.0, 1.0, 1.0))
+        } else {
+            Mat4::IDENTITY
+        };
+        (proj * view * model).as_dmat4()
+    }
+
+    #[test]
+    fn closed_sphere_seen_from_outside_hides_its_back_faces() {
+        let sphere = primitives::uv_sphere(12, 24, 1.0);
+        let mvp = camera(DVec3::new(0.0, 0.0, 5.0), false);
+        assert_eq!(hidden_faces(&sphere, mvp), HiddenFaces::Back);
+        // A mirroring transform turns the outside clockwise: the front faces are the hidden ones.
+        let mirrored = camera(DVec3::new(0.0, 0.0, 5.0), true);
+        assert_eq!(hidden_faces(&sphere, mirrored), HiddenFaces::Front);
+    }
+
+    #[test]
+    fn inward_winding_swaps_the_hidden_side() {
+        let mut sphere = primitives::uv_sphere(12, 24, 1.0);
+        for t in &mut sphere.indices {
+            t.swap(1, 2);
+        }
+        let mvp = camera(DVec3::new(0.0, 0.0, 5.0), false);
+        assert_eq!(hidden_faces(&sphere, mvp), HiddenFaces::Front);
+    }
+
+    #[test]
+    fn nothing_is_culled_when_the_inside_can_show() {
+        let sphere = primitives::uv_sphere(12, 24, 1.0);
+        // Eye inside the sphere, and eye outside but with the near plane cutting it.
+        assert_eq!(
+            hidden_faces(&sphere, camera(DVec3::ZERO + 0.1, false)),
+            HiddenFaces::None
+        );
+        assert_eq!(
+            hidden_faces(&sphere, camera(DVec3::new(0.0, 0.0, 1.05), false)),
+            HiddenFaces::None
+        );
+        // An open bowl shows its inside.
+        let bowl = primitives::open_sphere(12, 24, 1.0, 50.0);
+        assert_eq!(
+            hidden_faces(&bowl, camera(DVec3::new(0.0, 0.0, 5.0), false)),
+            HiddenFaces::None
+        );
+        // A crack: the seam's duplicate of vertex (5, 0), moved by one ulp, no longer welds.
+        let mut cracked = primitives::uv_sphere(12, 24, 1.0);
+        let seam = 5 * 25 + 24;
+        assert_eq!(cracked.positions[seam], cracked.positions[5 * 25]);
+        cracked.positions[seam].x = f32::from_bits(cracked.positions[seam].x.to_bits() + 1);
+        assert_eq!(
+            hidden_faces(&cracked, camera(DVec3::new(0.0, 0.0, 5.0), false)),
+            HiddenFaces::None
+        );
+    }
+
+    #[test]
+    fn duplicated_triangles_are_not_closed() {
+        let mut sphere = primitives::uv_sphere(6, 8, 1.0);
+        let t = sphere.indices[3];
+        sphere.indices.push(t);
+        let mvp = camera(DVec3::new(0.0, 0.0, 5.0), false);
+        assert_eq!(hidden_faces(&sphere, mvp), HiddenFaces::None);
+    }
+}
