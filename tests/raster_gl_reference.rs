@@ -78,6 +78,21 @@ fn unorm_formats_match_opengl() {
     }
 }
 
+/// The default colour format, `Auto`, is 16-bit UNORM for clamped output, and matches too.
+#[test]
+fn auto_format_is_16_bit_when_clamped_and_matches_opengl() {
+    use illum::raster::{ColorFormat, RasterOptions};
+    let opts = RasterOptions {
+        color_format: ColorFormat::Auto,
+        ..common::options()
+    };
+    let Some(r) = common::renderer(&opts) else {
+        return;
+    };
+    assert_eq!(r.options().color_format, ColorFormat::Rgba16);
+    check_with(SCENES[0], "render_rgb16.png", opts);
+}
+
 /// The flat reference really depends on the provoking vertex: the first-vertex convention
 /// must not match it (so the last-vertex match above is not an accident).
 #[test]

@@ -115,8 +115,9 @@ pub struct RenderArgs {
     /// Local: add position, normal and depth layers to EXR output.
     #[arg(long, help_heading = "Local (Vulkan)")]
     pub aov: bool,
-    /// Local: colour attachment: rgba32f (HDR), or rgba16 / rgba8 (clamped, faster on lavapipe).
-    #[arg(long, default_value = "rgba32f", help_heading = "Local (Vulkan)")]
+    /// Local: colour attachment: auto (rgba16 when clamped, rgba32f for HDR), rgba32f, or
+    /// rgba16 / rgba8 (clamped only; faster on lavapipe).
+    #[arg(long, default_value = "auto", help_heading = "Local (Vulkan)")]
     pub color_format: illum::raster::ColorFormat,
     /// Local: enable the Khronos validation layer (on by default in debug builds).
     #[arg(long, help_heading = "Local (Vulkan)")]

@@ -95,7 +95,7 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
             ..RasterOptions::default()
         };
         // The UNORM formats hold only [0, 1]: they imply clamping.
-        let unorm = args.color_format != illum::raster::ColorFormat::Rgba32F;
+        let unorm = !args.color_format.is_hdr();
         let clamp = match (args.hdr, args.clamp || unorm) {
             (true, _) => Some(false),
             (_, true) => Some(true),

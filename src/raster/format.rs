@@ -1,14 +1,17 @@
-//! The colour attachment's format. RGBA32F is the default: HDR values survive into EXR. With
-//! clamping on, 16-bit UNORM holds exactly what a 16-bit PNG stores, and 8-bit UNORM what an
-//! 8-bit PNG stores (and OpenGL's RGBA8 buffers); both are much cheaper on lavapipe, whose
-//! float render targets take about twice as long per frame at 1920x1080.
+//! The colour attachment's format. The default, [`ColorFormat::Auto`], is RGBA32F for HDR
+//! output (values above 1 survive into EXR) and 16-bit UNORM when clamping: that holds exactly
+//! what a 16-bit PNG stores and is much cheaper on lavapipe, whose float render targets cost
+//! about 13 ms more per 1920x1080 frame (clear, store, copy of 33 MB instead of 17 MB). 8-bit
+//! UNORM holds what an 8-bit PNG stores (and OpenGL's RGBA8 buffers).
 
 use ash::vk;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum ColorFormat {
-    /// `R32G32B32A32_SFLOAT`: linear HDR (or clamped) floats.
+    /// [`ColorFormat::Rgba16`] when clamping, [`ColorFormat::Rgba32F`] for HDR.
     #[default]
+    Auto,
+    /// `R32G32B32A32_SFLOAT`: linear HDR (or clamped) floats.
     Rgba32F,
     /// `R16G16B16A16_UNORM`: [0, 1] in steps of 1/65535; needs clamping.
     Rgba16,
@@ -17,9 +20,20 @@ pub enum ColorFormat {
 }
 
 impl ColorFormat {
+    /// The concrete format for output that is clamped (`clamp`) or HDR; `Auto` resolves, the
+    /// others stay.
+    pub fn resolve(self, clamp: bool) -> ColorFormat {
+        match self {
+            ColorFormat::Auto if clamp => ColorFormat::Rgba16,
+            ColorFormat::Auto => ColorFormat::Rgba32F,
+            other => other,
+        }
+    }
+
+    /// The Vulkan format (`Auto` as its HDR choice; the renderer resolves it first).
     pub(crate) fn vk(self) -> vk::Format {
         match self {
-            ColorFormat::Rgba32F => vk::Format::R32G32B32A32_SFLOAT,
+            ColorFormat::Auto | ColorFormat::Rgba32F => vk::Format::R32G32B32A32_SFLOAT,
             ColorFormat::Rgba16 => vk::Format::R16G16B16A16_UNORM,
             ColorFormat::Rgba8 => vk::Format::R8G8B8A8_UNORM,
         }
@@ -28,21 +42,22 @@ impl ColorFormat {
     /// Bytes per pixel.
     pub(crate) fn bytes(self) -> usize {
         match self {
-            ColorFormat::Rgba32F => 16,
+            ColorFormat::Auto | ColorFormat::Rgba32F => 16,
             ColorFormat::Rgba16 => 8,
             ColorFormat::Rgba8 => 4,
         }
     }
 
-    /// True when the format can hold values outside [0, 1].
+    /// True when the format can hold values outside [0, 1] (`Auto` can: it picks RGBA32F for
+    /// HDR output).
     pub fn is_hdr(self) -> bool {
-        self == ColorFormat::Rgba32F
+        matches!(self, ColorFormat::Auto | ColorFormat::Rgba32F)
     }
 
     /// Decodes one pixel's bytes (native byte order, as the device wrote them).
     pub(crate) fn decode(self, p: &[u8]) -> glam::Vec4 {
         match self {
-            ColorFormat::Rgba32F => {
+            ColorFormat::Auto | ColorFormat::Rgba32F => {
                 let f = |i: usize| f32::from_ne_bytes([p[i], p[i + 1], p[i + 2], p[i + 3]]);
                 glam::Vec4::new(f(0), f(4), f(8), f(12))
             }
@@ -61,14 +76,15 @@ impl ColorFormat {
 impl std::str::FromStr for ColorFormat {
     type Err = String;
 
-    /// `rgba32f`, `rgba16` or `rgba8` (for a `--format` flag).
+    /// `auto`, `rgba32f`, `rgba16` or `rgba8` (for a `--color-format` flag).
     fn from_str(s: &str) -> Result<Self, String> {
         match s.to_ascii_lowercase().as_str() {
+            "auto" => Ok(ColorFormat::Auto),
             "rgba32f" => Ok(ColorFormat::Rgba32F),
             "rgba16" => Ok(ColorFormat::Rgba16),
             "rgba8" => Ok(ColorFormat::Rgba8),
             other => Err(format!(
-                "unknown colour format `{other}`: use rgba32f, rgba16 or rgba8"
+                "unknown colour format `{other}`: use auto, rgba32f, rgba16 or rgba8"
             )),
         }
     }
@@ -102,5 +118,16 @@ mod tests {
         );
         assert_eq!("RGBA8".parse::<ColorFormat>(), Ok(ColorFormat::Rgba8));
         assert!("rgb565".parse::<ColorFormat>().is_err());
+    }
+
+    #[test]
+    fn auto_is_16_bit_when_clamping_and_float_for_hdr() {
+        assert_eq!("auto".parse::<ColorFormat>(), Ok(ColorFormat::Auto));
+        assert_eq!(ColorFormat::default(), ColorFormat::Auto);
+        assert_eq!(ColorFormat::Auto.resolve(true), ColorFormat::Rgba16);
+        assert_eq!(ColorFormat::Auto.resolve(false), ColorFormat::Rgba32F);
+        assert_eq!(ColorFormat::Rgba8.resolve(false), ColorFormat::Rgba8);
+        assert_eq!(ColorFormat::Rgba32F.resolve(true), ColorFormat::Rgba32F);
+        assert!(ColorFormat::Auto.is_hdr());
     }
 }

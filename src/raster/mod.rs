@@ -3,8 +3,9 @@
 //!
 //! A [`Scene`] is uploaded once into a [`GpuScene`] (enabled lights in eye space in a storage
 //! buffer, per-object matrices and materials, vertices and indices), drawn into an offscreen
-//! RGBA32F + D32 target (optionally multisampled), copied into a host-visible buffer and read
-//! back into an [`Image`](crate::image::Image) with row 0 at the top. Shaders are GLSL 450
+//! colour (16-bit UNORM when clamped, RGBA32F for HDR) + D32 target (optionally
+//! multisampled), copied into a host-visible buffer and read back into an
+//! [`Image`](crate::image::Image) with row 0 at the top. Shaders are GLSL 450
 //! compiled by `build.rs` with naga into one variant per feature set; [`Variant::select`]
 //! picks the smallest one a scene needs.
 //!
@@ -65,8 +66,8 @@ pub struct RasterOptions {
     /// Use the variant with spot, attenuation and specular code even where the scene needs
     /// none (for benchmarks and tests of the feature skips).
     pub all_features: bool,
-    /// Colour attachment format: RGBA32F (default, needed for HDR), or 16/8-bit UNORM for
-    /// clamped output (faster on lavapipe).
+    /// Colour attachment format: `Auto` (the default: 16-bit UNORM when clamping, RGBA32F for
+    /// HDR), RGBA32F, or 16/8-bit UNORM for clamped output (faster on lavapipe).
     pub color_format: ColorFormat,
     /// Cull the faces of closed meshes that the mesh itself hides (see [`HiddenFaces`]): the
     /// image does not change, lavapipe draws about half the triangles. Off draws everything.
@@ -89,7 +90,7 @@ impl Default for RasterOptions {
             aovs: false,
             validation: cfg!(debug_assertions),
             all_features: false,
-            color_format: ColorFormat::Rgba32F,
+            color_format: ColorFormat::Auto,
             cull_hidden_faces: true,
         }
     }

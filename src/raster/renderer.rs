@@ -48,6 +48,10 @@ impl Renderer {
                 "AOVs need --msaa 1 (averaged positions and normals are meaningless)".into(),
             ));
         }
+        let opts = &RasterOptions {
+            color_format: opts.color_format.resolve(opts.clamp),
+            ..opts.clone()
+        };
         let ctx = Arc::new(Context::new(opts.device.as_deref(), opts.validation)?);
         let supported = target::supported_samples(&ctx);
         if !supported.contains(&opts.msaa) {

@@ -35,10 +35,12 @@ pub fn renderer(opts: &RasterOptions) -> Option<Renderer> {
     }
 }
 
-/// Test options: validation always on (any message fails the frame).
+/// Test options: validation always on (any message fails the frame), RGBA32F colour (tests
+/// of the other formats say so).
 pub fn options() -> RasterOptions {
     RasterOptions {
         validation: true,
+        color_format: illum::raster::ColorFormat::Rgba32F,
         ..RasterOptions::default()
     }
 }
