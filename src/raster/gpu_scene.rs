@@ -12,6 +12,7 @@ use super::cull::HiddenFaces;
 use super::error::RasterError;
 use super::memory::Buffer;
 use super::variant::Variant;
+use super::vertex_order;
 use crate::scene::{FlatSource, Material, Mesh, Object, Scene, Shading};
 use crate::shading::EyeLight;
 
@@ -133,7 +134,8 @@ fn unit(n: glam::Vec3) -> [f32; 3] {
     u.as_vec3().to_array()
 }
 
-/// Vertex words and index list for one object in its shading mode.
+/// Vertex words and index list for one object in its shading mode. Indexed meshes are drawn
+/// in [`vertex_order::cache_friendly`] order.
 ///
 /// * Flat, last vertex (OpenGL's default): each triangle `(a, b, c)` is drawn as `(c, a, b)`,
 ///   which keeps its winding and makes `c` Vulkan's provoking (first) vertex.
@@ -157,14 +159,14 @@ pub fn vertex_data(mesh: &Mesh, shading: Shading, flat: FlatSource) -> (Vec<u32>
         let indices = (0..mesh.indices.len() as u32 * 3).collect();
         return (words, indices);
     }
-    let mut words = Vec::with_capacity(mesh.positions.len() * 6);
-    for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
-        words.extend(bits(p.to_array()));
-        words.extend(bits(unit(*n)));
+    let (order, triangles) = vertex_order::cache_friendly(mesh);
+    let mut words = Vec::with_capacity(order.len() * 6);
+    for &v in &order {
+        words.extend(bits(mesh.positions[v as usize].to_array()));
+        words.extend(bits(unit(mesh.normals[v as usize])));
     }
     let last_first = shading == Shading::Flat && flat == FlatSource::LastVertex;
-    let indices = mesh
-        .indices
+    let indices = triangles
         .iter()
         .flat_map(|&[a, b, c]| if last_first { [c, a, b] } else { [a, b, c] })
         .collect();

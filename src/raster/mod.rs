@@ -36,6 +36,7 @@ mod readback;
 mod renderer;
 mod target;
 pub mod variant;
+mod vertex_order;
 
 pub use context::{DeviceInfo, devices, validation_layer_installed};
 pub use cull::HiddenFaces;
