@@ -86,15 +86,28 @@ fn frame_phong<const L: usize>(bencher: Bencher, triangles: usize) {
     bencher.bench_local(|| r.draw(&gpu).expect("frame"));
 }
 
-/// Gouraud, one light, with the clamped-only colour formats (RGBA32F is `frame_gouraud`).
-#[divan::bench(args = TRIANGLES, consts = [8, 16], sample_count = 5, sample_size = 1)]
-fn frame_gouraud_unorm<const BITS: usize>(bencher: Bencher, triangles: usize) {
+/// Gouraud, one light, with each explicit colour format (the default, `Auto`, is RGBA16 for
+/// this clamped output).
+#[divan::bench(args = TRIANGLES, consts = [8, 16, 32], sample_count = 5, sample_size = 1)]
+fn frame_gouraud_format<const BITS: usize>(bencher: Bencher, triangles: usize) {
     let opts = RasterOptions {
-        color_format: if BITS == 8 {
-            ColorFormat::Rgba8
-        } else {
-            ColorFormat::Rgba16
+        color_format: match BITS {
+            8 => ColorFormat::Rgba8,
+            16 => ColorFormat::Rgba16,
+            _ => ColorFormat::Rgba32F,
         },
+        ..options(false)
+    };
+    let (mut r, gpu) = setup_with(&sphere_scene(triangles, 1, Shading::Gouraud), opts);
+    bencher.bench_local(|| r.draw(&gpu).expect("frame"));
+}
+
+/// Gouraud, one light, drawing every triangle (no culling of the faces the closed sphere
+/// hides): what `cull_hidden_faces` saves.
+#[divan::bench(args = TRIANGLES, sample_count = 5, sample_size = 1)]
+fn frame_gouraud_unculled(bencher: Bencher, triangles: usize) {
+    let opts = RasterOptions {
+        cull_hidden_faces: false,
         ..options(false)
     };
     let (mut r, gpu) = setup_with(&sphere_scene(triangles, 1, Shading::Gouraud), opts);
@@ -108,7 +121,7 @@ fn upload(bencher: Bencher, triangles: usize) {
     bencher.bench_local(|| r.upload(&scene).expect("upload"));
 }
 
-/// Readback of a 1920x1080 RGBA32F frame into an `Image`.
+/// Readback of a 1920x1080 frame (RGBA16, the default for clamped output) into an `Image`.
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn read_back(bencher: Bencher) {
     let (r, gpu) = setup(&sphere_scene(100_000, 1, Shading::Gouraud), false);
