@@ -1,13 +1,30 @@
-//! Frame time of the Vulkan renderer at 1920x1080 (on lavapipe in CI): a UV sphere of ~100k
-//! and ~1M triangles with 1, 8 and 64 point lights, Gouraud and Phong shading. Upload is
-//! measured on its own; a frame is draw + copy into the host-visible buffer + wait, and the
-//! readback into an `Image` is measured separately. `skip` compares the smallest shader variant
-//! a scene needs (one light, no spot/attenuation/specular) against the all-features variant.
-//! `frame_gouraud_unorm` uses 8- and 16-bit UNORM colour (clamped output only) instead of
-//! RGBA32F, which lavapipe writes and copies much more slowly.
+//! Frame time of the Vulkan renderer at 1920x1080 (on lavapipe in CI): a UV sphere
+//! (`scene::primitives::uv_sphere`, closed with an exact seam) of ~100k and ~1M triangles with
+//! 1, 8 and 64 point lights, Gouraud and Phong shading, with the default options (colour
+//! `Auto`, i.e. RGBA16 for this clamped output; hidden faces culled). Upload is measured on
+//! its own; a frame is draw + copy into the host-visible buffer + wait, and the readback into
+//! an `Image` is measured separately. `skip` compares the smallest shader variant a scene needs
+//! (one light, no spot/attenuation/specular) against the all-features variant.
+//! `frame_gouraud_format` runs each explicit colour format (RGBA32F is what `--hdr` uses),
+//! `frame_gouraud_unculled` draws every triangle.
 //!
 //! Run: `cargo bench --bench raster` (targets on lavapipe: 100k Gouraud 1 light ≤ 40 ms,
-//! 1M ≤ 165 ms).
+//! 1M ≤ 165 ms). Fastest of 5 on the shared 2-core machine (Mesa 22.3.6 lavapipe, load 4-5),
+//! back-to-back against main at 239a5fa; docs/performance.md has the method and the rest:
+//!
+//! | frame                     | before (ms) | now (ms) |
+//! | ------------------------- | ----------: | -------: |
+//! | empty (8 triangles)       |        19.1 |      3.6 |
+//! | Gouraud 1 light, 100k     |        51.3 |     19.4 |
+//! | Gouraud 1 light, 1M       |       270.6 |     92.3 |
+//! | Gouraud 8 lights, 100k    |        84.0 |     26.6 |
+//! | Gouraud 8 lights, 1M      |       402.8 |    217.2 |
+//! | Gouraud 64 lights, 1M     |        1426 |      774 |
+//! | Phong 1 light, 100k       |       100.7 |     82.9 |
+//! | Phong 1 light, 1M         |       428.9 |    200.9 |
+//! | Phong 8 lights, 1M        |       765.4 |    357.4 |
+//! | Gouraud 1 light 100k/1M, every triangle drawn |  |  33.8 / 184.0 |
+//! | Gouraud 1 light 100k/1M, RGBA32F              |  |  54.1 / 145.7 |
 
 #[path = "../tests/common/mod.rs"]
 mod common;

@@ -83,7 +83,7 @@ fn closed(mesh: &Mesh, ids: &[u32]) -> bool {
         return false;
     }
     edges.iter().all(|&e| {
-        let reverse = (e << 32) | (e >> 32);
+        let reverse = e.rotate_right(32); // (a, b) -> (b, a)
         edges.binary_search(&reverse).is_ok()
     })
 }
