@@ -19,8 +19,6 @@
 //! projection (`det < 0`) the hidden faces are the back faces; under a mirroring transform
 //! they are the front faces.
 
-use std::collections::HashMap;
-
 use glam::{DMat4, DVec4};
 
 use crate::scene::Mesh;
@@ -50,42 +48,56 @@ fn beyond_near_plane(mesh: &Mesh, mvp: DMat4) -> bool {
     })
 }
 
-/// Welded vertex ids, one per position.
+/// Welded vertex ids, one per position: sorted by (position bits, index) packed in a `u128`,
+/// which is several times faster than hashing or a comparator sort for a million vertices.
 fn weld(mesh: &Mesh) -> Vec<u32> {
-    let mut ids: HashMap<[u32; 3], u32> = HashMap::with_capacity(mesh.positions.len());
-    mesh.positions
+    let mut order: Vec<u128> = mesh
+        .positions
         .iter()
-        .map(|&p| {
-            let next = ids.len() as u32;
-            *ids.entry(key(p)).or_insert(next)
+        .enumerate()
+        .map(|(i, &p)| {
+            let [x, y, z] = key(p).map(u128::from);
+            x << 96 | y << 64 | z << 32 | i as u128
         })
-        .collect()
+        .collect();
+    order.sort_unstable();
+    let mut ids = vec![0u32; mesh.positions.len()];
+    let mut id = 0;
+    for (k, packed) in order.iter().enumerate() {
+        if k > 0 && order[k - 1] >> 32 != packed >> 32 {
+            id += 1;
+        }
+        ids[(packed & 0xffff_ffff) as usize] = id;
+    }
+    ids
 }
 
 /// Closed and consistently oriented (see the module comment); degenerate triangles (two
-/// corners welded together) cover no pixel and are left out.
+/// corners welded together) cover no pixel and are left out. Each edge `(u, v)` goes to
+/// `rising` (`u < v`) or `falling` as the pair `(min, max)`: the mesh qualifies when neither
+/// list repeats an edge and both hold the same edges.
 fn closed(mesh: &Mesh, ids: &[u32]) -> bool {
-    let mut edges: Vec<u64> = Vec::with_capacity(mesh.indices.len() * 3);
+    let mut rising: Vec<u64> = Vec::with_capacity(mesh.indices.len() * 3 / 2 + 1);
+    let mut falling: Vec<u64> = Vec::with_capacity(mesh.indices.len() * 3 / 2 + 1);
     for t in &mesh.indices {
         let [a, b, c] = t.map(|i| ids[i as usize]);
         if a == b || b == c || c == a {
             continue;
         }
         for (u, v) in [(a, b), (b, c), (c, a)] {
-            edges.push((u as u64) << 32 | v as u64);
+            if u < v {
+                rising.push((u as u64) << 32 | v as u64);
+            } else {
+                falling.push((v as u64) << 32 | u as u64);
+            }
         }
     }
-    if edges.is_empty() {
+    if rising.is_empty() || rising.len() != falling.len() {
         return false;
     }
-    edges.sort_unstable();
-    if edges.windows(2).any(|w| w[0] == w[1]) {
-        return false;
-    }
-    edges.iter().all(|&e| {
-        let reverse = e.rotate_right(32); // (a, b) -> (b, a)
-        edges.binary_search(&reverse).is_ok()
-    })
+    rising.sort_unstable();
+    falling.sort_unstable();
+    rising == falling && !rising.windows(2).any(|w| w[0] == w[1])
 }
 
 /// Six times the signed volume (positive for faces wound counter-clockwise seen from outside).
