@@ -9,22 +9,25 @@
 //! `frame_gouraud_unculled` draws every triangle.
 //!
 //! Run: `cargo bench --bench raster` (targets on lavapipe: 100k Gouraud 1 light ≤ 40 ms,
-//! 1M ≤ 165 ms). Fastest of 5 on the shared 2-core machine (Mesa 22.3.6 lavapipe, load 4-5),
-//! back-to-back against main at 239a5fa; docs/performance.md has the method and the rest:
+//! 1M ≤ 165 ms). Fastest of 5, release, on the shared 2-core machine (Mesa 22.3.6 lavapipe,
+//! load 4-6), back-to-back against main at 239a5fa; docs/performance.md has the method, a
+//! second (dev-profile) run and what each change saved:
 //!
-//! | frame                     | before (ms) | now (ms) |
-//! | ------------------------- | ----------: | -------: |
-//! | empty (8 triangles)       |        19.1 |      3.6 |
-//! | Gouraud 1 light, 100k     |        51.3 |     19.4 |
-//! | Gouraud 1 light, 1M       |       270.6 |     92.3 |
-//! | Gouraud 8 lights, 100k    |        84.0 |     26.6 |
-//! | Gouraud 8 lights, 1M      |       402.8 |    217.2 |
-//! | Gouraud 64 lights, 1M     |        1426 |      774 |
-//! | Phong 1 light, 100k       |       100.7 |     82.9 |
-//! | Phong 1 light, 1M         |       428.9 |    200.9 |
-//! | Phong 8 lights, 1M        |       765.4 |    357.4 |
-//! | Gouraud 1 light 100k/1M, every triangle drawn |  |  33.8 / 184.0 |
-//! | Gouraud 1 light 100k/1M, RGBA32F              |  |  54.1 / 145.7 |
+//! | frame                       | before (ms) | now (ms) |
+//! | --------------------------- | ----------: | -------: |
+//! | empty (8 triangles)         |        18.1 |      6.4 |
+//! | Gouraud 1 light, 100k       |        79.1 |     15.0 |
+//! | Gouraud 1 light, 1M         |       335.8 |     71.4 |
+//! | Gouraud 8 lights, 100k      |        60.0 |     19.8 |
+//! | Gouraud 8 lights, 1M        |       466.7 |    121.3 |
+//! | Gouraud 64 lights, 1M       |        1463 |      521 |
+//! | Phong 1 light, 100k         |       110.4 |     37.2 |
+//! | Phong 1 light, 1M           |       155.4 |     89.6 |
+//! | Phong 8 lights, 1M          |       281.6 |    162.5 |
+//! | upload 1M (once per scene)  |         9.9 |    196.3 |
+//!
+//! Now, Gouraud 1 light 100k / 1M: every triangle drawn 29.1 / 112.2; RGBA8 14.0 / 70.1;
+//! RGBA32F 22.5 / 85.5.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
