@@ -1,13 +1,33 @@
-//! Frame time of the Vulkan renderer at 1920x1080 (on lavapipe in CI): a UV sphere of ~100k
-//! and ~1M triangles with 1, 8 and 64 point lights, Gouraud and Phong shading. Upload is
-//! measured on its own; a frame is draw + copy into the host-visible buffer + wait, and the
-//! readback into an `Image` is measured separately. `skip` compares the smallest shader variant
-//! a scene needs (one light, no spot/attenuation/specular) against the all-features variant.
-//! `frame_gouraud_unorm` uses 8- and 16-bit UNORM colour (clamped output only) instead of
-//! RGBA32F, which lavapipe writes and copies much more slowly.
+//! Frame time of the Vulkan renderer at 1920x1080 (on lavapipe in CI): a UV sphere
+//! (`scene::primitives::uv_sphere`, closed with an exact seam) of ~100k and ~1M triangles with
+//! 1, 8 and 64 point lights, Gouraud and Phong shading, with the default options (colour
+//! `Auto`, i.e. RGBA16 for this clamped output; hidden faces culled). Upload is measured on
+//! its own; a frame is draw + copy into the host-visible buffer + wait, and the readback into
+//! an `Image` is measured separately. `skip` compares the smallest shader variant a scene needs
+//! (one light, no spot/attenuation/specular) against the all-features variant.
+//! `frame_gouraud_format` runs each explicit colour format (RGBA32F is what `--hdr` uses),
+//! `frame_gouraud_unculled` draws every triangle.
 //!
 //! Run: `cargo bench --bench raster` (targets on lavapipe: 100k Gouraud 1 light ≤ 40 ms,
-//! 1M ≤ 165 ms).
+//! 1M ≤ 165 ms). Fastest of 5, release, on the shared 2-core machine (Mesa 22.3.6 lavapipe,
+//! load 4-6), back-to-back against main at 239a5fa; docs/performance.md has the method, a
+//! second (dev-profile) run and what each change saved:
+//!
+//! | frame                       | before (ms) | now (ms) |
+//! | --------------------------- | ----------: | -------: |
+//! | empty (8 triangles)         |        18.1 |      6.4 |
+//! | Gouraud 1 light, 100k       |        79.1 |     15.0 |
+//! | Gouraud 1 light, 1M         |       335.8 |     71.4 |
+//! | Gouraud 8 lights, 100k      |        60.0 |     19.8 |
+//! | Gouraud 8 lights, 1M        |       466.7 |    121.3 |
+//! | Gouraud 64 lights, 1M       |        1463 |      521 |
+//! | Phong 1 light, 100k         |       110.4 |     37.2 |
+//! | Phong 1 light, 1M           |       155.4 |     89.6 |
+//! | Phong 8 lights, 1M          |       281.6 |    162.5 |
+//! | upload 1M (once per scene)  |         9.9 |    196.3 |
+//!
+//! Now, Gouraud 1 light 100k / 1M: every triangle drawn 29.1 / 112.2; RGBA8 14.0 / 70.1;
+//! RGBA32F 22.5 / 85.5.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -33,7 +53,7 @@ fn sphere_scene(triangles: usize, lights: usize, shading: Shading) -> Scene {
     scene.settings.width = 1920;
     scene.settings.height = 1080;
     let n = stacks_for(triangles);
-    let mesh: Mesh = common::uv_sphere(n, n, 1.0);
+    let mesh: Mesh = illum::scene::primitives::uv_sphere(n, n, 1.0);
     scene.objects[0].mesh = Arc::new(mesh);
     scene.lights = (0..lights)
         .map(|i| {
@@ -86,15 +106,28 @@ fn frame_phong<const L: usize>(bencher: Bencher, triangles: usize) {
     bencher.bench_local(|| r.draw(&gpu).expect("frame"));
 }
 
-/// Gouraud, one light, with the clamped-only colour formats (RGBA32F is `frame_gouraud`).
-#[divan::bench(args = TRIANGLES, consts = [8, 16], sample_count = 5, sample_size = 1)]
-fn frame_gouraud_unorm<const BITS: usize>(bencher: Bencher, triangles: usize) {
+/// Gouraud, one light, with each explicit colour format (the default, `Auto`, is RGBA16 for
+/// this clamped output).
+#[divan::bench(args = TRIANGLES, consts = [8, 16, 32], sample_count = 5, sample_size = 1)]
+fn frame_gouraud_format<const BITS: usize>(bencher: Bencher, triangles: usize) {
     let opts = RasterOptions {
-        color_format: if BITS == 8 {
-            ColorFormat::Rgba8
-        } else {
-            ColorFormat::Rgba16
+        color_format: match BITS {
+            8 => ColorFormat::Rgba8,
+            16 => ColorFormat::Rgba16,
+            _ => ColorFormat::Rgba32F,
         },
+        ..options(false)
+    };
+    let (mut r, gpu) = setup_with(&sphere_scene(triangles, 1, Shading::Gouraud), opts);
+    bencher.bench_local(|| r.draw(&gpu).expect("frame"));
+}
+
+/// Gouraud, one light, drawing every triangle (no culling of the faces the closed sphere
+/// hides): what `cull_hidden_faces` saves.
+#[divan::bench(args = TRIANGLES, sample_count = 5, sample_size = 1)]
+fn frame_gouraud_unculled(bencher: Bencher, triangles: usize) {
+    let opts = RasterOptions {
+        cull_hidden_faces: false,
         ..options(false)
     };
     let (mut r, gpu) = setup_with(&sphere_scene(triangles, 1, Shading::Gouraud), opts);
@@ -108,7 +141,7 @@ fn upload(bencher: Bencher, triangles: usize) {
     bencher.bench_local(|| r.upload(&scene).expect("upload"));
 }
 
-/// Readback of a 1920x1080 RGBA32F frame into an `Image`.
+/// Readback of a 1920x1080 frame (RGBA16, the default for clamped output) into an `Image`.
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn read_back(bencher: Bencher) {
     let (r, gpu) = setup(&sphere_scene(100_000, 1, Shading::Gouraud), false);

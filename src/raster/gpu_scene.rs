@@ -8,9 +8,11 @@ use ash::vk;
 use glam::{DMat3, DMat4, DVec3, Mat4};
 
 use super::context::Context;
+use super::cull::HiddenFaces;
 use super::error::RasterError;
 use super::memory::Buffer;
 use super::variant::Variant;
+use super::vertex_order;
 use crate::scene::{FlatSource, Material, Mesh, Object, Scene, Shading};
 use crate::shading::EyeLight;
 
@@ -77,6 +79,11 @@ fn normal_matrix(modelview: DMat4) -> DMat4 {
     DMat4::from_mat3(n)
 }
 
+/// Model → GL clip space (before [`gl_to_vulkan_clip`]), composed in `f64`.
+pub fn model_view_projection(object: &Object, view: DMat4, projection: DMat4) -> DMat4 {
+    projection * view * object.transform.as_dmat4()
+}
+
 /// The shader's `Object` for one object.
 pub fn pack_object(object: &Object, view: DMat4, projection: DMat4, out: &mut Vec<f32>) {
     let modelview = view * object.transform.as_dmat4();
@@ -127,7 +134,8 @@ fn unit(n: glam::Vec3) -> [f32; 3] {
     u.as_vec3().to_array()
 }
 
-/// Vertex words and index list for one object in its shading mode.
+/// Vertex words and index list for one object in its shading mode. Indexed meshes are drawn
+/// in [`vertex_order::cache_friendly`] order.
 ///
 /// * Flat, last vertex (OpenGL's default): each triangle `(a, b, c)` is drawn as `(c, a, b)`,
 ///   which keeps its winding and makes `c` Vulkan's provoking (first) vertex.
@@ -151,14 +159,14 @@ pub fn vertex_data(mesh: &Mesh, shading: Shading, flat: FlatSource) -> (Vec<u32>
         let indices = (0..mesh.indices.len() as u32 * 3).collect();
         return (words, indices);
     }
-    let mut words = Vec::with_capacity(mesh.positions.len() * 6);
-    for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
-        words.extend(bits(p.to_array()));
-        words.extend(bits(unit(*n)));
+    let (order, triangles) = vertex_order::cache_friendly(mesh);
+    let mut words = Vec::with_capacity(order.len() * 6);
+    for &v in &order {
+        words.extend(bits(mesh.positions[v as usize].to_array()));
+        words.extend(bits(unit(mesh.normals[v as usize])));
     }
     let last_first = shading == Shading::Flat && flat == FlatSource::LastVertex;
-    let indices = mesh
-        .indices
+    let indices = triangles
         .iter()
         .flat_map(|&[a, b, c]| if last_first { [c, a, b] } else { [a, b, c] })
         .collect();
@@ -167,6 +175,7 @@ pub fn vertex_data(mesh: &Mesh, shading: Shading, flat: FlatSource) -> (Vec<u32>
 
 pub(crate) struct GpuObject {
     pub variant: Variant,
+    pub hidden: HiddenFaces,
     pub vertices: Buffer,
     pub indices: Buffer,
     pub index_count: u32,
@@ -193,6 +202,11 @@ impl GpuScene {
     /// The shader variant of each object, by name (e.g. `gouraud+specular`).
     pub fn variant_names(&self) -> Vec<String> {
         self.objects.iter().map(|o| o.variant.name()).collect()
+    }
+
+    /// Which faces each object culls (hidden by the object itself).
+    pub fn hidden_faces(&self) -> Vec<HiddenFaces> {
+        self.objects.iter().map(|o| o.hidden).collect()
     }
 
     pub fn variants(&self) -> Vec<Variant> {
