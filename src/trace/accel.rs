@@ -16,6 +16,7 @@ use obvhs::{
     BvhBuildParams, aabb::Aabb, cwbvh::CwBvh, cwbvh::builder::build_cwbvh, ray::Ray, traverse,
 };
 
+use super::node::NodeRay;
 use super::triangle::{RayFrame, intersect_k};
 
 /// Scene extent that the BVH frame is scaled to (2⁴): large against obvhs's fixed `1e-4` node
@@ -147,13 +148,14 @@ impl Accel {
 
     fn closest<const KZ: usize>(&self, mut ray: Ray, frame: &RayFrame) -> Option<Hit> {
         let mut best: Option<Hit> = None;
+        let node_ray = NodeRay::new(&ray);
         let mut state = self.bvh.new_traversal(ray.direction);
         let mut node;
         traverse!(
             self.bvh,
             node,
             state,
-            node.intersect_ray(&ray, state.oct_inv4),
+            node_ray.intersect(node, state.oct_inv4, ray.tmax),
             {
                 let id = state.primitive_id;
                 if let Some(h) = intersect_k::<KZ>(frame, &self.tris[id as usize], ray.tmax) {
@@ -173,6 +175,7 @@ impl Accel {
     }
 
     fn any<const KZ: usize>(&self, ray: Ray, frame: &RayFrame) -> bool {
+        let node_ray = NodeRay::new(&ray);
         let mut state = self.bvh.new_traversal(ray.direction);
         let mut node;
         let mut hit = false;
@@ -180,7 +183,7 @@ impl Accel {
             self.bvh,
             node,
             state,
-            node.intersect_ray(&ray, state.oct_inv4),
+            node_ray.intersect(node, state.oct_inv4, ray.tmax),
             {
                 if intersect_k::<KZ>(frame, &self.tris[state.primitive_id as usize], ray.tmax)
                     .is_some()

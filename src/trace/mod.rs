@@ -19,6 +19,7 @@ mod film;
 mod geometry;
 mod integrator;
 mod lights;
+mod node;
 mod render;
 mod sampler;
 mod triangle;

@@ -1,0 +1,136 @@
+//! A fixed, single-threaded path tracer workload for repeatable measurement on a shared machine:
+//! run it under `valgrind --tool=callgrind` (instruction counts do not depend on other load) and
+//! compare before and after a change. It prints a checksum of the results (hits, summed
+//! distances, the image mean) so that a change in speed can be told apart from a change in
+//! answers.
+//!
+//! ```text
+//! cargo bench --bench trace_workload --no-run
+//! valgrind --tool=callgrind target/release/deps/trace_workload-* <rays|build|render> [n]
+//! ```
+//! - `rays [n]`: `n` (default 100 000) coherent and incoherent closest-hit and occlusion rays on
+//!   the Cornell box and on a 160k-triangle sphere (the benchmark's ray sets, scaled down);
+//! - `build [stacks]`: the BVH of a `stacks x 2·stacks` sphere (default 200: 160k triangles);
+//! - `render [spp]`: the Cornell box at 64x64, `spp` (default 16) samples per pixel.
+
+#[path = "../tests/trace_support/mod.rs"]
+mod common;
+
+use glam::Vec3;
+use illum::trace::{Accel, TraceOptions, render};
+
+fn hash(mut x: u32) -> u32 {
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x21f0_aaad);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x735a_2d97);
+    x ^ (x >> 15)
+}
+
+fn unit(i: u32, k: u32) -> f32 {
+    (hash(i.wrapping_mul(4).wrapping_add(k) ^ 0x9e37_79b9) >> 8) as f32 / (1u32 << 24) as f32
+}
+
+fn coherent(n: usize, eye: Vec3, target: Vec3) -> Vec<(Vec3, Vec3)> {
+    let side = (n as f64).sqrt() as usize;
+    let fwd = (target - eye).normalize();
+    let right = fwd.cross(Vec3::Y).normalize();
+    let up = right.cross(fwd);
+    let half = (39.3077f32.to_radians() / 2.0).tan();
+    (0..side * side)
+        .map(|i| {
+            let (x, y) = ((i % side) as f32, (i / side) as f32);
+            let sx = (2.0 * (x + 0.5) / side as f32 - 1.0) * half;
+            let sy = (1.0 - 2.0 * (y + 0.5) / side as f32) * half;
+            (eye, (fwd + sx * right + sy * up).normalize())
+        })
+        .collect()
+}
+
+fn incoherent(n: usize, lo: Vec3, hi: Vec3) -> Vec<(Vec3, Vec3)> {
+    (0..n as u32)
+        .map(|i| {
+            let o = lo + (hi - lo) * Vec3::new(unit(i, 0), unit(i, 1), unit(i, 2));
+            let z = 1.0 - 2.0 * unit(i, 3);
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            let phi = 2.0 * std::f32::consts::PI * unit(i ^ 0x5555, 3);
+            (o, Vec3::new(r * phi.cos(), r * phi.sin(), z))
+        })
+        .collect()
+}
+
+fn triangles(objects: &[illum::scene::Object]) -> Vec<[Vec3; 3]> {
+    objects
+        .iter()
+        .flat_map(|o| (0..o.mesh.triangle_count()).map(|t| o.mesh.triangle(t)))
+        .collect()
+}
+
+fn sphere(stacks: u32) -> Vec<[Vec3; 3]> {
+    triangles(&[common::object(
+        "sphere",
+        common::sphere(1.0, stacks, 2 * stacks, false),
+        common::lambert(Vec3::ONE, Vec3::ZERO),
+    )])
+}
+
+fn trace(name: &str, accel: &Accel, rays: &[(Vec3, Vec3)]) {
+    let (mut hits, mut sum_t, mut occluded) = (0usize, 0f64, 0usize);
+    for &(o, d) in rays {
+        if let Some(h) = accel.closest_hit(o, d, f32::INFINITY) {
+            hits += 1;
+            sum_t += h.t as f64;
+        }
+        occluded += accel.occluded(o, d, f32::INFINITY) as usize;
+    }
+    println!("{name}: {hits} hits, sum t {sum_t:.6}, {occluded} occluded");
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let what = args.get(1).map(String::as_str).unwrap_or("rays");
+    let n: Option<usize> = args.get(2).and_then(|a| a.parse().ok());
+    match what {
+        "build" => {
+            let tris = sphere(n.unwrap_or(200) as u32);
+            let (accel, _) = Accel::build(&tris);
+            println!(
+                "{} triangles, {} bytes, {:?}",
+                accel.triangle_count(),
+                accel.memory_bytes(),
+                accel.build_time
+            );
+        }
+        "render" => {
+            let scene = common::cbox_scene(64);
+            let mut opts = TraceOptions::from_scene(&scene);
+            opts.spp = n.unwrap_or(16) as u32;
+            opts.threads = Some(1);
+            let out = render(&scene, &opts).expect("render");
+            println!(
+                "{} rays, mean {:?}",
+                out.stats.rays,
+                common::mean_rgb(&out.rendered.color)
+            );
+        }
+        _ => {
+            let n = n.unwrap_or(100_000);
+            let cbox = Accel::build(&triangles(&common::cbox_scene(64).objects)).0;
+            let sph = Accel::build(&sphere(200)).0;
+            let eye_box = (Vec3::new(0.0, 1.0, 3.9), Vec3::new(0.0, 1.0, 0.0));
+            let lo_box = (Vec3::new(-1.0, 0.0, -1.0), Vec3::new(1.0, 2.0, 1.0));
+            trace("cbox-coherent", &cbox, &coherent(n, eye_box.0, eye_box.1));
+            trace("cbox-incoherent", &cbox, &incoherent(n, lo_box.0, lo_box.1));
+            trace(
+                "sphere-coherent",
+                &sph,
+                &coherent(n, Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO),
+            );
+            trace(
+                "sphere-incoherent",
+                &sph,
+                &incoherent(n, Vec3::splat(-1.0), Vec3::ONE),
+            );
+        }
+    }
+}
