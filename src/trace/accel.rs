@@ -16,12 +16,29 @@ use obvhs::{
     BvhBuildParams, aabb::Aabb, cwbvh::CwBvh, cwbvh::builder::build_cwbvh, ray::Ray, traverse,
 };
 
+use rayon::prelude::*;
+
 use super::node::NodeRay;
 use super::triangle::{RayFrame, intersect_k};
 
 /// Scene extent that the BVH frame is scaled to (2⁴): large against obvhs's fixed `1e-4` node
 /// epsilon, small enough for its debug validation's absolute 1e-5 tolerance.
 const TARGET_EXTENT_LOG2: i32 = 4;
+
+/// From this many triangles on, the BVH is built with obvhs's `very_fast_build` preset instead
+/// of `medium_build`. On 2 cores, 1M triangles take about 0.66 CPU-s with `medium_build` and
+/// 0.41 with `very_fast_build` (no post-collapse reinsertion, PLOC's minimum search distance),
+/// and on the benchmark's 160k-triangle sphere both trace within 1 % of each other (callgrind
+/// instruction counts); below the threshold the build is short next to any render anyway.
+const LARGE_SCENE_TRIANGLES: usize = 1 << 18;
+
+fn build_params(triangles: usize) -> BvhBuildParams {
+    if triangles >= LARGE_SCENE_TRIANGLES {
+        BvhBuildParams::very_fast_build()
+    } else {
+        BvhBuildParams::medium_build()
+    }
+}
 
 /// A closest hit: the (reordered) triangle index, the world-space distance and barycentrics.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -62,7 +79,7 @@ impl Accel {
             2f32.powi(k.clamp(-100, 100))
         };
         let scaled: Vec<[Vec3A; 3]> = triangles
-            .iter()
+            .par_iter()
             .map(|t| t.map(|p| Vec3A::from(p * scale)))
             .collect();
         if scaled.is_empty() {
@@ -77,14 +94,10 @@ impl Accel {
                 Vec::new(),
             );
         }
-        let boxes: Vec<Aabb> = scaled.iter().map(padded_bounds).collect();
-        let bvh = build_cwbvh(
-            &boxes,
-            BvhBuildParams::medium_build(),
-            &mut Duration::default(),
-        );
+        let boxes: Vec<Aabb> = scaled.par_iter().map(padded_bounds).collect();
+        let bvh = build_cwbvh(&boxes, build_params(scaled.len()), &mut Duration::default());
         let order = bvh.primitive_indices.clone();
-        let tris = order.iter().map(|&i| scaled[i as usize]).collect();
+        let tris = order.par_iter().map(|&i| scaled[i as usize]).collect();
         (
             Self {
                 bvh,
