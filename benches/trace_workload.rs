@@ -11,7 +11,9 @@
 //! - `rays [n]`: `n` (default 100 000) coherent and incoherent closest-hit and occlusion rays on
 //!   the Cornell box and on a 160k-triangle sphere (the benchmark's ray sets, scaled down);
 //! - `build [stacks]`: the BVH of a `stacks x 2·stacks` sphere (default 200: 160k triangles);
-//! - `render [spp]`: the Cornell box at 64x64, `spp` (default 16) samples per pixel.
+//! - `render [spp]`: the Cornell box at 64x64, `spp` (default 16) samples per pixel;
+//! - `cbox [spp]`: not for callgrind: `cbox-area` at 256x256 on 2 threads, `spp` (default 64),
+//!   printing wall time, CPU time and RMSE against Mitsuba's reference.
 
 #[path = "../tests/trace_support/mod.rs"]
 mod common;
@@ -113,6 +115,24 @@ fn main() {
                 common::mean_rgb(&out.rendered.color)
             );
         }
+        "cbox" => {
+            let reference = common::cbox_reference();
+            let scene = common::cbox_scene(256);
+            let mut opts = TraceOptions::from_scene(&scene);
+            opts.spp = n.unwrap_or(64) as u32;
+            opts.threads = Some(2);
+            let cpu0 = cpu_seconds();
+            let out = render(&scene, &opts).expect("render");
+            println!(
+                "cbox-area 256x256 {} spp, 2 threads: RMSE {:.5} in {:.3} s wall, {:.2} CPU-s, \
+                 {:.1} Mrays/s",
+                opts.spp,
+                common::rmse(&out.rendered.color, &reference),
+                out.stats.time.as_secs_f64(),
+                cpu_seconds() - cpu0,
+                out.stats.rays_per_s / 1e6
+            );
+        }
         _ => {
             let n = n.unwrap_or(100_000);
             let cbox = Accel::build(&triangles(&common::cbox_scene(64).objects)).0;
@@ -133,4 +153,21 @@ fn main() {
             );
         }
     }
+}
+
+/// User + system CPU seconds of this process (Linux; 0 elsewhere).
+fn cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return 0.0;
+    };
+    let fields: Vec<f64> = stat
+        .rsplit(')')
+        .next()
+        .unwrap_or("")
+        .split_whitespace()
+        .skip(11)
+        .take(2)
+        .filter_map(|f| f.parse().ok())
+        .collect();
+    fields.iter().sum::<f64>() / 100.0
 }

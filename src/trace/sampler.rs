@@ -37,7 +37,31 @@ static SOBOL1: [[u32; 256]; 4] = {
     t
 };
 
+/// `SOBOL1` with every entry bit-reversed (reversal is linear over XOR too), so that
+/// `sobol1_reversed(i) == sobol1(i).reverse_bits()` costs no reversal.
+static SOBOL1_REV: [[u32; 256]; 4] = {
+    let mut t = SOBOL1;
+    let mut k = 0;
+    while k < 4 {
+        let mut b = 0;
+        while b < 256 {
+            t[k][b] = t[k][b].reverse_bits();
+            b += 1;
+        }
+        k += 1;
+    }
+    t
+};
+
 #[inline(always)]
+fn sobol1_reversed(i: u32) -> u32 {
+    SOBOL1_REV[0][(i & 0xff) as usize]
+        ^ SOBOL1_REV[1][((i >> 8) & 0xff) as usize]
+        ^ SOBOL1_REV[2][((i >> 16) & 0xff) as usize]
+        ^ SOBOL1_REV[3][(i >> 24) as usize]
+}
+
+#[cfg(test)]
 fn sobol1(i: u32) -> u32 {
     SOBOL1[0][(i & 0xff) as usize]
         ^ SOBOL1[1][((i >> 8) & 0xff) as usize]
@@ -56,11 +80,13 @@ fn laine_karras(mut x: u32, seed: u32) -> u32 {
     x
 }
 
-/// Owen scrambling of a 32-bit fraction (nested uniform scramble). Sobol dimension 0 is the
-/// van der Corput sequence `reverse_bits(i)`, so its scrambled form is `reverse(lk(i))`.
+/// Owen scrambling of a 32-bit fraction (nested uniform scramble), given the fraction with its
+/// bits reversed: `owen(x) = reverse(lk(reverse(x)))`. Sobol dimension 0 is the van der Corput
+/// sequence `reverse_bits(i)`, so its scrambled form is `reverse(lk(i))`. Reversals cost a dozen
+/// instructions each on baseline x86-64, so callers pass pre-reversed values.
 #[inline(always)]
-fn owen(x: u32, seed: u32) -> u32 {
-    laine_karras(x.reverse_bits(), seed).reverse_bits()
+fn owen_of_reversed(x_reversed: u32, seed: u32) -> u32 {
+    laine_karras(x_reversed, seed).reverse_bits()
 }
 
 /// A 32-bit integer hash (Wellons' lowbias32).
@@ -89,7 +115,8 @@ fn to_unit(x: u32) -> f32 {
 #[derive(Debug, Clone)]
 pub struct Sampler {
     pixel_seed: u32,
-    index: u32,
+    /// The sample index with its bits reversed (what the index shuffle scrambles).
+    index_reversed: u32,
     dim: u32,
 }
 
@@ -99,7 +126,7 @@ impl Sampler {
         let s = hash2((seed as u32) ^ hash((seed >> 32) as u32), pixel);
         Self {
             pixel_seed: s,
-            index,
+            index_reversed: index.reverse_bits(),
             dim: 0,
         }
     }
@@ -113,18 +140,18 @@ impl Sampler {
     /// A point of a shuffled, Owen-scrambled Sobol (0,2)-sequence in `[0,1)²`.
     pub fn next_2d(&mut self) -> [f32; 2] {
         let s = self.next_seed();
-        let i = owen(self.index, s);
+        let i = owen_of_reversed(self.index_reversed, s);
         // owen(sobol0(i)) = reverse(lk(reverse(reverse(i)))) = reverse(lk(i)).
         [
             to_unit(laine_karras(i, hash(s ^ 0x5bd1_e995)).reverse_bits()),
-            to_unit(owen(sobol1(i), hash(s ^ 0x68e3_1da4))),
+            to_unit(owen_of_reversed(sobol1_reversed(i), hash(s ^ 0x68e3_1da4))),
         ]
     }
 
     /// A shuffled, Owen-scrambled van der Corput point in `[0,1)`.
     pub fn next_1d(&mut self) -> f32 {
         let s = self.next_seed();
-        let i = owen(self.index, s);
+        let i = owen_of_reversed(self.index_reversed, s);
         to_unit(laine_karras(i, hash(s ^ 0x1b87_3593)).reverse_bits())
     }
 }
@@ -139,6 +166,7 @@ mod tests {
         assert_eq!(xs, vec![0, 1 << 31, 3 << 30, 1 << 30]);
         for i in [5u32, 0xdead_beef, u32::MAX, 1 << 31, 0x0102_0304] {
             assert_eq!(sobol1(i), sobol1_slow(i));
+            assert_eq!(sobol1_reversed(i), sobol1_slow(i).reverse_bits());
         }
     }
 
