@@ -8,8 +8,9 @@
 //! cargo bench --bench trace_workload --no-run
 //! valgrind --tool=callgrind target/release/deps/trace_workload-* <rays|build|render> [n]
 //! ```
-//! - `rays [n]`: `n` (default 100 000) coherent and incoherent closest-hit and occlusion rays on
-//!   the Cornell box and on a 160k-triangle sphere (the benchmark's ray sets, scaled down);
+//! - `rays [n] [cbox|sphere]`: `n` (default 100 000) coherent and incoherent closest-hit and
+//!   occlusion rays on the Cornell box and on a 160k-triangle sphere (the benchmark's ray sets,
+//!   scaled down), or on one of the two;
 //! - `build [stacks]`: the BVH of a `stacks x 2·stacks` sphere (default 200: 160k triangles);
 //! - `render [spp]`: the Cornell box at 64x64, `spp` (default 16) samples per pixel;
 //! - `cbox [spp]`: not for callgrind: `cbox-area` at 256x256 on 2 threads, `spp` (default 64),
@@ -135,12 +136,18 @@ fn main() {
         }
         _ => {
             let n = n.unwrap_or(100_000);
-            let cbox = Accel::build(&triangles(&common::cbox_scene(64).objects)).0;
+            let only = args.get(3).map(String::as_str);
+            if only != Some("sphere") {
+                let cbox = Accel::build(&triangles(&common::cbox_scene(64).objects)).0;
+                let eye_box = (Vec3::new(0.0, 1.0, 3.9), Vec3::new(0.0, 1.0, 0.0));
+                let lo_box = (Vec3::new(-1.0, 0.0, -1.0), Vec3::new(1.0, 2.0, 1.0));
+                trace("cbox-coherent", &cbox, &coherent(n, eye_box.0, eye_box.1));
+                trace("cbox-incoherent", &cbox, &incoherent(n, lo_box.0, lo_box.1));
+            }
+            if only == Some("cbox") {
+                return;
+            }
             let sph = Accel::build(&sphere(200)).0;
-            let eye_box = (Vec3::new(0.0, 1.0, 3.9), Vec3::new(0.0, 1.0, 0.0));
-            let lo_box = (Vec3::new(-1.0, 0.0, -1.0), Vec3::new(1.0, 2.0, 1.0));
-            trace("cbox-coherent", &cbox, &coherent(n, eye_box.0, eye_box.1));
-            trace("cbox-incoherent", &cbox, &incoherent(n, lo_box.0, lo_box.1));
             trace(
                 "sphere-coherent",
                 &sph,
