@@ -119,14 +119,30 @@ impl<'a> Integrator<'a> {
                     out.direct += c;
                 }
             }
-            // Draw this vertex's dimensions up front so that every path uses the same layout.
-            let u_light = sampler.next_2d();
-            let u_lobe = sampler.next_1d();
-            let u_bsdf = sampler.next_2d();
-            let u_rr = sampler.next_1d();
             if depth >= self.max_depth || bsdf.is_black() {
                 break;
             }
+            // Every vertex owns the same four dimensions, so every path uses the same layout;
+            // a dimension this vertex will not use is skipped rather than computed.
+            let u_light = if self.lights.has_area() {
+                sampler.next_2d()
+            } else {
+                sampler.skip();
+                [0.0; 2]
+            };
+            let u_lobe = if bsdf.has_specular() {
+                sampler.next_1d()
+            } else {
+                sampler.skip();
+                0.0
+            };
+            let u_bsdf = sampler.next_2d();
+            let u_rr = if depth >= RR_DEPTH {
+                sampler.next_1d()
+            } else {
+                sampler.skip();
+                0.0
+            };
             let wo = -d;
             let n = s.ns;
             let mut direct = Vec3::ZERO;

@@ -148,6 +148,11 @@ impl Sampler {
         ]
     }
 
+    /// Skips one dimension (1D or 2D) without computing it; later draws are unchanged.
+    pub fn skip(&mut self) {
+        self.dim += 1;
+    }
+
     /// A shuffled, Owen-scrambled van der Corput point in `[0,1)`.
     pub fn next_1d(&mut self) -> f32 {
         let s = self.next_seed();
@@ -184,6 +189,15 @@ mod tests {
             }
             assert!(cells.iter().all(|&c| c == 1), "{cells:?}");
         }
+    }
+
+    #[test]
+    fn skipping_a_dimension_leaves_later_draws_unchanged() {
+        let mut a = Sampler::new(3, 5, 7);
+        let mut b = a.clone();
+        a.next_1d();
+        b.skip();
+        assert_eq!(a.next_2d(), b.next_2d());
     }
 
     #[test]
