@@ -19,7 +19,7 @@ use obvhs::{
 use rayon::prelude::*;
 
 use super::node::NodeRay;
-use super::triangle::{RayFrame, intersect_k};
+use super::triangle::{RayFrame, TriangleLanes, intersect_k, to_lanes};
 
 /// Scene extent that the BVH frame is scaled to (2⁴): large against obvhs's fixed `1e-4` node
 /// epsilon, small enough for its debug validation's absolute 1e-5 tolerance.
@@ -50,8 +50,8 @@ pub struct Hit {
 
 pub struct Accel {
     bvh: CwBvh,
-    /// Triangles in BVH order, in the scaled frame.
-    tris: Vec<[Vec3A; 3]>,
+    /// Triangles in BVH order, in the scaled frame, laid out for the test.
+    tris: Vec<TriangleLanes>,
     scale: f32,
     inv_scale: f32,
     pub build_time: Duration,
@@ -97,7 +97,10 @@ impl Accel {
         let boxes: Vec<Aabb> = scaled.par_iter().map(padded_bounds).collect();
         let bvh = build_cwbvh(&boxes, build_params(scaled.len()), &mut Duration::default());
         let order = bvh.primitive_indices.clone();
-        let tris = order.par_iter().map(|&i| scaled[i as usize]).collect();
+        let tris = order
+            .par_iter()
+            .map(|&i| to_lanes(&scaled[i as usize]))
+            .collect();
         (
             Self {
                 bvh,

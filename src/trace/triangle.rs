@@ -3,7 +3,7 @@
 //! conservative bound on `t` and its floating-point error bounds for the hit point, which
 //! [`offset_ray_origin`] uses to start secondary rays outside the surface at any scene scale.
 
-use glam::{DVec3, Vec3, Vec3A};
+use glam::{DVec3, Vec3, Vec3A, Vec3Swizzles};
 
 /// `γ(n) = n·ε / (1 − n·ε)` with `ε` half an ulp of 1 (Higham; pbrt-v4 §6.8).
 #[inline(always)]
@@ -47,14 +47,18 @@ impl RayFrame {
     }
 }
 
-/// The axis permutation for dominant axis `KZ`, resolved at compile time.
-#[inline(always)]
-fn permute<const KZ: usize>(v: Vec3A) -> Vec3A {
-    match KZ {
-        0 => Vec3A::new(v.y, v.z, v.x),
-        1 => Vec3A::new(v.z, v.x, v.y),
-        _ => v,
-    }
+/// A triangle laid out for the test: `[xs, ys, zs]`, lane `i` of each holding vertex `i`, so
+/// that the ray's axis permutation is a choice of array and the shear and edge functions of all
+/// three vertices are single SIMD operations.
+pub type TriangleLanes = [Vec3A; 3];
+
+/// The vertices `p` as [`TriangleLanes`].
+pub fn to_lanes(p: &[Vec3A; 3]) -> TriangleLanes {
+    [
+        Vec3A::new(p[0].x, p[1].x, p[2].x),
+        Vec3A::new(p[0].y, p[1].y, p[2].y),
+        Vec3A::new(p[0].z, p[1].z, p[2].z),
+    ]
 }
 
 /// A hit: distance along the ray and barycentric coordinates (`b0` weights vertex 0).
@@ -67,33 +71,33 @@ pub struct TriangleHit {
 /// Intersects the ray with triangle `p` for `t` in `(0, t_max)`; both faces count.
 #[cfg(test)]
 pub fn intersect(ray: &RayFrame, p: &[Vec3A; 3], t_max: f32) -> Option<TriangleHit> {
+    let lanes = to_lanes(p);
     match ray.kz {
-        0 => intersect_k::<0>(ray, p, t_max),
-        1 => intersect_k::<1>(ray, p, t_max),
-        _ => intersect_k::<2>(ray, p, t_max),
+        0 => intersect_k::<0>(ray, &lanes, t_max),
+        1 => intersect_k::<1>(ray, &lanes, t_max),
+        _ => intersect_k::<2>(ray, &lanes, t_max),
     }
 }
 
-/// [`intersect`] for a ray whose dominant axis is `KZ` (traversal dispatches once per ray).
+/// [`intersect`] for a ray whose dominant axis is `KZ` (traversal dispatches once per ray). The
+/// lane operations are the scalar test's, in the same order, so results are identical.
 #[inline(always)]
 pub fn intersect_k<const KZ: usize>(
     ray: &RayFrame,
-    p: &[Vec3A; 3],
+    tri: &TriangleLanes,
     t_max: f32,
 ) -> Option<TriangleHit> {
-    let mut p0 = permute::<KZ>(p[0] - ray.origin);
-    let mut p1 = permute::<KZ>(p[1] - ray.origin);
-    let mut p2 = permute::<KZ>(p[2] - ray.origin);
-    p0.x += ray.sx * p0.z;
-    p0.y += ray.sy * p0.z;
-    p1.x += ray.sx * p1.z;
-    p1.y += ray.sy * p1.z;
-    p2.x += ray.sx * p2.z;
-    p2.y += ray.sy * p2.z;
-
-    let mut e0 = p1.x * p2.y - p1.y * p2.x;
-    let mut e1 = p2.x * p0.y - p2.y * p0.x;
-    let mut e2 = p0.x * p1.y - p0.y * p1.x;
+    let (kx, ky) = ((KZ + 1) % 3, (KZ + 2) % 3);
+    let o = ray.origin;
+    let z = tri[KZ] - Vec3A::splat(o[KZ]);
+    let x = (tri[kx] - Vec3A::splat(o[kx])) + Vec3A::splat(ray.sx) * z;
+    let y = (tri[ky] - Vec3A::splat(o[ky])) + Vec3A::splat(ray.sy) * z;
+    // Lane i: x[i+1]·y[i+2] − y[i+1]·x[i+2].
+    let e = x.yzx() * y.zxy() - y.yzx() * x.zxy();
+    let mut p0 = Vec3A::new(x.x, y.x, z.x);
+    let mut p1 = Vec3A::new(x.y, y.y, z.y);
+    let mut p2 = Vec3A::new(x.z, y.z, z.z);
+    let (mut e0, mut e1, mut e2) = (e.x, e.y, e.z);
     // An edge function of exactly zero may be a rounding artefact: decide it in f64 so that a
     // ray through a shared edge hits exactly one of the two triangles.
     if e0 == 0.0 || e1 == 0.0 || e2 == 0.0 {
