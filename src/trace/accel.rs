@@ -205,6 +205,11 @@ impl Accel {
                     .is_some()
                 {
                     hit = true;
+                    // A `break` here leaves only the macro's loop over this leaf's primitives:
+                    // empty the traversal state so that its outer loop ends too, instead of
+                    // visiting every remaining node along the ray.
+                    state.stack.clear();
+                    state.current_group = glam::UVec2::ZERO;
                     break;
                 }
             }
