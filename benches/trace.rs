@@ -11,20 +11,20 @@
 //!
 //! `cargo bench --bench trace`
 //!
-//! Observed here (2 shared cores under load average ≈ 5, so wall times swing widely; see
-//! `docs/performance.md` for the instruction-count and CPU-time comparisons behind each change,
-//! and `benches/trace_workload.rs` for the repeatable workload):
+//! Observed here (2 shared cores under load average ≈ 3.5–4, so wall times swing widely; see
+//! `docs/performance.md` for a quieter run and for the instruction-count and CPU-time
+//! comparisons behind each change, and `benches/trace_workload.rs` for the repeatable workload):
 //!
 //! | set | 1 thread | 2 threads | target: ½ Embree, 2 threads |
 //! | --- | --- | --- | --- |
-//! | sphere coherent closest hit | 2.6 M rays/s | 2.5 M | 19.5 M |
-//! | sphere incoherent closest hit | 0.71 M | 0.64 M | 2.55 M |
-//! | cbox coherent closest hit | 8.7 M | 8.8 M | 110 M |
-//! | cbox incoherent closest hit | 5.5 M | 5.3 M | 18.5 M |
-//! | sphere occlusion coherent / incoherent | 1.5 M / 0.67 M | 1.4 M / 0.55 M | |
-//! | cbox occlusion coherent / incoherent | 8.6 M / 6.1 M | 13.4 M / 9.2 M | |
-//! | build, 1M triangles (57 MiB) | 0.56 s | 0.86–0.92 s | < 0.5 s |
-//! | cbox_256_64spp (RMSE 0.0067) | | 8.5 s wall, 5.85 CPU-s | < 0.94 s |
+//! | sphere coherent closest hit | 3.6 M rays/s | 3.6 M | 19.5 M |
+//! | sphere incoherent closest hit | 0.91 M | 1.10 M | 2.55 M |
+//! | cbox coherent closest hit | 10.1 M | 13.8 M | 110 M |
+//! | cbox incoherent closest hit | 6.8 M | 8.7 M | 18.5 M |
+//! | sphere occlusion coherent / incoherent | 4.1 M / 1.02 M | 4.6 M / 1.31 M | |
+//! | cbox occlusion coherent / incoherent | 10.9 M / 8.8 M | 17.4 M / 12.4 M | |
+//! | build, 1M triangles (57 MiB) | 0.71 s | 0.70 s (0.48 s at lower load) | < 0.5 s |
+//! | cbox_256_64spp (RMSE 0.0067) | | 5.8 s (2.96 s at lower load), 5.8 CPU-s | < 0.94 s |
 
 #[path = "../tests/trace_support/mod.rs"]
 mod common;
