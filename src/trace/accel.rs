@@ -16,11 +16,29 @@ use obvhs::{
     BvhBuildParams, aabb::Aabb, cwbvh::CwBvh, cwbvh::builder::build_cwbvh, ray::Ray, traverse,
 };
 
-use super::triangle::{RayFrame, intersect_k};
+use rayon::prelude::*;
+
+use super::node::NodeRay;
+use super::triangle::{RayFrame, TriangleLanes, intersect_k, to_lanes};
 
 /// Scene extent that the BVH frame is scaled to (2⁴): large against obvhs's fixed `1e-4` node
 /// epsilon, small enough for its debug validation's absolute 1e-5 tolerance.
 const TARGET_EXTENT_LOG2: i32 = 4;
+
+/// From this many triangles on, the BVH is built with obvhs's `very_fast_build` preset instead
+/// of `medium_build`. On 2 cores, 1M triangles take about 0.66 CPU-s with `medium_build` and
+/// 0.41 with `very_fast_build` (no post-collapse reinsertion, PLOC's minimum search distance),
+/// and on the benchmark's 160k-triangle sphere both trace within 1 % of each other (callgrind
+/// instruction counts); below the threshold the build is short next to any render anyway.
+const LARGE_SCENE_TRIANGLES: usize = 1 << 18;
+
+fn build_params(triangles: usize) -> BvhBuildParams {
+    if triangles >= LARGE_SCENE_TRIANGLES {
+        BvhBuildParams::very_fast_build()
+    } else {
+        BvhBuildParams::medium_build()
+    }
+}
 
 /// A closest hit: the (reordered) triangle index, the world-space distance and barycentrics.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,8 +50,8 @@ pub struct Hit {
 
 pub struct Accel {
     bvh: CwBvh,
-    /// Triangles in BVH order, in the scaled frame.
-    tris: Vec<[Vec3A; 3]>,
+    /// Triangles in BVH order, in the scaled frame, laid out for the test.
+    tris: Vec<TriangleLanes>,
     scale: f32,
     inv_scale: f32,
     pub build_time: Duration,
@@ -61,7 +79,7 @@ impl Accel {
             2f32.powi(k.clamp(-100, 100))
         };
         let scaled: Vec<[Vec3A; 3]> = triangles
-            .iter()
+            .par_iter()
             .map(|t| t.map(|p| Vec3A::from(p * scale)))
             .collect();
         if scaled.is_empty() {
@@ -76,14 +94,13 @@ impl Accel {
                 Vec::new(),
             );
         }
-        let boxes: Vec<Aabb> = scaled.iter().map(padded_bounds).collect();
-        let bvh = build_cwbvh(
-            &boxes,
-            BvhBuildParams::medium_build(),
-            &mut Duration::default(),
-        );
+        let boxes: Vec<Aabb> = scaled.par_iter().map(padded_bounds).collect();
+        let bvh = build_cwbvh(&boxes, build_params(scaled.len()), &mut Duration::default());
         let order = bvh.primitive_indices.clone();
-        let tris = order.iter().map(|&i| scaled[i as usize]).collect();
+        let tris = order
+            .par_iter()
+            .map(|&i| to_lanes(&scaled[i as usize]))
+            .collect();
         (
             Self {
                 bvh,
@@ -147,13 +164,14 @@ impl Accel {
 
     fn closest<const KZ: usize>(&self, mut ray: Ray, frame: &RayFrame) -> Option<Hit> {
         let mut best: Option<Hit> = None;
+        let node_ray = NodeRay::new(&ray);
         let mut state = self.bvh.new_traversal(ray.direction);
         let mut node;
         traverse!(
             self.bvh,
             node,
             state,
-            node.intersect_ray(&ray, state.oct_inv4),
+            node_ray.intersect(node, state.oct_inv4, ray.tmax),
             {
                 let id = state.primitive_id;
                 if let Some(h) = intersect_k::<KZ>(frame, &self.tris[id as usize], ray.tmax) {
@@ -173,6 +191,7 @@ impl Accel {
     }
 
     fn any<const KZ: usize>(&self, ray: Ray, frame: &RayFrame) -> bool {
+        let node_ray = NodeRay::new(&ray);
         let mut state = self.bvh.new_traversal(ray.direction);
         let mut node;
         let mut hit = false;
@@ -180,12 +199,17 @@ impl Accel {
             self.bvh,
             node,
             state,
-            node.intersect_ray(&ray, state.oct_inv4),
+            node_ray.intersect(node, state.oct_inv4, ray.tmax),
             {
                 if intersect_k::<KZ>(frame, &self.tris[state.primitive_id as usize], ray.tmax)
                     .is_some()
                 {
                     hit = true;
+                    // A `break` here leaves only the macro's loop over this leaf's primitives:
+                    // empty the traversal state so that its outer loop ends too, instead of
+                    // visiting every remaining node along the ray.
+                    state.stack.clear();
+                    state.current_group = glam::UVec2::ZERO;
                     break;
                 }
             }
