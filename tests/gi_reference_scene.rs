@@ -1,5 +1,5 @@
 //! `scenes/cbox-area.toml` loads into the numbers of the Mitsuba 3 Cornell box reference
-//! (tests/data/cbox/cbox-area-scene.json, from shared/refs/gi): camera, film, each object's
+//! (tests/data/cbox-area/scene.json, from shared/refs/gi): camera, film, each object's
 //! albedo and emitted radiance, the emitter's quad, and the path depth.
 
 use std::path::Path;
@@ -22,7 +22,7 @@ fn vec3(v: &Value) -> Vec3 {
 fn cbox_area_is_the_mitsuba_reference() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let s = load_scene(&root.join("scenes/cbox-area.toml")).unwrap();
-    let text = std::fs::read_to_string(root.join("tests/data/cbox/cbox-area-scene.json")).unwrap();
+    let text = std::fs::read_to_string(root.join("tests/data/cbox-area/scene.json")).unwrap();
     let r: Value = serde_json::from_str(&text).unwrap();
 
     let cam = &r["camera"];

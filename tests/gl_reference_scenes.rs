@@ -1,5 +1,5 @@
 //! The gallery scenes that reproduce the OpenGL references load into the numbers those
-//! references were drawn with (tests/data/gl-scenes/*.json, from shared/refs/gl): camera and
+//! references were drawn with (tests/data/gl/*/scene.json, from shared/refs/gl): camera and
 //! its matrices, lights, light model, materials, model matrices, mesh sizes and shading.
 
 use std::path::Path;
@@ -35,7 +35,12 @@ fn assert_mat_close(a: Mat4, b: Mat4, what: &str) {
 fn check(scene_file: &str, reference: &str) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let s: Scene = load_scene(&root.join("scenes").join(scene_file)).unwrap();
-    let text = std::fs::read_to_string(root.join("tests/data/gl-scenes").join(reference)).unwrap();
+    let text = std::fs::read_to_string(
+        root.join("tests/data/gl")
+            .join(reference)
+            .join("scene.json"),
+    )
+    .unwrap();
     let r: Value = serde_json::from_str(&text).unwrap();
     let what = |k: &str| format!("{scene_file} vs {reference}: {k}");
 
@@ -168,20 +173,20 @@ fn check(scene_file: &str, reference: &str) {
 
 #[test]
 fn brass_by_matrices_is_a_brass() {
-    check("gl-brass-matrices.toml", "a_brass.json");
+    check("gl-brass-matrices.toml", "a_brass");
 }
 
 #[test]
 fn spotlight_is_e_spotlight() {
-    check("spotlight.toml", "e_spotlight.json");
+    check("spotlight.toml", "e_spotlight");
 }
 
 #[test]
 fn two_sided_is_i_two_side_on() {
-    check("two-sided.toml", "i_two_side_on.json");
+    check("two-sided.toml", "i_two_side_on");
 }
 
 #[test]
 fn flat_last_vertex_is_k_flat_last_vertex() {
-    check("gl-flat-last-vertex.toml", "k_flat_last_vertex.json");
+    check("gl-flat-last-vertex.toml", "k_flat_last_vertex");
 }

@@ -43,7 +43,7 @@ fn default_png_encoding_is_opengl_framebuffer() {
 /// A real EXR from another writer (Mitsuba 3) reads with the mean Mitsuba itself recorded.
 #[test]
 fn reads_mitsuba_reference_exr() {
-    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gi/cbox-area");
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cbox-area");
     let rendered = illum::image::read_exr(&data.join("reference.exr")).unwrap();
     assert_eq!((rendered.color.width, rendered.color.height), (256, 256));
     let info: serde_json::Value =

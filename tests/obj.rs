@@ -9,7 +9,7 @@ use illum::scene::{Camera, LightSpace, SceneError, load_obj, load_scene};
 
 fn cbox(file: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/cbox")
+        .join("tests/data/cbox-area")
         .join(file)
 }
 

@@ -157,7 +157,7 @@ fn plane_matches_the_gl_reference_grid() {
 /// Reads the `v`, `vn` and `f a//a b//b c//c` lines of a reference OBJ.
 fn reference_obj(name: &str) -> (Vec<Vec3>, Vec<Vec3>, Vec<[u32; 3]>) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/gl-meshes")
+        .join("tests/data/gl/meshes")
         .join(name);
     let text = std::fs::read_to_string(path).unwrap();
     let mut positions = Vec::new();

@@ -376,10 +376,10 @@ fn teapot_is_in_the_schema() {
 fn obj_meshes_in_scenes_resolve_relative_to_the_file() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
     let scene_path = dir.join("cbox_scene.toml");
-    let text = "[[object]]\nname = \"box\"\nmesh = { kind = \"obj\", file = \"cbox/cbox_area.obj\" }\n\
-                [[object]]\nname = \"plain\"\nmesh = { kind = \"obj\", file = \"cbox/light.obj\" }\n\
+    let text = "[[object]]\nname = \"box\"\nmesh = { kind = \"obj\", file = \"cbox-area/cbox_area.obj\" }\n\
+                [[object]]\nname = \"plain\"\nmesh = { kind = \"obj\", file = \"cbox-area/light.obj\" }\n\
                 material = \"gold\"\ntranslate = [0, -1, 0]\n\
-                [[object]]\nmesh = { kind = \"obj\", file = \"cbox/light.obj\", use_mtl = false }\n";
+                [[object]]\nmesh = { kind = \"obj\", file = \"cbox-area/light.obj\", use_mtl = false }\n";
     let s = parse_scene(text, &scene_path).unwrap();
     assert_eq!(s.objects.len(), 8 + 1 + 1);
     assert_eq!(s.objects[0].name, "box/floor");
