@@ -1,4 +1,4 @@
-//! Wavefront OBJ/MTL loading, checked against the text of the files (tests/data/cbox is the
+//! Wavefront OBJ/MTL loading, checked against the text of the files (tests/data/cbox-area is the
 //! Mitsuba 3 Cornell box of shared/refs/gi; small OBJ/MTL pairs are written here).
 
 use std::path::{Path, PathBuf};
