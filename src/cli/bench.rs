@@ -63,7 +63,8 @@ pub fn bench(args: &BenchArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     if let Some(h) = args.height {
         scene.settings.height = h;
     }
-    scene::validate(&scene, &args.scene)?;
+    // load_scene validated everything; only the settings changed since.
+    scene::validate_settings(&scene, &args.scene)?;
     let defaults = BenchOptions::default();
     let options = BenchOptions {
         max_spp: args.max_spp,

@@ -87,7 +87,8 @@ pub fn check(args: &CheckArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     if let Some(h) = args.height {
         scene.settings.height = h;
     }
-    scene::validate(&scene, &args.scene)?;
+    // load_scene validated everything; only the settings changed since.
+    scene::validate_settings(&scene, &args.scene)?;
     let update = args.update || illum::testing::update_requested();
     let test = if args.statistical {
         Check::Statistical(StatisticalOptions {

@@ -74,7 +74,8 @@ pub fn compare(args: &CompareArgs, quiet: bool) -> anyhow::Result<ExitCode> {
             ShadingArg::Phong => Shading::Phong,
         };
     }
-    scene::validate(&scene, &args.scene)?;
+    // load_scene validated everything; only the settings changed since.
+    scene::validate_settings(&scene, &args.scene)?;
 
     let mut trace = TraceOptions::from_scene(&scene);
     if let Some(spp) = args.spp {

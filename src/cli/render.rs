@@ -52,7 +52,8 @@ pub fn default_scene(quiet: bool) -> anyhow::Result<ExitCode> {
 pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     let mut scene = scene::load_scene(&args.scene)?;
     apply_overrides(&mut scene, args);
-    scene::validate(&scene, &args.scene)?;
+    // load_scene validated everything; only the settings changed since.
+    scene::validate_settings(&scene, &args.scene)?;
 
     let outputs = match &args.output {
         Some(file) => {

@@ -39,7 +39,7 @@ pub use presets::{preset, preset_names};
 pub use settings::RenderSettings;
 pub use summary::summary;
 pub use teapot::teapot;
-pub use validate::validate;
+pub use validate::{validate, validate_settings};
 
 /// Everything needed to render one image, locally or globally.
 #[derive(Debug, Clone, PartialEq, Default)]

@@ -31,6 +31,12 @@ pub fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
     v.settings(scene)
 }
 
+/// Checks only the render settings: for callers that change them (image size from the command
+/// line) on a scene that [`validate`] already accepted, without walking the geometry again.
+pub fn validate_settings(scene: &Scene, path: &Path) -> Result<(), SceneError> {
+    Validator { path }.settings(scene)
+}
+
 struct Validator<'a> {
     path: &'a Path,
 }
