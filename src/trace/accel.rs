@@ -1,44 +1,44 @@
-//! The acceleration structure: an obvhs compressed wide BVH (CWBVH, Ylitie et al. 2017), built in
-//! parallel, with the triangles reordered by `primitive_indices` so that traversal indexes them
-//! directly, and the watertight test of [`super::triangle`] in the traversal callback.
+//! The acceleration structure: a BVH built by obvhs (PLOC, reinsertion and SAH leaf collapse,
+//! in parallel), collapsed into 8-wide nodes with full-precision SoA child boxes and leaves of
+//! 4-triangle SoA blocks ([`super::wide`]), traversed here with SIMD node and triangle tests
+//! ([`super::node`], [`super::block`]) and the watertight triangle test of [`super::triangle`].
 //!
-//! Robustness at any scene scale: obvhs's node test clamps `t` below at a fixed `1e-4` and
-//! inverts direction components below `f32::EPSILON` to a finite value. Both would cull real
-//! hits in tiny scenes or for axis-parallel rays, so the BVH lives in a frame scaled by a power
-//! of two (exact in floating point) that brings the scene to about 16 units (so `1e-4` is
-//! 6·10⁻⁶ of its size, and obvhs's debug validation, absolute to 1e-5, holds), node boxes are
-//! built from triangle bounds padded by a few ulps, and inverse directions are formed here.
+//! The BVH lives in a frame scaled by a power of two (exact in floating point) that brings the
+//! scene to about 16 units, so that no scene scale comes near the limits of `f32` in the slab
+//! test's products; node boxes are built from triangle bounds padded by a few ulps.
 
+use std::mem::MaybeUninit;
 use std::time::{Duration, Instant};
 
-use glam::{UVec2, Vec3, Vec3A};
-use obvhs::{
-    BvhBuildParams, aabb::Aabb, cwbvh::CwBvh, cwbvh::builder::build_cwbvh, ray::Ray, traverse,
-};
+use glam::{Vec3, Vec3A};
+use obvhs::{BvhBuildParams, aabb::Aabb, bvh2::builder::build_bvh2};
 
 use rayon::prelude::*;
 
 use super::node::NodeRay;
-use super::triangle::{RayFrame, TriangleLanes, intersect_k, to_lanes};
+use super::triangle::RayFrame;
+use super::wide::{LEAF, WIDTH, WideBvh, leaf_blocks};
 
-/// Scene extent that the BVH frame is scaled to (2⁴): large against obvhs's fixed `1e-4` node
-/// epsilon, small enough for its debug validation's absolute 1e-5 tolerance.
+/// Scene extent that the BVH frame is scaled to (2⁴).
 const TARGET_EXTENT_LOG2: i32 = 4;
 
 /// From this many triangles on, the BVH is built with obvhs's `very_fast_build` preset instead
-/// of `medium_build`. On 2 cores, 1M triangles take about 0.66 CPU-s with `medium_build` and
-/// 0.41 with `very_fast_build` (no post-collapse reinsertion, PLOC's minimum search distance),
-/// and on the benchmark's 160k-triangle sphere both trace within 1 % of each other (callgrind
-/// instruction counts); below the threshold the build is short next to any render anyway.
+/// of `medium_build` (no post-collapse reinsertion, PLOC's minimum search distance): on 2 cores
+/// it halves the build of 1M triangles, and the rays traced through the two differ little.
 const LARGE_SCENE_TRIANGLES: usize = 1 << 18;
 
 fn build_params(triangles: usize) -> BvhBuildParams {
-    if triangles >= LARGE_SCENE_TRIANGLES {
+    let mut params = if triangles >= LARGE_SCENE_TRIANGLES {
         BvhBuildParams::very_fast_build()
     } else {
         BvhBuildParams::medium_build()
-    }
+    };
+    params.max_prims_per_leaf = MAX_LEAF_TRIANGLES;
+    params
 }
+
+/// Largest leaf obvhs's SAH collapse may make (two 4-triangle blocks).
+const MAX_LEAF_TRIANGLES: u32 = 8;
 
 /// A closest hit: the (reordered) triangle index, the world-space distance and barycentrics.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,13 +49,188 @@ pub struct Hit {
 }
 
 pub struct Accel {
-    bvh: CwBvh,
-    /// Triangles in BVH order, in the scaled frame, laid out for the test.
-    tris: Vec<TriangleLanes>,
+    bvh: WideBvh,
+    triangles: usize,
     scale: f32,
     inv_scale: f32,
+    /// Whether the CPU runs the 8-wide AVX node test.
+    avx: bool,
     pub build_time: Duration,
 }
+
+/// A traversal stack entry: a child reference and the distance at which the ray enters it.
+#[derive(Clone, Copy)]
+struct Entry {
+    child: u32,
+    t: f32,
+}
+
+/// The traversal stack: a fixed array deep enough for any BVH of realistic depth, spilling to
+/// the heap beyond it (so that a degenerate, very deep tree is slow instead of wrong).
+struct Stack {
+    items: [MaybeUninit<Entry>; Stack::FIXED],
+    len: usize,
+    spill: Vec<Entry>,
+}
+
+impl Stack {
+    const FIXED: usize = 128;
+
+    #[inline(always)]
+    fn new() -> Self {
+        Self {
+            // Uninitialised: clearing 1 KiB per ray would cost as much as a node test.
+            items: [MaybeUninit::uninit(); Self::FIXED],
+            len: 0,
+            spill: Vec::new(),
+        }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, e: Entry) {
+        if self.len < Self::FIXED {
+            self.items[self.len] = MaybeUninit::new(e);
+            self.len += 1;
+        } else {
+            self.spill.push(e);
+        }
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<Entry> {
+        if let Some(e) = self.spill.pop() {
+            return Some(e);
+        }
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        // SAFETY: entries below `len` were written by `push`.
+        Some(unsafe { self.items[self.len].assume_init() })
+    }
+}
+
+/// The closest-hit and occlusion traversals, generated twice: once with the AVX node test
+/// inside an AVX function (so that every SIMD operation, the triangle blocks' too, is
+/// VEX-encoded and inlined), once with the portable one.
+macro_rules! traversals {
+    ($closest:ident, $any:ident, $hits:ident $(, #[$feature:meta])?) => {
+        $(#[$feature])?
+        fn $closest<const KZ: usize>(
+            bvh: &WideBvh,
+            node_ray: &NodeRay,
+            frame: &RayFrame,
+            mut t_max: f32,
+        ) -> Option<Hit> {
+            let mut best: Option<Hit> = None;
+            let mut stack = Stack::new();
+            let mut current = 0u32;
+            let mut enter = [0.0f32; WIDTH];
+            loop {
+                if current & LEAF == 0 {
+                    let node = &bvh.nodes[current as usize];
+                    #[allow(unused_unsafe)]
+                    // SAFETY: the AVX form is only generated inside an AVX function.
+                    let mut mask = unsafe { node_ray.$hits(node, t_max, &mut enter) };
+                    if mask != 0 {
+                        let first = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        if mask == 0 {
+                            current = node.child[first];
+                            continue;
+                        }
+                        // Several children: visit the nearest now, push the others far to near.
+                        let mut order = [Entry { child: 0, t: 0.0 }; WIDTH];
+                        order[0] = Entry { child: node.child[first], t: enter[first] };
+                        let mut n = 1;
+                        while mask != 0 {
+                            let c = mask.trailing_zeros() as usize;
+                            mask &= mask - 1;
+                            let e = Entry { child: node.child[c], t: enter[c] };
+                            let mut j = n;
+                            while j > 0 && order[j - 1].t < e.t {
+                                order[j] = order[j - 1];
+                                j -= 1;
+                            }
+                            order[j] = e;
+                            n += 1;
+                        }
+                        for e in &order[..n - 1] {
+                            stack.push(*e);
+                        }
+                        current = order[n - 1].child;
+                        continue;
+                    }
+                } else {
+                    let (first, count) = leaf_blocks(current);
+                    for block in &bvh.blocks[first..first + count] {
+                        if let Some(h) = block.closest::<KZ>(frame, t_max) {
+                            t_max = h.t;
+                            best = Some(Hit { prim: h.prim, t: h.t, b: h.b });
+                        }
+                    }
+                }
+                loop {
+                    match stack.pop() {
+                        None => return best,
+                        Some(e) if e.t <= t_max => {
+                            current = e.child;
+                            break;
+                        }
+                        Some(_) => {}
+                    }
+                }
+            }
+        }
+
+        $(#[$feature])?
+        fn $any<const KZ: usize>(
+            bvh: &WideBvh,
+            node_ray: &NodeRay,
+            frame: &RayFrame,
+            t_max: f32,
+        ) -> bool {
+            let mut stack = Stack::new();
+            let mut current = 0u32;
+            let mut enter = [0.0f32; WIDTH];
+            loop {
+                if current & LEAF == 0 {
+                    let node = &bvh.nodes[current as usize];
+                    #[allow(unused_unsafe)]
+                    // SAFETY: the AVX form is only generated inside an AVX function.
+                    let mut mask = unsafe { node_ray.$hits(node, t_max, &mut enter) };
+                    if mask != 0 {
+                        let first = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        while mask != 0 {
+                            let c = mask.trailing_zeros() as usize;
+                            mask &= mask - 1;
+                            stack.push(Entry { child: node.child[c], t: 0.0 });
+                        }
+                        current = node.child[first];
+                        continue;
+                    }
+                } else {
+                    let (first, count) = leaf_blocks(current);
+                    if bvh.blocks[first..first + count]
+                        .iter()
+                        .any(|b| b.any::<KZ>(frame, t_max))
+                    {
+                        return true;
+                    }
+                }
+                match stack.pop() {
+                    None => return false,
+                    Some(e) => current = e.child,
+                }
+            }
+        }
+    };
+}
+
+traversals!(closest_portable, any_portable, hits_portable);
+#[cfg(target_arch = "x86_64")]
+traversals!(closest_avx, any_avx, hits_avx, #[target_feature(enable = "avx")]);
 
 impl Accel {
     /// Builds the BVH over world-space triangles. Returns it with the order in which the caller
@@ -82,31 +257,24 @@ impl Accel {
             .par_iter()
             .map(|t| t.map(|p| Vec3A::from(p * scale)))
             .collect();
-        if scaled.is_empty() {
-            return (
-                Self {
-                    bvh: CwBvh::default(),
-                    tris: Vec::new(),
-                    scale,
-                    inv_scale: 1.0 / scale,
-                    build_time: start.elapsed(),
-                },
-                Vec::new(),
-            );
-        }
-        let boxes: Vec<Aabb> = scaled.par_iter().map(padded_bounds).collect();
-        let bvh = build_cwbvh(&boxes, build_params(scaled.len()), &mut Duration::default());
-        let order = bvh.primitive_indices.clone();
-        let tris = order
-            .par_iter()
-            .map(|&i| to_lanes(&scaled[i as usize]))
-            .collect();
+        let (bvh, order) = if scaled.is_empty() {
+            (WideBvh::default(), Vec::new())
+        } else {
+            let boxes: Vec<Aabb> = scaled.par_iter().map(padded_bounds).collect();
+            let bvh2 = build_bvh2(&boxes, build_params(scaled.len()), &mut Duration::default());
+            WideBvh::from_bvh2(&bvh2, &scaled)
+        };
+        #[cfg(target_arch = "x86_64")]
+        let avx = std::arch::is_x86_feature_detected!("avx");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx = false;
         (
             Self {
                 bvh,
-                tris,
+                triangles: triangles.len(),
                 scale,
                 inv_scale: 1.0 / scale,
+                avx,
                 build_time: start.elapsed(),
             },
             order,
@@ -114,107 +282,78 @@ impl Accel {
     }
 
     pub fn triangle_count(&self) -> usize {
-        self.tris.len()
+        self.triangles
     }
 
-    /// Bytes held by the BVH nodes, index list and triangles.
+    /// Bytes held by the BVH nodes and triangle blocks.
     pub fn memory_bytes(&self) -> usize {
-        std::mem::size_of_val(self.bvh.nodes.as_slice())
-            + std::mem::size_of_val(self.bvh.primitive_indices.as_slice())
-            + std::mem::size_of_val(self.tris.as_slice())
+        self.bvh.memory_bytes()
     }
 
-    fn ray(&self, origin: Vec3, dir: Vec3, t_max: f32) -> (Ray, RayFrame) {
+    fn ray(&self, origin: Vec3, dir: Vec3) -> (NodeRay, RayFrame) {
         let o = Vec3A::from(origin * self.scale);
         let d = Vec3A::from(dir);
-        // The sign must agree with obvhs's `direction < 0` octant test, also for -0.0.
+        // A finite, nonzero inverse with the sign of the component (also for -0.0).
         let inv = |c: f32| {
             let m = c.abs().max(1e-20);
-            if c < 0.0 { -1.0 / m } else { 1.0 / m }
+            if c.is_sign_negative() {
+                -1.0 / m
+            } else {
+                1.0 / m
+            }
         };
-        let ray = Ray {
-            origin: o,
-            direction: d,
-            inv_direction: Vec3A::new(inv(d.x), inv(d.y), inv(d.z)),
-            tmin: 0.0,
-            tmax: t_max * self.scale,
-        };
-        (ray, RayFrame::new(o, d))
+        (
+            NodeRay::new(o, Vec3A::new(inv(d.x), inv(d.y), inv(d.z))),
+            RayFrame::new(o, d),
+        )
     }
 
     /// The closest hit along `origin + t·dir`, `0 < t < t_max`; `dir` should be unit length.
     pub fn closest_hit(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<Hit> {
-        let (ray, frame) = self.ray(origin, dir, t_max);
-        match frame.kz {
-            0 => self.closest::<0>(ray, &frame),
-            1 => self.closest::<1>(ray, &frame),
-            _ => self.closest::<2>(ray, &frame),
+        if self.bvh.nodes.is_empty() {
+            return None;
         }
-    }
-
-    /// True when anything lies along `origin + t·dir` for `0 < t < t_max`.
-    pub fn occluded(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
-        let (ray, frame) = self.ray(origin, dir, t_max);
-        match frame.kz {
-            0 => self.any::<0>(ray, &frame),
-            1 => self.any::<1>(ray, &frame),
-            _ => self.any::<2>(ray, &frame),
-        }
-    }
-
-    fn closest<const KZ: usize>(&self, mut ray: Ray, frame: &RayFrame) -> Option<Hit> {
-        let mut best: Option<Hit> = None;
-        let node_ray = NodeRay::new(&ray);
-        let mut state = self.bvh.new_traversal(ray.direction);
-        let mut node;
-        traverse!(
-            self.bvh,
-            node,
-            state,
-            node_ray.intersect(node, state.oct_inv4, ray.tmax),
-            {
-                let id = state.primitive_id;
-                if let Some(h) = intersect_k::<KZ>(frame, &self.tris[id as usize], ray.tmax) {
-                    ray.tmax = h.t;
-                    best = Some(Hit {
-                        prim: id,
-                        t: h.t,
-                        b: h.b,
-                    });
-                }
-            }
-        );
-        best.map(|h| Hit {
+        let (node_ray, frame) = self.ray(origin, dir);
+        let t = t_max * self.scale;
+        let b = &self.bvh;
+        let hit = match (self.avx, frame.kz) {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `avx` is set only where the CPU reports AVX.
+            (true, 0) => unsafe { closest_avx::<0>(b, &node_ray, &frame, t) },
+            #[cfg(target_arch = "x86_64")]
+            (true, 1) => unsafe { closest_avx::<1>(b, &node_ray, &frame, t) },
+            #[cfg(target_arch = "x86_64")]
+            (true, _) => unsafe { closest_avx::<2>(b, &node_ray, &frame, t) },
+            (_, 0) => closest_portable::<0>(b, &node_ray, &frame, t),
+            (_, 1) => closest_portable::<1>(b, &node_ray, &frame, t),
+            _ => closest_portable::<2>(b, &node_ray, &frame, t),
+        };
+        hit.map(|h| Hit {
             t: h.t * self.inv_scale,
             ..h
         })
     }
 
-    fn any<const KZ: usize>(&self, ray: Ray, frame: &RayFrame) -> bool {
-        let node_ray = NodeRay::new(&ray);
-        let mut state = self.bvh.new_traversal(ray.direction);
-        let mut node;
-        let mut hit = false;
-        traverse!(
-            self.bvh,
-            node,
-            state,
-            node_ray.intersect(node, state.oct_inv4, ray.tmax),
-            {
-                if intersect_k::<KZ>(frame, &self.tris[state.primitive_id as usize], ray.tmax)
-                    .is_some()
-                {
-                    hit = true;
-                    // A `break` here leaves only the macro's loop over this leaf's primitives:
-                    // empty the traversal state so that its outer loop ends too, instead of
-                    // visiting every remaining node along the ray.
-                    state.stack.clear();
-                    state.current_group = glam::UVec2::ZERO;
-                    break;
-                }
-            }
-        );
-        hit
+    /// True when anything lies along `origin + t·dir` for `0 < t < t_max`.
+    pub fn occluded(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
+        if self.bvh.nodes.is_empty() {
+            return false;
+        }
+        let (node_ray, frame) = self.ray(origin, dir);
+        let t = t_max * self.scale;
+        let b = &self.bvh;
+        match (self.avx, frame.kz) {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `avx` is set only where the CPU reports AVX.
+            (true, 0) => unsafe { any_avx::<0>(b, &node_ray, &frame, t) },
+            #[cfg(target_arch = "x86_64")]
+            (true, 1) => unsafe { any_avx::<1>(b, &node_ray, &frame, t) },
+            #[cfg(target_arch = "x86_64")]
+            (true, _) => unsafe { any_avx::<2>(b, &node_ray, &frame, t) },
+            (_, 0) => any_portable::<0>(b, &node_ray, &frame, t),
+            (_, 1) => any_portable::<1>(b, &node_ray, &frame, t),
+            _ => any_portable::<2>(b, &node_ray, &frame, t),
+        }
     }
 }
 

@@ -13,6 +13,7 @@
 //! ```
 
 mod accel;
+mod block;
 mod bsdf;
 mod camera;
 mod film;
@@ -23,6 +24,7 @@ mod node;
 mod render;
 mod sampler;
 mod triangle;
+mod wide;
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;

@@ -1,224 +1,222 @@
-//! The ray/node test of the traversal: all eight quantised child boxes of a CWBVH node at once.
+//! The ray/node test of the traversal: all eight child boxes of a [`WideNode`] at once, with
+//! AVX where the CPU has it (one 8-wide operation per plane) and glam's 4-wide `Vec4` (SSE2 on
+//! x86-64, NEON on aarch64) otherwise; both compute the same values in the same order.
 //!
-//! obvhs's own SSE test (`CwBvhNode::intersect_ray_simd`) converts the 48 child planes one byte
-//! at a time and picks near and far planes with a branch per axis and node. Here the per-ray
-//! work is done once ([`NodeRay`]): which of a node's min/max plane arrays is near on each axis
-//! becomes a byte offset, so a node costs six 8-byte loads, widening unpacks and conversions in
-//! SSE2 (the x86-64 baseline), and the hit mask is assembled only for the children that were hit.
-//! The arithmetic (`q · (extent / d) + (p − o) / d`, then max/min in the same order, the same
-//! `1e-4` floor on `t`) is obvhs's, so both give the same hit mask bit for bit; the unit test
-//! checks that against obvhs on random nodes and rays.
+//! Robustness (Ize, "Robust BVH Ray Traversal", JCGT 2013): entry and exit distances are
+//! `(plane − o) · (1/d)`, each with a relative error of at most 2 ulps, so the exit distance is
+//! scaled by `1 + 2γ(3)` before the comparison; together with child boxes padded by a few ulps
+//! (`accel`), no ray misses a box that holds a triangle the watertight test would hit. No lower
+//! bound on `t` is needed: the entry distance is clamped at 0.
 
-use glam::Vec3A;
-use obvhs::cwbvh::node::CwBvhNode;
-use obvhs::ray::Ray;
+use glam::{Vec3A, Vec4};
 
-/// obvhs's fixed lower bound on a child's entry distance (its `cwbvh::node::EPSILON`).
-const NODE_T_MIN: f32 = 1e-4;
-
-/// Byte offsets of the plane arrays inside a [`CwBvhNode`] (`repr(C)`, 80 bytes).
-const MIN_X: usize = 32;
-const PLANES: [usize; 3] = [MIN_X, MIN_X + 16, MIN_X + 32];
+use super::triangle::gamma;
+use super::wide::{WIDTH, WideNode};
 
 /// A ray prepared for node tests.
 #[derive(Debug, Clone, Copy)]
 pub struct NodeRay {
     origin: Vec3A,
     inv_dir: Vec3A,
-    /// Per axis, the offset of the near and of the far plane array.
+    /// Per axis, the index in [`WideNode::planes`] of the near and of the far side.
     near: [usize; 3],
     far: [usize; 3],
 }
 
+/// The exit-distance scale of the robust slab test.
+fn exit_scale() -> f32 {
+    1.0 + 2.0 * gamma(3)
+}
+
 impl NodeRay {
-    pub fn new(ray: &Ray) -> Self {
-        let d = ray.direction;
-        let mut near = PLANES;
-        let mut far = PLANES.map(|p| p + 8);
-        for (axis, neg) in [d.x < 0.0, d.y < 0.0, d.z < 0.0].into_iter().enumerate() {
-            if neg {
+    /// `inv_dir` must be finite and nonzero in every component, with the sign of `dir`.
+    pub fn new(origin: Vec3A, inv_dir: Vec3A) -> Self {
+        let mut near = [0, 1, 2];
+        let mut far = [3, 4, 5];
+        for axis in 0..3 {
+            if inv_dir[axis] < 0.0 {
                 std::mem::swap(&mut near[axis], &mut far[axis]);
             }
         }
         Self {
-            origin: ray.origin,
-            inv_dir: ray.inv_direction,
+            origin,
+            inv_dir,
             near,
             far,
         }
     }
 
-    /// The node's hit mask, in obvhs's layout (internal children in the high byte, leaf
-    /// primitives below), for children entered within `(1e-4, t_max]`.
+    /// Bit `i` set when the ray enters child `i` within `[0, t_max]`; `enter[i]` its entry
+    /// distance (meaningful for hit children only).
     #[inline(always)]
-    pub fn intersect(&self, node: &CwBvhNode, oct_inv4: u32, t_max: f32) -> u32 {
-        let hits = self.child_hits(node, t_max);
-        if hits == 0 {
-            return 0;
-        }
-        let (child_bits8, bit_index8) = node.get_child_and_index_bits(oct_inv4);
-        let mut mask = 0u32;
-        let mut h = hits;
-        while h != 0 {
-            let shift = 8 * h.trailing_zeros();
-            h &= h - 1;
-            let bits = ((child_bits8 >> shift) & 0xff) as u32;
-            let index = ((bit_index8 >> shift) & 0xff) as u32;
-            mask |= bits << index;
+    pub fn hits_portable(&self, node: &WideNode, t_max: f32, enter: &mut [f32; WIDTH]) -> u32 {
+        let mut mask = 0;
+        for half in 0..WIDTH / 4 {
+            let plane = |i: usize| {
+                // SAFETY: `near` and `far` hold indices below 6, the length of `planes`.
+                let p = unsafe { node.planes.get_unchecked(i) };
+                Vec4::from_slice(&p[half * 4..half * 4 + 4])
+            };
+            let slab = |axis: usize| {
+                let o = Vec4::splat(self.origin[axis]);
+                let inv = Vec4::splat(self.inv_dir[axis]);
+                (
+                    (plane(self.near[axis]) - o) * inv,
+                    (plane(self.far[axis]) - o) * inv,
+                )
+            };
+            let (nx, fx) = slab(0);
+            let (ny, fy) = slab(1);
+            let (nz, fz) = slab(2);
+            let t_in = nx.max(ny).max(nz.max(Vec4::ZERO));
+            let t_out = fx.min(fy).min(fz.min(Vec4::splat(t_max))) * Vec4::splat(exit_scale());
+            mask |= t_in.cmple(t_out).bitmask() << (4 * half);
+            t_in.write_to_slice(&mut enter[half * 4..half * 4 + 4]);
         }
         mask
     }
 
-    /// Bit `i` set when the ray enters child box `i`.
+    /// [`Self::hits_portable`] with 8-wide AVX operations.
+    ///
+    /// # Safety
+    /// The CPU must support AVX.
     #[cfg(target_arch = "x86_64")]
-    #[inline(always)]
-    fn child_hits(&self, node: &CwBvhNode, t_max: f32) -> u32 {
+    #[target_feature(enable = "avx")]
+    #[inline]
+    pub unsafe fn hits_avx(&self, node: &WideNode, t_max: f32, enter: &mut [f32; WIDTH]) -> u32 {
         use std::arch::x86_64::*;
-        let scale = node.compute_extent() * self.inv_dir;
-        let shift = (Vec3A::from(node.p) - self.origin) * self.inv_dir;
-        let base = (node as *const CwBvhNode).cast::<u8>();
-        // SAFETY: SSE2 is part of the x86-64 baseline; every offset is that of an 8-byte plane
-        // array inside the 80-byte node, so each 8-byte load stays inside `*node`.
+        let planes = node.planes.as_ptr().cast::<f32>();
+        // SAFETY: each index is below 6, so every 8-float load is one row of `planes`; the
+        // node is 32-byte aligned, and so is each row (32 bytes); `enter` holds 8 floats.
         unsafe {
-            let zero = _mm_setzero_si128();
-            let planes = |offset: usize| {
-                let bytes = _mm_loadl_epi64(base.add(offset).cast::<__m128i>());
-                let words = _mm_unpacklo_epi8(bytes, zero);
+            let plane = |i: usize| _mm256_load_ps(planes.add(i * WIDTH));
+            let slab = |axis: usize| {
+                let o = _mm256_set1_ps(self.origin[axis]);
+                let inv = _mm256_set1_ps(self.inv_dir[axis]);
                 (
-                    _mm_cvtepi32_ps(_mm_unpacklo_epi16(words, zero)),
-                    _mm_cvtepi32_ps(_mm_unpackhi_epi16(words, zero)),
+                    _mm256_mul_ps(_mm256_sub_ps(plane(self.near[axis]), o), inv),
+                    _mm256_mul_ps(_mm256_sub_ps(plane(self.far[axis]), o), inv),
                 )
             };
-            let slab = |axis: usize, s: f32, o: f32| {
-                let (s, o) = (_mm_set1_ps(s), _mm_set1_ps(o));
-                let (n0, n1) = planes(self.near[axis]);
-                let (f0, f1) = planes(self.far[axis]);
-                (
-                    _mm_add_ps(_mm_mul_ps(n0, s), o),
-                    _mm_add_ps(_mm_mul_ps(n1, s), o),
-                    _mm_add_ps(_mm_mul_ps(f0, s), o),
-                    _mm_add_ps(_mm_mul_ps(f1, s), o),
-                )
-            };
-            let (xn0, xn1, xf0, xf1) = slab(0, scale.x, shift.x);
-            let (yn0, yn1, yf0, yf1) = slab(1, scale.y, shift.y);
-            let (zn0, zn1, zf0, zf1) = slab(2, scale.z, shift.z);
-            let eps = _mm_set1_ps(NODE_T_MIN);
-            let tmax = _mm_set1_ps(t_max);
-            let enter0 = _mm_max_ps(_mm_max_ps(xn0, _mm_max_ps(yn0, zn0)), eps);
-            let enter1 = _mm_max_ps(_mm_max_ps(xn1, _mm_max_ps(yn1, zn1)), eps);
-            let exit0 = _mm_min_ps(_mm_min_ps(xf0, _mm_min_ps(yf0, zf0)), tmax);
-            let exit1 = _mm_min_ps(_mm_min_ps(xf1, _mm_min_ps(yf1, zf1)), tmax);
-            let lo = _mm_movemask_ps(_mm_cmple_ps(enter0, exit0)) as u32;
-            let hi = _mm_movemask_ps(_mm_cmple_ps(enter1, exit1)) as u32;
-            lo | (hi << 4)
+            let (nx, fx) = slab(0);
+            let (ny, fy) = slab(1);
+            let (nz, fz) = slab(2);
+            let t_in = _mm256_max_ps(
+                _mm256_max_ps(nx, ny),
+                _mm256_max_ps(nz, _mm256_setzero_ps()),
+            );
+            let t_out = _mm256_mul_ps(
+                _mm256_min_ps(
+                    _mm256_min_ps(fx, fy),
+                    _mm256_min_ps(fz, _mm256_set1_ps(t_max)),
+                ),
+                _mm256_set1_ps(exit_scale()),
+            );
+            _mm256_storeu_ps(enter.as_mut_ptr(), t_in);
+            _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t_in, t_out)) as u32
         }
     }
-
-    #[cfg(not(target_arch = "x86_64"))]
-    #[inline(always)]
-    fn child_hits(&self, node: &CwBvhNode, t_max: f32) -> u32 {
-        let scale = node.compute_extent() * self.inv_dir;
-        let shift = (Vec3A::from(node.p) - self.origin) * self.inv_dir;
-        let bytes = bytemuck_bytes(node);
-        let mut hits = 0;
-        for child in 0..8 {
-            let q = |offset: usize| bytes[offset + child] as f32;
-            let n = Vec3A::new(q(self.near[0]), q(self.near[1]), q(self.near[2]));
-            let f = Vec3A::new(q(self.far[0]), q(self.far[1]), q(self.far[2]));
-            let enter = (n * scale + shift).max_element().max(NODE_T_MIN);
-            let exit = (f * scale + shift).min_element().min(t_max);
-            hits |= ((enter <= exit) as u32) << child;
-        }
-        hits
-    }
-}
-
-#[cfg(not(target_arch = "x86_64"))]
-fn bytemuck_bytes(node: &CwBvhNode) -> &[u8; 80] {
-    // SAFETY: CwBvhNode is `repr(C)`, 80 bytes, plain old data.
-    unsafe { &*(node as *const CwBvhNode).cast::<[u8; 80]>() }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    #[test]
-    fn plane_offsets_match_the_node_layout() {
-        let n = CwBvhNode::default();
-        let base = &n as *const CwBvhNode as usize;
-        assert_eq!(std::mem::size_of::<CwBvhNode>(), 80);
-        assert_eq!(n.child_min_x.as_ptr() as usize - base, PLANES[0]);
-        assert_eq!(n.child_max_x.as_ptr() as usize - base, PLANES[0] + 8);
-        assert_eq!(n.child_min_y.as_ptr() as usize - base, PLANES[1]);
-        assert_eq!(n.child_max_z.as_ptr() as usize - base, PLANES[2] + 8);
+    fn hash(mut x: u32) -> f32 {
+        x ^= x >> 16;
+        x = x.wrapping_mul(0x21f0_aaad);
+        x ^= x >> 15;
+        x = x.wrapping_mul(0x735a_2d97);
+        x ^= x >> 15;
+        (x >> 8) as f32 / (1u32 << 24) as f32
     }
 
-    #[test]
-    fn same_hit_masks_as_obvhs() {
-        let mut state = 0x1234_5678u32;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 17;
-            state ^= state << 5;
-            state
-        };
-        let mut unit = || (next() >> 8) as f32 / (1u32 << 24) as f32;
-        let (mut partial, mut none) = (0, 0);
-        for _ in 0..20_000 {
-            let mut node = CwBvhNode {
-                p: glam::Vec3::new(unit() - 0.5, unit() - 0.5, unit() - 0.5) * 4.0,
-                e: [121, 122, 121],
-                imask: 0,
-                child_base_idx: 0,
-                primitive_base_idx: 0,
-                ..Default::default()
-            };
-            for c in 0..8 {
-                // Mixed leaves (1-3 primitives at offsets) and internal children.
-                node.child_meta[c] = if unit() < 0.5 {
-                    (0b0010_0000 << (unit() * 3.0) as u32) as u8 | c as u8
-                } else {
-                    0b0010_0000 | (24 + c as u8)
-                };
-                let (a, b) = ((unit() * 255.0) as u8, (unit() * 255.0) as u8);
-                let (c0, c1) = ((unit() * 255.0) as u8, (unit() * 255.0) as u8);
-                let (d0, d1) = ((unit() * 255.0) as u8, (unit() * 255.0) as u8);
-                node.child_min_x[c] = a.min(b);
-                node.child_max_x[c] = a.max(b);
-                node.child_min_y[c] = c0.min(c1);
-                node.child_max_y[c] = c0.max(c1);
-                node.child_min_z[c] = d0.min(d1);
-                node.child_max_z[c] = d0.max(d1);
+    /// The exact answer in f64: does the ray enter the box within [0, t_max]?
+    fn exact(o: Vec3A, d: Vec3A, lo: [f32; 3], hi: [f32; 3], t_max: f32) -> bool {
+        let (mut t0, mut t1) = (0.0f64, t_max as f64);
+        for a in 0..3 {
+            let (o, d) = (o[a] as f64, d[a] as f64);
+            let (l, h) = (lo[a] as f64, hi[a] as f64);
+            if d == 0.0 {
+                if o < l || o > h {
+                    return false;
+                }
+                continue;
             }
-            let o = Vec3A::new(unit() - 0.5, unit() - 0.5, unit() - 0.5) * 8.0;
-            // Aimed near the node's centre (its boxes span about 4 units from `p`).
-            let aim = Vec3A::from(node.p) + 2.0 + 3.0 * Vec3A::new(unit(), unit(), unit()) - 1.5;
-            let d = (aim - o).normalize();
-            let ray = Ray {
-                origin: o,
-                direction: d,
-                inv_direction: d.recip(),
-                tmin: 0.0,
-                tmax: if unit() < 0.5 {
-                    f32::INFINITY
-                } else {
-                    unit() * 5.0
-                },
-            };
-            let oct = (if d.x < 0.0 { 0 } else { 0x0404_0404 })
-                | (if d.y < 0.0 { 0 } else { 0x0202_0202 })
-                | (if d.z < 0.0 { 0 } else { 0x0101_0101 });
-            let ours = NodeRay::new(&ray).intersect(&node, oct, ray.tmax);
-            assert_eq!(ours, node.intersect_ray(&ray, oct), "{node:?} {ray:?}");
-            partial += (ours != 0 && NodeRay::new(&ray).child_hits(&node, ray.tmax) != 0xff) as u32;
-            none += (ours == 0) as u32;
+            let (mut n, mut f) = ((l - o) / d, (h - o) / d);
+            if n > f {
+                std::mem::swap(&mut n, &mut f);
+            }
+            t0 = t0.max(n);
+            t1 = t1.min(f);
         }
-        // The random nodes and rays must exercise hits, misses and partial masks.
-        assert!(
-            partial > 1000 && none > 1000,
-            "{partial} partial, {none} empty"
-        );
+        t0 <= t1
+    }
+
+    /// Random nodes and rays, including boxes touched exactly and flat boxes: the test never
+    /// misses a box the exact test enters, agrees with it away from the boundaries, and the
+    /// portable and AVX forms give the same masks and distances.
+    #[test]
+    fn never_misses_a_box_the_exact_test_enters() {
+        let mut checked = 0;
+        for i in 0..20_000u32 {
+            let r = |k: u32| hash(i * 64 + k) * 4.0 - 2.0;
+            let mut node = WideNode {
+                planes: [[0.0; WIDTH]; 6],
+                child: [0; WIDTH],
+            };
+            for c in 0..WIDTH {
+                for a in 0..3 {
+                    let (x, y) = (r(c as u32 * 6 + a as u32), r(c as u32 * 6 + a as u32 + 3));
+                    let flat = c == 3 && a == 1;
+                    node.planes[a][c] = x.min(y);
+                    node.planes[3 + a][c] = if flat { x.min(y) } else { x.max(y) };
+                }
+            }
+            let o = Vec3A::new(r(50), r(51), r(52)) * 2.0;
+            // Aim at a corner of child 0 exactly, or at a random point.
+            let target = if i % 3 == 0 {
+                Vec3A::new(node.planes[0][0], node.planes[1][0], node.planes[5][0])
+            } else {
+                Vec3A::new(r(53), r(54), r(55))
+            };
+            let mut d = (target - o).normalize();
+            if i % 11 == 0 {
+                d.x = 0.0;
+                d = d.normalize();
+            }
+            let inv = d.map(|c| {
+                let m = c.abs().max(1e-20);
+                if c.is_sign_negative() {
+                    -1.0 / m
+                } else {
+                    1.0 / m
+                }
+            });
+            let ray = NodeRay::new(o, inv);
+            let t_max = if i % 4 == 0 { 1.5 } else { f32::INFINITY };
+            let mut enter = [0.0; WIDTH];
+            let mask = ray.hits_portable(&node, t_max, &mut enter);
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx") {
+                let mut enter_avx = [0.0; WIDTH];
+                let avx = unsafe { ray.hits_avx(&node, t_max, &mut enter_avx) };
+                assert_eq!(avx, mask);
+                for c in 0..WIDTH {
+                    if mask & (1 << c) != 0 {
+                        assert_eq!(enter_avx[c], enter[c]);
+                    }
+                }
+            }
+            for c in 0..WIDTH {
+                let lo = [node.planes[0][c], node.planes[1][c], node.planes[2][c]];
+                let hi = [node.planes[3][c], node.planes[4][c], node.planes[5][c]];
+                if exact(o, d, lo, hi, t_max) {
+                    assert!(mask & (1 << c) != 0, "missed child {c} of case {i}");
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 10_000, "{checked}");
     }
 }

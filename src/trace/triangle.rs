@@ -2,8 +2,12 @@
 //! Intersection" (JCGT 2013, <https://jcgt.org/published/0002/01/05/>), with pbrt-v4's
 //! conservative bound on `t` and its floating-point error bounds for the hit point, which
 //! [`offset_ray_origin`] uses to start secondary rays outside the surface at any scene scale.
+//!
+//! The per-ray part ([`RayFrame`]) is shared with the 4-wide form in [`super::block`] that the
+//! traversal runs; the scalar test here is its specification, which the block's unit test
+//! checks lane by lane.
 
-use glam::{DVec3, Vec3, Vec3A, Vec3Swizzles};
+use glam::{DVec3, Vec3, Vec3A};
 
 /// `γ(n) = n·ε / (1 − n·ε)` with `ε` half an ulp of 1 (Higham; pbrt-v4 §6.8).
 #[inline(always)]
@@ -19,9 +23,9 @@ pub struct RayFrame {
     pub origin: Vec3A,
     /// The dominant axis; the permutation is `(kz+1, kz+2, kz) mod 3`.
     pub kz: usize,
-    sx: f32,
-    sy: f32,
-    sz: f32,
+    pub sx: f32,
+    pub sy: f32,
+    pub sz: f32,
 }
 
 impl RayFrame {
@@ -50,9 +54,11 @@ impl RayFrame {
 /// A triangle laid out for the test: `[xs, ys, zs]`, lane `i` of each holding vertex `i`, so
 /// that the ray's axis permutation is a choice of array and the shear and edge functions of all
 /// three vertices are single SIMD operations.
+#[cfg(test)]
 pub type TriangleLanes = [Vec3A; 3];
 
 /// The vertices `p` as [`TriangleLanes`].
+#[cfg(test)]
 pub fn to_lanes(p: &[Vec3A; 3]) -> TriangleLanes {
     [
         Vec3A::new(p[0].x, p[1].x, p[2].x),
@@ -62,6 +68,7 @@ pub fn to_lanes(p: &[Vec3A; 3]) -> TriangleLanes {
 }
 
 /// A hit: distance along the ray and barycentric coordinates (`b0` weights vertex 0).
+#[cfg(test)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TriangleHit {
     pub t: f32,
@@ -81,6 +88,7 @@ pub fn intersect(ray: &RayFrame, p: &[Vec3A; 3], t_max: f32) -> Option<TriangleH
 
 /// [`intersect`] for a ray whose dominant axis is `KZ` (traversal dispatches once per ray). The
 /// lane operations are the scalar test's, in the same order, so results are identical.
+#[cfg(test)]
 #[inline(always)]
 pub fn intersect_k<const KZ: usize>(
     ray: &RayFrame,
@@ -93,6 +101,7 @@ pub fn intersect_k<const KZ: usize>(
     let x = (tri[kx] - Vec3A::splat(o[kx])) + Vec3A::splat(ray.sx) * z;
     let y = (tri[ky] - Vec3A::splat(o[ky])) + Vec3A::splat(ray.sy) * z;
     // Lane i: x[i+1]·y[i+2] − y[i+1]·x[i+2].
+    use glam::Vec3Swizzles;
     let e = x.yzx() * y.zxy() - y.yzx() * x.zxy();
     let mut p0 = Vec3A::new(x.x, y.x, z.x);
     let mut p1 = Vec3A::new(x.y, y.y, z.y);

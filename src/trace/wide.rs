@@ -1,0 +1,183 @@
+//! The CPU layout of the BVH: obvhs builds a binary tree (PLOC, reinsertion, SAH leaf collapse);
+//! here it is collapsed into 8-wide nodes with full-precision child boxes in SoA, one array per
+//! axis and side, so that a ray tests all eight children with a handful of SIMD operations
+//! (the layout of Embree's BVH8), and leaves hold their triangles in blocks of four in SoA (see
+//! [`super::block`]), tested together.
+//!
+//! obvhs's own wide form, the CWBVH, quantises child boxes to 8 bits, which suits GPUs whose
+//! bandwidth is the limit; on a CPU the decoding costs more than the memory it saves, and
+//! obvhs's conversion to it runs on one thread (70 % of a 1M-triangle build).
+
+use glam::Vec3A;
+use obvhs::bvh2::Bvh2;
+
+use super::block::TriangleBlock;
+
+/// Children per node.
+pub const WIDTH: usize = 8;
+
+/// A child reference: an inner node index, or (with [`LEAF`]) a run of triangle blocks.
+pub const LEAF: u32 = 1 << 31;
+const COUNT_SHIFT: u32 = 27;
+const FIRST_MASK: u32 = (1 << COUNT_SHIFT) - 1;
+/// Most blocks one leaf may hold (4 bits of count).
+const MAX_LEAF_BLOCKS: usize = 16;
+
+/// The blocks `first..first + count` of a leaf child reference.
+#[inline(always)]
+pub fn leaf_blocks(child: u32) -> (usize, usize) {
+    let first = (child & FIRST_MASK) as usize;
+    let count = (((child & !LEAF) >> COUNT_SHIFT) + 1) as usize;
+    (first, count)
+}
+
+/// Eight child boxes and references. Empty slots have the empty box (`lo = +∞`, `hi = −∞`),
+/// which no ray enters.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(32))]
+pub struct WideNode {
+    /// `planes[axis][child]` is the low side of the child's box on `axis`, `planes[3 + axis]`
+    /// the high side.
+    pub planes: [[f32; WIDTH]; 6],
+    pub child: [u32; WIDTH],
+}
+
+impl WideNode {
+    const EMPTY: Self = Self {
+        planes: [
+            [f32::INFINITY; WIDTH],
+            [f32::INFINITY; WIDTH],
+            [f32::INFINITY; WIDTH],
+            [f32::NEG_INFINITY; WIDTH],
+            [f32::NEG_INFINITY; WIDTH],
+            [f32::NEG_INFINITY; WIDTH],
+        ],
+        child: [0; WIDTH],
+    };
+}
+
+/// The collapsed tree: node 0 is the root.
+#[derive(Debug, Default)]
+pub struct WideBvh {
+    pub nodes: Vec<WideNode>,
+    pub blocks: Vec<TriangleBlock>,
+}
+
+impl WideBvh {
+    /// Collapses `bvh2` (over `triangles`, already in the caller's frame). Returns the tree and
+    /// the triangle order its blocks use: block triangle `i` is input triangle `order[i]`.
+    pub fn from_bvh2(bvh2: &Bvh2, triangles: &[[Vec3A; 3]]) -> (Self, Vec<u32>) {
+        let mut out = Collapse {
+            bvh2,
+            triangles,
+            nodes: Vec::with_capacity(bvh2.nodes.len() / 4 + 1),
+            blocks: Vec::with_capacity(triangles.len() / 3 + 1),
+            order: Vec::with_capacity(triangles.len()),
+        };
+        if bvh2.nodes.is_empty() || triangles.is_empty() {
+            return (Self::default(), Vec::new());
+        }
+        out.nodes.push(WideNode::EMPTY);
+        let root = &bvh2.nodes[0];
+        if root.is_leaf() {
+            let child = out.leaf(0);
+            set_child(
+                &mut out.nodes[0],
+                0,
+                root.aabb().min,
+                root.aabb().max,
+                child,
+            );
+        } else {
+            out.inner(0, 0);
+        }
+        let Collapse {
+            nodes,
+            blocks,
+            order,
+            ..
+        } = out;
+        (Self { nodes, blocks }, order)
+    }
+
+    pub fn memory_bytes(&self) -> usize {
+        std::mem::size_of_val(self.nodes.as_slice()) + std::mem::size_of_val(self.blocks.as_slice())
+    }
+}
+
+fn set_child(node: &mut WideNode, slot: usize, lo: Vec3A, hi: Vec3A, child: u32) {
+    for axis in 0..3 {
+        node.planes[axis][slot] = lo[axis];
+        node.planes[3 + axis][slot] = hi[axis];
+    }
+    node.child[slot] = child;
+}
+
+struct Collapse<'a> {
+    bvh2: &'a Bvh2,
+    triangles: &'a [[Vec3A; 3]],
+    nodes: Vec<WideNode>,
+    blocks: Vec<TriangleBlock>,
+    order: Vec<u32>,
+}
+
+impl Collapse<'_> {
+    /// Fills wide node `at` with the up-to-eight descendants of inner bvh2 node `id` found by
+    /// repeatedly opening the inner child of largest surface area (the usual greedy collapse).
+    fn inner(&mut self, at: usize, id: usize) {
+        let nodes = &self.bvh2.nodes;
+        let first = nodes[id].first_index as usize;
+        let mut kids: Vec<usize> = vec![first, first + 1];
+        while kids.len() < WIDTH {
+            let widest = kids
+                .iter()
+                .enumerate()
+                .filter(|(_, k)| !nodes[**k].is_leaf())
+                .max_by(|a, b| {
+                    let (sa, sb) = (
+                        nodes[*a.1].aabb().half_area(),
+                        nodes[*b.1].aabb().half_area(),
+                    );
+                    sa.total_cmp(&sb)
+                });
+            let Some((slot, &open)) = widest else { break };
+            let f = nodes[open].first_index as usize;
+            kids[slot] = f;
+            kids.push(f + 1);
+        }
+        for (slot, &k) in kids.iter().enumerate() {
+            let aabb = *nodes[k].aabb();
+            let child = if nodes[k].is_leaf() {
+                self.leaf(k)
+            } else {
+                let index = self.nodes.len();
+                self.nodes.push(WideNode::EMPTY);
+                self.inner(index, k);
+                index as u32
+            };
+            set_child(&mut self.nodes[at], slot, aabb.min, aabb.max, child);
+        }
+    }
+
+    /// Lays out the triangles of bvh2 leaf `id` in blocks and returns the leaf reference.
+    fn leaf(&mut self, id: usize) -> u32 {
+        let node = &self.bvh2.nodes[id];
+        let first = node.first_index as usize;
+        let prims = &self.bvh2.primitive_indices[first..first + node.prim_count as usize];
+        let first_block = self.blocks.len();
+        for chunk in prims.chunks(4) {
+            let base = self.order.len() as u32;
+            let ids: Vec<u32> = (0..chunk.len() as u32).map(|i| base + i).collect();
+            let tris: Vec<[Vec3A; 3]> = chunk.iter().map(|&p| self.triangles[p as usize]).collect();
+            self.order.extend_from_slice(chunk);
+            self.blocks.push(TriangleBlock::new(&tris, &ids));
+        }
+        let count = self.blocks.len() - first_block;
+        debug_assert!((1..=MAX_LEAF_BLOCKS).contains(&count));
+        assert!(
+            first_block <= FIRST_MASK as usize,
+            "BVH: more than 2^27 triangle blocks"
+        );
+        LEAF | (((count - 1) as u32) << COUNT_SHIFT) | first_block as u32
+    }
+}
