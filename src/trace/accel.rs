@@ -38,7 +38,7 @@ fn build_params(triangles: usize) -> BvhBuildParams {
 }
 
 /// Largest leaf obvhs's SAH collapse may make (two 4-triangle blocks).
-const MAX_LEAF_TRIANGLES: u32 = 8;
+const MAX_LEAF_TRIANGLES: u32 = 4;
 
 /// A closest hit: the (reordered) triangle index, the world-space distance and barycentrics.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -51,17 +51,19 @@ impl TriangleBlock {
         })
     }
 
-    /// Lanes that hit within `(0, t_max)`, their distances and edge functions.
+    /// Lanes that hit within `(0, t_max)`, their distances and edge functions. Most blocks a
+    /// ray reaches are missed, so the test stops as soon as no lane is left: after the edge
+    /// signs, then after the distance range, before the division and the error bound.
     #[inline(always)]
-    fn test<const KZ: usize>(&self, ray: &RayFrame, t_max: f32) -> (BVec4A, Vec4, [Vec4; 3], Vec4) {
+    fn test<const KZ: usize>(
+        &self,
+        ray: &RayFrame,
+        t_max: f32,
+    ) -> Option<(u32, Vec4, [Vec4; 3], Vec4)> {
         let (kx, ky) = ((KZ + 1) % 3, (KZ + 2) % 3);
         let o = ray.origin;
         let (ox, oy, oz) = (Vec4::splat(o[kx]), Vec4::splat(o[ky]), Vec4::splat(o[KZ]));
-        let (sx, sy, sz) = (
-            Vec4::splat(ray.sx),
-            Vec4::splat(ray.sy),
-            Vec4::splat(ray.sz),
-        );
+        let (sx, sy) = (Vec4::splat(ray.sx), Vec4::splat(ray.sy));
         let mut x = [Vec4::ZERO; 3];
         let mut y = [Vec4::ZERO; 3];
         let mut z = [Vec4::ZERO; 3];
@@ -93,6 +95,11 @@ impl TriangleBlock {
         let neg = e[0].cmplt(Vec4::ZERO) | e[1].cmplt(Vec4::ZERO) | e[2].cmplt(Vec4::ZERO);
         let pos = e[0].cmpgt(Vec4::ZERO) | e[1].cmpgt(Vec4::ZERO) | e[2].cmpgt(Vec4::ZERO);
         let det = e[0] + e[1] + e[2];
+        let inside: BVec4A = !(neg & pos) & det.cmpne(Vec4::ZERO);
+        if !inside.any() {
+            return None;
+        }
+        let sz = Vec4::splat(ray.sz);
         let zs = z.map(|zi| zi * sz);
         let t_scaled = e[0] * zs[0] + e[1] * zs[1] + e[2] * zs[2];
         let tmax = Vec4::splat(t_max);
@@ -101,6 +108,10 @@ impl TriangleBlock {
             det.cmplt(Vec4::ZERO) & (t_scaled.cmpge(Vec4::ZERO) | t_scaled.cmplt(bound));
         let behind_pos =
             det.cmpgt(Vec4::ZERO) & (t_scaled.cmple(Vec4::ZERO) | t_scaled.cmpgt(bound));
+        let in_range = inside & !behind_neg & !behind_pos;
+        if !in_range.any() {
+            return None;
+        }
         let inv_det = Vec4::ONE / det;
         let t = t_scaled * inv_det;
         // Conservatively reject hits whose t is not provably positive (pbrt-v4 §6.8.4).
@@ -117,32 +128,25 @@ impl TriangleBlock {
             * (Vec4::splat(gamma(3)) * max_e * max_zt + delta_e * max_zt + delta_z * max_e)
             * inv_det.abs();
         // `t < t_max` and `t > delta_t` are false for NaN, so NaN lanes drop out here.
-        let hit = !(neg & pos)
-            & det.cmpne(Vec4::ZERO)
-            & !behind_neg
-            & !behind_pos
-            & t.cmplt(tmax)
-            & t.cmpgt(delta_t);
-        (hit, t, e, inv_det)
+        let hit = (in_range & t.cmplt(tmax) & t.cmpgt(delta_t)).bitmask();
+        (hit != 0).then_some((hit, t, e, inv_det))
     }
 
     /// The closest of the block's triangles hit within `(0, t_max)`.
     #[inline(always)]
     pub fn closest<const KZ: usize>(&self, ray: &RayFrame, t_max: f32) -> Option<BlockHit> {
-        let (hit, t, e, inv_det) = self.test::<KZ>(ray, t_max);
-        let mut mask = hit.bitmask();
-        if mask == 0 {
-            return None;
-        }
-        let mut lane = mask.trailing_zeros() as usize;
-        mask &= mask - 1;
-        while mask != 0 {
-            let l = mask.trailing_zeros() as usize;
-            mask &= mask - 1;
-            if t[l] < t[lane] {
-                lane = l;
-            }
-        }
+        let (hit, t, e, inv_det) = self.test::<KZ>(ray, t_max)?;
+        let lane = if hit & (hit - 1) == 0 {
+            hit.trailing_zeros() as usize
+        } else {
+            let masked = Vec4::select(
+                BVec4A::new(hit & 1 != 0, hit & 2 != 0, hit & 4 != 0, hit & 8 != 0),
+                t,
+                Vec4::INFINITY,
+            );
+            let nearest = masked.min_element();
+            masked.cmpeq(Vec4::splat(nearest)).bitmask().trailing_zeros() as usize
+        };
         let inv = inv_det[lane];
         Some(BlockHit {
             prim: self.prim[lane],
@@ -154,7 +158,7 @@ impl TriangleBlock {
     /// True when any of the block's triangles is hit within `(0, t_max)`.
     #[inline(always)]
     pub fn any<const KZ: usize>(&self, ray: &RayFrame, t_max: f32) -> bool {
-        self.test::<KZ>(ray, t_max).0.any()
+        self.test::<KZ>(ray, t_max).is_some()
     }
 
     /// The scalar test on one lane (for tests).

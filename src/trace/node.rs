@@ -31,18 +31,13 @@ fn exit_scale() -> f32 {
 impl NodeRay {
     /// `inv_dir` must be finite and nonzero in every component, with the sign of `dir`.
     pub fn new(origin: Vec3A, inv_dir: Vec3A) -> Self {
-        let mut near = [0, 1, 2];
-        let mut far = [3, 4, 5];
-        for axis in 0..3 {
-            if inv_dir[axis] < 0.0 {
-                std::mem::swap(&mut near[axis], &mut far[axis]);
-            }
-        }
+        // Branch-free: the signs of incoherent rays are unpredictable.
+        let neg = |axis: usize| usize::from(inv_dir[axis] < 0.0);
         Self {
             origin,
             inv_dir,
-            near,
-            far,
+            near: [0, 1, 2].map(|a| a + 3 * neg(a)),
+            far: [0, 1, 2].map(|a| a + 3 * (1 - neg(a))),
         }
     }
 
