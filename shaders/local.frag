@@ -39,10 +39,13 @@ void main() {
 #ifdef PHONG_SHADING
     o_color = finish(shade(v_position, v_normal, gl_FrontFacing));
 #else
+    // Clamped vertex colours interpolate into [0, 1] only up to rounding, which a float target
+    // would keep (lavapipe overshoots by 1e-3 at tiny scene scales): clamp again, as writing to
+    // OpenGL's fixed-point framebuffer does.
 #ifdef TWO_SIDED
-    o_color = min(gl_FrontFacing ? v_front : v_back, vec4(HDR_MAX));
+    o_color = finish(gl_FrontFacing ? v_front : v_back);
 #else
-    o_color = min(v_front, vec4(HDR_MAX));
+    o_color = finish(v_front);
 #endif
 #endif
 #ifdef AOV

@@ -194,6 +194,35 @@ fn clamped_gouraud_and_flat_stay_finite_and_in_range() {
         .unwrap_or_else(|e| panic!("{e}"));
 }
 
+/// The case the property test above once found: at scene scale 1e-4, lavapipe's interpolation
+/// of clamped Gouraud colours overshot 1 by 1e-3 in a float target, until the fragment stage
+/// clamped again.
+#[test]
+fn tiny_scene_gouraud_stays_in_range_in_a_float_target() {
+    let Some(mut r) = common::renderer(&common::options()) else {
+        return;
+    };
+    let c = Case {
+        shininess: 0.0,
+        scale: 1e-4,
+        cutoff: 0.0,
+        exponent: 0.0,
+        attenuation: (1.0, 0.0, 0.0),
+        light_az: 0.0,
+        light_el: 72.9804,
+        eye_el: 49.75521,
+        normal_length: 1e-30,
+        directional: true,
+    };
+    let mut s = scene(&c);
+    s.settings.shading = Shading::Gouraud;
+    let gpu = r.upload(&s).expect("upload");
+    let img = r.render(&gpu).expect("render").color;
+    let worst = img.pixels.iter().map(|p| p.max_element()).fold(0.0f32, f32::max);
+    assert!(worst <= 1.0, "brightest channel {worst}");
+    assert!(worst > 0.5, "the sphere should be lit: {worst}");
+}
+
 /// A point light exactly on a vertex (d = 0 there), with no constant attenuation: the vertex
 /// gets `L = 0` and the floored attenuation, and nothing becomes NaN or Inf, clamped or HDR.
 #[test]
