@@ -182,6 +182,33 @@ fn occlusion<const THREADS: usize>(bencher: Bencher, set: &str) {
     trace_set(bencher, set, THREADS, true);
 }
 
+/// Closest hits traced eight at a time ([`Accel::closest_hit8`]): consecutive rays of a set (8
+/// neighbouring pixels of a row for the coherent sets) form a packet.
+#[divan::bench(consts = [1, 2], args = SETS, sample_count = 5)]
+fn closest_hit_packets<const THREADS: usize>(bencher: Bencher, set: &str) {
+    let accel = accel(set.split('-').next().unwrap_or("cbox"));
+    let rays = rays(set);
+    let pool = pool(THREADS);
+    bencher.counter(ItemsCount::new(rays.len())).bench(|| {
+        pool.install(|| {
+            rays.par_chunks(4096)
+                .map(|c| {
+                    c.chunks_exact(8)
+                        .map(|p| {
+                            let p: &[(Vec3, Vec3); 8] = p.try_into().expect("8 rays");
+                            accel
+                                .closest_hit8(p, f32::INFINITY)
+                                .iter()
+                                .filter(|h| h.is_some())
+                                .count()
+                        })
+                        .sum::<usize>()
+                })
+                .sum::<usize>()
+        })
+    });
+}
+
 /// The whole Cornell box render at 256x256, 64 spp, 2 threads, BVH build included.
 #[divan::bench(sample_count = 5)]
 fn cbox_256_64spp(bencher: Bencher) {

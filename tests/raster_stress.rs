@@ -218,7 +218,11 @@ fn tiny_scene_gouraud_stays_in_range_in_a_float_target() {
     s.settings.shading = Shading::Gouraud;
     let gpu = r.upload(&s).expect("upload");
     let img = r.render(&gpu).expect("render").color;
-    let worst = img.pixels.iter().map(|p| p.max_element()).fold(0.0f32, f32::max);
+    let worst = img
+        .pixels
+        .iter()
+        .map(|p| p.max_element())
+        .fold(0.0f32, f32::max);
     assert!(worst <= 1.0, "brightest channel {worst}");
     assert!(worst > 0.5, "the sphere should be lit: {worst}");
 }

@@ -7,7 +7,6 @@
 //! scene to about 16 units, so that no scene scale comes near the limits of `f32` in the slab
 //! test's products; node boxes are built from triangle bounds padded by a few ulps.
 
-use std::mem::MaybeUninit;
 use std::time::{Duration, Instant};
 
 use glam::{Vec3, Vec3A};
@@ -16,6 +15,7 @@ use obvhs::{BvhBuildParams, aabb::Aabb, bvh2::builder::build_bvh2};
 use rayon::prelude::*;
 
 use super::node::NodeRay;
+use super::stack::{Entered, Entry, Stack};
 use super::triangle::RayFrame;
 use super::wide::{LEAF, WIDTH, WideBvh, leaf_blocks};
 
@@ -58,58 +58,6 @@ pub struct Accel {
     pub build_time: Duration,
 }
 
-/// A traversal stack entry: a child reference and the distance at which the ray enters it.
-#[derive(Clone, Copy)]
-struct Entry {
-    child: u32,
-    t: f32,
-}
-
-/// The traversal stack: a fixed array deep enough for any BVH of realistic depth, spilling to
-/// the heap beyond it (so that a degenerate, very deep tree is slow instead of wrong).
-struct Stack {
-    items: [MaybeUninit<Entry>; Stack::FIXED],
-    len: usize,
-    spill: Vec<Entry>,
-}
-
-impl Stack {
-    const FIXED: usize = 128;
-
-    #[inline(always)]
-    fn new() -> Self {
-        Self {
-            // Uninitialised: clearing 1 KiB per ray would cost as much as a node test.
-            items: [MaybeUninit::uninit(); Self::FIXED],
-            len: 0,
-            spill: Vec::new(),
-        }
-    }
-
-    #[inline(always)]
-    fn push(&mut self, e: Entry) {
-        if self.len < Self::FIXED {
-            self.items[self.len] = MaybeUninit::new(e);
-            self.len += 1;
-        } else {
-            self.spill.push(e);
-        }
-    }
-
-    #[inline(always)]
-    fn pop(&mut self) -> Option<Entry> {
-        if let Some(e) = self.spill.pop() {
-            return Some(e);
-        }
-        if self.len == 0 {
-            return None;
-        }
-        self.len -= 1;
-        // SAFETY: entries below `len` were written by `push`.
-        Some(unsafe { self.items[self.len].assume_init() })
-    }
-}
-
 /// The closest-hit and occlusion traversals, generated twice: once with the AVX node test
 /// inside an AVX function (so that every SIMD operation, the triangle blocks' too, is
 /// VEX-encoded and inlined), once with the portable one.
@@ -140,26 +88,17 @@ macro_rules! traversals {
                             continue;
                         }
                         // Several children: visit the nearest now, push the others far to near.
-                        let mut order = [Entry { child: 0, t: 0.0 }; WIDTH];
-                        order[0] = Entry { child: node.child[first], t: enter[first] };
-                        let mut n = 1;
+                        let mut entered = Entered::new();
+                        entered.insert(Entry { child: node.child[first], t: enter[first] });
                         while mask != 0 {
                             let c = mask.trailing_zeros() as usize;
                             mask &= mask - 1;
-                            let e = Entry { child: node.child[c], t: enter[c] };
-                            let mut j = n;
-                            while j > 0 && order[j - 1].t < e.t {
-                                order[j] = order[j - 1];
-                                j -= 1;
-                            }
-                            order[j] = e;
-                            n += 1;
+                            entered.insert(Entry { child: node.child[c], t: enter[c] });
                         }
-                        for e in &order[..n - 1] {
-                            stack.push(*e);
+                        if let Some(nearest) = entered.visit_nearest(&mut stack) {
+                            current = nearest;
+                            continue;
                         }
-                        current = order[n - 1].child;
-                        continue;
                     }
                 } else {
                     let (first, count) = leaf_blocks(current);
@@ -334,6 +273,47 @@ impl Accel {
         })
     }
 
+    /// [`Self::closest_hit`] for eight rays at once. Coherent rays (a pixel's camera rays) are
+    /// traced as one packet where the CPU has AVX and all eight share a dominant axis; the
+    /// distances found are the single-ray ones either way.
+    pub fn closest_hit8(&self, rays: &[(Vec3, Vec3); 8], t_max: f32) -> [Option<Hit>; 8] {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx && !self.bvh.nodes.is_empty() {
+            let prepared = rays.map(|(o, d)| self.ray(o, d));
+            let kz = prepared[0].1.kz;
+            if prepared.iter().all(|(_, f)| f.kz == kz) {
+                let lanes = |f: &dyn Fn(usize) -> [f32; 3]| -> [[f32; 8]; 3] {
+                    std::array::from_fn(|axis| std::array::from_fn(|l| f(l)[axis]))
+                };
+                let packet = super::packet::Packet {
+                    origin: lanes(&|l| prepared[l].1.origin.to_array()),
+                    inv_dir: lanes(&|l| prepared[l].0.inv_dir().to_array()),
+                    shear: lanes(&|l| {
+                        let f = &prepared[l].1;
+                        [f.sx, f.sy, f.sz]
+                    }),
+                    t_max: [t_max * self.scale; 8],
+                };
+                let b = &self.bvh;
+                // SAFETY: `avx` is set only where the CPU reports AVX.
+                let hits = unsafe {
+                    match kz {
+                        0 => super::packet::closest::<0>(b, &packet),
+                        1 => super::packet::closest::<1>(b, &packet),
+                        _ => super::packet::closest::<2>(b, &packet),
+                    }
+                };
+                return hits.map(|h| {
+                    h.map(|h| Hit {
+                        t: h.t * self.inv_scale,
+                        ..h
+                    })
+                });
+            }
+        }
+        rays.map(|(o, d)| self.closest_hit(o, d, t_max))
+    }
+
     /// True when anything lies along `origin + t·dir` for `0 < t < t_max`.
     pub fn occluded(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
         if self.bvh.nodes.is_empty() {
@@ -414,6 +394,64 @@ mod tests {
         let twice = vec![one[0], one[0], one[0]];
         let (accel, _) = Accel::build(&twice);
         assert!(accel.occluded(o, -Vec3::Z, 2.0));
+    }
+
+    /// A sphere with a box of random triangles inside, so that rays hit near and far.
+    fn test_mesh() -> Vec<[Vec3; 3]> {
+        let m = crate::scene::primitives::uv_sphere(40, 80, 1.0);
+        let mut tris: Vec<[Vec3; 3]> = (0..m.triangle_count()).map(|t| m.triangle(t)).collect();
+        let r = |k: u32| super::super::sampler::hash(k) as f32 / u32::MAX as f32 - 0.5;
+        for i in 0..300u32 {
+            let c = Vec3::new(r(i * 9), r(i * 9 + 1), r(i * 9 + 2)) * 1.2;
+            tris.push([0, 1, 2].map(|k| {
+                c + Vec3::new(r(i * 9 + 3 + k), r(i * 9 + 4 + k), r(i * 9 + 5 + k)) * 0.3
+            }));
+        }
+        tris
+    }
+
+    /// Packets find what eight single rays find: the same hits and misses at the same
+    /// distances, for coherent packets (one origin, nearby directions), scattered ones, ones
+    /// whose rays differ in dominant axis (traced one by one), and with a distance limit.
+    #[test]
+    fn packets_agree_with_single_rays() {
+        let tris = test_mesh();
+        let (accel, _) = Accel::build(&tris);
+        let r = |k: u32| super::super::sampler::hash(k ^ 0x51ed_270b) as f32 / u32::MAX as f32;
+        let (mut hits, mut rays) = (0, 0);
+        for p in 0..3000u32 {
+            let eye = Vec3::new(r(p * 7) - 0.5, r(p * 7 + 1) - 0.5, 3.0 + r(p * 7 + 2));
+            let aim = Vec3::new(r(p * 7 + 3) - 0.5, r(p * 7 + 4) - 0.5, 0.0) * 2.5;
+            let spread = if p % 3 == 0 { 0.5 } else { 0.01 };
+            let packet: [(Vec3, Vec3); 8] = std::array::from_fn(|l| {
+                let k = p * 64 + l as u32 * 4;
+                let o = if p % 5 == 0 {
+                    eye + Vec3::new(r(k), r(k + 1), 0.0) * 0.1
+                } else {
+                    eye
+                };
+                let jitter = Vec3::new(r(k + 2) - 0.5, r(k + 3) - 0.5, 0.0) * spread;
+                (o, (aim + jitter - o).normalize())
+            });
+            let t_max = if p % 4 == 0 { 3.2 } else { f32::INFINITY };
+            let got = accel.closest_hit8(&packet, t_max);
+            for (l, (o, d)) in packet.iter().enumerate() {
+                let want = accel.closest_hit(*o, *d, t_max);
+                rays += 1;
+                match (want, got[l]) {
+                    (None, None) => {}
+                    (Some(w), Some(g)) => {
+                        hits += 1;
+                        assert_eq!(w.t, g.t, "packet {p} lane {l}");
+                        if w.prim == g.prim {
+                            assert_eq!(w.b, g.b);
+                        }
+                    }
+                    other => panic!("packet {p} lane {l}: {other:?}"),
+                }
+            }
+        }
+        assert!(hits > rays / 3 && hits < rays, "{hits} of {rays}");
     }
 
     #[test]

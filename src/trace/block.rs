@@ -14,8 +14,8 @@ use super::triangle::{RayFrame, gamma};
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(16))]
 pub struct TriangleBlock {
-    v: [[Vec4; 3]; 3],
-    prim: [u32; 4],
+    pub(super) v: [[Vec4; 3]; 3],
+    pub(super) prim: [u32; 4],
 }
 
 /// The closest hit in a block.
@@ -145,7 +145,10 @@ impl TriangleBlock {
                 Vec4::INFINITY,
             );
             let nearest = masked.min_element();
-            masked.cmpeq(Vec4::splat(nearest)).bitmask().trailing_zeros() as usize
+            masked
+                .cmpeq(Vec4::splat(nearest))
+                .bitmask()
+                .trailing_zeros() as usize
         };
         let inv = inv_det[lane];
         Some(BlockHit {

@@ -10,6 +10,7 @@
 
 use glam::Vec3;
 
+use super::accel::Hit;
 use super::geometry::Geometry;
 use super::lights::Lights;
 use super::sampler::Sampler;
@@ -77,8 +78,21 @@ impl<'a> Integrator<'a> {
     }
 
     /// Traces one camera path; `sampler` has already given the pixel position.
-    pub fn trace(&self, mut o: Vec3, mut d: Vec3, sampler: &mut Sampler) -> PathSample {
+    pub fn trace(&self, o: Vec3, d: Vec3, sampler: &mut Sampler) -> PathSample {
+        let first = self.geo.accel.closest_hit(o, d, f32::INFINITY);
+        self.trace_from(o, d, first, sampler)
+    }
+
+    /// [`Self::trace`] for a camera ray whose first hit is already known (traced in a packet).
+    pub fn trace_from(
+        &self,
+        mut o: Vec3,
+        mut d: Vec3,
+        first: Option<Hit>,
+        sampler: &mut Sampler,
+    ) -> PathSample {
         let geo = self.geo;
+        let mut first = Some(first);
         let mut out = PathSample::default();
         let mut beta = Vec3::ONE;
         // Solid-angle pdf of the BSDF sample that produced the current ray (none for camera rays).
@@ -86,7 +100,11 @@ impl<'a> Integrator<'a> {
         let mut depth = 1;
         loop {
             out.rays += 1;
-            let Some(hit) = geo.accel.closest_hit(o, d, f32::INFINITY) else {
+            let hit = match first.take() {
+                Some(known) => known,
+                None => geo.accel.closest_hit(o, d, f32::INFINITY),
+            };
+            let Some(hit) = hit else {
                 if depth == 1 {
                     out.radiance = self.background;
                     out.direct = self.background;

@@ -21,8 +21,13 @@ mod geometry;
 mod integrator;
 mod lights;
 mod node;
+#[cfg(target_arch = "x86_64")]
+mod packet;
 mod render;
 mod sampler;
+#[cfg(target_arch = "x86_64")]
+mod simd8;
+mod stack;
 mod triangle;
 mod wide;
 

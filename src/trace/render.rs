@@ -8,12 +8,13 @@
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
+use glam::Vec3;
 use rayon::prelude::*;
 
 use super::camera::Camera;
 use super::film::{Film, Pixel};
 use super::geometry::Geometry;
-use super::integrator::Integrator;
+use super::integrator::{Integrator, PathSample};
 use super::lights::{Lights, luminance};
 use super::sampler::Sampler;
 use super::{StopReason, TraceError, TraceOptions, TraceOutput, TraceStats};
@@ -126,19 +127,23 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
                     }
                     let index = tile * row + k;
                     let (x, y) = ((index % w as usize) as u32, (index / w as usize) as u32);
-                    for s in done..end {
-                        let (rays, kept) = sample(
+                    let mut s = done;
+                    while s < end {
+                        let n = if end - s >= 8 { 8 } else { 1 };
+                        let (rays, dropped) = samples(
                             &integ,
                             &camera,
                             pixel,
                             [x, y, index as u32, s],
+                            n,
                             seed,
                             opts,
                             alpha_miss,
                         );
-                        acc.0 += rays as u64;
-                        acc.1 += 1;
-                        acc.2 += (!kept) as u64;
+                        acc.0 += rays;
+                        acc.1 += n as u64;
+                        acc.2 += dropped;
+                        s += n;
                     }
                 }
                 acc
@@ -214,34 +219,55 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
     })
 }
 
-/// Traces sample `s` of the pixel at `(x, y)` (linear index `index`) into `pixel`; returns the
-/// rays cast and whether the sample was finite (and kept).
-fn sample(
+/// Traces samples `s..s + n` (`n` is 1 or 8) of the pixel at `(x, y)` (linear index `index`)
+/// into `pixel`; returns the rays cast and the samples dropped as non-finite. Eight samples of
+/// one pixel start with coherent camera rays, traced as one packet.
+#[allow(clippy::too_many_arguments)]
+fn samples(
     integ: &Integrator,
     camera: &Camera,
     pixel: &mut Pixel,
     [x, y, index, s]: [u32; 4],
+    n: u32,
     seed: u64,
     opts: &TraceOptions,
     alpha_miss: f32,
-) -> (u32, bool) {
-    let mut sampler = Sampler::new(index, s, seed);
-    let (o, d) = camera.ray(x, y, sampler.next_2d());
-    let mut ps = integ.trace(o, d, &mut sampler);
-    let finite = ps.radiance.is_finite() && ps.direct.is_finite();
-    if !finite {
-        return (ps.rays, false);
-    }
-    if let Some(c) = opts.clamp {
-        let m = ps.radiance.max_element();
-        if m > c {
-            let k = c / m;
-            ps.radiance *= k;
-            ps.direct *= k;
+) -> (u64, u64) {
+    let (mut rays, mut dropped) = (0u64, 0u64);
+    let mut add = |mut ps: PathSample| {
+        rays += ps.rays as u64;
+        if !(ps.radiance.is_finite() && ps.direct.is_finite()) {
+            dropped += 1;
+            return;
+        }
+        if let Some(c) = opts.clamp {
+            let m = ps.radiance.max_element();
+            if m > c {
+                let k = c / m;
+                ps.radiance *= k;
+                ps.direct *= k;
+            }
+        }
+        pixel.add(&ps, alpha_miss);
+    };
+    if n == 8 {
+        let mut samplers: [Sampler; 8] =
+            std::array::from_fn(|k| Sampler::new(index, s + k as u32, seed));
+        let rays: [(Vec3, Vec3); 8] =
+            std::array::from_fn(|k| camera.ray(x, y, samplers[k].next_2d()));
+        let first = integ.geo.accel.closest_hit8(&rays, f32::INFINITY);
+        for (k, sampler) in samplers.iter_mut().enumerate() {
+            let (o, d) = rays[k];
+            add(integ.trace_from(o, d, first[k], sampler));
+        }
+    } else {
+        for k in 0..n {
+            let mut sampler = Sampler::new(index, s + k, seed);
+            let (o, d) = camera.ray(x, y, sampler.next_2d());
+            add(integ.trace(o, d, &mut sampler));
         }
     }
-    pixel.add(&ps, alpha_miss);
-    (ps.rays, true)
+    (rays, dropped)
 }
 
 fn mark_converged(pixels: &[Pixel], converged: &mut [bool], threshold: f32) {
