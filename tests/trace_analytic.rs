@@ -45,7 +45,8 @@ fn run(scene: &Scene, spp: u32, max_depth: u32) -> TraceOutput {
 }
 
 /// The mean within 1 % of `expected`, and every pixel within noise: 5 standard errors of its
-/// mean (from the variance layer) plus `tol` relative for what the variance cannot see.
+/// mean (the variance layer over the sample count) plus `tol` relative for what the variance
+/// cannot see.
 fn assert_uniform(out: &TraceOutput, expected: f32, tol: f32) {
     let m = mean_rgb(&out.rendered.color);
     assert!(
@@ -58,8 +59,14 @@ fn assert_uniform(out: &TraceOutput, expected: f32, tol: f32) {
         .iter()
         .find(|l| l.name == "variance")
         .expect("variance");
+    let samples = &out
+        .rendered
+        .layers
+        .iter()
+        .find(|l| l.name == "samples")
+        .expect("samples");
     for (i, p) in out.rendered.color.pixels.iter().enumerate() {
-        let sigma = var.data[3 * i].sqrt();
+        let sigma = (var.data[3 * i] / samples.data[i]).sqrt();
         let err = (p.x - expected).abs();
         assert!(
             err <= 5.0 * sigma + tol * expected,

@@ -67,6 +67,12 @@ fn z_test_pass_fraction(out: &TraceOutput) -> f64 {
         .iter()
         .find(|l| l.name == "variance")
         .expect("variance layer");
+    let samples = out
+        .rendered
+        .layers
+        .iter()
+        .find(|l| l.name == "samples")
+        .expect("samples layer");
     let n = img.pixels.len();
     // Šidák correction of α = 0.01 over every pixel and channel tested.
     let alpha = 1.0 - (1.0 - 0.01f64).powf(1.0 / (3 * n) as f64);
@@ -74,7 +80,8 @@ fn z_test_pass_fraction(out: &TraceOutput) -> f64 {
     for i in 0..n {
         let ok = (0..3).all(|c| {
             let d = (img.pixels[i][c] - reference.pixels[i][c]) as f64;
-            let v = var.data[3 * i + c] as f64 + REFERENCE_SIGMA * REFERENCE_SIGMA;
+            let v =
+                (var.data[3 * i + c] / samples.data[i]) as f64 + REFERENCE_SIGMA * REFERENCE_SIGMA;
             p_value(d / v.sqrt()) > alpha
         });
         pass += ok as usize;

@@ -1,16 +1,12 @@
 //! Headless image tests of whole scenes (`illum check`, and the gallery tests): render a scene
 //! locally or globally and compare the render with a reference through [`crate::testing`].
-//!
-//! The path tracer's `variance` layer holds the variance *of each pixel's mean*; the statistical
-//! test reads the variance *of one sample* (see [`crate::testing::VARIANCE_LAYER`]), so
-//! [`render`] converts it (× the pixel's sample count) before testing or blessing.
 
 use std::path::Path;
 
-use crate::image::{Layer, Rendered};
+use crate::image::Rendered;
 use crate::raster::{self, RasterError, RasterOptions};
 use crate::scene::Scene;
-use crate::testing::{self, Check, ImageTestError, Outcome, SAMPLES_LAYER, VARIANCE_LAYER};
+use crate::testing::{self, Check, ImageTestError, Outcome};
 use crate::trace::{self, TraceError, TraceOptions};
 
 /// Which renderer a check exercises.
@@ -34,7 +30,8 @@ pub enum CheckError {
     StatisticalNeedsGlobal,
 }
 
-/// Renders `scene` for a check. Global renders carry per-sample variance (see the module doc).
+/// Renders `scene` for a check. Global renders carry the `variance` (of one sample) and
+/// `samples` layers that the statistical test reads.
 pub fn render(
     scene: &Scene,
     mode: Mode,
@@ -43,34 +40,8 @@ pub fn render(
 ) -> Result<Rendered, CheckError> {
     Ok(match mode {
         Mode::Local => raster::render(scene, raster_options)?,
-        Mode::Global => per_sample_variance(trace::render(scene, trace_options)?.rendered),
+        Mode::Global => trace::render(scene, trace_options)?.rendered,
     })
-}
-
-/// Replaces a `variance` layer of pixel means by the variance of one sample (× `samples`).
-/// Renders without both layers are returned unchanged.
-pub fn per_sample_variance(mut rendered: Rendered) -> Rendered {
-    let Some(samples) = rendered
-        .layers
-        .iter()
-        .find(|l| l.name == SAMPLES_LAYER && l.channels.len() == 1)
-        .map(|l| l.data.clone())
-    else {
-        return rendered;
-    };
-    if let Some(variance) = rendered
-        .layers
-        .iter_mut()
-        .find(|l: &&mut Layer| l.name == VARIANCE_LAYER && l.channels.len() == 3)
-        && variance.data.len() == 3 * samples.len()
-    {
-        for (v, n) in variance.data.chunks_exact_mut(3).zip(&samples) {
-            for x in v {
-                *x *= n;
-            }
-        }
-    }
-    rendered
 }
 
 /// Compares `rendered` with `reference`. When the check blesses (update), the new reference is
@@ -118,28 +89,6 @@ pub fn check_scene(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::image::Image;
-    use glam::Vec4;
-
-    #[test]
-    fn variance_of_the_mean_becomes_per_sample() {
-        let rendered = Rendered {
-            color: Image::new(2, 1, Vec4::ONE),
-            layers: testing::statistics_layers(
-                &[glam::Vec3::splat(0.5), glam::Vec3::new(1.0, 2.0, 3.0)],
-                &[4.0, 10.0],
-            )
-            .to_vec(),
-        };
-        let out = per_sample_variance(rendered);
-        let v = &out
-            .layers
-            .iter()
-            .find(|l| l.name == VARIANCE_LAYER)
-            .unwrap()
-            .data;
-        assert_eq!(v, &[2.0, 2.0, 2.0, 10.0, 20.0, 30.0]);
-    }
 
     #[test]
     fn statistical_check_of_a_local_render_is_refused() {

@@ -45,15 +45,16 @@ impl Pixel {
         self.sum.map(|s| s / n)
     }
 
-    /// Variance of the pixel mean, per channel (sample variance / count).
-    pub fn variance_of_mean(&self) -> [f64; 3] {
+    /// Unbiased variance of one sample, per channel (0 below two samples). The variance of the
+    /// pixel's mean is this over the sample count.
+    pub fn sample_variance(&self) -> [f64; 3] {
         let n = self.count as f64;
         if self.count < 2 {
             return [0.0; 3];
         }
         std::array::from_fn(|c| {
             let m = self.sum[c] / n;
-            ((self.sum_sq[c] / n - m * m).max(0.0) * n / (n - 1.0)) / n
+            (self.sum_sq[c] / n - m * m).max(0.0) * n / (n - 1.0)
         })
     }
 
@@ -114,7 +115,7 @@ impl Film {
     }
 
     /// The colour image and the AOV layers: direct, indirect, albedo, normal, depth, variance
-    /// (of each pixel mean) and sample count.
+    /// (of one sample, as [`crate::testing::VARIANCE_LAYER`] wants it) and sample count.
     pub fn to_rendered(&self) -> Rendered {
         let n = self.pixels.len();
         let mut color = Image::new(self.width, self.height, Vec4::ZERO);
@@ -151,7 +152,7 @@ impl Film {
                 .extend_from_slice(&p.normal.normalize_or_zero().to_array());
             variance
                 .data
-                .extend(p.variance_of_mean().iter().map(|&v| v as f32));
+                .extend(p.sample_variance().iter().map(|&v| v as f32));
             depth.data.push(p.depth * k);
             count.data.push(p.count as f32);
         }
@@ -159,5 +160,39 @@ impl Film {
             color,
             layers: vec![direct, indirect, albedo, normal, depth, variance, count],
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The `variance` layer holds the unbiased variance of one sample (what
+    /// `crate::testing::VARIANCE_LAYER` means), not the variance of the pixel's mean.
+    #[test]
+    fn variance_layer_is_per_sample() {
+        let mut film = Film::new(1, 1);
+        for r in [1.0f32, 2.0, 4.0, 5.0] {
+            let s = PathSample {
+                radiance: Vec3::new(r, 2.0 * r, 0.0),
+                hit: true,
+                ..PathSample::default()
+            };
+            film.pixels[0].add(&s, 0.0);
+        }
+        let out = film.to_rendered();
+        let layer = |name: &str| &out.layers.iter().find(|l| l.name == name).unwrap().data;
+        // Samples 1, 2, 4, 5: mean 3, unbiased variance 10 / 3.
+        let v = layer(crate::testing::VARIANCE_LAYER);
+        assert!((v[0] - 10.0 / 3.0).abs() < 1e-5, "{v:?}");
+        assert!((v[1] - 40.0 / 3.0).abs() < 1e-4, "{v:?}");
+        assert_eq!(v[2], 0.0);
+        assert_eq!(layer(crate::testing::SAMPLES_LAYER), &vec![4.0]);
+        assert!(
+            (film.pixels[0].lum_variance_of_mean()
+                - 10.0 / 3.0 / 4.0 * (0.2126f64 + 2.0 * 0.7152).powi(2))
+            .abs()
+                < 1e-4
+        );
     }
 }
