@@ -41,17 +41,34 @@ fn around(axis: Vec3, cos_t: f32, u: f32) -> Vec3 {
 pub fn cosine_hemisphere(n: Vec3, u: [f32; 2]) -> Vec3 {
     let a = 2.0 * u[0] - 1.0;
     let b = 2.0 * u[1] - 1.0;
-    let (r, phi) = if a == 0.0 && b == 0.0 {
+    // Shirley–Chiu's concentric map. Its angle is `π/4·t` with |t| ≤ 1, or `π/2` minus that,
+    // so a sine and cosine on [−π/4, π/4] suffice.
+    let (x, y) = if a == 0.0 && b == 0.0 {
         (0.0, 0.0)
     } else if a.abs() > b.abs() {
-        (a, PI / 4.0 * (b / a))
+        let (s, c) = sin_cos_quarter(PI / 4.0 * (b / a));
+        (a * c, a * s)
     } else {
-        (b, PI / 2.0 - PI / 4.0 * (a / b))
+        let (s, c) = sin_cos_quarter(PI / 4.0 * (a / b));
+        (b * s, b * c)
     };
-    let (x, y) = (r * phi.cos(), r * phi.sin());
     let z = (1.0 - x * x - y * y).max(0.0).sqrt();
     let (t, bt) = basis(n);
     (t * x + bt * y + n * z).normalize()
+}
+
+/// `(sin θ, cos θ)` for |θ| ≤ π/4 from their Taylor series to θ⁹ and θ¹⁰, whose remainders
+/// there (below 2·10⁻⁹ and 10⁻¹⁰) are under half an ulp of `f32`: as accurate as `sin_cos`,
+/// several times cheaper.
+#[inline]
+fn sin_cos_quarter(t: f32) -> (f32, f32) {
+    let t2 = t * t;
+    let s =
+        t * (1.0 + t2 * (-1.0 / 6.0 + t2 * (1.0 / 120.0 + t2 * (-1.0 / 5040.0 + t2 / 362_880.0))));
+    let c = 1.0
+        + t2 * (-0.5
+            + t2 * (1.0 / 24.0 + t2 * (-1.0 / 720.0 + t2 * (1.0 / 40_320.0 - t2 / 3_628_800.0))));
+    (s, c)
 }
 
 fn reflect(w: Vec3, n: Vec3) -> Vec3 {
@@ -249,6 +266,20 @@ mod tests {
             uni += ((fd + fs).x * z * 2.0 * PI) as f64;
         }
         ((is / count as f64) as f32, (uni / count as f64) as f32)
+    }
+
+    #[test]
+    fn quarter_sin_cos_matches_f64_to_an_ulp() {
+        for i in -1000..=1000 {
+            let t = i as f32 / 1000.0 * PI / 4.0;
+            let (s, c) = sin_cos_quarter(t);
+            let (s64, c64) = (t as f64).sin_cos();
+            assert!(
+                (s as f64 - s64).abs() <= 1.2e-7 * s64.abs().max(1e-3),
+                "sin {t}: {s} vs {s64}"
+            );
+            assert!((c as f64 - c64).abs() <= 1.2e-7, "cos {t}: {c} vs {c64}");
+        }
     }
 
     #[test]

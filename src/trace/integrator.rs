@@ -164,7 +164,9 @@ impl<'a> Integrator<'a> {
             let wo = -d;
             let n = s.ns;
             let mut direct = Vec3::ZERO;
-            let origin_to = |w: Vec3| offset_ray_origin(s.p, s.err, s.ng, w);
+            // Every ray leaving this vertex passes `usable`, so it leaves on the side of `ng`:
+            // one offset origin serves them all.
+            let outside = offset_ray_origin(s.p, s.err, s.ng, s.ng);
             let usable = |w: Vec3| w.dot(s.ng) > 0.0 && w.dot(n) > 0.0;
 
             if depth == 1 && self.keep_ambient {
@@ -187,7 +189,7 @@ impl<'a> Integrator<'a> {
                 if c == Vec3::ZERO {
                     continue;
                 }
-                let po = origin_to(inc.wi);
+                let po = outside;
                 let t_max = if inc.dist.is_finite() {
                     (inc.dist - (po - s.p).length()) * (1.0 - SHADOW_EPSILON)
                 } else {
@@ -205,7 +207,7 @@ impl<'a> Integrator<'a> {
                 let (fd, fs) = bsdf.eval(n, wo, ls.wi);
                 let f = fd + fs;
                 if f != Vec3::ZERO {
-                    let po = origin_to(ls.wi);
+                    let po = outside;
                     let v = ls.point - po;
                     let dist = v.length();
                     let w = power_heuristic(ls.pdf, bsdf.pdf(n, wo, ls.wi));
@@ -242,7 +244,7 @@ impl<'a> Integrator<'a> {
                 beta /= q;
             }
             prev_pdf = Some(bs.pdf);
-            o = origin_to(bs.wi);
+            o = outside;
             d = bs.wi;
             depth += 1;
         }

@@ -41,12 +41,14 @@ impl RayFrame {
         let kx = (kz + 1) % 3;
         let ky = (kx + 1) % 3;
         let d = [dir[kx], dir[ky], dir[kz]];
+        // One division: any shear constants work, as long as every triangle sees the same.
+        let sz = 1.0 / d[2];
         Self {
             origin,
             kz,
-            sx: -d[0] / d[2],
-            sy: -d[1] / d[2],
-            sz: 1.0 / d[2],
+            sx: -d[0] * sz,
+            sy: -d[1] * sz,
+            sz,
         }
     }
 }
