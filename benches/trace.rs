@@ -11,20 +11,19 @@
 //!
 //! `cargo bench --bench trace`
 //!
-//! Observed here (2 shared cores under load average ≈ 3.5–4, so wall times swing widely; see
-//! `docs/performance.md` for a quieter run and for the instruction-count and CPU-time
-//! comparisons behind each change, and `benches/trace_workload.rs` for the repeatable workload):
+//! Observed here (2 cores, load average ≈ 1.4, fastest of 5; `docs/performance.md` has the
+//! before/after of each change; `benches/trace_workload.rs` is the repeatable workload):
 //!
 //! | set | 1 thread | 2 threads | target: ½ Embree, 2 threads |
 //! | --- | --- | --- | --- |
-//! | sphere coherent closest hit | 3.6 M rays/s | 3.6 M | 19.5 M |
-//! | sphere incoherent closest hit | 0.91 M | 1.10 M | 2.55 M |
-//! | cbox coherent closest hit | 10.1 M | 13.8 M | 110 M |
-//! | cbox incoherent closest hit | 6.8 M | 8.7 M | 18.5 M |
-//! | sphere occlusion coherent / incoherent | 4.1 M / 1.02 M | 4.6 M / 1.31 M | |
-//! | cbox occlusion coherent / incoherent | 10.9 M / 8.8 M | 17.4 M / 12.4 M | |
-//! | build, 1M triangles (57 MiB) | 0.71 s | 0.70 s (0.48 s at lower load) | < 0.5 s |
-//! | cbox_256_64spp (RMSE 0.0067) | | 5.8 s (2.96 s at lower load), 5.8 CPU-s | < 0.94 s |
+//! | sphere coherent closest hit (packets) | 6.7 M rays/s (10.7 M) | 13.1 M (22.0 M) | 19.5 M |
+//! | sphere incoherent closest hit | 1.16 M | 2.3–2.8 M | 2.55 M |
+//! | cbox coherent closest hit (packets) | 12.2 M (31.5 M) | 23.3 M (61.8 M) | 110 M |
+//! | cbox incoherent closest hit | 9.7 M | 19.1 M | 18.5 M |
+//! | sphere occlusion coherent / incoherent | 7.0 M / 1.34 M | 13.7 M / 3.0 M | |
+//! | cbox occlusion coherent / incoherent | 14.2 M / 12.4 M | 25.9 M / 24.4 M | |
+//! | build, 1M triangles (71 MiB) | 0.49 s | 0.35 s | < 0.5 s |
+//! | cbox_256_64spp (RMSE 0.0067) | | 2.4 s, 4.8 CPU-s | < 0.94 s |
 
 #[path = "../tests/trace_support/mod.rs"]
 mod common;

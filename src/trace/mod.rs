@@ -1,6 +1,7 @@
-//! Global illumination: a CPU path tracer over an obvhs CWBVH (the only module that imports
-//! obvhs). It reads the same [`Scene`] as the raster path, with the physical reading of OpenGL's
-//! lights and materials written down in `docs/conventions.md`.
+//! Global illumination: a CPU path tracer over a BVH that obvhs builds and `wide` lays out as
+//! 8-wide SIMD nodes (the only module that imports obvhs). It reads the same [`Scene`] as the
+//! raster path, with the physical reading of OpenGL's lights and materials written down in
+//! `docs/conventions.md`.
 //!
 //! ```no_run
 //! # fn main() -> Result<(), illum::trace::TraceError> {
