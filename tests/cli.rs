@@ -61,6 +61,8 @@ fn a_missing_scene_names_the_file() {
         "{}",
         stderr(&o)
     );
+    // The operating system's reason, once (not repeated by the cause chain).
+    assert_eq!(stderr(&o).matches("os error").count(), 1, "{}", stderr(&o));
     assert!(!dir.path().join("out").exists(), "nothing may be written");
 }
 
