@@ -151,3 +151,26 @@ fn cli_writes_csv_and_charts() {
         .unwrap();
     assert_eq!(bad.status.code(), Some(1), "max-spp 0 is refused");
 }
+
+/// The energy-scaling warning comes once per material per process, however many renders
+/// `bench` makes (reference plus one per spp).
+#[test]
+fn energy_warning_is_not_repeated_per_render() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("b");
+    let o = Command::new(env!("CARGO_BIN_EXE_illum"))
+        .args(["bench", "scenes/default.toml", "-o", out.to_str().unwrap()])
+        .args(["--width", "8", "--height", "8", "--max-spp", "4"])
+        .args(["--reference-spp", "8", "--no-local"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let warnings: Vec<&str> = err.lines().filter(|l| l.contains("exceeds 1")).collect();
+    assert!(!warnings.is_empty(), "brass should be scaled: {err}");
+    let mut distinct = warnings.clone();
+    distinct.sort();
+    distinct.dedup();
+    assert_eq!(warnings.len(), distinct.len(), "{err}");
+}

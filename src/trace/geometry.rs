@@ -49,6 +49,17 @@ pub struct Surface {
     pub t: f32,
 }
 
+/// True the first time this process sees `message`.
+fn first_time(message: &str) -> bool {
+    static SEEN: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+    let mut seen = SEEN.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    if seen.iter().any(|m| m == message) {
+        return false;
+    }
+    seen.push(message.to_string());
+    true
+}
+
 pub struct Geometry {
     pub accel: Accel,
     pub tris: Vec<Triangle>,
@@ -66,11 +77,17 @@ impl Geometry {
             let face = |mat, side: &str| {
                 let (bsdf, scale) = Bsdf::from_material(mat, lm.specular_model);
                 if let Some(s) = scale {
-                    log::warn!(
+                    let message = format!(
                         "object '{}' {side} material: K_d + K_s exceeds 1; the path tracer scales \
                          it by {s:.4} to conserve energy",
                         obj.name
                     );
+                    // Once per process: `illum bench` and `compare` render one scene many times.
+                    if first_time(&message) {
+                        log::warn!("{message}");
+                    } else {
+                        log::debug!("{message}");
+                    }
                 }
                 bsdf
             };
