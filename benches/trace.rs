@@ -27,6 +27,10 @@
 
 #[path = "../tests/trace_support/mod.rs"]
 mod common;
+#[path = "support/ray_sets.rs"]
+mod ray_sets;
+
+use ray_sets::{coherent, incoherent, triangles};
 
 use std::sync::OnceLock;
 
@@ -58,13 +62,6 @@ fn cbox_tris() -> &'static Vec<[Vec3; 3]> {
     T.get_or_init(|| triangles(&common::cbox_scene(256).objects))
 }
 
-fn triangles(objects: &[illum::scene::Object]) -> Vec<[Vec3; 3]> {
-    objects
-        .iter()
-        .flat_map(|o| (0..o.mesh.triangle_count()).map(|t| o.mesh.triangle(t)))
-        .collect()
-}
-
 fn accel(which: &str) -> &'static Accel {
     static S: OnceLock<Accel> = OnceLock::new();
     static C: OnceLock<Accel> = OnceLock::new();
@@ -74,54 +71,18 @@ fn accel(which: &str) -> &'static Accel {
     }
 }
 
-fn hash(mut x: u32) -> u32 {
-    x ^= x >> 16;
-    x = x.wrapping_mul(0x21f0_aaad);
-    x ^= x >> 15;
-    x = x.wrapping_mul(0x735a_2d97);
-    x ^ (x >> 15)
-}
-
-fn unit(i: u32, k: u32) -> f32 {
-    (hash(i.wrapping_mul(4).wrapping_add(k) ^ 0x9e37_79b9) >> 8) as f32 / (1u32 << 24) as f32
-}
-
-fn coherent(eye: Vec3, target: Vec3) -> Vec<(Vec3, Vec3)> {
-    let fwd = (target - eye).normalize();
-    let right = fwd.cross(Vec3::Y).normalize();
-    let up = right.cross(fwd);
-    let half = (39.3077f32.to_radians() / 2.0).tan();
-    (0..RAYS)
-        .map(|i| {
-            let (x, y) = ((i % 1000) as f32, (i / 1000) as f32);
-            let sx = (2.0 * (x + 0.5) / 1000.0 - 1.0) * half;
-            let sy = (1.0 - 2.0 * (y + 0.5) / 1000.0) * half;
-            (eye, (fwd + sx * right + sy * up).normalize())
-        })
-        .collect()
-}
-
-fn incoherent(lo: Vec3, hi: Vec3) -> Vec<(Vec3, Vec3)> {
-    (0..RAYS as u32)
-        .map(|i| {
-            let o = lo + (hi - lo) * Vec3::new(unit(i, 0), unit(i, 1), unit(i, 2));
-            let z = 1.0 - 2.0 * unit(i, 3);
-            let r = (1.0 - z * z).max(0.0).sqrt();
-            let phi = 2.0 * std::f32::consts::PI * unit(i ^ 0x5555, 3);
-            (o, Vec3::new(r * phi.cos(), r * phi.sin(), z))
-        })
-        .collect()
-}
-
 fn rays(set: &str) -> &'static Vec<(Vec3, Vec3)> {
     static R: [OnceLock<Vec<(Vec3, Vec3)>>; 4] = [const { OnceLock::new() }; 4];
     match set {
-        "sphere-coherent" => R[0].get_or_init(|| coherent(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO)),
-        "sphere-incoherent" => R[1].get_or_init(|| incoherent(Vec3::splat(-1.0), Vec3::ONE)),
-        "cbox-coherent" => {
-            R[2].get_or_init(|| coherent(Vec3::new(0.0, 1.0, 3.9), Vec3::new(0.0, 1.0, 0.0)))
+        "sphere-coherent" => {
+            R[0].get_or_init(|| coherent(RAYS, Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO))
         }
-        _ => R[3].get_or_init(|| incoherent(Vec3::new(-1.0, 0.0, -1.0), Vec3::new(1.0, 2.0, 1.0))),
+        "sphere-incoherent" => R[1].get_or_init(|| incoherent(RAYS, Vec3::splat(-1.0), Vec3::ONE)),
+        "cbox-coherent" => {
+            R[2].get_or_init(|| coherent(RAYS, Vec3::new(0.0, 1.0, 3.9), Vec3::new(0.0, 1.0, 0.0)))
+        }
+        _ => R[3]
+            .get_or_init(|| incoherent(RAYS, Vec3::new(-1.0, 0.0, -1.0), Vec3::new(1.0, 2.0, 1.0))),
     }
 }
 
