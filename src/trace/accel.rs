@@ -58,6 +58,32 @@ pub struct Accel {
     pub build_time: Duration,
 }
 
+/// Asks the CPU to start loading a child's node or first block: in a large BVH most of a ray's
+/// time is spent waiting for memory, and the other children are visited after this one. (A BVH
+/// that fits in the caches gains nothing: [`WideBvh::prefetch`] is off for those.)
+#[inline(always)]
+fn prefetch(bvh: &WideBvh, child: u32) {
+    #[cfg(target_arch = "x86_64")]
+    if bvh.prefetch {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let p = if child & LEAF == 0 {
+            bvh.nodes.as_ptr().wrapping_add(child as usize).cast::<i8>()
+        } else {
+            bvh.blocks
+                .as_ptr()
+                .wrapping_add(leaf_blocks(child).0)
+                .cast::<i8>()
+        };
+        // SAFETY: a prefetch is a hint that never faults, whatever the address; the pointer
+        // is not dereferenced.
+        unsafe {
+            _mm_prefetch::<_MM_HINT_T0>(p);
+            _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(64));
+            _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(128));
+        }
+    }
+}
+
 /// The closest-hit and occlusion traversals, generated twice: once with the AVX node test
 /// inside an AVX function (so that every SIMD operation, the triangle blocks' too, is
 /// VEX-encoded and inlined), once with the portable one.
@@ -90,9 +116,11 @@ macro_rules! traversals {
                         // Several children: visit the nearest now, push the others far to near.
                         let mut entered = Entered::new();
                         entered.insert(Entry { child: node.child[first], t: enter[first] });
+                        prefetch(bvh, node.child[first]);
                         while mask != 0 {
                             let c = mask.trailing_zeros() as usize;
                             mask &= mask - 1;
+                            prefetch(bvh, node.child[c]);
                             entered.insert(Entry { child: node.child[c], t: enter[c] });
                         }
                         if let Some(nearest) = entered.visit_nearest(&mut stack) {
@@ -144,6 +172,7 @@ macro_rules! traversals {
                         while mask != 0 {
                             let c = mask.trailing_zeros() as usize;
                             mask &= mask - 1;
+                            prefetch(bvh, node.child[c]);
                             stack.push(Entry { child: node.child[c], t: 0.0 });
                         }
                         current = node.child[first];
@@ -452,6 +481,34 @@ mod tests {
             }
         }
         assert!(hits > rays / 3 && hits < rays, "{hits} of {rays}");
+    }
+
+    /// Prefetching (on for trees larger than the caches) is only a hint: the same answers.
+    #[test]
+    fn prefetching_changes_no_answer() {
+        let (mut accel, _) = Accel::build(&test_mesh());
+        let r = |k: u32| super::super::sampler::hash(k) as f32 / u32::MAX as f32 - 0.5;
+        let rays: Vec<(Vec3, Vec3)> = (0..2000u32)
+            .map(|i| {
+                let o = Vec3::new(r(i * 6), r(i * 6 + 1), r(i * 6 + 2)) * 3.0;
+                let d = Vec3::new(r(i * 6 + 3), r(i * 6 + 4), r(i * 6 + 5)).normalize();
+                (o, d)
+            })
+            .collect();
+        let answers = |a: &Accel| -> Vec<(Option<Hit>, bool)> {
+            rays.iter()
+                .map(|(o, d)| {
+                    (
+                        a.closest_hit(*o, *d, f32::INFINITY),
+                        a.occluded(*o, *d, 2.0),
+                    )
+                })
+                .collect()
+        };
+        let before = answers(&accel);
+        accel.bvh.prefetch = !accel.bvh.prefetch;
+        assert_eq!(answers(&accel), before);
+        assert!(before.iter().filter(|(h, _)| h.is_some()).count() > 500);
     }
 
     #[test]

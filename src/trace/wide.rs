@@ -13,6 +13,9 @@ use obvhs::bvh2::Bvh2;
 
 use super::block::TriangleBlock;
 
+/// Trees above this size are traversed with prefetching (about a typical L2 cache).
+const PREFETCH_ABOVE_BYTES: usize = 1 << 20;
+
 /// Children per node.
 pub const WIDTH: usize = 8;
 
@@ -61,6 +64,8 @@ impl WideNode {
 pub struct WideBvh {
     pub nodes: Vec<WideNode>,
     pub blocks: Vec<TriangleBlock>,
+    /// Whether traversal should prefetch children: only for trees larger than the L2 cache.
+    pub prefetch: bool,
 }
 
 impl WideBvh {
@@ -97,7 +102,17 @@ impl WideBvh {
             order,
             ..
         } = out;
-        (Self { nodes, blocks }, order)
+        let bytes =
+            std::mem::size_of_val(nodes.as_slice()) + std::mem::size_of_val(blocks.as_slice());
+        let prefetch = bytes > PREFETCH_ABOVE_BYTES;
+        (
+            Self {
+                nodes,
+                blocks,
+                prefetch,
+            },
+            order,
+        )
     }
 
     pub fn memory_bytes(&self) -> usize {
