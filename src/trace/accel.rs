@@ -14,6 +14,7 @@ use obvhs::{BvhBuildParams, aabb::Aabb, bvh2::builder::build_bvh2};
 
 use rayon::prelude::*;
 
+use super::duplicates::group_identical;
 use super::node::NodeRay;
 use super::stack::{Entered, Entry, Stack};
 use super::triangle::RayFrame;
@@ -229,8 +230,10 @@ impl Accel {
             (WideBvh::default(), Vec::new())
         } else {
             let boxes: Vec<Aabb> = scaled.par_iter().map(padded_bounds).collect();
-            let bvh2 = build_bvh2(&boxes, build_params(scaled.len()), &mut Duration::default());
-            WideBvh::from_bvh2(&bvh2, &scaled)
+            let groups = group_identical(&boxes);
+            let unique = groups.as_ref().map_or(&boxes, |g| &g.boxes);
+            let bvh2 = build_bvh2(unique, build_params(unique.len()), &mut Duration::default());
+            WideBvh::from_bvh2(&bvh2, &scaled, groups.as_ref())
         };
         #[cfg(target_arch = "x86_64")]
         let avx = std::arch::is_x86_feature_detected!("avx");
@@ -509,6 +512,83 @@ mod tests {
         accel.bvh.prefetch = !accel.bvh.prefetch;
         assert_eq!(answers(&accel), before);
         assert!(before.iter().filter(|(h, _)| h.is_some()).count() > 500);
+    }
+
+    /// Thousands of copies of one triangle (collapsed geometry, instances left at the origin)
+    /// once made obvhs's PLOC quadratic (32k copies: 25 s); they are grouped before the build.
+    /// The bound is a guard against that, not a speed target.
+    #[test]
+    fn many_identical_triangles_build_quickly_and_hit() {
+        let t = [Vec3::ZERO, Vec3::X, Vec3::Y];
+        let (accel, order) = Accel::build(&vec![t; 40_000]);
+        assert!(
+            accel.build_time.as_secs_f64() < 5.0,
+            "{:?}",
+            accel.build_time
+        );
+        let mut sorted = order.clone();
+        sorted.sort_unstable();
+        assert_eq!(
+            sorted,
+            (0..40_000).collect::<Vec<u32>>(),
+            "every triangle, once"
+        );
+        let o = Vec3::new(0.2, 0.3, 1.0);
+        let h = accel.closest_hit(o, -Vec3::Z, f32::INFINITY).expect("hit");
+        assert!((h.t - 1.0).abs() < 1e-6);
+        assert!(accel.occluded(o, -Vec3::Z, 2.0));
+        assert!(accel.closest_hit(o, Vec3::Z, f32::INFINITY).is_none());
+    }
+
+    /// Copies of a mesh on top of each other next to distinct triangles: every ray finds the
+    /// distance a brute-force loop over all triangles finds.
+    #[test]
+    fn grouped_copies_trace_like_brute_force() {
+        let m = crate::scene::primitives::uv_sphere(6, 12, 1.0);
+        let mut tris: Vec<[Vec3; 3]> = Vec::new();
+        for _ in 0..30 {
+            tris.extend((0..m.triangle_count()).map(|t| m.triangle(t)));
+        }
+        tris.extend(
+            test_mesh()
+                .into_iter()
+                .map(|t| t.map(|p| p * 0.5 + Vec3::X)),
+        );
+        let (accel, _) = Accel::build(&tris);
+        let r = |k: u32| super::super::sampler::hash(k ^ 0x0bad_cafe) as f32 / u32::MAX as f32;
+        let mut hits = 0;
+        for i in 0..1500u32 {
+            let o = Vec3::new(r(i * 6), r(i * 6 + 1), r(i * 6 + 2)) * 6.0 - 3.0;
+            let aim = Vec3::new(
+                r(i * 6 + 3) * 2.5 - 1.0,
+                r(i * 6 + 4) * 2.0 - 1.0,
+                r(i * 6 + 5) * 2.0 - 1.0,
+            );
+            let d = (aim - o).normalize();
+            let frame = RayFrame::new(Vec3A::from(o), Vec3A::from(d));
+            let brute = tris
+                .iter()
+                .filter_map(|t| {
+                    super::super::triangle::intersect(&frame, &t.map(Vec3A::from), f32::INFINITY)
+                })
+                .map(|h| h.t)
+                .fold(f32::INFINITY, f32::min);
+            match accel.closest_hit(o, d, f32::INFINITY) {
+                Some(h) => {
+                    hits += 1;
+                    assert!(
+                        (h.t - brute).abs() <= 1e-5 * brute,
+                        "ray {i}: {} vs {brute}",
+                        h.t
+                    );
+                }
+                None => assert!(
+                    brute.is_infinite(),
+                    "ray {i} missed what brute force hit at {brute}"
+                ),
+            }
+        }
+        assert!(hits > 300, "{hits}");
     }
 
     #[test]

@@ -17,6 +17,7 @@ mod accel;
 mod block;
 mod bsdf;
 mod camera;
+mod duplicates;
 mod film;
 mod geometry;
 mod integrator;

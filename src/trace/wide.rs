@@ -12,6 +12,7 @@ use glam::Vec3A;
 use obvhs::bvh2::Bvh2;
 
 use super::block::TriangleBlock;
+use super::duplicates::Groups;
 
 /// Trees above this size are traversed with prefetching (about a typical L2 cache).
 const PREFETCH_ABOVE_BYTES: usize = 1 << 20;
@@ -69,12 +70,18 @@ pub struct WideBvh {
 }
 
 impl WideBvh {
-    /// Collapses `bvh2` (over `triangles`, already in the caller's frame). Returns the tree and
-    /// the triangle order its blocks use: block triangle `i` is input triangle `order[i]`.
-    pub fn from_bvh2(bvh2: &Bvh2, triangles: &[[Vec3A; 3]]) -> (Self, Vec<u32>) {
+    /// Collapses `bvh2` (over `triangles`, already in the caller's frame, or over the boxes of
+    /// `groups` of them). Returns the tree and the triangle order its blocks use: block
+    /// triangle `i` is input triangle `order[i]`.
+    pub fn from_bvh2(
+        bvh2: &Bvh2,
+        triangles: &[[Vec3A; 3]],
+        groups: Option<&Groups>,
+    ) -> (Self, Vec<u32>) {
         let mut out = Collapse {
             bvh2,
             triangles,
+            groups,
             nodes: Vec::with_capacity(bvh2.nodes.len() / 4 + 1),
             blocks: Vec::with_capacity(triangles.len() / 3 + 1),
             order: Vec::with_capacity(triangles.len()),
@@ -131,6 +138,7 @@ fn set_child(node: &mut WideNode, slot: usize, lo: Vec3A, hi: Vec3A, child: u32)
 struct Collapse<'a> {
     bvh2: &'a Bvh2,
     triangles: &'a [[Vec3A; 3]],
+    groups: Option<&'a Groups>,
     nodes: Vec<WideNode>,
     blocks: Vec<TriangleBlock>,
     order: Vec<u32>,
@@ -174,18 +182,45 @@ impl Collapse<'_> {
         }
     }
 
-    /// Lays out the triangles of bvh2 leaf `id` in blocks and returns the leaf reference.
+    /// Lays out the triangles of bvh2 leaf `id` in blocks and returns the child reference.
     fn leaf(&mut self, id: usize) -> u32 {
         let node = &self.bvh2.nodes[id];
+        let aabb = *node.aabb();
         let first = node.first_index as usize;
         let prims = &self.bvh2.primitive_indices[first..first + node.prim_count as usize];
+        let tris: Vec<u32> = match self.groups {
+            None => prims.to_vec(),
+            Some(g) => prims.iter().flat_map(|&p| g.members(p)).copied().collect(),
+        };
+        self.blocks_or_subtree(&tris, aabb)
+    }
+
+    /// A leaf of `tris` (all inside `aabb`), or, for more than a leaf holds (only a group of
+    /// identical boxes gets there), an 8-wide subtree of such leaves with that same box.
+    fn blocks_or_subtree(&mut self, tris: &[u32], aabb: obvhs::aabb::Aabb) -> u32 {
+        if tris.len() <= 4 * MAX_LEAF_BLOCKS {
+            return self.blocks(tris);
+        }
+        let index = self.nodes.len();
+        self.nodes.push(WideNode::EMPTY);
+        let per_child = tris.len().div_ceil(WIDTH);
+        for (slot, chunk) in tris.chunks(per_child).enumerate() {
+            let child = self.blocks_or_subtree(chunk, aabb);
+            set_child(&mut self.nodes[index], slot, aabb.min, aabb.max, child);
+        }
+        index as u32
+    }
+
+    /// Lays out `tris` (at most `4 · MAX_LEAF_BLOCKS`) in blocks; returns the leaf reference.
+    fn blocks(&mut self, tris: &[u32]) -> u32 {
         let first_block = self.blocks.len();
-        for chunk in prims.chunks(4) {
+        for chunk in tris.chunks(4) {
             let base = self.order.len() as u32;
             let ids: Vec<u32> = (0..chunk.len() as u32).map(|i| base + i).collect();
-            let tris: Vec<[Vec3A; 3]> = chunk.iter().map(|&p| self.triangles[p as usize]).collect();
+            let lanes: Vec<[Vec3A; 3]> =
+                chunk.iter().map(|&p| self.triangles[p as usize]).collect();
             self.order.extend_from_slice(chunk);
-            self.blocks.push(TriangleBlock::new(&tris, &ids));
+            self.blocks.push(TriangleBlock::new(&lanes, &ids));
         }
         let count = self.blocks.len() - first_block;
         debug_assert!((1..=MAX_LEAF_BLOCKS).contains(&count));

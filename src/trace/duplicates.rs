@@ -1,0 +1,117 @@
+//! Triangles whose (padded) bounding boxes are bitwise identical, grouped before the BVH build.
+//!
+//! obvhs's PLOC pairs each node with its cheapest neighbour and merges mutual pairs; among
+//! identical boxes every candidate costs the same, ties go to the farthest, and only about one
+//! pair per run of copies agrees per pass. Thousands of copies of one triangle (collapsed
+//! geometry, instances all left at the origin) made the build quadratic: 32k copies took 25 s.
+//! Building over one box per group and expanding the groups afterwards keeps it linear.
+
+use obvhs::aabb::Aabb;
+use rayon::prelude::*;
+
+/// Groups of triangles with identical boxes, in CSR form: group `g` holds
+/// `members[start[g]..start[g + 1]]`, and its box is `boxes[g]`.
+pub struct Groups {
+    pub boxes: Vec<Aabb>,
+    start: Vec<u32>,
+    members: Vec<u32>,
+}
+
+impl Groups {
+    /// The triangles of group `g`.
+    pub fn members(&self, g: u32) -> &[u32] {
+        &self.members[self.start[g as usize] as usize..self.start[g as usize + 1] as usize]
+    }
+}
+
+fn bits(b: &Aabb) -> [u32; 6] {
+    [
+        b.min.x.to_bits(),
+        b.min.y.to_bits(),
+        b.min.z.to_bits(),
+        b.max.x.to_bits(),
+        b.max.y.to_bits(),
+        b.max.z.to_bits(),
+    ]
+}
+
+fn hash(b: &Aabb) -> u64 {
+    bits(b).iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &w| {
+        (h ^ w as u64)
+            .wrapping_mul(0x0000_0100_0000_01b3)
+            .rotate_left(29)
+    })
+}
+
+/// `None` when every box is distinct (nearly always, and then nothing is copied); otherwise
+/// the groups, in the order of their first member.
+pub fn group_identical(boxes: &[Aabb]) -> Option<Groups> {
+    let mut keys: Vec<(u64, u32)> = boxes
+        .par_iter()
+        .enumerate()
+        .map(|(i, b)| (hash(b), i as u32))
+        .collect();
+    keys.par_sort_unstable();
+    let same = |a: &(u64, u32), b: &(u64, u32)| {
+        a.0 == b.0 && bits(&boxes[a.1 as usize]) == bits(&boxes[b.1 as usize])
+    };
+    if !keys.windows(2).any(|w| same(&w[0], &w[1])) {
+        return None;
+    }
+    // Runs of equal keys are groups (different boxes with one hash split into several runs
+    // only when interleaved, which would just leave two groups with the same box).
+    let mut group_of = vec![0u32; boxes.len()];
+    let mut firsts: Vec<u32> = Vec::new();
+    let mut i = 0;
+    while i < keys.len() {
+        let mut j = i + 1;
+        while j < keys.len() && same(&keys[i], &keys[j]) {
+            j += 1;
+        }
+        let g = firsts.len() as u32;
+        firsts.push(keys[i].1);
+        for k in &keys[i..j] {
+            group_of[k.1 as usize] = g;
+        }
+        i = j;
+    }
+    let mut count = vec![0u32; firsts.len() + 1];
+    for &g in &group_of {
+        count[g as usize + 1] += 1;
+    }
+    for g in 1..count.len() {
+        count[g] += count[g - 1];
+    }
+    let start = count.clone();
+    let mut fill = count;
+    let mut members = vec![0u32; boxes.len()];
+    for (t, &g) in group_of.iter().enumerate() {
+        members[fill[g as usize] as usize] = t as u32;
+        fill[g as usize] += 1;
+    }
+    Some(Groups {
+        boxes: firsts.iter().map(|&t| boxes[t as usize]).collect(),
+        start,
+        members,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3A;
+
+    fn b(x: f32) -> Aabb {
+        Aabb::new(Vec3A::splat(x), Vec3A::splat(x + 1.0))
+    }
+
+    #[test]
+    fn distinct_boxes_make_no_groups_and_copies_do() {
+        assert!(group_identical(&[b(0.0), b(1.0), b(2.0)]).is_none());
+        let g = group_identical(&[b(0.0), b(1.0), b(0.0), b(0.0), b(1.0)]).expect("groups");
+        assert_eq!(g.boxes.len(), 2);
+        let mut all: Vec<Vec<u32>> = (0..2).map(|i| g.members(i).to_vec()).collect();
+        all.sort();
+        assert_eq!(all, vec![vec![0, 2, 3], vec![1, 4]]);
+    }
+}
