@@ -22,7 +22,7 @@
 //! | cbox incoherent closest hit | 9.7 M | 19.1 M | 18.5 M |
 //! | sphere occlusion coherent / incoherent | 7.0 M / 1.34 M | 13.7 M / 3.0 M | |
 //! | cbox occlusion coherent / incoherent | 14.2 M / 12.4 M | 25.9 M / 24.4 M | |
-//! | build, 1M triangles (71 MiB) | 0.49 s | 0.35 s | < 0.5 s |
+//! | build, 1M triangles (71 MiB) | 0.54 s | 0.38 s | < 0.5 s |
 //! | cbox_256_64spp (RMSE 0.0067) | | 2.4 s, 4.8 CPU-s | < 0.94 s |
 
 #[path = "../tests/trace_support/mod.rs"]
