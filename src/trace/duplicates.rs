@@ -43,8 +43,13 @@ fn hash(b: &Aabb) -> u64 {
     })
 }
 
-/// `None` when every box is distinct (nearly always, and then nothing is copied); otherwise
-/// the groups, in the order of their first member.
+/// Copies of one box from which they are grouped. A few copies are harmless to PLOC (the two
+/// halves of every axis-aligned quad share a box) and building over them keeps the better
+/// tree: grouping the Cornell box's quad halves cost a fifth of its incoherent rays/s.
+const GROUP_FROM_COPIES: usize = 8;
+
+/// `None` when no box has `GROUP_FROM_COPIES` copies (nearly always, and then nothing is
+/// copied); otherwise the groups, copies of one box together, every other triangle alone.
 pub fn group_identical(boxes: &[Aabb]) -> Option<Groups> {
     let mut keys: Vec<(u64, u32)> = boxes
         .par_iter()
@@ -55,11 +60,15 @@ pub fn group_identical(boxes: &[Aabb]) -> Option<Groups> {
     let same = |a: &(u64, u32), b: &(u64, u32)| {
         a.0 == b.0 && bits(&boxes[a.1 as usize]) == bits(&boxes[b.1 as usize])
     };
-    if !keys.windows(2).any(|w| same(&w[0], &w[1])) {
+    if !keys
+        .windows(GROUP_FROM_COPIES)
+        .any(|w| same(&w[0], &w[GROUP_FROM_COPIES - 1]))
+    {
         return None;
     }
-    // Runs of equal keys are groups (different boxes with one hash split into several runs
-    // only when interleaved, which would just leave two groups with the same box).
+    // Runs of equal keys of at least `GROUP_FROM_COPIES` are groups, shorter runs stay single
+    // triangles (different boxes with one hash split into several runs only when interleaved,
+    // which would just leave two groups with the same box).
     let mut group_of = vec![0u32; boxes.len()];
     let mut firsts: Vec<u32> = Vec::new();
     let mut i = 0;
@@ -68,10 +77,18 @@ pub fn group_identical(boxes: &[Aabb]) -> Option<Groups> {
         while j < keys.len() && same(&keys[i], &keys[j]) {
             j += 1;
         }
-        let g = firsts.len() as u32;
-        firsts.push(keys[i].1);
-        for k in &keys[i..j] {
-            group_of[k.1 as usize] = g;
+        let run = &keys[i..j];
+        let parts: Vec<&[(u64, u32)]> = if run.len() >= GROUP_FROM_COPIES {
+            vec![run]
+        } else {
+            run.chunks(1).collect()
+        };
+        for part in parts {
+            let g = firsts.len() as u32;
+            firsts.push(part[0].1);
+            for k in part {
+                group_of[k.1 as usize] = g;
+            }
         }
         i = j;
     }
@@ -108,10 +125,16 @@ mod tests {
     #[test]
     fn distinct_boxes_make_no_groups_and_copies_do() {
         assert!(group_identical(&[b(0.0), b(1.0), b(2.0)]).is_none());
-        let g = group_identical(&[b(0.0), b(1.0), b(0.0), b(0.0), b(1.0)]).expect("groups");
-        assert_eq!(g.boxes.len(), 2);
-        let mut all: Vec<Vec<u32>> = (0..2).map(|i| g.members(i).to_vec()).collect();
+        // A pair of copies is left alone; eight copies of box 0 form one group.
+        assert!(group_identical(&[b(0.0), b(1.0), b(0.0), b(1.0)]).is_none());
+        let boxes: Vec<Aabb> = [1.0, 2.0, 1.0].into_iter().chain([0.0; 8]).map(b).collect();
+        let g = group_identical(&boxes).expect("groups");
+        assert_eq!(g.boxes.len(), 4);
+        let mut all: Vec<Vec<u32>> = (0..4).map(|i| g.members(i).to_vec()).collect();
         all.sort();
-        assert_eq!(all, vec![vec![0, 2, 3], vec![1, 4]]);
+        assert_eq!(
+            all,
+            vec![vec![0], vec![1], vec![2], vec![3, 4, 5, 6, 7, 8, 9, 10]]
+        );
     }
 }
