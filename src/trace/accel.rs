@@ -16,9 +16,9 @@ use rayon::prelude::*;
 
 use super::duplicates::group_identical;
 use super::node::NodeRay;
-use super::stack::{Entered, Entry, Stack};
+use super::traverse;
 use super::triangle::RayFrame;
-use super::wide::{LEAF, WIDTH, WideBvh, leaf_blocks};
+use super::wide::WideBvh;
 
 /// Scene extent that the BVH frame is scaled to (2⁴).
 const TARGET_EXTENT_LOG2: i32 = 4;
@@ -58,148 +58,6 @@ pub struct Accel {
     avx: bool,
     pub build_time: Duration,
 }
-
-/// Asks the CPU to start loading a child's node or first block: in a large BVH most of a ray's
-/// time is spent waiting for memory, and the other children are visited after this one. (A BVH
-/// that fits in the caches gains nothing: [`WideBvh::prefetch`] is off for those.)
-#[inline(always)]
-fn prefetch(bvh: &WideBvh, child: u32) {
-    #[cfg(target_arch = "x86_64")]
-    if bvh.prefetch {
-        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        let p = if child & LEAF == 0 {
-            bvh.nodes.as_ptr().wrapping_add(child as usize).cast::<i8>()
-        } else {
-            bvh.blocks
-                .as_ptr()
-                .wrapping_add(leaf_blocks(child).0)
-                .cast::<i8>()
-        };
-        // SAFETY: a prefetch is a hint that never faults, whatever the address; the pointer
-        // is not dereferenced.
-        unsafe {
-            _mm_prefetch::<_MM_HINT_T0>(p);
-            _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(64));
-            _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(128));
-        }
-    }
-}
-
-/// The closest-hit and occlusion traversals, generated twice: once with the AVX node test
-/// inside an AVX function (so that every SIMD operation, the triangle blocks' too, is
-/// VEX-encoded and inlined), once with the portable one.
-macro_rules! traversals {
-    ($closest:ident, $any:ident, $hits:ident $(, #[$feature:meta])?) => {
-        $(#[$feature])?
-        fn $closest<const KZ: usize>(
-            bvh: &WideBvh,
-            node_ray: &NodeRay,
-            frame: &RayFrame,
-            mut t_max: f32,
-        ) -> Option<Hit> {
-            let mut best: Option<Hit> = None;
-            let mut stack = Stack::new();
-            let mut current = 0u32;
-            let mut enter = [0.0f32; WIDTH];
-            loop {
-                if current & LEAF == 0 {
-                    let node = &bvh.nodes[current as usize];
-                    #[allow(unused_unsafe)]
-                    // SAFETY: the AVX form is only generated inside an AVX function.
-                    let mut mask = unsafe { node_ray.$hits(node, t_max, &mut enter) };
-                    if mask != 0 {
-                        let first = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        if mask == 0 {
-                            current = node.child[first];
-                            continue;
-                        }
-                        // Several children: visit the nearest now, push the others far to near.
-                        let mut entered = Entered::new();
-                        entered.insert(Entry { child: node.child[first], t: enter[first] });
-                        prefetch(bvh, node.child[first]);
-                        while mask != 0 {
-                            let c = mask.trailing_zeros() as usize;
-                            mask &= mask - 1;
-                            prefetch(bvh, node.child[c]);
-                            entered.insert(Entry { child: node.child[c], t: enter[c] });
-                        }
-                        if let Some(nearest) = entered.visit_nearest(&mut stack) {
-                            current = nearest;
-                            continue;
-                        }
-                    }
-                } else {
-                    let (first, count) = leaf_blocks(current);
-                    for block in &bvh.blocks[first..first + count] {
-                        if let Some(h) = block.closest::<KZ>(frame, t_max) {
-                            t_max = h.t;
-                            best = Some(Hit { prim: h.prim, t: h.t, b: h.b });
-                        }
-                    }
-                }
-                loop {
-                    match stack.pop() {
-                        None => return best,
-                        Some(e) if e.t <= t_max => {
-                            current = e.child;
-                            break;
-                        }
-                        Some(_) => {}
-                    }
-                }
-            }
-        }
-
-        $(#[$feature])?
-        fn $any<const KZ: usize>(
-            bvh: &WideBvh,
-            node_ray: &NodeRay,
-            frame: &RayFrame,
-            t_max: f32,
-        ) -> bool {
-            let mut stack = Stack::new();
-            let mut current = 0u32;
-            let mut enter = [0.0f32; WIDTH];
-            loop {
-                if current & LEAF == 0 {
-                    let node = &bvh.nodes[current as usize];
-                    #[allow(unused_unsafe)]
-                    // SAFETY: the AVX form is only generated inside an AVX function.
-                    let mut mask = unsafe { node_ray.$hits(node, t_max, &mut enter) };
-                    if mask != 0 {
-                        let first = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        while mask != 0 {
-                            let c = mask.trailing_zeros() as usize;
-                            mask &= mask - 1;
-                            prefetch(bvh, node.child[c]);
-                            stack.push(Entry { child: node.child[c], t: 0.0 });
-                        }
-                        current = node.child[first];
-                        continue;
-                    }
-                } else {
-                    let (first, count) = leaf_blocks(current);
-                    if bvh.blocks[first..first + count]
-                        .iter()
-                        .any(|b| b.any::<KZ>(frame, t_max))
-                    {
-                        return true;
-                    }
-                }
-                match stack.pop() {
-                    None => return false,
-                    Some(e) => current = e.child,
-                }
-            }
-        }
-    };
-}
-
-traversals!(closest_portable, any_portable, hits_portable);
-#[cfg(target_arch = "x86_64")]
-traversals!(closest_avx, any_avx, hits_avx, #[target_feature(enable = "avx")]);
 
 impl Accel {
     /// Builds the BVH over world-space triangles. Returns it with the order in which the caller
@@ -290,14 +148,14 @@ impl Accel {
         let hit = match (self.avx, frame.kz) {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `avx` is set only where the CPU reports AVX.
-            (true, 0) => unsafe { closest_avx::<0>(b, &node_ray, &frame, t) },
+            (true, 0) => unsafe { traverse::closest_avx::<0>(b, &node_ray, &frame, t) },
             #[cfg(target_arch = "x86_64")]
-            (true, 1) => unsafe { closest_avx::<1>(b, &node_ray, &frame, t) },
+            (true, 1) => unsafe { traverse::closest_avx::<1>(b, &node_ray, &frame, t) },
             #[cfg(target_arch = "x86_64")]
-            (true, _) => unsafe { closest_avx::<2>(b, &node_ray, &frame, t) },
-            (_, 0) => closest_portable::<0>(b, &node_ray, &frame, t),
-            (_, 1) => closest_portable::<1>(b, &node_ray, &frame, t),
-            _ => closest_portable::<2>(b, &node_ray, &frame, t),
+            (true, _) => unsafe { traverse::closest_avx::<2>(b, &node_ray, &frame, t) },
+            (_, 0) => traverse::closest_portable::<0>(b, &node_ray, &frame, t),
+            (_, 1) => traverse::closest_portable::<1>(b, &node_ray, &frame, t),
+            _ => traverse::closest_portable::<2>(b, &node_ray, &frame, t),
         };
         hit.map(|h| Hit {
             t: h.t * self.inv_scale,
@@ -314,18 +172,22 @@ impl Accel {
             let prepared = rays.map(|(o, d)| self.ray(o, d));
             let kz = prepared[0].1.kz;
             if prepared.iter().all(|(_, f)| f.kz == kz) {
-                let lanes = |f: &dyn Fn(usize) -> [f32; 3]| -> [[f32; 8]; 3] {
-                    std::array::from_fn(|axis| std::array::from_fn(|l| f(l)[axis]))
-                };
-                let packet = super::packet::Packet {
-                    origin: lanes(&|l| prepared[l].1.origin.to_array()),
-                    inv_dir: lanes(&|l| prepared[l].0.inv_dir().to_array()),
-                    shear: lanes(&|l| {
-                        let f = &prepared[l].1;
-                        [f.sx, f.sy, f.sz]
-                    }),
+                let mut packet = super::packet::Packet {
+                    origin: [[0.0; 8]; 3],
+                    inv_dir: [[0.0; 8]; 3],
+                    shear: [[0.0; 8]; 3],
                     t_max: [t_max * self.scale; 8],
                 };
+                for (l, (node_ray, frame)) in prepared.iter().enumerate() {
+                    let (o, inv) = (frame.origin, node_ray.inv_dir());
+                    for axis in 0..3 {
+                        packet.origin[axis][l] = o[axis];
+                        packet.inv_dir[axis][l] = inv[axis];
+                    }
+                    packet.shear[0][l] = frame.sx;
+                    packet.shear[1][l] = frame.sy;
+                    packet.shear[2][l] = frame.sz;
+                }
                 let b = &self.bvh;
                 // SAFETY: `avx` is set only where the CPU reports AVX.
                 let hits = unsafe {
@@ -357,14 +219,14 @@ impl Accel {
         match (self.avx, frame.kz) {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `avx` is set only where the CPU reports AVX.
-            (true, 0) => unsafe { any_avx::<0>(b, &node_ray, &frame, t) },
+            (true, 0) => unsafe { traverse::any_avx::<0>(b, &node_ray, &frame, t) },
             #[cfg(target_arch = "x86_64")]
-            (true, 1) => unsafe { any_avx::<1>(b, &node_ray, &frame, t) },
+            (true, 1) => unsafe { traverse::any_avx::<1>(b, &node_ray, &frame, t) },
             #[cfg(target_arch = "x86_64")]
-            (true, _) => unsafe { any_avx::<2>(b, &node_ray, &frame, t) },
-            (_, 0) => any_portable::<0>(b, &node_ray, &frame, t),
-            (_, 1) => any_portable::<1>(b, &node_ray, &frame, t),
-            _ => any_portable::<2>(b, &node_ray, &frame, t),
+            (true, _) => unsafe { traverse::any_avx::<2>(b, &node_ray, &frame, t) },
+            (_, 0) => traverse::any_portable::<0>(b, &node_ray, &frame, t),
+            (_, 1) => traverse::any_portable::<1>(b, &node_ray, &frame, t),
+            _ => traverse::any_portable::<2>(b, &node_ray, &frame, t),
         }
     }
 }

@@ -30,6 +30,7 @@ mod sampler;
 #[cfg(target_arch = "x86_64")]
 mod simd8;
 mod stack;
+mod traverse;
 mod triangle;
 mod wide;
 

@@ -117,25 +117,17 @@ pub unsafe fn closest<const KZ: usize>(bvh: &WideBvh, p: &Packet) -> [Option<Hit
                 }
             }
         }
-        loop {
-            match stack.pop() {
-                None => {
-                    let t = tmax.to_array();
-                    return std::array::from_fn(|l| {
-                        (prim[l] != u32::MAX).then(|| Hit {
-                            prim: prim[l],
-                            t: t[l],
-                            b: bary[l],
-                        })
-                    });
-                }
-                Some(e) if e.t <= tmax_max => {
-                    current = e.child;
-                    break;
-                }
-                Some(_) => {}
-            }
-        }
+        let Some(child) = stack.pop_within(tmax_max) else {
+            let t = tmax.to_array();
+            return std::array::from_fn(|l| {
+                (prim[l] != u32::MAX).then(|| Hit {
+                    prim: prim[l],
+                    t: t[l],
+                    b: bary[l],
+                })
+            });
+        };
+        current = child;
     }
 }
 

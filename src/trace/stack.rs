@@ -40,6 +40,17 @@ impl Stack {
         }
     }
 
+    /// Pops entries until one is entered within `t_max` (a closer hit culls the others).
+    #[inline(always)]
+    pub fn pop_within(&mut self, t_max: f32) -> Option<u32> {
+        loop {
+            let e = self.pop()?;
+            if e.t <= t_max {
+                return Some(e.child);
+            }
+        }
+    }
+
     #[inline(always)]
     pub fn pop(&mut self) -> Option<Entry> {
         if let Some(e) = self.spill.pop() {

@@ -184,15 +184,17 @@ impl Collapse<'_> {
 
     /// Lays out the triangles of bvh2 leaf `id` in blocks and returns the child reference.
     fn leaf(&mut self, id: usize) -> u32 {
-        let node = &self.bvh2.nodes[id];
-        let aabb = *node.aabb();
+        let bvh2 = self.bvh2;
+        let node = &bvh2.nodes[id];
         let first = node.first_index as usize;
-        let prims = &self.bvh2.primitive_indices[first..first + node.prim_count as usize];
-        let tris: Vec<u32> = match self.groups {
-            None => prims.to_vec(),
-            Some(g) => prims.iter().flat_map(|&p| g.members(p)).copied().collect(),
-        };
-        self.blocks_or_subtree(&tris, aabb)
+        let prims = &bvh2.primitive_indices[first..first + node.prim_count as usize];
+        match self.groups {
+            None => self.blocks_or_subtree(prims, *node.aabb()),
+            Some(g) => {
+                let tris: Vec<u32> = prims.iter().flat_map(|&p| g.members(p)).copied().collect();
+                self.blocks_or_subtree(&tris, *node.aabb())
+            }
+        }
     }
 
     /// A leaf of `tris` (all inside `aabb`), or, for more than a leaf holds (only a group of
@@ -216,11 +218,14 @@ impl Collapse<'_> {
         let first_block = self.blocks.len();
         for chunk in tris.chunks(4) {
             let base = self.order.len() as u32;
-            let ids: Vec<u32> = (0..chunk.len() as u32).map(|i| base + i).collect();
-            let lanes: Vec<[Vec3A; 3]> =
-                chunk.iter().map(|&p| self.triangles[p as usize]).collect();
+            let ids: [u32; 4] = std::array::from_fn(|i| base + i as u32);
+            let mut lanes = [[Vec3A::ZERO; 3]; 4];
+            for (lane, &p) in lanes.iter_mut().zip(chunk) {
+                *lane = self.triangles[p as usize];
+            }
             self.order.extend_from_slice(chunk);
-            self.blocks.push(TriangleBlock::new(&lanes, &ids));
+            let n = chunk.len();
+            self.blocks.push(TriangleBlock::new(&lanes[..n], &ids[..n]));
         }
         let count = self.blocks.len() - first_block;
         debug_assert!((1..=MAX_LEAF_BLOCKS).contains(&count));
