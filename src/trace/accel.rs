@@ -15,6 +15,8 @@ use obvhs::{BvhBuildParams, aabb::Aabb, bvh2::builder::build_bvh2};
 use rayon::prelude::*;
 
 use super::duplicates::group_identical;
+#[cfg(target_arch = "x86_64")]
+use super::flat::{FlatSet, MAX_FLAT_TRIANGLES};
 use super::node::NodeRay;
 use super::traverse;
 use super::triangle::RayFrame;
@@ -56,6 +58,10 @@ pub struct Accel {
     inv_scale: f32,
     /// Whether the CPU runs the 8-wide AVX node test.
     avx: bool,
+    /// Every triangle in blocks of eight, for scenes so small that testing them all beats the
+    /// BVH (only where the CPU has AVX).
+    #[cfg(target_arch = "x86_64")]
+    flat: Option<FlatSet>,
     pub build_time: Duration,
 }
 
@@ -97,6 +103,11 @@ impl Accel {
         let avx = std::arch::is_x86_feature_detected!("avx");
         #[cfg(not(target_arch = "x86_64"))]
         let avx = false;
+        #[cfg(target_arch = "x86_64")]
+        let flat = (avx && !scaled.is_empty() && scaled.len() <= MAX_FLAT_TRIANGLES).then(|| {
+            let ordered: Vec<[Vec3A; 3]> = order.iter().map(|&i| scaled[i as usize]).collect();
+            FlatSet::new(&ordered)
+        });
         (
             Self {
                 bvh,
@@ -104,6 +115,8 @@ impl Accel {
                 scale,
                 inv_scale: 1.0 / scale,
                 avx,
+                #[cfg(target_arch = "x86_64")]
+                flat,
                 build_time: start.elapsed(),
             },
             order,
@@ -116,7 +129,17 @@ impl Accel {
 
     /// Bytes held by the BVH nodes and triangle blocks.
     pub fn memory_bytes(&self) -> usize {
-        self.bvh.memory_bytes()
+        #[cfg(target_arch = "x86_64")]
+        let flat = self.flat.as_ref().map_or(0, FlatSet::memory_bytes);
+        #[cfg(not(target_arch = "x86_64"))]
+        let flat = 0;
+        self.bvh.memory_bytes() + flat
+    }
+
+    /// The triangle test's frame of a ray, in the BVH frame.
+    #[cfg(target_arch = "x86_64")]
+    fn frame(&self, origin: Vec3, dir: Vec3) -> RayFrame {
+        RayFrame::new(Vec3A::from(origin * self.scale), Vec3A::from(dir))
     }
 
     fn ray(&self, origin: Vec3, dir: Vec3) -> (NodeRay, RayFrame) {
@@ -142,8 +165,24 @@ impl Accel {
         if self.bvh.nodes.is_empty() {
             return None;
         }
-        let (node_ray, frame) = self.ray(origin, dir);
         let t = t_max * self.scale;
+        #[cfg(target_arch = "x86_64")]
+        if let Some(flat) = &self.flat {
+            let frame = self.frame(origin, dir);
+            // SAFETY: `flat` is built only where the CPU reports AVX.
+            let hit = unsafe {
+                match frame.kz {
+                    0 => flat.closest::<0>(&frame, t),
+                    1 => flat.closest::<1>(&frame, t),
+                    _ => flat.closest::<2>(&frame, t),
+                }
+            };
+            return hit.map(|h| Hit {
+                t: h.t * self.inv_scale,
+                ..h
+            });
+        }
+        let (node_ray, frame) = self.ray(origin, dir);
         let b = &self.bvh;
         let hit = match (self.avx, frame.kz) {
             #[cfg(target_arch = "x86_64")]
@@ -213,8 +252,20 @@ impl Accel {
         if self.bvh.nodes.is_empty() {
             return false;
         }
-        let (node_ray, frame) = self.ray(origin, dir);
         let t = t_max * self.scale;
+        #[cfg(target_arch = "x86_64")]
+        if let Some(flat) = &self.flat {
+            let frame = self.frame(origin, dir);
+            // SAFETY: `flat` is built only where the CPU reports AVX.
+            return unsafe {
+                match frame.kz {
+                    0 => flat.any::<0>(&frame, t),
+                    1 => flat.any::<1>(&frame, t),
+                    _ => flat.any::<2>(&frame, t),
+                }
+            };
+        }
+        let (node_ray, frame) = self.ray(origin, dir);
         let b = &self.bvh;
         match (self.avx, frame.kz) {
             #[cfg(target_arch = "x86_64")]
@@ -451,6 +502,62 @@ mod tests {
             }
         }
         assert!(hits > 300, "{hits}");
+    }
+
+    /// A scene small enough for the flat set finds, ray by ray, what the BVH finds: the same
+    /// distances and barycentrics for closest hits (the primitive too, except at exact ties on
+    /// a shared edge) and the same occlusion, including rays aimed at shared edges and vertices.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn flat_set_traces_like_the_bvh() {
+        let m = crate::scene::primitives::uv_sphere(4, 8, 1.0);
+        let mut tris: Vec<[Vec3; 3]> = (0..m.triangle_count()).map(|t| m.triangle(t)).collect();
+        tris.extend(quad(0.5));
+        assert!(tris.len() <= MAX_FLAT_TRIANGLES && tris.len() > 40);
+        let (flat, _) = Accel::build(&tris);
+        assert_eq!(
+            flat.flat.is_some(),
+            std::arch::is_x86_feature_detected!("avx")
+        );
+        let (mut bvh, _) = Accel::build(&tris);
+        bvh.flat = None;
+        let r = |k: u32| super::super::sampler::hash(k ^ 0x7a3c_11d5) as f32 / u32::MAX as f32;
+        let (mut hits, mut occluded) = (0, 0);
+        for i in 0..20_000u32 {
+            let o = Vec3::new(r(i * 7), r(i * 7 + 1), r(i * 7 + 2)) * 4.0 - 2.0;
+            let aim = if i % 4 == 0 {
+                // A triangle's edge midpoint or vertex: shared with a neighbour.
+                let t = tris[(i as usize / 4) % tris.len()];
+                if i % 8 == 0 {
+                    (t[0] + t[1]) * 0.5
+                } else {
+                    t[2]
+                }
+            } else {
+                Vec3::new(r(i * 7 + 3), r(i * 7 + 4), r(i * 7 + 5)) * 2.0 - 1.0
+            };
+            let d = (aim - o).normalize();
+            let t_max = if i % 3 == 0 { 1.5 } else { f32::INFINITY };
+            let (a, b) = (flat.closest_hit(o, d, t_max), bvh.closest_hit(o, d, t_max));
+            match (a, b) {
+                (None, None) => {}
+                (Some(a), Some(b)) => {
+                    hits += 1;
+                    assert_eq!(a.t, b.t, "ray {i}");
+                    if a.prim == b.prim {
+                        assert_eq!(a.b, b.b, "ray {i}");
+                    }
+                }
+                other => panic!("ray {i}: {other:?}"),
+            }
+            let occ = flat.occluded(o, d, t_max);
+            assert_eq!(occ, bvh.occluded(o, d, t_max), "ray {i}");
+            occluded += usize::from(occ);
+        }
+        assert!(
+            hits > 8000 && occluded > 8000,
+            "{hits} hits, {occluded} occluded"
+        );
     }
 
     #[test]

@@ -19,6 +19,8 @@ mod bsdf;
 mod camera;
 mod duplicates;
 mod film;
+#[cfg(target_arch = "x86_64")]
+mod flat;
 mod geometry;
 mod integrator;
 mod lights;
@@ -33,6 +35,8 @@ mod stack;
 mod traverse;
 mod triangle;
 mod wide;
+#[cfg(target_arch = "x86_64")]
+mod woop8;
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;

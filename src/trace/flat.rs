@@ -1,0 +1,141 @@
+//! Scenes of a few dozen triangles (a Cornell box) are traced without a tree: every triangle is
+//! tested, eight at a time in the lanes of one AVX register. With so few triangles a BVH costs
+//! more in node tests, sorting and stack traffic than it saves.
+//!
+//! Each lane runs the operations of the scalar watertight test of [`super::triangle`] in the
+//! same order, as [`super::block`] does for four lanes, so a hit's distance and barycentrics
+//! are the scalar test's bit for bit. The last block is padded with copies of the last
+//! triangle, which report the same primitive and distance and so change no answer.
+//!
+//! Sixteen lanes in AVX-512 registers traced the same rays per second, and slowed the Cornell
+//! box render by 4 % (2.30 against 2.22 s): while 512-bit instructions run, the shading code
+//! around them gets fewer execution ports (docs/performance.md).
+
+use glam::Vec3A;
+
+use super::accel::Hit;
+use super::simd8::F8;
+use super::triangle::RayFrame;
+use super::woop8::woop8;
+
+/// Up to this many triangles every one is tested instead of a BVH. Measured with single rays
+/// from inside closed spheres (closest hit and occlusion, one thread): the flat test takes
+/// 78 against 139 ns a query at 36 triangles, 95 against 127 at 64, 109 against 124 at 80,
+/// the same at 100, and loses from there on (170 against 132 at 168).
+pub const MAX_FLAT_TRIANGLES: usize = 64;
+
+/// All of a small scene's triangles in blocks of eight.
+#[derive(Debug, Clone, Default)]
+pub struct FlatSet {
+    blocks: Vec<Block8>,
+}
+
+impl FlatSet {
+    /// `tris[i]` is BVH triangle `i`, in the BVH's frame.
+    pub fn new(tris: &[[Vec3A; 3]]) -> Self {
+        let blocks = tris
+            .chunks(8)
+            .enumerate()
+            .map(|(b, c)| Block8::new(b * 8, c))
+            .collect();
+        Self { blocks }
+    }
+
+    pub fn memory_bytes(&self) -> usize {
+        self.blocks.len() * size_of::<Block8>()
+    }
+
+    /// The closest hit within `(0, t_max)`, in the BVH frame.
+    ///
+    /// # Safety
+    /// The CPU must support AVX.
+    pub unsafe fn closest<const KZ: usize>(&self, ray: &RayFrame, t_max: f32) -> Option<Hit> {
+        // SAFETY: the caller's promise.
+        unsafe { search::<KZ, false>(&self.blocks, ray, t_max) }
+    }
+
+    /// True when any triangle is hit within `(0, t_max)`.
+    ///
+    /// # Safety
+    /// The CPU must support AVX.
+    pub unsafe fn any<const KZ: usize>(&self, ray: &RayFrame, t_max: f32) -> bool {
+        // SAFETY: the caller's promise.
+        unsafe { search::<KZ, true>(&self.blocks, ray, t_max).is_some() }
+    }
+}
+
+/// `v[vertex][axis]` holds that coordinate of each lane's triangle; `prim[lane]` is the
+/// triangle's index in BVH order.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(32))]
+pub struct Block8 {
+    v: [[[f32; 8]; 3]; 3],
+    prim: [u32; 8],
+}
+
+impl Block8 {
+    /// Triangles `first..first + tris.len()`; missing lanes repeat the last.
+    fn new(first: usize, tris: &[[Vec3A; 3]]) -> Self {
+        let lane = |l: usize| l.min(tris.len() - 1);
+        Self {
+            v: std::array::from_fn(|vertex| {
+                std::array::from_fn(|axis| std::array::from_fn(|l| tris[lane(l)][vertex][axis]))
+            }),
+            prim: std::array::from_fn(|l| (first + lane(l)) as u32),
+        }
+    }
+}
+
+/// The closest hit within `(0, t_max)`, or with `ANY` any hit (reported as a dummy). The lane
+/// test is a closure so that it inlines here, with this function's target feature.
+#[target_feature(enable = "avx")]
+fn search<const KZ: usize, const ANY: bool>(
+    blocks: &[Block8],
+    ray: &RayFrame,
+    t_max: f32,
+) -> Option<Hit> {
+    let axes = [(KZ + 1) % 3, (KZ + 2) % 3, KZ];
+    let o = axes.map(|a| F8::splat(ray.origin[a]));
+    let s = [ray.sx, ray.sy, ray.sz].map(|v| F8::splat(v));
+    let test = |block: &Block8, t_max: f32| {
+        let vertex = |i: usize, a: usize| F8::from_array(block.v[i][axes[a]]);
+        woop8!(vertex, o, s, F8::splat(t_max))
+    };
+    if ANY {
+        return blocks.iter().find_map(|block| {
+            test(block, t_max).map(|_| Hit {
+                prim: 0,
+                t: 0.0,
+                b: [0.0; 3],
+            })
+        });
+    }
+    // Every block is tested against the caller's `t_max`, and the nearest hit so far
+    // is kept lane by lane: the blocks' tests then do not wait on one another.
+    let inf = F8::splat(f32::INFINITY);
+    let (mut best_t, mut best_block) = (inf, F8::splat(0.0));
+    let mut best_b = [inf; 3];
+    for (k, block) in blocks.iter().enumerate() {
+        let Some(h) = test(block, t_max) else {
+            continue;
+        };
+        let nearer = h.mask.and(h.t.lt(best_t));
+        best_t = best_t.blend(h.t, nearer);
+        best_block = best_block.blend(F8::splat(k as f32), nearer);
+        for (b, e) in best_b.iter_mut().zip(h.e) {
+            *b = b.blend(e.mul(h.inv_det), nearer);
+        }
+    }
+    let nearest = best_t.min_lane();
+    if nearest == f32::INFINITY {
+        return None;
+    }
+    let lane = best_t.eq(F8::splat(nearest)).bits().trailing_zeros() as usize;
+    let block = best_block.to_array()[lane] as usize;
+    let b = best_b.map(|v| v.to_array()[lane]);
+    Some(Hit {
+        prim: blocks[block].prim[lane],
+        t: nearest,
+        b,
+    })
+}
