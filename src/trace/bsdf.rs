@@ -54,7 +54,9 @@ pub fn cosine_hemisphere(n: Vec3, u: [f32; 2]) -> Vec3 {
     };
     let z = (1.0 - x * x - y * y).max(0.0).sqrt();
     let (t, bt) = basis(n);
-    (t * x + bt * y + n * z).normalize()
+    // Unit length to a few ulps already (an orthonormal frame, x² + y² + z² = 1): no
+    // normalisation, whose square root and division cost more than the rest of the map.
+    t * x + bt * y + n * z
 }
 
 /// `(sin θ, cos θ)` for |θ| ≤ π/4 from their Taylor series to θ⁹ and θ¹⁰, whose remainders
@@ -63,11 +65,12 @@ pub fn cosine_hemisphere(n: Vec3, u: [f32; 2]) -> Vec3 {
 #[inline]
 fn sin_cos_quarter(t: f32) -> (f32, f32) {
     let t2 = t * t;
-    let s =
-        t * (1.0 + t2 * (-1.0 / 6.0 + t2 * (1.0 / 120.0 + t2 * (-1.0 / 5040.0 + t2 / 362_880.0))));
+    // Coefficients as constants to multiply by: `t2 / 362_880.0` would be a division.
+    const S9: f32 = 1.0 / 362_880.0;
+    const C10: f32 = 1.0 / 3_628_800.0;
+    let s = t * (1.0 + t2 * (-1.0 / 6.0 + t2 * (1.0 / 120.0 + t2 * (-1.0 / 5040.0 + t2 * S9))));
     let c = 1.0
-        + t2 * (-0.5
-            + t2 * (1.0 / 24.0 + t2 * (-1.0 / 720.0 + t2 * (1.0 / 40_320.0 - t2 / 3_628_800.0))));
+        + t2 * (-0.5 + t2 * (1.0 / 24.0 + t2 * (-1.0 / 720.0 + t2 * (1.0 / 40_320.0 - t2 * C10))));
     (s, c)
 }
 
@@ -86,12 +89,13 @@ pub struct Bsdf {
     p_spec: f32,
 }
 
-/// A sampled direction with the BSDF value (both lobes) and the pdf of the whole mixture.
+/// A sampled direction with the pdf of the whole mixture.
 #[derive(Debug, Clone, Copy)]
 pub struct BsdfSample {
     pub wi: Vec3,
-    pub f: Vec3,
     pub pdf: f32,
+    /// `f·cos θ / pdf`, the factor the sample puts on a path's throughput.
+    pub weight: Vec3,
 }
 
 impl Bsdf {
@@ -205,10 +209,11 @@ impl Bsdf {
             // Lambertian only: f = K_d/π, pdf = cos θ/π, no need to evaluate the mixture.
             let wi = cosine_hemisphere(n, u);
             let pdf = n.dot(wi) * FRAC_1_PI;
+            // f·cos θ / pdf = K_d exactly, with no division.
             return (pdf > 0.0).then(|| BsdfSample {
                 wi,
-                f: self.kd * FRAC_1_PI,
                 pdf,
+                weight: self.kd,
             });
         }
         let wi = if u_lobe >= self.p_spec {
@@ -227,8 +232,8 @@ impl Bsdf {
         let (fd, fs) = self.eval(n, wo, wi);
         Some(BsdfSample {
             wi,
-            f: fd + fs,
             pdf,
+            weight: (fd + fs) * (n.dot(wi) / pdf),
         })
     }
 }
@@ -256,7 +261,7 @@ mod tests {
             let mut s = Sampler::new(1, i, 7);
             let (ul, u) = (s.next_1d(), s.next_2d());
             if let Some(x) = b.sample(n, wo, ul, u) {
-                is += (x.f.x * x.wi.z / x.pdf) as f64;
+                is += x.weight.x as f64;
             }
             let z = u[0];
             let r = (1.0 - z * z).sqrt();
@@ -280,6 +285,25 @@ mod tests {
             );
             assert!((c as f64 - c64).abs() <= 1.2e-7, "cos {t}: {c} vs {c64}");
         }
+    }
+
+    #[test]
+    fn cosine_samples_are_unit_length_and_above_the_normal() {
+        let r = |k: u32| super::super::sampler::hash(k) as f32 / u32::MAX as f32;
+        let mut worst = 0.0f64;
+        for i in 0..20_000u32 {
+            let n = Vec3::new(r(i * 5) - 0.5, r(i * 5 + 1) - 0.5, r(i * 5 + 2) - 0.5);
+            let n = if i % 7 == 0 {
+                Vec3::NEG_Z
+            } else {
+                n.normalize()
+            };
+            let w = cosine_hemisphere(n, [r(i * 5 + 3), r(i * 5 + 4)]);
+            let len = (w.x as f64).hypot(w.y as f64).hypot(w.z as f64);
+            worst = worst.max((len - 1.0).abs());
+            assert!(w.dot(n) >= 0.0, "{n} {w}");
+        }
+        assert!(worst < 1e-6, "length off by {worst}");
     }
 
     #[test]

@@ -15,6 +15,8 @@ pub struct Triangle {
     pub p: [Vec3; 3],
     /// World-space vertex normals (the face normal for flat objects).
     pub n: [Vec3; 3],
+    /// False when the three vertex normals are the face normal: no interpolation needed.
+    pub smooth: bool,
     /// Unit geometric normal on the front (counter-clockwise) side.
     pub ng: Vec3,
     pub area: f32,
@@ -157,6 +159,7 @@ impl Geometry {
                 tris.push(Triangle {
                     p,
                     n,
+                    smooth: n != [ng; 3],
                     ng,
                     area,
                     object: oi as u32,
@@ -184,13 +187,16 @@ impl Geometry {
             ng = -dir;
         }
         let front = ng.dot(dir) < 0.0;
-        let mut ns =
-            (hit.b[0] * tri.n[0] + hit.b[1] * tri.n[1] + hit.b[2] * tri.n[2]).normalize_or_zero();
-        if ns == Vec3::ZERO || !ns.is_finite() {
-            ns = ng;
-        }
-        if ns.dot(ng) < 0.0 {
-            ns = -ns;
+        let mut ns = ng;
+        if tri.smooth {
+            ns = (hit.b[0] * tri.n[0] + hit.b[1] * tri.n[1] + hit.b[2] * tri.n[2])
+                .normalize_or_zero();
+            if ns == Vec3::ZERO || !ns.is_finite() {
+                ns = ng;
+            }
+            if ns.dot(ng) < 0.0 {
+                ns = -ns;
+            }
         }
         let (ng, ns) = if front { (ng, ns) } else { (-ng, -ns) };
         Surface {

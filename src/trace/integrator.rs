@@ -210,12 +210,13 @@ impl<'a> Integrator<'a> {
                     let po = outside;
                     let v = ls.point - po;
                     let dist = v.length();
+                    let inv_dist = 1.0 / dist;
                     let w = power_heuristic(ls.pdf, bsdf.pdf(n, wo, ls.wi));
                     out.rays += 1;
                     if dist > 0.0
                         && !geo
                             .accel
-                            .occluded(po, v / dist, dist * (1.0 - SHADOW_EPSILON))
+                            .occluded(po, v * inv_dist, dist * (1.0 - SHADOW_EPSILON))
                     {
                         direct += f * ls.le * (ls.wi.dot(n) * w / ls.pdf);
                     }
@@ -232,7 +233,7 @@ impl<'a> Integrator<'a> {
             if !usable(bs.wi) {
                 break;
             }
-            beta *= bs.f * (bs.wi.dot(n) / bs.pdf);
+            beta *= bs.weight;
             if !beta.is_finite() || beta == Vec3::ZERO {
                 break;
             }

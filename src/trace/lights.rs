@@ -106,8 +106,8 @@ pub struct Lights {
     /// Emissive triangles (BVH indices) and their cumulative selection distribution.
     emissive: Vec<u32>,
     cdf: Vec<f32>,
-    /// Selection probability per BVH triangle; empty without emission.
-    select_pdf: Vec<f32>,
+    /// Area pdf per BVH triangle (selection probability over area); empty without emission.
+    area_pdf: Vec<f32>,
 }
 
 impl Lights {
@@ -153,22 +153,22 @@ impl Lights {
             }
         }
         let total: f64 = power.iter().sum();
-        let mut select_pdf = Vec::new();
+        let mut area_pdf = Vec::new();
         let mut cdf = Vec::with_capacity(power.len());
         if !emissive.is_empty() {
-            select_pdf = vec![0.0; geometry.tris.len()];
+            area_pdf = vec![0.0; geometry.tris.len()];
             let mut acc = 0.0;
             for (&i, &w) in emissive.iter().zip(&power) {
                 acc += w;
                 cdf.push((acc / total) as f32);
-                select_pdf[i as usize] = (w / total) as f32;
+                area_pdf[i as usize] = (w / total / geometry.tris[i as usize].area as f64) as f32;
             }
         }
         Self {
             delta,
             emissive,
             cdf,
-            select_pdf,
+            area_pdf,
         }
     }
 
@@ -209,7 +209,7 @@ impl Lights {
         if dist.is_nan() || dist <= 0.0 {
             return None;
         }
-        let wi = v / dist;
+        let wi = v * (1.0 / dist);
         let cos_l = tri.ng.dot(-wi);
         let f = &geo.faces[tri.object as usize];
         let le = if cos_l > 0.0 {
@@ -220,7 +220,7 @@ impl Lights {
         if le == Vec3::ZERO || cos_l == 0.0 {
             return None;
         }
-        let pdf = self.select_pdf[prim as usize] / tri.area * d2 / cos_l.abs();
+        let pdf = self.area_pdf[prim as usize] * d2 / cos_l.abs();
         (pdf.is_finite() && pdf > 0.0).then_some(AreaSample {
             wi,
             point: x,
@@ -232,14 +232,14 @@ impl Lights {
     /// Solid-angle pdf with which [`Lights::sample_area`] would pick the point `s` hit from a
     /// vertex at distance `s.t` along `dir`.
     pub fn area_pdf(&self, geo: &Geometry, s: &Surface, dir: Vec3) -> f32 {
-        let Some(&sel) = self.select_pdf.get(s.prim as usize) else {
+        let Some(&per_area) = self.area_pdf.get(s.prim as usize) else {
             return 0.0;
         };
         let tri = &geo.tris[s.prim as usize];
         let cos_l = tri.ng.dot(dir).abs();
-        if sel == 0.0 || cos_l == 0.0 {
+        if per_area == 0.0 || cos_l == 0.0 {
             return 0.0;
         }
-        sel / tri.area * s.t * s.t / cos_l
+        per_area * s.t * s.t / cos_l
     }
 }

@@ -91,7 +91,7 @@ fn owen_of_reversed(x_reversed: u32, seed: u32) -> u32 {
 
 /// A 32-bit integer hash (Wellons' lowbias32).
 #[inline(always)]
-pub fn hash(mut x: u32) -> u32 {
+pub const fn hash(mut x: u32) -> u32 {
     x ^= x >> 16;
     x = x.wrapping_mul(0x21f0_aaad);
     x ^= x >> 15;
@@ -110,6 +110,18 @@ fn to_unit(x: u32) -> f32 {
     // 24 bits so the result is strictly below 1.
     (x >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
 }
+
+/// `hash(d) + 0x9e3779b9` for the first dimensions `d`: the half of [`hash2`] that does not
+/// depend on the pixel (four dimensions a vertex, so 64 bounces).
+static DIMENSION_HASHES: [u32; 256] = {
+    let mut t = [0u32; 256];
+    let mut d = 0;
+    while d < 256 {
+        t[d] = hash(d as u32).wrapping_add(0x9e37_79b9);
+        d += 1;
+    }
+    t
+};
 
 /// The sample stream of one (pixel, sample index): each call takes the next dimension.
 #[derive(Debug, Clone)]
@@ -132,9 +144,15 @@ impl Sampler {
     }
 
     fn next_seed(&mut self) -> u32 {
-        let s = hash2(self.pixel_seed, self.dim);
+        // `hash2(pixel_seed, dim)`, with the hash of the dimension looked up.
+        let d = self.dim as usize;
+        let h = if d < DIMENSION_HASHES.len() {
+            DIMENSION_HASHES[d]
+        } else {
+            hash(self.dim).wrapping_add(0x9e37_79b9)
+        };
         self.dim += 1;
-        s
+        hash(self.pixel_seed ^ h)
     }
 
     /// A point of a shuffled, Owen-scrambled Sobol (0,2)-sequence in `[0,1)²`.
@@ -188,6 +206,15 @@ mod tests {
                 cells[(x * 4.0) as usize * 4 + (y * 4.0) as usize] += 1;
             }
             assert!(cells.iter().all(|&c| c == 1), "{cells:?}");
+        }
+    }
+
+    #[test]
+    fn looked_up_dimension_hashes_are_hash2() {
+        let mut s = Sampler::new(11, 3, 5);
+        let pixel_seed = s.pixel_seed;
+        for d in 0..300 {
+            assert_eq!(s.next_seed(), hash2(pixel_seed, d), "dimension {d}");
         }
     }
 
