@@ -210,7 +210,7 @@ impl Bsdf {
             let wi = cosine_hemisphere(n, u);
             let pdf = n.dot(wi) * FRAC_1_PI;
             // f·cos θ / pdf = K_d exactly, with no division.
-            return (pdf > 0.0).then(|| BsdfSample {
+            return (pdf > 0.0).then_some(BsdfSample {
                 wi,
                 pdf,
                 weight: self.kd,
