@@ -79,12 +79,18 @@ fn main() {
             let mut opts = TraceOptions::from_scene(&scene);
             opts.spp = n.unwrap_or(64) as u32;
             opts.threads = Some(2);
+            opts.distribute = args.get(3).is_some_and(|a| a == "distribute");
             let cpu0 = cpu_seconds();
             let out = render(&scene, &opts).expect("render");
             println!(
-                "cbox-area 256x256 {} spp, 2 threads: RMSE {:.5} in {:.3} s wall, {:.2} CPU-s, \
+                "cbox-area 256x256 {} spp{}, 2 threads: RMSE {:.5} in {:.3} s wall, {:.2} CPU-s, \
                  {:.1} Mrays/s",
                 opts.spp,
+                if opts.distribute {
+                    format!(" (distributed, mean {:.2})", out.stats.spp_mean)
+                } else {
+                    String::new()
+                },
                 common::rmse(&out.rendered.color, &reference),
                 out.stats.time.as_secs_f64(),
                 cpu_seconds() - cpu0,

@@ -16,10 +16,14 @@ fn render_cbox(spp: u32) -> TraceOutput {
 }
 
 fn render_cbox_depth(spp: u32, max_depth: u32) -> TraceOutput {
+    render_cbox_with(spp, |o| o.max_depth = max_depth)
+}
+
+fn render_cbox_with(spp: u32, set: impl FnOnce(&mut TraceOptions)) -> TraceOutput {
     let scene = cbox_scene(256);
     let mut opts = TraceOptions::from_scene(&scene);
     opts.spp = spp;
-    opts.max_depth = max_depth;
+    set(&mut opts);
     render(&scene, &opts).expect("render")
 }
 
@@ -95,6 +99,30 @@ fn per_pixel_z_test_against_the_reference_passes() {
     assert!(frac >= 0.9975, "{:.3} % of pixels pass", 100.0 * frac);
 }
 
+/// Error-driven allocation (`distribute`) spends the same samples on average, still passes
+/// the per-pixel test (each pixel against its own sample count), and lowers the error: most
+/// of the error of a uniform render sits in a few hundred pixels on the light's edges.
+#[test]
+fn distributed_samples_stay_unbiased_and_lower_the_error() {
+    let reference = cbox_reference();
+    let uniform = rmse(&render_cbox(64).rendered.color, &reference);
+    let out = render_cbox_with(64, |o| o.distribute = true);
+    let distributed = rmse(&out.rendered.color, &reference);
+    assert!(
+        distributed < 0.88 * uniform,
+        "RMSE {distributed} distributed against {uniform} uniform"
+    );
+    assert!(
+        (out.stats.spp_mean - 64.0).abs() < 0.5,
+        "{}",
+        out.stats.spp_mean
+    );
+    assert!(out.stats.spp_min >= 32, "{}", out.stats.spp_min);
+    assert_eq!(out.stats.spp_max, 512);
+    let frac = z_test_pass_fraction(&out);
+    assert!(frac >= 0.9975, "{:.3} % of pixels pass", 100.0 * frac);
+}
+
 #[test]
 fn per_pixel_z_test_rejects_a_biased_render() {
     // Control: paths cut at two bounces (max_depth 3) miss about 10 % of the light; the test
@@ -134,11 +162,13 @@ fn process_cpu_seconds() -> f64 {
 #[ignore]
 fn cbox_time_to_rmse() {
     let reference = cbox_reference();
-    for spp in [16, 32, 48, 64, 96] {
+    let runs = [16, 32, 48, 64, 96].map(|spp| (spp, false));
+    for (spp, distribute) in runs.into_iter().chain([(48, true), (64, true)]) {
         let scene = cbox_scene(256);
         let mut opts = TraceOptions::from_scene(&scene);
         opts.spp = spp;
         opts.threads = Some(2);
+        opts.distribute = distribute;
         let cpu0 = process_cpu_seconds();
         let out = render(&scene, &opts).expect("render");
         let cpu = process_cpu_seconds() - cpu0;
@@ -146,8 +176,9 @@ fn cbox_time_to_rmse() {
         // On a shared machine wall time is inflated by other load; CPU seconds / 2 estimates
         // the wall time on two otherwise idle cores.
         println!(
-            "cbox-area 256x256 {spp:3} spp: RMSE {e:.5} in {:.3} s wall, {cpu:.2} CPU-s \
+            "cbox-area 256x256 {spp:3} spp{}: RMSE {e:.5} in {:.3} s wall, {cpu:.2} CPU-s \
              ({:.1} Mrays/s wall, {:.1} Mrays per CPU-s, BVH {:?})",
+            if distribute { " distributed" } else { "" },
             out.stats.time.as_secs_f64(),
             out.stats.rays_per_s / 1e6,
             out.stats.rays as f64 / cpu / 1e6,

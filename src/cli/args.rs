@@ -156,6 +156,10 @@ pub struct RenderArgs {
     /// Global: stop sampling a pixel once its relative standard error is below this.
     #[arg(long, help_heading = "Global (path tracer)")]
     pub adaptive: Option<f32>,
+    /// Global: treat --spp as the image mean and give half of it to every pixel, the rest
+    /// where the estimated error is largest (lower error for the same samples).
+    #[arg(long, help_heading = "Global (path tracer)")]
+    pub distribute: bool,
     /// Global: add the local model's ambient terms (a hybrid, non-physical view).
     #[arg(long, help_heading = "Global (path tracer)")]
     pub keep_ambient: bool,

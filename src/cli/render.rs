@@ -117,6 +117,7 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         opts.seed = args.seed.unwrap_or(opts.seed);
         opts.clamp = args.clamp_fireflies;
         opts.adaptive = args.adaptive;
+        opts.distribute = args.distribute;
         opts.keep_ambient = args.keep_ambient;
         opts.progress = !(args.no_progress || quiet);
         wrote.extend(render_global(

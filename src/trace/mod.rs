@@ -74,6 +74,10 @@ pub struct TraceOptions {
     /// Adaptive sampling: a pixel stops being sampled once the standard error of its mean
     /// luminance is below this fraction of its mean (checked from 16 samples on).
     pub adaptive: Option<f32>,
+    /// Error-driven allocation: `spp` becomes the mean over the image. Every pixel first gets
+    /// half (a power of two); the rest go where the estimated error is largest, in proportion
+    /// to each pixel's standard deviation (Neyman allocation), up to 16 times the first half.
+    pub distribute: bool,
 }
 
 impl TraceOptions {
@@ -91,6 +95,7 @@ impl TraceOptions {
             keep_ambient: false,
             cancel: None,
             adaptive: None,
+            distribute: false,
         }
     }
 }

@@ -3,7 +3,9 @@
 //!
 //! Pass boundaries fall on powers of two up to 64 spp (so each pass completes a stratified
 //! prefix of the low-discrepancy sequence), then every 64 spp; with a time budget a pass is
-//! shortened to what fits in the time left.
+//! shortened to what fits in the time left. With error-driven allocation
+//! ([`TraceOptions::distribute`]) the passes stop at a power of two near half the budget and
+//! one last pass gives each pixel its planned share of the rest.
 
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
@@ -58,6 +60,12 @@ fn validate(scene: &Scene, opts: &TraceOptions) -> Result<(), TraceError> {
     {
         return bad("target_error", "must be positive");
     }
+    if opts.distribute && opts.spp < 2 {
+        return bad(
+            "distribute",
+            "needs a sample count (spp) of at least 2 to share out",
+        );
+    }
     if opts.threads == Some(0) {
         return bad("threads", "must be at least 1");
     }
@@ -94,6 +102,13 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
     let alpha_miss = scene.settings.background.w;
     let mut film = Film::new(w, h);
     let mut converged = vec![false; film.pixels.len()];
+    // Per-pixel sample targets once error-driven allocation has planned them.
+    let mut planned: Option<Vec<u32>> = None;
+    let base = if opts.distribute && opts.spp >= 2 {
+        1u32 << (opts.spp / 2).ilog2()
+    } else {
+        opts.spp
+    };
     let bar = opts.progress.then(|| progress_bar(opts.spp));
 
     let render_start = Instant::now();
@@ -101,7 +116,11 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
     let stop = loop {
         let mut end = next_pass_end(done);
         if opts.spp > 0 {
-            end = end.min(opts.spp);
+            end = end.min(base);
+        }
+        if done == base && base < opts.spp {
+            planned = Some(plan(&film.pixels, w as usize, base, opts.spp));
+            end = opts.spp;
         }
         if let (Some(budget), true) = (opts.time_budget, done > 0) {
             let left = budget.saturating_sub(start.elapsed()).as_secs_f64();
@@ -114,11 +133,14 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
         }
         let row = w as usize * TILE_ROWS;
         let seed = opts.seed;
+        let planned_ref = planned.as_deref();
         let (r, p, d) = film
             .pixels
             .par_chunks_mut(row)
             .zip(converged.par_chunks(row))
             .enumerate()
+            // One tile a task: with error-driven allocation tiles differ a lot in cost.
+            .with_max_len(1)
             .map(|(tile, (px, conv))| {
                 let mut acc = (0u64, 0u64, 0u64);
                 for (k, (pixel, &c)) in px.iter_mut().zip(conv).enumerate() {
@@ -127,6 +149,7 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
                     }
                     let index = tile * row + k;
                     let (x, y) = ((index % w as usize) as u32, (index / w as usize) as u32);
+                    let end = planned_ref.map_or(end, |t| t[index]);
                     let mut s = done;
                     while s < end {
                         let n = if end - s >= 8 { 8 } else { 1 };
@@ -179,7 +202,7 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
         if opts.target_error.is_some_and(|t| err <= t) {
             break StopReason::TargetError;
         }
-        if opts.spp > 0 && done >= opts.spp {
+        if opts.spp > 0 && (done >= opts.spp || planned.is_some()) {
             break StopReason::Spp;
         }
         if opts.time_budget.is_some_and(|b| start.elapsed() >= b) {
@@ -270,6 +293,85 @@ fn samples(
     (rays, dropped)
 }
 
+/// Sample targets for error-driven allocation: every pixel has `base` samples; the rest of a
+/// budget of `spp` a pixel on average goes out in proportion to each pixel's standard
+/// deviation (the root of the sum over channels of one sample's variance, since image error
+/// is measured per channel), at most `15·base` extra a pixel, in multiples of 8 (one packet).
+/// What the capped pixels cannot take is shared among the others (water-filling).
+///
+/// With `n_i ∝ σ_i` the sum of the pixels' variances `Σ σ_i²/n_i` is smallest for the total
+/// (Neyman allocation); on the Cornell box a few hundred pixels on the light's edges hold a
+/// third of a uniform render's squared error.
+fn plan(pixels: &[Pixel], width: usize, base: u32, spp: u32) -> Vec<u32> {
+    let own: Vec<f64> = pixels
+        .iter()
+        .map(|p| p.sample_variance().iter().sum::<f64>().sqrt())
+        .collect();
+    // A pixel whose first samples all missed rare bright paths looks converged: its share is
+    // at least the mean deviation around it, and a quarter of the image's median.
+    let mut sorted = own.clone();
+    sorted.sort_by(f64::total_cmp);
+    let floor = 0.25 * sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
+    let height = pixels.len() / width.max(1);
+    let sigma: Vec<f64> = (0..pixels.len())
+        .map(|i| {
+            let (x, y) = (i % width, i / width);
+            let (mut sum, mut n) = (0.0, 0.0);
+            for yy in y.saturating_sub(1)..(y + 2).min(height) {
+                for xx in x.saturating_sub(1)..(x + 2).min(width) {
+                    sum += own[yy * width + xx];
+                    n += 1.0;
+                }
+            }
+            own[i].max(sum / n).max(floor)
+        })
+        .collect();
+    let cap = 15.0 * base as f64;
+    let budget = (spp - base) as f64 * pixels.len() as f64;
+    let mut capped = vec![false; pixels.len()];
+    // Extra samples per unit of deviation among the pixels not capped.
+    let mut rate = 0.0;
+    for _ in 0..32 {
+        let (mut left, mut free_sigma) = (budget, 0.0);
+        for (&s, &c) in sigma.iter().zip(&capped) {
+            if c {
+                left -= cap;
+            } else {
+                free_sigma += s;
+            }
+        }
+        if free_sigma <= 0.0 || left <= 0.0 {
+            break;
+        }
+        rate = left / free_sigma;
+        let mut more = false;
+        for (&s, c) in sigma.iter().zip(capped.iter_mut()) {
+            if !*c && s * rate > cap {
+                *c = true;
+                more = true;
+            }
+        }
+        if !more {
+            break;
+        }
+    }
+    let uniform = sigma.iter().all(|&s| s == 0.0);
+    sigma
+        .iter()
+        .zip(&capped)
+        .map(|(&s, &c)| {
+            let extra = if uniform {
+                (spp - base) as f64
+            } else if c {
+                cap
+            } else {
+                (s * rate).min(cap)
+            };
+            base + (extra / 8.0).round() as u32 * 8
+        })
+        .collect()
+}
+
 fn mark_converged(pixels: &[Pixel], converged: &mut [bool], threshold: f32) {
     for (p, c) in pixels.iter().zip(converged.iter_mut()) {
         if *c {
@@ -297,4 +399,58 @@ fn progress_bar(spp: u32) -> indicatif::ProgressBar {
     );
     bar.enable_steady_tick(Duration::from_millis(200));
     bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pixel_with_variance(v: f64, n: u32) -> Pixel {
+        // n samples alternating m ± √v (sample variance v·n/(n−1)).
+        let mut p = Pixel::default();
+        let d = v.sqrt();
+        for k in 0..n {
+            let x = if k % 2 == 0 { 1.0 + d } else { 1.0 - d };
+            p.sum = p.sum.map(|s| s + x);
+            p.sum_sq = p.sum_sq.map(|s| s + x * x);
+            p.count += 1;
+        }
+        p
+    }
+
+    /// Extra samples go in proportion to each pixel's standard deviation, in whole packets,
+    /// capped at 16 times the first share (what the cap leaves goes to the others); a pixel
+    /// that looks converged among noisy neighbours still gets a share; the total stays near
+    /// the budget.
+    #[test]
+    fn plan_shares_by_standard_deviation_within_the_budget() {
+        let (width, base) = (50, 16);
+        let mut pixels = vec![pixel_with_variance(0.01, base); 1000];
+        pixels[60] = pixel_with_variance(0.04, base); // twice the deviation of the others
+        pixels[500] = pixel_with_variance(0.0, base); // looks converged
+        pixels[999] = pixel_with_variance(1e6, base); // an outlier in a corner: capped
+        let plan = plan(&pixels, width, base, 32);
+        assert!(plan.iter().all(|&n| n >= base && (n - base) % 8 == 0));
+        assert_eq!(plan[999], 16 * base);
+        assert!(plan[60] > plan[200], "{} vs {}", plan[60], plan[200]);
+        assert!(plan[500] > base, "{}", plan[500]);
+        let total: u64 = plan.iter().map(|&n| n as u64).sum();
+        let budget = 32 * 1000;
+        assert!(total.abs_diff(budget) <= 8 * 1000, "{total}");
+        assert!(
+            plan[200] > base,
+            "the cap's leftovers are shared: {}",
+            plan[200]
+        );
+    }
+
+    #[test]
+    fn distributing_needs_samples_to_share() {
+        let scene = Scene::default();
+        let mut opts = TraceOptions::from_scene(&scene);
+        opts.distribute = true;
+        opts.spp = 1;
+        let err = validate(&scene, &opts).expect_err("spp 1 has nothing to share");
+        assert!(err.to_string().contains("distribute"), "{err}");
+    }
 }
