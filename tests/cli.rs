@@ -154,6 +154,70 @@ fn global_render_writes_png_and_exr_whole() {
     assert_eq!(names, ["g.exr", "g.png"]);
 }
 
+/// `--distribute` reaches the tracer: pixels end with different sample counts around the mean,
+/// and a count too small to share is refused with the option named.
+#[test]
+fn distribute_shares_samples_unevenly_and_refuses_one_sample() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = |spp: &'static str| {
+        [
+            "render",
+            "SCENE",
+            "--mode",
+            "global",
+            "--width",
+            "32",
+            "--height",
+            "32",
+            "--spp",
+            spp,
+            "--distribute",
+            "--no-progress",
+            "-o",
+            "d.exr",
+        ]
+    };
+    let cbox = scene("cbox-area.toml");
+    let with_scene = |a: [&'static str; 14]| -> Vec<String> {
+        a.iter()
+            .map(|s| {
+                if *s == "SCENE" {
+                    cbox.clone()
+                } else {
+                    s.to_string()
+                }
+            })
+            .collect()
+    };
+    let run = |a: Vec<String>| {
+        illum(
+            &a.iter().map(String::as_str).collect::<Vec<_>>(),
+            dir.path(),
+        )
+    };
+    let o = run(with_scene(args("16")));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let img = illum::image::read_image(&dir.path().join("d.exr"), illum::image::Encoding::Linear)
+        .unwrap();
+    let samples = img
+        .layers
+        .iter()
+        .find(|l| l.name == "samples")
+        .expect("samples layer");
+    let (lo, hi) = samples
+        .data
+        .iter()
+        .fold((f32::MAX, 0.0f32), |(lo, hi), &n| (lo.min(n), hi.max(n)));
+    let mean = samples.data.iter().sum::<f32>() / samples.data.len() as f32;
+    assert!(
+        lo >= 8.0 && hi > 16.0 && (mean - 16.0).abs() < 3.0,
+        "{lo} {hi} {mean}"
+    );
+    let o = run(with_scene(args("1")));
+    assert_ne!(o.status.code(), Some(0));
+    assert!(stderr(&o).contains("distribute"), "{}", stderr(&o));
+}
+
 #[test]
 fn an_unknown_output_format_fails_before_rendering() {
     let dir = tempfile::tempdir().unwrap();
