@@ -1,7 +1,8 @@
 //! Path tracer benchmarks (divan): BVH build, closest-hit and occlusion rays per second on a
 //! ~1M-triangle sphere and on the Cornell box (coherent and incoherent sets, 1 and 2 threads),
-//! and the Cornell box render at 256x256, 64 spp (the spp at which it reaches RMSE 0.0065 against
-//! Mitsuba's reference; see the ignored test `cbox_time_to_rmse`).
+//! and the Cornell box render at 256x256: 64 spp uniform and 46 spp distributed by error (the
+//! latter reaches RMSE 0.0065 against Mitsuba's reference; see the ignored test
+//! `cbox_time_to_rmse`).
 //!
 //! Ray sets, chosen to compare with other tracers:
 //! - coherent: 1000x1000 pinhole rays from (0,0,4) towards the origin, vertical FOV 39.3077°
@@ -11,19 +12,21 @@
 //!
 //! `cargo bench --bench trace`
 //!
-//! Observed here (2 cores, load average ≈ 1.4, fastest of 5; `docs/performance.md` has the
-//! before/after of each change; `benches/trace_workload.rs` is the repeatable workload):
+//! Observed here (2 cores, load average 1.0–1.3, fastest of 5, ranges over two runs;
+//! `docs/performance.md` has the before/after of each change; `benches/trace_workload.rs` is
+//! the repeatable workload):
 //!
 //! | set | 1 thread | 2 threads | target: ½ Embree, 2 threads |
 //! | --- | --- | --- | --- |
-//! | sphere coherent closest hit (packets) | 6.7 M rays/s (10.7 M) | 13.1 M (22.0 M) | 19.5 M |
-//! | sphere incoherent closest hit | 1.16 M | 2.3–2.8 M | 2.55 M |
-//! | cbox coherent closest hit (packets) | 12.2 M (31.5 M) | 23.3 M (61.8 M) | 110 M |
-//! | cbox incoherent closest hit | 9.7 M | 19.1 M | 18.5 M |
-//! | sphere occlusion coherent / incoherent | 7.0 M / 1.34 M | 13.7 M / 3.0 M | |
-//! | cbox occlusion coherent / incoherent | 14.2 M / 12.4 M | 25.9 M / 24.4 M | |
-//! | build, 1M triangles (71 MiB) | 0.54 s | 0.38 s | < 0.5 s |
-//! | cbox_256_64spp (RMSE 0.0067) | | 2.4 s, 4.8 CPU-s | < 0.94 s |
+//! | sphere coherent closest hit (packets) | 6.9 M rays/s (10.7 M) | 12.7–13.5 M (18.7–20.9 M) | 19.5 M |
+//! | sphere incoherent closest hit | 1.22–1.30 M | 2.53–2.78 M | 2.55 M |
+//! | cbox coherent closest hit (packets) | 16.0 M (32.3 M) | 30.7–31.1 M (62–63 M) | 110 M |
+//! | cbox incoherent closest hit | 10.5–10.8 M | 20.2–21.4 M | 18.5 M |
+//! | sphere occlusion coherent / incoherent | 6.8 M / 1.46 M | 11.7–14.3 M / 3.1 M | |
+//! | cbox occlusion coherent / incoherent | 25.5 M / 15.0 M | 39.7–48.0 M / 26.6–30.0 M | |
+//! | build, 1M triangles (71 MiB) | 0.53–0.59 s | 0.38–0.41 s | < 0.5 s |
+//! | cbox_256/uniform-64spp (RMSE 0.0067) | | 1.83 s | |
+//! | cbox_256/distributed-46spp (RMSE 0.0064) | | 1.40 s | < 0.94 s to RMSE 0.0065 |
 
 #[path = "../tests/trace_support/mod.rs"]
 mod common;

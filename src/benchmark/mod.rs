@@ -3,7 +3,7 @@
 //!
 //! - The path tracer at 1, 2, 4, … spp up to a budget (samples or seconds): wall time of each
 //!   render (BVH build included) and its error against a high-spp reference, given or rendered
-//!   once and cached ([`reference`]).
+//!   once and cached ([`reference`](mod@reference)).
 //! - The local model (Vulkan) with flat, Gouraud and Phong shading at several tessellation levels
 //!   ([`tessellate`]), as the scene sets it up and with the fitted global ambient ([`ambient`]).
 //!   Its time is the median of a few upload + draw + read-back runs after a warm-up, on a

@@ -111,7 +111,7 @@ impl Comparison {
     }
 
     /// Writes every output into `dir` (created if missing) and returns the paths written:
-    /// the PNGs of [`PNG_FILES`], `local.exr` (HDR, with `direct`, `ambient` and
+    /// the PNGs of `PNG_FILES`, `local.exr` (HDR, with `direct`, `ambient` and
     /// `ambient_probe` layers), `global.exr` (with the tracer's layers), `summary.json` and
     /// `report.html` (the PNGs embedded).
     pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, CompareError> {

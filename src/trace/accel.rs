@@ -2,6 +2,8 @@
 //! in parallel), collapsed into 8-wide nodes with full-precision SoA child boxes and leaves of
 //! 4-triangle SoA blocks ([`super::wide`]), traversed here with SIMD node and triangle tests
 //! ([`super::node`], [`super::block`]) and the watertight triangle test of [`super::triangle`].
+//! Scenes of up to [`super::flat::MAX_FLAT_TRIANGLES`] triangles trace single rays through
+//! [`super::flat`] instead, which tests every triangle.
 //!
 //! The BVH lives in a frame scaled by a power of two (exact in floating point) that brings the
 //! scene to about 16 units, so that no scene scale comes near the limits of `f32` in the slab

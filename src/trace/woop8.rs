@@ -1,6 +1,6 @@
-//! The watertight ray/triangle test of [`super::triangle::intersect_k`] on the eight lanes of
-//! AVX registers, in the same order of operations, so that every lane's answer is the scalar
-//! test's bit for bit. The lanes may be eight rays against one triangle (ray packets,
+//! The watertight ray/triangle test of [`super::triangle`] (its `intersect_k`) on the eight
+//! lanes of AVX registers, in the same order of operations, so that every lane's answer is the
+//! scalar test's bit for bit. The lanes may be eight rays against one triangle (ray packets,
 //! [`super::packet`]) or one ray against eight triangles (small scenes, [`super::flat`]): the
 //! caller splats whichever side is shared.
 
