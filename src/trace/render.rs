@@ -118,8 +118,8 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
         if opts.spp > 0 {
             end = end.min(base);
         }
-        if done == base && base < opts.spp {
-            planned = Some(plan(&film.pixels, w as usize, base, opts.spp));
+        let distributing = done == base && base < opts.spp;
+        if distributing {
             end = opts.spp;
         }
         if let (Some(budget), true) = (opts.time_budget, done > 0) {
@@ -130,6 +130,10 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
                 break StopReason::TimeBudget;
             }
             end = end.min(done + fit);
+        }
+        if distributing {
+            // Shares out what the time left allows, when that is less than `spp`.
+            planned = Some(plan(&film.pixels, w as usize, base, end));
         }
         let row = w as usize * TILE_ROWS;
         let seed = opts.seed;
@@ -202,8 +206,12 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
         if opts.target_error.is_some_and(|t| err <= t) {
             break StopReason::TargetError;
         }
-        if opts.spp > 0 && (done >= opts.spp || planned.is_some()) {
+        if opts.spp > 0 && done >= opts.spp {
             break StopReason::Spp;
+        }
+        if planned.is_some() {
+            // The shared-out pass is the last; it ended early only for the time budget.
+            break StopReason::TimeBudget;
         }
         if opts.time_budget.is_some_and(|b| start.elapsed() >= b) {
             break StopReason::TimeBudget;
