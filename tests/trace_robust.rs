@@ -65,34 +65,6 @@ fn stops_on_cancel_time_budget_and_target_error() {
     assert!(out.stats.spp_max > 1);
 }
 
-/// With a time budget, the shared-out pass of `distribute` takes what the time left allows:
-/// the budget is set to 1.5 times what the first half took on its own, so the full second
-/// half cannot fit.
-#[test]
-fn distributing_keeps_to_the_time_budget() {
-    let scene = cbox_scene(32);
-    let half = 256;
-    let first = render(&scene, &opts(&scene, half))
-        .expect("render")
-        .stats
-        .time;
-    let mut o = opts(&scene, 2 * half);
-    o.distribute = true;
-    o.time_budget = Some(first.mul_f64(1.5));
-    let out = render(&scene, &o).expect("render");
-    assert_eq!(out.stats.stop, StopReason::TimeBudget);
-    assert!(
-        out.stats.spp_mean < 1.9 * half as f64,
-        "{} spp on average: the budget was not kept",
-        out.stats.spp_mean
-    );
-    assert!(
-        out.stats.time < first * 3,
-        "{:?} against {first:?}",
-        out.stats.time
-    );
-}
-
 #[test]
 fn adaptive_sampling_stops_converged_pixels_early() {
     let scene = cbox_scene(32);

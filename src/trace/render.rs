@@ -114,23 +114,18 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
     let render_start = Instant::now();
     let (mut done, mut passes, mut rays, mut paths, mut dropped) = (0u32, 0u32, 0u64, 0u64, 0u64);
     let stop = loop {
-        let mut end = next_pass_end(done);
-        if opts.spp > 0 {
-            end = end.min(base);
-        }
-        let distributing = done == base && base < opts.spp;
-        if distributing {
-            end = opts.spp;
-        }
-        if let (Some(budget), true) = (opts.time_budget, done > 0) {
-            let left = budget.saturating_sub(start.elapsed()).as_secs_f64();
-            let per_spp = render_start.elapsed().as_secs_f64() / done as f64;
-            let fit = (left / per_spp.max(1e-9)).floor() as u32;
-            if fit == 0 {
-                break StopReason::TimeBudget;
+        // Whole samples of every pixel that the time left allows at the pace so far.
+        let fit = match (opts.time_budget, done > 0) {
+            (Some(budget), true) => {
+                let left = budget.saturating_sub(start.elapsed()).as_secs_f64();
+                let per_spp = render_start.elapsed().as_secs_f64() / done as f64;
+                Some((left / per_spp.max(1e-9)).floor() as u32)
             }
-            end = end.min(done + fit);
-        }
+            _ => None,
+        };
+        let Some((end, distributing)) = pass_end(done, base, opts.spp, fit) else {
+            break StopReason::TimeBudget;
+        };
         if distributing {
             // Shares out what the time left allows, when that is less than `spp`.
             planned = Some(plan(&film.pixels, w as usize, base, end));
@@ -301,6 +296,28 @@ fn samples(
     (rays, dropped)
 }
 
+/// Where the next pass ends, given `done` samples a pixel, the uniform phase's end `base`
+/// (`spp` unless distributing), `spp` (0 = no limit) and the samples a pixel that the time
+/// left allows (`fit`, with a time budget); and whether it is the shared-out pass. `None`
+/// when no time is left.
+fn pass_end(done: u32, base: u32, spp: u32, fit: Option<u32>) -> Option<(u32, bool)> {
+    let mut end = next_pass_end(done);
+    if spp > 0 {
+        end = end.min(base);
+    }
+    let distributing = done == base && base < spp;
+    if distributing {
+        end = spp;
+    }
+    if let Some(fit) = fit {
+        if fit == 0 {
+            return None;
+        }
+        end = end.min(done + fit);
+    }
+    Some((end, distributing))
+}
+
 /// Sample targets for error-driven allocation: every pixel has `base` samples; the rest of a
 /// budget of `spp` a pixel on average goes out in proportion to each pixel's standard
 /// deviation (the root of the sum over channels of one sample's variance, since image error
@@ -450,6 +467,22 @@ mod tests {
             "the cap's leftovers are shared: {}",
             plan[200]
         );
+    }
+
+    /// Passes end on powers of two up to the first share, then one pass shares out the rest,
+    /// or, with a time budget, only what the time left allows.
+    #[test]
+    fn the_shared_out_pass_keeps_to_the_time_left() {
+        assert_eq!(pass_end(0, 32, 64, None), Some((1, false)));
+        assert_eq!(pass_end(16, 32, 64, None), Some((32, false)));
+        assert_eq!(pass_end(32, 32, 64, None), Some((64, true)));
+        assert_eq!(pass_end(32, 32, 64, Some(10)), Some((42, true)));
+        assert_eq!(pass_end(32, 32, 64, Some(100)), Some((64, true)));
+        assert_eq!(pass_end(32, 32, 64, Some(0)), None);
+        // Uniform sampling: base is spp, passes every 64 from 64 on.
+        assert_eq!(pass_end(64, 200, 200, None), Some((128, false)));
+        assert_eq!(pass_end(192, 200, 200, None), Some((200, false)));
+        assert_eq!(pass_end(64, 0, 0, Some(7)), Some((71, false)));
     }
 
     #[test]
