@@ -159,43 +159,29 @@ fn global_render_writes_png_and_exr_whole() {
 #[test]
 fn distribute_shares_samples_unevenly_and_refuses_one_sample() {
     let dir = tempfile::tempdir().unwrap();
-    let args = |spp: &'static str| {
-        [
-            "render",
-            "SCENE",
-            "--mode",
-            "global",
-            "--width",
-            "32",
-            "--height",
-            "32",
-            "--spp",
-            spp,
-            "--distribute",
-            "--no-progress",
-            "-o",
-            "d.exr",
-        ]
-    };
     let cbox = scene("cbox-area.toml");
-    let with_scene = |a: [&'static str; 14]| -> Vec<String> {
-        a.iter()
-            .map(|s| {
-                if *s == "SCENE" {
-                    cbox.clone()
-                } else {
-                    s.to_string()
-                }
-            })
-            .collect()
-    };
-    let run = |a: Vec<String>| {
+    let run = |spp: &str| {
         illum(
-            &a.iter().map(String::as_str).collect::<Vec<_>>(),
+            &[
+                "render",
+                &cbox,
+                "--mode",
+                "global",
+                "--width",
+                "32",
+                "--height",
+                "32",
+                "--spp",
+                spp,
+                "--distribute",
+                "--no-progress",
+                "-o",
+                "d.exr",
+            ],
             dir.path(),
         )
     };
-    let o = run(with_scene(args("16")));
+    let o = run("16");
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let img = illum::image::read_image(&dir.path().join("d.exr"), illum::image::Encoding::Linear)
         .unwrap();
@@ -213,7 +199,7 @@ fn distribute_shares_samples_unevenly_and_refuses_one_sample() {
         lo >= 8.0 && hi > 16.0 && (mean - 16.0).abs() < 3.0,
         "{lo} {hi} {mean}"
     );
-    let o = run(with_scene(args("1")));
+    let o = run("1");
     assert_ne!(o.status.code(), Some(0));
     assert!(stderr(&o).contains("distribute"), "{}", stderr(&o));
 }

@@ -139,13 +139,13 @@ impl Accel {
     }
 
     /// The triangle test's frame of a ray, in the BVH frame.
-    #[cfg(target_arch = "x86_64")]
     fn frame(&self, origin: Vec3, dir: Vec3) -> RayFrame {
         RayFrame::new(Vec3A::from(origin * self.scale), Vec3A::from(dir))
     }
 
+    /// The node test's and the triangle test's forms of a ray, in the BVH frame.
     fn ray(&self, origin: Vec3, dir: Vec3) -> (NodeRay, RayFrame) {
-        let o = Vec3A::from(origin * self.scale);
+        let frame = self.frame(origin, dir);
         let d = Vec3A::from(dir);
         // A finite, nonzero inverse with the sign of the component (also for -0.0).
         let inv = |c: f32| {
@@ -157,8 +157,8 @@ impl Accel {
             }
         };
         (
-            NodeRay::new(o, Vec3A::new(inv(d.x), inv(d.y), inv(d.z))),
-            RayFrame::new(o, d),
+            NodeRay::new(frame.origin, Vec3A::new(inv(d.x), inv(d.y), inv(d.z))),
+            frame,
         )
     }
 
@@ -170,15 +170,8 @@ impl Accel {
         let t = t_max * self.scale;
         #[cfg(target_arch = "x86_64")]
         if let Some(flat) = &self.flat {
-            let frame = self.frame(origin, dir);
             // SAFETY: `flat` is built only where the CPU reports AVX.
-            let hit = unsafe {
-                match frame.kz {
-                    0 => flat.closest::<0>(&frame, t),
-                    1 => flat.closest::<1>(&frame, t),
-                    _ => flat.closest::<2>(&frame, t),
-                }
-            };
+            let hit = unsafe { flat.closest(&self.frame(origin, dir), t) };
             return hit.map(|h| Hit {
                 t: h.t * self.inv_scale,
                 ..h
@@ -257,15 +250,8 @@ impl Accel {
         let t = t_max * self.scale;
         #[cfg(target_arch = "x86_64")]
         if let Some(flat) = &self.flat {
-            let frame = self.frame(origin, dir);
             // SAFETY: `flat` is built only where the CPU reports AVX.
-            return unsafe {
-                match frame.kz {
-                    0 => flat.any::<0>(&frame, t),
-                    1 => flat.any::<1>(&frame, t),
-                    _ => flat.any::<2>(&frame, t),
-                }
-            };
+            return unsafe { flat.any(&self.frame(origin, dir), t) };
         }
         let (node_ray, frame) = self.ray(origin, dir);
         let b = &self.bvh;

@@ -49,18 +49,31 @@ impl FlatSet {
     ///
     /// # Safety
     /// The CPU must support AVX.
-    pub unsafe fn closest<const KZ: usize>(&self, ray: &RayFrame, t_max: f32) -> Option<Hit> {
+    pub unsafe fn closest(&self, ray: &RayFrame, t_max: f32) -> Option<Hit> {
         // SAFETY: the caller's promise.
-        unsafe { search::<KZ, false>(&self.blocks, ray, t_max) }
+        unsafe {
+            match ray.kz {
+                0 => search::<0, false>(&self.blocks, ray, t_max),
+                1 => search::<1, false>(&self.blocks, ray, t_max),
+                _ => search::<2, false>(&self.blocks, ray, t_max),
+            }
+        }
     }
 
     /// True when any triangle is hit within `(0, t_max)`.
     ///
     /// # Safety
     /// The CPU must support AVX.
-    pub unsafe fn any<const KZ: usize>(&self, ray: &RayFrame, t_max: f32) -> bool {
+    pub unsafe fn any(&self, ray: &RayFrame, t_max: f32) -> bool {
         // SAFETY: the caller's promise.
-        unsafe { search::<KZ, true>(&self.blocks, ray, t_max).is_some() }
+        let hit = unsafe {
+            match ray.kz {
+                0 => search::<0, true>(&self.blocks, ray, t_max),
+                1 => search::<1, true>(&self.blocks, ray, t_max),
+                _ => search::<2, true>(&self.blocks, ray, t_max),
+            }
+        };
+        hit.is_some()
     }
 }
 
@@ -68,7 +81,7 @@ impl FlatSet {
 /// triangle's index in BVH order.
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(32))]
-pub struct Block8 {
+struct Block8 {
     v: [[[f32; 8]; 3]; 3],
     prim: [u32; 8],
 }
@@ -87,7 +100,8 @@ impl Block8 {
 }
 
 /// The closest hit within `(0, t_max)`, or with `ANY` any hit (reported as a dummy). The lane
-/// test is a closure so that it inlines here, with this function's target feature.
+/// test ([`woop8`]) sits in a closure so that it inlines here, with this function's target
+/// feature; both searches share its set-up.
 #[target_feature(enable = "avx")]
 fn search<const KZ: usize, const ANY: bool>(
     blocks: &[Block8],

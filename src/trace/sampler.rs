@@ -102,7 +102,13 @@ pub const fn hash(mut x: u32) -> u32 {
 
 #[inline(always)]
 fn hash2(a: u32, b: u32) -> u32 {
-    hash(a ^ hash(b).wrapping_add(0x9e37_79b9))
+    hash(a ^ half_hash(b))
+}
+
+/// The half of [`hash2`] that depends only on its second argument.
+#[inline(always)]
+const fn half_hash(b: u32) -> u32 {
+    hash(b).wrapping_add(0x9e37_79b9)
 }
 
 #[inline(always)]
@@ -111,13 +117,13 @@ fn to_unit(x: u32) -> f32 {
     (x >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
 }
 
-/// `hash(d) + 0x9e3779b9` for the first dimensions `d`: the half of [`hash2`] that does not
-/// depend on the pixel (four dimensions a vertex, so 64 bounces).
+/// [`half_hash`] of the first dimensions: the half of [`hash2`] that does not depend on the
+/// pixel (four dimensions a vertex, so 64 bounces).
 static DIMENSION_HASHES: [u32; 256] = {
     let mut t = [0u32; 256];
     let mut d = 0;
     while d < 256 {
-        t[d] = hash(d as u32).wrapping_add(0x9e37_79b9);
+        t[d] = half_hash(d as u32);
         d += 1;
     }
     t
@@ -146,11 +152,10 @@ impl Sampler {
     fn next_seed(&mut self) -> u32 {
         // `hash2(pixel_seed, dim)`, with the hash of the dimension looked up.
         let d = self.dim as usize;
-        let h = if d < DIMENSION_HASHES.len() {
-            DIMENSION_HASHES[d]
-        } else {
-            hash(self.dim).wrapping_add(0x9e37_79b9)
-        };
+        let h = DIMENSION_HASHES
+            .get(d)
+            .copied()
+            .unwrap_or_else(|| half_hash(self.dim));
         self.dim += 1;
         hash(self.pixel_seed ^ h)
     }
