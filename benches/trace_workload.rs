@@ -13,8 +13,9 @@
 //!   scaled down), or on one of the two;
 //! - `build [stacks]`: the BVH of a `stacks x 2·stacks` sphere (default 200: 160k triangles);
 //! - `render [spp]`: the Cornell box at 64x64, `spp` (default 16) samples per pixel;
-//! - `cbox [spp]`: not for callgrind: `cbox-area` at 256x256 on 2 threads, `spp` (default 64),
-//!   printing wall time, CPU time and RMSE against Mitsuba's reference.
+//! - `cbox [spp] [distribute] [scalar]`: not for callgrind: `cbox-area` at 256x256 on 2 threads,
+//!   `spp` (default 64), with error-driven allocation, or with one path at a time instead of
+//!   eight in SIMD lanes, printing wall time, CPU time and RMSE against Mitsuba's reference.
 
 #[path = "../tests/trace_support/mod.rs"]
 mod common;
@@ -79,11 +80,13 @@ fn main() {
             let mut opts = TraceOptions::from_scene(&scene);
             opts.spp = n.unwrap_or(64) as u32;
             opts.threads = Some(2);
-            opts.distribute = args.get(3).is_some_and(|a| a == "distribute");
+            let flags = args.get(3..).unwrap_or_default();
+            opts.distribute = flags.iter().any(|a| a == "distribute");
+            opts.lanes = !flags.iter().any(|a| a == "scalar");
             let cpu0 = cpu_seconds();
             let out = render(&scene, &opts).expect("render");
             println!(
-                "cbox-area 256x256 {} spp{}, 2 threads: RMSE {:.5} in {:.3} s wall, {:.2} CPU-s, \
+                "cbox-area 256x256 {} spp{}{}, 2 threads: RMSE {:.5} in {:.3} s wall, {:.2} CPU-s, \
                  {:.1} Mrays/s",
                 opts.spp,
                 if opts.distribute {
@@ -91,6 +94,7 @@ fn main() {
                 } else {
                     String::new()
                 },
+                if opts.lanes { "" } else { ", scalar" },
                 common::rmse(&out.rendered.color, &reference),
                 out.stats.time.as_secs_f64(),
                 cpu_seconds() - cpu0,

@@ -186,3 +186,35 @@ fn cbox_time_to_rmse() {
         );
     }
 }
+
+/// Eight paths in SIMD lanes (the default here: Lambertian walls, an emissive quad) render the
+/// image that one path at a time renders, to rounding: the lanes draw the same random numbers
+/// and do the same arithmetic.
+#[test]
+fn lanes_render_the_image_of_single_paths() {
+    let scene = cbox_scene(48);
+    let mut opts = TraceOptions::from_scene(&scene);
+    opts.spp = 16;
+    let lanes = render(&scene, &opts).expect("render in lanes");
+    opts.lanes = false;
+    let single = render(&scene, &opts).expect("render path by path");
+    let (a, b) = (&lanes.rendered.color.pixels, &single.rendered.color.pixels);
+    let differ = a
+        .iter()
+        .zip(b)
+        .filter(|(x, y)| (**x - **y).abs().max_element() > 1e-4 * (1.0 + y.abs().max_element()))
+        .count();
+    assert!(
+        differ * 1000 <= a.len(),
+        "{differ} of {} pixels differ",
+        a.len()
+    );
+    assert_eq!(lanes.stats.rays, single.stats.rays);
+    assert!(!single.stats.lanes);
+    // CI's and every x86-64 machine since 2013 have AVX2; elsewhere both renders are single.
+    #[cfg(target_arch = "x86_64")]
+    assert_eq!(
+        lanes.stats.lanes,
+        std::arch::is_x86_feature_detected!("avx2")
+    );
+}

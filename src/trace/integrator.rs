@@ -18,9 +18,9 @@ use super::triangle::offset_ray_origin;
 use crate::scene::Scene;
 
 /// pbrt's shadow-ray shortening, relative to the distance between offset end points.
-const SHADOW_EPSILON: f32 = 1e-4;
+pub(super) const SHADOW_EPSILON: f32 = 1e-4;
 /// First scattering vertex subject to Russian roulette.
-const RR_DEPTH: u32 = 5;
+pub(super) const RR_DEPTH: u32 = 5;
 
 pub struct Integrator<'a> {
     pub geo: &'a Geometry,
@@ -31,6 +31,9 @@ pub struct Integrator<'a> {
     pub lighting: bool,
     pub background: Vec3,
     pub eye: Vec3,
+    /// Present where eight paths can run in SIMD lanes ([`super::lanes`]).
+    #[cfg(target_arch = "x86_64")]
+    pub lanes: Option<super::lanes::LaneScene>,
 }
 
 /// One camera path's contributions and first-hit AOVs.
@@ -46,7 +49,7 @@ pub struct PathSample {
     pub rays: u32,
 }
 
-fn power_heuristic(a: f32, b: f32) -> f32 {
+pub(super) fn power_heuristic(a: f32, b: f32) -> f32 {
     let (a2, b2) = (a * a, b * b);
     if a2.is_infinite() {
         1.0
@@ -64,8 +67,22 @@ impl<'a> Integrator<'a> {
         lights: &'a Lights,
         max_depth: u32,
         keep_ambient: bool,
+        lanes: bool,
     ) -> Self {
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = lanes;
         Self {
+            #[cfg(target_arch = "x86_64")]
+            lanes: lanes
+                .then(|| {
+                    super::lanes::LaneScene::new(
+                        geo,
+                        lights,
+                        keep_ambient,
+                        scene.light_model.lighting,
+                    )
+                })
+                .flatten(),
             geo,
             lights,
             max_depth,
@@ -81,6 +98,34 @@ impl<'a> Integrator<'a> {
     pub fn trace(&self, o: Vec3, d: Vec3, sampler: &mut Sampler) -> PathSample {
         let first = self.geo.accel.closest_hit(o, d, f32::INFINITY);
         self.trace_from(o, d, first, sampler)
+    }
+
+    /// Whether [`Self::trace8`] runs in SIMD lanes.
+    pub fn uses_lanes(&self) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        return self.lanes.is_some();
+        #[cfg(not(target_arch = "x86_64"))]
+        false
+    }
+
+    /// Eight camera paths of one pixel whose first hits are known (traced in a packet): in
+    /// SIMD lanes where the scene allows it, else one after another.
+    pub fn trace8(
+        &self,
+        rays: &[(Vec3, Vec3); 8],
+        first: &[Option<Hit>; 8],
+        samplers: &mut [Sampler; 8],
+    ) -> [PathSample; 8] {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(lanes) = &self.lanes {
+            // SAFETY: a `LaneScene` exists only where the CPU has AVX2.
+            unsafe {
+                if let Some(mut lane_sampler) = super::sampler8::Sampler8::from_lanes(samplers) {
+                    return super::lanes::trace8(self, lanes, rays, first, &mut lane_sampler);
+                }
+            }
+        }
+        std::array::from_fn(|k| self.trace_from(rays[k].0, rays[k].1, first[k], &mut samplers[k]))
     }
 
     /// [`Self::trace`] for a camera ray whose first hit is already known (traced in a packet).

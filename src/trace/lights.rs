@@ -176,28 +176,35 @@ impl Lights {
         !self.emissive.is_empty()
     }
 
+    /// Picks an emissive triangle by power (no search with one): its BVH index, and `u0`
+    /// rescaled within its slice of the distribution, free to be used again.
+    pub fn pick(&self, u0: f32) -> (u32, f32) {
+        let (k, u0) = if self.emissive.len() == 1 {
+            (0, u0)
+        } else {
+            let k = self
+                .cdf
+                .partition_point(|&c| c <= u0)
+                .min(self.emissive.len() - 1);
+            let lo = if k == 0 { 0.0 } else { self.cdf[k - 1] };
+            let width = self.cdf[k] - lo;
+            let r = if width > 0.0 { (u0 - lo) / width } else { 0.5 };
+            (k, r.clamp(0.0, 1.0 - f32::EPSILON / 2.0))
+        };
+        (self.emissive[k], u0)
+    }
+
+    /// Selection probability over area per BVH triangle; empty without emissive triangles.
+    pub fn area_pdf_table(&self) -> &[f32] {
+        &self.area_pdf
+    }
+
     /// Picks an emissive triangle by power (no search with one) and a point on it, as seen from
     /// `p`. `u[0]` chooses the triangle and is then rescaled within its slice of the
     /// distribution, so one stratified 2D sample covers all the emitters at once.
     pub fn sample_area(&self, geo: &Geometry, p: Vec3, u: [f32; 2]) -> Option<AreaSample> {
-        let (k, u0) = if self.emissive.len() == 1 {
-            (0, u[0])
-        } else {
-            let k = self
-                .cdf
-                .partition_point(|&c| c <= u[0])
-                .min(self.emissive.len() - 1);
-            let lo = if k == 0 { 0.0 } else { self.cdf[k - 1] };
-            let width = self.cdf[k] - lo;
-            let r = if width > 0.0 {
-                (u[0] - lo) / width
-            } else {
-                0.5
-            };
-            (k, r.clamp(0.0, 1.0 - f32::EPSILON / 2.0))
-        };
+        let (prim, u0) = self.pick(u[0]);
         let u = [u0, u[1]];
-        let prim = self.emissive[k];
         let tri = &geo.tris[prim as usize];
         let su = u[0].sqrt();
         let b = [1.0 - su, u[1] * su, 0.0];

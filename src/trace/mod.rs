@@ -23,12 +23,16 @@ mod film;
 mod flat;
 mod geometry;
 mod integrator;
+#[cfg(target_arch = "x86_64")]
+mod lanes;
 mod lights;
 mod node;
 #[cfg(target_arch = "x86_64")]
 mod packet;
 mod render;
 mod sampler;
+#[cfg(target_arch = "x86_64")]
+mod sampler8;
 #[cfg(target_arch = "x86_64")]
 mod simd8;
 mod stack;
@@ -78,6 +82,10 @@ pub struct TraceOptions {
     /// half (a power of two); the rest go where the estimated error is largest, in proportion
     /// to each pixel's standard deviation (Neyman allocation), up to 16 times the first half.
     pub distribute: bool,
+    /// Trace eight paths of a pixel at once in SIMD lanes where the scene and CPU allow it
+    /// (Lambertian surfaces, emissive triangles as the only lights, AVX2). The image is the
+    /// same up to rounding; `false` forces one path at a time (for comparison).
+    pub lanes: bool,
 }
 
 impl TraceOptions {
@@ -96,6 +104,7 @@ impl TraceOptions {
             cancel: None,
             adaptive: None,
             distribute: false,
+            lanes: true,
         }
     }
 }
@@ -129,6 +138,8 @@ pub struct TraceStats {
     /// Estimated relative standard error of the image's mean luminance.
     pub rel_error: f64,
     pub stop: StopReason,
+    /// Whether paths ran eight at a time in SIMD lanes ([`TraceOptions::lanes`]).
+    pub lanes: bool,
 }
 
 #[derive(Debug, Clone)]

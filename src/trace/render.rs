@@ -96,7 +96,14 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
     let start = Instant::now();
     let geo = Geometry::new(scene)?;
     let lights = Lights::new(scene, &geo);
-    let integ = Integrator::new(scene, &geo, &lights, opts.max_depth, opts.keep_ambient);
+    let integ = Integrator::new(
+        scene,
+        &geo,
+        &lights,
+        opts.max_depth,
+        opts.keep_ambient,
+        opts.lanes,
+    );
     let camera = Camera::new(scene);
     let (w, h) = (scene.settings.width, scene.settings.height);
     let alpha_miss = scene.settings.background.w;
@@ -241,6 +248,7 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
             dropped_samples: dropped,
             rel_error: film.relative_error(),
             stop,
+            lanes: integ.uses_lanes(),
         },
     })
 }
@@ -282,10 +290,10 @@ fn samples(
         let rays: [(Vec3, Vec3); 8] =
             std::array::from_fn(|k| camera.ray(x, y, samplers[k].next_2d()));
         let first = integ.geo.accel.closest_hit8(&rays, f32::INFINITY);
-        for (k, sampler) in samplers.iter_mut().enumerate() {
-            let (o, d) = rays[k];
-            add(integ.trace_from(o, d, first[k], sampler));
-        }
+        integ
+            .trace8(&rays, &first, &mut samplers)
+            .into_iter()
+            .for_each(&mut add);
     } else {
         for k in 0..n {
             let mut sampler = Sampler::new(index, s + k, seed);

@@ -39,7 +39,7 @@ static SOBOL1: [[u32; 256]; 4] = {
 
 /// `SOBOL1` with every entry bit-reversed (reversal is linear over XOR too), so that
 /// `sobol1_reversed(i) == sobol1(i).reverse_bits()` costs no reversal.
-static SOBOL1_REV: [[u32; 256]; 4] = {
+pub(super) static SOBOL1_REV: [[u32; 256]; 4] = {
     let mut t = SOBOL1;
     let mut k = 0;
     while k < 4 {
@@ -71,7 +71,7 @@ fn sobol1(i: u32) -> u32 {
 
 /// Laine–Karras style hash permutation: scrambles higher bits depending only on lower ones.
 #[inline(always)]
-fn laine_karras(mut x: u32, seed: u32) -> u32 {
+pub(super) fn laine_karras(mut x: u32, seed: u32) -> u32 {
     x = x.wrapping_add(seed);
     x ^= x.wrapping_mul(0x6c50_b47c);
     x ^= x.wrapping_mul(0xb82f_1e52);
@@ -107,7 +107,7 @@ fn hash2(a: u32, b: u32) -> u32 {
 
 /// The half of [`hash2`] that depends only on its second argument.
 #[inline(always)]
-const fn half_hash(b: u32) -> u32 {
+pub(super) const fn half_hash(b: u32) -> u32 {
     hash(b).wrapping_add(0x9e37_79b9)
 }
 
@@ -119,7 +119,7 @@ fn to_unit(x: u32) -> f32 {
 
 /// [`half_hash`] of the first dimensions: the half of [`hash2`] that does not depend on the
 /// pixel (four dimensions a vertex, so 64 bounces).
-static DIMENSION_HASHES: [u32; 256] = {
+pub(super) static DIMENSION_HASHES: [u32; 256] = {
     let mut t = [0u32; 256];
     let mut d = 0;
     while d < 256 {
@@ -129,13 +129,28 @@ static DIMENSION_HASHES: [u32; 256] = {
     t
 };
 
+/// `hash2(pixel_seed, dim)`, with the hash of the dimension looked up.
+#[inline(always)]
+pub(super) fn dimension_seed(pixel_seed: u32, dim: u32) -> u32 {
+    let h = DIMENSION_HASHES
+        .get(dim as usize)
+        .copied()
+        .unwrap_or_else(|| half_hash(dim));
+    hash(pixel_seed ^ h)
+}
+
+/// Seeds of the three scrambles a draw makes after its index shuffle.
+pub(super) const SEED_X: u32 = 0x5bd1_e995;
+pub(super) const SEED_Y: u32 = 0x68e3_1da4;
+pub(super) const SEED_1D: u32 = 0x1b87_3593;
+
 /// The sample stream of one (pixel, sample index): each call takes the next dimension.
 #[derive(Debug, Clone)]
 pub struct Sampler {
-    pixel_seed: u32,
+    pub(super) pixel_seed: u32,
     /// The sample index with its bits reversed (what the index shuffle scrambles).
-    index_reversed: u32,
-    dim: u32,
+    pub(super) index_reversed: u32,
+    pub(super) dim: u32,
 }
 
 impl Sampler {
@@ -150,14 +165,9 @@ impl Sampler {
     }
 
     fn next_seed(&mut self) -> u32 {
-        // `hash2(pixel_seed, dim)`, with the hash of the dimension looked up.
-        let d = self.dim as usize;
-        let h = DIMENSION_HASHES
-            .get(d)
-            .copied()
-            .unwrap_or_else(|| half_hash(self.dim));
+        let s = dimension_seed(self.pixel_seed, self.dim);
         self.dim += 1;
-        hash(self.pixel_seed ^ h)
+        s
     }
 
     /// A point of a shuffled, Owen-scrambled Sobol (0,2)-sequence in `[0,1)²`.
@@ -166,8 +176,8 @@ impl Sampler {
         let i = owen_of_reversed(self.index_reversed, s);
         // owen(sobol0(i)) = reverse(lk(reverse(reverse(i)))) = reverse(lk(i)).
         [
-            to_unit(laine_karras(i, hash(s ^ 0x5bd1_e995)).reverse_bits()),
-            to_unit(owen_of_reversed(sobol1_reversed(i), hash(s ^ 0x68e3_1da4))),
+            to_unit(laine_karras(i, hash(s ^ SEED_X)).reverse_bits()),
+            to_unit(owen_of_reversed(sobol1_reversed(i), hash(s ^ SEED_Y))),
         ]
     }
 
@@ -180,7 +190,7 @@ impl Sampler {
     pub fn next_1d(&mut self) -> f32 {
         let s = self.next_seed();
         let i = owen_of_reversed(self.index_reversed, s);
-        to_unit(laine_karras(i, hash(s ^ 0x1b87_3593)).reverse_bits())
+        to_unit(laine_karras(i, hash(s ^ SEED_1D)).reverse_bits())
     }
 }
 
