@@ -41,9 +41,10 @@ fn stops_on_cancel_time_budget_and_target_error() {
     o.cancel = Some(Arc::new(AtomicBool::new(true)));
     let out = render(&scene, &o).expect("render");
     assert_eq!(out.stats.stop, StopReason::Cancelled);
+    // The first pass is eight samples (one pixel's paths in SIMD lanes) without a time budget.
     assert_eq!(
         (out.stats.spp_min, out.stats.spp_max),
-        (1, 1),
+        (8, 8),
         "finishes the pass"
     );
 

@@ -3,7 +3,9 @@
 //!
 //! Pass boundaries fall on powers of two up to 64 spp (so each pass completes a stratified
 //! prefix of the low-discrepancy sequence), then every 64 spp; with a time budget a pass is
-//! shortened to what fits in the time left. With error-driven allocation
+//! shortened to what fits in the time left. The first pass takes 8 samples, so that every
+//! pass can trace eight paths of a pixel at once; with a time budget it takes 1, so that a
+//! budget too short for 8 still gives an image. With error-driven allocation
 //! ([`TraceOptions::distribute`]) the passes stop at a power of two near half the budget and
 //! one last pass gives each pixel its planned share of the rest.
 
@@ -82,9 +84,9 @@ pub fn render(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, TraceEr
     pool.install(|| render_in_pool(scene, opts))
 }
 
-fn next_pass_end(done: u32) -> u32 {
+fn next_pass_end(done: u32, first: u32) -> u32 {
     if done == 0 {
-        1
+        first
     } else if done < 64 {
         done * 2
     } else {
@@ -117,6 +119,7 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
         opts.spp
     };
     let bar = opts.progress.then(|| progress_bar(opts.spp));
+    let first_pass = if opts.time_budget.is_some() { 1 } else { 8 };
 
     let render_start = Instant::now();
     let (mut done, mut passes, mut rays, mut paths, mut dropped) = (0u32, 0u32, 0u64, 0u64, 0u64);
@@ -130,7 +133,7 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
             }
             _ => None,
         };
-        let Some((end, distributing)) = pass_end(done, base, opts.spp, fit) else {
+        let Some((end, distributing)) = pass_end(done, first_pass, base, opts.spp, fit) else {
             break StopReason::TimeBudget;
         };
         if distributing {
@@ -304,12 +307,13 @@ fn samples(
     (rays, dropped)
 }
 
-/// Where the next pass ends, given `done` samples a pixel, the uniform phase's end `base`
+/// Where the next pass ends, given `done` samples a pixel, the first pass's length `first`, the
+/// uniform phase's end `base`
 /// (`spp` unless distributing), `spp` (0 = no limit) and the samples a pixel that the time
 /// left allows (`fit`, with a time budget); and whether it is the shared-out pass. `None`
 /// when no time is left.
-fn pass_end(done: u32, base: u32, spp: u32, fit: Option<u32>) -> Option<(u32, bool)> {
-    let mut end = next_pass_end(done);
+fn pass_end(done: u32, first: u32, base: u32, spp: u32, fit: Option<u32>) -> Option<(u32, bool)> {
+    let mut end = next_pass_end(done, first);
     if spp > 0 {
         end = end.min(base);
     }
@@ -481,16 +485,21 @@ mod tests {
     /// or, with a time budget, only what the time left allows.
     #[test]
     fn the_shared_out_pass_keeps_to_the_time_left() {
-        assert_eq!(pass_end(0, 32, 64, None), Some((1, false)));
-        assert_eq!(pass_end(16, 32, 64, None), Some((32, false)));
-        assert_eq!(pass_end(32, 32, 64, None), Some((64, true)));
-        assert_eq!(pass_end(32, 32, 64, Some(10)), Some((42, true)));
-        assert_eq!(pass_end(32, 32, 64, Some(100)), Some((64, true)));
-        assert_eq!(pass_end(32, 32, 64, Some(0)), None);
+        assert_eq!(pass_end(0, 1, 32, 64, None), Some((1, false)));
+        assert_eq!(pass_end(16, 1, 32, 64, None), Some((32, false)));
+        assert_eq!(pass_end(32, 1, 32, 64, None), Some((64, true)));
+        assert_eq!(pass_end(32, 1, 32, 64, Some(10)), Some((42, true)));
+        assert_eq!(pass_end(32, 1, 32, 64, Some(100)), Some((64, true)));
+        assert_eq!(pass_end(32, 1, 32, 64, Some(0)), None);
         // Uniform sampling: base is spp, passes every 64 from 64 on.
-        assert_eq!(pass_end(64, 200, 200, None), Some((128, false)));
-        assert_eq!(pass_end(192, 200, 200, None), Some((200, false)));
-        assert_eq!(pass_end(64, 0, 0, Some(7)), Some((71, false)));
+        assert_eq!(pass_end(64, 1, 200, 200, None), Some((128, false)));
+        assert_eq!(pass_end(192, 1, 200, 200, None), Some((200, false)));
+        assert_eq!(pass_end(64, 1, 0, 0, Some(7)), Some((71, false)));
+        // Without a time budget the first pass is eight samples, then powers of two again;
+        // fewer where the sample count is lower.
+        assert_eq!(pass_end(0, 8, 32, 64, None), Some((8, false)));
+        assert_eq!(pass_end(8, 8, 32, 64, None), Some((16, false)));
+        assert_eq!(pass_end(0, 8, 4, 4, None), Some((4, false)));
     }
 
     #[test]
