@@ -30,6 +30,9 @@ pub struct LaneScene {
 }
 
 const FACE_FLOATS: u32 = 12;
+/// Up to this many emissive triangles the lanes choose one by comparing against every
+/// cumulative weight; beyond, each lane searches the distribution on its own.
+const MAX_LANE_PICK: usize = 16;
 const TRI_FLOATS: u32 = (size_of::<Triangle>() / 4) as u32;
 const TRI_P: u32 = (offset_of!(Triangle, p) / 4) as u32;
 const TRI_N: u32 = (offset_of!(Triangle, n) / 4) as u32;
@@ -362,10 +365,48 @@ fn hits8(hits: &[Option<Hit>; 8]) -> Hits8 {
 }
 
 /// Set bits of `m`, lane by lane.
-fn lanes_of(m: M8, f: impl FnMut(usize)) {
+fn lanes_of(m: M8, mut f: impl FnMut(usize)) {
     // SAFETY: only called from functions compiled for AVX2.
-    let bits = unsafe { m.bits() };
-    (0..8).filter(|k| bits & (1 << k) != 0).for_each(f);
+    let mut bits = unsafe { m.bits() };
+    while bits != 0 {
+        f(bits.trailing_zeros() as usize);
+        bits &= bits - 1;
+    }
+}
+
+/// [`Lights::pick`] in every lane, for a few emitters: the triangle is the count of
+/// cumulative weights at or below `u` (as `partition_point`), and `u` is rescaled within its
+/// slice with the same operations.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn pick8(emissive: &[u32], cdf: &[f32], u: F8) -> (U8, F8) {
+    let n = emissive.len();
+    if n == 1 {
+        return (U8::splat(emissive[0]), u);
+    }
+    let mut k = U8::splat(0);
+    for &c in cdf {
+        k = k.wrapping_add(U8::splat(1).and_mask(F8::splat(c).le(u)));
+    }
+    let k = k.min(U8::splat(n as u32 - 1));
+    let km1 = k.max(U8::splat(1)).wrapping_add(U8::splat(u32::MAX));
+    // SAFETY: `k` and `k - 1` (clamped to 0) are below `n`, the length of both tables.
+    let (hi, lo, prim) = unsafe {
+        (
+            F8::gather(cdf.as_ptr(), k),
+            F8::gather(cdf.as_ptr(), km1),
+            U8::gather(emissive.as_ptr(), k),
+        )
+    };
+    let zero = F8::splat(0.0);
+    let lo = lo.and_not(k.eq(U8::splat(0)));
+    let width = hi.sub(lo);
+    let r = u
+        .sub(lo)
+        .div(width)
+        .blend(F8::splat(0.5), width.gt(zero).not());
+    let r = r.max(zero).min(F8::splat(1.0 - f32::EPSILON / 2.0));
+    (prim, r)
 }
 
 /// Vertices, geometric normal and object of triangles `prim` of `tris`.
@@ -375,7 +416,7 @@ fn lanes_of(m: M8, f: impl FnMut(usize)) {
 #[target_feature(enable = "avx2")]
 fn gather_triangle(tris: &[Triangle], prim: U8) -> ([V3; 3], V3, U8) {
     assert!(
-        prim.to_array().iter().all(|&p| (p as usize) < tris.len()),
+        prim.all_below(tris.len() as u32),
         "triangle index out of range"
     );
     let base = tris.as_ptr().cast::<f32>();
@@ -420,6 +461,7 @@ pub fn trace8(
     let mut prev_pdf = zero;
     let mut radiance = V3::splat(Vec3::ZERO);
     let mut direct = radiance;
+    let mut rays = U8::splat(0);
     let mut depth = 1;
     loop {
         if depth > 1 {
@@ -428,7 +470,7 @@ pub fn trace8(
                 hits[k] = geo.accel.closest_hit(os[k], ds[k], f32::INFINITY);
             });
         }
-        lanes_of(alive, |k| out[k].rays += 1);
+        rays = rays.wrapping_add(U8::splat(1).and_mask(alive));
         let h = hits8(&hits);
         if depth == 1 {
             lanes_of(alive.and_not(h.mask), |k| {
@@ -551,13 +593,18 @@ pub fn trace8(
         let usable = |w: V3| w.dot(ng).gt(zero).and(w.dot(n).gt(zero));
         let sees_wo = n.dot(wo).gt(zero);
         if lights.has_area() {
-            let ux = u_light[0].to_array();
-            let (mut lprim, mut lu) = ([0u32; 8], [0f32; 8]);
-            lanes_of(alive, |k| (lprim[k], lu[k]) = lights.pick(ux[k]));
-            let lprim = U8::from_array(lprim);
+            let (emissive, cdf) = lights.selection();
+            let (lprim, lu) = if emissive.len() <= MAX_LANE_PICK {
+                pick8(emissive, cdf, u_light[0])
+            } else {
+                let ux = u_light[0].to_array();
+                let (mut lprim, mut lu) = ([0u32; 8], [0f32; 8]);
+                lanes_of(alive, |k| (lprim[k], lu[k]) = lights.pick(ux[k]));
+                (U8::from_array(lprim), F8::from_array(lu))
+            };
             // `pick` returns triangle indices (0 in dead lanes).
             let ([l0, l1, l2], lng, lobj) = gather_triangle(&geo.tris, lprim);
-            let su = F8::from_array(lu).sqrt();
+            let su = lu.sqrt();
             let lb0 = one.sub(su);
             let lb1 = u_light[1].mul(su);
             let lb2 = one.sub(lb0).sub(lb1).max(zero);
@@ -599,8 +646,8 @@ pub fn trace8(
                     dist2.to_array(),
                 );
                 let mut seen = 0;
+                rays = rays.wrapping_add(U8::splat(1).and_mask(ok));
                 lanes_of(ok, |k| {
-                    out[k].rays += 1;
                     if d2l[k] > 0.0 && !geo.accel.occluded(po[k], dl[k], tl[k]) {
                         seen |= 1 << k;
                     }
@@ -632,8 +679,9 @@ pub fn trace8(
         d = wi;
         depth += 1;
     }
-    let (r, dl) = (radiance.to_lanes(), direct.to_lanes());
+    let (r, dl, rays) = (radiance.to_lanes(), direct.to_lanes(), rays.to_array());
     for (k, s) in out.iter_mut().enumerate() {
+        s.rays = rays[k];
         if s.hit {
             s.radiance = r[k];
             s.direct = dl[k];

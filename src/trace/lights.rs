@@ -194,6 +194,11 @@ impl Lights {
         (self.emissive[k], u0)
     }
 
+    /// The emissive triangles (BVH indices) and their cumulative selection distribution.
+    pub fn selection(&self) -> (&[u32], &[f32]) {
+        (&self.emissive, &self.cdf)
+    }
+
     /// Selection probability over area per BVH triangle; empty without emissive triangles.
     pub fn area_pdf_table(&self) -> &[f32] {
         &self.area_pdf

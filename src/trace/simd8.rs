@@ -256,6 +256,15 @@ impl M8 {
 
     #[inline]
     #[target_feature(enable = "avx")]
+    pub fn not(self) -> Self {
+        Self(_mm256_xor_ps(
+            self.0,
+            _mm256_castsi256_ps(_mm256_set1_epi32(-1)),
+        ))
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx")]
     pub fn any(self) -> bool {
         self.bits() != 0
     }
@@ -354,6 +363,38 @@ impl U8 {
     pub unsafe fn gather(base: *const u32, index: Self) -> Self {
         // SAFETY: the caller keeps every index in bounds.
         Self(unsafe { _mm256_i32gather_epi32::<4>(base.cast(), index.0) })
+    }
+
+    /// `self` where `m` is set, else 0.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub fn and_mask(self, m: M8) -> Self {
+        Self(_mm256_and_si256(self.0, _mm256_castps_si256(m.0)))
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub fn min(self, b: Self) -> Self {
+        Self(_mm256_min_epu32(self.0, b.0))
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub fn max(self, b: Self) -> Self {
+        Self(_mm256_max_epu32(self.0, b.0))
+    }
+
+    /// Whether every lane is below `n`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub fn all_below(self, n: u32) -> bool {
+        n > 0 && self.min(Self::splat(n - 1)).eq(self).bits() == 0xff
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub fn eq(self, b: Self) -> M8 {
+        M8(_mm256_castsi256_ps(_mm256_cmpeq_epi32(self.0, b.0)))
     }
 
     /// The lanes as floats (exact below 2²⁴).
