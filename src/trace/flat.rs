@@ -4,8 +4,9 @@
 //!
 //! Each lane runs the operations of the scalar watertight test of [`super::triangle`] in the
 //! same order, as [`super::block`] does for four lanes, so a hit's distance and barycentrics
-//! are the scalar test's bit for bit. The last block is padded with copies of the last
-//! triangle, which report the same primitive and distance and so change no answer.
+//! are the scalar test's bit for bit. Triangles are tested largest first; the last block is
+//! padded with copies of its last triangle, which report the same primitive and distance and
+//! so change no answer.
 //!
 //! Sixteen lanes in AVX-512 registers traced the same rays per second, and slowed the Cornell
 //! box render by 4 % (2.30 against 2.22 s): while 512-bit instructions run, the shading code
@@ -33,10 +34,17 @@ pub struct FlatSet {
 impl FlatSet {
     /// `tris[i]` is BVH triangle `i`, in the BVH's frame.
     pub fn new(tris: &[[Vec3A; 3]]) -> Self {
-        let blocks = tris
+        // Largest first: a shadow ray stops at its first hit, and a closest-hit search drops
+        // later lanes at the distance test once a near hit is known.
+        let mut order: Vec<u32> = (0..tris.len() as u32).collect();
+        let area = |i: u32| {
+            let [a, b, c] = tris[i as usize];
+            (b - a).cross(c - a).length()
+        };
+        order.sort_by(|&i, &j| area(j).total_cmp(&area(i)));
+        let blocks = order
             .chunks(8)
-            .enumerate()
-            .map(|(b, c)| Block8::new(b * 8, c))
+            .map(|prims| Block8::new(tris, prims))
             .collect();
         Self { blocks }
     }
@@ -87,14 +95,16 @@ struct Block8 {
 }
 
 impl Block8 {
-    /// Triangles `first..first + tris.len()`; missing lanes repeat the last.
-    fn new(first: usize, tris: &[[Vec3A; 3]]) -> Self {
-        let lane = |l: usize| l.min(tris.len() - 1);
+    /// Triangles `tris[prims[..]]`; missing lanes repeat the last.
+    fn new(tris: &[[Vec3A; 3]], prims: &[u32]) -> Self {
+        let prim = |l: usize| prims[l.min(prims.len() - 1)];
         Self {
             v: std::array::from_fn(|vertex| {
-                std::array::from_fn(|axis| std::array::from_fn(|l| tris[lane(l)][vertex][axis]))
+                std::array::from_fn(|axis| {
+                    std::array::from_fn(|l| tris[prim(l) as usize][vertex][axis])
+                })
             }),
-            prim: std::array::from_fn(|l| (first + lane(l)) as u32),
+            prim: std::array::from_fn(prim),
         }
     }
 }
