@@ -1,8 +1,8 @@
 //! Path tracer benchmarks (divan): BVH build, closest-hit and occlusion rays per second on a
 //! ~1M-triangle sphere and on the Cornell box (coherent and incoherent sets, 1 and 2 threads),
-//! and the Cornell box render at 256x256: 64 spp uniform and 46 spp distributed by error (the
-//! latter reaches RMSE 0.0065 against Mitsuba's reference; see the ignored test
-//! `cbox_time_to_rmse`).
+//! and the Cornell box render at 256x256: 64 spp uniform (in SIMD lanes and one path at a
+//! time) and 45 spp distributed by error (the latter reaches RMSE 0.0065 against Mitsuba's
+//! reference; see the ignored test `cbox_time_to_rmse`).
 //!
 //! Ray sets, chosen to compare with other tracers:
 //! - coherent: 1000x1000 pinhole rays from (0,0,4) towards the origin, vertical FOV 39.3077°
@@ -173,14 +173,19 @@ fn closest_hit_packets<const THREADS: usize>(bencher: Bencher, set: &str) {
 }
 
 /// The whole Cornell box render at 256x256, 2 threads, BVH build included: 64 spp uniform
-/// (RMSE 0.0067 against Mitsuba's reference) and 46 spp distributed by estimated error
-/// (`TraceOptions::distribute`, RMSE 0.0064: under the target of 0.0065).
-#[divan::bench(args = ["uniform-64spp", "distributed-46spp"], sample_count = 5)]
+/// (RMSE 0.0067 against Mitsuba's reference), the same with one path at a time instead of
+/// eight in SIMD lanes (`TraceOptions::lanes`, what the lanes save), and 45 spp distributed by
+/// estimated error (`TraceOptions::distribute`, RMSE 0.0064: under the 0.0065).
+#[divan::bench(
+    args = ["uniform-64spp", "single-paths-64spp", "distributed-45spp"],
+    sample_count = 5
+)]
 fn cbox_256(bencher: Bencher, variant: &str) {
     let scene = common::cbox_scene(256);
     let mut opts = TraceOptions::from_scene(&scene);
     opts.distribute = variant.starts_with("distributed");
-    opts.spp = if opts.distribute { 46 } else { 64 };
+    opts.lanes = !variant.starts_with("single");
+    opts.spp = if opts.distribute { 45 } else { 64 };
     opts.threads = Some(2);
     bencher
         .counter(ItemsCount::new(256usize * 256 * opts.spp as usize))
