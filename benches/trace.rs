@@ -12,21 +12,22 @@
 //!
 //! `cargo bench --bench trace`
 //!
-//! Observed here (2 cores, load average 1.0–1.3, fastest of 5, ranges over two runs;
-//! `docs/performance.md` has the before/after of each change; `benches/trace_workload.rs` is
-//! the repeatable workload):
+//! Observed here (2 cores, load average 1.0, fastest of 5, one full run at the end of session
+//! 4; `docs/performance.md` has the before/after of each change and the earlier runs' spread;
+//! `benches/trace_workload.rs` is the repeatable workload):
 //!
 //! | set | 1 thread | 2 threads | target: ½ Embree, 2 threads |
 //! | --- | --- | --- | --- |
-//! | sphere coherent closest hit (packets) | 6.9 M rays/s (10.7 M) | 12.7–13.5 M (18.7–20.9 M) | 19.5 M |
-//! | sphere incoherent closest hit | 1.22–1.30 M | 2.53–2.78 M | 2.55 M |
-//! | cbox coherent closest hit (packets) | 16.0 M (32.3 M) | 30.7–31.1 M (62–63 M) | 110 M |
-//! | cbox incoherent closest hit | 10.5–10.8 M | 20.2–21.4 M | 18.5 M |
-//! | sphere occlusion coherent / incoherent | 6.8 M / 1.46 M | 11.7–14.3 M / 3.1 M | |
-//! | cbox occlusion coherent / incoherent | 25.5 M / 15.0 M | 39.7–48.0 M / 26.6–30.0 M | |
-//! | build, 1M triangles (71 MiB) | 0.53–0.59 s | 0.38–0.41 s | < 0.5 s |
-//! | cbox_256/uniform-64spp (RMSE 0.0067) | | 1.83 s | |
-//! | cbox_256/distributed-46spp (RMSE 0.0064) | | 1.40 s | < 0.94 s to RMSE 0.0065 |
+//! | sphere coherent closest hit (packets) | 6.7 M rays/s (10.7 M) | 11.1 M (21.0 M) | 19.5 M |
+//! | sphere incoherent closest hit | 1.24 M | 2.54 M | 2.55 M |
+//! | cbox coherent closest hit (packets) | 15.7 M (31.6 M) | 30.1 M (60.8 M) | 110 M |
+//! | cbox incoherent closest hit | 11.3 M | 22.0 M | 18.5 M |
+//! | sphere occlusion coherent / incoherent | 7.1 M / 1.31 M | 14.1 M / 2.87 M | |
+//! | cbox occlusion coherent / incoherent | 26.4 M / 17.4 M | 48.2 M / 33.6 M | |
+//! | build, 1M triangles (71 MiB) | 0.53 s | 0.37 s | < 0.5 s |
+//! | cbox_256/uniform-64spp (RMSE 0.0067) | | 1.17 s | |
+//! | cbox_256/single-paths-64spp (RMSE 0.0067) | | 1.80 s | |
+//! | cbox_256/distributed-45spp (RMSE 0.0064) | | 0.86 s | < 0.94 s to RMSE 0.0065 |
 
 #[path = "../tests/trace_support/mod.rs"]
 mod common;

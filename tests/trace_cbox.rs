@@ -163,7 +163,7 @@ fn process_cpu_seconds() -> f64 {
 fn cbox_time_to_rmse() {
     let reference = cbox_reference();
     let runs = [16, 32, 48, 64, 96].map(|spp| (spp, false));
-    for (spp, distribute) in runs.into_iter().chain([(48, true), (64, true)]) {
+    for (spp, distribute) in runs.into_iter().chain([(45, true), (64, true)]) {
         let scene = cbox_scene(256);
         let mut opts = TraceOptions::from_scene(&scene);
         opts.spp = spp;
