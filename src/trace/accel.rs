@@ -348,8 +348,21 @@ mod tests {
     /// whose rays differ in dominant axis (traced one by one), and with a distance limit.
     #[test]
     fn packets_agree_with_single_rays() {
-        let tris = test_mesh();
-        let (accel, _) = Accel::build(&tris);
+        // A tree, and a small scene tested without one (flat, also for packets).
+        let small = {
+            let m = crate::scene::primitives::uv_sphere(4, 8, 1.0);
+            let mut t: Vec<[Vec3; 3]> = (0..m.triangle_count()).map(|t| m.triangle(t)).collect();
+            t.extend(test_mesh().into_iter().rev().take(12));
+            t
+        };
+        assert!(small.len() <= MAX_FLAT_TRIANGLES);
+        for tris in [test_mesh(), small] {
+            packets_agree_on(&tris);
+        }
+    }
+
+    fn packets_agree_on(tris: &[[Vec3; 3]]) {
+        let (accel, _) = Accel::build(tris);
         let r = |k: u32| super::super::sampler::hash(k ^ 0x51ed_270b) as f32 / u32::MAX as f32;
         let (mut hits, mut rays) = (0, 0);
         for p in 0..3000u32 {
