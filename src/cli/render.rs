@@ -271,6 +271,14 @@ fn render_global(
         if s.dropped_samples > 0 {
             eprintln!("global: dropped {} non-finite samples", s.dropped_samples);
         }
+        log::info!(
+            "global: {}",
+            if s.lanes {
+                "eight paths at a time in SIMD lanes"
+            } else {
+                "one path at a time (the scene or the CPU rules out SIMD lanes)"
+            }
+        );
     }
     for path in files {
         write(path, &out.rendered, png, exr)?;
