@@ -411,10 +411,11 @@ fn pick8(emissive: &[u32], cdf: &[f32], u: F8) -> (U8, F8) {
 
 /// Vertices, geometric normal and object of triangles `prim` of `tris`.
 ///
-/// Panics unless every lane of `prim` indexes `tris`; a bad index would read out of bounds.
+/// Panics unless every lane of `prim` indexes `tris` and every object is below `objects`:
+/// a bad index would read out of bounds, here or where the object's faces are gathered.
 #[inline]
 #[target_feature(enable = "avx2")]
-fn gather_triangle(tris: &[Triangle], prim: U8) -> ([V3; 3], V3, U8) {
+fn gather_triangle(tris: &[Triangle], objects: usize, prim: U8) -> ([V3; 3], V3, U8) {
     assert!(
         prim.all_below(tris.len() as u32),
         "triangle index out of range"
@@ -424,7 +425,7 @@ fn gather_triangle(tris: &[Triangle], prim: U8) -> ([V3; 3], V3, U8) {
     let field = |offset: u32| at.wrapping_add(U8::splat(offset));
     // SAFETY: every lane indexes `tris` (checked above), and the offsets are fields of a
     // `Triangle`.
-    unsafe {
+    let (p, ng, object) = unsafe {
         (
             [
                 V3::gather(base, field(TRI_P)),
@@ -434,7 +435,12 @@ fn gather_triangle(tris: &[Triangle], prim: U8) -> ([V3; 3], V3, U8) {
             V3::gather(base, field(TRI_NG)),
             U8::gather(base.cast(), field(TRI_OBJECT)),
         )
-    }
+    };
+    assert!(
+        object.all_below(objects as u32),
+        "object index out of range"
+    );
+    (p, ng, object)
 }
 
 /// Traces the eight camera paths whose rays are `rays` and whose first hits are known; the
@@ -485,7 +491,7 @@ pub fn trace8(
         let prim = U8::splat(0).blend(h.prim, alive);
         // Every lane's `prim` is a triangle index (0 where the lane is dead, and the scene has
         // triangles).
-        let ([p0, p1, p2], ng_tri, object) = gather_triangle(&geo.tris, prim);
+        let ([p0, p1, p2], ng_tri, object) = gather_triangle(&geo.tris, geo.faces.len(), prim);
         let [b0, b1, b2] = h.b;
         let (q0, q1, q2) = (p0.scale(b0), p1.scale(b1), p2.scale(b2));
         let p = q0.add(q1).add(q2);
@@ -525,7 +531,8 @@ pub fn trace8(
         ns = ns.neg().blend(ns, front);
         let face = object.wrapping_mul(U8::splat(FACE_FLOATS));
         let back = U8::splat(3).blend(U8::splat(0), front);
-        // SAFETY: `object` indexes `geo.faces`, and `lanes.faces` holds 12 floats per face.
+        // SAFETY: `object` indexes `geo.faces` (checked by `gather_triangle`), and `lanes.faces`
+        // holds 12 floats per face.
         let (kd, le) = unsafe {
             (
                 V3::gather(faces, face.wrapping_add(back)),
@@ -603,7 +610,7 @@ pub fn trace8(
                 (U8::from_array(lprim), F8::from_array(lu))
             };
             // `pick` returns triangle indices (0 in dead lanes).
-            let ([l0, l1, l2], lng, lobj) = gather_triangle(&geo.tris, lprim);
+            let ([l0, l1, l2], lng, lobj) = gather_triangle(&geo.tris, geo.faces.len(), lprim);
             let su = lu.sqrt();
             let lb0 = one.sub(su);
             let lb1 = u_light[1].mul(su);
@@ -616,7 +623,7 @@ pub fn trace8(
             let cos_l = lng.dot(wi.neg());
             let lface = lobj.wrapping_mul(U8::splat(FACE_FLOATS));
             let lside = U8::splat(9).blend(U8::splat(6), cos_l.gt(zero));
-            // SAFETY: the light's object indexes `geo.faces`.
+            // SAFETY: the light's object indexes `geo.faces` (checked by `gather_triangle`).
             let lle = unsafe { V3::gather(faces, lface.wrapping_add(lside)) };
             // SAFETY: a light triangle has an entry in the table.
             let per_area = unsafe { F8::gather(area_pdf.as_ptr(), lprim) };
