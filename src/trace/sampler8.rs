@@ -16,7 +16,7 @@ pub struct Sampler8 {
     dim: u32,
 }
 
-/// [`laine_karras`] in every lane, with one seed for all.
+/// [`super::sampler::laine_karras`] in every lane, with one seed for all.
 #[inline]
 #[target_feature(enable = "avx2")]
 fn laine_karras8(x: U8, seed: u32) -> U8 {
