@@ -65,14 +65,28 @@ pub fn cosine_hemisphere(n: Vec3, u: [f32; 2]) -> Vec3 {
 #[inline]
 fn sin_cos_quarter(t: f32) -> (f32, f32) {
     let t2 = t * t;
-    // Coefficients as constants to multiply by: `t2 / 362_880.0` would be a division.
-    const S9: f32 = 1.0 / 362_880.0;
-    const C10: f32 = 1.0 / 3_628_800.0;
-    let s = t * (1.0 + t2 * (-1.0 / 6.0 + t2 * (1.0 / 120.0 + t2 * (-1.0 / 5040.0 + t2 * S9))));
-    let c = 1.0
-        + t2 * (-0.5 + t2 * (1.0 / 24.0 + t2 * (-1.0 / 720.0 + t2 * (1.0 / 40_320.0 - t2 * C10))));
-    (s, c)
+    let horner = |c: &[f32]| {
+        c.iter()
+            .rev()
+            .skip(1)
+            .fold(c[c.len() - 1], |acc, &k| k + t2 * acc)
+    };
+    (t * horner(&SIN_TAYLOR), horner(&COS_TAYLOR))
 }
+
+/// Taylor coefficients of `sin θ / θ` and `cos θ` in powers of `θ²`, lowest first, as constants
+/// to multiply by (`t2 / 362_880.0` would be a division). The lanes' cosine sample
+/// ([`super::lanes`]) evaluates the same polynomials in the same order.
+pub(super) const SIN_TAYLOR: [f32; 5] =
+    [1.0, -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0];
+pub(super) const COS_TAYLOR: [f32; 6] = [
+    1.0,
+    -0.5,
+    1.0 / 24.0,
+    -1.0 / 720.0,
+    1.0 / 40_320.0,
+    -1.0 / 3_628_800.0,
+];
 
 fn reflect(w: Vec3, n: Vec3) -> Vec3 {
     2.0 * n.dot(w) * n - w

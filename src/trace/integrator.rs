@@ -49,7 +49,7 @@ pub struct PathSample {
     pub rays: u32,
 }
 
-pub(super) fn power_heuristic(a: f32, b: f32) -> f32 {
+fn power_heuristic(a: f32, b: f32) -> f32 {
     let (a2, b2) = (a * a, b * b);
     if a2.is_infinite() {
         1.0

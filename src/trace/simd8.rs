@@ -166,6 +166,13 @@ impl F8 {
         Self(_mm256_and_ps(self.0, m.0))
     }
 
+    /// `self` where `m` is clear, else 0.
+    #[inline]
+    #[target_feature(enable = "avx")]
+    pub fn and_not(self, m: M8) -> Self {
+        Self(_mm256_andnot_ps(m.0, self.0))
+    }
+
     /// One with the sign of `self` (as `1.0f32.copysign(x)`).
     #[inline]
     #[target_feature(enable = "avx")]

@@ -9,10 +9,16 @@
 //! around them (hit points, normals, emission and MIS weights, light samples, the BSDF sample,
 //! throughput and Russian roulette), which took about two thirds of a path's time.
 
-use std::f32::consts::{FRAC_1_PI, PI};
+use std::f32::consts::FRAC_1_PI;
 use std::mem::{offset_of, size_of};
 
 use glam::Vec3;
+
+mod kernels;
+mod vec3;
+
+use kernels::{cosine_hemisphere8, offset_ray_origin8, pick8, power_heuristic8};
+use vec3::V3;
 
 use super::accel::Hit;
 use super::geometry::{Geometry, Triangle};
@@ -75,262 +81,8 @@ impl LaneScene {
     }
 }
 
-/// Eight vectors, one per lane.
-#[derive(Clone, Copy)]
-struct V3 {
-    x: F8,
-    y: F8,
-    z: F8,
-}
-
-impl V3 {
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn splat(v: Vec3) -> Self {
-        Self {
-            x: F8::splat(v.x),
-            y: F8::splat(v.y),
-            z: F8::splat(v.z),
-        }
-    }
-
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn from_lanes(v: [Vec3; 8]) -> Self {
-        Self {
-            x: F8::from_array(v.map(|v| v.x)),
-            y: F8::from_array(v.map(|v| v.y)),
-            z: F8::from_array(v.map(|v| v.z)),
-        }
-    }
-
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn to_lanes(self) -> [Vec3; 8] {
-        let (x, y, z) = (self.x.to_array(), self.y.to_array(), self.z.to_array());
-        std::array::from_fn(|k| Vec3::new(x[k], y[k], z[k]))
-    }
-
-    /// Three floats at `base[index + 0..3]` in every lane.
-    ///
-    /// # Safety
-    /// `index + 2` must be in bounds of the allocation behind `base` in every lane.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    unsafe fn gather(base: *const f32, index: U8) -> Self {
-        // SAFETY: the caller keeps the three indices in bounds.
-        unsafe {
-            Self {
-                x: F8::gather(base, index),
-                y: F8::gather(base, index.wrapping_add(U8::splat(1))),
-                z: F8::gather(base, index.wrapping_add(U8::splat(2))),
-            }
-        }
-    }
-
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn add(self, b: Self) -> Self {
-        Self {
-            x: self.x.add(b.x),
-            y: self.y.add(b.y),
-            z: self.z.add(b.z),
-        }
-    }
-
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn sub(self, b: Self) -> Self {
-        Self {
-            x: self.x.sub(b.x),
-            y: self.y.sub(b.y),
-            z: self.z.sub(b.z),
-        }
-    }
-
-    /// Component by component.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn mul(self, b: Self) -> Self {
-        Self {
-            x: self.x.mul(b.x),
-            y: self.y.mul(b.y),
-            z: self.z.mul(b.z),
-        }
-    }
-
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn scale(self, s: F8) -> Self {
-        Self {
-            x: self.x.mul(s),
-            y: self.y.mul(s),
-            z: self.z.mul(s),
-        }
-    }
-
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn div(self, s: F8) -> Self {
-        Self {
-            x: self.x.div(s),
-            y: self.y.div(s),
-            z: self.z.div(s),
-        }
-    }
-
-    /// In glam's order: `(x·x' + y·y') + z·z'`.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn dot(self, b: Self) -> F8 {
-        self.x.mul(b.x).add(self.y.mul(b.y)).add(self.z.mul(b.z))
-    }
-
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn length(self) -> F8 {
-        self.dot(self).sqrt()
-    }
-
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn neg(self) -> Self {
-        Self {
-            x: self.x.neg(),
-            y: self.y.neg(),
-            z: self.z.neg(),
-        }
-    }
-
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn abs(self) -> Self {
-        Self {
-            x: self.x.abs(),
-            y: self.y.abs(),
-            z: self.z.abs(),
-        }
-    }
-
-    /// `a` where `m` is set, else `self`.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn blend(self, a: Self, m: M8) -> Self {
-        Self {
-            x: self.x.blend(a.x, m),
-            y: self.y.blend(a.y, m),
-            z: self.z.blend(a.z, m),
-        }
-    }
-
-    /// `self` where `m` is set, else zero.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn and(self, m: M8) -> Self {
-        Self {
-            x: self.x.and(m),
-            y: self.y.and(m),
-            z: self.z.and(m),
-        }
-    }
-
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn is_zero(self) -> M8 {
-        let zero = F8::splat(0.0);
-        self.x.eq(zero).and(self.y.eq(zero)).and(self.z.eq(zero))
-    }
-
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn is_finite(self) -> M8 {
-        self.x
-            .is_finite()
-            .and(self.y.is_finite())
-            .and(self.z.is_finite())
-    }
-}
-
-/// The power heuristic of [`super::integrator`] in every lane.
-#[inline]
-#[target_feature(enable = "avx2")]
-fn power_heuristic8(a: F8, b: F8) -> F8 {
-    let (a2, b2) = (a.mul(a), b.mul(b));
-    let sum = a2.add(b2);
-    let w = a2.div(sum).and(sum.gt(F8::splat(0.0)));
-    w.blend(F8::splat(1.0), a2.eq(F8::splat(f32::INFINITY)))
-}
-
-/// [`super::bsdf::cosine_hemisphere`] in every lane, operation for operation.
-#[inline]
-#[target_feature(enable = "avx2")]
-fn cosine_hemisphere8(n: V3, u: [F8; 2]) -> V3 {
-    let (one, two, zero) = (F8::splat(1.0), F8::splat(2.0), F8::splat(0.0));
-    let a = two.mul(u[0]).sub(one);
-    let b = two.mul(u[1]).sub(one);
-    let a_wins = a.abs().gt(b.abs());
-    let num = a.blend(b, a_wins);
-    let den = b.blend(a, a_wins);
-    let t = F8::splat(PI / 4.0).mul(num.div(den));
-    let t2 = t.mul(t);
-    let c = |v: f32| F8::splat(v);
-    let s = t.mul(one.add(t2.mul(c(-1.0 / 6.0).add(
-        t2.mul(c(1.0 / 120.0).add(t2.mul(c(-1.0 / 5040.0).add(t2.mul(c(1.0 / 362_880.0)))))),
-    ))));
-    let cs = one.add(t2.mul(c(-0.5).add(t2.mul(c(1.0 / 24.0).add(
-        t2.mul(c(-1.0 / 720.0).add(t2.mul(c(1.0 / 40_320.0).sub(t2.mul(c(1.0 / 3_628_800.0)))))),
-    )))));
-    let centre = a.eq(zero).and(b.eq(zero));
-    let x = den.mul(s).blend(den.mul(cs), a_wins).and_not(centre);
-    let y = den.mul(cs).blend(den.mul(s), a_wins).and_not(centre);
-    let z = one.sub(x.mul(x)).sub(y.mul(y)).max(zero).sqrt();
-    // Duff et al.'s basis, as `super::bsdf::basis`.
-    let sign = n.z.sign_one();
-    let ia = F8::splat(-1.0).div(sign.add(n.z));
-    let ib = n.x.mul(n.y).mul(ia);
-    let t = V3 {
-        x: one.add(sign.mul(n.x).mul(n.x).mul(ia)),
-        y: sign.mul(ib),
-        z: sign.neg().mul(n.x),
-    };
-    let bt = V3 {
-        x: ib,
-        y: sign.add(n.y.mul(n.y).mul(ia)),
-        z: n.y.neg(),
-    };
-    t.scale(x).add(bt.scale(y)).add(n.scale(z))
-}
-
-impl F8 {
-    /// `self` where `m` is clear, else 0.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn and_not(self, m: M8) -> Self {
-        self.blend(F8::splat(0.0), m)
-    }
-}
-
-/// [`super::triangle::offset_ray_origin`] towards the side of `n` itself.
-#[inline]
-#[target_feature(enable = "avx2")]
-fn offset_ray_origin8(p: V3, err: V3, n: V3) -> V3 {
-    let d = n.abs().dot(err);
-    let offset = n.scale(d);
-    let po = p.add(offset);
-    let zero = F8::splat(0.0);
-    let step = |v: F8, o: F8| {
-        v.blend(v.next_up(), o.gt(zero))
-            .blend(v.next_down(), o.lt(zero))
-    };
-    V3 {
-        x: step(po.x, offset.x),
-        y: step(po.y, offset.y),
-        z: step(po.z, offset.z),
-    }
-}
-
 /// One hit in every lane (zeros where a lane has none).
-struct Hits8 {
+struct LaneHits {
     mask: M8,
     prim: U8,
     t: F8,
@@ -339,7 +91,7 @@ struct Hits8 {
 
 #[inline]
 #[target_feature(enable = "avx2")]
-fn hits8(hits: &[Option<Hit>; 8]) -> Hits8 {
+fn hits8(hits: &[Option<Hit>; 8]) -> LaneHits {
     let mut bits = 0;
     let (mut prim, mut t, mut b) = ([0u32; 8], [0f32; 8], [[0f32; 8]; 3]);
     for (k, h) in hits.iter().enumerate() {
@@ -352,7 +104,7 @@ fn hits8(hits: &[Option<Hit>; 8]) -> Hits8 {
             }
         }
     }
-    Hits8 {
+    LaneHits {
         mask: M8::from_bits(bits),
         prim: U8::from_array(prim),
         t: F8::from_array(t),
@@ -372,41 +124,6 @@ fn lanes_of(m: M8, mut f: impl FnMut(usize)) {
         f(bits.trailing_zeros() as usize);
         bits &= bits - 1;
     }
-}
-
-/// [`Lights::pick`] in every lane, for a few emitters: the triangle is the count of
-/// cumulative weights at or below `u` (as `partition_point`), and `u` is rescaled within its
-/// slice with the same operations.
-#[inline]
-#[target_feature(enable = "avx2")]
-fn pick8(emissive: &[u32], cdf: &[f32], u: F8) -> (U8, F8) {
-    let n = emissive.len();
-    if n == 1 {
-        return (U8::splat(emissive[0]), u);
-    }
-    let mut k = U8::splat(0);
-    for &c in cdf {
-        k = k.wrapping_add(U8::splat(1).and_mask(F8::splat(c).le(u)));
-    }
-    let k = k.min(U8::splat(n as u32 - 1));
-    let km1 = k.max(U8::splat(1)).wrapping_add(U8::splat(u32::MAX));
-    // SAFETY: `k` and `k - 1` (clamped to 0) are below `n`, the length of both tables.
-    let (hi, lo, prim) = unsafe {
-        (
-            F8::gather(cdf.as_ptr(), k),
-            F8::gather(cdf.as_ptr(), km1),
-            U8::gather(emissive.as_ptr(), k),
-        )
-    };
-    let zero = F8::splat(0.0);
-    let lo = lo.and_not(k.eq(U8::splat(0)));
-    let width = hi.sub(lo);
-    let r = u
-        .sub(lo)
-        .div(width)
-        .blend(F8::splat(0.5), width.gt(zero).not());
-    let r = r.max(zero).min(F8::splat(1.0 - f32::EPSILON / 2.0));
-    (prim, r)
 }
 
 /// Vertices, geometric normal and object of triangles `prim` of `tris`.
@@ -698,131 +415,4 @@ pub fn trace8(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::scene::Scene;
-    use crate::trace::camera::Camera;
-    use crate::trace::sampler::Sampler;
-
-    fn cbox() -> Scene {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cbox-area.toml");
-        let mut scene = crate::scene::load_scene(&path).expect("cbox-area scene");
-        scene.settings.width = 24;
-        scene.settings.height = 24;
-        scene
-    }
-
-    /// Every pixel's first eight paths, in lanes and one by one.
-    fn both_ways(scene: &Scene) -> Vec<(PathSample, PathSample)> {
-        let geo = Geometry::new(scene).expect("geometry");
-        let lights = Lights::new(scene, &geo);
-        let integ = Integrator::new(scene, &geo, &lights, scene.settings.max_depth, false, true);
-        assert!(integ.lanes.is_some(), "the Cornell box runs in lanes");
-        let camera = Camera::new(scene);
-        let (w, h) = (scene.settings.width, scene.settings.height);
-        let mut pairs = Vec::new();
-        for index in 0..w * h {
-            let (x, y) = (index % w, index / w);
-            for first in [0, 8, 64] {
-                let mut lanes: [Sampler; 8] =
-                    std::array::from_fn(|k| Sampler::new(index, first + k as u32, 1));
-                let mut scalar = lanes.clone();
-                let rays = std::array::from_fn(|k| camera.ray(x, y, lanes[k].next_2d()));
-                scalar.iter_mut().for_each(|s| {
-                    s.next_2d();
-                });
-                let hits = geo.accel.closest_hit8(&rays, f32::INFINITY);
-                let got = integ.trace8(&rays, &hits, &mut lanes);
-                for k in 0..8 {
-                    let want = integ.trace_from(rays[k].0, rays[k].1, hits[k], &mut scalar[k]);
-                    pairs.push((got[k], want));
-                }
-            }
-        }
-        pairs
-    }
-
-    /// The Cornell box plus a smooth diffuse sphere, a smooth emissive sphere of many
-    /// triangles (more emitters than the lanes' comparison pick takes), two-sided lighting
-    /// with other colours behind, and a low depth limit.
-    fn variations() -> Vec<Scene> {
-        use crate::scene::{FacedMaterial, Material, Object, Shading, primitives};
-        use glam::Mat4;
-        let plain = cbox();
-        let mut extra = cbox();
-        extra.light_model.two_sided = true;
-        let lambert = |kd: Vec3, e: Vec3| Material {
-            ambient: Vec3::ZERO,
-            diffuse: kd,
-            specular: Vec3::ZERO,
-            emission: e,
-            shininess: 0.0,
-            alpha: 1.0,
-        };
-        for (name, centre, radius, front, back) in [
-            (
-                "ball",
-                Vec3::new(-0.4, 0.4, 0.3),
-                0.3,
-                lambert(Vec3::new(0.2, 0.5, 0.8), Vec3::ZERO),
-                lambert(Vec3::splat(0.3), Vec3::ZERO),
-            ),
-            (
-                "lamp",
-                Vec3::new(0.5, 1.5, -0.3),
-                0.15,
-                lambert(Vec3::splat(0.5), Vec3::new(2.0, 3.0, 4.0)),
-                lambert(Vec3::splat(0.1), Vec3::new(1.0, 0.0, 0.0)),
-            ),
-        ] {
-            extra.objects.push(Object {
-                name: name.to_string(),
-                mesh: std::sync::Arc::new(primitives::uv_sphere(6, 12, 1.0)),
-                material: FacedMaterial { front, back },
-                transform: Mat4::from_translation(centre) * Mat4::from_scale(Vec3::splat(radius)),
-                shading: Some(Shading::Phong),
-            });
-        }
-        let mut shallow = cbox();
-        shallow.settings.max_depth = 3;
-        vec![plain, extra, shallow]
-    }
-
-    #[test]
-    fn lanes_trace_the_scalar_paths() {
-        if !std::arch::is_x86_feature_detected!("avx2") {
-            eprintln!("no AVX2 on this CPU: paths are never traced in lanes");
-            return;
-        }
-        for (v, scene) in variations().iter().enumerate() {
-            let pairs = both_ways(scene);
-            let close = |a: Vec3, b: Vec3| {
-                (a - b).abs().max_element() <= 1e-5 * (1.0 + b.abs().max_element())
-            };
-            let mut differ = 0;
-            for (got, want) in &pairs {
-                assert_eq!(got.hit, want.hit);
-                assert_eq!(got.albedo, want.albedo);
-                assert!(
-                    close(got.normal, want.normal),
-                    "{} vs {}",
-                    got.normal,
-                    want.normal
-                );
-                assert!((got.depth - want.depth).abs() <= 1e-6 * want.depth);
-                if !(close(got.radiance, want.radiance)
-                    && close(got.direct, want.direct)
-                    && got.rays == want.rays)
-                {
-                    differ += 1;
-                }
-            }
-            // A rounding difference may flip one branch of a long path, rarely.
-            assert!(
-                differ * 1000 <= pairs.len(),
-                "scene {v}: {differ} of {} paths differ",
-                pairs.len()
-            );
-        }
-    }
-}
+mod tests;
