@@ -13,6 +13,8 @@
 //!   scaled down), or on one of the two;
 //! - `build [stacks]`: the BVH of a `stacks x 2·stacks` sphere (default 200: 160k triangles);
 //! - `render [spp]`: the Cornell box at 64x64, `spp` (default 16) samples per pixel;
+//! - `packets [n]`: `n` (default 1M) coherent Cornell box rays traced eight at a time (a row's
+//!   neighbouring pixels), printing a checksum and, not under callgrind, rays per second;
 //! - `cbox [spp] [distribute] [scalar]`: not for callgrind: `cbox-area` at 256x256 on 2 threads,
 //!   `spp` (default 64), with error-driven allocation, or with one path at a time instead of
 //!   eight in SIMD lanes, printing wall time, CPU time and RMSE against Mitsuba's reference.
@@ -99,6 +101,24 @@ fn main() {
                 out.stats.time.as_secs_f64(),
                 cpu_seconds() - cpu0,
                 out.stats.rays_per_s / 1e6
+            );
+        }
+        "packets" => {
+            let n = n.unwrap_or(1_000_000);
+            let cbox = Accel::build(&triangles(&common::cbox_scene(64).objects)).0;
+            let rays = coherent(n, Vec3::new(0.0, 1.0, 3.9), Vec3::new(0.0, 1.0, 0.0));
+            let (mut hits, mut sum_t) = (0usize, 0f64);
+            let start = std::time::Instant::now();
+            for p in rays.chunks_exact(8) {
+                let p: &[(Vec3, Vec3); 8] = p.try_into().expect("8 rays");
+                for h in cbox.closest_hit8(p, f32::INFINITY).into_iter().flatten() {
+                    hits += 1;
+                    sum_t += h.t as f64;
+                }
+            }
+            println!(
+                "cbox-coherent packets: {hits} hits, sum t {sum_t:.6}, {:.1} M rays/s",
+                rays.len() as f64 / start.elapsed().as_secs_f64() / 1e6
             );
         }
         _ => {

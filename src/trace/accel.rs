@@ -3,7 +3,8 @@
 //! 4-triangle SoA blocks ([`super::wide`]), traversed here with SIMD node and triangle tests
 //! ([`super::node`], [`super::block`]) and the watertight triangle test of [`super::triangle`].
 //! Scenes of up to [`super::flat::MAX_FLAT_TRIANGLES`] triangles trace single rays through
-//! [`super::flat`] instead, which tests every triangle.
+//! [`super::flat`] instead, which tests every triangle, and packets from one origin through
+//! [`super::flat_packet`], which tests those the packet's frustum does not cull.
 //!
 //! The BVH lives in a frame scaled by a power of two (exact in floating point) that brings the
 //! scene to about 16 units, so that no scene scale comes near the limits of `f32` in the slab
@@ -60,6 +61,8 @@ pub struct Accel {
     inv_scale: f32,
     /// Whether the CPU runs the 8-wide AVX node test.
     avx: bool,
+    /// Whether it also has FMA, for the frustum packets of [`super::flat_packet`].
+    fma: bool,
     /// Every triangle in blocks of eight, for scenes so small that testing them all beats the
     /// BVH (only where the CPU has AVX).
     #[cfg(target_arch = "x86_64")]
@@ -106,6 +109,10 @@ impl Accel {
         #[cfg(not(target_arch = "x86_64"))]
         let avx = false;
         #[cfg(target_arch = "x86_64")]
+        let fma = avx && std::arch::is_x86_feature_detected!("fma");
+        #[cfg(not(target_arch = "x86_64"))]
+        let fma = false;
+        #[cfg(target_arch = "x86_64")]
         let flat = (avx && !scaled.is_empty() && scaled.len() <= MAX_FLAT_TRIANGLES).then(|| {
             let ordered: Vec<[Vec3A; 3]> = order.iter().map(|&i| scaled[i as usize]).collect();
             FlatSet::new(&ordered)
@@ -117,6 +124,7 @@ impl Accel {
                 scale,
                 inv_scale: 1.0 / scale,
                 avx,
+                fma,
                 #[cfg(target_arch = "x86_64")]
                 flat,
                 build_time: start.elapsed(),
@@ -198,9 +206,20 @@ impl Accel {
     }
 
     /// [`Self::closest_hit`] for eight rays at once. Coherent rays (a pixel's camera rays) are
-    /// traced as one packet where the CPU has AVX and all eight share a dominant axis; the
-    /// distances found are the single-ray ones either way.
+    /// traced as one packet where the CPU has AVX and all eight share a dominant axis: through
+    /// the BVH, or in a small scene against the triangles that the packet's frustum does not
+    /// cull where they also share their origin ([`super::flat_packet`]). The distances found
+    /// are the single-ray ones either way.
     pub fn closest_hit8(&self, rays: &[(Vec3, Vec3); 8], t_max: f32) -> [Option<Hit>; 8] {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(flat) = self.flat.as_ref().filter(|_| self.fma) {
+            let mut hits = [None; 8];
+            // SAFETY: `flat` is built only where the CPU reports AVX, and `fma` set only where
+            // it reports FMA.
+            if unsafe { flat.closest8(rays, self.scale, t_max, &mut hits) } {
+                return hits;
+            }
+        }
         #[cfg(target_arch = "x86_64")]
         if self.avx && !self.bvh.nodes.is_empty() {
             let prepared = rays.map(|(o, d)| self.ray(o, d));

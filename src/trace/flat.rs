@@ -29,6 +29,8 @@ pub const MAX_FLAT_TRIANGLES: usize = 64;
 #[derive(Debug, Clone, Default)]
 pub struct FlatSet {
     blocks: Vec<Block8>,
+    /// The largest coordinate magnitude of any vertex.
+    max_abs: f32,
 }
 
 impl FlatSet {
@@ -46,7 +48,19 @@ impl FlatSet {
             .chunks(8)
             .map(|prims| Block8::new(tris, prims))
             .collect();
-        Self { blocks }
+        let max_abs = tris
+            .iter()
+            .flatten()
+            .fold(0.0f32, |m, p| m.max(p.abs().max_element()));
+        Self { blocks, max_abs }
+    }
+
+    pub(super) fn blocks(&self) -> &[Block8] {
+        &self.blocks
+    }
+
+    pub(super) fn max_abs(&self) -> f32 {
+        self.max_abs
     }
 
     pub fn memory_bytes(&self) -> usize {
@@ -89,9 +103,9 @@ impl FlatSet {
 /// triangle's index in BVH order.
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(32))]
-struct Block8 {
-    v: [[[f32; 8]; 3]; 3],
-    prim: [u32; 8],
+pub(super) struct Block8 {
+    pub(super) v: [[[f32; 8]; 3]; 3],
+    pub(super) prim: [u32; 8],
 }
 
 impl Block8 {

@@ -21,6 +21,8 @@ mod duplicates;
 mod film;
 #[cfg(target_arch = "x86_64")]
 mod flat;
+#[cfg(target_arch = "x86_64")]
+mod flat_packet;
 mod geometry;
 mod integrator;
 #[cfg(target_arch = "x86_64")]

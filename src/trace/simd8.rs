@@ -147,6 +147,13 @@ impl F8 {
         Self(_mm256_blendv_ps(self.0, a.0, m.0))
     }
 
+    /// `self·a + b`, rounded once.
+    #[inline]
+    #[target_feature(enable = "avx,fma")]
+    pub fn mul_add(self, a: Self, b: Self) -> Self {
+        Self(_mm256_fmadd_ps(self.0, a.0, b.0))
+    }
+
     #[inline]
     #[target_feature(enable = "avx")]
     pub fn sqrt(self) -> Self {
@@ -250,6 +257,12 @@ impl M8 {
     #[target_feature(enable = "avx")]
     pub fn all() -> Self {
         Self(_mm256_castsi256_ps(_mm256_set1_epi32(-1)))
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx")]
+    pub fn none() -> Self {
+        Self(_mm256_setzero_ps())
     }
 
     /// The mask of the lanes set in `bits`' low eight bits.
