@@ -13,6 +13,8 @@
 //!   scaled down), or on one of the two;
 //! - `build [stacks]`: the BVH of a `stacks x 2·stacks` sphere (default 200: 160k triangles);
 //! - `render [spp]`: the Cornell box at 64x64, `spp` (default 16) samples per pixel;
+//! - `incoherent`: not for callgrind: the benchmark's 1M incoherent rays against its
+//!   1M-triangle sphere on 2 threads, best of 5 passes, in rays per second;
 //! - `packets [n]`: `n` (default 1M) coherent Cornell box rays traced eight at a time (a row's
 //!   neighbouring pixels), printing a checksum and, not under callgrind, rays per second;
 //! - `cbox [spp] [distribute] [scalar]`: not for callgrind: `cbox-area` at 256x256 on 2 threads,
@@ -57,6 +59,10 @@ fn main() {
         "build" => {
             let tris = sphere(n.unwrap_or(200) as u32);
             let (accel, _) = Accel::build(&tris);
+            eprintln!(
+                "{}",
+                std::fs::read_to_string("/proc/self/smaps_rollup").unwrap_or_default()
+            );
             println!(
                 "{} triangles, {} bytes, {:?}",
                 accel.triangle_count(),
@@ -102,6 +108,27 @@ fn main() {
                 cpu_seconds() - cpu0,
                 out.stats.rays_per_s / 1e6
             );
+        }
+        "incoherent" => {
+            use rayon::prelude::*;
+            let accel = Accel::build(&sphere(500)).0;
+            let rays = incoherent(1_000_000, Vec3::splat(-1.0), Vec3::ONE);
+            let best = (0..5)
+                .map(|_| {
+                    let start = std::time::Instant::now();
+                    let hits: usize = rays
+                        .par_chunks(4096)
+                        .map(|c| {
+                            c.iter()
+                                .filter(|(o, d)| accel.closest_hit(*o, *d, f32::INFINITY).is_some())
+                                .count()
+                        })
+                        .sum();
+                    std::hint::black_box(hits);
+                    rays.len() as f64 / start.elapsed().as_secs_f64() / 1e6
+                })
+                .fold(0.0, f64::max);
+            println!("sphere-incoherent: {best:.3} M rays/s");
         }
         "packets" => {
             let n = n.unwrap_or(1_000_000);

@@ -24,6 +24,7 @@ mod flat;
 #[cfg(target_arch = "x86_64")]
 mod flat_packet;
 mod geometry;
+mod huge_pages;
 mod integrator;
 #[cfg(target_arch = "x86_64")]
 mod lanes;

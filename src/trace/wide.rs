@@ -13,6 +13,7 @@ use obvhs::bvh2::Bvh2;
 
 use super::block::TriangleBlock;
 use super::duplicates::Groups;
+use super::huge_pages;
 
 /// Trees above this size are traversed with prefetching (about a typical L2 cache).
 const PREFETCH_ABOVE_BYTES: usize = 1 << 20;
@@ -89,6 +90,8 @@ impl WideBvh {
         if bvh2.nodes.is_empty() || triangles.is_empty() {
             return (Self::default(), Vec::new());
         }
+        huge_pages::advise(&out.nodes);
+        huge_pages::advise(&out.blocks);
         out.nodes.push(WideNode::EMPTY);
         let root = &bvh2.nodes[0];
         if root.is_leaf() {

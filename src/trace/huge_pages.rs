@@ -1,0 +1,71 @@
+//! Large read-mostly arrays (the BVH nodes and triangle blocks of big scenes) in memory that
+//! Linux backs with 2 MiB pages: an incoherent ray touches a few dozen scattered cache lines of
+//! a tree of tens of MiB, and with 4 KiB pages nearly each of them also misses the TLB. On the
+//! 1M-triangle sphere's incoherent rays (2 threads) this took 1.88–2.22 to 2.33–2.55 M rays/s,
+//! with no change to the build time (docs/performance.md).
+
+/// Below this many bytes, 4 KiB pages cost little.
+const ABOVE_BYTES: usize = 8 << 20;
+const HUGE: usize = 2 << 20;
+
+/// Advises transparent huge pages for `v`'s allocation, to take effect as its pages are first
+/// touched: call it before filling `v`. Harmless (advice only) where it does not apply.
+pub fn advise<T>(v: &Vec<T>) {
+    let bytes = v.capacity() * size_of::<T>();
+    if bytes < ABOVE_BYTES {
+        return;
+    }
+    #[cfg(target_os = "linux")]
+    {
+        let start = v.as_ptr() as usize;
+        let first = start.next_multiple_of(HUGE);
+        let end = (start + bytes) & !(HUGE - 1);
+        if end > first {
+            // SAFETY: the range lies within `v`'s allocation; advice changes no contents.
+            unsafe {
+                libc::madvise(first as *mut libc::c_void, end - first, libc::MADV_HUGEPAGE);
+            }
+        }
+    }
+}
+
+#[cfg(all(test, target_os = "linux"))]
+mod tests {
+    use super::*;
+
+    /// The `VmFlags` of the mapping of this process that holds `address`.
+    fn vm_flags(address: usize) -> Option<String> {
+        let smaps = std::fs::read_to_string("/proc/self/smaps").ok()?;
+        let mut inside = false;
+        for line in smaps.lines() {
+            let range = line
+                .split_whitespace()
+                .next()
+                .and_then(|r| r.split_once('-'));
+            if let Some((lo, hi)) = range
+                && let (Ok(lo), Ok(hi)) =
+                    (usize::from_str_radix(lo, 16), usize::from_str_radix(hi, 16))
+            {
+                inside = (lo..hi).contains(&address);
+            } else if inside && let Some(flags) = line.strip_prefix("VmFlags:") {
+                return Some(flags.trim().to_string());
+            }
+        }
+        None
+    }
+
+    #[test]
+    fn large_arrays_are_advised_for_huge_pages_and_keep_their_contents() {
+        if !std::path::Path::new("/sys/kernel/mm/transparent_hugepage").exists() {
+            eprintln!("skipped: this kernel has no transparent huge pages");
+            return;
+        }
+        let mut big: Vec<u64> = Vec::with_capacity(ABOVE_BYTES / 8 * 2);
+        advise(&big);
+        big.extend(0..big.capacity() as u64);
+        let aligned = (big.as_ptr() as usize).next_multiple_of(HUGE);
+        let flags = vm_flags(aligned).expect("the mapping in /proc/self/smaps");
+        assert!(flags.split(' ').any(|f| f == "hg"), "VmFlags: {flags}");
+        assert!(big.iter().enumerate().all(|(i, &x)| x == i as u64));
+    }
+}
