@@ -12,22 +12,22 @@
 //!
 //! `cargo bench --bench trace`
 //!
-//! Observed here (2 cores, load average 1.0, fastest of 5, one full run at the end of session
-//! 4; `docs/performance.md` has the before/after of each change and the earlier runs' spread;
-//! `benches/trace_workload.rs` is the repeatable workload):
+//! Observed here (2 cores, fastest of 5; session 5: one full run and repeated runs of single
+//! groups, as ranges, on a noisy day; `docs/performance.md` has the before/after of each change
+//! and the earlier runs; `benches/trace_workload.rs` is the repeatable workload):
 //!
 //! | set | 1 thread | 2 threads | target: ½ Embree, 2 threads |
 //! | --- | --- | --- | --- |
-//! | sphere coherent closest hit (packets) | 6.7 M rays/s (10.7 M) | 11.1 M (21.0 M) | 19.5 M |
-//! | sphere incoherent closest hit | 1.24 M | 2.54 M | 2.55 M |
-//! | cbox coherent closest hit (packets) | 15.7 M (31.6 M) | 30.1 M (60.8 M) | 110 M |
-//! | cbox incoherent closest hit | 11.3 M | 22.0 M | 18.5 M |
-//! | sphere occlusion coherent / incoherent | 7.1 M / 1.31 M | 14.1 M / 2.87 M | |
-//! | cbox occlusion coherent / incoherent | 26.4 M / 17.4 M | 48.2 M / 33.6 M | |
-//! | build, 1M triangles (71 MiB) | 0.53 s | 0.37 s | < 0.5 s |
-//! | cbox_256/uniform-64spp (RMSE 0.0067) | | 1.17 s | |
-//! | cbox_256/single-paths-64spp (RMSE 0.0067) | | 1.80 s | |
-//! | cbox_256/distributed-45spp (RMSE 0.0064) | | 0.86 s | < 0.94 s to RMSE 0.0065 |
+//! | sphere coherent closest hit (packets) | 6.6 M rays/s (11.0 M) | 13.2 M (18.8–22.0 M) | 19.5 M |
+//! | sphere incoherent closest hit | 1.33 M | 2.72–3.07 M | 2.55 M |
+//! | cbox coherent closest hit (packets) | 12–16 M (57–64 M) | 25–30 M (97–124 M) | 110 M |
+//! | cbox incoherent closest hit | 11.1 M | 21.3 M | 18.5 M |
+//! | sphere occlusion coherent / incoherent | 6.0 M / 1.58 M | 14.0 M / 3.47 M | |
+//! | cbox occlusion coherent / incoherent | 26.2 M / 17.3 M | 50.4 M / 34.4 M | |
+//! | build, 1M triangles (71 MiB) | 0.50 s | 0.34 s | < 0.5 s |
+//! | cbox_256/uniform-64spp (RMSE 0.0067) | | 1.19 s | |
+//! | cbox_256/single-paths-64spp (RMSE 0.0067) | | 1.87 s | |
+//! | cbox_256/distributed-45spp (RMSE 0.0064) | | 0.88 s | < 0.94 s to RMSE 0.0065 |
 
 #[path = "../tests/trace_support/mod.rs"]
 mod common;

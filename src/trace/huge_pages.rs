@@ -1,8 +1,8 @@
 //! Large read-mostly arrays (the BVH nodes and triangle blocks of big scenes) in memory that
 //! Linux backs with 2 MiB pages: an incoherent ray touches a few dozen scattered cache lines of
 //! a tree of tens of MiB, and with 4 KiB pages nearly each of them also misses the TLB. On the
-//! 1M-triangle sphere's incoherent rays (2 threads) this took 1.88–2.22 to 2.33–2.55 M rays/s,
-//! with no change to the build time (docs/performance.md).
+//! 1M-triangle sphere's incoherent rays (2 threads) this gave 7 to 25 % more rays per second
+//! in eight alternating pairs, with no change to the build time (docs/performance.md).
 
 /// Below this many bytes, 4 KiB pages cost little.
 const ABOVE_BYTES: usize = 8 << 20;
