@@ -208,7 +208,7 @@ impl Accel {
     /// [`Self::closest_hit`] for eight rays at once. Coherent rays (a pixel's camera rays) are
     /// traced as one packet where the CPU has AVX and all eight share a dominant axis: through
     /// the BVH, or in a small scene against the triangles that the packet's frustum does not
-    /// cull where they also share their origin ([`super::flat_packet`]). The distances found
+    /// cull where they also share their origin (`flat_packet.rs`). The distances found
     /// are the single-ray ones either way.
     pub fn closest_hit8(&self, rays: &[(Vec3, Vec3); 8], t_max: f32) -> [Option<Hit>; 8] {
         #[cfg(target_arch = "x86_64")]

@@ -3,8 +3,8 @@
 //! frustum first (Reshetov, Soupikov and Hurley, "Multi-Level Ray Tracing Algorithm", 2005, in
 //! its simplest form): eight triangles are checked against the packet's four side planes and
 //! its origin plane in one go, and only the few that can be hit are tested against the eight
-//! rays, nearest first. A coherent packet of Cornell box rays runs 2.3 ray/triangle tests of
-//! eight lanes, against 16 to 40 node and triangle tests through the BVH.
+//! rays, nearest first. A packet of eight neighbouring pixels of the Cornell box keeps 2.9 of
+//! its 32 triangles on average, and tests 2.3 of them before the rest lie beyond its hits.
 //!
 //! The planes come from the rays' own shears. In the sheared frame of [`super::triangle`] a ray
 //! passes through the points with `x + s·z = 0`, and `x + s·z` is linear in `s`; so a triangle
@@ -13,7 +13,9 @@
 //! only when such a test clears it by a margin thousands of times any rounding in it or in the
 //! watertight test. The survivors run the same [`woop8`] test as single rays do, so the
 //! distances found are the single-ray ones bit for bit; only between triangles hit at exactly
-//! the same distance (a shared edge) may a packet name the other one.
+//! the same distance (a shared edge) may a packet name the other one. (The watertight test's
+//! own rounding can accept a ray that passes beside a triangle smaller than about an ulp of its
+//! distance from the ray; such a sliver a packet may cull where a single ray reports it.)
 //!
 //! The side planes are evaluated with fused multiply-adds (a conservative test needs no
 //! particular rounding), so this path needs FMA besides AVX.
