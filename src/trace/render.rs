@@ -308,10 +308,9 @@ fn samples(
 }
 
 /// Where the next pass ends, given `done` samples a pixel, the first pass's length `first`, the
-/// uniform phase's end `base`
-/// (`spp` unless distributing), `spp` (0 = no limit) and the samples a pixel that the time
-/// left allows (`fit`, with a time budget); and whether it is the shared-out pass. `None`
-/// when no time is left.
+/// uniform phase's end `base` (`spp` unless distributing), `spp` (0 = no limit) and the samples
+/// a pixel that the time left allows (`fit`, with a time budget); and whether it is the
+/// shared-out pass. `None` when no time is left.
 fn pass_end(done: u32, first: u32, base: u32, spp: u32, fit: Option<u32>) -> Option<(u32, bool)> {
     let mut end = next_pass_end(done, first);
     if spp > 0 {
