@@ -150,9 +150,19 @@ fn occlusion<const THREADS: usize>(bencher: Bencher, set: &str) {
 /// neighbouring pixels of a row for the coherent sets) form a packet.
 #[divan::bench(consts = [1, 2], args = SETS, sample_count = 5)]
 fn closest_hit_packets<const THREADS: usize>(bencher: Bencher, set: &str) {
+    trace_packets(bencher, set, THREADS, false);
+}
+
+/// Occlusion traced eight at a time ([`Accel::occluded8`]), in the same packets.
+#[divan::bench(consts = [1, 2], args = SETS, sample_count = 5)]
+fn occlusion_packets<const THREADS: usize>(bencher: Bencher, set: &str) {
+    trace_packets(bencher, set, THREADS, true);
+}
+
+fn trace_packets(bencher: Bencher, set: &str, threads: usize, occlusion: bool) {
     let accel = accel(set.split('-').next().unwrap_or("cbox"));
     let rays = rays(set);
-    let pool = pool(THREADS);
+    let pool = pool(threads);
     bencher.counter(ItemsCount::new(rays.len())).bench(|| {
         pool.install(|| {
             rays.par_chunks(4096)
@@ -160,11 +170,15 @@ fn closest_hit_packets<const THREADS: usize>(bencher: Bencher, set: &str) {
                     c.chunks_exact(8)
                         .map(|p| {
                             let p: &[(Vec3, Vec3); 8] = p.try_into().expect("8 rays");
-                            accel
-                                .closest_hit8(p, f32::INFINITY)
-                                .iter()
-                                .filter(|h| h.is_some())
-                                .count()
+                            if occlusion {
+                                accel.occluded8(p, f32::INFINITY).count_ones() as usize
+                            } else {
+                                accel
+                                    .closest_hit8(p, f32::INFINITY)
+                                    .iter()
+                                    .filter(|h| h.is_some())
+                                    .count()
+                            }
                         })
                         .sum::<usize>()
                 })

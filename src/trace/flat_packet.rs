@@ -13,7 +13,8 @@
 //! only when such a test clears it by a margin thousands of times any rounding in it or in the
 //! watertight test. The survivors run the same [`woop8`] test as single rays do, so the
 //! distances found are the single-ray ones bit for bit; only between triangles hit at exactly
-//! the same distance (a shared edge) may a packet name the other one. (The watertight test's
+//! the same distance (a shared edge) may a packet name the other one; occlusion is the
+//! single-ray answer exactly. (The watertight test's
 //! own rounding can accept a ray that passes beside a triangle smaller than about an ulp of its
 //! distance from the ray; such a sliver a packet may cull where a single ray reports it.)
 //!
@@ -47,28 +48,7 @@ impl FlatSet {
         t_max: f32,
         hits: &mut [Option<Hit>; 8],
     ) -> bool {
-        let o0 = rays[0].0.to_array().map(f32::to_bits);
-        if rays
-            .iter()
-            .any(|(o, _)| o.to_array().map(f32::to_bits) != o0)
-        {
-            return false;
-        }
-        let d = [0, 1, 2].map(|a| F8::from_array(rays.map(|(_, d)| d[a])));
-        let origin = Vec3A::from(rays[0].0 * scale);
-        // The dominant axis of each lane, as `RayFrame::new` chooses it.
-        let [ax, ay, az] = d.map(|v| v.abs());
-        let x_over_y = ax.gt(ay);
-        let x = x_over_y.and(ax.gt(az));
-        let y = ay.gt(az).and_not(x_over_y);
-        let t_max = F8::splat(t_max * scale);
-        let found = match (x.bits(), y.bits()) {
-            (0xff, _) => trace::<0>(self, origin, d, t_max),
-            (_, 0xff) => trace::<1>(self, origin, d, t_max),
-            (0, 0) => trace::<2>(self, origin, d, t_max),
-            _ => None,
-        };
-        let Some(found) = found else {
+        let Some(found) = self.packet::<false>(rays, scale, t_max) else {
             return false;
         };
         let (t, prim, b) = found.lanes(1.0 / scale);
@@ -80,6 +60,49 @@ impl FlatSet {
             });
         }
         true
+    }
+
+    /// The world-space rays that hit anything within `(0, t_max)`, as a bit mask (bit `i` for
+    /// ray `i`); `None` where [`Self::closest8`] returns false.
+    ///
+    /// # Safety
+    /// The CPU must support AVX and FMA.
+    #[target_feature(enable = "avx,fma")]
+    pub unsafe fn occluded8(&self, rays: &[(Vec3, Vec3); 8], scale: f32, t_max: f32) -> Option<u8> {
+        self.packet::<true>(rays, scale, t_max)
+            .map(|found| found.mask as u8)
+    }
+
+    /// The frustum of eight rays from one origin and what its walk finds (any hit with `ANY`).
+    #[inline]
+    #[target_feature(enable = "avx,fma")]
+    fn packet<const ANY: bool>(
+        &self,
+        rays: &[(Vec3, Vec3); 8],
+        scale: f32,
+        t_max: f32,
+    ) -> Option<Found> {
+        let o0 = rays[0].0.to_array().map(f32::to_bits);
+        if rays
+            .iter()
+            .any(|(o, _)| o.to_array().map(f32::to_bits) != o0)
+        {
+            return None;
+        }
+        let d = [0, 1, 2].map(|a| F8::from_array(rays.map(|(_, d)| d[a])));
+        let origin = Vec3A::from(rays[0].0 * scale);
+        // The dominant axis of each lane, as `RayFrame::new` chooses it.
+        let [ax, ay, az] = d.map(|v| v.abs());
+        let x_over_y = ax.gt(ay);
+        let x = x_over_y.and(ax.gt(az));
+        let y = ay.gt(az).and_not(x_over_y);
+        let t_max = F8::splat(t_max * scale);
+        match (x.bits(), y.bits()) {
+            (0xff, _) => trace::<0, ANY>(self, origin, d, t_max),
+            (_, 0xff) => trace::<1, ANY>(self, origin, d, t_max),
+            (0, 0) => trace::<2, ANY>(self, origin, d, t_max),
+            _ => None,
+        }
     }
 }
 
@@ -174,17 +197,25 @@ impl Found {
     }
 }
 
-/// The rays' frustum for dominant axis `KZ`, and their closest hits; `None` where they share
-/// none.
+/// The rays' frustum for dominant axis `KZ`, and their closest hits (any hits with `ANY`);
+/// `None` where they share no frustum.
 #[inline]
 #[target_feature(enable = "avx,fma")]
-fn trace<const KZ: usize>(set: &FlatSet, origin: Vec3A, d: [F8; 3], t_max: F8) -> Option<Found> {
-    Frustum::new::<KZ>(set, origin, d).map(|f| closest::<KZ>(set, &f, t_max))
+fn trace<const KZ: usize, const ANY: bool>(
+    set: &FlatSet,
+    origin: Vec3A,
+    d: [F8; 3],
+    t_max: F8,
+) -> Option<Found> {
+    Frustum::new::<KZ>(set, origin, d).map(|f| walk::<KZ, ANY>(set, &f, t_max))
 }
 
+/// The triangles the frustum keeps, nearest first, against the rays. With `ANY`, a lane that
+/// hits gets a negative `t_max`, which no triangle passes, and the walk ends once every lane
+/// has hit.
 #[inline]
 #[target_feature(enable = "avx,fma")]
-fn closest<const KZ: usize>(set: &FlatSet, frustum: &Frustum, t_max: F8) -> Found {
+fn walk<const KZ: usize, const ANY: bool>(set: &FlatSet, frustum: &Frustum, t_max: F8) -> Found {
     let axes = [(KZ + 1) % 3, (KZ + 2) % 3, KZ];
     // The surviving triangles as keys (nearest vertex as an order-preserving integer, then
     // index), sorted by insertion: there are a few.
@@ -238,9 +269,17 @@ fn closest<const KZ: usize>(set: &FlatSet, frustum: &Frustum, t_max: F8) -> Foun
         else {
             continue;
         };
+        found = found.or(hit);
+        if ANY {
+            if found.bits() == 0xff {
+                break;
+            }
+            tmax = tmax.blend(F8::splat(-1.0), hit);
+            beyond = tmax.max_lane();
+            continue;
+        }
         tmax = tmax.blend(t, hit);
         beyond = tmax.max_lane();
-        found = found.or(hit);
         prim = prim.blend(F8::splat(f32::from_bits(block.prim[lane])), hit);
         for (b, e) in bary.iter_mut().zip(e) {
             *b = b.blend(e.mul(inv_det), hit);
@@ -340,6 +379,7 @@ mod tests {
         out
     }
 
+    /// Closest hits and occlusion of packets against single rays, bit for bit.
     #[test]
     fn packets_find_what_single_rays_find() {
         if !supported() {
@@ -365,10 +405,19 @@ mod tests {
                             continue;
                         }
                         traced += 1;
+                        // SAFETY: as above.
+                        let occluded = unsafe { set.occluded8(&packet, 1.0, t_max) }
+                            .expect("the packet closest8 took");
                         for (l, &(o, d)) in packet.iter().enumerate() {
                             let frame = RayFrame::new(Vec3A::from(o), Vec3A::from(d));
                             // SAFETY: as above.
                             let want = unsafe { set.closest(&frame, t_max) };
+                            assert_eq!(
+                                occluded & (1 << l) != 0,
+                                // SAFETY: as above.
+                                unsafe { set.any(&frame, t_max) },
+                                "scale {scale}, origin {origin}, lane {l}: occlusion"
+                            );
                             assert_eq!(
                                 want.map(|h| h.t.to_bits()),
                                 got[l].map(|h| h.t.to_bits()),

@@ -8,7 +8,8 @@
 //! [`super::node`] (entry and exit as the min and max of the two planes' distances, which are
 //! the near and far plane's) and the watertight test of [`super::triangle`], operation for
 //! operation. So a packet finds the same closest distance as eight single rays; only between
-//! triangles hit at exactly the same distance (a shared edge) may it name the other one.
+//! triangles hit at exactly the same distance (a shared edge) may it name the other one. The
+//! occlusion query walks the same way and drops each ray at its first hit.
 
 use super::accel::Hit;
 use super::block::TriangleBlock;
@@ -40,6 +41,41 @@ struct Lanes {
 /// The CPU must support AVX.
 #[target_feature(enable = "avx")]
 pub unsafe fn closest<const KZ: usize>(bvh: &WideBvh, p: &Packet) -> [Option<Hit>; 8] {
+    let found = walk::<KZ, false>(bvh, p);
+    let t = found.t.to_array();
+    std::array::from_fn(|l| {
+        (found.mask & (1 << l) != 0).then(|| Hit {
+            prim: found.prim[l],
+            t: t[l],
+            b: found.bary[l],
+        })
+    })
+}
+
+/// The rays of the packet that hit anything within `(0, t_max)`, as a bit mask (bit `i` for
+/// ray `i`). A ray stops at its first hit, and the packet once all eight have one.
+///
+/// # Safety
+/// The CPU must support AVX.
+#[target_feature(enable = "avx")]
+pub unsafe fn occluded<const KZ: usize>(bvh: &WideBvh, p: &Packet) -> u8 {
+    walk::<KZ, true>(bvh, p).mask
+}
+
+/// What a walk found: the lanes that hit, and (unless it looked for any hit) their distances,
+/// triangles and barycentrics.
+struct Found {
+    mask: u8,
+    t: F8,
+    prim: [u32; 8],
+    bary: [[f32; 3]; 8],
+}
+
+/// The walk of both queries. With `ANY`, a lane that hits gets a negative `t_max`, which no box
+/// and no triangle passes, so it drops out of every later test.
+#[inline]
+#[target_feature(enable = "avx")]
+fn walk<const KZ: usize, const ANY: bool>(bvh: &WideBvh, p: &Packet) -> Found {
     let r = Lanes {
         o: p.origin.map(|a| F8::from_array(a)),
         inv: p.inv_dir.map(|a| F8::from_array(a)),
@@ -47,10 +83,12 @@ pub unsafe fn closest<const KZ: usize>(bvh: &WideBvh, p: &Packet) -> [Option<Hit
     };
     let mut tmax = F8::from_array(p.t_max);
     let mut tmax_max = p.t_max.iter().fold(f32::NEG_INFINITY, |a, &b| a.max(b));
+    let mut mask = 0u8;
     let mut prim = [u32::MAX; 8];
     let mut bary = [[0.0f32; 3]; 8];
     let exit_scale = F8::splat(1.0 + 2.0 * gamma(3));
     let zero = F8::splat(0.0);
+    let done = F8::splat(-1.0);
     let inf = F8::splat(f32::INFINITY);
     let mut stack = Stack::new();
     let mut current = 0u32;
@@ -107,32 +145,43 @@ pub unsafe fn closest<const KZ: usize>(bvh: &WideBvh, p: &Packet) -> [Option<Hit
                     else {
                         continue;
                     };
-                    tmax = tmax.blend(t, hit);
-                    let (e, inv_det) = (e.map(|a| a.to_array()), inv_det.to_array());
-                    let mut m = hit.bits();
-                    while m != 0 {
-                        let l = m.trailing_zeros() as usize;
-                        m &= m - 1;
-                        prim[l] = block.prim[lane];
-                        bary[l] = [
-                            e[0][l] * inv_det[l],
-                            e[1][l] * inv_det[l],
-                            e[2][l] * inv_det[l],
-                        ];
+                    mask |= hit.bits() as u8;
+                    if ANY {
+                        if mask == u8::MAX {
+                            return Found {
+                                mask,
+                                t: tmax,
+                                prim,
+                                bary,
+                            };
+                        }
+                        tmax = tmax.blend(done, hit);
+                    } else {
+                        tmax = tmax.blend(t, hit);
+                        let (e, inv_det) = (e.map(|a| a.to_array()), inv_det.to_array());
+                        let mut m = hit.bits();
+                        while m != 0 {
+                            let l = m.trailing_zeros() as usize;
+                            m &= m - 1;
+                            prim[l] = block.prim[lane];
+                            bary[l] = [
+                                e[0][l] * inv_det[l],
+                                e[1][l] * inv_det[l],
+                                e[2][l] * inv_det[l],
+                            ];
+                        }
                     }
                     tmax_max = tmax.max_lane();
                 }
             }
         }
         let Some(child) = stack.pop_within(tmax_max) else {
-            let t = tmax.to_array();
-            return std::array::from_fn(|l| {
-                (prim[l] != u32::MAX).then(|| Hit {
-                    prim: prim[l],
-                    t: t[l],
-                    b: bary[l],
-                })
-            });
+            return Found {
+                mask,
+                t: tmax,
+                prim,
+                bary,
+            };
         };
         current = child;
     }

@@ -221,44 +221,87 @@ impl Accel {
             }
         }
         #[cfg(target_arch = "x86_64")]
-        if self.avx && !self.bvh.nodes.is_empty() {
-            let prepared = rays.map(|(o, d)| self.ray(o, d));
-            let kz = prepared[0].1.kz;
-            if prepared.iter().all(|(_, f)| f.kz == kz) {
-                let mut packet = super::packet::Packet {
-                    origin: [[0.0; 8]; 3],
-                    inv_dir: [[0.0; 8]; 3],
-                    shear: [[0.0; 8]; 3],
-                    t_max: [t_max * self.scale; 8],
-                };
-                for (l, (node_ray, frame)) in prepared.iter().enumerate() {
-                    let (o, inv) = (frame.origin, node_ray.inv_dir());
-                    for axis in 0..3 {
-                        packet.origin[axis][l] = o[axis];
-                        packet.inv_dir[axis][l] = inv[axis];
-                    }
-                    packet.shear[0][l] = frame.sx;
-                    packet.shear[1][l] = frame.sy;
-                    packet.shear[2][l] = frame.sz;
+        if let Some((kz, packet)) = self.packet(rays, t_max) {
+            let b = &self.bvh;
+            // SAFETY: `packet` returns one only where the CPU reports AVX.
+            let hits = unsafe {
+                match kz {
+                    0 => super::packet::closest::<0>(b, &packet),
+                    1 => super::packet::closest::<1>(b, &packet),
+                    _ => super::packet::closest::<2>(b, &packet),
                 }
-                let b = &self.bvh;
-                // SAFETY: `avx` is set only where the CPU reports AVX.
-                let hits = unsafe {
-                    match kz {
-                        0 => super::packet::closest::<0>(b, &packet),
-                        1 => super::packet::closest::<1>(b, &packet),
-                        _ => super::packet::closest::<2>(b, &packet),
-                    }
-                };
-                return hits.map(|h| {
-                    h.map(|h| Hit {
-                        t: h.t * self.inv_scale,
-                        ..h
-                    })
-                });
-            }
+            };
+            return hits.map(|h| {
+                h.map(|h| Hit {
+                    t: h.t * self.inv_scale,
+                    ..h
+                })
+            });
         }
         rays.map(|(o, d)| self.closest_hit(o, d, t_max))
+    }
+
+    /// [`Self::occluded`] for eight rays at once, as a bit mask (bit `i` for ray `i`), traced as
+    /// a packet where [`Self::closest_hit8`] would trace one. Shadow rays from one light towards
+    /// the points a pixel's camera rays hit, or any rays from one point, form such packets.
+    pub fn occluded8(&self, rays: &[(Vec3, Vec3); 8], t_max: f32) -> u8 {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(flat) = self.flat.as_ref().filter(|_| self.fma) {
+            // SAFETY: as in `closest_hit8`.
+            if let Some(mask) = unsafe { flat.occluded8(rays, self.scale, t_max) } {
+                return mask;
+            }
+        }
+        #[cfg(target_arch = "x86_64")]
+        if let Some((kz, packet)) = self.packet(rays, t_max) {
+            let b = &self.bvh;
+            // SAFETY: `packet` returns one only where the CPU reports AVX.
+            return unsafe {
+                match kz {
+                    0 => super::packet::occluded::<0>(b, &packet),
+                    1 => super::packet::occluded::<1>(b, &packet),
+                    _ => super::packet::occluded::<2>(b, &packet),
+                }
+            };
+        }
+        rays.iter().enumerate().fold(0, |mask, (l, &(o, d))| {
+            mask | (u8::from(self.occluded(o, d, t_max)) << l)
+        })
+    }
+
+    /// The eight rays as a BVH packet and their shared dominant axis, where the CPU has AVX and
+    /// they share one.
+    #[cfg(target_arch = "x86_64")]
+    fn packet(
+        &self,
+        rays: &[(Vec3, Vec3); 8],
+        t_max: f32,
+    ) -> Option<(usize, super::packet::Packet)> {
+        if !self.avx || self.bvh.nodes.is_empty() {
+            return None;
+        }
+        let prepared = rays.map(|(o, d)| self.ray(o, d));
+        let kz = prepared[0].1.kz;
+        if prepared.iter().any(|(_, f)| f.kz != kz) {
+            return None;
+        }
+        let mut packet = super::packet::Packet {
+            origin: [[0.0; 8]; 3],
+            inv_dir: [[0.0; 8]; 3],
+            shear: [[0.0; 8]; 3],
+            t_max: [t_max * self.scale; 8],
+        };
+        for (l, (node_ray, frame)) in prepared.iter().enumerate() {
+            let (o, inv) = (frame.origin, node_ray.inv_dir());
+            for axis in 0..3 {
+                packet.origin[axis][l] = o[axis];
+                packet.inv_dir[axis][l] = inv[axis];
+            }
+            packet.shear[0][l] = frame.sx;
+            packet.shear[1][l] = frame.sy;
+            packet.shear[2][l] = frame.sz;
+        }
+        Some((kz, packet))
     }
 
     /// True when anything lies along `origin + t·dir` for `0 < t < t_max`.

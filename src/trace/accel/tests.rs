@@ -64,7 +64,7 @@ fn test_mesh() -> Vec<[Vec3; 3]> {
 }
 
 /// Packets find what eight single rays find: the same hits and misses at the same
-/// distances, for coherent packets (one origin, nearby directions), scattered ones, ones
+/// distances, and the same occlusion, for coherent packets (one origin, nearby directions), scattered ones, ones
 /// whose rays differ in dominant axis (traced one by one), and with a distance limit.
 #[test]
 fn packets_agree_with_single_rays() {
@@ -101,8 +101,14 @@ fn packets_agree_on(tris: &[[Vec3; 3]]) {
         });
         let t_max = if p % 4 == 0 { 3.2 } else { f32::INFINITY };
         let got = accel.closest_hit8(&packet, t_max);
+        let occluded = accel.occluded8(&packet, t_max);
         for (l, (o, d)) in packet.iter().enumerate() {
             let want = accel.closest_hit(*o, *d, t_max);
+            assert_eq!(
+                occluded & (1 << l) != 0,
+                accel.occluded(*o, *d, t_max),
+                "packet {p} lane {l}: occlusion"
+            );
             rays += 1;
             match (want, got[l]) {
                 (None, None) => {}
