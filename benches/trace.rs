@@ -12,22 +12,29 @@
 //!
 //! `cargo bench --bench trace`
 //!
-//! Observed here (2 cores, fastest of 5; session 5: one full run and repeated runs of single
-//! groups, as ranges, on a noisy day; `docs/performance.md` has the before/after of each change
-//! and the earlier runs; `benches/trace_workload.rs` is the repeatable workload):
+//! Observed here (2 cores, fastest of 5; `docs/performance.md` has the before/after of each
+//! change and every earlier run; `benches/trace_workload.rs` is the repeatable workload;
+//! `benches/mitsuba/side_by_side.py` measures Embree through Mitsuba 3 on the same sets).
+//! Session 6 ran on an AMD EPYC (Zen 3, AVX2), sessions 1–5 on an Intel Xeon (AVX-512), where
+//! the Embree figures were taken; compare within one machine:
 //!
-//! | set | 1 thread | 2 threads | target: ½ Embree, 2 threads |
+//! | set, 2 threads | illum, Intel (session 5) | illum, AMD (session 6) | Embree via Mitsuba, AMD |
 //! | --- | --- | --- | --- |
-//! | sphere coherent closest hit (packets) | 6.6 M rays/s (11.0 M) | 13.2 M (18.8–22.0 M) | 19.5 M |
-//! | sphere incoherent closest hit | 1.33 M | 2.72–3.07 M | 2.55 M |
-//! | cbox coherent closest hit (packets) | 12–16 M (57–64 M) | 25–30 M (97–124 M) | 110 M |
-//! | cbox incoherent closest hit | 11.1 M | 21.3 M | 18.5 M |
-//! | sphere occlusion coherent / incoherent | 6.0 M / 1.58 M | 14.0 M / 3.47 M | |
-//! | cbox occlusion coherent / incoherent | 26.2 M / 17.3 M | 50.4 M / 34.4 M | |
-//! | build, 1M triangles (71 MiB) | 0.50 s | 0.34 s | < 0.5 s |
-//! | cbox_256/uniform-64spp (RMSE 0.0067) | | 1.19 s | |
-//! | cbox_256/single-paths-64spp (RMSE 0.0067) | | 1.87 s | |
-//! | cbox_256/distributed-45spp (RMSE 0.0064) | | 0.88 s | < 0.94 s to RMSE 0.0065 |
+//! | sphere coherent closest hit (packets) | 13.2 M rays/s (21.3–22.0 M) | 9.1 M (13.0 M) | 18.7 M |
+//! | sphere incoherent closest hit | 2.72–3.07 M | 2.31 M | 3.55 M |
+//! | cbox coherent closest hit (packets) | 25–30 M (113–124 M) | 21.2 M (67 M) | 32 M |
+//! | cbox incoherent closest hit | 21.3 M | 15.8 M | 21.3 M |
+//! | sphere occlusion coherent (packets) / incoherent | 14.0 M / 3.47 M | 10.8 M (16.6 M) / 2.76 M | 34.4 M / 3.66 M |
+//! | cbox occlusion coherent (packets) / incoherent | 50.4 M / 34.4 M | 36.5 M (109 M) / 24.4 M | 143 M / 34.9 M |
+//! | build, 1M triangles (71 MiB) | 0.34 s | 0.58 s | 0.81 s (scene load) |
+//! | cbox_256/uniform-64spp (RMSE 0.0067) | 1.19 s | 2.13–2.41 s | 2.73 s (ldsampler) |
+//! | cbox_256/single-paths-64spp (RMSE 0.0067) | 1.87 s | 2.98 s | |
+//! | cbox_256/distributed-45spp (RMSE 0.0064) | 0.88 s | 1.57–1.76 s | |
+//!
+//! On one thread (AMD): single closest hits 4.5 / 1.28 / 10.4 / 8.1 M (sphere coherent,
+//! incoherent, cbox coherent, incoherent), packets 6.2 and 36 M on the coherent sets; occlusion
+//! 6.9 / 1.60 / 18.6 / 12.8 M, packets 8.1 and 45 M; build 0.82 s. Incoherent rays gain nothing
+//! from packets (their eight rays rarely share a dominant axis, and are traced one by one).
 
 #[path = "../tests/trace_support/mod.rs"]
 mod common;
