@@ -17,6 +17,8 @@
 //!   1M-triangle sphere on 2 threads, best of 5 passes, in rays per second;
 //! - `packets [n]`: `n` (default 1M) coherent Cornell box rays traced eight at a time (a row's
 //!   neighbouring pixels), printing a checksum and, not under callgrind, rays per second;
+//! - `sphere-packets [n]`: not for callgrind: `n` (default 1M) coherent rays against the
+//!   1M-triangle sphere, eight at a time on one thread, closest hit and occlusion, best of 5;
 //! - `cbox [spp] [distribute] [scalar]`: not for callgrind: `cbox-area` at 256x256 on 2 threads,
 //!   `spp` (default 64), with error-driven allocation, or with one path at a time instead of
 //!   eight in SIMD lanes, printing wall time, CPU time and RMSE against Mitsuba's reference.
@@ -147,6 +149,40 @@ fn main() {
                 "cbox-coherent packets: {hits} hits, sum t {sum_t:.6}, {:.1} M rays/s",
                 rays.len() as f64 / start.elapsed().as_secs_f64() / 1e6
             );
+        }
+        "sphere-packets" => {
+            let sphere = Accel::build(&sphere(500)).0;
+            let rays = coherent(n.unwrap_or(1_000_000), Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO);
+            for occlusion in [false, true] {
+                let best = (0..5)
+                    .map(|_| {
+                        let start = std::time::Instant::now();
+                        let hits: u32 = rays
+                            .chunks_exact(8)
+                            .map(|p| {
+                                let p: &[(Vec3, Vec3); 8] = p.try_into().expect("8 rays");
+                                if occlusion {
+                                    sphere.occluded8(p, f32::INFINITY).count_ones()
+                                } else {
+                                    sphere
+                                        .closest_hit8(p, f32::INFINITY)
+                                        .iter()
+                                        .flatten()
+                                        .count() as u32
+                                }
+                            })
+                            .sum();
+                        std::hint::black_box(hits);
+                        rays.len() as f64 / start.elapsed().as_secs_f64() / 1e6
+                    })
+                    .fold(0.0, f64::max);
+                let query = if occlusion {
+                    "occlusion"
+                } else {
+                    "closest hit"
+                };
+                println!("sphere-coherent packets, 1 thread, {query}: {best:.2} M rays/s");
+            }
         }
         _ => {
             let n = n.unwrap_or(100_000);

@@ -12,7 +12,6 @@
 //! occlusion query walks the same way and drops each ray at its first hit.
 
 use super::accel::Hit;
-use super::block::TriangleBlock;
 use super::simd8::F8;
 use super::stack::{Entered, Entry, Stack};
 use super::triangle::gamma;
@@ -81,6 +80,9 @@ fn walk<const KZ: usize, const ANY: bool>(bvh: &WideBvh, p: &Packet) -> Found {
         inv: p.inv_dir.map(|a| F8::from_array(a)),
         s: p.shear.map(|a| F8::from_array(a)),
     };
+    let axes = [(KZ + 1) % 3, (KZ + 2) % 3, KZ];
+    // The origin in the ray frame's axis order, as the triangle test takes it.
+    let o_frame = axes.map(|a| r.o[a]);
     let mut tmax = F8::from_array(p.t_max);
     let mut tmax_max = p.t_max.iter().fold(f32::NEG_INFINITY, |a, &b| a.max(b));
     let mut mask = 0u8;
@@ -136,12 +138,14 @@ fn walk<const KZ: usize, const ANY: bool>(bvh: &WideBvh, p: &Packet) -> Found {
                     if lane > 0 && block.prim[lane] == block.prim[lane - 1] {
                         continue;
                     }
+                    // The test expanded here: as a function it returned through memory.
+                    let vertex = |i: usize, a: usize| F8::splat(block.v[i][axes[a]][lane]);
                     let Some(Hits8 {
                         mask: hit,
                         t,
                         e,
                         inv_det,
-                    }) = triangle::<KZ>(block, lane, &r, tmax)
+                    }) = woop8!(vertex, o_frame, r.s, tmax)
                     else {
                         continue;
                     };
@@ -185,18 +189,4 @@ fn walk<const KZ: usize, const ANY: bool>(bvh: &WideBvh, p: &Packet) -> Found {
         };
         current = child;
     }
-}
-
-/// Triangle `lane` of `block` against the eight rays ([`woop8`]).
-#[inline]
-#[target_feature(enable = "avx")]
-fn triangle<const KZ: usize>(
-    block: &TriangleBlock,
-    lane: usize,
-    r: &Lanes,
-    tmax: F8,
-) -> Option<Hits8> {
-    let axes = [(KZ + 1) % 3, (KZ + 2) % 3, KZ];
-    let vertex = |i: usize, a: usize| F8::splat(block.v[i][axes[a]][lane]);
-    woop8!(vertex, axes.map(|a| r.o[a]), r.s, tmax)
 }
