@@ -41,10 +41,6 @@ impl NodeRay {
         }
     }
 
-    pub fn inv_dir(&self) -> Vec3A {
-        self.inv_dir
-    }
-
     /// Bit `i` set when the ray enters child `i` within `[0, t_max]`; `enter[i]` its entry
     /// distance (meaningful for hit children only).
     #[inline(always)]

@@ -11,6 +11,8 @@
 //! triangles hit at exactly the same distance (a shared edge) may it name the other one. The
 //! occlusion query walks the same way and drops each ray at its first hit.
 
+use glam::Vec3;
+
 use super::accel::Hit;
 use super::simd8::F8;
 use super::stack::{Entered, Entry, Stack};
@@ -26,6 +28,47 @@ pub struct Packet {
     /// `sx`, `sy`, `sz` of each ray's frame.
     pub shear: [[f32; 8]; 3],
     pub t_max: [f32; 8],
+}
+
+/// Eight world-space rays as a packet in the BVH frame (`scale`), with their shared dominant
+/// axis; `None` where they do not share one. Each lane holds what [`super::triangle::RayFrame`]
+/// and the single-ray node test compute for its ray, operation for operation, eight at a time.
+///
+/// # Safety
+/// The CPU must support AVX.
+#[target_feature(enable = "avx")]
+pub unsafe fn prepare(rays: &[(Vec3, Vec3); 8], scale: f32, t_max: f32) -> Option<(usize, Packet)> {
+    let d = [0, 1, 2].map(|a| F8::from_array(rays.map(|(_, d)| d[a])));
+    let [ax, ay, az] = d.map(|v| v.abs());
+    let x_over_y = ax.gt(ay);
+    let x = x_over_y.and(ax.gt(az));
+    let y = ay.gt(az).and_not(x_over_y);
+    let kz = match (x.bits(), y.bits()) {
+        (0xff, _) => 0,
+        (_, 0xff) => 1,
+        (0, 0) => 2,
+        _ => return None,
+    };
+    let (kx, ky) = ((kz + 1) % 3, (kz + 2) % 3);
+    // One division for the shear, as `RayFrame::new`.
+    let sz = F8::splat(1.0).div(d[kz]);
+    // A finite, nonzero inverse with the sign of the component (also for -0.0).
+    let inv = d.map(|c| c.sign_one().div(c.abs().max(F8::splat(1e-20))).to_array());
+    let scale8 = F8::splat(scale);
+    let origin = [0, 1, 2].map(|a| {
+        F8::from_array(rays.map(|(o, _)| o[a]))
+            .mul(scale8)
+            .to_array()
+    });
+    Some((
+        kz,
+        Packet {
+            origin,
+            inv_dir: inv,
+            shear: [d[kx].neg().mul(sz), d[ky].neg().mul(sz), sz].map(|v| v.to_array()),
+            t_max: [t_max * scale; 8],
+        },
+    ))
 }
 
 struct Lanes {

@@ -280,28 +280,8 @@ impl Accel {
         if !self.avx || self.bvh.nodes.is_empty() {
             return None;
         }
-        let prepared = rays.map(|(o, d)| self.ray(o, d));
-        let kz = prepared[0].1.kz;
-        if prepared.iter().any(|(_, f)| f.kz != kz) {
-            return None;
-        }
-        let mut packet = super::packet::Packet {
-            origin: [[0.0; 8]; 3],
-            inv_dir: [[0.0; 8]; 3],
-            shear: [[0.0; 8]; 3],
-            t_max: [t_max * self.scale; 8],
-        };
-        for (l, (node_ray, frame)) in prepared.iter().enumerate() {
-            let (o, inv) = (frame.origin, node_ray.inv_dir());
-            for axis in 0..3 {
-                packet.origin[axis][l] = o[axis];
-                packet.inv_dir[axis][l] = inv[axis];
-            }
-            packet.shear[0][l] = frame.sx;
-            packet.shear[1][l] = frame.sy;
-            packet.shear[2][l] = frame.sz;
-        }
-        Some((kz, packet))
+        // SAFETY: `avx` is set only where the CPU reports AVX.
+        unsafe { super::packet::prepare(rays, self.scale, t_max) }
     }
 
     /// True when anything lies along `origin + t·dir` for `0 < t < t_max`.
