@@ -20,11 +20,11 @@
 //!
 //! | set, 2 threads | illum, Intel (session 5) | illum, AMD (session 6) | Embree via Mitsuba, AMD |
 //! | --- | --- | --- | --- |
-//! | sphere coherent closest hit (packets) | 13.2 M rays/s (21.3–22.0 M) | 9.1 M (13.0 M) | 18.7 M |
+//! | sphere coherent closest hit (packets) | 13.2 M rays/s (21.3–22.0 M) | 9.1 M (16.1–17.4 M) | 18.7 M |
 //! | sphere incoherent closest hit | 2.72–3.07 M | 2.31 M | 3.55 M |
 //! | cbox coherent closest hit (packets) | 25–30 M (113–124 M) | 21.2 M (67 M) | 32 M |
 //! | cbox incoherent closest hit | 21.3 M | 15.8 M | 21.3 M |
-//! | sphere occlusion coherent (packets) / incoherent | 14.0 M / 3.47 M | 10.8 M (16.6 M) / 2.76 M | 34.4 M / 3.66 M |
+//! | sphere occlusion coherent (packets) / incoherent | 14.0 M / 3.47 M | 10.8 M (15.8–16.3 M) / 2.76 M | 34.4 M / 3.66 M |
 //! | cbox occlusion coherent (packets) / incoherent | 50.4 M / 34.4 M | 36.5 M (109 M) / 24.4 M | 143 M / 34.9 M |
 //! | build, 1M triangles (71 MiB) | 0.34 s | 0.58 s | 0.81 s (scene load) |
 //! | cbox_256/uniform-64spp (RMSE 0.0067) | 1.19 s | 2.13–2.41 s | 2.73 s (ldsampler) |
@@ -32,8 +32,8 @@
 //! | cbox_256/distributed-45spp (RMSE 0.0064) | 0.88 s | 1.57–1.76 s | |
 //!
 //! On one thread (AMD): single closest hits 4.5 / 1.28 / 10.4 / 8.1 M (sphere coherent,
-//! incoherent, cbox coherent, incoherent), packets 6.2 and 36 M on the coherent sets; occlusion
-//! 6.9 / 1.60 / 18.6 / 12.8 M, packets 8.1 and 45 M; build 0.82 s. Incoherent rays gain nothing
+//! incoherent, cbox coherent, incoherent), packets 7.3–7.7 and 36 M on the coherent sets;
+//! occlusion 6.9 / 1.60 / 18.6 / 12.8 M, packets 8.3 and 45 M; build 0.82 s. Incoherent rays gain nothing
 //! from packets (their eight rays rarely share a dominant axis, and are traced one by one).
 
 #[path = "../tests/trace_support/mod.rs"]
