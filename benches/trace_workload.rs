@@ -53,6 +53,18 @@ fn trace(name: &str, accel: &Accel, rays: &[(Vec3, Vec3)]) {
     println!("{name}: {hits} hits, sum t {sum_t:.6}, {occluded} occluded");
 }
 
+/// Millions of rays per second of the fastest of five passes of `trace` over `rays` rays (each
+/// pass returns its hit count, kept from being optimised away).
+fn best_rate(rays: usize, mut trace: impl FnMut() -> usize) -> f64 {
+    (0..5)
+        .map(|_| {
+            let start = std::time::Instant::now();
+            std::hint::black_box(trace());
+            rays as f64 / start.elapsed().as_secs_f64() / 1e6
+        })
+        .fold(0.0, f64::max)
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let what = args.get(1).map(String::as_str).unwrap_or("rays");
@@ -115,21 +127,15 @@ fn main() {
             use rayon::prelude::*;
             let accel = Accel::build(&sphere(500)).0;
             let rays = incoherent(1_000_000, Vec3::splat(-1.0), Vec3::ONE);
-            let best = (0..5)
-                .map(|_| {
-                    let start = std::time::Instant::now();
-                    let hits: usize = rays
-                        .par_chunks(4096)
-                        .map(|c| {
-                            c.iter()
-                                .filter(|(o, d)| accel.closest_hit(*o, *d, f32::INFINITY).is_some())
-                                .count()
-                        })
-                        .sum();
-                    std::hint::black_box(hits);
-                    rays.len() as f64 / start.elapsed().as_secs_f64() / 1e6
-                })
-                .fold(0.0, f64::max);
+            let best = best_rate(rays.len(), || {
+                rays.par_chunks(4096)
+                    .map(|c| {
+                        c.iter()
+                            .filter(|(o, d)| accel.closest_hit(*o, *d, f32::INFINITY).is_some())
+                            .count()
+                    })
+                    .sum()
+            });
             println!("sphere-incoherent: {best:.3} M rays/s");
         }
         "packets" => {
@@ -154,28 +160,22 @@ fn main() {
             let sphere = Accel::build(&sphere(500)).0;
             let rays = coherent(n.unwrap_or(1_000_000), Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO);
             for occlusion in [false, true] {
-                let best = (0..5)
-                    .map(|_| {
-                        let start = std::time::Instant::now();
-                        let hits: u32 = rays
-                            .chunks_exact(8)
-                            .map(|p| {
-                                let p: &[(Vec3, Vec3); 8] = p.try_into().expect("8 rays");
-                                if occlusion {
-                                    sphere.occluded8(p, f32::INFINITY).count_ones()
-                                } else {
-                                    sphere
-                                        .closest_hit8(p, f32::INFINITY)
-                                        .iter()
-                                        .flatten()
-                                        .count() as u32
-                                }
-                            })
-                            .sum();
-                        std::hint::black_box(hits);
-                        rays.len() as f64 / start.elapsed().as_secs_f64() / 1e6
-                    })
-                    .fold(0.0, f64::max);
+                let best = best_rate(rays.len(), || {
+                    rays.chunks_exact(8)
+                        .map(|p| {
+                            let p: &[(Vec3, Vec3); 8] = p.try_into().expect("8 rays");
+                            if occlusion {
+                                sphere.occluded8(p, f32::INFINITY).count_ones() as usize
+                            } else {
+                                sphere
+                                    .closest_hit8(p, f32::INFINITY)
+                                    .iter()
+                                    .flatten()
+                                    .count()
+                            }
+                        })
+                        .sum()
+                });
                 let query = if occlusion {
                     "occlusion"
                 } else {

@@ -25,6 +25,7 @@ use glam::{Vec3, Vec3A};
 
 use super::accel::Hit;
 use super::flat::{Block8, FlatSet, MAX_FLAT_TRIANGLES};
+use super::packet::{directions, shared_dominant_axis};
 use super::simd8::{F8, M8};
 use super::woop8::{Hits8, woop8};
 
@@ -89,19 +90,13 @@ impl FlatSet {
         {
             return None;
         }
-        let d = [0, 1, 2].map(|a| F8::from_array(rays.map(|(_, d)| d[a])));
+        let d = directions(rays);
         let origin = Vec3A::from(rays[0].0 * scale);
-        // The dominant axis of each lane, as `RayFrame::new` chooses it.
-        let [ax, ay, az] = d.map(|v| v.abs());
-        let x_over_y = ax.gt(ay);
-        let x = x_over_y.and(ax.gt(az));
-        let y = ay.gt(az).and_not(x_over_y);
         let t_max = F8::splat(t_max * scale);
-        match (x.bits(), y.bits()) {
-            (0xff, _) => trace::<0, ANY>(self, origin, d, t_max),
-            (_, 0xff) => trace::<1, ANY>(self, origin, d, t_max),
-            (0, 0) => trace::<2, ANY>(self, origin, d, t_max),
-            _ => None,
+        match shared_dominant_axis(d)? {
+            0 => trace::<0, ANY>(self, origin, d, t_max),
+            1 => trace::<1, ANY>(self, origin, d, t_max),
+            _ => trace::<2, ANY>(self, origin, d, t_max),
         }
     }
 }

@@ -38,17 +38,8 @@ pub struct Packet {
 /// The CPU must support AVX.
 #[target_feature(enable = "avx")]
 pub unsafe fn prepare(rays: &[(Vec3, Vec3); 8], scale: f32, t_max: f32) -> Option<(usize, Packet)> {
-    let d = [0, 1, 2].map(|a| F8::from_array(rays.map(|(_, d)| d[a])));
-    let [ax, ay, az] = d.map(|v| v.abs());
-    let x_over_y = ax.gt(ay);
-    let x = x_over_y.and(ax.gt(az));
-    let y = ay.gt(az).and_not(x_over_y);
-    let kz = match (x.bits(), y.bits()) {
-        (0xff, _) => 0,
-        (_, 0xff) => 1,
-        (0, 0) => 2,
-        _ => return None,
-    };
+    let d = directions(rays);
+    let kz = shared_dominant_axis(d)?;
     let (kx, ky) = ((kz + 1) % 3, (kz + 2) % 3);
     // One division for the shear, as `RayFrame::new`.
     let sz = F8::splat(1.0).div(d[kz]);
@@ -69,6 +60,30 @@ pub unsafe fn prepare(rays: &[(Vec3, Vec3); 8], scale: f32, t_max: f32) -> Optio
             t_max: [t_max * scale; 8],
         },
     ))
+}
+
+/// The directions of eight rays, one lane per ray.
+#[inline]
+#[target_feature(enable = "avx")]
+pub fn directions(rays: &[(Vec3, Vec3); 8]) -> [F8; 3] {
+    [0, 1, 2].map(|a| F8::from_array(rays.map(|(_, d)| d[a])))
+}
+
+/// The dominant axis of the directions `d`, as `RayFrame::new` chooses it lane by lane, where
+/// all eight lanes share it.
+#[inline]
+#[target_feature(enable = "avx")]
+pub fn shared_dominant_axis(d: [F8; 3]) -> Option<usize> {
+    let [ax, ay, az] = d.map(|v| v.abs());
+    let x_over_y = ax.gt(ay);
+    let x = x_over_y.and(ax.gt(az));
+    let y = ay.gt(az).and_not(x_over_y);
+    match (x.bits(), y.bits()) {
+        (0xff, _) => Some(0),
+        (_, 0xff) => Some(1),
+        (0, 0) => Some(2),
+        _ => None,
+    }
 }
 
 struct Lanes {
