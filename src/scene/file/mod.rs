@@ -3,6 +3,7 @@
 //! [`validate`](super::validate::validate) before it is returned.
 
 mod convert;
+pub(super) mod input;
 mod locate;
 mod schema;
 
@@ -27,10 +28,7 @@ pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
         .unwrap_or_default();
     let scene = match ext.as_str() {
         "toml" => {
-            let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
-                path: path.to_path_buf(),
-                source,
-            })?;
+            let text = input::read_input_text(path, input::Input::SceneToml)?;
             // parse_scene validates.
             return parse_scene(&text, path);
         }

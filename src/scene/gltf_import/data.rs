@@ -12,6 +12,7 @@ use std::path::Path;
 use gltf::accessor::{DataType, Dimensions};
 
 use super::super::SceneError;
+use super::super::file::input::{DATA_URI_LIMIT, GLTF_BUFFERS_LIMIT, Input, read_input, size_text};
 
 /// A parsed glTF document with the data of each of its buffers, in buffer order.
 pub(super) struct Document {
@@ -25,6 +26,17 @@ pub(super) fn parse(path: &Path, bytes: &[u8]) -> Result<Document, SceneError> {
     let (json, blob) = if bytes.starts_with(b"glTF") {
         split_glb(path, bytes)?
     } else {
+        // A `.glb` name was read with the GLB limit; JSON has its own.
+        if bytes.len() as u64 > Input::GltfJson.limit() {
+            return Err(gltf_error(
+                path,
+                format!(
+                    "JSON of {} is more than the glTF JSON limit of {}",
+                    size_text(bytes.len() as u64),
+                    size_text(Input::GltfJson.limit())
+                ),
+            ));
+        }
         (bytes, None)
     };
     let root = gltf::json::Root::from_slice(json).map_err(|e| gltf_error(path, e.to_string()))?;
@@ -32,8 +44,23 @@ pub(super) fn parse(path: &Path, bytes: &[u8]) -> Result<Document, SceneError> {
     let gltf = gltf::Document::from_json(root).map_err(|e| gltf_error(path, e.to_string()))?;
     let base = path.parent().unwrap_or(Path::new("."));
     let mut buffers = Vec::new();
+    let mut total: u64 = 0;
     for buffer in gltf.buffers() {
         let field = format!("buffers[{}]", buffer.index());
+        // Checked before reading, from the declared length: the data must hold at least that,
+        // and only that much is kept.
+        total = total.saturating_add(buffer.length() as u64);
+        if total > GLTF_BUFFERS_LIMIT {
+            return Err(invalid(
+                path,
+                &format!("{field}.byteLength"),
+                format!(
+                    "brings the document's buffers to {}, more than the limit of {}",
+                    size_text(total),
+                    size_text(GLTF_BUFFERS_LIMIT)
+                ),
+            ));
+        }
         let data = match buffer.source() {
             gltf::buffer::Source::Bin => blob
                 .map(<[u8]>::to_vec)
@@ -51,6 +78,9 @@ pub(super) fn parse(path: &Path, bytes: &[u8]) -> Result<Document, SceneError> {
                 ),
             ));
         }
+        let mut data = data;
+        data.truncate(buffer.length());
+        data.shrink_to_fit();
         buffers.push(data);
     }
     Ok(Document { gltf, buffers })
@@ -144,6 +174,18 @@ fn read_uri(path: &Path, base: &Path, field: &str, uri: &str) -> Result<Vec<u8>,
         let (_, payload) = rest
             .split_once(";base64,")
             .ok_or_else(|| invalid(path, &field, "data URI is not base64"))?;
+        let decoded = payload.len() as u64 / 4 * 3;
+        if decoded > DATA_URI_LIMIT {
+            return Err(invalid(
+                path,
+                &field,
+                format!(
+                    "data URI holds {}, more than the limit of {}",
+                    size_text(decoded),
+                    size_text(DATA_URI_LIMIT)
+                ),
+            ));
+        }
         return decode_base64(payload)
             .ok_or_else(|| invalid(path, &field, "data URI has invalid base64"));
     }
@@ -157,7 +199,7 @@ fn read_uri(path: &Path, base: &Path, field: &str, uri: &str) -> Result<Vec<u8>,
     let relative = percent_decode(uri)
         .ok_or_else(|| invalid(path, &field, format!("`{uri}` is not a valid URI path")))?;
     let file = base.join(relative);
-    std::fs::read(&file).map_err(|source| SceneError::Io { path: file, source })
+    read_input(&file, Input::GltfBuffer)
 }
 
 /// `%XX` escapes of a URI path → UTF-8; `None` when the result is not UTF-8.

@@ -20,16 +20,18 @@ use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
 
+use super::file::input::{Input, read_input};
 use super::{Camera, FacedMaterial, Object, Scene, SceneError};
 pub use light::{LUMENS_PER_WATT, gltf_spot_falloff, spot_exponent};
 pub use material::{DIELECTRIC_F0, MIN_ALPHA, pbr_to_phong, shininess_from_roughness};
 
 /// Loads a `.gltf` or `.glb` file. Errors name the file and the glTF field that is wrong.
 pub fn load_gltf(path: &Path) -> Result<Scene, SceneError> {
-    let bytes = std::fs::read(path).map_err(|source| SceneError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let is_glb = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+    let kind = if is_glb { Input::Glb } else { Input::GltfJson };
+    let bytes = read_input(path, kind)?;
     let doc = data::parse(path, &bytes)?;
     Importer {
         path,
