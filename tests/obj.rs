@@ -264,3 +264,78 @@ fn generated_normals_follow_the_crease_angle() {
     let default = load_obj(&obj).unwrap();
     assert_eq!(default[0].mesh.positions.len(), 12);
 }
+
+/// Issue 12: `Kd 1` (fewer than three numbers) panicked inside tobj. The MTL format lets g and
+/// b default to r, from an OBJ file and from a TOML scene that references it.
+#[test]
+fn short_mtl_colours_default_g_and_b_to_r() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("s.mtl"),
+        "newmtl grey\nKd 0.5\nKs 0\nKa 0.1 0.3\nTf 1\n",
+    )
+    .unwrap();
+    let obj = dir.path().join("s.obj");
+    std::fs::write(
+        &obj,
+        "mtllib s.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl grey\nf 1 2 3\n",
+    )
+    .unwrap();
+    let m = load_obj(&obj).unwrap()[0].material.clone().unwrap();
+    assert_eq!(m.diffuse, Vec3::splat(0.5));
+    assert_eq!(m.specular, Vec3::ZERO);
+    assert_eq!(m.ambient, Vec3::new(0.1, 0.3, 0.1));
+    let toml = dir.path().join("s.toml");
+    std::fs::write(
+        &toml,
+        "[[object]]\nmesh = { kind = \"obj\", file = \"s.obj\" }\n",
+    )
+    .unwrap();
+    let scene = load_scene(&toml).unwrap();
+    assert_eq!(scene.objects[0].material.front.diffuse, Vec3::splat(0.5));
+}
+
+/// A malformed MTL line is an error naming the MTL file, its line and column; a missing MTL
+/// names the MTL's path (it said "open file failed").
+#[test]
+fn mtl_errors_name_the_mtl_file_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("bad.mtl"),
+        "# comment\nnewmtl a\nKd 1 0.5 zero\n",
+    )
+    .unwrap();
+    let obj = dir.path().join("t.obj");
+    std::fs::write(
+        &obj,
+        "mtllib bad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n",
+    )
+    .unwrap();
+    let e = load_scene(&obj).unwrap_err().to_string();
+    let want = format!(
+        "{}:3:10: MTL: `Kd`: `zero` is not a number",
+        dir.path().join("bad.mtl").display()
+    );
+    assert_eq!(e, want);
+
+    std::fs::write(
+        &obj,
+        "mtllib sub/gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    let e = load_obj(&obj).unwrap_err().to_string();
+    let mtl = dir.path().join("sub/gone.mtl");
+    assert!(
+        e.contains("t.obj") && e.contains(&mtl.display().to_string()),
+        "{e}"
+    );
+    // A second MTL library that loads no longer hides the broken one (tobj dropped its error).
+    std::fs::write(dir.path().join("good.mtl"), "newmtl a\nKd 1\n").unwrap();
+    std::fs::write(
+        &obj,
+        "mtllib good.mtl\nmtllib bad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    let e = load_obj(&obj).unwrap_err().to_string();
+    assert!(e.contains("bad.mtl:3:10"), "{e}");
+}

@@ -1,16 +1,22 @@
-//! Wavefront OBJ/MTL through tobj: triangulated, single-indexed meshes with their MTL materials.
+//! Wavefront OBJ through tobj (triangulated, single-indexed meshes) with their MTL materials,
+//! read by [`parse_mtl`].
 //!
 //! MTL is the Phong model and maps one to one: `Ka` → ambient, `Kd` → diffuse, `Ks` → specular,
 //! `Ns` → shininess, `Ke` → emission, `d` → alpha (or `1 − Tr`). A statement the MTL leaves out
 //! keeps OpenGL's default ([`Material::default`]). Shapes without normals get smooth normals
 //! split at a crease angle ([`Mesh::generate_normals`]).
 
+mod mtl;
+
+use std::cell::RefCell;
 use std::io::BufReader;
 use std::path::Path;
 
 use glam::{Vec2, Vec3};
 
+use super::file::input::{Input, read_input};
 use super::{Material, Mesh, SceneError};
+pub use mtl::parse_mtl;
 
 /// Generated normals stay smooth across edges up to this angle (degrees).
 pub const DEFAULT_CREASE_DEG: f32 = 60.0;
@@ -49,10 +55,7 @@ pub fn load_obj(path: &Path) -> Result<Vec<ObjShape>, SceneError> {
 
 /// [`load_obj`] with options.
 pub fn load_obj_with(path: &Path, options: ObjOptions) -> Result<Vec<ObjShape>, SceneError> {
-    let bytes = std::fs::read(path).map_err(|source| SceneError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes = read_input(path, Input::Obj)?;
     parse_obj(&bytes, path, options)
 }
 
@@ -73,29 +76,56 @@ pub fn parse_obj(
         ignore_points: true,
         ignore_lines: true,
     };
-    let (models, materials) =
-        tobj::load_obj_buf(&mut BufReader::new(bytes), &load_options, |mtl: &Path| {
-            if options.use_mtl {
-                let file = std::fs::File::open(dir.join(mtl))
-                    .map_err(|_| tobj::LoadError::OpenFileFailed)?;
-                tobj::load_mtl_buf(&mut BufReader::new(file))
-            } else {
-                Ok(Default::default())
+    // tobj only hands the OBJ's `mtllib` names to this loader; the MTL text is read by
+    // [`parse_mtl`]. tobj gets the names (for `usemtl`) and we keep the materials, in the same
+    // order as tobj appends them; the first MTL error is kept here, since tobj's own error
+    // type cannot carry it (and tobj drops it when another MTL file loaded).
+    let materials: RefCell<Vec<Material>> = RefCell::new(Vec::new());
+    let mtl_error: RefCell<Option<SceneError>> = RefCell::new(None);
+    let loaded = tobj::load_obj_buf(&mut BufReader::new(bytes), &load_options, |mtl: &Path| {
+        if !options.use_mtl || mtl_error.borrow().is_some() {
+            return Err(tobj::LoadError::OpenFileFailed);
+        }
+        let mtl_path = dir.join(mtl);
+        let parsed = read_input(&mtl_path, Input::Mtl)
+            .map_err(|e| obj_error(format!("cannot read its MTL file: {e}")))
+            .and_then(|text| parse_mtl(&text, &mtl_path));
+        match parsed {
+            Ok(list) => {
+                let mut names = Vec::with_capacity(list.len());
+                for (name, material) in list {
+                    names.push(tobj::Material {
+                        name,
+                        ..Default::default()
+                    });
+                    materials.borrow_mut().push(material);
+                }
+                // A name defined twice means its last definition, as in tobj.
+                let map = names
+                    .iter()
+                    .enumerate()
+                    .map(|(i, m)| (m.name.clone(), i))
+                    .collect();
+                Ok((names, map))
             }
-        })
-        .map_err(|e| obj_error(format!("{e}")))?;
-    let materials = if options.use_mtl {
-        materials.map_err(|e| obj_error(format!("cannot read its MTL file: {e}")))?
-    } else {
-        Vec::new()
-    };
+            Err(e) => {
+                *mtl_error.borrow_mut() = Some(e);
+                Err(tobj::LoadError::MaterialParseError)
+            }
+        }
+    });
+    if let Some(e) = mtl_error.into_inner() {
+        return Err(e);
+    }
+    let (models, _) = loaded.map_err(|e| obj_error(format!("{e}")))?;
+    let materials = materials.into_inner();
     models
         .into_iter()
         .enumerate()
         .map(|(i, model)| {
             let material = match model.mesh.material_id {
                 Some(id) if options.use_mtl => {
-                    Some(materials.get(id).map(material_from_mtl).ok_or_else(|| {
+                    Some(materials.get(id).cloned().ok_or_else(|| {
                         obj_error(format!("shape {i} uses a missing material {id}"))
                     })?)
                 }
@@ -115,36 +145,6 @@ pub fn parse_obj(
             })
         })
         .collect()
-}
-
-/// Maps one MTL material to the Phong material, statement by statement.
-pub fn material_from_mtl(m: &tobj::Material) -> Material {
-    let d = Material::default();
-    let rgb = |v: Option<[f32; 3]>, default: Vec3| v.map(Vec3::from_array).unwrap_or(default);
-    // tobj parses `Ke` itself; older writers' spellings land in `unknown_param`.
-    let emission = m.emissive.or_else(|| {
-        let text = m.unknown_param.get("Ke")?;
-        let v: Vec<f32> = text
-            .split_whitespace()
-            .filter_map(|s| s.parse().ok())
-            .collect();
-        (v.len() == 3).then(|| [v[0], v[1], v[2]])
-    });
-    Material {
-        ambient: rgb(m.ambient, d.ambient),
-        diffuse: rgb(m.diffuse, d.diffuse),
-        specular: rgb(m.specular, d.specular),
-        emission: rgb(emission, d.emission),
-        shininess: m.shininess.unwrap_or(d.shininess),
-        // `Tr` is the transparency some exporters write instead of `d`: alpha = 1 − Tr.
-        alpha: m
-            .dissolve
-            .or_else(|| {
-                let tr: f32 = m.unknown_param.get("Tr")?.trim().parse().ok()?;
-                Some(1.0 - tr)
-            })
-            .unwrap_or(d.alpha),
-    }
 }
 
 fn mesh_from_tobj(m: &tobj::Mesh, crease_deg: f32) -> Result<Mesh, String> {
