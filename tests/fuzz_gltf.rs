@@ -25,13 +25,19 @@ fn base_glb() -> Vec<u8> {
     glb(&json, &bin)
 }
 
-/// Writes `bytes` to a fresh temporary file named `name` and loads it; the result is dropped,
-/// only a panic would fail the property.
+/// Writes `bytes` to a fresh temporary file named `name` and loads it: it must not panic, and
+/// an error must name the file (or, for a buffer file it refers to, that file's folder).
 fn load_bytes(name: &str, bytes: &[u8]) {
     let dir = tempfile::tempdir().unwrap();
     let path: PathBuf = dir.path().join(name);
     std::fs::write(&path, bytes).unwrap();
-    let _ = load_gltf(&path);
+    if let Err(e) = load_gltf(&path) {
+        let message = e.to_string();
+        assert!(
+            message.contains(&dir.path().display().to_string()),
+            "the error does not name the file: {message}"
+        );
+    }
 }
 
 /// Every value inside a JSON value (objects, arrays and leaves), as JSON pointers.

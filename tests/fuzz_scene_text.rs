@@ -24,6 +24,24 @@ fn gallery() -> Vec<(PathBuf, String)> {
         .collect()
 }
 
+fn scenes_dir() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .display()
+        .to_string()
+}
+
+/// An error must name the scene file (or a file beside it that the scene refers to).
+fn names_the_file<T>(result: Result<T, illum::scene::SceneError>, needle: &str) {
+    if let Err(e) = result {
+        let message = e.to_string();
+        assert!(
+            message.contains(needle),
+            "the error does not name the file: {message}"
+        );
+    }
+}
+
 /// Replacement values that probe the edges: wrong types, out-of-range and non-finite numbers.
 const NASTY: &[&str] = &[
     "0",
@@ -167,12 +185,12 @@ proptest! {
 
     #[test]
     fn random_text_never_panics(text in "\\PC{0,300}") {
-        let _ = parse_scene(&text, Path::new("fuzz.toml"));
+        names_the_file(parse_scene(&text, Path::new("fuzz.toml")), "fuzz.toml");
     }
 
     #[test]
     fn toml_like_text_never_panics(text in "(\\[\\[?(light|object|camera|render|light_model|materials\\.[a-z]+)\\]\\]?\n|[a-z_]{1,14} = (-?[0-9]{1,4}(\\.[0-9]+)?|nan|inf|\"[a-z-]{0,12}\"|\\[[0-9, .-]{0,20}\\]|\\{ ?kind = \"[a-z]{3,9}\"[a-z0-9 =,_]{0,30} ?\\}|true)\n){0,24}") {
-        let _ = parse_scene(&text, Path::new("fuzz.toml"));
+        names_the_file(parse_scene(&text, Path::new("fuzz.toml")), "fuzz.toml");
     }
 
     #[test]
@@ -186,7 +204,7 @@ proptest! {
         for m in &mutations {
             text = apply(&text, m);
         }
-        let _ = parse_scene(&text, path);
+        names_the_file(parse_scene(&text, path), &scenes_dir());
     }
 
     #[test]
@@ -200,19 +218,23 @@ proptest! {
         for (at, i) in edits {
             text = apply(&text, &Mutation::Value(at, i));
         }
-        let _ = parse_scene(&text, path);
+        names_the_file(parse_scene(&text, path), &scenes_dir());
     }
 
     #[test]
     fn random_obj_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
-        let _ = parse_obj(&bytes, Path::new("fuzz/x.obj"), ObjOptions::default());
+        if let Err(e) = parse_obj(&bytes, Path::new("fuzz/x.obj"), ObjOptions::default()) {
+            prop_assert!(e.to_string().contains("fuzz/"), "{e}");
+        }
     }
 
     #[test]
     fn obj_like_text_never_panics(lines in proptest::collection::vec(obj_line(), 0..30)) {
         let text = lines.join("\n");
         for options in [ObjOptions::default(), ObjOptions { use_mtl: false, crease_deg: 0.0 }] {
-            let _ = parse_obj(text.as_bytes(), Path::new("fuzz/x.obj"), options);
+            if let Err(e) = parse_obj(text.as_bytes(), Path::new("fuzz/x.obj"), options) {
+                prop_assert!(e.to_string().contains("fuzz/"), "{e}");
+            }
         }
     }
 }
