@@ -12,7 +12,7 @@ use std::path::Path;
 
 use toml::{Table, Value};
 
-use crate::scene::{Scene, SceneError, parse_scene};
+use crate::scene::{Scene, SceneError, parse_scene, read_scene_text};
 
 /// `(key, the loader's default, the smallest value it accepts, the largest)`.
 type CountKey = (&'static str, i64, i64, i64);
@@ -85,10 +85,7 @@ pub fn tessellated_text(text: &str, factor: f64, path: &Path) -> Result<String, 
 
 /// Loads the TOML scene at `path` with its primitives tessellated by `factor`.
 pub fn load_tessellated(path: &Path, factor: f64) -> Result<Scene, SceneError> {
-    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = read_scene_text(path)?;
     parse_scene(&tessellated_text(&text, factor, path)?, path)
 }
 

@@ -28,7 +28,7 @@ pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
         .unwrap_or_default();
     let scene = match ext.as_str() {
         "toml" => {
-            let text = input::read_input_text(path, input::Input::SceneToml)?;
+            let text = read_scene_text(path)?;
             // parse_scene validates.
             return parse_scene(&text, path);
         }
@@ -46,6 +46,12 @@ pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
     };
     validate(&scene, path)?;
     Ok(scene)
+}
+
+/// Reads a native TOML scene's text, refusing what is not a regular file or is over the TOML
+/// limit (docs/scene-format.md, "Input limits") before reading it.
+pub fn read_scene_text(path: &Path) -> Result<String, SceneError> {
+    input::read_input_text(path, input::Input::SceneToml)
 }
 
 /// Parses native TOML scene text; `path` names the file in errors and relative paths in the

@@ -7,6 +7,7 @@
 //! relative URI that does not percent-decode to UTF-8 — and a loader must report such files,
 //! not panic on them.
 
+use std::borrow::Cow;
 use std::path::Path;
 
 use gltf::accessor::{DataType, Dimensions};
@@ -14,15 +15,16 @@ use gltf::accessor::{DataType, Dimensions};
 use super::super::SceneError;
 use super::super::file::input::{DATA_URI_LIMIT, GLTF_BUFFERS_LIMIT, Input, read_input, size_text};
 
-/// A parsed glTF document with the data of each of its buffers, in buffer order.
-pub(super) struct Document {
+/// A parsed glTF document with the data of each of its buffers, in buffer order. A GLB's `BIN`
+/// chunk is borrowed from the file's bytes, not copied, so a GLB costs its size once.
+pub(super) struct Document<'a> {
     pub gltf: gltf::Document,
-    pub buffers: Vec<Vec<u8>>,
+    pub buffers: Vec<Cow<'a, [u8]>>,
 }
 
 /// Parses `bytes` (glTF JSON or GLB) read from `path`; relative buffer URIs resolve against
 /// `path`'s directory.
-pub(super) fn parse(path: &Path, bytes: &[u8]) -> Result<Document, SceneError> {
+pub(super) fn parse<'a>(path: &Path, bytes: &'a [u8]) -> Result<Document<'a>, SceneError> {
     let (json, blob) = if bytes.starts_with(b"glTF") {
         split_glb(path, bytes)?
     } else {
@@ -63,9 +65,9 @@ pub(super) fn parse(path: &Path, bytes: &[u8]) -> Result<Document, SceneError> {
         }
         let data = match buffer.source() {
             gltf::buffer::Source::Bin => blob
-                .map(<[u8]>::to_vec)
+                .map(Cow::Borrowed)
                 .ok_or_else(|| invalid(path, &field, "refers to a GLB BIN chunk the file lacks"))?,
-            gltf::buffer::Source::Uri(uri) => read_uri(path, base, &field, uri)?,
+            gltf::buffer::Source::Uri(uri) => Cow::Owned(read_uri(path, base, &field, uri)?),
         };
         if data.len() < buffer.length() {
             return Err(invalid(
@@ -78,10 +80,14 @@ pub(super) fn parse(path: &Path, bytes: &[u8]) -> Result<Document, SceneError> {
                 ),
             ));
         }
-        let mut data = data;
-        data.truncate(buffer.length());
-        data.shrink_to_fit();
-        buffers.push(data);
+        buffers.push(match data {
+            Cow::Borrowed(b) => Cow::Borrowed(&b[..buffer.length()]),
+            Cow::Owned(mut v) => {
+                v.truncate(buffer.length());
+                v.shrink_to_fit();
+                Cow::Owned(v)
+            }
+        });
     }
     Ok(Document { gltf, buffers })
 }

@@ -52,7 +52,7 @@ pub fn load_gltf(path: &Path) -> Result<Scene, SceneError> {
 
 struct Importer<'a> {
     path: &'a Path,
-    doc: &'a data::Document,
+    doc: &'a data::Document<'a>,
     /// Converted primitives by (mesh, primitive) index: instancing shares them.
     meshes: HashMap<(usize, usize), Arc<super::Mesh>>,
     /// Converted materials and whether each is double-sided.
