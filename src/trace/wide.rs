@@ -36,8 +36,15 @@ pub fn leaf_blocks(child: u32) -> (usize, usize) {
     (first, count)
 }
 
+/// What an empty slot refers to: block 0 as a one-block leaf. No ray with a finite origin and a
+/// finite, nonzero direction enters an empty slot, but the slab test's min and max drop NaNs, so
+/// a NaN ray enters every slot; there it tests block 0 once more (a wasted test) instead of
+/// walking back into the root, so every walk visits each inner node at most once and its stack
+/// holds at most `7 · depth` entries whatever the ray.
+pub const EMPTY_SLOT: u32 = LEAF;
+
 /// Eight child boxes and references. Empty slots have the empty box (`lo = +∞`, `hi = −∞`),
-/// which no ray enters.
+/// which no finite ray enters, and refer to [`EMPTY_SLOT`].
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(32))]
 pub struct WideNode {
@@ -57,7 +64,7 @@ impl WideNode {
             [f32::NEG_INFINITY; WIDTH],
             [f32::NEG_INFINITY; WIDTH],
         ],
-        child: [0; WIDTH],
+        child: [EMPTY_SLOT; WIDTH],
     };
 }
 

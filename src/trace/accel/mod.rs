@@ -8,7 +8,8 @@
 //!
 //! The BVH lives in a frame scaled by a power of two (exact in floating point) that brings the
 //! scene to about 16 units, so that no scene scale comes near the limits of `f32` in the slab
-//! test's products; node boxes are built from triangle bounds padded by a few ulps.
+//! test's products; node boxes are built from triangle bounds padded by a few ulps. A scene
+//! with far outliers is framed and built as [`super::build_space`] describes.
 
 use std::time::{Duration, Instant};
 
@@ -17,6 +18,7 @@ use obvhs::{BvhBuildParams, aabb::Aabb, bvh2::builder::build_bvh2};
 
 use rayon::prelude::*;
 
+use super::build_space::{Core, refit};
 use super::duplicates::group_identical;
 #[cfg(target_arch = "x86_64")]
 use super::flat::{FlatSet, MAX_FLAT_TRIANGLES};
@@ -79,14 +81,20 @@ impl Accel {
             (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
             |(lo, hi), &p| (lo.min(p), hi.max(p)),
         );
-        let extent = (hi - lo).max_element();
+        // Far outliers: the frame fits the core, and obvhs builds in a warped space.
+        let core = Core::of(triangles);
+        let extent = match &core {
+            Some(c) => c.extent(triangles),
+            None => (hi - lo).max_element(),
+        };
         let scale = if triangles.is_empty() || extent.is_nan() || extent <= 0.0 {
             1.0
         } else {
             let max_abs = lo.abs().max(hi.abs()).max_element();
             let mut k = TARGET_EXTENT_LOG2 - extent.log2().ceil() as i32;
-            // Keep scaled coordinates comfortably finite.
-            while k > 0 && max_abs * 2f32.powi(k) > 1e30 {
+            // Keep scaled coordinates comfortably finite (also below a far outlier, when the
+            // extent is the core's).
+            while k > -100 && max_abs * 2f32.powi(k) > 1e30 {
                 k -= 1;
             }
             2f32.powi(k.clamp(-100, 100))
@@ -101,7 +109,16 @@ impl Accel {
             let boxes: Vec<Aabb> = scaled.par_iter().map(padded_bounds).collect();
             let groups = group_identical(&boxes);
             let unique = groups.as_ref().map_or(&boxes, |g| &g.boxes);
-            let bvh2 = build_bvh2(unique, build_params(unique.len()), &mut Duration::default());
+            let params = build_params(unique.len());
+            let bvh2 = match &core {
+                None => build_bvh2(unique, params, &mut Duration::default()),
+                Some(core) => {
+                    let warped = core.warp_boxes(unique, scale);
+                    let mut bvh2 = build_bvh2(&warped, params, &mut Duration::default());
+                    refit(&mut bvh2, unique);
+                    bvh2
+                }
+            };
             WideBvh::from_bvh2(&bvh2, &scaled, groups.as_ref())
         };
         #[cfg(target_arch = "x86_64")]
@@ -170,9 +187,19 @@ impl Accel {
         )
     }
 
+    /// Whether a ray can be traced: a finite origin in the BVH frame, a finite nonzero
+    /// direction and a `t_max` that is not NaN. Other rays hit nothing. (The node test is exact
+    /// about boxes only for such rays; a NaN one would enter every child.)
+    #[inline(always)]
+    fn traceable(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
+        (origin * self.scale).is_finite() && dir.is_finite() && dir != Vec3::ZERO && !t_max.is_nan()
+    }
+
     /// The closest hit along `origin + t·dir`, `0 < t < t_max`; `dir` should be unit length.
+    /// A ray with a non-finite origin or direction, a zero direction or a NaN `t_max` hits
+    /// nothing.
     pub fn closest_hit(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<Hit> {
-        if self.bvh.nodes.is_empty() {
+        if self.bvh.nodes.is_empty() || !self.traceable(origin, dir, t_max) {
             return None;
         }
         let t = t_max * self.scale;
@@ -212,6 +239,10 @@ impl Accel {
     /// are the single-ray ones either way.
     pub fn closest_hit8(&self, rays: &[(Vec3, Vec3); 8], t_max: f32) -> [Option<Hit>; 8] {
         #[cfg(target_arch = "x86_64")]
+        if !self.all_traceable(rays, t_max) {
+            return rays.map(|(o, d)| self.closest_hit(o, d, t_max));
+        }
+        #[cfg(target_arch = "x86_64")]
         if let Some(flat) = self.flat.as_ref().filter(|_| self.fma) {
             let mut hits = [None; 8];
             // SAFETY: `flat` is built only where the CPU reports AVX, and `fma` set only where
@@ -246,6 +277,12 @@ impl Accel {
     /// the points a pixel's camera rays hit, or any rays from one point, form such packets.
     pub fn occluded8(&self, rays: &[(Vec3, Vec3); 8], t_max: f32) -> u8 {
         #[cfg(target_arch = "x86_64")]
+        if !self.all_traceable(rays, t_max) {
+            return rays.iter().enumerate().fold(0, |mask, (l, &(o, d))| {
+                mask | (u8::from(self.occluded(o, d, t_max)) << l)
+            });
+        }
+        #[cfg(target_arch = "x86_64")]
         if let Some(flat) = self.flat.as_ref().filter(|_| self.fma) {
             // SAFETY: as in `closest_hit8`.
             if let Some(mask) = unsafe { flat.occluded8(rays, self.scale, t_max) } {
@@ -269,6 +306,13 @@ impl Accel {
         })
     }
 
+    /// Whether all eight rays are [`Self::traceable`]: packets take only those, and a ray that
+    /// is not goes one by one with the others.
+    #[cfg(target_arch = "x86_64")]
+    fn all_traceable(&self, rays: &[(Vec3, Vec3); 8], t_max: f32) -> bool {
+        rays.iter().all(|&(o, d)| self.traceable(o, d, t_max))
+    }
+
     /// The eight rays as a BVH packet and their shared dominant axis, where the CPU has AVX and
     /// they share one.
     #[cfg(target_arch = "x86_64")]
@@ -284,9 +328,10 @@ impl Accel {
         unsafe { super::packet::prepare(rays, self.scale, t_max) }
     }
 
-    /// True when anything lies along `origin + t·dir` for `0 < t < t_max`.
+    /// True when anything lies along `origin + t·dir` for `0 < t < t_max`; false for the rays
+    /// that [`Self::closest_hit`] does not trace.
     pub fn occluded(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
-        if self.bvh.nodes.is_empty() {
+        if self.bvh.nodes.is_empty() || !self.traceable(origin, dir, t_max) {
             return false;
         }
         let t = t_max * self.scale;
@@ -323,3 +368,6 @@ fn padded_bounds(t: &[Vec3A; 3]) -> Aabb {
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod hostile_rays;
