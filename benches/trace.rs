@@ -120,6 +120,25 @@ fn build_1m_triangles(bencher: Bencher, threads: usize) {
         .bench(|| pool.install(|| Accel::build(tris)));
 }
 
+/// A 16k-triangle sphere, alone or with a unit cube at `z = -far`: the build must not depend on
+/// how far (issue 12; before `trace/build_space.rs`, 0.03 s at 1e10 and 50 s at 1e30).
+#[divan::bench(args = ["none", "1e10", "1e30", "3.4e38"], sample_count = 5)]
+fn build_sphere_with_far_cube(bencher: Bencher, far: &str) {
+    let mut tris = triangles(&[common::object(
+        "sphere",
+        common::sphere(1.0, 64, 128, false),
+        common::lambert(Vec3::ONE, Vec3::ZERO),
+    )]);
+    if let Ok(far) = far.parse::<f32>() {
+        let cube = illum::scene::primitives::cube(1.0);
+        let at = Vec3::new(0.0, 0.0, -far);
+        tris.extend((0..cube.triangle_count()).map(|t| cube.triangle(t).map(|p| p + at)));
+    }
+    bencher
+        .counter(ItemsCount::new(tris.len()))
+        .bench(|| Accel::build(&tris));
+}
+
 fn trace_set(bencher: Bencher, set: &str, threads: usize, occlusion: bool) {
     let accel = accel(set.split('-').next().unwrap_or("cbox"));
     let rays = rays(set);

@@ -16,6 +16,7 @@
 mod accel;
 mod block;
 mod bsdf;
+mod build_space;
 mod camera;
 mod duplicates;
 mod film;
