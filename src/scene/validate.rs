@@ -130,13 +130,64 @@ impl Validator<'_> {
                         self.fail("camera.far", format!("far = {far} must be > near = {near}"))
                     );
                 }
-                Ok(())
+                self.projection(camera, fovy_deg, near, far)
             }
             Camera::Matrices { view, projection } => {
                 self.matrix(&view, "camera.view")?;
                 self.matrix(&projection, "camera.projection")
             }
         }
+    }
+
+    /// `gluPerspective`'s matrix must be finite and invertible in `f32` (as both renderers use
+    /// it) at every aspect ratio an image may have: a field of view below about 1e-38° makes
+    /// its focal scale overflow, one within an ulp of 180° makes it zero or negative, and the
+    /// depth terms `2·far·near / (near − far)` overflow for `far` above about 1.7e38 (or
+    /// `far − near` below 3e-39) or vanish when `far · near` underflows.
+    fn projection(
+        &self,
+        camera: &Camera,
+        fovy_deg: f32,
+        near: f32,
+        far: f32,
+    ) -> Result<(), SceneError> {
+        let side = MAX_IMAGE_SIDE as f32;
+        for aspect in [1.0 / side, side] {
+            let p = camera.projection(aspect);
+            let (sx, sy) = (p.x_axis.x, p.y_axis.y);
+            if !(sx.is_finite() && sy.is_finite() && sx > 0.0 && sy > 0.0) {
+                return Err(self.fail(
+                    "camera.fovy",
+                    format!(
+                        "{fovy_deg:e}° gives no finite f32 projection (its focal scale is {sy}); \
+                         use a field of view between 1e-30° and 179.999°"
+                    ),
+                ));
+            }
+            let (zz, tz) = (p.z_axis.z, p.w_axis.z);
+            if !(zz.is_finite() && tz.is_finite()) {
+                let message = if (1.0 / (far - near)).is_finite() {
+                    format!("far = {far:e} overflows the f32 projection (at most about 1.7e38)")
+                } else {
+                    format!(
+                        "far − near = {:e} is too small for the f32 projection (1/(far − near) \
+                         overflows)",
+                        far - near
+                    )
+                };
+                return Err(self.fail("camera.far", message));
+            }
+            if tz == 0.0 {
+                return Err(self.fail(
+                    "camera.near",
+                    format!(
+                        "near = {near:e} with far = {far:e} underflows the f32 projection \
+                         (2·far·near is below f32's smallest number)"
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     fn light(&self, l: &Light, at: &str) -> Result<(), SceneError> {
