@@ -5,7 +5,8 @@
 // directions, the attenuation floor) are documented there.
 
 struct Light {
-    vec4 position;  // eye space; w = 0: unit direction towards the light, w = 1: position
+    vec4 position;  // eye space; w = 0: unit direction towards the light, else the light is at
+                    // xyz / w (w = 1 but for lights beyond 1e30)
     vec4 ambient;
     vec4 diffuse;
     vec4 specular;
@@ -44,6 +45,8 @@ layout(push_constant) uniform Push {
 } pc;
 
 const float MIN_ATTENUATION_DENOMINATOR = 1e-30;
+const float FLT_MAX = 3.40282347e38;
+const float FLT_MIN_NORMAL = 1.17549435e-38;
 // HDR colours are held below this: far from f32's 3.4e38, so that interpolating them (which
 // scales by 1/w and the triangle's size) cannot overflow either.
 const float HDR_MAX = 1.0e30;
@@ -90,9 +93,28 @@ vec4 shade(vec3 p, vec3 normal, bool front_facing) {
         vec3 l = position.xyz;
         float factor = 1.0;
         if (position.w != 0.0) {
-            vec3 to_light = position.xyz - p;
-            float d = sqrt(dot(to_light, to_light));
-            l = d > 0.0 ? to_light / d : vec3(0.0);
+            // w = 1 but for lights beyond 1e30, sent as their homogeneous position scaled to a
+            // largest coordinate of 1 (src/raster/gpu_scene.rs); then d = |xyz - p·w| / w.
+            vec3 to_light = position.xyz - p * position.w;
+            float len2 = dot(to_light, to_light);
+            float d = 0.0;
+            l = vec3(0.0);
+            if (len2 >= FLT_MIN_NORMAL && len2 <= FLT_MAX) {
+                d = sqrt(len2);
+                l = to_light / d;
+            } else {
+                // The square leaves f32's range: measure the vector scaled to a largest
+                // component of 1.
+                float s = max(max(abs(to_light.x), abs(to_light.y)), abs(to_light.z));
+                if (s > 0.0 && s <= FLT_MAX) {
+                    vec3 u = to_light / s;
+                    float lu = length(u);
+                    l = u / lu;
+                    d = s * lu;
+                }
+            }
+            // Held finite, so that a zero attenuation coefficient times it stays zero.
+            d = min(d / position.w, FLT_MAX);
 #ifdef ATTENUATION
             vec4 k = lights[i].params;
             factor = 1.0 / max(k.x + k.y * d + k.z * d * d, MIN_ATTENUATION_DENOMINATOR);

@@ -46,7 +46,7 @@ pub fn pack_lights(scene: &Scene) -> Vec<f32> {
         };
         let vec4 = |v: DVec3, w: f64| [v.x, v.y, v.z, w];
         let rows = [
-            e.position.to_array(),
+            shader_position(e.position),
             vec4(e.ambient, 1.0),
             vec4(e.diffuse, 1.0),
             vec4(e.specular, 1.0),
@@ -56,6 +56,21 @@ pub fn pack_lights(scene: &Scene) -> Vec<f32> {
         out.extend(rows.iter().flatten().map(|&x| x as f32));
     }
     out
+}
+
+/// Point lights farther from the eye than this go to the shader in homogeneous form.
+const FAR_LIGHT: f64 = 1e30;
+
+/// A light's eye-space position as the shader takes it: a unit direction (`w = 0`) or a point
+/// `(xyz, 1)` as they are, a point beyond [`FAR_LIGHT`] (up to 1e83 after `xyz / w`) as
+/// `(xyz, 1)` scaled to a largest coordinate of 1, with `w` kept a normal f32 number.
+fn shader_position(p: glam::DVec4) -> [f64; 4] {
+    let far = p.truncate().abs().max_element();
+    if p.w == 0.0 || far <= FAR_LIGHT {
+        return p.to_array();
+    }
+    let q = p / far;
+    [q.x, q.y, q.z, q.w.max(f32::MIN_POSITIVE as f64)]
 }
 
 fn pack_material(m: &Material, out: &mut Vec<f32>) {

@@ -160,8 +160,9 @@ impl Light {
     fn resolve(&self, m: Mat4) -> ResolvedLight {
         let p = m * self.position;
         let kind = if p.w == 0.0 {
+            // In f64: the square of a direction like (1e-30, 1e-30, 1e-30) underflows in f32.
             LightKind::Directional {
-                direction: p.truncate().normalize_or_zero(),
+                direction: p.truncate().as_dvec3().normalize_or_zero().as_vec3(),
             }
         } else {
             LightKind::Point {

@@ -11,10 +11,10 @@
 
 use std::f32::consts::PI;
 
-use glam::{Mat4, Vec3};
+use glam::{DMat4, DVec4, Mat4, Vec3};
 
 use super::geometry::{Geometry, Surface};
-use crate::scene::{Attenuation, LightKind, Scene};
+use crate::scene::{Attenuation, Light, LightSpace, Scene};
 
 pub fn luminance(c: Vec3) -> f32 {
     c.dot(Vec3::new(0.2126, 0.7152, 0.0722))
@@ -22,8 +22,12 @@ pub fn luminance(c: Vec3) -> f32 {
 
 #[derive(Debug, Clone)]
 pub enum DeltaKind {
+    /// A light at `position / w`: `w = 1`, except for a light farther than [`FAR_LIGHT`] (up to
+    /// f32's largest number over its smallest, 1e83), held as its homogeneous position scaled to
+    /// a largest coordinate of 1, so that it still lights the scene from where it is.
     Point {
         position: Vec3,
+        w: f32,
         attenuation: Attenuation,
         /// `(direction, cos cutoff, exponent)` for spots.
         spot: Option<(Vec3, f32, f32)>,
@@ -57,15 +61,16 @@ impl DeltaLight {
             DeltaKind::Directional { direction } => (*direction, f32::INFINITY, 1.0),
             DeltaKind::Point {
                 position,
+                w,
                 attenuation,
                 spot,
             } => {
-                let v = *position - p;
-                let d = v.length();
-                if d.is_nan() || d <= 0.0 {
+                // `w = 1` for all but far lights, and then this is `position - p` exactly.
+                let Some((wi, len)) = direction_and_length(*position - p * *w) else {
                     return (Vec3::ZERO, 0.0, 0.0);
-                }
-                let wi = v / d;
+                };
+                // Held finite, so that a zero attenuation coefficient times it stays zero.
+                let d = (len / *w).min(f32::MAX);
                 let mut f = attenuation.factor(d);
                 if let Some((dir, cos_cut, exp)) = spot {
                     let c = (-wi).dot(*dir);
@@ -89,6 +94,55 @@ impl DeltaLight {
             specular: self.specular * f,
         })
     }
+}
+
+/// Point lights farther from the origin than this are held in homogeneous form.
+pub const FAR_LIGHT: f64 = 1e30;
+
+/// `v`'s unit direction and its length (possibly infinite), for any finite `v` but zero: lengths
+/// whose square leaves f32's normal range are found from `v` scaled to a largest component of 1.
+fn direction_and_length(v: Vec3) -> Option<(Vec3, f32)> {
+    let l2 = v.length_squared();
+    if (f32::MIN_POSITIVE..=f32::MAX).contains(&l2) {
+        let d = l2.sqrt();
+        return Some((v / d, d));
+    }
+    let s = v.abs().max_element();
+    if !(s > 0.0 && s.is_finite()) {
+        return None;
+    }
+    let u = v / s;
+    let lu = u.length();
+    Some((u / lu, s * lu))
+}
+
+/// A light's kind in world space, from its homogeneous position in `f64` (a direction of
+/// 1e-30 has a square below f32's smallest number, and a position `xyz / w` may exceed its
+/// largest).
+fn world_kind(light: &Light, view: Mat4) -> WorldKind {
+    let m = match light.space {
+        LightSpace::World => DMat4::IDENTITY,
+        LightSpace::Eye => view.as_dmat4().inverse(),
+    };
+    let p = m * light.position.as_dvec4();
+    let scaled = |v: DVec4| v / v.abs().max_element();
+    if p.w == 0.0 {
+        let d = scaled(p).truncate().normalize_or_zero();
+        return WorldKind::Directional(d.as_vec3());
+    }
+    let position = p.truncate() / p.w;
+    if position.abs().max_element() <= FAR_LIGHT {
+        return WorldKind::Point(position.as_vec3(), 1.0);
+    }
+    // Far: `(position, 1)` scaled to a largest coordinate of 1; `w` kept a normal f32 number.
+    let q = scaled(position.extend(1.0));
+    WorldKind::Point(q.truncate().as_vec3(), (q.w as f32).max(f32::MIN_POSITIVE))
+}
+
+/// A direction towards the light, or a point light's `position` and `w` of [`DeltaKind::Point`].
+enum WorldKind {
+    Directional(Vec3),
+    Point(Vec3, f32),
 }
 
 #[derive(Debug, Clone)]
@@ -120,10 +174,11 @@ impl Lights {
             })
             .map(|l| {
                 let r = l.in_world(view);
-                let kind = match r.kind {
-                    LightKind::Directional { direction } => DeltaKind::Directional { direction },
-                    LightKind::Point { position } => DeltaKind::Point {
+                let kind = match world_kind(l, view) {
+                    WorldKind::Directional(direction) => DeltaKind::Directional { direction },
+                    WorldKind::Point(position, w) => DeltaKind::Point {
                         position,
+                        w,
                         attenuation: l.attenuation,
                         spot: l.spot.is_spot().then(|| {
                             (
