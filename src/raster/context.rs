@@ -171,7 +171,17 @@ fn create_instance(
             .push_next(&mut messenger_info);
     }
     // SAFETY: all pointers in `info` live until the call returns.
-    let instance = unsafe { entry.create_instance(&info, None) }.call("vkCreateInstance")?;
+    let instance = match unsafe { entry.create_instance(&info, None) } {
+        Ok(instance) => instance,
+        // The loader's answer when it finds no driver (ICD) at all: no device, in effect.
+        Err(vk::Result::ERROR_INCOMPATIBLE_DRIVER) => return Err(RasterError::NoDevice),
+        Err(result) => {
+            return Err(RasterError::Vulkan {
+                call: "vkCreateInstance",
+                result,
+            });
+        }
+    };
     Ok((instance, use_layer))
 }
 

@@ -45,11 +45,60 @@ pub enum RasterError {
     },
     #[error("GPU memory: {0}")]
     Memory(#[from] gpu_allocator::AllocationError),
+    /// An allocation the device refused, or one checked up front against its largest heap.
+    #[error(
+        "GPU memory: {what} needs {}{} on `{device}`",
+        bytes(*requested),
+        match available {
+            Some(a) => format!(", more than the device's largest memory heap ({})", bytes(*a)),
+            None => ", which the device could not allocate (out of memory)".into(),
+        }
+    )]
+    OutOfMemory {
+        what: String,
+        requested: u64,
+        available: Option<u64>,
+        device: String,
+    },
+    /// An image side beyond the device's `maxImageDimension2D`.
+    #[error(
+        "a {width}x{height} image is larger than `{device}` can render: its largest image side \
+         (maxImageDimension2D) is {max}"
+    )]
+    ImageTooLarge {
+        width: u32,
+        height: u32,
+        max: u32,
+        device: String,
+    },
     #[error("no SPIR-V compiled for shader variant `{0}`")]
     MissingVariant(String),
     /// Messages from the Khronos validation layer: any of them is a bug in illum.
     #[error("Vulkan validation layer reported {} message(s):\n{}", .0.len(), .0.join("\n"))]
     Validation(Vec<String>),
+}
+
+impl RasterError {
+    /// True when this machine has no Vulkan loader or no Vulkan device at all: only then does
+    /// installing a driver (or rendering with the path tracer instead) help.
+    pub fn is_unavailable(&self) -> bool {
+        matches!(self, RasterError::NoLoader(_) | RasterError::NoDevice)
+    }
+}
+
+/// `n` bytes for people: `4.00 GiB (4294967296 bytes)`.
+pub(crate) fn bytes(n: u64) -> String {
+    const UNITS: [&str; 4] = ["KiB", "MiB", "GiB", "TiB"];
+    if n < 1024 {
+        return format!("{n} bytes");
+    }
+    let mut value = n as f64 / 1024.0;
+    let mut unit = 0;
+    while value >= 1024.0 && unit + 1 < UNITS.len() {
+        value /= 1024.0;
+        unit += 1;
+    }
+    format!("{value:.2} {} ({n} bytes)", UNITS[unit])
 }
 
 /// Wraps an `ash` result with the name of the call that produced it.
@@ -60,5 +109,36 @@ pub(crate) trait VkContext<T> {
 impl<T> VkContext<T> for Result<T, vk::Result> {
     fn call(self, call: &'static str) -> Result<T, RasterError> {
         self.map_err(|result| RasterError::Vulkan { call, result })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_read_in_binary_units_with_the_exact_count() {
+        assert_eq!(bytes(512), "512 bytes");
+        assert_eq!(bytes(4 << 30), "4.00 GiB (4294967296 bytes)");
+        assert_eq!(bytes(1536 << 10), "1.50 MiB (1572864 bytes)");
+    }
+
+    #[test]
+    fn out_of_memory_says_how_much_was_asked_for() {
+        let e = RasterError::OutOfMemory {
+            what: "image `depth`".into(),
+            requested: 1 << 30,
+            available: None,
+            device: "llvmpipe".into(),
+        };
+        let text = e.to_string();
+        assert!(text.contains("1.00 GiB (1073741824 bytes)"), "{text}");
+        assert!(
+            text.contains("out of memory") && text.contains("llvmpipe"),
+            "{text}"
+        );
+        assert!(!e.is_unavailable());
+        assert!(RasterError::NoDevice.is_unavailable());
+        assert!(RasterError::NoLoader("gone".into()).is_unavailable());
     }
 }

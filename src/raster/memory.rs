@@ -10,6 +10,25 @@ use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 use super::context::Context;
 use super::error::{RasterError, VkContext};
 
+/// The allocator's error, with the size asked for when the device ran out of memory.
+fn allocation_error(
+    ctx: &Context,
+    kind: &str,
+    name: &str,
+    size: u64,
+    e: gpu_allocator::AllocationError,
+) -> RasterError {
+    match e {
+        gpu_allocator::AllocationError::OutOfMemory => RasterError::OutOfMemory {
+            what: format!("{kind} `{name}`"),
+            requested: size,
+            available: None,
+            device: ctx.info.name.clone(),
+        },
+        other => other.into(),
+    }
+}
+
 pub(crate) struct Buffer {
     ctx: Arc<Context>,
     pub buffer: vk::Buffer,
@@ -44,7 +63,7 @@ impl Buffer {
             Ok(a) => a,
             Err(e) => {
                 unsafe { ctx.device.destroy_buffer(buffer, None) };
-                return Err(e.into());
+                return Err(allocation_error(ctx, "buffer", name, requirements.size, e));
             }
         };
         // SAFETY: the allocation was made for this buffer's requirements.
@@ -189,7 +208,8 @@ impl Image2d {
             view: vk::ImageView::null(),
             allocation: None,
         };
-        let allocation = allocation?;
+        let allocation =
+            allocation.map_err(|e| allocation_error(ctx, "image", name, requirements.size, e))?;
         // SAFETY: the allocation was made for this image's requirements.
         let bound = unsafe {
             ctx.device

@@ -25,6 +25,7 @@
 //! In debug builds (and so in tests) the Khronos validation layer is enabled when installed,
 //! and any message it reports makes the frame fail with [`RasterError::Validation`].
 
+mod budget;
 mod context;
 mod cull;
 mod error;

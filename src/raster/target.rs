@@ -8,6 +8,7 @@ use std::sync::Arc;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
+use super::budget::{DeviceLimits, TargetShape};
 use super::context::Context;
 use super::error::{RasterError, VkContext};
 use super::format::ColorFormat;
@@ -54,6 +55,15 @@ impl Target {
         aov: bool,
         color_format: ColorFormat,
     ) -> Result<Self, RasterError> {
+        // Refused before anything is created: Vulkan does not check an image side itself.
+        TargetShape {
+            width,
+            height,
+            msaa,
+            aov,
+            color: color_format,
+        }
+        .check(&DeviceLimits::query(ctx))?;
         let extent = vk::Extent2D { width, height };
         let samples = vk::SampleCountFlags::from_raw(msaa);
         let multisampled = msaa > 1;
