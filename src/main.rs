@@ -7,7 +7,8 @@ use std::process::ExitCode;
 use clap::Parser;
 
 fn main() -> ExitCode {
-    let args = cli::Cli::parse();
+    let args =
+        cli::Cli::try_parse().unwrap_or_else(|e| cli::with_usage(e, std::env::args_os()).exit());
     let level = match (args.quiet, args.verbose) {
         (true, _) => "error",
         (false, 0) => "warn",
@@ -21,26 +22,13 @@ fn main() -> ExitCode {
     match cli::run(args) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("illum: error: {}", report(&e));
+            // A bad command-line value found after parsing: clap prints it with the usage
+            // line and exits 2, as for the values it refuses itself.
+            if let Some(usage) = e.downcast_ref::<clap::Error>() {
+                usage.exit();
+            }
+            eprintln!("illum: error: {}", cli::error_message(&e));
             ExitCode::FAILURE
         }
     }
-}
-
-/// The error and its causes, `: `-separated, leaving out a cause whose text the message already
-/// holds (the library's errors name their source in their own message, as users read them
-/// without anyhow).
-fn report(e: &anyhow::Error) -> String {
-    let mut message = String::new();
-    for cause in e.chain() {
-        let text = cause.to_string();
-        if message.contains(&text) {
-            continue;
-        }
-        if !message.is_empty() {
-            message.push_str(": ");
-        }
-        message.push_str(&text);
-    }
-    message
 }

@@ -109,8 +109,9 @@ fn an_invalid_value_names_the_field() {
         ],
         dir.path(),
     );
-    assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("width"), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--width"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("render.width"), "{}", stderr(&o));
 }
 
 #[test]
@@ -200,7 +201,7 @@ fn distribute_shares_samples_unevenly_and_refuses_one_sample() {
         "{lo} {hi} {mean}"
     );
     let o = run("1");
-    assert_ne!(o.status.code(), Some(0));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("distribute"), "{}", stderr(&o));
 }
 
@@ -247,13 +248,32 @@ fn both_modes_write_suffixed_files() {
     assert!(dir.path().join("d-global.png").exists());
 }
 
+const NO_VULKAN_HINT: &str = "`bash scripts/setup.sh` installs lavapipe, or use --mode global";
+
+/// `illum ARGS` on a machine where the Vulkan loader finds no driver.
+fn illum_without_vulkan(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_illum"))
+        .args(args)
+        .current_dir(dir)
+        .env_remove("RUST_LOG")
+        // No driver manifest the loader can use: as on a machine without Vulkan.
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .output()
+        .unwrap()
+}
+
 #[test]
-fn no_vulkan_is_a_clear_error_and_global_still_works() {
+fn no_vulkan_is_a_clear_error_with_the_hint_and_global_still_works() {
     let dir = tempfile::tempdir().unwrap();
+    let default = scene("default.toml");
     let run = |mode: &str| {
-        Command::new(env!("CARGO_BIN_EXE_illum"))
-            .args(["render", &scene("default.toml"), "--mode", mode])
-            .args([
+        illum_without_vulkan(
+            &[
+                "render",
+                &default,
+                "--mode",
+                mode,
                 "--width",
                 "16",
                 "--height",
@@ -261,22 +281,66 @@ fn no_vulkan_is_a_clear_error_and_global_still_works() {
                 "--spp",
                 "1",
                 "--no-progress",
-            ])
-            .args(["-o", &format!("{mode}.png")])
-            .current_dir(dir.path())
-            // No driver manifest the loader can use: as on a machine without Vulkan.
-            .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
-            .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
-            .output()
-            .unwrap()
+                "-o",
+                &format!("{mode}.png"),
+            ],
+            dir.path(),
+        )
     };
     let o = run("local");
     assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("Vulkan"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no Vulkan"), "{}", stderr(&o));
+    assert!(stderr(&o).contains(NO_VULKAN_HINT), "{}", stderr(&o));
     assert!(!dir.path().join("local.png").exists());
     let o = run("global");
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(dir.path().join("global.png").exists());
+    // Both: the global image is written, the local failure reported, and the status is 1.
+    let o = run("both");
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains(NO_VULKAN_HINT), "{}", stderr(&o));
+    assert!(dir.path().join("both-global.png").exists());
+    assert!(!dir.path().join("both-local.png").exists());
+    assert!(
+        stdout(&o).contains("wrote both-global.png"),
+        "{}",
+        stdout(&o)
+    );
+}
+
+/// With Vulkan present, a local-renderer error that installing a driver would not fix does not
+/// tell the user to install one.
+#[test]
+fn other_local_errors_carry_no_install_hint() {
+    let dir = tempfile::tempdir().unwrap();
+    let default = scene("default.toml");
+    let local = |extra: &[&str]| {
+        let mut args = vec![
+            "render",
+            default.as_str(),
+            "--mode",
+            "local",
+            "--width",
+            "16",
+            "--height",
+            "16",
+            "-o",
+            "l.png",
+        ];
+        args.extend_from_slice(extra);
+        illum(&args, dir.path())
+    };
+    let o = local(&["--device", "no-such-gpu"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no-such-gpu"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("setup.sh"), "{}", stderr(&o));
+    // lavapipe offers 1x and 4x only; a device with 8x renders instead.
+    let o = local(&["--msaa", "8"]);
+    if o.status.code() != Some(0) {
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        assert!(stderr(&o).contains("MSAA 8x"), "{}", stderr(&o));
+        assert!(!stderr(&o).contains("setup.sh"), "{}", stderr(&o));
+    }
 }
 
 #[test]
@@ -297,5 +361,145 @@ fn info_and_presets_print_the_scene_and_the_table() {
     let brass = out.lines().find(|l| l.starts_with("brass")).unwrap();
     for v in ["0.329412", "0.780392", "0.992157", "27.8974"] {
         assert!(brass.contains(v), "{brass}");
+    }
+}
+
+/// Runs `illum ARGS` and checks that it is a usage error: exit 2, clap's usage line for `sub`,
+/// the message naming `names`, and nothing written.
+fn assert_usage_error(sub: &str, args: &[&str], names: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let o = illum(args, dir.path());
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    assert!(
+        err.contains(&format!("Usage: illum {sub}")),
+        "{args:?}: {err}"
+    );
+    assert!(err.contains(names), "{args:?} should name {names}: {err}");
+    assert!(
+        std::fs::read_dir(dir.path()).unwrap().next().is_none(),
+        "{args:?} wrote something"
+    );
+}
+
+#[test]
+fn bad_render_values_are_usage_errors() {
+    let scene = scene("default.toml");
+    let render = |extra: &[&str], names: &str| {
+        let mut args = vec!["render", scene.as_str()];
+        args.extend_from_slice(extra);
+        assert_usage_error("render", &args, names);
+    };
+    // default.toml has no time budget or target error: spp 0 would never stop.
+    render(&["--spp", "0"], "--spp 0");
+    render(&["--mode", "global", "--spp", "0"], "--spp 0");
+    render(&["--threads", "0"], "1..=4096");
+    render(&["--threads", "4097"], "1..=4096");
+    render(&["--threads", "100000"], "1..=4096");
+    render(&["--max-depth", "0"], "--max-depth");
+    render(&["--target-error", "nan"], "--target-error");
+    render(&["--target-error", "0"], "--target-error");
+    render(&["--clamp-fireflies", "0"], "--clamp-fireflies");
+    render(&["--clamp-fireflies", "inf"], "--clamp-fireflies");
+    render(&["--distribute", "--spp", "1"], "--distribute");
+    render(
+        &["--color-format", "rgba8", "--hdr"],
+        "--color-format rgba8",
+    );
+    render(
+        &["--color-format", "rgba16", "--hdr"],
+        "--color-format rgba16",
+    );
+    render(&["--aov", "--msaa", "4"], "--aov needs --msaa 1");
+    render(&["--width", "0"], "--width");
+    render(&["--width", "16385"], "--width");
+    render(&["--height", "16385"], "--height");
+    render(
+        &["--width", "16384", "--height", "8192"],
+        "--width 16384 by --height 8192",
+    );
+    render(&["--adaptive", "nan"], "--adaptive");
+    render(&["--adaptive", "0"], "--adaptive");
+    render(&["--exposure", "nan"], "--exposure");
+    render(&["--time", "0s"], "--time");
+}
+
+#[test]
+fn bad_values_are_usage_errors_in_every_subcommand() {
+    let scene = scene("default.toml");
+    let s = scene.as_str();
+    for (args, names) in [
+        (vec!["--threads", "0"], "--threads"),
+        (vec!["--max-depth", "0"], "--max-depth"),
+        (vec!["--spp", "0"], "--spp"),
+        (vec!["--target-error", "nan"], "--target-error"),
+        (vec!["--width", "16385"], "--width"),
+    ] {
+        let mut all = vec!["compare", s, "-o", "cmp"];
+        all.extend(args);
+        assert_usage_error("compare", &all, names);
+    }
+    for (args, names) in [
+        (vec!["--threads", "0"], "--threads"),
+        (vec!["--max-spp", "0"], "--max-spp"),
+        (vec!["--reference-spp", "0"], "--reference-spp"),
+        (vec!["--tessellation", "1,nan"], "--tessellation"),
+        (vec!["--width", "0"], "--width"),
+        (vec!["--time", "0s"], "--time"),
+    ] {
+        let mut all = vec!["bench", s, "-o", "b"];
+        all.extend(args);
+        assert_usage_error("bench", &all, names);
+    }
+    for (args, names) in [
+        (vec!["--threshold", "nan"], "--threshold"),
+        (vec!["--threshold", "-1"], "--threshold"),
+        (vec!["--width", "16385"], "--width"),
+        (vec!["--mode", "global", "--spp", "0"], "--spp 0"),
+        (vec!["--statistical"], "--statistical"),
+    ] {
+        let mut all = vec!["check", s, "--reference", "ref.png"];
+        all.extend(args);
+        assert_usage_error("check", &all, names);
+    }
+}
+
+/// spp 0 means "no limit": fine with any other way to stop, from the command line or the scene.
+#[test]
+fn spp_0_renders_with_a_time_budget_or_a_target_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let budget = dir.path().join("budget.toml");
+    std::fs::write(
+        &budget,
+        "[[light]]\nposition = [0, 0, 1, 0]\n[[object]]\nmesh = { kind = \"sphere\" }\n\
+         [render]\ntime_budget = 0.2\n",
+    )
+    .unwrap();
+    let default = scene("default.toml");
+    for (file, extra) in [
+        (default.as_str(), vec!["--time", "200ms"]),
+        (default.as_str(), vec!["--target-error", "0.5"]),
+        (budget.to_str().unwrap(), vec![]),
+    ] {
+        let mut args = vec![
+            "render",
+            file,
+            "--mode",
+            "global",
+            "--spp",
+            "0",
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--no-progress",
+            "-o",
+            "s.png",
+        ];
+        args.extend(extra);
+        let o = illum(&args, dir.path());
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        assert!(dir.path().join("s.png").exists());
+        std::fs::remove_file(dir.path().join("s.png")).unwrap();
     }
 }

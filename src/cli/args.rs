@@ -5,6 +5,8 @@ use std::time::Duration;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
+use super::values;
+
 const EXAMPLES: &str = "\
 Examples:
   illum                                   render the built-in scene both ways into ./out/
@@ -100,10 +102,10 @@ pub struct RenderArgs {
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// Image width (overrides the scene's).
-    #[arg(long)]
+    #[arg(long, value_parser = values::image_side())]
     pub width: Option<u32>,
     /// Image height (overrides the scene's).
-    #[arg(long)]
+    #[arg(long, value_parser = values::image_side())]
     pub height: Option<u32>,
 
     /// Local: shading of objects without their own override.
@@ -136,25 +138,26 @@ pub struct RenderArgs {
     #[arg(long, help_heading = "Global (path tracer)")]
     pub spp: Option<u32>,
     /// Global: stop after this long, e.g. 30s, 2m, 500ms.
-    #[arg(long, value_parser = humantime::parse_duration, help_heading = "Global (path tracer)")]
+    #[arg(long, value_parser = values::positive_duration, help_heading = "Global (path tracer)")]
     pub time: Option<Duration>,
     /// Global: stop when the relative standard error of the image mean falls below this.
-    #[arg(long, help_heading = "Global (path tracer)")]
+    #[arg(long, value_parser = values::positive_f64, help_heading = "Global (path tracer)")]
     pub target_error: Option<f64>,
-    /// Global: worker threads (default: every core); the image does not depend on it.
-    #[arg(long, help_heading = "Global (path tracer)")]
+    /// Global: worker threads, 1 to 4096 (default: every core; at most as many as there are
+    /// cores run); the image does not depend on it.
+    #[arg(long, value_parser = values::threads(), help_heading = "Global (path tracer)")]
     pub threads: Option<usize>,
     /// Global: path segments from the camera (1 = emitters only, 2 = direct lighting).
-    #[arg(long, help_heading = "Global (path tracer)")]
+    #[arg(long, value_parser = values::at_least_one(), help_heading = "Global (path tracer)")]
     pub max_depth: Option<u32>,
     /// Global: seed of the sample sequences.
     #[arg(long, help_heading = "Global (path tracer)")]
     pub seed: Option<u64>,
     /// Global: clamp each sample's largest channel to this (removes fireflies; biased).
-    #[arg(long, help_heading = "Global (path tracer)")]
+    #[arg(long, value_parser = values::positive_f32, help_heading = "Global (path tracer)")]
     pub clamp_fireflies: Option<f32>,
     /// Global: stop sampling a pixel once its relative standard error is below this.
-    #[arg(long, help_heading = "Global (path tracer)")]
+    #[arg(long, value_parser = values::positive_f32, help_heading = "Global (path tracer)")]
     pub adaptive: Option<f32>,
     /// Global: treat --spp as the image mean and give half of it to every pixel, the rest
     /// where the estimated error is largest (lower error for the same samples).
@@ -172,6 +175,7 @@ pub struct RenderArgs {
         long,
         default_value_t = 0.0,
         allow_negative_numbers = true,
+        value_parser = values::finite_f32,
         help_heading = "Output"
     )]
     pub exposure: f32,
@@ -187,6 +191,37 @@ pub struct RenderArgs {
     /// EXR: 16-bit half floats instead of 32-bit.
     #[arg(long, help_heading = "Output")]
     pub half: bool,
+}
+
+impl RenderArgs {
+    /// Combinations of local-renderer options that cannot work, refused before anything is
+    /// loaded or rendered (exit 2 with the usage line).
+    pub fn check_combinations(&self) -> Result<(), clap::Error> {
+        use clap::error::ErrorKind;
+        if self.hdr && !self.color_format.is_hdr() {
+            return Err(values::usage_error(
+                Some("render"),
+                ErrorKind::ArgumentConflict,
+                format!(
+                    "--hdr keeps values above 1, but --color-format {} holds only [0, 1]: use \
+                     --color-format rgba32f (or auto)",
+                    format!("{:?}", self.color_format).to_lowercase()
+                ),
+            ));
+        }
+        if self.aov && self.msaa > 1 {
+            return Err(values::usage_error(
+                Some("render"),
+                ErrorKind::ArgumentConflict,
+                format!(
+                    "--aov needs --msaa 1 (averaged positions and normals are meaningless), \
+                     not --msaa {}",
+                    self.msaa
+                ),
+            ));
+        }
+        Ok(())
+    }
 }
 
 fn parse_msaa(s: &str) -> Result<u32, String> {

@@ -8,6 +8,8 @@ use clap::Args;
 use illum::benchmark::{self, BenchOptions, Method};
 use illum::scene;
 
+use super::values;
+
 #[derive(Debug, Args)]
 #[command(after_help = "\
 Writes DIR/bench.csv (method, shading, tessellation, spp, seconds, rmse, relmse, flip,
@@ -24,25 +26,25 @@ pub struct BenchArgs {
     #[arg(short, long, default_value = "out/bench")]
     pub output: PathBuf,
     /// Path tracer: largest samples per pixel of the sweep (1, 2, 4, ... up to this).
-    #[arg(long, default_value_t = 256)]
+    #[arg(long, default_value_t = 256, value_parser = values::at_least_one())]
     pub max_spp: u32,
     /// Path tracer: stop the sweep before its renders add up to more than this, e.g. 30s.
-    #[arg(long, value_parser = humantime::parse_duration, default_value = "30s")]
+    #[arg(long, value_parser = values::positive_duration, default_value = "30s")]
     pub time: Duration,
     /// A converged reference image (EXR, or PNG read as linear) instead of rendering one.
     #[arg(long)]
     pub reference: Option<PathBuf>,
     /// Samples per pixel of the reference rendered (and cached in DIR) when none is given.
-    #[arg(long, default_value_t = 1024)]
+    #[arg(long, default_value_t = 1024, value_parser = values::at_least_one())]
     pub reference_spp: u32,
     /// Image width (overrides the scene's; smaller is faster).
-    #[arg(long)]
+    #[arg(long, value_parser = values::image_side())]
     pub width: Option<u32>,
     /// Image height (overrides the scene's).
-    #[arg(long)]
+    #[arg(long, value_parser = values::image_side())]
     pub height: Option<u32>,
     /// Local: tessellation factors on the scene's primitives (1 = as the file has them).
-    #[arg(long, value_delimiter = ',', default_value = "0.25,0.5,1,2")]
+    #[arg(long, value_delimiter = ',', default_value = "0.25,0.5,1,2", value_parser = values::positive_f64)]
     pub tessellation: Vec<f64>,
     /// Leave out the local model (no Vulkan needed).
     #[arg(long)]
@@ -50,19 +52,14 @@ pub struct BenchArgs {
     /// Local: Vulkan device index or part of its name.
     #[arg(long)]
     pub device: Option<String>,
-    /// Path tracer worker threads (default: every core).
-    #[arg(long)]
+    /// Path tracer worker threads, 1 to 4096 (default: every core).
+    #[arg(long, value_parser = values::threads())]
     pub threads: Option<usize>,
 }
 
 pub fn bench(args: &BenchArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     let mut scene = scene::load_scene(&args.scene)?;
-    if let Some(w) = args.width {
-        scene.settings.width = w;
-    }
-    if let Some(h) = args.height {
-        scene.settings.height = h;
-    }
+    values::apply_size("bench", &mut scene, args.width, args.height)?;
     // load_scene validated everything; only the settings changed since.
     scene::validate_settings(&scene, &args.scene)?;
     let defaults = BenchOptions::default();

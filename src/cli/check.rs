@@ -2,8 +2,8 @@
 //!
 //! Exit codes: 0 the render matches (or the reference was blessed with `--update`); 1 it does
 //! not match, or the check could not run (missing reference, unreadable file, no renderer: the
-//! message says which); 2 bad usage (clap's own code, and `--statistical` without
-//! `--mode global`).
+//! message says which); 2 bad usage (clap's own code, also for `--statistical` without
+//! `--mode global` and `--spp 0` with no time budget or target error).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -14,6 +14,8 @@ use illum::raster::RasterOptions;
 use illum::scene;
 use illum::testing::{Artifacts, Check, CheckOptions, Metric, StatisticalOptions};
 use illum::trace::TraceOptions;
+
+use super::values;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum CheckMode {
@@ -45,8 +47,13 @@ pub struct CheckArgs {
     /// Metric of the deterministic check.
     #[arg(long, default_value = "flip-mean", value_parser = |s: &str| s.parse::<Metric>())]
     pub metric: Metric,
-    /// Pass when the metric is at most this.
-    #[arg(long, default_value_t = 0.01)]
+    /// Pass when the metric is at most this (a finite number of at least 0).
+    #[arg(
+        long,
+        default_value_t = 0.01,
+        allow_negative_numbers = true,
+        value_parser = values::non_negative_f64
+    )]
     pub threshold: f64,
     /// Statistical test (per-pixel Welch t-test, Šidák-corrected, ≥ 99.75 % of pixels accept)
     /// against a mean + variance EXR; needs `--mode global`.
@@ -59,10 +66,10 @@ pub struct CheckArgs {
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// Image width (overrides the scene's).
-    #[arg(long)]
+    #[arg(long, value_parser = values::image_side())]
     pub width: Option<u32>,
     /// Image height (overrides the scene's).
-    #[arg(long)]
+    #[arg(long, value_parser = values::image_side())]
     pub height: Option<u32>,
     /// Global: samples per pixel (overrides the scene's).
     #[arg(long)]
@@ -77,16 +84,15 @@ pub struct CheckArgs {
 
 pub fn check(args: &CheckArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     if args.statistical && args.mode != CheckMode::Global {
-        eprintln!("illum: error: --statistical needs --mode global (path-traced output)");
-        return Ok(ExitCode::from(2));
+        return Err(values::usage_error(
+            Some("check"),
+            clap::error::ErrorKind::ArgumentConflict,
+            "--statistical needs --mode global (path-traced output)",
+        )
+        .into());
     }
     let mut scene = scene::load_scene(&args.scene)?;
-    if let Some(w) = args.width {
-        scene.settings.width = w;
-    }
-    if let Some(h) = args.height {
-        scene.settings.height = h;
-    }
+    values::apply_size("check", &mut scene, args.width, args.height)?;
     // load_scene validated everything; only the settings changed since.
     scene::validate_settings(&scene, &args.scene)?;
     let update = args.update || illum::testing::update_requested();
@@ -121,6 +127,9 @@ pub fn check(args: &CheckArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     }
     if let Some(seed) = args.seed {
         trace_options.seed = seed;
+    }
+    if args.mode == CheckMode::Global {
+        values::check_budget("check", &trace_options)?;
     }
     let mode = match args.mode {
         CheckMode::Local => Mode::Local,

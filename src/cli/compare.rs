@@ -13,6 +13,7 @@ use illum::scene::{self, Shading};
 use illum::trace::TraceOptions;
 
 use super::args::ShadingArg;
+use super::values;
 
 #[derive(Debug, Args)]
 pub struct CompareArgs {
@@ -25,31 +26,31 @@ pub struct CompareArgs {
     #[arg(long, value_enum)]
     pub shading: Option<ShadingArg>,
     /// Global: samples per pixel (default: the scene's).
-    #[arg(long, conflicts_with_all = ["time", "target_error"])]
+    #[arg(long, value_parser = values::at_least_one(), conflicts_with_all = ["time", "target_error"])]
     pub spp: Option<u32>,
     /// Global: render for this long instead, e.g. 10s, 2m.
-    #[arg(long, value_parser = humantime::parse_duration, conflicts_with = "target_error")]
+    #[arg(long, value_parser = values::positive_duration, conflicts_with = "target_error")]
     pub time: Option<Duration>,
     /// Global: render until the relative standard error of the image mean is below this.
-    #[arg(long)]
+    #[arg(long, value_parser = values::positive_f64)]
     pub target_error: Option<f64>,
     /// Also measure both renders against this image (.png read as stored, or .exr).
     #[arg(long)]
     pub reference: Option<PathBuf>,
     /// Image width (overrides the scene's).
-    #[arg(long)]
+    #[arg(long, value_parser = values::image_side())]
     pub width: Option<u32>,
     /// Image height (overrides the scene's).
-    #[arg(long)]
+    #[arg(long, value_parser = values::image_side())]
     pub height: Option<u32>,
     /// Local: Vulkan device index or part of its name.
     #[arg(long)]
     pub device: Option<String>,
-    /// Global: worker threads (default: every core).
-    #[arg(long)]
+    /// Global: worker threads, 1 to 4096 (default: every core).
+    #[arg(long, value_parser = values::threads())]
     pub threads: Option<usize>,
     /// Global: path segments from the camera.
-    #[arg(long)]
+    #[arg(long, value_parser = values::at_least_one())]
     pub max_depth: Option<u32>,
     /// Global: no progress bar.
     #[arg(long)]
@@ -58,12 +59,7 @@ pub struct CompareArgs {
 
 pub fn compare(args: &CompareArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     let mut scene = scene::load_scene(&args.scene)?;
-    if let Some(w) = args.width {
-        scene.settings.width = w;
-    }
-    if let Some(h) = args.height {
-        scene.settings.height = h;
-    }
+    values::apply_size("compare", &mut scene, args.width, args.height)?;
     if let Some(m) = args.max_depth {
         scene.settings.max_depth = m;
     }
@@ -89,6 +85,7 @@ pub fn compare(args: &CompareArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     }
     trace.threads = args.threads;
     trace.progress = !(args.no_progress || quiet);
+    values::check_budget("compare", &trace)?;
 
     let reference = match &args.reference {
         Some(path) => Some(Reference {

@@ -6,11 +6,16 @@ mod check;
 mod compare;
 mod info;
 mod render;
+mod values;
 
 use std::process::ExitCode;
 
 pub use args::Cli;
 use args::Command;
+pub use values::with_usage;
+
+/// What a user can do about a missing Vulkan loader or device; said only then.
+const NO_VULKAN_HINT: &str = "`bash scripts/setup.sh` installs lavapipe, or use --mode global";
 
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
@@ -23,4 +28,36 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Some(Command::Bench(args)) => bench::bench(&args, cli.quiet),
         Some(Command::Check(args)) => check::check(&args, cli.quiet),
     }
+}
+
+/// True when `e` comes from a machine without any Vulkan loader or device.
+pub fn vulkan_unavailable(e: &anyhow::Error) -> bool {
+    e.chain().any(|cause| {
+        cause
+            .downcast_ref::<illum::raster::RasterError>()
+            .is_some_and(|r| r.is_unavailable())
+    })
+}
+
+/// The error and its causes, `: `-separated, leaving out a cause whose text the message already
+/// holds (the library's errors name their source in their own message, as users read them
+/// without anyhow). When the cause is that this machine has no Vulkan at all, the message ends
+/// with what to do about it; other renderer errors (memory, options, validation) do not.
+pub fn error_message(e: &anyhow::Error) -> String {
+    let mut message = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if message.contains(&text) {
+            continue;
+        }
+        if !message.is_empty() {
+            message.push_str(": ");
+        }
+        message.push_str(&text);
+    }
+    if vulkan_unavailable(e) {
+        message.push_str("; ");
+        message.push_str(NO_VULKAN_HINT);
+    }
+    message
 }

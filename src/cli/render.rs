@@ -15,14 +15,18 @@ use illum::scene::{self, Scene, Shading};
 use illum::trace::{self, TraceOptions};
 
 use super::args::{EncodingArg, Mode, RenderArgs, ShadingArg, TonemapArg};
+use super::values;
 
-/// `illum` alone: the embedded default scene, with every renderer this machine has.
+/// `illum` alone: the embedded default scene, with every renderer this machine has. Without
+/// Vulkan the local image is skipped with a note; any other local failure is reported after the
+/// global image is written, and the exit status is 1.
 pub fn default_scene(quiet: bool) -> anyhow::Result<ExitCode> {
     let scene = scene::default_scene();
     let outputs = default_outputs(Path::new("out"), &scene.name);
     let png = PngOptions::default();
     let exr = ExrOptions::default();
     let mut wrote = Vec::new();
+    let mut local_failed = false;
     match render_local(
         &scene,
         &RasterOptions::default(),
@@ -31,7 +35,14 @@ pub fn default_scene(quiet: bool) -> anyhow::Result<ExitCode> {
         &exr,
     ) {
         Ok(files) => wrote.extend(files),
-        Err(e) => eprintln!("illum: local renderer unavailable, skipping it: {e:#}"),
+        Err(e) if super::vulkan_unavailable(&e) => eprintln!(
+            "illum: local renderer unavailable, skipping it: {}",
+            super::error_message(&e)
+        ),
+        Err(e) => {
+            eprintln!("illum: error: {}", super::error_message(&e));
+            local_failed = true;
+        }
     }
     let opts = TraceOptions {
         progress: !quiet,
@@ -46,14 +57,29 @@ pub fn default_scene(quiet: bool) -> anyhow::Result<ExitCode> {
         quiet,
     )?);
     report(&wrote, quiet);
-    Ok(ExitCode::SUCCESS)
+    Ok(exit_status(local_failed))
 }
 
+fn exit_status(failed: bool) -> ExitCode {
+    if failed {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+/// `illum render`. Every option is checked before anything renders; with `--mode both` a local
+/// failure (no Vulkan, say) is reported, the global image is still written, and the exit
+/// status is 1.
 pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
+    args.check_combinations()?;
     let mut scene = scene::load_scene(&args.scene)?;
-    apply_overrides(&mut scene, args);
+    apply_overrides(&mut scene, args)?;
     // load_scene validated everything; only the settings changed since.
     scene::validate_settings(&scene, &args.scene)?;
+    let global = matches!(args.mode, Mode::Global | Mode::Both);
+    let trace_options = trace_options(&scene, args, quiet);
+    values::check_budget("render", &trace_options)?;
 
     let outputs = match &args.output {
         Some(file) => {
@@ -86,6 +112,7 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     };
 
     let mut wrote = Vec::new();
+    let mut local_failed = false;
     if matches!(args.mode, Mode::Local | Mode::Both) {
         let opts = RasterOptions {
             device: args.device.clone(),
@@ -103,26 +130,22 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
             _ => None,
         };
         let local: Vec<_> = outputs.local.iter().map(|p| (p.clone(), clamp)).collect();
-        wrote.extend(render_local_with(&scene, &opts, &local, &png, &exr)?);
-    }
-    if matches!(args.mode, Mode::Global | Mode::Both) {
-        let mut opts = TraceOptions::from_scene(&scene);
-        if let Some(spp) = args.spp {
-            opts.spp = spp;
+        match render_local_with(&scene, &opts, &local, &png, &exr) {
+            Ok(files) => wrote.extend(files),
+            Err(e) if global => {
+                eprintln!(
+                    "illum: error: {} (the global image is rendered all the same)",
+                    super::error_message(&e)
+                );
+                local_failed = true;
+            }
+            Err(e) => return Err(e),
         }
-        opts.time_budget = args.time.or(opts.time_budget);
-        opts.target_error = args.target_error.or(opts.target_error);
-        opts.threads = args.threads;
-        opts.max_depth = args.max_depth.unwrap_or(opts.max_depth);
-        opts.seed = args.seed.unwrap_or(opts.seed);
-        opts.clamp = args.clamp_fireflies;
-        opts.adaptive = args.adaptive;
-        opts.distribute = args.distribute;
-        opts.keep_ambient = args.keep_ambient;
-        opts.progress = !(args.no_progress || quiet);
+    }
+    if global {
         wrote.extend(render_global(
             &scene,
-            opts,
+            trace_options,
             &outputs.global,
             &png,
             &exr,
@@ -130,16 +153,30 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         )?);
     }
     report(&wrote, quiet);
-    Ok(ExitCode::SUCCESS)
+    Ok(exit_status(local_failed))
 }
 
-fn apply_overrides(scene: &mut Scene, args: &RenderArgs) {
-    if let Some(w) = args.width {
-        scene.settings.width = w;
+/// The path tracer's options: the scene's, with the command line's on top.
+fn trace_options(scene: &Scene, args: &RenderArgs, quiet: bool) -> TraceOptions {
+    let mut opts = TraceOptions::from_scene(scene);
+    if let Some(spp) = args.spp {
+        opts.spp = spp;
     }
-    if let Some(h) = args.height {
-        scene.settings.height = h;
-    }
+    opts.time_budget = args.time.or(opts.time_budget);
+    opts.target_error = args.target_error.or(opts.target_error);
+    opts.threads = args.threads;
+    opts.max_depth = args.max_depth.unwrap_or(opts.max_depth);
+    opts.seed = args.seed.unwrap_or(opts.seed);
+    opts.clamp = args.clamp_fireflies;
+    opts.adaptive = args.adaptive;
+    opts.distribute = args.distribute;
+    opts.keep_ambient = args.keep_ambient;
+    opts.progress = !(args.no_progress || quiet);
+    opts
+}
+
+fn apply_overrides(scene: &mut Scene, args: &RenderArgs) -> Result<(), clap::Error> {
+    values::apply_size("render", scene, args.width, args.height)?;
     if let Some(s) = args.shading {
         scene.settings.shading = match s {
             ShadingArg::Flat => Shading::Flat,
@@ -147,6 +184,7 @@ fn apply_overrides(scene: &mut Scene, args: &RenderArgs) {
             ShadingArg::Phong => Shading::Phong,
         };
     }
+    Ok(())
 }
 
 struct Outputs {
@@ -225,7 +263,7 @@ fn render_local_with(
                 ..opts.clone()
             },
         )
-        .context("local renderer (Vulkan; `bash scripts/setup.sh` installs lavapipe, or use --mode global)")?;
+        .context("local renderer (Vulkan)")?;
         log::info!("local render took {:.3} s", start.elapsed().as_secs_f64());
         for path in mine {
             write(path, &rendered, png, exr)?;
