@@ -503,3 +503,41 @@ fn spp_0_renders_with_a_time_budget_or_a_target_error() {
         std::fs::remove_file(dir.path().join("s.png")).unwrap();
     }
 }
+
+/// The case: 8192² at MSAA 4 in RGBA32F is a 4 GiB multisampled image, more than
+/// lavapipe allocates at once. The error says how much was asked for and what the device
+/// allows, before anything is allocated, and does not suggest installing Vulkan.
+#[test]
+fn an_image_too_big_for_the_device_says_how_much_it_needs() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = illum(
+        &[
+            "render",
+            &scene("default.toml"),
+            "--mode",
+            "local",
+            "--width",
+            "8192",
+            "--height",
+            "8192",
+            "--msaa",
+            "4",
+            "-o",
+            "big.exr",
+        ],
+        dir.path(),
+    );
+    let err = stderr(&o);
+    let device = illum::raster::Renderer::new(&illum::raster::RasterOptions::default())
+        .expect("a Vulkan device")
+        .device()
+        .name
+        .clone();
+    if device.contains("llvmpipe") || o.status.code() != Some(0) {
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(err.contains("4.00 GiB (4294967296 bytes)"), "{err}");
+        assert!(err.contains("maxMemoryAllocationSize"), "{err}");
+        assert!(!err.contains("setup.sh"), "{err}");
+        assert!(!dir.path().join("big.exr").exists());
+    }
+}

@@ -1,14 +1,19 @@
 //! What a render target needs, checked against the device's limits before anything is
 //! allocated: an image side beyond `maxImageDimension2D` (invalid usage in Vulkan, not an error
-//! code), or attachments larger than the device's largest device-local heap, become errors that
-//! name both numbers instead of a failed or undefined allocation.
+//! code) and an attachment or readback buffer larger than `maxMemoryAllocationSize` (lavapipe
+//! refuses those: 8192² RGBA32F at MSAA 4 is a 4 GiB image) become errors that name both
+//! numbers.
+//!
+//! The sum is not checked against the heap size: lavapipe reports a 2 GiB heap yet renders
+//! 3.5 GiB of attachments (8192² RGBA16 at MSAA 4), so a refusal there would be wrong. An
+//! allocation that fails anyway says how many bytes it asked for.
 
 use ash::vk;
 
 use super::context::Context;
 use super::error::RasterError;
 use super::format::ColorFormat;
-use super::target::AOV_PIXEL_BYTES;
+use super::target::{AOV_FORMAT, AOV_PIXEL_BYTES};
 
 /// Bytes per D32 depth sample.
 const DEPTH_SAMPLE_BYTES: u64 = 4;
@@ -19,29 +24,24 @@ pub(crate) struct DeviceLimits {
     pub device: String,
     /// `maxImageDimension2D`.
     pub max_side: u32,
-    /// The largest heap with `DEVICE_LOCAL` memory, in bytes (0 when the device lists none).
-    pub heap: u64,
+    /// `maxMemoryAllocationSize` (Vulkan 1.1), in bytes.
+    pub max_allocation: u64,
 }
 
 impl DeviceLimits {
     pub fn query(ctx: &Context) -> Self {
-        // SAFETY: queries on a live physical device.
-        let props = unsafe { ctx.instance.get_physical_device_properties(ctx.physical) };
-        let memory = unsafe {
+        let mut maintenance3 = vk::PhysicalDeviceMaintenance3Properties::default();
+        let mut props = vk::PhysicalDeviceProperties2::default().push_next(&mut maintenance3);
+        // SAFETY: a query on a live physical device of a Vulkan 1.1 instance.
+        unsafe {
             ctx.instance
-                .get_physical_device_memory_properties(ctx.physical)
+                .get_physical_device_properties2(ctx.physical, &mut props)
         };
-        let heap = memory
-            .memory_heaps_as_slice()
-            .iter()
-            .filter(|h| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
-            .map(|h| h.size)
-            .max()
-            .unwrap_or(0);
+        let max_side = props.properties.limits.max_image_dimension2_d;
         Self {
             device: ctx.info.name.clone(),
-            max_side: props.limits.max_image_dimension2_d,
-            heap,
+            max_side,
+            max_allocation: maintenance3.max_memory_allocation_size,
         }
     }
 }
@@ -57,19 +57,29 @@ pub(crate) struct TargetShape {
 }
 
 impl TargetShape {
-    /// Bytes of the device-local images: the single-sample colour (and AOV) images that are
-    /// read back, the multisampled colour when MSAA is on, and depth at every sample.
-    pub fn image_bytes(&self) -> u64 {
+    /// Each allocation the target makes, named, with its size in bytes (before the driver's
+    /// alignment): the single-sample colour (and AOV) images that are read back, the
+    /// multisampled colour when MSAA is on, depth at every sample, and the readback buffer.
+    pub fn allocations(&self) -> Vec<(String, u64)> {
         let pixels = u64::from(self.width) * u64::from(self.height);
         let samples = u64::from(self.msaa);
         let color = self.color.bytes() as u64;
-        let readable = pixels * (color + if self.aov { 2 * AOV_PIXEL_BYTES } else { 0 });
-        let multisampled = if self.msaa > 1 {
-            pixels * samples * color
-        } else {
-            0
-        };
-        readable + multisampled + pixels * samples * DEPTH_SAMPLE_BYTES
+        let mut all = vec![(format!("colour image ({:?})", self.color), pixels * color)];
+        if self.aov {
+            for name in ["position", "normal"] {
+                let what = format!("{name} image ({AOV_FORMAT:?})");
+                all.push((what, pixels * AOV_PIXEL_BYTES));
+            }
+        }
+        if self.msaa > 1 {
+            let what = format!("{}-sample colour image ({:?})", self.msaa, self.color);
+            all.push((what, pixels * samples * color));
+        }
+        let what = format!("{}-sample depth image (D32)", self.msaa);
+        all.push((what, pixels * samples * DEPTH_SAMPLE_BYTES));
+        let aovs = if self.aov { 2 * AOV_PIXEL_BYTES } else { 0 };
+        all.push(("readback buffer".into(), pixels * (color + aovs)));
+        all
     }
 
     /// Refuses a target the device cannot hold, before any of it is created.
@@ -82,19 +92,17 @@ impl TargetShape {
                 device: limits.device.clone(),
             });
         }
-        let needed = self.image_bytes();
-        if limits.heap > 0 && needed > limits.heap {
+        let largest = self
+            .allocations()
+            .into_iter()
+            .max_by_key(|(_, bytes)| *bytes);
+        if let Some((what, bytes)) = largest
+            && bytes > limits.max_allocation
+        {
             return Err(RasterError::OutOfMemory {
-                what: format!(
-                    "the {}x{} render target ({:?}, MSAA {}x{})",
-                    self.width,
-                    self.height,
-                    self.color,
-                    self.msaa,
-                    if self.aov { ", AOVs" } else { "" }
-                ),
-                requested: needed,
-                available: Some(limits.heap),
+                what: format!("the {}x{} target's {what}", self.width, self.height),
+                requested: bytes,
+                limit: Some(limits.max_allocation),
                 device: limits.device.clone(),
             });
         }
@@ -116,16 +124,21 @@ mod tests {
         }
     }
 
+    fn bytes(s: &TargetShape) -> Vec<u64> {
+        s.allocations().into_iter().map(|(_, b)| b).collect()
+    }
+
     #[test]
-    fn image_bytes_add_up_every_attachment() {
+    fn allocations_are_every_attachment_and_the_readback() {
         let px = 8192u64 * 8192;
-        // RGBA32F resolve image + 4 samples of RGBA32F + 4 samples of D32.
+        // Resolve image, 4 samples of RGBA32F (4 GiB), 4 samples of D32, readback.
         let s = shape(8192, 4, false, ColorFormat::Rgba32F);
-        assert_eq!(s.image_bytes(), px * 16 + px * 4 * 16 + px * 4 * 4);
-        assert_eq!(s.image_bytes(), 6 << 30);
-        // No MSAA: colour and depth only; AOVs add two RGBA32F images.
+        assert_eq!(bytes(&s), [px * 16, px * 4 * 16, px * 4 * 4, px * 16]);
+        assert_eq!(px * 4 * 16, 4 << 30);
+        // No MSAA: colour, two AOV images, depth, and a readback of all three.
         let s = shape(100, 1, true, ColorFormat::Rgba16);
-        assert_eq!(s.image_bytes(), 100 * 100 * (8 + 32 + 4));
+        let px = 100 * 100;
+        assert_eq!(bytes(&s), [px * 8, px * 16, px * 16, px * 4, px * 40]);
     }
 
     #[test]
@@ -133,22 +146,23 @@ mod tests {
         let limits = DeviceLimits {
             device: "test GPU".into(),
             max_side: 16384,
-            heap: 4 << 30,
+            max_allocation: 2 << 30,
         };
         let big = shape(8192, 4, false, ColorFormat::Rgba32F);
         let text = big.check(&limits).unwrap_err().to_string();
-        assert!(text.contains("6.00 GiB (6442450944 bytes)"), "{text}");
         assert!(text.contains("4.00 GiB (4294967296 bytes)"), "{text}");
+        assert!(text.contains("2.00 GiB (2147483648 bytes)"), "{text}");
         assert!(
-            text.contains("8192x8192") && text.contains("test GPU"),
+            text.contains("8192x8192") && text.contains("4-sample colour"),
             "{text}"
         );
-        // A heap of exactly that size is enough.
-        let fits = DeviceLimits {
-            heap: big.image_bytes(),
-            ..limits.clone()
-        };
-        assert!(big.check(&fits).is_ok());
+        assert!(text.contains("test GPU"), "{text}");
+        // An allocation of exactly the limit is allowed: 8192² RGBA16 at 4 samples is 2 GiB.
+        assert!(
+            shape(8192, 4, false, ColorFormat::Rgba16)
+                .check(&limits)
+                .is_ok()
+        );
         let wide = TargetShape {
             width: 16385,
             height: 1,

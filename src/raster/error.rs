@@ -45,19 +45,23 @@ pub enum RasterError {
     },
     #[error("GPU memory: {0}")]
     Memory(#[from] gpu_allocator::AllocationError),
-    /// An allocation the device refused, or one checked up front against its largest heap.
+    /// An allocation the device refused, or one checked up front against the most it
+    /// allocates at once (`limit`: its `maxMemoryAllocationSize`).
     #[error(
         "GPU memory: {what} needs {}{} on `{device}`",
         bytes(*requested),
-        match available {
-            Some(a) => format!(", more than the device's largest memory heap ({})", bytes(*a)),
+        match limit {
+            Some(l) => format!(
+                ", more than the device allocates at once (maxMemoryAllocationSize {})",
+                bytes(*l)
+            ),
             None => ", which the device could not allocate (out of memory)".into(),
         }
     )]
     OutOfMemory {
         what: String,
         requested: u64,
-        available: Option<u64>,
+        limit: Option<u64>,
         device: String,
     },
     /// An image side beyond the device's `maxImageDimension2D`.
@@ -128,7 +132,7 @@ mod tests {
         let e = RasterError::OutOfMemory {
             what: "image `depth`".into(),
             requested: 1 << 30,
-            available: None,
+            limit: None,
             device: "llvmpipe".into(),
         };
         let text = e.to_string();

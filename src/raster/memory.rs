@@ -22,7 +22,7 @@ fn allocation_error(
         gpu_allocator::AllocationError::OutOfMemory => RasterError::OutOfMemory {
             what: format!("{kind} `{name}`"),
             requested: size,
-            available: None,
+            limit: None,
             device: ctx.info.name.clone(),
         },
         other => other.into(),
