@@ -65,6 +65,8 @@ pub enum ImageError {
         layer: String,
         reason: String,
     },
+    #[error("{path}: not written: the process is being aborted")]
+    Discarded { path: PathBuf },
     #[error("{path}: missing channel `{channel}`")]
     MissingChannel { path: PathBuf, channel: String },
 }

@@ -22,7 +22,7 @@ mod tonemap;
 
 pub use self::exr::{ExrOptions, ExrPrecision, read_exr, write_exr};
 pub use self::png::{PngOptions, read_png, write_png};
-pub use atomic::write_atomic;
+pub use atomic::{discard_pending_writes, write_atomic};
 pub use error::ImageError;
 pub use file::{FileFormat, read_image, write_image};
 pub use tonemap::{
