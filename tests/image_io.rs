@@ -65,3 +65,64 @@ fn reads_mitsuba_reference_exr() {
         );
     }
 }
+
+/// No EXR holds NaN or ∞, in any layer, in either precision: what is beyond the format's range
+/// is held at its largest finite value. Read back with the exr crate itself.
+#[test]
+fn exr_files_never_hold_nan_or_infinity() {
+    use exr::prelude::*;
+    use illum::image::{ExrOptions, ExrPrecision, Image, Layer, write_exr};
+
+    let dir = tempfile::tempdir().unwrap();
+    let mut color = Image::new(4, 1, glam::Vec4::ONE);
+    color.pixels[0] = glam::Vec4::new(f32::INFINITY, 3e38, 1e5, 1.0);
+    color.pixels[1] = glam::Vec4::new(-f32::INFINITY, f32::NAN, 65504.0, 1.0);
+    let variance = Layer {
+        name: "variance".into(),
+        channels: vec!["R".into(), "G".into(), "B".into()],
+        data: vec![
+            f32::INFINITY,
+            9e37,
+            0.5,
+            1.0,
+            2.0,
+            3.0,
+            7e4,
+            0.0,
+            0.0,
+            1.0,
+            1.0,
+            1.0,
+        ],
+    };
+    for (precision, max) in [(ExrPrecision::F32, f32::MAX), (ExrPrecision::F16, 65504.0)] {
+        let path = dir.path().join(format!("{precision:?}.exr"));
+        let opts = ExrOptions {
+            precision,
+            alpha: true,
+        };
+        write_exr(&path, &color, std::slice::from_ref(&variance), &opts).unwrap();
+        let image = read_all_flat_layers_from_file(&path).unwrap();
+        let channels = &image.layer_data[0].channel_data.list;
+        assert_eq!(channels.len(), 7);
+        let get = |name: &str| -> Vec<f32> {
+            let c = channels.iter().find(|c| c.name == *name).unwrap();
+            c.sample_data.values_as_f32().collect()
+        };
+        for c in channels {
+            let v: Vec<f32> = c.sample_data.values_as_f32().collect();
+            assert!(v.iter().all(|v| v.is_finite()), "{}: {v:?}", c.name);
+        }
+        assert_eq!(get("R")[..2], [max, -max]);
+        assert_eq!(get("G")[1], 0.0, "NaN is written as 0");
+        assert_eq!(get("variance.R")[0], max);
+        if precision == ExrPrecision::F16 {
+            assert_eq!(get("G")[0], 65504.0);
+            assert_eq!(get("B")[0], 65504.0);
+            assert_eq!(get("variance.R")[2], 65504.0);
+        } else {
+            assert_eq!(get("G")[0], 3e38);
+            assert_eq!(get("B")[0], 1e5);
+        }
+    }
+}

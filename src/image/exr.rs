@@ -4,7 +4,9 @@
 //! `R`, `G`, `B` (and `A`), each [`Layer`] as `name.channel` (`normal.X`, `variance.R`, ...). A
 //! one-channel layer whose channel is named like the layer (`Z` in layer `Z`) is written bare as
 //! `Z`. Compression is ZIP (16 scan lines), lossless. Values are written as they are: no exposure,
-//! tone map or clamp; NaN and ∞ survive.
+//! tone map or clamp, except that no channel ever holds NaN or ∞: a value beyond the format's
+//! largest finite number (`f32::MAX`, or 65504 in half) is held at it with its sign, NaN is
+//! written as 0, and one warning names the file and how many values were held.
 //!
 //! Reading accepts single- and multi-part files. The first part is the main one (what viewers
 //! show) and its channel names are taken as they are; in every later part the part's name becomes
@@ -78,12 +80,8 @@ fn channel_list(
 ) -> Result<Vec<x::AnyChannel<x::FlatSamples>>, ImageError> {
     check_layout(path, color)?;
     let pixels = color.pixels.len();
-    let samples = |values: Vec<f32>| match options.precision {
-        ExrPrecision::F32 => x::FlatSamples::F32(values),
-        ExrPrecision::F16 => {
-            x::FlatSamples::F16(values.into_iter().map(x::f16::from_f32).collect())
-        }
-    };
+    let mut held = Held::default();
+    let mut samples = |values: Vec<f32>| held.samples(values, options.precision);
     let mut names = std::collections::HashSet::new();
     let mut channel = |name: String, values: Vec<f32>, layer: &str| {
         let layer_error = |reason: String| ImageError::Layer {
@@ -147,7 +145,63 @@ fn channel_list(
             list.push(channel(full, values, &layer.name)?);
         }
     }
+    held.warn(path, options.precision);
     Ok(list)
+}
+
+/// Counts of values that [`Held::samples`] changed to keep a file finite.
+#[derive(Debug, Default, PartialEq, Eq)]
+struct Held {
+    /// Beyond the largest finite value (∞ included), held at it.
+    beyond: u64,
+    nan: u64,
+}
+
+impl Held {
+    /// One channel's samples in `precision`, every value finite.
+    fn samples(&mut self, mut values: Vec<f32>, precision: ExrPrecision) -> x::FlatSamples {
+        let max = match precision {
+            ExrPrecision::F32 => f32::MAX,
+            ExrPrecision::F16 => x::f16::MAX.to_f32(),
+        };
+        for v in &mut values {
+            if v.is_nan() {
+                self.nan += 1;
+                *v = 0.0;
+            } else if v.abs() > max {
+                self.beyond += 1;
+                *v = v.clamp(-max, max);
+            }
+        }
+        match precision {
+            ExrPrecision::F32 => x::FlatSamples::F32(values),
+            ExrPrecision::F16 => {
+                x::FlatSamples::F16(values.into_iter().map(x::f16::from_f32).collect())
+            }
+        }
+    }
+
+    /// One warning for the file, when anything was held.
+    fn warn(&self, path: &Path, precision: ExrPrecision) {
+        if self.beyond == 0 && self.nan == 0 {
+            return;
+        }
+        let (kind, max) = match precision {
+            ExrPrecision::F32 => ("32-bit float", "3.4028235e38"),
+            ExrPrecision::F16 => ("half", "65504"),
+        };
+        let mut what = Vec::new();
+        if self.beyond > 0 {
+            what.push(format!(
+                "{} value(s) beyond the largest finite {kind} held at ±{max}",
+                self.beyond
+            ));
+        }
+        if self.nan > 0 {
+            what.push(format!("{} NaN value(s) written as 0", self.nan));
+        }
+        log::warn!("{}: {}", path.display(), what.join(", "));
+    }
 }
 
 /// Reads an EXR: colour (R, G, B or Y; A or 1) and every other channel as layers.

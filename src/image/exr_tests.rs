@@ -225,3 +225,31 @@ fn garbage_is_an_error_naming_the_file() {
         "{msg}"
     );
 }
+
+/// Values beyond a format's range are held at its largest finite value with their sign and NaN
+/// becomes 0; each is counted once (the counts make the one warning).
+#[test]
+fn out_of_range_values_are_held_and_counted() {
+    let mut held = Held::default();
+    let values = vec![
+        1.0,
+        f32::INFINITY,
+        -f32::INFINITY,
+        f32::NAN,
+        3e38,
+        7e4,
+        -1e5,
+    ];
+    let x::FlatSamples::F32(f) = held.samples(values.clone(), ExrPrecision::F32) else {
+        panic!("not f32");
+    };
+    assert_eq!(f, [1.0, f32::MAX, -f32::MAX, 0.0, 3e38, 7e4, -1e5]);
+    assert_eq!(held, Held { beyond: 2, nan: 1 });
+    let mut held = Held::default();
+    let x::FlatSamples::F16(h) = held.samples(values, ExrPrecision::F16) else {
+        panic!("not f16");
+    };
+    let h: Vec<f32> = h.iter().map(|v| v.to_f32()).collect();
+    assert_eq!(h, [1.0, 65504.0, -65504.0, 0.0, 65504.0, 65504.0, -65504.0]);
+    assert_eq!(held, Held { beyond: 5, nan: 1 });
+}
