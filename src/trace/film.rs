@@ -1,8 +1,15 @@
-//! The film: per-pixel running sums of radiance (f64, with squares for the variance) and of the
-//! first-hit AOVs, the image-mean error estimate, and conversion to an [`Image`] with layers.
+//! The film: per-pixel running sums of radiance (f64, with the luminance's square for the error
+//! estimate), and only where they will be used, per-channel squares (the variance layer and
+//! error-driven allocation) and the first-hit AOVs; the image-mean error estimate; conversion to
+//! an [`Image`] with layers.
 //!
 //! Every pixel accumulates its samples in sample-index order, whatever thread does the work, so
-//! the sums, and hence the image, are bit-identical for any thread count and tile order.
+//! the sums, and hence the image, are bit-identical for any thread count and tile order. A pixel
+//! holds a contiguous prefix `0..count` of its sample indices, also when a render stops in the
+//! middle of a pass, so its mean is over its own count.
+//!
+//! Memory per pixel: [`Pixel`] 40 bytes always; [`SumSq`] 24 when kept; [`Aov`] 56 when kept
+//! (see [`FilmLayers`]); 120 in all with every layer (104 of film and 84 of output before).
 
 use glam::{Vec3, Vec4};
 
@@ -10,34 +17,62 @@ use super::integrator::PathSample;
 use super::lights::luminance;
 use crate::image::{Image, Layer, Rendered};
 
+/// What every pixel keeps: the sums the colour, alpha and the error estimate need.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Pixel {
     pub sum: [f64; 3],
-    pub sum_sq: [f64; 3],
     pub lum_sq: f64,
-    pub direct: Vec3,
+    pub count: u32,
+    /// Samples whose camera path hit a surface; the others see the background's alpha.
+    pub hits: u32,
+}
+
+/// Per-channel sums of squared radiance.
+pub type SumSq = [f64; 3];
+
+/// Sums of the first-hit AOVs. `direct` is f64 so that emission near `f32::MAX` cannot make
+/// the sum infinite.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Aov {
+    pub direct: [f64; 3],
     pub albedo: Vec3,
     pub normal: Vec3,
     pub depth: f32,
-    pub coverage: f32,
-    pub count: u32,
+}
+
+/// Which optional sums the film keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FilmLayers {
+    /// Per-channel squares: for the `variance` layer or for error-driven allocation.
+    pub sum_sq: bool,
+    /// The AOV layers (direct, indirect, albedo, normal, depth, variance, samples) are wanted.
+    pub aovs: bool,
+}
+
+impl FilmLayers {
+    /// Bytes of film per pixel.
+    pub fn film_bytes(self) -> usize {
+        size_of::<Pixel>()
+            + if self.sum_sq { size_of::<SumSq>() } else { 0 }
+            + if self.aovs { size_of::<Aov>() } else { 0 }
+    }
+
+    /// Bytes per pixel of the [`Rendered`] output: RGBA f32, and 17 f32 channels of layers.
+    pub fn output_bytes(self) -> usize {
+        size_of::<Vec4>() + if self.aovs { 17 * size_of::<f32>() } else { 0 }
+    }
 }
 
 impl Pixel {
-    pub fn add(&mut self, s: &PathSample, alpha_miss: f32) {
+    pub fn add(&mut self, s: &PathSample) {
         let r = s.radiance;
         for c in 0..3 {
             self.sum[c] += r[c] as f64;
-            self.sum_sq[c] += (r[c] as f64) * (r[c] as f64);
         }
         let l = luminance(r) as f64;
         self.lum_sq += l * l;
-        self.direct += s.direct;
-        self.albedo += s.albedo;
-        self.normal += s.normal;
-        self.depth += s.depth;
-        self.coverage += if s.hit { 1.0 } else { alpha_miss };
         self.count += 1;
+        self.hits += s.hit as u32;
     }
 
     pub fn mean(&self) -> [f64; 3] {
@@ -45,16 +80,16 @@ impl Pixel {
         self.sum.map(|s| s / n)
     }
 
-    /// Unbiased variance of one sample, per channel (0 below two samples). The variance of the
-    /// pixel's mean is this over the sample count.
-    pub fn sample_variance(&self) -> [f64; 3] {
+    /// Unbiased variance of one sample, per channel, from this pixel's squares (0 below two
+    /// samples). The variance of the pixel's mean is this over the sample count.
+    pub fn sample_variance(&self, sum_sq: &SumSq) -> [f64; 3] {
         let n = self.count as f64;
         if self.count < 2 {
             return [0.0; 3];
         }
         std::array::from_fn(|c| {
             let m = self.sum[c] / n;
-            (self.sum_sq[c] / n - m * m).max(0.0) * n / (n - 1.0)
+            (sum_sq[c] / n - m * m).max(0.0) * n / (n - 1.0)
         })
     }
 
@@ -70,19 +105,89 @@ impl Pixel {
     }
 }
 
+/// A run of consecutive pixels of the film, for one worker.
+pub struct Tile<'a> {
+    /// Linear index of the first pixel.
+    pub first: usize,
+    pub pixels: &'a mut [Pixel],
+    sum_sq: &'a mut [SumSq],
+    aovs: &'a mut [Aov],
+}
+
+impl Tile<'_> {
+    /// Adds one sample to the tile's pixel `k`.
+    pub fn add(&mut self, k: usize, s: &PathSample) {
+        self.pixels[k].add(s);
+        if let Some(q) = self.sum_sq.get_mut(k) {
+            for (q, r) in q.iter_mut().zip(s.radiance.to_array()) {
+                *q += (r as f64) * (r as f64);
+            }
+        }
+        if let Some(a) = self.aovs.get_mut(k) {
+            for (d, v) in a.direct.iter_mut().zip(s.direct.to_array()) {
+                *d += v as f64;
+            }
+            a.albedo += s.albedo;
+            a.normal += s.normal;
+            a.depth += s.depth;
+        }
+    }
+}
+
 pub struct Film {
     pub width: u32,
     pub height: u32,
     pub pixels: Vec<Pixel>,
+    /// One per pixel, or empty when not kept.
+    pub sum_sq: Vec<SumSq>,
+    /// One per pixel, or empty when not kept.
+    pub aovs: Vec<Aov>,
+}
+
+/// A zeroed vector of `n` values, or `None` when the allocator refuses it.
+fn zeroed<T: Clone + Default>(n: usize) -> Option<Vec<T>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).ok()?;
+    v.resize(n, T::default());
+    Some(v)
 }
 
 impl Film {
-    pub fn new(width: u32, height: u32) -> Self {
-        Self {
+    /// A black film keeping `layers`; `None` when the memory cannot be had.
+    pub fn new(width: u32, height: u32, layers: FilmLayers) -> Option<Self> {
+        let n = width as usize * height as usize;
+        let optional = |keep: bool| if keep { n } else { 0 };
+        Some(Self {
             width,
             height,
-            pixels: vec![Pixel::default(); width as usize * height as usize],
-        }
+            pixels: zeroed(n)?,
+            sum_sq: zeroed(optional(layers.sum_sq))?,
+            aovs: zeroed(optional(layers.aovs))?,
+        })
+    }
+
+    /// The film in runs of `len` pixels (the last may be shorter), each with its optional sums.
+    pub fn tiles(&mut self, len: usize) -> Vec<Tile<'_>> {
+        let mut sum_sq = self.sum_sq.chunks_mut(len);
+        let mut aovs = self.aovs.chunks_mut(len);
+        self.pixels
+            .chunks_mut(len)
+            .enumerate()
+            .map(|(i, pixels)| Tile {
+                first: i * len,
+                pixels,
+                sum_sq: sum_sq.next().unwrap_or_default(),
+                aovs: aovs.next().unwrap_or_default(),
+            })
+            .collect()
+    }
+
+    /// Unbiased variance of one sample of pixel `i`, per channel (zero when squares are not
+    /// kept).
+    pub fn sample_variance(&self, i: usize) -> [f64; 3] {
+        self.sum_sq
+            .get(i)
+            .map_or([0.0; 3], |q| self.pixels[i].sample_variance(q))
     }
 
     /// Relative standard error of the image's mean luminance:
@@ -114,73 +219,120 @@ impl Film {
         (min, max, sum / self.pixels.len().max(1) as f64)
     }
 
-    /// The colour image and the AOV layers: direct, indirect, albedo, normal, depth, variance
-    /// (of one sample, as [`crate::testing::VARIANCE_LAYER`] wants it) and sample count.
-    pub fn to_rendered(&self) -> Rendered {
-        let n = self.pixels.len();
-        let mut color = Image::new(self.width, self.height, Vec4::ZERO);
-        let rgb = |name: &str, ch: [&str; 3]| Layer {
-            name: name.to_string(),
-            channels: ch.iter().map(|c| c.to_string()).collect(),
-            data: Vec::with_capacity(3 * n),
-        };
-        let mut direct = rgb("direct", ["R", "G", "B"]);
-        let mut indirect = rgb("indirect", ["R", "G", "B"]);
-        let mut albedo = rgb("albedo", ["R", "G", "B"]);
-        let mut normal = rgb("normal", ["X", "Y", "Z"]);
-        let mut variance = rgb("variance", ["R", "G", "B"]);
-        let one = |name: &str, ch: &str| Layer {
-            name: name.to_string(),
-            channels: vec![ch.to_string()],
-            data: Vec::with_capacity(n),
-        };
-        let mut depth = one("depth", "Z");
-        let mut count = one("samples", "Y");
-        for (i, p) in self.pixels.iter().enumerate() {
-            let k = 1.0 / p.count.max(1) as f32;
-            let m = p.mean().map(|v| v as f32);
-            let alpha = p.coverage * k;
-            color.pixels[i] = Vec4::new(m[0], m[1], m[2], if p.count == 0 { 0.0 } else { alpha });
-            let d = p.direct * k;
-            direct.data.extend_from_slice(&d.to_array());
-            indirect
-                .data
-                .extend_from_slice(&(Vec3::from(m) - d).to_array());
-            albedo.data.extend_from_slice(&(p.albedo * k).to_array());
-            normal
-                .data
-                .extend_from_slice(&p.normal.normalize_or_zero().to_array());
-            variance
-                .data
-                .extend(p.sample_variance().iter().map(|&v| v as f32));
-            depth.data.push(p.depth * k);
-            count.data.push(p.count as f32);
+    /// The colour image (alpha: the share of samples that hit, a miss counting as
+    /// `alpha_miss`) and, when the film kept them, the AOV layers: direct, indirect, albedo,
+    /// normal, depth, variance (of one sample, as [`crate::testing::VARIANCE_LAYER`] wants it)
+    /// and sample count. Each sum is freed once converted, so the film and its output do not
+    /// both stay whole in memory. Every value is finite: f64 results beyond `f32::MAX` are
+    /// held at it.
+    pub fn into_rendered(self, alpha_miss: f32) -> Rendered {
+        let Film {
+            width,
+            height,
+            pixels,
+            sum_sq,
+            aovs,
+        } = self;
+        let n = pixels.len();
+        let mut layers = Vec::new();
+        if !aovs.is_empty() {
+            let mut direct = layer("direct", &["R", "G", "B"], n);
+            let mut indirect = layer("indirect", &["R", "G", "B"], n);
+            let mut albedo = layer("albedo", &["R", "G", "B"], n);
+            let mut normal = layer("normal", &["X", "Y", "Z"], n);
+            let mut depth = layer("depth", &["Z"], n);
+            for (p, a) in pixels.iter().zip(&aovs) {
+                let k = 1.0 / p.count.max(1) as f64;
+                for c in 0..3 {
+                    let d = a.direct[c] * k;
+                    direct.data.push(to_f32(d));
+                    indirect.data.push(to_f32(p.sum[c] * k - d));
+                }
+                let kf = k as f32;
+                albedo.data.extend_from_slice(&(a.albedo * kf).to_array());
+                normal
+                    .data
+                    .extend_from_slice(&a.normal.normalize_or_zero().to_array());
+                depth.data.push(a.depth * kf);
+            }
+            drop(aovs);
+            layers.extend([direct, indirect, albedo, normal, depth]);
+            let mut variance = layer("variance", &["R", "G", "B"], n);
+            for (p, q) in pixels.iter().zip(&sum_sq) {
+                variance
+                    .data
+                    .extend(p.sample_variance(q).iter().map(|&v| to_f32(v)));
+            }
+            drop(sum_sq);
+            if variance.data.len() == 3 * n {
+                layers.push(variance);
+            }
+            let mut count = layer("samples", &["Y"], n);
+            count.data.extend(pixels.iter().map(|p| p.count as f32));
+            layers.push(count);
         }
-        Rendered {
-            color,
-            layers: vec![direct, indirect, albedo, normal, depth, variance, count],
+        let mut color = Image::new(width, height, Vec4::ZERO);
+        for (c, p) in color.pixels.iter_mut().zip(&pixels) {
+            let m = p.mean().map(to_f32);
+            let alpha = if p.count == 0 {
+                0.0
+            } else {
+                let misses = (p.count - p.hits) as f64 * alpha_miss as f64;
+                ((p.hits as f64 + misses) / p.count as f64) as f32
+            };
+            *c = Vec4::new(m[0], m[1], m[2], alpha);
         }
+        Rendered { color, layers }
     }
+}
+
+fn layer(name: &str, channels: &[&str], pixels: usize) -> Layer {
+    Layer {
+        name: name.to_string(),
+        channels: channels.iter().map(|c| c.to_string()).collect(),
+        data: Vec::with_capacity(channels.len() * pixels),
+    }
+}
+
+/// `v` as f32, held at ±`f32::MAX` where it is beyond (a mean of finite f32 samples never is,
+/// but a variance of samples near `f32::MAX` is).
+fn to_f32(v: f64) -> f32 {
+    (v as f32).clamp(-f32::MAX, f32::MAX)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    const ALL: FilmLayers = FilmLayers {
+        sum_sq: true,
+        aovs: true,
+    };
+
+    fn sample(r: Vec3) -> PathSample {
+        PathSample {
+            radiance: r,
+            direct: r,
+            hit: true,
+            ..PathSample::default()
+        }
+    }
+
     /// The `variance` layer holds the unbiased variance of one sample (what
     /// `crate::testing::VARIANCE_LAYER` means), not the variance of the pixel's mean.
     #[test]
     fn variance_layer_is_per_sample() {
-        let mut film = Film::new(1, 1);
+        let mut film = Film::new(1, 1, ALL).unwrap();
         for r in [1.0f32, 2.0, 4.0, 5.0] {
-            let s = PathSample {
-                radiance: Vec3::new(r, 2.0 * r, 0.0),
-                hit: true,
-                ..PathSample::default()
-            };
-            film.pixels[0].add(&s, 0.0);
+            film.tiles(1)[0].add(0, &sample(Vec3::new(r, 2.0 * r, 0.0)));
         }
-        let out = film.to_rendered();
+        assert!(
+            (film.pixels[0].lum_variance_of_mean()
+                - 10.0 / 3.0 / 4.0 * (0.2126f64 + 2.0 * 0.7152).powi(2))
+            .abs()
+                < 1e-4
+        );
+        let out = film.into_rendered(0.0);
         let layer = |name: &str| &out.layers.iter().find(|l| l.name == name).unwrap().data;
         // Samples 1, 2, 4, 5: mean 3, unbiased variance 10 / 3.
         let v = layer(crate::testing::VARIANCE_LAYER);
@@ -188,11 +340,57 @@ mod tests {
         assert!((v[1] - 40.0 / 3.0).abs() < 1e-4, "{v:?}");
         assert_eq!(v[2], 0.0);
         assert_eq!(layer(crate::testing::SAMPLES_LAYER), &vec![4.0]);
-        assert!(
-            (film.pixels[0].lum_variance_of_mean()
-                - 10.0 / 3.0 / 4.0 * (0.2126f64 + 2.0 * 0.7152).powi(2))
-            .abs()
-                < 1e-4
-        );
+    }
+
+    /// Samples near `f32::MAX` give the largest finite values, not infinity, in the colour,
+    /// direct, indirect and variance layers (the f32 sums of before overflowed).
+    #[test]
+    fn huge_samples_give_finite_layers() {
+        let mut film = Film::new(2, 1, ALL).unwrap();
+        let huge = Vec3::new(3e38, 1e30, 0.0);
+        for k in 0..8 {
+            let mut s = sample(if k % 2 == 0 { huge } else { Vec3::ZERO });
+            if k % 2 == 0 {
+                s.direct = Vec3::ZERO; // all of it indirect
+            }
+            film.tiles(2)[0].add(0, &s);
+            film.tiles(2)[0].add(1, &sample(huge));
+        }
+        let out = film.into_rendered(0.0);
+        for l in &out.layers {
+            assert!(
+                l.data.iter().all(|v| v.is_finite()),
+                "{}: {:?}",
+                l.name,
+                l.data
+            );
+        }
+        let get = |name: &str| &out.layers.iter().find(|l| l.name == name).unwrap().data;
+        assert_eq!(get("direct")[3], 3e38); // pixel 1: 8 × 3e38 summed in f64, mean 3e38
+        assert_eq!(get("indirect")[0], 1.5e38);
+        assert_eq!(get("variance")[0], f32::MAX); // (3e38)² / 4 · 8/7 is beyond f32
+        assert_eq!(out.color.pixels[1].x, 3e38);
+    }
+
+    /// Without layers the film keeps 40 bytes a pixel and writes colour and alpha only; the
+    /// alpha counts the misses at the background's alpha.
+    #[test]
+    fn colour_only_film_is_small_and_exact() {
+        let colour_only = FilmLayers {
+            sum_sq: false,
+            aovs: false,
+        };
+        assert_eq!(colour_only.film_bytes(), 40);
+        assert_eq!(ALL.film_bytes(), 120);
+        let mut film = Film::new(1, 1, colour_only).unwrap();
+        assert!(film.sum_sq.is_empty() && film.aovs.is_empty());
+        for hit in [true, false, false, true] {
+            let mut s = sample(Vec3::ONE);
+            s.hit = hit;
+            film.tiles(4)[0].add(0, &s);
+        }
+        let out = film.into_rendered(0.25);
+        assert!(out.layers.is_empty());
+        assert_eq!(out.color.pixels[0], Vec4::new(1.0, 1.0, 1.0, 0.625));
     }
 }

@@ -14,6 +14,7 @@
 //! ```
 
 mod accel;
+mod allocate;
 mod block;
 mod bsdf;
 mod camera;
@@ -29,6 +30,7 @@ mod integrator;
 #[cfg(target_arch = "x86_64")]
 mod lanes;
 mod lights;
+mod memory;
 mod node;
 #[cfg(target_arch = "x86_64")]
 mod packet;
@@ -65,7 +67,8 @@ pub struct TraceOptions {
     pub time_budget: Option<Duration>,
     /// Stop when the estimated relative standard error of the image mean falls below this.
     pub target_error: Option<f64>,
-    /// Worker threads; `None` uses every core.
+    /// Worker threads; `None` uses every core. More than the cores available are not started
+    /// (they would only slow the BVH build); a log line says so.
     pub threads: Option<usize>,
     pub seed: u64,
     /// Path segments from the camera: 1 = emitters seen directly, 2 = direct lighting only.
@@ -76,7 +79,9 @@ pub struct TraceOptions {
     pub clamp: Option<f32>,
     /// Add the local model's ambient terms at the first vertex (a hybrid, non-physical view).
     pub keep_ambient: bool,
-    /// Set from another thread (Ctrl-C) to stop after the current pass.
+    /// Set from another thread (Ctrl-C) to stop: workers finish the eight-sample packet they
+    /// are on and the render returns what it has, each pixel's mean over its own count (the
+    /// `samples` layer), every pixel holding a contiguous prefix of its sample indices.
     pub cancel: Option<Arc<AtomicBool>>,
     /// Adaptive sampling: a pixel stops being sampled once the standard error of its mean
     /// luminance is below this fraction of its mean (checked from 16 samples on).
@@ -89,6 +94,10 @@ pub struct TraceOptions {
     /// (Lambertian surfaces, emissive triangles as the only lights, AVX2). The image is the
     /// same up to rounding; `false` forces one path at a time (for comparison).
     pub lanes: bool,
+    /// Return the AOV layers (direct, indirect, albedo, normal, depth, variance, samples).
+    /// Without them the film keeps 40 bytes a pixel instead of 120: turn this off when only
+    /// colour and alpha will be used (a PNG).
+    pub layers: bool,
 }
 
 impl TraceOptions {
@@ -96,7 +105,10 @@ impl TraceOptions {
         let s = &scene.settings;
         Self {
             spp: s.samples_per_pixel,
-            time_budget: s.time_budget_s.map(Duration::from_secs_f64),
+            // A budget beyond what a Duration holds is no budget at all.
+            time_budget: s
+                .time_budget_s
+                .map(|t| Duration::try_from_secs_f64(t).unwrap_or(Duration::MAX)),
             target_error: s.target_error,
             threads: None,
             seed: s.seed,
@@ -108,6 +120,7 @@ impl TraceOptions {
             adaptive: None,
             distribute: false,
             lanes: true,
+            layers: true,
         }
     }
 }
@@ -160,6 +173,9 @@ pub enum TraceError {
     },
     #[error("object '{object}': {message}")]
     Geometry { object: String, message: String },
+    /// The render needs more memory than this process can have.
+    #[error("not enough memory: {message}")]
+    Memory { message: String },
     #[error("path tracer thread pool: {0}")]
     ThreadPool(#[from] rayon::ThreadPoolBuildError),
 }

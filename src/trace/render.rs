@@ -1,5 +1,6 @@
 //! Progressive rendering: passes over row tiles in parallel (rayon), each pass adding samples
-//! `[s₀, s₁)` to every unconverged pixel; stopping checks between passes.
+//! `[s₀, s₁)` to every unconverged pixel; stopping checks between passes, and cancellation
+//! (Ctrl-C) also between the eight-sample packets inside a pass.
 //!
 //! Pass boundaries fall on powers of two up to 64 spp (so each pass completes a stratified
 //! prefix of the low-discrepancy sequence), then every 64 spp; with a time budget a pass is
@@ -8,18 +9,24 @@
 //! budget too short for 8 still gives an image. With error-driven allocation
 //! ([`TraceOptions::distribute`]) the passes stop at a power of two near half the budget and
 //! one last pass gives each pixel its planned share of the rest.
+//!
+//! A cancelled pass leaves each pixel with the samples it finished: a pixel's samples are
+//! traced in index order, so they stay a contiguous prefix `0..n` (deterministic, and what a
+//! later pass or merge would continue from), and its mean is over its own count.
 
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use glam::Vec3;
 use rayon::prelude::*;
 
+use super::allocate::{mark_converged, plan};
 use super::camera::Camera;
-use super::film::{Film, Pixel};
+use super::film::{Film, FilmLayers, Tile};
 use super::geometry::Geometry;
 use super::integrator::{Integrator, PathSample};
-use super::lights::{Lights, luminance};
+use super::lights::Lights;
+use super::memory::{self, MemoryNeed};
 use super::sampler::Sampler;
 use super::{StopReason, TraceError, TraceOptions, TraceOutput, TraceStats};
 use crate::scene::Scene;
@@ -74,14 +81,46 @@ fn validate(scene: &Scene, opts: &TraceOptions) -> Result<(), TraceError> {
     Ok(())
 }
 
+/// What the film keeps for `opts`.
+fn film_layers(opts: &TraceOptions) -> FilmLayers {
+    FilmLayers {
+        sum_sq: opts.layers || opts.distribute,
+        aovs: opts.layers,
+    }
+}
+
 /// Renders `scene` with global illumination. The BVH is built here, so nothing is spent on the
-/// tracer unless it is asked for.
+/// tracer unless it is asked for. A render that needs more memory than the process can have is
+/// refused before anything is allocated ([`TraceError::Memory`]).
 pub fn render(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, TraceError> {
     validate(scene, opts)?;
+    let (w, h) = (scene.settings.width, scene.settings.height);
+    let extra = if opts.adaptive.is_some() { 1 } else { 0 } + if opts.distribute { 4 } else { 0 };
+    let need = MemoryNeed::of(
+        w,
+        h,
+        film_layers(opts),
+        extra,
+        scene.features().triangle_count,
+    );
+    memory::check(w, h, &need, memory::available())?;
+    let threads = worker_threads(opts.threads);
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads.unwrap_or(0))
+        .num_threads(threads.unwrap_or(0))
         .build()?;
     pool.install(|| render_in_pool(scene, opts))
+}
+
+/// The worker count asked for, capped at the cores this process may use: more threads make
+/// no image different and only slow the BVH build (9 s at 1000 threads on two cores).
+fn worker_threads(asked: Option<usize>) -> Option<usize> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    asked.map(|t| {
+        if t > cores {
+            log::warn!("path tracer: {t} threads asked for, {cores} used (the cores available)");
+        }
+        t.min(cores)
+    })
 }
 
 fn next_pass_end(done: u32, first: u32) -> u32 {
@@ -90,12 +129,18 @@ fn next_pass_end(done: u32, first: u32) -> u32 {
     } else if done < 64 {
         done * 2
     } else {
-        done + 64
+        done.saturating_add(64)
     }
+}
+
+/// Whether `flag` is set.
+fn is_set(flag: Option<&AtomicBool>) -> bool {
+    flag.is_some_and(|c| c.load(Ordering::Relaxed))
 }
 
 fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, TraceError> {
     let start = Instant::now();
+    let cancel = opts.cancel.as_deref();
     let geo = Geometry::new(scene)?;
     let lights = Lights::new(scene, &geo);
     let integ = Integrator::new(
@@ -109,8 +154,22 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
     let camera = Camera::new(scene);
     let (w, h) = (scene.settings.width, scene.settings.height);
     let alpha_miss = scene.settings.background.w;
-    let mut film = Film::new(w, h);
-    let mut converged = vec![false; film.pixels.len()];
+    let layers = film_layers(opts);
+    let mut film = Film::new(w, h, layers).ok_or_else(|| TraceError::Memory {
+        message: format!(
+            "the {w}x{h} film ({} bytes a pixel) could not be allocated",
+            layers.film_bytes()
+        ),
+    })?;
+    // Pixels adaptive sampling has stopped; empty without it.
+    let mut converged = vec![
+        false;
+        if opts.adaptive.is_some() {
+            film.pixels.len()
+        } else {
+            0
+        }
+    ];
     // Per-pixel sample targets once error-driven allocation has planned them.
     let mut planned: Option<Vec<u32>> = None;
     let base = if opts.distribute && opts.spp >= 2 {
@@ -121,71 +180,58 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
     let bar = opts.progress.then(|| progress_bar(opts.spp));
     let first_pass = if opts.time_budget.is_some() { 1 } else { 8 };
 
+    log::info!(
+        "path tracer: scene and BVH ready in {:.3} s; rendering {w}x{h}",
+        start.elapsed().as_secs_f64()
+    );
     let render_start = Instant::now();
     let (mut done, mut passes, mut rays, mut paths, mut dropped) = (0u32, 0u32, 0u64, 0u64, 0u64);
     let stop = loop {
-        // Whole samples of every pixel that the time left allows at the pace so far.
-        let fit = match (opts.time_budget, done > 0) {
-            (Some(budget), true) => {
-                let left = budget.saturating_sub(start.elapsed()).as_secs_f64();
-                let per_spp = render_start.elapsed().as_secs_f64() / done as f64;
-                Some((left / per_spp.max(1e-9)).floor() as u32)
-            }
-            _ => None,
-        };
+        if is_set(cancel) {
+            break StopReason::Cancelled;
+        }
+        let fit = opts.time_budget.and_then(|budget| {
+            samples_that_fit(budget, start.elapsed(), render_start.elapsed(), done)
+        });
         let Some((end, distributing)) = pass_end(done, first_pass, base, opts.spp, fit) else {
             break StopReason::TimeBudget;
         };
         if distributing {
             // Shares out what the time left allows, when that is less than `spp`.
-            planned = Some(plan(&film.pixels, w as usize, base, end));
+            planned = Some(plan(&film, base, end));
         }
         let row = w as usize * TILE_ROWS;
-        let seed = opts.seed;
         let planned_ref = planned.as_deref();
-        let (r, p, d) = film
-            .pixels
-            .par_chunks_mut(row)
-            .zip(converged.par_chunks(row))
-            .enumerate()
+        let mut conv_tiles = converged.chunks(row);
+        let work: Vec<(Tile, Option<&[bool]>)> = film
+            .tiles(row)
+            .into_iter()
+            .map(|t| (t, conv_tiles.next()))
+            .collect();
+        let pass = Pass {
+            integ: &integ,
+            camera: &camera,
+            opts,
+            width: w as usize,
+            done,
+            end,
+            planned: planned_ref,
+        };
+        let (r, p, d) = work
+            .into_par_iter()
             // One tile a task: with error-driven allocation tiles differ a lot in cost.
             .with_max_len(1)
-            .map(|(tile, (px, conv))| {
-                let mut acc = (0u64, 0u64, 0u64);
-                for (k, (pixel, &c)) in px.iter_mut().zip(conv).enumerate() {
-                    if c {
-                        continue;
-                    }
-                    let index = tile * row + k;
-                    let (x, y) = ((index % w as usize) as u32, (index / w as usize) as u32);
-                    let end = planned_ref.map_or(end, |t| t[index]);
-                    let mut s = done;
-                    while s < end {
-                        let n = if end - s >= 8 { 8 } else { 1 };
-                        let (rays, dropped) = samples(
-                            &integ,
-                            &camera,
-                            pixel,
-                            [x, y, index as u32, s],
-                            n,
-                            seed,
-                            opts,
-                            alpha_miss,
-                        );
-                        acc.0 += rays;
-                        acc.1 += n as u64;
-                        acc.2 += dropped;
-                        s += n;
-                    }
-                }
-                acc
-            })
+            .map(|(mut tile, conv)| pass.tile(&mut tile, conv))
             .reduce(|| (0, 0, 0), |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2));
         rays += r;
         paths += p;
         dropped += d;
-        done = end;
         passes += 1;
+        if is_set(cancel) {
+            // Some pixels may have stopped short of `end`: the film holds their own counts.
+            break StopReason::Cancelled;
+        }
+        done = end;
         let err = film.relative_error();
         if let Some(bar) = &bar {
             let secs = render_start.elapsed().as_secs_f64().max(1e-9);
@@ -201,13 +247,6 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
         {
             mark_converged(&film.pixels, &mut converged, thr);
         }
-        if opts
-            .cancel
-            .as_ref()
-            .is_some_and(|c| c.load(Ordering::Relaxed))
-        {
-            break StopReason::Cancelled;
-        }
         if opts.target_error.is_some_and(|t| err <= t) {
             break StopReason::TargetError;
         }
@@ -221,7 +260,7 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
         if opts.time_budget.is_some_and(|b| start.elapsed() >= b) {
             break StopReason::TimeBudget;
         }
-        if converged.iter().all(|&c| c) {
+        if opts.adaptive.is_some() && converged.iter().all(|&c| c) {
             break StopReason::Converged;
         }
     };
@@ -232,16 +271,17 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
         log::warn!("path tracer dropped {dropped} NaN/Inf samples");
     }
     let (spp_min, spp_max, spp_mean) = film.spp_range();
-    let time = start.elapsed();
+    let rel_error = film.relative_error();
     let trace_secs = render_start.elapsed().as_secs_f64().max(1e-9);
+    let rendered = film.into_rendered(alpha_miss);
     Ok(TraceOutput {
-        rendered: film.to_rendered(),
+        rendered,
         stats: TraceStats {
             spp_min,
             spp_max,
             spp_mean,
             passes,
-            time,
+            time: start.elapsed(),
             build_time: geo.accel.build_time,
             triangles: geo.accel.triangle_count(),
             bvh_bytes: geo.accel.memory_bytes(),
@@ -249,68 +289,119 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
             rays_per_s: rays as f64 / trace_secs,
             paths,
             dropped_samples: dropped,
-            rel_error: film.relative_error(),
+            rel_error,
             stop,
             lanes: integ.uses_lanes(),
         },
     })
 }
 
-/// Traces samples `s..s + n` (`n` is 1 or 8) of the pixel at `(x, y)` (linear index `index`)
-/// into `pixel`; returns the rays cast and the samples dropped as non-finite. Eight samples of
-/// one pixel start with coherent camera rays, traced as one packet.
-#[allow(clippy::too_many_arguments)]
-fn samples(
-    integ: &Integrator,
-    camera: &Camera,
-    pixel: &mut Pixel,
-    [x, y, index, s]: [u32; 4],
-    n: u32,
-    seed: u64,
-    opts: &TraceOptions,
-    alpha_miss: f32,
-) -> (u64, u64) {
-    let (mut rays, mut dropped) = (0u64, 0u64);
-    let mut add = |mut ps: PathSample| {
-        rays += ps.rays as u64;
-        if !(ps.radiance.is_finite() && ps.direct.is_finite()) {
-            dropped += 1;
-            return;
-        }
-        if let Some(c) = opts.clamp {
-            let m = ps.radiance.max_element();
-            if m > c {
-                let k = c / m;
-                ps.radiance *= k;
-                ps.direct *= k;
+/// Whole samples of every pixel that the time left of `budget` allows at the pace so far
+/// (`traced` spent on `done` samples a pixel); `None` before the first pass, when there is no
+/// pace yet. Saturates at `u32::MAX`: a huge budget limits nothing.
+fn samples_that_fit(
+    budget: Duration,
+    elapsed: Duration,
+    traced: Duration,
+    done: u32,
+) -> Option<u32> {
+    if done == 0 {
+        return None;
+    }
+    let left = budget.saturating_sub(elapsed).as_secs_f64();
+    let per_spp = traced.as_secs_f64() / done as f64;
+    // `as` saturates: a budget of years at nanoseconds a sample gives u32::MAX.
+    Some((left / per_spp.max(1e-9)).floor() as u32)
+}
+
+/// One pass: samples `done..end` (or a pixel's planned target) of every pixel not converged.
+struct Pass<'a> {
+    integ: &'a Integrator<'a>,
+    camera: &'a Camera,
+    opts: &'a TraceOptions,
+    width: usize,
+    done: u32,
+    end: u32,
+    planned: Option<&'a [u32]>,
+}
+
+impl Pass<'_> {
+    /// Traces the pass into `tile`; returns rays, paths and dropped samples. Stops between
+    /// packets once cancelled, so a pixel keeps a contiguous prefix of its samples.
+    fn tile(&self, tile: &mut Tile, converged: Option<&[bool]>) -> (u64, u64, u64) {
+        let cancel = self.opts.cancel.as_deref();
+        let mut acc = (0u64, 0u64, 0u64);
+        for k in 0..tile.pixels.len() {
+            if converged.is_some_and(|c| c[k]) {
+                continue;
+            }
+            let index = tile.first + k;
+            let (x, y) = ((index % self.width) as u32, (index / self.width) as u32);
+            let end = self.planned.map_or(self.end, |t| t[index]);
+            let mut s = self.done;
+            while s < end {
+                if is_set(cancel) {
+                    return acc;
+                }
+                let n = if end - s >= 8 { 8 } else { 1 };
+                let (rays, dropped) = self.samples(tile, k, [x, y, index as u32, s], n);
+                acc.0 += rays;
+                acc.1 += n as u64;
+                acc.2 += dropped;
+                s += n;
             }
         }
-        pixel.add(&ps, alpha_miss);
-    };
-    if n == 8 {
-        let mut samplers: [Sampler; 8] =
-            std::array::from_fn(|k| Sampler::new(index, s + k as u32, seed));
-        let rays: [(Vec3, Vec3); 8] =
-            std::array::from_fn(|k| camera.ray(x, y, samplers[k].next_2d()));
-        let first = integ.geo.accel.closest_hit8(&rays, f32::INFINITY);
-        integ
-            .trace8(&rays, &first, &mut samplers)
-            .into_iter()
-            .for_each(&mut add);
-    } else {
-        for k in 0..n {
-            let mut sampler = Sampler::new(index, s + k, seed);
-            let (o, d) = camera.ray(x, y, sampler.next_2d());
-            add(integ.trace(o, d, &mut sampler));
-        }
+        acc
     }
-    (rays, dropped)
+
+    /// Traces samples `s..s + n` (`n` is 1 or 8) of the pixel at `(x, y)` (linear index
+    /// `index`, the tile's pixel `k`); returns the rays cast and the samples dropped as
+    /// non-finite. Eight samples of one pixel start with coherent camera rays, traced as one
+    /// packet.
+    fn samples(&self, tile: &mut Tile, k: usize, [x, y, index, s]: [u32; 4], n: u32) -> (u64, u64) {
+        let (integ, seed, clamp) = (self.integ, self.opts.seed, self.opts.clamp);
+        let (mut rays, mut dropped) = (0u64, 0u64);
+        let mut add = |mut ps: PathSample| {
+            rays += ps.rays as u64;
+            if !(ps.radiance.is_finite() && ps.direct.is_finite()) {
+                dropped += 1;
+                return;
+            }
+            if let Some(c) = clamp {
+                let m = ps.radiance.max_element();
+                if m > c {
+                    let f = c / m;
+                    ps.radiance *= f;
+                    ps.direct *= f;
+                }
+            }
+            tile.add(k, &ps);
+        };
+        if n == 8 {
+            let mut samplers: [Sampler; 8] =
+                std::array::from_fn(|j| Sampler::new(index, s + j as u32, seed));
+            let rays: [(Vec3, Vec3); 8] =
+                std::array::from_fn(|j| self.camera.ray(x, y, samplers[j].next_2d()));
+            let first = integ.geo.accel.closest_hit8(&rays, f32::INFINITY);
+            integ
+                .trace8(&rays, &first, &mut samplers)
+                .into_iter()
+                .for_each(&mut add);
+        } else {
+            for j in 0..n {
+                let mut sampler = Sampler::new(index, s + j, seed);
+                let (o, d) = self.camera.ray(x, y, sampler.next_2d());
+                add(integ.trace(o, d, &mut sampler));
+            }
+        }
+        (rays, dropped)
+    }
 }
 
 /// Where the next pass ends, given `done` samples a pixel, the first pass's length `first`, the
 /// uniform phase's end `base` (`spp` unless distributing), `spp` (0 = no limit) and the samples
 /// a pixel that the time left allows (`fit`, with a time budget); and whether it is the
-/// shared-out pass. `None` when no time is left.
+/// shared-out pass. `None` when no time is left. Never past `u32::MAX`, whatever `fit`.
 fn pass_end(done: u32, first: u32, base: u32, spp: u32, fit: Option<u32>) -> Option<(u32, bool)> {
     let mut end = next_pass_end(done, first);
     if spp > 0 {
@@ -324,100 +415,9 @@ fn pass_end(done: u32, first: u32, base: u32, spp: u32, fit: Option<u32>) -> Opt
         if fit == 0 {
             return None;
         }
-        end = end.min(done + fit);
+        end = end.min(done.saturating_add(fit));
     }
     Some((end, distributing))
-}
-
-/// Sample targets for error-driven allocation: every pixel has `base` samples; the rest of a
-/// budget of `spp` a pixel on average goes out in proportion to each pixel's standard
-/// deviation (the root of the sum over channels of one sample's variance, since image error
-/// is measured per channel), at most `15·base` extra a pixel, in multiples of 8 (one packet).
-/// What the capped pixels cannot take is shared among the others (water-filling).
-///
-/// With `n_i ∝ σ_i` the sum of the pixels' variances `Σ σ_i²/n_i` is smallest for the total
-/// (Neyman allocation); on the Cornell box a few hundred pixels on the light's edges hold a
-/// third of a uniform render's squared error.
-fn plan(pixels: &[Pixel], width: usize, base: u32, spp: u32) -> Vec<u32> {
-    let own: Vec<f64> = pixels
-        .iter()
-        .map(|p| p.sample_variance().iter().sum::<f64>().sqrt())
-        .collect();
-    // A pixel whose first samples all missed rare bright paths looks converged: its share is
-    // at least the mean deviation around it, and a quarter of the image's median.
-    let mut sorted = own.clone();
-    sorted.sort_by(f64::total_cmp);
-    let floor = 0.25 * sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
-    let height = pixels.len() / width.max(1);
-    let sigma: Vec<f64> = (0..pixels.len())
-        .map(|i| {
-            let (x, y) = (i % width, i / width);
-            let (mut sum, mut n) = (0.0, 0.0);
-            for yy in y.saturating_sub(1)..(y + 2).min(height) {
-                for xx in x.saturating_sub(1)..(x + 2).min(width) {
-                    sum += own[yy * width + xx];
-                    n += 1.0;
-                }
-            }
-            own[i].max(sum / n).max(floor)
-        })
-        .collect();
-    let cap = 15.0 * base as f64;
-    let budget = (spp - base) as f64 * pixels.len() as f64;
-    let mut capped = vec![false; pixels.len()];
-    // Extra samples per unit of deviation among the pixels not capped.
-    let mut rate = 0.0;
-    for _ in 0..32 {
-        let (mut left, mut free_sigma) = (budget, 0.0);
-        for (&s, &c) in sigma.iter().zip(&capped) {
-            if c {
-                left -= cap;
-            } else {
-                free_sigma += s;
-            }
-        }
-        if free_sigma <= 0.0 || left <= 0.0 {
-            break;
-        }
-        rate = left / free_sigma;
-        let mut more = false;
-        for (&s, c) in sigma.iter().zip(capped.iter_mut()) {
-            if !*c && s * rate > cap {
-                *c = true;
-                more = true;
-            }
-        }
-        if !more {
-            break;
-        }
-    }
-    let uniform = sigma.iter().all(|&s| s == 0.0);
-    sigma
-        .iter()
-        .zip(&capped)
-        .map(|(&s, &c)| {
-            let extra = if uniform {
-                (spp - base) as f64
-            } else if c {
-                cap
-            } else {
-                (s * rate).min(cap)
-            };
-            base + (extra / 8.0).round() as u32 * 8
-        })
-        .collect()
-}
-
-fn mark_converged(pixels: &[Pixel], converged: &mut [bool], threshold: f32) {
-    for (p, c) in pixels.iter().zip(converged.iter_mut()) {
-        if *c {
-            continue;
-        }
-        let m = p.mean();
-        let mean = luminance(glam::Vec3::new(m[0] as f32, m[1] as f32, m[2] as f32)) as f64;
-        let se = p.lum_variance_of_mean().sqrt();
-        *c = se <= threshold as f64 * mean.max(1e-3);
-    }
 }
 
 fn progress_bar(spp: u32) -> indicatif::ProgressBar {
@@ -441,45 +441,6 @@ fn progress_bar(spp: u32) -> indicatif::ProgressBar {
 mod tests {
     use super::*;
 
-    fn pixel_with_variance(v: f64, n: u32) -> Pixel {
-        // n samples alternating m ± √v (sample variance v·n/(n−1)).
-        let mut p = Pixel::default();
-        let d = v.sqrt();
-        for k in 0..n {
-            let x = if k % 2 == 0 { 1.0 + d } else { 1.0 - d };
-            p.sum = p.sum.map(|s| s + x);
-            p.sum_sq = p.sum_sq.map(|s| s + x * x);
-            p.count += 1;
-        }
-        p
-    }
-
-    /// Extra samples go in proportion to each pixel's standard deviation, in whole packets,
-    /// capped at 16 times the first share (what the cap leaves goes to the others); a pixel
-    /// that looks converged among noisy neighbours still gets a share; the total stays near
-    /// the budget.
-    #[test]
-    fn plan_shares_by_standard_deviation_within_the_budget() {
-        let (width, base) = (50, 16);
-        let mut pixels = vec![pixel_with_variance(0.01, base); 1000];
-        pixels[60] = pixel_with_variance(0.04, base); // twice the deviation of the others
-        pixels[500] = pixel_with_variance(0.0, base); // looks converged
-        pixels[999] = pixel_with_variance(1e6, base); // an outlier in a corner: capped
-        let plan = plan(&pixels, width, base, 32);
-        assert!(plan.iter().all(|&n| n >= base && (n - base) % 8 == 0));
-        assert_eq!(plan[999], 16 * base);
-        assert!(plan[60] > plan[200], "{} vs {}", plan[60], plan[200]);
-        assert!(plan[500] > base, "{}", plan[500]);
-        let total: u64 = plan.iter().map(|&n| n as u64).sum();
-        let budget = 32 * 1000;
-        assert!(total.abs_diff(budget) <= 8 * 1000, "{total}");
-        assert!(
-            plan[200] > base,
-            "the cap's leftovers are shared: {}",
-            plan[200]
-        );
-    }
-
     /// Passes end on powers of two up to the first share, then one pass shares out the rest,
     /// or, with a time budget, only what the time left allows.
     #[test]
@@ -499,6 +460,41 @@ mod tests {
         assert_eq!(pass_end(0, 8, 32, 64, None), Some((8, false)));
         assert_eq!(pass_end(8, 8, 32, 64, None), Some((16, false)));
         assert_eq!(pass_end(0, 8, 4, 4, None), Some((4, false)));
+    }
+
+    /// A budget that allows more samples than a u32 holds limits nothing: no overflow in
+    /// `done + fit` (which wrapped, restarting the sample indices, or panicked), and the
+    /// pass ends where it would without a budget.
+    #[test]
+    fn huge_budgets_do_not_overflow_the_pass_end() {
+        let max = Some(u32::MAX);
+        assert_eq!(pass_end(1, 1, 4, 4, max), Some((2, false)));
+        assert_eq!(pass_end(2, 1, 4, 4, max), Some((4, false)));
+        assert_eq!(pass_end(64, 1, 0, 0, max), Some((128, false)));
+        assert_eq!(
+            pass_end(u32::MAX - 10, 1, 0, 0, max),
+            Some((u32::MAX, false))
+        );
+        assert_eq!(pass_end(32, 1, 32, 64, max), Some((64, true)));
+        let year = Duration::from_secs(365 * 24 * 3600);
+        let ms = Duration::from_millis(1);
+        assert_eq!(samples_that_fit(Duration::MAX, ms, ms, 8), Some(u32::MAX));
+        assert_eq!(samples_that_fit(year * 1000, ms, ms, 1), Some(u32::MAX));
+        assert_eq!(
+            samples_that_fit(Duration::from_secs(1), Duration::ZERO, ms * 250, 1),
+            Some(4)
+        );
+        assert_eq!(samples_that_fit(ms, Duration::from_secs(2), ms, 4), Some(0));
+        assert_eq!(samples_that_fit(Duration::MAX, ms, ms, 0), None);
+    }
+
+    /// Absurd thread counts are capped at the cores; a count within them is kept.
+    #[test]
+    fn worker_threads_are_capped_at_the_cores() {
+        let cores = std::thread::available_parallelism().unwrap().get();
+        assert_eq!(worker_threads(Some(100_000)), Some(cores));
+        assert_eq!(worker_threads(Some(1)), Some(1));
+        assert_eq!(worker_threads(None), None);
     }
 
     #[test]
