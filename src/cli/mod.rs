@@ -5,6 +5,7 @@ mod bench;
 mod check;
 mod compare;
 mod info;
+mod interrupt;
 mod render;
 
 use std::process::ExitCode;
@@ -13,6 +14,8 @@ pub use args::Cli;
 use args::Command;
 
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    // Every command may write; Ctrl-C must never leave a temporary file behind.
+    interrupt::install();
     match cli.command {
         None => render::default_scene(cli.quiet),
         Some(Command::Render(args)) => render::render(&args, cli.quiet),

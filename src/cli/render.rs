@@ -2,8 +2,6 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::Context;
@@ -15,6 +13,7 @@ use illum::scene::{self, Scene, Shading};
 use illum::trace::{self, TraceOptions};
 
 use super::args::{EncodingArg, Mode, RenderArgs, ShadingArg, TonemapArg};
+use super::interrupt;
 
 /// `illum` alone: the embedded default scene, with every renderer this machine has.
 pub fn default_scene(quiet: bool) -> anyhow::Result<ExitCode> {
@@ -246,14 +245,19 @@ fn render_global(
     if files.is_empty() {
         return Ok(Vec::new());
     }
-    // Ctrl-C finishes the current pass and writes what it has.
-    let cancel = Arc::new(AtomicBool::new(false));
-    let flag = cancel.clone();
-    if let Err(e) = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed)) {
-        log::debug!("no Ctrl-C handler: {e}");
-    }
-    opts.cancel = Some(cancel);
+    // Layers only for an EXR: a PNG-only render keeps a third of the film.
+    opts.layers = files
+        .iter()
+        .any(|p| FileFormat::from_path(p).ok() == Some(FileFormat::Exr));
+    // The first Ctrl-C stops the render; it then writes what each pixel has.
+    let listening = interrupt::listen();
+    opts.cancel = Some(listening.flag());
     let out = trace::render(scene, &opts).context("global renderer (path tracer)")?;
+    drop(listening);
+    if out.stats.stop == trace::StopReason::Cancelled && out.stats.spp_max == 0 {
+        // Nothing rendered yet: keep what the outputs held.
+        interrupt::abort();
+    }
     let s = &out.stats;
     if !quiet {
         eprintln!(
