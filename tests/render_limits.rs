@@ -170,3 +170,69 @@ fn huge_emission_gives_finite_layers() {
         );
     }
 }
+
+/// A render cancelled in the middle of a pass keeps in every pixel a contiguous prefix of its
+/// samples: a pixel with `n` samples is bit for bit the pixel of an `n`-spp render, and the
+/// `samples` layer holds the counts (the cancelled pass left pixels at different counts).
+#[test]
+fn a_cancelled_pass_leaves_each_pixel_a_prefix_of_its_samples() {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+
+    let mut scene = illum::scene::default_scene();
+    scene.settings.width = 48;
+    scene.settings.height = 48;
+    let mut opts = TraceOptions::from_scene(&scene);
+    opts.spp = 64;
+    opts.threads = Some(1);
+    let start = std::time::Instant::now();
+    trace::render(&scene, &opts).unwrap();
+    let whole = start.elapsed();
+    // The last pass (32 to 64) is half the work: a cancel at 3/4 falls inside it. Retried
+    // with other delays should a loaded machine put it between passes.
+    for f in [0.75, 0.6, 0.85, 0.7, 0.8] {
+        let flag = Arc::new(AtomicBool::new(false));
+        opts.cancel = Some(flag.clone());
+        let out = std::thread::scope(|s| {
+            s.spawn(|| {
+                std::thread::sleep(whole.mul_f64(f));
+                flag.store(true, Ordering::Relaxed);
+            });
+            trace::render(&scene, &opts).unwrap()
+        });
+        let counts = &out
+            .rendered
+            .layers
+            .iter()
+            .find(|l| l.name == "samples")
+            .unwrap()
+            .data;
+        let mut distinct: Vec<u32> = counts.iter().map(|&c| c as u32).collect();
+        distinct.sort();
+        distinct.dedup();
+        if distinct.len() < 2 {
+            continue;
+        }
+        assert_eq!(out.stats.stop, StopReason::Cancelled);
+        assert_eq!(
+            (out.stats.spp_min, out.stats.spp_max),
+            (distinct[0], *distinct.last().unwrap())
+        );
+        for &n in &distinct {
+            let mut full = opts.clone();
+            full.cancel = None;
+            full.spp = n;
+            let reference = trace::render(&scene, &full).unwrap();
+            for (i, &c) in counts.iter().enumerate() {
+                if c as u32 == n {
+                    assert_eq!(
+                        out.rendered.color.pixels[i], reference.rendered.color.pixels[i],
+                        "pixel {i} with {n} samples"
+                    );
+                }
+            }
+        }
+        return;
+    }
+    panic!("no cancel fell inside a pass");
+}

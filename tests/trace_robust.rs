@@ -41,11 +41,12 @@ fn stops_on_cancel_time_budget_and_target_error() {
     o.cancel = Some(Arc::new(AtomicBool::new(true)));
     let out = render(&scene, &o).expect("render");
     assert_eq!(out.stats.stop, StopReason::Cancelled);
-    // The first pass is eight samples (one pixel's paths in SIMD lanes) without a time budget.
+    // Cancelled before it starts, it traces nothing (it no longer waits for a pass's end;
+    // tests/render_limits.rs cancels in the middle of one).
     assert_eq!(
-        (out.stats.spp_min, out.stats.spp_max),
-        (8, 8),
-        "finishes the pass"
+        (out.stats.spp_min, out.stats.spp_max, out.stats.paths),
+        (0, 0, 0),
+        "stops at once"
     );
 
     let mut o = opts(&scene, 0);
