@@ -5,6 +5,7 @@ mod bench;
 mod check;
 mod compare;
 mod info;
+mod interrupt;
 mod render;
 mod values;
 
@@ -18,6 +19,8 @@ pub use values::with_usage;
 const NO_VULKAN_HINT: &str = "`bash scripts/setup.sh` installs lavapipe, or use --mode global";
 
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    // Every command may write; Ctrl-C must never leave a temporary file behind.
+    interrupt::install();
     match cli.command {
         None => render::default_scene(cli.quiet),
         Some(Command::Render(args)) => render::render(&args, cli.quiet),
