@@ -8,9 +8,12 @@
 //! pass, and the build turns quadratic (16k triangles plus a cube at 1e30: 50 s, against
 //! 0.03 s with the cube at 1e10).
 //!
-//! So a *core* is found: the centre (median of triangle centres) and spread (10 % and 90 %
-//! quantiles, or the median triangle size if larger) of a sample, and the cube `64 ×` the
-//! spread around the centre. When some triangle leaves it:
+//! So a *core* is found from a sample of triangles: per axis, the sorted centres split into
+//! clusters wherever two neighbours lie more than 2³⁰ median triangle sizes apart, and the
+//! cluster with the most triangles is the core's (its centre, and as its spread the largest
+//! half-range, or the median triangle size if larger), the core being the cube `64 ×` the
+//! spread around the centre. Counting triangles, not quantiles, finds the main cluster
+//! whatever share of the scene lies far away. When some triangle leaves the core:
 //! - the BVH frame's power-of-two scale is chosen from the extent of the triangles inside the
 //!   core instead of the whole scene (still keeping every coordinate below 1e30);
 //! - obvhs builds over boxes *warped* per axis by a monotonic map, linear inside the core
@@ -33,6 +36,10 @@ use rayon::prelude::*;
 const CORE_SPREADS: f64 = 64.0;
 /// Triangles sampled for the core's centre and spread.
 const SAMPLE: usize = 4096;
+/// Triangle centres further apart than this many typical (median) triangle sizes belong to
+/// different clusters. Scenes whose clusters are 1e10 apart at 0.05 per triangle (2e11 sizes)
+/// still build quickly without the warp; the build turns quadratic towards 1e30.
+const GAP_IN_TRIANGLES: f64 = (1u64 << 30) as f64;
 
 /// The core of a scene: the cube `centre ± half`, `spread` being the unit inside it.
 #[derive(Debug, Clone, Copy)]
@@ -55,27 +62,23 @@ impl Core {
             .iter()
             .map(|t| (lo(t).as_dvec3() + hi(t).as_dvec3()) * 0.5)
             .collect();
-        let quantile = |mut v: Vec<f64>, q: f64| {
-            let k = ((v.len() - 1) as f64 * q).round() as usize;
-            *v.select_nth_unstable_by(k, f64::total_cmp).1
-        };
-        let mut centre = DVec3::ZERO;
-        let mut spread = 0.0f64;
-        for a in 0..3 {
-            let v: Vec<f64> = centres.iter().map(|c| c[a]).collect();
-            let (q10, q50, q90) = (
-                quantile(v.clone(), 0.1),
-                quantile(v.clone(), 0.5),
-                quantile(v, 0.9),
-            );
-            centre[a] = q50;
-            spread = spread.max(q90 - q50).max(q50 - q10);
-        }
-        let sizes: Vec<f64> = sample
+        let mut sizes: Vec<f64> = sample
             .iter()
             .map(|t| (hi(t) - lo(t)).max_element() as f64)
             .collect();
-        spread = spread.max(quantile(sizes, 0.5));
+        let k = sizes.len() / 2;
+        let typical = *sizes.select_nth_unstable_by(k, f64::total_cmp).1;
+        // Centres further apart than this split the scene into clusters.
+        let gap = typical * GAP_IN_TRIANGLES;
+        let mut centre = DVec3::ZERO;
+        let mut spread = typical;
+        for a in 0..3 {
+            let mut v: Vec<f64> = centres.iter().map(|c| c[a]).collect();
+            v.sort_by(f64::total_cmp);
+            let (lo, hi) = largest_cluster(&v, gap);
+            centre[a] = 0.5 * (lo + hi);
+            spread = spread.max(0.5 * (hi - lo));
+        }
         if !(spread > 0.0 && spread.is_finite() && centre.is_finite()) {
             return None;
         }
@@ -151,6 +154,23 @@ pub fn refit(bvh: &mut Bvh2, boxes: &[Aabb]) {
     bvh.refit_all();
 }
 
+/// The range `[lo, hi]` of the largest run of sorted `values` in which no two neighbours are
+/// more than `gap` apart (the first of equal runs). Counting members rather than taking
+/// quantiles finds the main cluster whatever share of the scene lies far away.
+fn largest_cluster(values: &[f64], gap: f64) -> (f64, f64) {
+    let (mut best, mut start) = ((0, 0), 0);
+    for i in 0..values.len() {
+        let ends = i + 1 == values.len() || !(values[i + 1] - values[i] <= gap);
+        if ends {
+            if i + 1 - start > best.1 + 1 - best.0 {
+                best = (start, i);
+            }
+            start = i + 1;
+        }
+    }
+    (values[best.0], values[best.1])
+}
+
 fn lo(t: &[Vec3; 3]) -> Vec3 {
     t[0].min(t[1]).min(t[2])
 }
@@ -181,6 +201,42 @@ mod tests {
         let core = Core::of(&far).expect("an outlier");
         let e = core.extent(&far);
         assert!((148.0..150.0).contains(&e), "{e}");
+    }
+
+    /// A far share of any size: a fine floor with a sphere of a third as many triangles moved
+    /// to x = 1e30 (found by the fuzz campaign: the 10–90 % quantiles then reached the far
+    /// sphere, no outlier was seen, and the build took 100 s). The core is the floor's.
+    #[test]
+    fn the_core_is_the_largest_cluster_whatever_share_lies_far() {
+        let floor = crate::scene::primitives::plane(64, 64, 8.0);
+        let ball = crate::scene::primitives::uv_sphere(32, 48, 0.5);
+        let mut tris: Vec<[Vec3; 3]> = (0..floor.triangle_count())
+            .map(|t| floor.triangle(t))
+            .collect();
+        let n_floor = tris.len();
+        tris.extend(
+            (0..ball.triangle_count())
+                .map(|t| ball.triangle(t).map(|p| p + Vec3::new(1e30, 0.5, 0.2))),
+        );
+        assert!(tris.len() - n_floor > n_floor / 3, "{}", tris.len());
+        let core = Core::of(&tris).expect("the sphere is an outlier");
+        let e = core.extent(&tris);
+        assert!((7.9..8.1).contains(&e), "the floor's 8 units: {e}");
+        assert!(core.holds(Vec3::new(-4.0, 0.0, -4.0), Vec3::new(4.0, 0.0, 4.0)));
+    }
+
+    #[test]
+    fn the_largest_cluster_is_counted_not_guessed() {
+        assert_eq!(largest_cluster(&[1.0], 0.5), (1.0, 1.0));
+        assert_eq!(
+            largest_cluster(&[0.0, 1.0, 2.0, 10.0, 10.5], 1.0),
+            (0.0, 2.0)
+        );
+        assert_eq!(
+            largest_cluster(&[0.0, 5.0, 5.5, 6.0, 1e30], 1.0),
+            (5.0, 6.0)
+        );
+        assert_eq!(largest_cluster(&[0.0, 1e30, 1e30, 2e30], 1.0), (1e30, 1e30));
     }
 
     #[test]
