@@ -151,6 +151,18 @@ fn start_render(dir: &Path, args: &[&str]) -> (Child, std::thread::JoinHandle<St
     (child, rest)
 }
 
+/// [`start_render`] of the default scene at 1024², 64 spp, into `out`: its first pass (8 spp)
+/// takes several seconds in a debug build.
+fn start_long_render(dir: &Path, out: &Path) -> (Child, std::thread::JoinHandle<String>) {
+    let args = ["--mode", "global", "--width", "1024", "--height", "1024"];
+    let scene = scene("default.toml");
+    let out = out.to_str().unwrap();
+    let mut all = vec![scene.as_str()];
+    all.extend(args);
+    all.extend(["--spp", "64", "--no-progress", "-o", out]);
+    start_render(dir, &all)
+}
+
 /// Ctrl-C in the middle of a pass of several seconds (8 spp over 1024², a debug build) ends
 /// the process within a second or so with the image written: complete, with the counts of the
 /// unfinished pass in its `samples` layer (some pixels have their 8, the others none yet), each
@@ -159,23 +171,7 @@ fn start_render(dir: &Path, args: &[&str]) -> (Child, std::thread::JoinHandle<St
 fn sigint_mid_pass_writes_what_was_rendered() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out.exr");
-    let (mut child, stderr) = start_render(
-        dir.path(),
-        &[
-            &scene("default.toml"),
-            "--mode",
-            "global",
-            "--width",
-            "1024",
-            "--height",
-            "1024",
-            "--spp",
-            "64",
-            "--no-progress",
-            "-o",
-            out.to_str().unwrap(),
-        ],
-    );
+    let (mut child, stderr) = start_long_render(dir.path(), &out);
     std::thread::sleep(Duration::from_millis(500));
     let sent = Instant::now();
     sigint(&child);
@@ -221,23 +217,7 @@ fn second_sigint_aborts_and_keeps_the_old_output() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out.exr");
     std::fs::write(&out, b"the previous image").unwrap();
-    let (mut child, stderr) = start_render(
-        dir.path(),
-        &[
-            &scene("default.toml"),
-            "--mode",
-            "global",
-            "--width",
-            "1024",
-            "--height",
-            "1024",
-            "--spp",
-            "64",
-            "--no-progress",
-            "-o",
-            out.to_str().unwrap(),
-        ],
-    );
+    let (mut child, stderr) = start_long_render(dir.path(), &out);
     std::thread::sleep(Duration::from_millis(300));
     sigint(&child);
     // Long enough for the first to be handled (signals sent together may merge into one),
