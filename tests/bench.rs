@@ -149,7 +149,13 @@ fn cli_writes_csv_and_charts() {
         ])
         .output()
         .unwrap();
-    assert_eq!(bad.status.code(), Some(1), "max-spp 0 is refused");
+    // A bad option value is a usage error: exit 2 with clap's usage line.
+    assert_eq!(bad.status.code(), Some(2), "max-spp 0 is refused");
+    let stderr = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        stderr.contains("--max-spp") && stderr.contains("Usage:"),
+        "{stderr}"
+    );
 }
 
 /// The energy-scaling warning comes once per material per process, however many renders
