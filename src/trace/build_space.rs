@@ -160,7 +160,10 @@ pub fn refit(bvh: &mut Bvh2, boxes: &[Aabb]) {
 fn largest_cluster(values: &[f64], gap: f64) -> (f64, f64) {
     let (mut best, mut start) = ((0, 0), 0);
     for i in 0..values.len() {
-        let ends = i + 1 == values.len() || !(values[i + 1] - values[i] <= gap);
+        let ends = i + 1 == values.len() || {
+            let d = values[i + 1] - values[i];
+            d > gap || d.is_nan()
+        };
         if ends {
             if i + 1 - start > best.1 + 1 - best.0 {
                 best = (start, i);
