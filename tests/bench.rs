@@ -158,25 +158,42 @@ fn cli_writes_csv_and_charts() {
     );
 }
 
-/// The energy-scaling warning comes once per material per process, however many renders
-/// `bench` makes (reference plus one per spp).
+/// The energy-scaling note is an info line: absent at the default level (it was a warning on
+/// every render of the built-in scene), and at -v once per material per process, however many
+/// renders `bench` makes (reference plus one per spp).
 #[test]
-fn energy_warning_is_not_repeated_per_render() {
+fn energy_note_is_info_and_not_repeated_per_render() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("b");
-    let o = Command::new(env!("CARGO_BIN_EXE_illum"))
-        .args(["bench", "scenes/default.toml", "-o", out.to_str().unwrap()])
-        .args(["--width", "8", "--height", "8", "--max-spp", "4"])
-        .args(["--reference-spp", "8", "--no-local"])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{err}");
-    let warnings: Vec<&str> = err.lines().filter(|l| l.contains("exceeds 1")).collect();
-    assert!(!warnings.is_empty(), "brass should be scaled: {err}");
-    let mut distinct = warnings.clone();
+    let bench = |verbose: bool| {
+        let out = dir.path().join(if verbose { "v" } else { "q" });
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_illum"));
+        if verbose {
+            cmd.arg("-v");
+        }
+        let o = cmd
+            .args(["bench", "scenes/default.toml", "-o", out.to_str().unwrap()])
+            .args(["--width", "8", "--height", "8", "--max-spp", "4"])
+            .args(["--reference-spp", "8", "--no-local"])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .env_remove("RUST_LOG")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert!(o.status.success(), "{err}");
+        err
+    };
+    let quiet = bench(false);
+    assert!(!quiet.contains("exceeds 1"), "{quiet}");
+    let err = bench(true);
+    let notes: Vec<&str> = err.lines().filter(|l| l.contains("exceeds 1")).collect();
+    assert!(
+        notes
+            .iter()
+            .any(|l| l.contains("INFO") && l.contains("'brass'")),
+        "brass should be scaled: {err}"
+    );
+    let mut distinct = notes.clone();
     distinct.sort();
     distinct.dedup();
-    assert_eq!(warnings.len(), distinct.len(), "{err}");
+    assert_eq!(notes.len(), distinct.len(), "{err}");
 }

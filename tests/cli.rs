@@ -350,10 +350,21 @@ fn info_and_presets_print_the_scene_and_the_table() {
     assert_eq!(o.status.code(), Some(0));
     assert!(stdout(&o).contains("brass"));
     assert!(stdout(&o).contains("triangle_count"));
+    // Brass reflects more than it receives (K_d + K_s = 1.7725 in red): info says so.
+    assert!(
+        stdout(&o).contains("object 'brass' front material: K_d + K_s = 1.7725 exceeds 1"),
+        "{}",
+        stdout(&o)
+    );
     let o = illum(&["info", &scene("default.toml"), "--json"], dir.path());
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["light_count"], 1);
     assert_eq!(v["spot_lights"], 0);
+    let scaled = v["energy_scaled"].as_array().unwrap();
+    let brass = scaled.iter().find(|n| n["object"] == "brass").unwrap();
+    assert_eq!(brass["side"], "front");
+    let scale = brass["scale"].as_f64().unwrap();
+    assert!((scale - 1.0 / 1.772549).abs() < 1e-5, "{brass}");
     let o = illum(&["presets"], dir.path());
     assert_eq!(o.status.code(), Some(0));
     // The notes' table: brass 0.329412 0.223529 0.027451 / ... / 27.8974.

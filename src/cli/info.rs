@@ -11,7 +11,15 @@ pub fn info(path: &Path, json: bool) -> anyhow::Result<ExitCode> {
     let scene = scene::load_scene(path)?;
     let features = scene.features();
     if json {
-        println!("{}", serde_json::to_string_pretty(&features)?);
+        // The features at the top level (as before), plus the materials the path tracer scales.
+        let mut value = serde_json::to_value(&features)?;
+        if let Some(map) = value.as_object_mut() {
+            map.insert(
+                "energy_scaled".into(),
+                serde_json::to_value(scene::energy_notes(&scene))?,
+            );
+        }
+        println!("{}", serde_json::to_string_pretty(&value)?);
         return Ok(ExitCode::SUCCESS);
     }
     print!("{}", scene::summary(&scene));

@@ -40,6 +40,14 @@ impl Material {
     pub fn has_emission(&self) -> bool {
         self.emission != Vec3::ZERO
     }
+
+    /// `1 / max(K_d + K_s)` over the channels when that sum exceeds 1 (the material reflects
+    /// more than it receives), else `None`. The path tracer scales both coefficients by it to
+    /// conserve energy; the local model, as OpenGL, does not.
+    pub fn energy_scale(&self) -> Option<f32> {
+        let total = (self.diffuse.max(Vec3::ZERO) + self.specular.max(Vec3::ZERO)).max_element();
+        (total > 1.0).then(|| 1.0 / total)
+    }
 }
 
 /// The materials of both faces of a surface. With two-sided lighting off, only `front` is used

@@ -38,7 +38,7 @@ pub use obj::{ObjShape, load_obj};
 pub use object::{FlatSource, Object, Shading};
 pub use presets::{preset, preset_names};
 pub use settings::RenderSettings;
-pub use summary::summary;
+pub use summary::{EnergyNote, energy_notes, summary};
 pub use teapot::teapot;
 pub use validate::{validate, validate_settings};
 

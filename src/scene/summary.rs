@@ -1,11 +1,66 @@
 //! A plain-text description of a loaded scene, for `illum info SCENE`: camera, lights, light
-//! model, objects and the [`SceneFeatures`](super::SceneFeatures) the renderers will use.
+//! model, objects and the [`SceneFeatures`](super::SceneFeatures) the renderers will use, and
+//! the materials whose `K_d + K_s` exceeds 1 ([`energy_notes`]).
 
 use std::fmt::Write;
 
 use glam::Vec3;
+use serde::Serialize;
 
-use super::{Camera, LightSpace, Scene};
+use super::{Camera, LightSpace, Material, Scene};
+
+/// A material that reflects more than it receives (`K_d + K_s > 1` in some channel): the local
+/// model renders it as OpenGL does, the path tracer scales it by `scale` to conserve energy.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EnergyNote {
+    /// The object's name.
+    pub object: String,
+    /// `"front"` or `"back"` (the back material counts only with two-sided lighting).
+    pub side: &'static str,
+    /// The largest channel of `K_d + K_s`.
+    pub sum: f32,
+    /// What the path tracer multiplies `K_d` and `K_s` by: `1 / sum`.
+    pub scale: f32,
+}
+
+impl EnergyNote {
+    /// The note for one face's material, if it needs one.
+    pub fn of(object: &str, side: &'static str, m: &Material) -> Option<Self> {
+        m.energy_scale().map(|scale| Self {
+            object: object.to_string(),
+            side,
+            sum: 1.0 / scale,
+            scale,
+        })
+    }
+}
+
+impl std::fmt::Display for EnergyNote {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "object '{}' {} material: K_d + K_s = {:.4} exceeds 1; the path tracer scales it by \
+             {:.4} to conserve energy",
+            self.object, self.side, self.sum, self.scale
+        )
+    }
+}
+
+/// Every material of the scene that the path tracer scales down, in object order.
+pub fn energy_notes(scene: &Scene) -> Vec<EnergyNote> {
+    let two_sided = scene.light_model.two_sided;
+    scene
+        .objects
+        .iter()
+        .flat_map(|o| {
+            let front = EnergyNote::of(&o.name, "front", &o.material.front);
+            let back = two_sided
+                .then(|| EnergyNote::of(&o.name, "back", &o.material.back))
+                .flatten();
+            front.into_iter().chain(back)
+        })
+        .collect()
+}
 
 fn rgb(v: Vec3) -> String {
     format!("({}, {}, {})", v.x, v.y, v.z)
@@ -127,6 +182,13 @@ pub fn summary(scene: &Scene) -> String {
                 .unwrap_or_default(),
         );
     }
+    let notes = energy_notes(scene);
+    if !notes.is_empty() {
+        let _ = writeln!(out, "energy: {} materials with K_d + K_s > 1", notes.len());
+        for n in &notes {
+            let _ = writeln!(out, "  {n}");
+        }
+    }
     let f = scene.features();
     let _ = writeln!(
         out,
@@ -198,5 +260,30 @@ mod tests {
             text.contains("uses: specular, global-ambient, gouraud"),
             "{text}"
         );
+    }
+
+    #[test]
+    fn materials_above_one_are_noted_with_their_sum_and_scale() {
+        let mut scene = crate::scene::default_scene();
+        // Brass: K_d + K_s = 0.780392 + 0.992157 in red.
+        let notes = energy_notes(&scene);
+        let brass: Vec<_> = notes.iter().filter(|n| n.object == "brass").collect();
+        assert_eq!(brass.len(), 1, "{notes:?}");
+        let sum = 0.780_392_f32 + 0.992_157;
+        assert!((brass[0].sum - sum).abs() < 1e-5, "{notes:?}");
+        assert!((brass[0].scale - 1.0 / sum).abs() < 1e-5, "{notes:?}");
+        assert_eq!(brass[0].side, "front");
+        let text = summary(&scene);
+        assert!(
+            text.contains("object 'brass' front material: K_d + K_s = 1.7725 exceeds 1"),
+            "{text}"
+        );
+        // A material at exactly 1 reflects what it receives: no note.
+        for o in &mut scene.objects {
+            o.material.front.diffuse = Vec3::splat(0.5);
+            o.material.front.specular = Vec3::splat(0.5);
+        }
+        assert!(energy_notes(&scene).is_empty());
+        assert!(!summary(&scene).contains("energy:"));
     }
 }

@@ -118,8 +118,7 @@ impl Bsdf {
     pub fn from_material(m: &Material, model: SpecularModel) -> (Self, Option<f32>) {
         let kd = m.diffuse.max(Vec3::ZERO);
         let ks = m.specular.max(Vec3::ZERO);
-        let total = (kd + ks).max_element();
-        let scale = (total > 1.0).then(|| 1.0 / total);
+        let scale = m.energy_scale();
         let s = scale.unwrap_or(1.0);
         let (kd, ks) = (kd * s, ks * s);
         let wd = kd.element_sum();

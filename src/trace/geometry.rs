@@ -7,7 +7,7 @@ use super::TraceError;
 use super::accel::{Accel, Hit};
 use super::bsdf::Bsdf;
 use super::triangle::{double_area, hit_point};
-use crate::scene::{Scene, Shading};
+use crate::scene::{EnergyNote, Scene, Shading};
 
 /// Per-triangle data, in BVH order.
 #[derive(Debug, Clone)]
@@ -76,17 +76,15 @@ impl Geometry {
         let mut faces = Vec::with_capacity(scene.objects.len());
         for (oi, obj) in scene.objects.iter().enumerate() {
             let m = &obj.material;
-            let face = |mat, side: &str| {
-                let (bsdf, scale) = Bsdf::from_material(mat, lm.specular_model);
-                if let Some(s) = scale {
-                    let message = format!(
-                        "object '{}' {side} material: K_d + K_s exceeds 1; the path tracer scales \
-                         it by {s:.4} to conserve energy",
-                        obj.name
-                    );
-                    // Once per process: `illum bench` and `compare` render one scene many times.
+            let face = |mat, side: &'static str| {
+                let (bsdf, _) = Bsdf::from_material(mat, lm.specular_model);
+                if let Some(note) = EnergyNote::of(&obj.name, side, mat) {
+                    // An info line, not a warning: most gallery scenes use such materials on
+                    // purpose (`illum info` lists them). Once per process, as `illum bench` and
+                    // `compare` render one scene many times.
+                    let message = note.to_string();
                     if first_time(&message) {
-                        log::warn!("{message}");
+                        log::info!("{message}");
                     } else {
                         log::debug!("{message}");
                     }
