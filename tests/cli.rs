@@ -82,6 +82,35 @@ fn a_typo_names_file_line_column_and_key() {
     assert!(err.contains("difuse"), "{err}");
 }
 
+/// With one of --width / --height, the other side keeps the scene's aspect ratio (rounded,
+/// halves up); with both, the image is exactly as given.
+#[test]
+fn one_side_alone_keeps_the_scenes_aspect_ratio() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("wide.toml");
+    std::fs::write(
+        &file,
+        "[[light]]\nposition = [0, 0, 1, 0]\n[render]\nwidth = 384\nheight = 256\n",
+    )
+    .unwrap();
+    let cases: [(&[&str], (u32, u32)); 3] = [
+        // 256 · 256 / 384 = 170.67.
+        (&["--width", "256"], (256, 171)),
+        // 64 · 384 / 256 = 96.
+        (&["--height", "64"], (96, 64)),
+        (&["--width", "50", "--height", "20"], (50, 20)),
+    ];
+    for (size, expected) in cases {
+        let mut args = vec![file.to_str().unwrap(), "--mode", "global", "--spp", "1"];
+        args.extend_from_slice(size);
+        args.extend_from_slice(&["--no-progress", "-o", "out.png"]);
+        let o = illum(&[&["render"], args.as_slice()].concat(), dir.path());
+        assert_eq!(o.status.code(), Some(0), "{size:?}: {}", stderr(&o));
+        let got = image::image_dimensions(dir.path().join("out.png")).unwrap();
+        assert_eq!(got, expected, "{size:?}");
+    }
+}
+
 #[test]
 fn an_invalid_value_names_the_field() {
     let dir = tempfile::tempdir().unwrap();

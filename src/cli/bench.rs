@@ -37,10 +37,10 @@ pub struct BenchArgs {
     /// Samples per pixel of the reference rendered (and cached in DIR) when none is given.
     #[arg(long, default_value_t = 1024, value_parser = values::at_least_one())]
     pub reference_spp: u32,
-    /// Image width (overrides the scene's; smaller is faster).
+    /// Image width (overrides the scene's; smaller is faster; alone, keeps the aspect ratio).
     #[arg(long, value_parser = values::image_side())]
     pub width: Option<u32>,
-    /// Image height (overrides the scene's).
+    /// Image height (overrides the scene's; alone, the width keeps the scene's aspect ratio).
     #[arg(long, value_parser = values::image_side())]
     pub height: Option<u32>,
     /// Local: tessellation factors on the scene's primitives (1 = as the file has them).

@@ -65,10 +65,10 @@ pub struct CheckArgs {
     /// Where the -actual and -difference pictures go (default: beside the reference).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
-    /// Image width (overrides the scene's).
+    /// Image width (overrides the scene's; alone, the height keeps the scene's aspect ratio).
     #[arg(long, value_parser = values::image_side())]
     pub width: Option<u32>,
-    /// Image height (overrides the scene's).
+    /// Image height (overrides the scene's; alone, the width keeps the scene's aspect ratio).
     #[arg(long, value_parser = values::image_side())]
     pub height: Option<u32>,
     /// Global: samples per pixel (overrides the scene's).

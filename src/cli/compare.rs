@@ -37,10 +37,10 @@ pub struct CompareArgs {
     /// Also measure both renders against this image (.png read as stored, or .exr).
     #[arg(long)]
     pub reference: Option<PathBuf>,
-    /// Image width (overrides the scene's).
+    /// Image width (overrides the scene's; alone, the height keeps the scene's aspect ratio).
     #[arg(long, value_parser = values::image_side())]
     pub width: Option<u32>,
-    /// Image height (overrides the scene's).
+    /// Image height (overrides the scene's; alone, the width keeps the scene's aspect ratio).
     #[arg(long, value_parser = values::image_side())]
     pub height: Option<u32>,
     /// Local: Vulkan device index or part of its name.

@@ -141,25 +141,40 @@ pub fn with_usage(mut e: clap::Error, args: impl IntoIterator<Item = OsString>) 
     e
 }
 
+/// The other side of an image whose one side is `given` in place of the scene's `scene_given`,
+/// keeping the scene's aspect ratio: `round(given · scene_other / scene_given)` (halves round
+/// up), at least 1. Exact in integers; a 384x256 scene at width 256 is 256x171.
+pub fn keep_aspect(given: u32, scene_given: u32, scene_other: u32) -> u64 {
+    let (g, sg, so) = (
+        u64::from(given),
+        u64::from(scene_given.max(1)),
+        u64::from(scene_other),
+    );
+    ((2 * g * so + sg) / (2 * sg)).max(1)
+}
+
 /// Puts `--width` / `--height` into the scene, refusing (as a usage error) a size whose pixel
-/// count is beyond what a scene may have; each side alone was checked by [`image_side`].
+/// count is beyond what a scene may have; each side alone was checked by [`image_side`]. With
+/// one of them given, the other follows the scene's aspect ratio ([`keep_aspect`]).
 pub fn apply_size(
     sub: &str,
     scene: &mut Scene,
     width: Option<u32>,
     height: Option<u32>,
 ) -> Result<(), clap::Error> {
-    if width.is_none() && height.is_none() {
-        return Ok(());
-    }
     let s = &mut scene.settings;
-    let (w, h) = (width.unwrap_or(s.width), height.unwrap_or(s.height));
+    let (w, h) = match (width, height) {
+        (None, None) => return Ok(()),
+        (Some(w), Some(h)) => (w, h),
+        (Some(w), None) => (w, derived_side(sub, "--height", w, s.width, s.height)?),
+        (None, Some(h)) => (derived_side(sub, "--width", h, s.height, s.width)?, h),
+    };
     if u64::from(w) * u64::from(h) > MAX_IMAGE_PIXELS {
         let side = |flag: &str, v: u32, given: bool| {
             if given {
                 format!("{flag} {v}")
             } else {
-                format!("the scene's {v}")
+                format!("{v} (the scene's aspect ratio)")
             }
         };
         return Err(usage_error(
@@ -175,6 +190,30 @@ pub fn apply_size(
     }
     (s.width, s.height) = (w, h);
     Ok(())
+}
+
+/// [`keep_aspect`], refused as a usage error when the side it gives is larger than a side may be.
+fn derived_side(
+    sub: &str,
+    flag: &str,
+    given: u32,
+    scene_given: u32,
+    scene_other: u32,
+) -> Result<u32, clap::Error> {
+    let side = keep_aspect(given, scene_given, scene_other);
+    u32::try_from(side)
+        .ok()
+        .filter(|&v| v <= MAX_IMAGE_SIDE)
+        .ok_or_else(|| {
+            usage_error(
+                Some(sub),
+                ErrorKind::ValueValidation,
+                format!(
+                    "keeping the scene's {scene_given}:{scene_other} aspect ratio makes {flag} \
+                     {side}, more than the {MAX_IMAGE_SIDE} a side may have: give {flag} too"
+                ),
+            )
+        })
 }
 
 /// Refuses path-tracer options that cannot run, as the command line and the scene file together
@@ -257,11 +296,34 @@ mod tests {
         let text = e.render().to_string();
         assert!(text.contains("--width 16384 by --height 8192"), "{text}");
         assert_eq!(e.exit_code(), 2);
-        let height = scene.settings.height;
-        let e = apply_size("render", &mut scene, Some(16384), None);
-        assert_eq!(e.is_err(), 16384 * u64::from(height) > MAX_IMAGE_PIXELS);
+        // Width alone keeps the default scene's 1:1 ratio: 16384 x 16384 is over the limit.
+        let e = apply_size("render", &mut scene, Some(16384), None).unwrap_err();
+        let text = e.render().to_string();
+        assert!(
+            text.contains("--width 16384 by 16384 (the scene's aspect ratio)"),
+            "{text}"
+        );
         apply_size("render", &mut scene, Some(64), Some(32)).unwrap();
         assert_eq!((scene.settings.width, scene.settings.height), (64, 32));
+    }
+
+    #[test]
+    fn one_side_alone_keeps_the_scenes_aspect_ratio() {
+        // 256 · 256 / 384 = 170.67 rounds to 171; 100 · 384 / 256 = 150 exactly.
+        assert_eq!(keep_aspect(256, 384, 256), 171);
+        assert_eq!(keep_aspect(100, 256, 384), 150);
+        // Halves round up: 3 · 1 / 2 = 1.5 -> 2; never below 1.
+        assert_eq!(keep_aspect(3, 2, 1), 2);
+        assert_eq!(keep_aspect(1, 1000, 1), 1);
+        let mut scene = illum::scene::default_scene();
+        (scene.settings.width, scene.settings.height) = (384, 256);
+        apply_size("render", &mut scene, None, Some(64)).unwrap();
+        assert_eq!((scene.settings.width, scene.settings.height), (96, 64));
+        // A tall scene at the largest width would need a height beyond any side.
+        (scene.settings.width, scene.settings.height) = (16, 32);
+        let e = apply_size("render", &mut scene, Some(MAX_IMAGE_SIDE), None).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.render().to_string().contains("give --height too"));
     }
 
     #[test]
