@@ -182,3 +182,91 @@ fn global_statistical_check_blesses_and_passes() {
     assert!(dir.path().join("cbox-actual.png").exists());
     assert!(dir.path().join("cbox-difference.png").exists());
 }
+
+/// Without --width/--height the render takes the reference's size; a size given that differs
+/// from it is refused before rendering (the device named does not exist, so a render would
+/// fail on that instead).
+#[test]
+fn the_size_comes_from_the_reference_and_a_mismatch_is_refused_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let reference = dir.path().join("d.png");
+    let (r, out) = (reference.to_str().unwrap(), dir.path().to_str().unwrap());
+    let global = [
+        "check",
+        "scenes/default.toml",
+        "--mode",
+        "global",
+        "--spp",
+        "1",
+        "--reference",
+        r,
+        "-o",
+        out,
+    ];
+    let bless = illum(
+        &[
+            &global[..],
+            &["--width", "24", "--height", "16", "--update"],
+        ]
+        .concat(),
+    );
+    assert_eq!(bless.status.code(), Some(0), "{}", text(&bless));
+    assert_eq!(image::image_dimensions(&reference).unwrap(), (24, 16));
+    let actual = dir.path().join("d-actual.png");
+    std::fs::remove_file(&actual).unwrap();
+    // The default scene is 512x512: without the reference's size this was a size error.
+    let plain = illum(&global);
+    assert_eq!(plain.status.code(), Some(0), "{}", text(&plain));
+    assert_eq!(image::image_dimensions(&actual).unwrap(), (24, 16));
+    std::fs::remove_file(&actual).unwrap();
+    let other = illum(&[
+        "check",
+        "scenes/default.toml",
+        "--reference",
+        r,
+        "-o",
+        out,
+        "--width",
+        "32",
+        "--device",
+        "no such device",
+    ]);
+    assert_eq!(other.status.code(), Some(1), "{}", text(&other));
+    let err = String::from_utf8_lossy(&other.stderr);
+    assert!(err.contains("32x32") && err.contains("24x16"), "{err}");
+    assert!(!actual.exists(), "nothing rendered");
+    // A missing reference is an error (exit 1), and the render is still written to look at.
+    let none = dir.path().join("none.png");
+    let mut args = global;
+    args[7] = none.to_str().unwrap();
+    let missing = illum(&[&args[..], &["--width", "8", "--height", "8"]].concat());
+    assert_eq!(missing.status.code(), Some(1), "{}", text(&missing));
+    assert!(
+        text(&missing).contains("does not exist"),
+        "{}",
+        text(&missing)
+    );
+    let written = dir.path().join("none-actual.png");
+    assert_eq!(image::image_dimensions(&written).unwrap(), (8, 8));
+    assert!(!none.exists(), "no reference is made without --update");
+}
+
+/// The first example of `illum check --help`, as written (plus -o, to keep the pictures out of
+/// the tree): the reference is 96x96 and the scene 256x256.
+#[test]
+fn the_local_help_example_passes() {
+    if !vulkan() {
+        return;
+    }
+    let help = illum(&["check", "--help"]);
+    let help = String::from_utf8_lossy(&help.stdout);
+    let example = "illum check scenes/spotlight.toml --reference \
+                   tests/data/references/spotlight-local.png";
+    assert!(help.contains(example), "{help}");
+    let dir = tempfile::tempdir().unwrap();
+    let mut args: Vec<&str> = example.split(' ').skip(1).collect();
+    args.extend(["-o", dir.path().to_str().unwrap()]);
+    let o = illum(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(dir.path().join("spotlight-local-actual.png").exists());
+}

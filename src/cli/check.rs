@@ -2,7 +2,8 @@
 //!
 //! Exit codes: 0 the render matches (or the reference was blessed with `--update`); 1 it does
 //! not match, or the check could not run (missing reference, unreadable file, no renderer: the
-//! message says which); 2 bad usage (clap's own code, also for `--statistical` without
+//! message says which, also for a reference of another size than the render, refused before
+//! rendering); 2 bad usage (clap's own code, also for `--statistical` without
 //! `--mode global` and `--spp 0` with no time budget or target error).
 
 use std::path::PathBuf;
@@ -27,9 +28,10 @@ pub enum CheckMode {
 
 #[derive(Debug, Args)]
 #[command(after_help = "\
-Always writes NAME-actual.png and NAME-difference.png (NAME: the reference's file stem) into
--o DIR, or beside the reference. Exit status: 0 match (or blessed), 1 mismatch or error,
-2 bad usage.
+The image size is the reference's unless --width/--height are given; a size that differs from
+the reference's is refused before rendering (exit 1, naming both). Always writes
+NAME-actual.png and NAME-difference.png (NAME: the reference's file stem) into -o DIR, or
+beside the reference. Exit status: 0 match (or blessed), 1 mismatch or error, 2 bad usage.
 
 Examples:
   illum check scenes/spotlight.toml --reference tests/data/references/spotlight-local.png
@@ -65,10 +67,10 @@ pub struct CheckArgs {
     /// Where the -actual and -difference pictures go (default: beside the reference).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
-    /// Image width (overrides the scene's; alone, the height keeps the scene's aspect ratio).
+    /// Image width (default: the reference's; alone, the height keeps the scene's aspect ratio).
     #[arg(long, value_parser = values::image_side())]
     pub width: Option<u32>,
-    /// Image height (overrides the scene's; alone, the width keeps the scene's aspect ratio).
+    /// Image height (default: the reference's; alone, the width keeps the scene's aspect ratio).
     #[arg(long, value_parser = values::image_side())]
     pub height: Option<u32>,
     /// Global: samples per pixel (overrides the scene's).
@@ -92,6 +94,12 @@ pub fn check(args: &CheckArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         .into());
     }
     let mut scene = scene::load_scene(&args.scene)?;
+    if args.width.is_none() && args.height.is_none() {
+        // The reference's size, so that a check of a scene at its own size needs no flags.
+        if let Some((w, h)) = check::reference_size(&args.reference)? {
+            (scene.settings.width, scene.settings.height) = (w, h);
+        }
+    }
     values::apply_size("check", &mut scene, args.width, args.height)?;
     // load_scene validated everything; only the settings changed since.
     scene::validate_settings(&scene, &args.scene)?;

@@ -28,7 +28,7 @@
 //!     .unwrap();
 //! ```
 
-mod artifacts;
+pub(crate) mod artifacts;
 mod golden;
 mod statistical;
 mod student_t;
