@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Installs what illum needs from the system and is missing: the Vulkan loader, Mesa's lavapipe
 # (a CPU Vulkan driver, so the local renderer runs without a GPU), the Khronos validation layer
-# (the tests run with it) and Chromium (the test that opens `illum compare`'s report).
+# (the tests run with it), Chromium (the test that opens `illum compare`'s report) and
+# OpenEXR's tools (the test that reads illum's EXR headers with `exrheader`).
 # Safe to run again: it installs nothing that is already there.
 set -euo pipefail
 
-packages=(libvulkan1 mesa-vulkan-drivers vulkan-validationlayers chromium)
+packages=(libvulkan1 mesa-vulkan-drivers vulkan-validationlayers chromium openexr)
 
 missing=()
 if command -v dpkg-query >/dev/null 2>&1; then
@@ -20,7 +21,7 @@ else
 fi
 
 if ((${#missing[@]} == 0)); then
-    echo "setup: Vulkan loader, lavapipe, validation layer and Chromium present"
+    echo "setup: Vulkan loader, lavapipe, validation layer, Chromium and OpenEXR tools present"
     exit 0
 fi
 

@@ -200,6 +200,7 @@ fn global_test(file: &str) -> Option<(Scene, PathBuf)> {
         let exr = ExrOptions {
             precision: ExrPrecision::F32,
             alpha: false,
+            ..ExrOptions::default()
         };
         write_exr(&path, &r.color, &r.layers, &exr).unwrap();
         return None;

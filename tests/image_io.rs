@@ -100,6 +100,7 @@ fn exr_files_never_hold_nan_or_infinity() {
         let opts = ExrOptions {
             precision,
             alpha: true,
+            ..ExrOptions::default()
         };
         write_exr(&path, &color, std::slice::from_ref(&variance), &opts).unwrap();
         let image = read_all_flat_layers_from_file(&path).unwrap();

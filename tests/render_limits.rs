@@ -2,29 +2,17 @@
 //! same image), a render too large for the memory at hand is refused with the sizes named, an
 //! absurd thread count is capped, and Inf-sized emission writes finite EXR layers.
 
+#[path = "cli_support/mod.rs"]
+mod cli_support;
+
+use cli_support::{illum, scene};
+
 use std::path::Path;
 use std::process::{Command, Output};
 use std::time::Duration;
 
 use illum::scene::Scene;
 use illum::trace::{self, StopReason, TraceOptions};
-
-fn illum(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_illum"))
-        .args(args)
-        .current_dir(dir)
-        .env_remove("RUST_LOG")
-        .output()
-        .expect("run illum")
-}
-
-fn scene(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenes")
-        .join(name)
-        .to_string_lossy()
-        .into_owned()
-}
 
 fn small_scene() -> Scene {
     let mut s = illum::scene::default_scene();
@@ -89,7 +77,7 @@ fn cli_time_of_u64_max_seconds_stops_at_spp() {
     }
 }
 
-/// Under an address-space limit of 3 GB an 8192² EXR render (about 12.8 GiB of film and output)
+/// Under an address-space limit of 3 GB an 8192² EXR render (about 15.5 GiB of film and output)
 /// is refused before it starts, naming the size, the need and the limit.
 #[test]
 fn render_too_large_for_memory_is_refused_with_the_sizes() {
@@ -108,7 +96,7 @@ fn render_too_large_for_memory_is_refused_with_the_sizes() {
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    for part in ["not enough memory", "8192x8192", "12.8 GiB", "RLIMIT_AS"] {
+    for part in ["not enough memory", "8192x8192", "15.5 GiB", "RLIMIT_AS"] {
         assert!(err.contains(part), "{part} missing: {err}");
     }
     assert!(!dir.path().join("big.exr").exists());

@@ -104,7 +104,16 @@ fn firefly_clamp_bounds_every_pixel_and_aovs_are_complete() {
     assert_eq!(
         names,
         [
-            "direct", "indirect", "albedo", "normal", "depth", "variance", "samples"
+            "direct",
+            "indirect",
+            "albedo",
+            "normal",
+            "normal_eye",
+            "position",
+            "position_eye",
+            "depth",
+            "variance",
+            "samples"
         ]
     );
     for l in &out.rendered.layers {

@@ -6,7 +6,8 @@ use std::time::Instant;
 
 use anyhow::Context;
 use illum::image::{
-    Encoding, ExrOptions, ExrPrecision, FileFormat, PngOptions, Rendered, Tonemap, write_image,
+    CameraMatrices, Encoding, ExrMetadata, ExrOptions, ExrPrecision, FileFormat, PngOptions,
+    Rendered, SppRange, Tonemap, write_image,
 };
 use illum::raster::{self, RasterOptions};
 use illum::scene::{self, Scene, Shading};
@@ -23,7 +24,12 @@ pub fn default_scene(quiet: bool) -> anyhow::Result<ExitCode> {
     let scene = scene::default_scene();
     let outputs = default_outputs(Path::new("out"), &scene.name);
     let png = PngOptions::default();
-    let exr = ExrOptions::default();
+    let exr = ExrOptions {
+        // The scene's alpha and background, for compositing.
+        alpha: true,
+        metadata: metadata(&scene),
+        ..ExrOptions::default()
+    };
     let mut wrote = Vec::new();
     let mut local_failed = false;
     match render_local(
@@ -107,7 +113,9 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         } else {
             ExrPrecision::F32
         },
-        ..ExrOptions::default()
+        // The scene's alpha and background, for compositing.
+        alpha: true,
+        metadata: metadata(&scene),
     };
 
     let mut wrote = Vec::new();
@@ -263,9 +271,13 @@ fn render_local_with(
             },
         )
         .context("local renderer (Vulkan)")?;
-        log::info!("local render took {:.3} s", start.elapsed().as_secs_f64());
+        let seconds = start.elapsed().as_secs_f64();
+        log::info!("local render took {seconds:.3} s");
+        let mut exr = exr.clone();
+        exr.metadata.renderer = Some("local".into());
+        exr.metadata.render_seconds = Some(seconds);
         for path in mine {
-            write(path, &rendered, png, exr)?;
+            write(path, &rendered, png, &exr)?;
             wrote.push(path.clone());
         }
     }
@@ -322,10 +334,34 @@ fn render_global(
             }
         );
     }
+    let mut exr = exr.clone();
+    let m = &mut exr.metadata;
+    m.renderer = Some("global".into());
+    m.seed = Some(opts.seed);
+    m.spp = Some(SppRange {
+        min: s.spp_min,
+        mean: s.spp_mean,
+        max: s.spp_max,
+    });
+    m.render_seconds = Some(s.time.as_secs_f64());
     for path in files {
-        write(path, &out.rendered, png, exr)?;
+        write(path, &out.rendered, png, &exr)?;
     }
     Ok(files.to_vec())
+}
+
+/// What every EXR of this process says about itself: software, command line, date, the scene
+/// and its camera (each renderer adds its own figures).
+fn metadata(scene: &Scene) -> ExrMetadata {
+    let camera = &scene.camera;
+    ExrMetadata {
+        scene: Some(scene.name.clone()),
+        camera: Some(CameraMatrices {
+            view: camera.view(),
+            projection: camera.projection(scene.settings.aspect()),
+        }),
+        ..ExrMetadata::for_this_process()
+    }
 }
 
 fn write(

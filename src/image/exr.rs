@@ -23,6 +23,7 @@ use ::exr::prelude::{ReadChannels, ReadLayers, WritableImage};
 use glam::Vec4;
 
 use super::atomic::write_atomic;
+use super::exr_metadata::ExrMetadata;
 use super::png::check_layout;
 use super::{Image, ImageError, Layer, Rendered};
 
@@ -37,11 +38,13 @@ pub enum ExrPrecision {
 }
 
 /// What [`write_exr`] stores.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct ExrOptions {
     pub precision: ExrPrecision,
     /// Store the alpha channel `A` as well as `R`, `G`, `B`.
     pub alpha: bool,
+    /// Header attributes saying how the image was made.
+    pub metadata: ExrMetadata,
 }
 
 /// Writes colour and extra layers to `path` as an EXR, atomically (see [`write_atomic`]).
@@ -54,9 +57,11 @@ pub fn write_exr(
     write_atomic(path, |writer| {
         let channels = channel_list(path, color, layers, options)?;
         let size = (color.width as usize, color.height as usize);
+        let mut attributes = x::LayerAttributes::default();
+        options.metadata.apply(&mut attributes);
         let layer = x::Layer::new(
             size,
-            x::LayerAttributes::default(),
+            attributes,
             x::Encoding::SMALL_LOSSLESS,
             x::AnyChannels::sort(channels.into()),
         );

@@ -50,6 +50,7 @@ fn float32_round_trip_with_layers_is_exact() {
     let opts = ExrOptions {
         precision: ExrPrecision::F32,
         alpha: true,
+        ..ExrOptions::default()
     };
     write_exr(&path, &img, &layers, &opts).unwrap();
     let back = read_exr(&path).unwrap();
@@ -66,6 +67,7 @@ fn half_round_trip_is_within_half_precision_and_rgb_drops_alpha() {
     let opts = ExrOptions {
         precision: ExrPrecision::F16,
         alpha: false,
+        ..ExrOptions::default()
     };
     write_exr(&path, &img, &layers(24), &opts).unwrap();
     let back = read_exr(&path).unwrap();
@@ -252,4 +254,62 @@ fn out_of_range_values_are_held_and_counted() {
     let h: Vec<f32> = h.iter().map(|v| v.to_f32()).collect();
     assert_eq!(h, [1.0, 65504.0, -65504.0, 0.0, 65504.0, 65504.0, -65504.0]);
     assert_eq!(held, Held { beyond: 5, nan: 1 });
+}
+
+/// Every metadata field comes back as written, UTF-8 and shell quoting included.
+#[test]
+fn metadata_round_trips_through_the_header() {
+    use crate::image::{
+        CameraMatrices, ExrMetadata, SppRange, command_line, read_exr_matrices, read_exr_metadata,
+    };
+    use glam::{Mat4, Vec3};
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.exr");
+    let date = std::time::UNIX_EPOCH + std::time::Duration::from_secs(1_797_500_000);
+    let view = glam::camera::rh::view::look_at_mat4(Vec3::new(1.0, 2.0, 3.0), Vec3::ZERO, Vec3::Y);
+    let projection = glam::camera::rh::proj::opengl::perspective(0.8, 1.5, 0.1, 50.0);
+    let metadata = ExrMetadata {
+        software: Some("illum 9.9.9".into()),
+        command_line: Some(command_line(
+            ["illum", "render", "my scene.toml", "--set", "it's=1"].map(String::from),
+        )),
+        scene: Some("café".into()),
+        renderer: Some("global".into()),
+        seed: Some(u64::MAX),
+        spp: Some(SppRange {
+            min: 3,
+            mean: 5.5,
+            max: 8,
+        }),
+        render_seconds: Some(1.25),
+        date: Some(date),
+        camera: Some(CameraMatrices { view, projection }),
+    };
+    let opts = ExrOptions {
+        metadata: metadata.clone(),
+        ..ExrOptions::default()
+    };
+    write_exr(&path, &test_image(3, 2), &[], &opts).unwrap();
+    let back = read_exr_metadata(&path).unwrap();
+    // A shell splits the line back into the arguments.
+    let words = shlex::split(back.command_line.as_deref().unwrap()).unwrap();
+    assert_eq!(
+        words,
+        ["illum", "render", "my scene.toml", "--set", "it's=1"]
+    );
+    assert_eq!(
+        back,
+        ExrMetadata {
+            camera: None,
+            ..metadata
+        }
+    );
+    let (to_camera, to_ndc) = read_exr_matrices(&path).unwrap();
+    let flip = Mat4::from_scale(Vec3::new(1.0, 1.0, -1.0));
+    assert_eq!(to_camera, Some(flip * view));
+    assert!(to_ndc.is_some());
+    // Without metadata the header has none of it.
+    let plain = dir.path().join("plain.exr");
+    write_exr(&plain, &test_image(3, 2), &[], &ExrOptions::default()).unwrap();
+    assert_eq!(read_exr_metadata(&plain).unwrap(), ExrMetadata::default());
 }

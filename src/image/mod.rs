@@ -15,12 +15,16 @@
 mod atomic;
 mod error;
 mod exr;
+mod exr_metadata;
 mod file;
 pub mod metrics;
 mod png;
 mod tonemap;
 
 pub use self::exr::{ExrOptions, ExrPrecision, read_exr, write_exr};
+pub use self::exr_metadata::{
+    CameraMatrices, ExrMetadata, SppRange, command_line, read_exr_matrices, read_exr_metadata,
+};
 pub use self::png::{PngOptions, read_png, write_png};
 pub use atomic::{discard_pending_writes, write_atomic};
 pub use error::ImageError;

@@ -1,11 +1,13 @@
 //! Turns the readback buffer (RGBA32F colour, then the two AOV images) into an [`Image`] and
 //! AOV [`Layer`]s. Framebuffer row 0 is the top of the image, as in [`Image`].
 //!
-//! AOV layers (only with `aovs`):
-//! * `position` (X, Y, Z): eye-space position each pixel was shaded at;
-//! * `position_world` (X, Y, Z): the same point in world space (inverse view, in `f64`);
-//! * `normal` (X, Y, Z): the eye-space normal the pixel saw, unit length, before the two-sided
-//!   flip (0 where no surface is seen);
+//! AOV layers (only with `aovs`), world space first as Blender's and Nuke's P and N are:
+//! * `position` (X, Y, Z): world-space position each pixel was shaded at (inverse view, in
+//!   `f64`; 0 where no surface is seen);
+//! * `position_eye` (X, Y, Z): the same point in eye space, as the shader computed it;
+//! * `normal` (X, Y, Z): the world-space normal the pixel saw, unit length, before the
+//!   two-sided flip (0 where no surface is seen);
+//! * `normal_eye` (X, Y, Z): the same normal in eye space, where the lighting was computed;
 //! * `depth` (Z): distance along the view axis, `-z_eye` (0 where no surface is seen);
 //! * `object` (index, front): object index and 1 for a front face, 0 for a back face; both -1
 //!   where no surface is seen.
@@ -55,7 +57,11 @@ pub(crate) fn decode(
     };
     let mut layers = Vec::new();
     if aov {
-        let inverse_view = scene.view.as_dmat4().inverse();
+        let view = scene.view.as_dmat4();
+        let inverse_view = view.inverse();
+        // Normals go from world to eye by the inverse transpose of the view, so back by its
+        // transpose.
+        let normal_to_world = view.transpose();
         let f32s = ColorFormat::Rgba32F;
         let (p0, p1) = (color_bytes, color_bytes + aov_bytes);
         let positions: Vec<Vec4> = pixels(&bytes[p0..p1], f32s).collect();
@@ -63,6 +69,7 @@ pub(crate) fn decode(
         let mut eye = Vec::with_capacity(3 * n);
         let mut world = Vec::with_capacity(3 * n);
         let mut normal = Vec::with_capacity(3 * n);
+        let mut normal_eye = Vec::with_capacity(3 * n);
         let mut depth = Vec::with_capacity(n);
         let mut object = Vec::with_capacity(2 * n);
         for (p, nrm) in positions.iter().zip(&normals) {
@@ -76,20 +83,25 @@ pub(crate) fn decode(
                 glam::Vec3::ZERO
             };
             world.extend(w.to_array());
-            let u = nrm.truncate().as_dvec3();
-            let len = u.length();
-            let u = if len > 0.0 && len.is_finite() {
-                u / len
-            } else {
-                DVec3::ZERO
+            let unit = |u: DVec3| {
+                let len = u.length();
+                if len > 0.0 && len.is_finite() {
+                    u / len
+                } else {
+                    DVec3::ZERO
+                }
             };
-            normal.extend(u.as_vec3().to_array());
+            let u = unit(nrm.truncate().as_dvec3());
+            normal_eye.extend(u.as_vec3().to_array());
+            let w = unit(normal_to_world.transform_vector3(u));
+            normal.extend(w.as_vec3().to_array());
             depth.push(if covered { -p.z } else { 0.0 });
             object.extend([nrm.w, if covered { p.w } else { -1.0 }]);
         }
-        layers.push(layer("position", &["X", "Y", "Z"], eye));
-        layers.push(layer("position_world", &["X", "Y", "Z"], world));
+        layers.push(layer("position", &["X", "Y", "Z"], world));
+        layers.push(layer("position_eye", &["X", "Y", "Z"], eye));
         layers.push(layer("normal", &["X", "Y", "Z"], normal));
+        layers.push(layer("normal_eye", &["X", "Y", "Z"], normal_eye));
         layers.push(layer("depth", &["Z"], depth));
         layers.push(layer("object", &["index", "front"], object));
     }

@@ -11,7 +11,7 @@
 //! Memory per pixel: [`Pixel`] 40 bytes always; [`SumSq`] 24 when kept; [`Aov`] 56 when kept
 //! (see [`FilmLayers`]); 120 in all with every layer (104 of film and 84 of output before).
 
-use glam::{Vec3, Vec4};
+use glam::{DMat4, DVec3, Vec3, Vec4};
 
 use super::integrator::PathSample;
 use super::lights::luminance;
@@ -37,6 +37,7 @@ pub struct Aov {
     pub direct: [f64; 3],
     pub albedo: Vec3,
     pub normal: Vec3,
+    pub position: Vec3,
     pub depth: f32,
 }
 
@@ -57,9 +58,9 @@ impl FilmLayers {
             + if self.aovs { size_of::<Aov>() } else { 0 }
     }
 
-    /// Bytes per pixel of the [`Rendered`] output: RGBA f32, and 17 f32 channels of layers.
+    /// Bytes per pixel of the [`Rendered`] output: RGBA f32, and 26 f32 channels of layers.
     pub fn output_bytes(self) -> usize {
-        size_of::<Vec4>() + if self.aovs { 17 * size_of::<f32>() } else { 0 }
+        size_of::<Vec4>() + if self.aovs { 26 * size_of::<f32>() } else { 0 }
     }
 }
 
@@ -129,6 +130,7 @@ impl Tile<'_> {
             }
             a.albedo += s.albedo;
             a.normal += s.normal;
+            a.position += s.position;
             a.depth += s.depth;
         }
     }
@@ -220,12 +222,13 @@ impl Film {
     }
 
     /// The colour image (alpha: the share of samples that hit, a miss counting as
-    /// `alpha_miss`) and, when the film kept them, the AOV layers: direct, indirect, albedo,
-    /// normal, depth, variance (of one sample, as [`crate::testing::VARIANCE_LAYER`] wants it)
-    /// and sample count. Each sum is freed once converted, so the film and its output do not
-    /// both stay whole in memory. Every value is finite: f64 results beyond `f32::MAX` are
-    /// held at it.
-    pub fn into_rendered(self, alpha_miss: f32) -> Rendered {
+    /// `alpha_miss`) and, when the film kept them, the AOV layers: direct, indirect (never
+    /// negative: colour − direct loses a few ulps), albedo, normal and position in world space,
+    /// `normal_eye` and `position_eye` through `view` (world → eye), depth, variance (of one
+    /// sample, as [`crate::testing::VARIANCE_LAYER`] wants it) and sample count. Each sum is
+    /// freed once converted, so the film and its output do not both stay whole in memory.
+    /// Every value is finite: f64 results beyond `f32::MAX` are held at it.
+    pub fn into_rendered(self, alpha_miss: f32, view: DMat4) -> Rendered {
         let Film {
             width,
             height,
@@ -240,23 +243,50 @@ impl Film {
             let mut indirect = layer("indirect", &["R", "G", "B"], n);
             let mut albedo = layer("albedo", &["R", "G", "B"], n);
             let mut normal = layer("normal", &["X", "Y", "Z"], n);
+            let mut normal_eye = layer("normal_eye", &["X", "Y", "Z"], n);
+            let mut position = layer("position", &["X", "Y", "Z"], n);
+            let mut position_eye = layer("position_eye", &["X", "Y", "Z"], n);
             let mut depth = layer("depth", &["Z"], n);
+            // Normals go from world to eye by the inverse transpose of the view.
+            let normal_view = view.inverse().transpose();
             for (p, a) in pixels.iter().zip(&aovs) {
                 let k = 1.0 / p.count.max(1) as f64;
                 for c in 0..3 {
                     let d = a.direct[c] * k;
                     direct.data.push(to_f32(d));
-                    indirect.data.push(to_f32(p.sum[c] * k - d));
+                    indirect.data.push(to_f32((p.sum[c] * k - d).max(0.0)));
                 }
                 let kf = k as f32;
                 albedo.data.extend_from_slice(&(a.albedo * kf).to_array());
-                normal
+                let n_world = a.normal.normalize_or_zero();
+                normal.data.extend_from_slice(&n_world.to_array());
+                let n_eye = normal_view.transform_vector3(n_world.as_dvec3());
+                normal_eye
                     .data
-                    .extend_from_slice(&a.normal.normalize_or_zero().to_array());
+                    .extend_from_slice(&n_eye.normalize_or_zero().as_vec3().to_array());
+                // A pixel no sample hit has no position: 0, as in the local renderer.
+                let hits = if p.hits > 0 { 1.0 / p.hits as f64 } else { 0.0 };
+                let p_world = a.position.as_dvec3() * hits;
+                position.data.extend(p_world.to_array().map(to_f32));
+                let p_eye = if p.hits > 0 {
+                    view.transform_point3(p_world)
+                } else {
+                    DVec3::ZERO
+                };
+                position_eye.data.extend(p_eye.to_array().map(to_f32));
                 depth.data.push(a.depth * kf);
             }
             drop(aovs);
-            layers.extend([direct, indirect, albedo, normal, depth]);
+            layers.extend([
+                direct,
+                indirect,
+                albedo,
+                normal,
+                normal_eye,
+                position,
+                position_eye,
+                depth,
+            ]);
             let mut variance = layer("variance", &["R", "G", "B"], n);
             for (p, q) in pixels.iter().zip(&sum_sq) {
                 variance
@@ -332,7 +362,7 @@ mod tests {
             .abs()
                 < 1e-4
         );
-        let out = film.into_rendered(0.0);
+        let out = film.into_rendered(0.0, DMat4::IDENTITY);
         let layer = |name: &str| &out.layers.iter().find(|l| l.name == name).unwrap().data;
         // Samples 1, 2, 4, 5: mean 3, unbiased variance 10 / 3.
         let v = layer(crate::testing::VARIANCE_LAYER);
@@ -356,7 +386,7 @@ mod tests {
             film.tiles(2)[0].add(0, &s);
             film.tiles(2)[0].add(1, &sample(huge));
         }
-        let out = film.into_rendered(0.0);
+        let out = film.into_rendered(0.0, DMat4::IDENTITY);
         for l in &out.layers {
             assert!(
                 l.data.iter().all(|v| v.is_finite()),
@@ -389,7 +419,7 @@ mod tests {
             s.hit = hit;
             film.tiles(4)[0].add(0, &s);
         }
-        let out = film.into_rendered(0.25);
+        let out = film.into_rendered(0.25, DMat4::IDENTITY);
         assert!(out.layers.is_empty());
         assert_eq!(out.color.pixels[0], Vec4::new(1.0, 1.0, 1.0, 0.625));
     }

@@ -44,6 +44,8 @@ pub struct PathSample {
     pub direct: Vec3,
     pub albedo: Vec3,
     pub normal: Vec3,
+    /// World-space first hit.
+    pub position: Vec3,
     pub depth: f32,
     pub hit: bool,
     pub rays: u32,
@@ -161,6 +163,7 @@ impl<'a> Integrator<'a> {
             if depth == 1 {
                 out.hit = true;
                 out.normal = s.ns;
+                out.position = s.p;
                 out.depth = (s.p - self.eye).length();
                 let le = geo.emitted(&s);
                 out.albedo = if bsdf.is_black() { le } else { bsdf.albedo() };

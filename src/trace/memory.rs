@@ -163,8 +163,8 @@ mod tests {
     #[test]
     fn need_is_counted_by_part_and_refused_by_name() {
         let exr = MemoryNeed::of(8192, 8192, EXR, 0, 1000);
-        assert_eq!(exr.film, 8192 * 8192 * 120);
-        assert_eq!(exr.output, 8192 * 8192 * 84);
+        assert_eq!(exr.film, 8192 * 8192 * 128);
+        assert_eq!(exr.output, 8192 * 8192 * 120);
         assert_eq!(exr.scene, 1000 * SCENE_BYTES_PER_TRIANGLE);
         let png = MemoryNeed::of(8192, 8192, PNG, 0, 1000);
         assert_eq!(png.film + png.output, 8192 * 8192 * 56);

@@ -49,8 +49,8 @@ pub fn compare(renderer: &mut Renderer, scene: &Scene, floor: f64) -> Agreement 
     let gpu = renderer.upload(&scene).expect("upload");
     let rendered = renderer.render(&gpu).expect("render");
     let env = LightingEnv::from_scene(&scene);
-    let position = &layer(&rendered, "position").data;
-    let normal = &layer(&rendered, "normal").data;
+    let position = &layer(&rendered, "position_eye").data;
+    let normal = &layer(&rendered, "normal_eye").data;
     let object = &layer(&rendered, "object").data;
     let mut a = Agreement::default();
     for (i, c) in rendered.color.pixels.iter().enumerate() {

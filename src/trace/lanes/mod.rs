@@ -263,6 +263,7 @@ pub fn trace8(
                 let s = &mut out[k];
                 s.hit = true;
                 s.normal = nsl[k];
+                s.position = pl[k];
                 s.depth = (pl[k] - integ.eye).length();
                 s.albedo = if kdl[k] == Vec3::ZERO { lel[k] } else { kdl[k] };
             });
