@@ -4,6 +4,11 @@
 //! the first stops a render within a second and writes what it has; a second aborts with exit
 //! 130 and leaves every file as it was; in local mode any Ctrl-C aborts and leaves no temporary.
 
+#[path = "cli_support/mod.rs"]
+mod cli_support;
+
+use cli_support::scene;
+
 use std::io::{BufRead, BufReader, Write};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
@@ -98,14 +103,6 @@ fn entries(dir: &Path) -> Vec<String> {
         .collect();
     names.sort();
     names
-}
-
-fn scene(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenes")
-        .join(name)
-        .to_string_lossy()
-        .into_owned()
 }
 
 fn sigint(child: &Child) {

@@ -1,32 +1,12 @@
 //! The `illum` binary: exit codes, messages that name the file and field, outputs written whole.
 
+#[path = "cli_support/mod.rs"]
+mod cli_support;
+
+use cli_support::{illum, scene, stderr, stdout};
+
 use std::path::Path;
 use std::process::{Command, Output};
-
-fn illum(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_illum"))
-        .args(args)
-        .current_dir(dir)
-        .env_remove("RUST_LOG")
-        .output()
-        .expect("run illum")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn scene(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenes")
-        .join(name)
-        .to_string_lossy()
-        .into_owned()
-}
 
 #[test]
 fn help_lists_the_subcommands_and_examples() {

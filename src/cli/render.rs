@@ -311,16 +311,14 @@ fn render_global(
     let s = &out.stats;
     if !quiet {
         eprintln!(
-            "global: {:.1} spp (min {}, max {}) in {:.2} s, BVH {:.3} s, {:.2} Mrays/s, \
-             relative error {:.4}, stopped by {:?}",
-            s.spp_mean,
-            s.spp_min,
-            s.spp_max,
+            "global: {} in {:.2} s, BVH {:.3} s, {:.2} Mrays/s, relative error {:.4}, \
+             stopped: {}",
+            s.spp_words(),
             s.time.as_secs_f64(),
             s.build_time.as_secs_f64(),
             s.rays_per_s / 1e6,
             s.rel_error,
-            s.stop
+            s.stop.words(opts.spp)
         );
         if s.dropped_samples > 0 {
             eprintln!("global: dropped {} non-finite samples", s.dropped_samples);

@@ -35,6 +35,7 @@ mod memory;
 mod node;
 #[cfg(target_arch = "x86_64")]
 mod packet;
+mod progress;
 mod render;
 mod sampler;
 #[cfg(target_arch = "x86_64")]
@@ -134,6 +135,35 @@ pub enum StopReason {
     TargetError,
     Cancelled,
     Converged,
+}
+
+impl StopReason {
+    /// In words, for a summary: `reached 64 spp` (given the budget `spp`), `time budget`,
+    /// `target error`, `interrupted`, `every pixel converged`.
+    pub fn words(self, spp: u32) -> String {
+        match self {
+            StopReason::Spp => format!("reached {spp} spp"),
+            StopReason::TimeBudget => "time budget".into(),
+            StopReason::TargetError => "target error".into(),
+            StopReason::Cancelled => "interrupted".into(),
+            StopReason::Converged => "every pixel converged".into(),
+        }
+    }
+}
+
+impl TraceStats {
+    /// Samples per pixel in words: `64 spp` when every pixel has the same whole count,
+    /// `37.5 spp (min 16, max 64)` otherwise.
+    pub fn spp_words(&self) -> String {
+        if self.spp_min == self.spp_max {
+            format!("{} spp", self.spp_min)
+        } else {
+            format!(
+                "{:.1} spp (min {}, max {})",
+                self.spp_mean, self.spp_min, self.spp_max
+            )
+        }
+    }
 }
 
 #[derive(Debug, Clone)]

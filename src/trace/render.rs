@@ -27,6 +27,7 @@ use super::geometry::Geometry;
 use super::integrator::{Integrator, PathSample};
 use super::lights::Lights;
 use super::memory::{self, MemoryNeed};
+use super::progress::{Goal, Progress};
 use super::sampler::Sampler;
 use super::{StopReason, TraceError, TraceOptions, TraceOutput, TraceStats};
 use crate::scene::Scene;
@@ -177,7 +178,8 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
     } else {
         opts.spp
     };
-    let bar = opts.progress.then(|| progress_bar(opts.spp));
+    let pixels = w as u64 * h as u64;
+    let progress = Progress::new(opts.progress, Goal::new(opts.spp, pixels, opts.time_budget));
     let first_pass = if opts.time_budget.is_some() { 1 } else { 8 };
 
     log::info!(
@@ -221,7 +223,11 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
             .into_par_iter()
             // One tile a task: with error-driven allocation tiles differ a lot in cost.
             .with_max_len(1)
-            .map(|(mut tile, conv)| pass.tile(&mut tile, conv))
+            .map(|(mut tile, conv)| {
+                let done = pass.tile(&mut tile, conv);
+                progress.add(done.1);
+                done
+            })
             .reduce(|| (0, 0, 0), |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2));
         rays += r;
         paths += p;
@@ -233,15 +239,8 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
         }
         done = end;
         let err = film.relative_error();
-        if let Some(bar) = &bar {
-            let secs = render_start.elapsed().as_secs_f64().max(1e-9);
-            bar.set_position(done as u64);
-            bar.set_message(format!(
-                "{:.1} Mrays/s, error {:.4}",
-                rays as f64 / secs / 1e6,
-                err
-            ));
-        }
+        let secs = render_start.elapsed().as_secs_f64().max(1e-9);
+        progress.pass_done(done, rays as f64 / secs, err);
         if let Some(thr) = opts.adaptive
             && done >= ADAPTIVE_MIN_SPP
         {
@@ -264,16 +263,14 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
             break StopReason::Converged;
         }
     };
-    if let Some(bar) = bar {
-        bar.finish();
-    }
+    progress.finish();
     if dropped > 0 {
         log::warn!("path tracer dropped {dropped} NaN/Inf samples");
     }
     let (spp_min, spp_max, spp_mean) = film.spp_range();
     let rel_error = film.relative_error();
     let trace_secs = render_start.elapsed().as_secs_f64().max(1e-9);
-    let rendered = film.into_rendered(alpha_miss);
+    let rendered = film.into_rendered(alpha_miss, scene.camera.view().as_dmat4());
     Ok(TraceOutput {
         rendered,
         stats: TraceStats {
@@ -418,23 +415,6 @@ fn pass_end(done: u32, first: u32, base: u32, spp: u32, fit: Option<u32>) -> Opt
         end = end.min(done.saturating_add(fit));
     }
     Some((end, distributing))
-}
-
-fn progress_bar(spp: u32) -> indicatif::ProgressBar {
-    let bar = if spp > 0 {
-        indicatif::ProgressBar::new(spp as u64)
-    } else {
-        indicatif::ProgressBar::new_spinner()
-    };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:30}] {pos}/{len} spp  {msg}",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-        .progress_chars("=> "),
-    );
-    bar.enable_steady_tick(Duration::from_millis(200));
-    bar
 }
 
 #[cfg(test)]
