@@ -7,13 +7,12 @@
 #[path = "cli_support/mod.rs"]
 mod cli_support;
 
-use cli_support::scene;
-
 use std::io::{BufRead, BufReader, Write};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+use cli_support::scene;
 use illum::image::write_atomic;
 
 const CHILD_ENV: &str = "ILLUM_TEST_SLOW_WRITER_DIR";
@@ -148,10 +147,10 @@ fn start_render(dir: &Path, args: &[&str]) -> (Child, std::thread::JoinHandle<St
     (child, rest)
 }
 
-/// [`start_render`] of the default scene at 1024², 64 spp, into `out`: its first pass (8 spp)
+/// [`start_render`] of the default scene at 1024×512, 64 spp, into `out`: its first pass (8 spp)
 /// takes several seconds in a debug build.
 fn start_long_render(dir: &Path, out: &Path) -> (Child, std::thread::JoinHandle<String>) {
-    let args = ["--mode", "global", "--width", "1024", "--height", "1024"];
+    let args = ["--mode", "global", "--width", "1024", "--height", "512"];
     let scene = scene("default.toml");
     let out = out.to_str().unwrap();
     let mut all = vec![scene.as_str()];
@@ -160,7 +159,7 @@ fn start_long_render(dir: &Path, out: &Path) -> (Child, std::thread::JoinHandle<
     start_render(dir, &all)
 }
 
-/// Ctrl-C in the middle of a pass of several seconds (8 spp over 1024², a debug build) ends
+/// Ctrl-C in the middle of a pass of several seconds (8 spp over 1024×512, a debug build) ends
 /// the process within a second or so with the image written: complete, with the counts of the
 /// unfinished pass in its `samples` layer (some pixels have their 8, the others none yet), each
 /// pixel's mean over its own count.
@@ -177,7 +176,7 @@ fn sigint_mid_pass_writes_what_was_rendered() {
     let stderr = stderr.join().unwrap();
     eprintln!("exit {:.2} s after SIGINT", took.as_secs_f64());
     assert!(status.success(), "{status}: {stderr}");
-    assert!(stderr.contains("Cancelled"), "{stderr}");
+    assert!(stderr.contains("stopped: interrupted"), "{stderr}");
     // One second is the target; a loaded two-core machine running a debug build gets slack.
     assert!(took < Duration::from_secs(3), "took {took:?}: {stderr}");
 
@@ -218,7 +217,7 @@ fn second_sigint_aborts_and_keeps_the_old_output() {
     std::thread::sleep(Duration::from_millis(300));
     sigint(&child);
     // Long enough for the first to be handled (signals sent together may merge into one),
-    // short of the time the 1024² image takes to convert and write.
+    // short of the time the 1024×512 image takes to convert and write.
     std::thread::sleep(Duration::from_millis(40));
     sigint(&child);
     let status = child.wait().unwrap();

@@ -4,7 +4,6 @@
 mod cli_support;
 
 use cli_support::{illum, scene, stderr, stdout};
-
 use std::path::Path;
 use std::process::{Command, Output};
 

@@ -11,12 +11,11 @@
 #[path = "cli_support/mod.rs"]
 mod cli_support;
 
-use cli_support::illum;
-
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 use std::time::{Duration, SystemTime};
 
+use cli_support::illum;
 use glam::{Vec3, Vec4};
 use illum::image::{Rendered, read_exr, read_exr_matrices, read_exr_metadata};
 

@@ -6,9 +6,7 @@
 mod cli_support;
 
 use cli_support::{illum, scene};
-
-use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Command;
 
 fn summary(extra: &[&str]) -> String {
     let dir = tempfile::tempdir().unwrap();

@@ -5,12 +5,10 @@
 #[path = "cli_support/mod.rs"]
 mod cli_support;
 
-use cli_support::{illum, scene};
-
-use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Command;
 use std::time::Duration;
 
+use cli_support::{illum, scene};
 use illum::scene::Scene;
 use illum::trace::{self, StopReason, TraceOptions};
 

@@ -411,7 +411,7 @@ mod tests {
             aovs: false,
         };
         assert_eq!(colour_only.film_bytes(), 40);
-        assert_eq!(ALL.film_bytes(), 120);
+        assert_eq!(ALL.film_bytes(), 128);
         let mut film = Film::new(1, 1, colour_only).unwrap();
         assert!(film.sum_sq.is_empty() && film.aovs.is_empty());
         for hit in [true, false, false, true] {

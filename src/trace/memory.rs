@@ -178,7 +178,7 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(
-            err.contains("8192x8192") && err.contains("12.8 GiB") && err.contains("4.0 GiB"),
+            err.contains("8192x8192") && err.contains("15.5 GiB") && err.contains("4.0 GiB"),
             "{err}"
         );
         assert!(err.contains("MemAvailable"), "{err}");
