@@ -184,9 +184,10 @@ fn shared_meshes_are_instanced_not_copied() {
 fn pbr_material_maps_to_phong() {
     let scene = base();
     let m = &object(&scene, "child").material.front;
-    // base (1, 0.766, 0.336), metallic 0.25: diffuse = base·0.75 = (0.75, 0.5745, 0.252).
+    // base (1, 0.766, 0.336), metallic 0.25: diffuse = base·0.75·(1 − 0.04), the share the
+    // dielectric layer leaves at normal incidence, = (0.72, 0.55152, 0.24192).
     assert!(
-        close(m.diffuse, Vec3::new(0.75, 0.5745, 0.252), 1e-6),
+        close(m.diffuse, Vec3::new(0.72, 0.55152, 0.24192), 1e-6),
         "{}",
         m.diffuse
     );
@@ -199,6 +200,15 @@ fn pbr_material_maps_to_phong() {
     );
     // roughness 0.5: α = 0.25, n = 2/0.0625 − 2 = 30.
     assert!((m.shininess - 30.0).abs() < 1e-4, "{}", m.shininess);
+    // The definition itself travels beside its Phong reading, for the path tracer.
+    assert_eq!(
+        m.metal_roughness,
+        Some(illum::scene::MetalRoughness {
+            base_color: Vec3::new(1.0, 0.766, 0.336),
+            metallic: 0.25,
+            roughness: 0.5,
+        })
+    );
     // emissive (0.1, 0.2, 0.3) × strength 5.
     assert!(
         close(m.emission, Vec3::new(0.5, 1.0, 1.5), 1e-6),
@@ -221,6 +231,8 @@ fn extras_give_exact_phong_values() {
     assert_eq!(m.shininess, 27.8974);
     // Not in extras: emission from the (absent) emissive factor, alpha from OPAQUE.
     assert_eq!((m.emission, m.alpha), (Vec3::ZERO, 1.0));
+    // Exact Phong values make a Phong material: the path tracer reads them, not glTF's BSDF.
+    assert_eq!(m.metal_roughness, None);
 }
 
 #[test]
@@ -332,7 +344,7 @@ fn textures_are_ignored_and_factors_kept() {
     })
     .unwrap();
     let m = &object(&scene, "child").material.front;
-    assert!(close(m.diffuse, Vec3::new(0.75, 0.5745, 0.252), 1e-6));
+    assert!(close(m.diffuse, Vec3::new(0.72, 0.55152, 0.24192), 1e-6));
 }
 
 #[test]
@@ -345,6 +357,9 @@ fn roughness_one_gives_shininess_zero() {
     let m = pbr_to_phong(Vec3::new(0.5, 0.5, 0.5), 0.0, 1.0, Vec3::ZERO, 1.0);
     assert_eq!(
         (m.diffuse, m.specular, m.shininess),
-        (Vec3::splat(0.5), Vec3::splat(0.04), 0.0)
+        (Vec3::splat(0.48), Vec3::splat(0.04), 0.0)
     );
+    // Energy-conserving: a white dielectric's two lobes sum to 1, not 1.04.
+    let white = pbr_to_phong(Vec3::ONE, 0.0, 1.0, Vec3::ZERO, 1.0);
+    assert_eq!(white.diffuse + white.specular, Vec3::ONE);
 }

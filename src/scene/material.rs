@@ -4,6 +4,8 @@
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
+use super::MetalRoughness;
+
 /// One face's material: the coefficients `K_a`, `K_d`, `K_s`, emission and the Phong exponent.
 ///
 /// Defaults are OpenGL 2.1's: ambient 0.2, diffuse 0.8, specular 0, emission 0, shininess 0.
@@ -17,6 +19,10 @@ pub struct Material {
     pub shininess: f32,
     /// Opacity (the alpha of `GL_DIFFUSE`); carried into the output alpha, not used for blending.
     pub alpha: f32,
+    /// glTF's metallic-roughness definition of this material, when it has one: the path tracer
+    /// renders it (glTF's BSDF) instead of the Phong fields above, which are its local reading.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub metal_roughness: Option<MetalRoughness>,
 }
 
 impl Default for Material {
@@ -28,6 +34,7 @@ impl Default for Material {
             emission: Vec3::ZERO,
             shininess: 0.0,
             alpha: 1.0,
+            metal_roughness: None,
         }
     }
 }

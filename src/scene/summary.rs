@@ -26,6 +26,10 @@ pub struct EnergyNote {
 impl EnergyNote {
     /// The note for one face's material, if it needs one.
     pub fn of(object: &str, side: &'static str, m: &Material) -> Option<Self> {
+        // A metal/roughness material is traced with glTF's BSDF, never scaled.
+        if m.metal_roughness.is_some() {
+            return None;
+        }
         m.energy_scale().map(|scale| Self {
             object: object.to_string(),
             side,

@@ -235,6 +235,10 @@ impl Validator<'_> {
         if !(0.0..=1.0).contains(&m.alpha) {
             return Err(self.fail(&field, format!("alpha {} is outside [0, 1]", m.alpha)));
         }
+        if let Some(mr) = &m.metal_roughness {
+            mr.check()
+                .map_err(|(key, why)| self.fail(&format!("{at}.metal_roughness.{key}"), why))?;
+        }
         Ok(())
     }
 

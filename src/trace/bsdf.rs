@@ -10,12 +10,14 @@
 //!   `n`); half vectors sampled with pdf `(n+1)/(2π) cosⁿθ_h`.
 //!
 //! Materials whose `K_d + K_s` exceeds 1 in a channel are scaled down to conserve energy; a
-//! material without `K_s` has no specular lobe at all.
+//! material without `K_s` has no specular lobe at all. A material with a glTF metal/roughness
+//! definition is read as glTF's BSDF instead ([`super::bsdf_gltf`]).
 
 use std::f32::consts::{FRAC_1_PI, PI};
 
 use glam::Vec3;
 
+use super::bsdf_gltf::GltfBsdf;
 use crate::scene::{Material, SpecularModel};
 
 /// An orthonormal basis around `n` (Duff et al. 2017, "Building an Orthonormal Basis, Revisited").
@@ -101,6 +103,9 @@ pub struct Bsdf {
     pub model: SpecularModel,
     /// Probability of sampling the specular lobe.
     p_spec: f32,
+    /// glTF's BSDF, which replaces the Phong lobes above where the material has one (`kd`
+    /// then only gives the colour shown with lighting off).
+    gltf: Option<GltfBsdf>,
 }
 
 /// A sampled direction with the pdf of the whole mixture.
@@ -116,6 +121,17 @@ impl Bsdf {
     /// The physical reading of `m`; also returns the factor applied to conserve energy when
     /// `K_d + K_s > 1` in some channel.
     pub fn from_material(m: &Material, model: SpecularModel) -> (Self, Option<f32>) {
+        if let Some(mr) = &m.metal_roughness {
+            let bsdf = Self {
+                kd: m.diffuse.max(Vec3::ZERO),
+                ks: m.specular.max(Vec3::ZERO),
+                exponent: m.shininess.max(0.0),
+                model,
+                p_spec: 1.0,
+                gltf: Some(GltfBsdf::new(mr)),
+            };
+            return (bsdf, None);
+        }
         let kd = m.diffuse.max(Vec3::ZERO);
         let ks = m.specular.max(Vec3::ZERO);
         let scale = m.energy_scale();
@@ -131,13 +147,14 @@ impl Bsdf {
                 exponent: m.shininess.max(0.0),
                 model,
                 p_spec,
+                gltf: None,
             },
             scale,
         )
     }
 
     pub fn is_black(&self) -> bool {
-        self.kd == Vec3::ZERO && self.ks == Vec3::ZERO
+        self.gltf.is_none() && self.kd == Vec3::ZERO && self.ks == Vec3::ZERO
     }
 
     pub fn has_specular(&self) -> bool {
@@ -146,7 +163,10 @@ impl Bsdf {
 
     /// The albedo shown in the `albedo` AOV.
     pub fn albedo(&self) -> Vec3 {
-        self.kd + self.ks
+        match &self.gltf {
+            Some(g) => g.albedo(),
+            None => self.kd + self.ks,
+        }
     }
 
     /// The specular lobe's cosine and normalisation for `wo`, `wi` around `n`.
@@ -167,6 +187,9 @@ impl Bsdf {
 
     /// The diffuse and specular parts of `f(wo, wi)`; zero unless both lie above `n`.
     pub fn eval(&self, n: Vec3, wo: Vec3, wi: Vec3) -> (Vec3, Vec3) {
+        if let Some(g) = &self.gltf {
+            return g.eval(n, wo, wi);
+        }
         if n.dot(wi) <= 0.0 || n.dot(wo) <= 0.0 {
             return (Vec3::ZERO, Vec3::ZERO);
         }
@@ -185,6 +208,9 @@ impl Bsdf {
 
     /// Solid-angle pdf of [`Bsdf::sample`] returning `wi`.
     pub fn pdf(&self, n: Vec3, wo: Vec3, wi: Vec3) -> f32 {
+        if let Some(g) = &self.gltf {
+            return g.pdf(n, wo, wi);
+        }
         let cos_i = n.dot(wi);
         if cos_i <= 0.0 || n.dot(wo) <= 0.0 {
             return 0.0;
@@ -215,6 +241,9 @@ impl Bsdf {
 
     /// Samples `wi` from the lobe mixture; `u_lobe` picks the lobe, `u` the direction.
     pub fn sample(&self, n: Vec3, wo: Vec3, u_lobe: f32, u: [f32; 2]) -> Option<BsdfSample> {
+        if let Some(g) = &self.gltf {
+            return g.sample(n, wo, u_lobe, u);
+        }
         if n.dot(wo) <= 0.0 || self.is_black() {
             return None;
         }

@@ -17,6 +17,7 @@ mod accel;
 mod allocate;
 mod block;
 mod bsdf;
+mod bsdf_gltf;
 mod build_space;
 mod camera;
 mod duplicates;

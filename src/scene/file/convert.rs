@@ -15,8 +15,8 @@ use super::schema::{
 };
 use crate::scene::obj::{ObjOptions, load_obj_with};
 use crate::scene::{
-    Attenuation, Camera, FacedMaterial, Light, LightModel, Material, Mesh, Object, RenderSettings,
-    Scene, SceneError, Spot, presets, primitives,
+    Attenuation, Camera, FacedMaterial, Light, LightModel, Material, Mesh, MetalRoughness, Object,
+    RenderSettings, Scene, SceneError, Spot, presets, primitives,
 };
 
 /// Meshes larger than this many vertices are refused (a typo such as `stacks = 1000000`).
@@ -152,15 +152,33 @@ fn light(l: LightSpec, index: usize) -> Light {
 }
 
 fn material(spec: &MaterialSpec, at: &str, path: &Path) -> Result<Material, SceneError> {
-    let base = match &spec.preset {
-        Some(name) => presets::preset(name).ok_or_else(|| {
+    let base = match (&spec.preset, &spec.metal_roughness) {
+        (Some(_), Some(_)) => {
+            return Err(SceneError::invalid(
+                path,
+                format!("{at}.metal_roughness"),
+                "give either `preset` or `metal_roughness`, not both",
+            ));
+        }
+        (Some(name), None) => presets::preset(name).ok_or_else(|| {
             SceneError::invalid(
                 path,
                 format!("{at}.preset"),
                 format!("unknown preset `{name}` (`illum presets` lists them)"),
             )
         })?,
-        None => Material::default(),
+        (None, Some(mr)) => {
+            let mr = MetalRoughness {
+                base_color: mr.base_color.map(Vec3::from_array).unwrap_or(Vec3::ONE),
+                metallic: mr.metallic.unwrap_or(1.0),
+                roughness: mr.roughness.unwrap_or(1.0),
+            };
+            mr.check().map_err(|(key, why)| {
+                SceneError::invalid(path, format!("{at}.metal_roughness.{key}"), why)
+            })?;
+            mr.phong(Vec3::ZERO, 1.0)
+        }
+        (None, None) => Material::default(),
     };
     let rgb = |v: Option<[f32; 3]>, default: Vec3| v.map(Vec3::from_array).unwrap_or(default);
     Ok(Material {
@@ -170,6 +188,7 @@ fn material(spec: &MaterialSpec, at: &str, path: &Path) -> Result<Material, Scen
         emission: rgb(spec.emission, base.emission),
         shininess: spec.shininess.unwrap_or(base.shininess),
         alpha: spec.alpha.unwrap_or(base.alpha),
+        metal_roughness: base.metal_roughness,
     })
 }
 

@@ -82,6 +82,18 @@ pub struct MaterialSpec {
     pub emission: Option<Rgb>,
     pub shininess: Option<f32>,
     pub alpha: Option<f32>,
+    /// glTF's metallic-roughness definition; the Phong keys default to its mapping.
+    pub metal_roughness: Option<MetalRoughnessSpec>,
+}
+
+/// `metal_roughness = { base_color = [..], metallic = .., roughness = .. }`; absent keys take
+/// glTF's defaults (1, 1, 1).
+#[derive(Debug, Default, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MetalRoughnessSpec {
+    pub base_color: Option<Rgb>,
+    pub metallic: Option<f32>,
+    pub roughness: Option<f32>,
 }
 
 /// `material = "name"` (a `[materials.NAME]` table or a preset) or an inline material table.

@@ -1,23 +1,19 @@
-//! glTF materials → OpenGL materials: the PBR metallic-roughness mapping, emission, and the
-//! `extras.illum` block that carries exact Phong values (see docs/gltf-mapping.md).
+//! glTF materials → illum materials: the metallic-roughness definition with its Phong mapping,
+//! emission, and the `extras.illum` block that carries exact Phong values (see
+//! docs/gltf-mapping.md).
 
 use std::path::Path;
 
 use glam::Vec3;
 use serde::Deserialize;
 
-use super::super::{Material, SceneError};
+use super::super::{Material, MetalRoughness, SceneError};
 
-/// Smallest GGX α we map: α = 0.01 gives shininess 2/α² − 2 = 19998 instead of ∞ at roughness 0.
-pub const MIN_ALPHA: f32 = 0.01;
+pub use super::super::metal_roughness::{DIELECTRIC_F0, MIN_ALPHA, shininess_from_roughness};
 
-/// Dielectric reflectance at normal incidence: glTF's metallic-roughness model uses F0 = 0.04.
-pub const DIELECTRIC_F0: f32 = 0.04;
-
-/// Phong material from glTF's metallic-roughness factors:
-/// diffuse = base·(1 − metallic), specular = mix(0.04, base, metallic),
-/// shininess n = 2/α² − 2 with α = roughness² (clamped to [`MIN_ALPHA`], 1]), ambient = diffuse
-/// (`glColorMaterial(GL_AMBIENT_AND_DIFFUSE)`), emission = emissive·strength.
+/// The material of glTF's metallic-roughness factors: the definition itself (for the path
+/// tracer) and its Phong reading, [`MetalRoughness::phong`] (for the local model). Factors
+/// outside [0, 1], which glTF forbids, are clamped into it.
 pub fn pbr_to_phong(
     base_color: Vec3,
     metallic: f32,
@@ -25,23 +21,12 @@ pub fn pbr_to_phong(
     emission: Vec3,
     alpha: f32,
 ) -> Material {
-    let metallic = metallic.clamp(0.0, 1.0);
-    let diffuse = base_color * (1.0 - metallic);
-    Material {
-        ambient: diffuse,
-        diffuse,
-        specular: Vec3::splat(DIELECTRIC_F0).lerp(base_color, metallic),
-        emission,
-        shininess: shininess_from_roughness(roughness),
-        alpha,
+    MetalRoughness {
+        base_color: base_color.clamp(Vec3::ZERO, Vec3::ONE),
+        metallic: metallic.clamp(0.0, 1.0),
+        roughness: roughness.clamp(0.0, 1.0),
     }
-}
-
-/// The Blinn-Phong exponent whose lobe matches a Beckmann/GGX lobe of width α = roughness²
-/// (Walter et al. 2007): n = 2/α² − 2; roughness 1 gives 0.
-pub fn shininess_from_roughness(roughness: f32) -> f32 {
-    let alpha = (roughness.clamp(0.0, 1.0) * roughness.clamp(0.0, 1.0)).max(MIN_ALPHA);
-    (2.0 / (alpha * alpha) - 2.0).max(0.0)
+    .phong(emission, alpha)
 }
 
 /// `extras: {"illum": {...}}` on a material: exact OpenGL values that override the mapping.
@@ -67,12 +52,14 @@ struct Extras {
 
 /// Applies a material's `extras.illum` block to the mapped `front`; returns front and back.
 /// Extras without an `illum` key (other tools' data) are left alone; a malformed `illum` block
-/// is an error naming `field` (e.g. `materials[2].extras.illum.diffuse`).
+/// is an error naming `field` (e.g. `materials[2].extras.illum.diffuse`). A material with such
+/// a block is a Phong material written out exactly, so it loses its metal/roughness reading
+/// and the path tracer renders its Phong values.
 pub(super) fn apply_extras(
     path: &Path,
     field: &str,
     extras: Option<&str>,
-    front: Material,
+    mut front: Material,
 ) -> Result<(Material, Material), SceneError> {
     let illum = extras
         .and_then(|raw| serde_json::from_str::<Extras>(raw).ok())
@@ -80,6 +67,7 @@ pub(super) fn apply_extras(
     let Some(illum) = illum else {
         return Ok((front.clone(), front));
     };
+    front.metal_roughness = None;
     let field = format!("{field}.extras.illum");
     let parsed: PhongValues = serde_json::from_value(illum)
         .map_err(|e| SceneError::invalid(path, &field, e.to_string()))?;
