@@ -107,3 +107,14 @@ fn a_programmatic_scene_is_validated_too() {
         "{err}"
     );
 }
+
+#[test]
+fn a_metal_roughness_material_is_never_energy_scaled() {
+    // The Phong keys overridden past 1: the local model draws them as given, the path tracer
+    // renders glTF's BSDF, so no "scaled to conserve energy" note applies.
+    let text = "[[object]]\nmesh = { kind = \"cube\" }\n\
+                material = { metal_roughness = { metallic = 0.0 }, diffuse = [0.9, 0.9, 0.9], specular = [0.5, 0.5, 0.5] }\n";
+    assert!(illum::scene::energy_notes(&parse(text)).is_empty());
+    let phong = text.replace("metal_roughness = { metallic = 0.0 }, ", "");
+    assert_eq!(illum::scene::energy_notes(&parse(&phong)).len(), 1);
+}
