@@ -12,7 +12,10 @@
 //!
 //! * `att_i = 1/(k0 + k1·d + k2·d²)` for point lights, 1 for directional ones;
 //! * `spot_i = max(-L·ŝ, 0)^exponent` inside the cone `-L·ŝ ≥ cos(cutoff)`, 0 outside, 1 when the
-//!   cutoff is 180° (directional lights have no cone);
+//!   cutoff is 180°. The cone applies to directional lights too (`L` is then their direction),
+//!   as the specification's equation has it and Mesa does. With glTF's smooth falloff (an
+//!   extension beyond OpenGL 2.1) `spot_i = t²`,
+//!   `t = clamp((-L·ŝ − cos cutoff) / (cos inner − cos cutoff), 0, 1)`;
 //! * `f_i = 0` when `n·L ≤ 0`, else 1;
 //! * Blinn (OpenGL): `h = normalize(L + V)`; Phong (the notes): `max(r·V, 0)^s` with
 //!   `r = 2(n·L)n − L`;
@@ -26,7 +29,7 @@
 
 use glam::{DMat3, DMat4, DVec3, DVec4};
 
-use crate::scene::{FacedMaterial, Light, LightSpace, Material, Scene, SpecularModel};
+use crate::scene::{FacedMaterial, Light, LightSpace, Material, Scene, SpecularModel, SpotFalloff};
 
 /// Smallest attenuation denominator used: keeps `att` finite for a light on the surface with
 /// `constant = 0`. The shaders use the same bound.
@@ -45,6 +48,9 @@ pub struct EyeLight {
     /// Degrees; 180 means no cone.
     pub spot_cutoff_deg: f64,
     pub spot_exponent: f64,
+    /// Degrees: glTF's inner cone angle when the spot uses its smooth falloff instead of the
+    /// exponent.
+    pub spot_inner_deg: Option<f64>,
     /// `(constant, linear, quadratic)`.
     pub attenuation: DVec3,
 }
@@ -73,6 +79,10 @@ impl EyeLight {
             spot_direction,
             spot_cutoff_deg: light.spot.cutoff_deg as f64,
             spot_exponent: light.spot.exponent as f64,
+            spot_inner_deg: match light.spot.falloff {
+                SpotFalloff::Exponent => None,
+                SpotFalloff::Smooth { inner_deg } => Some(inner_deg as f64),
+            },
             attenuation: DVec3::new(a.constant as f64, a.linear as f64, a.quadratic as f64),
         }
     }
@@ -124,6 +134,23 @@ fn power(base: f64, exponent: f64) -> f64 {
     base.max(0.0).powf(exponent)
 }
 
+/// The spot factor of `light` at `cos_angle = -L·ŝ`.
+pub fn spot_factor(light: &EyeLight, cos_angle: f64) -> f64 {
+    if light.spot_cutoff_deg == 180.0 {
+        return 1.0;
+    }
+    let cos_cutoff = light.spot_cutoff_deg.to_radians().cos();
+    match light.spot_inner_deg {
+        None if cos_angle >= cos_cutoff => power(cos_angle, light.spot_exponent),
+        None => 0.0,
+        Some(inner) => {
+            let t = (cos_angle - cos_cutoff) / (inner.to_radians().cos() - cos_cutoff);
+            let t = t.clamp(0.0, 1.0);
+            t * t
+        }
+    }
+}
+
 /// The colour (RGB, unclamped) of a surface point with eye-space position and normal. The
 /// normal need not be unit length. `front_facing` comes from window-space winding; it selects
 /// the back material and flips the normal only with two-sided lighting.
@@ -157,26 +184,17 @@ pub fn shade_eye(
     };
     let mut c = m.emission.as_dvec3() + a_m * env.global_ambient;
     for light in &env.lights {
-        let (l, att, spot) = if light.position.w == 0.0 {
-            (light.position.truncate(), 1.0, 1.0)
+        let (l, att) = if light.position.w == 0.0 {
+            (light.position.truncate(), 1.0)
         } else {
             let to_light = light.position.truncate() - position_eye;
             let d = to_light.length();
             let l = safe_normalize(to_light);
             let k = light.attenuation;
             let att = 1.0 / (k.x + k.y * d + k.z * d * d).max(MIN_ATTENUATION_DENOMINATOR);
-            let spot = if light.spot_cutoff_deg == 180.0 {
-                1.0
-            } else {
-                let cos_angle = (-l).dot(light.spot_direction);
-                if cos_angle >= light.spot_cutoff_deg.to_radians().cos() {
-                    power(cos_angle, light.spot_exponent)
-                } else {
-                    0.0
-                }
-            };
-            (l, att, spot)
+            (l, att)
         };
+        let spot = spot_factor(light, (-l).dot(light.spot_direction));
         let n_dot_l = n.dot(l);
         let mut term = a_m * light.ambient + n_dot_l.max(0.0) * d_m * light.diffuse;
         if n_dot_l > 0.0 {

@@ -28,6 +28,7 @@ fn white(position: DVec4) -> EyeLight {
         spot_direction: DVec3::NEG_Z,
         spot_cutoff_deg: 180.0,
         spot_exponent: 0.0,
+        spot_inner_deg: None,
         attenuation: DVec3::new(1.0, 0.0, 0.0),
     }
 }
@@ -115,6 +116,44 @@ fn spot_cone_and_exponent() {
     close(at(0.0), 1.0);
     close(at(20.0), 20f64.to_radians().cos().powi(2));
     close(at(40.0), 0.0);
+}
+
+#[test]
+fn gltf_smooth_spot_falloff() {
+    let mut l = white(DVec4::new(0.0, 0.0, 1.0, 1.0));
+    l.spot_cutoff_deg = 40.0;
+    l.spot_inner_deg = Some(20.0);
+    let e = env(vec![l], 0.0);
+    let m = material(0.0, 1.0, 0.0, 0.0);
+    let at = |angle_deg: f64| {
+        let p = DVec3::new(angle_deg.to_radians().tan(), 0.0, 0.0);
+        let n = DVec3::new(0.0, 0.0, 1.0) - p;
+        shade_eye(&e, &m, p, n, true)
+    };
+    // Full inside the inner cone, 0 beyond the outer one.
+    close(at(0.0), 1.0);
+    close(at(19.0), 1.0);
+    close(at(41.0), 0.0);
+    // At 30° by hand: t = (cos 30° − cos 40°)/(cos 20° − cos 40°)
+    // = (0.8660254 − 0.7660444)/(0.9396926 − 0.7660444) = 0.5757674, t² = 0.3315081.
+    close(at(30.0), 0.3315081);
+}
+
+#[test]
+fn a_directional_light_has_a_cone_too() {
+    // OpenGL 2.1 §2.14.1: the spot factor uses VP_pli whatever w. Light from +z, axis tilted
+    // 20° away from -z: cos 20° = 0.9396926 passes a 30° cutoff, and exponent 2 gives cos² 20°.
+    let mut l = white(DVec4::new(0.0, 0.0, 1.0, 0.0));
+    l.spot_direction = DVec3::new(20f64.to_radians().sin(), 0.0, -20f64.to_radians().cos());
+    l.spot_cutoff_deg = 30.0;
+    l.spot_exponent = 2.0;
+    let m = material(0.0, 1.0, 0.0, 0.0);
+    let shade =
+        |l: &EyeLight| shade_eye(&env(vec![l.clone()], 0.0), &m, DVec3::ZERO, DVec3::Z, true);
+    close(shade(&l), 0.8830222);
+    // A 10° cutoff leaves it outside the cone: black.
+    l.spot_cutoff_deg = 10.0;
+    close(shade(&l), 0.0);
 }
 
 #[test]

@@ -6,8 +6,7 @@ mod gltf_support;
 use std::sync::Arc;
 
 use glam::{Mat4, Vec2, Vec3, Vec4};
-use illum::scene::gltf_import::{gltf_spot_falloff, spot_exponent};
-use illum::scene::{Camera, load_gltf};
+use illum::scene::{Camera, SpotFalloff, load_gltf};
 use serde_json::{Value, json};
 
 use gltf_support::*;
@@ -20,8 +19,9 @@ fn point_light_candela_becomes_watts_per_steradian() {
         .iter()
         .find(|l| l.name.as_deref() == Some("blender_50W_point"))
         .unwrap();
-    // 2717.57 cd / 683 lm/W = 3.97887 W/sr, times colour (1, 0.5, 0.25).
-    let expected = Vec3::new(3.97887, 1.989436, 0.994718);
+    // 2717.57 cd / 683 lm/W = 3.97887 W/sr of radiant intensity, which a light colour I gives
+    // as π·I: I = 3.97887/π = 1.266515, times colour (1, 0.5, 0.25).
+    let expected = Vec3::new(1.266514, 0.633257, 0.316629);
     assert!(close(light.diffuse, expected, 1e-4), "{}", light.diffuse);
     assert_eq!(light.specular, light.diffuse);
     assert_eq!(light.ambient, Vec3::ZERO);
@@ -33,7 +33,7 @@ fn point_light_candela_becomes_watts_per_steradian() {
 }
 
 #[test]
-fn spot_light_cone_maps_to_cutoff_and_exponent() {
+fn spot_light_cone_keeps_gltf_falloff() {
     let scene = base();
     let spot = scene
         .lights
@@ -41,8 +41,8 @@ fn spot_light_cone_maps_to_cutoff_and_exponent() {
         .find(|l| l.name.as_deref() == Some("spot_15_30"))
         .unwrap();
     assert!(spot.is_spot());
-    // 683 cd → 1 W/sr; node at (2, 3, 0) rotated −90° about x: its −Z points down −Y.
-    assert!(close(spot.diffuse, Vec3::ONE, 1e-6));
+    // 683 cd → 1 W/sr = π·(1/π); node at (2, 3, 0) rotated −90° about x: its −Z points down −Y.
+    assert!(close(spot.diffuse, Vec3::splat(0.3183099), 1e-6));
     assert!(close(
         spot.position.truncate(),
         Vec3::new(2.0, 3.0, 0.0),
@@ -60,33 +60,12 @@ fn spot_light_cone_maps_to_cutoff_and_exponent() {
         "{}",
         spot.spot.cutoff_deg
     );
-    // Mid angle 22.5°: t = (cos 22.5° − cos 30°)/(cos 15° − cos 30°) = 0.579118, t² = 0.335378,
-    // e = ln 0.335378 / ln cos 22.5° = 13.7988.
-    assert!(
-        (spot.spot.exponent - 13.7988).abs() < 1e-3,
-        "{}",
-        spot.spot.exponent
-    );
-}
-
-#[test]
-fn spot_exponent_matches_gltf_falloff_at_the_mid_angle() {
-    for (inner, outer) in [(0.0f32, 45.0f32), (15.0, 30.0), (40.0, 60.0), (5.0, 85.0)] {
-        let (i, o) = (inner.to_radians(), outer.to_radians());
-        let e = spot_exponent(i, o);
-        let mid = 0.5 * (i + o);
-        let gl = mid.cos().powf(e);
-        assert!(
-            (gl - gltf_spot_falloff(i, o, mid)).abs() < 1e-4,
-            "{inner}..{outer}"
-        );
-        // Both are 1 on the axis and fall off monotonically.
-        assert!(gltf_spot_falloff(i, o, 0.0) == 1.0 && e > 0.0);
-    }
-    // glTF's falloff by hand for inner 0, outer 60°: at 30°, t = (cos 30° − ½)/(1 − ½) = 0.732051.
-    let f = gltf_spot_falloff(0.0, 60f32.to_radians(), 30f32.to_radians());
-    assert!((f - 0.732051f32.powi(2)).abs() < 1e-5, "{f}");
-    assert_eq!(spot_exponent(0.5, 0.5), 0.0);
+    // innerConeAngle 0.2617994 rad = 15°: glTF's own falloff, no OpenGL exponent.
+    let SpotFalloff::Smooth { inner_deg } = spot.spot.falloff else {
+        panic!("{:?}", spot.spot.falloff)
+    };
+    assert!((inner_deg - 15.0).abs() < 1e-4, "{inner_deg}");
+    assert_eq!(spot.spot.exponent, 0.0);
 }
 
 #[test]
@@ -97,8 +76,9 @@ fn directional_light_lux_and_direction() {
         .iter()
         .find(|l| l.name.as_deref() == Some("sun_1W"))
         .unwrap();
-    // 683 lx → 1 W/m²; the node's −Z is −Y, so the light comes from +Y: position (0, 1, 0, 0).
-    assert!(close(sun.diffuse, Vec3::ONE, 1e-6));
+    // 683 lx → 1 W/m² = π·(1/π); the node's −Z is −Y, so the light comes from +Y: position
+    // (0, 1, 0, 0).
+    assert!(close(sun.diffuse, Vec3::splat(0.3183099), 1e-6));
     assert!(sun.is_directional());
     assert!(
         close(sun.position.truncate(), Vec3::Y, 1e-6),

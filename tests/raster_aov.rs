@@ -73,6 +73,7 @@ fn many_lights_attenuation_spots_emission_and_eye_lights() {
             direction: Vec3::new(0.0, 0.0, -1.0),
             cutoff_deg: 25.0,
             exponent: 4.0,
+            ..Spot::default()
         },
         ..Light::default()
     });

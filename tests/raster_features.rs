@@ -58,6 +58,7 @@ fn a_scene_needing_little_gets_the_smallest_variant() {
             direction: Vec3::new(0.0, -1.0, -1.0),
             cutoff_deg: 20.0,
             exponent: 1.0,
+            ..Spot::default()
         },
         ..Light::gl_light0()
     });

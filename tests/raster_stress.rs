@@ -122,6 +122,7 @@ fn scene(c: &Case) -> Scene {
             direction: -l,
             cutoff_deg: c.cutoff,
             exponent: c.exponent,
+            ..Spot::default()
         },
         ..Light::gl_light0()
     }];

@@ -65,6 +65,8 @@ fn every_key_and_preset_is_documented() {
         "spot_direction",
         "spot_cutoff",
         "spot_exponent",
+        "spot_falloff",
+        "spot_inner_cutoff",
         "local_viewer",
         "two_sided",
         "specular_model",

@@ -62,6 +62,7 @@ fn no_shadow_ray_towards_lights_that_cannot_contribute() {
             direction: Vec3::Y, // pointing away from the plane
             cutoff_deg: 30.0,
             exponent: 0.0,
+            ..Spot::default()
         },
         ..Light::default()
     });

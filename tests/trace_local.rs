@@ -43,6 +43,7 @@ fn scene() -> Scene {
             direction: Vec3::new(-0.3, -1.0, 0.1),
             cutoff_deg: 35.0,
             exponent: 6.0,
+            ..Spot::default()
         },
         ..Light::default()
     });

@@ -320,3 +320,52 @@ fn explicit_camera_and_transform_checked_on_the_model() {
     let err = validate(&scene, Path::new("x.gltf")).unwrap_err();
     assert!(err.to_string().contains("`camera.projection`"), "{err}");
 }
+
+#[test]
+fn gltf_spot_falloff_needs_a_cone_an_inner_angle_inside_it_and_no_exponent() {
+    bad_light(
+        "spot_falloff = \"gltf\"",
+        "lights[0].spot_cutoff",
+        "needs a cone",
+    );
+    bad_light(
+        "spot_falloff = \"gltf\"\nspot_cutoff = 30\nspot_inner_cutoff = 30",
+        "lights[0].spot_inner_cutoff",
+        "outside [0, cutoff 30°)",
+    );
+    bad_light(
+        "spot_falloff = \"gltf\"\nspot_cutoff = 30\nspot_inner_cutoff = -1",
+        "lights[0].spot_inner_cutoff",
+        "outside",
+    );
+    bad_light(
+        "spot_falloff = \"gltf\"\nspot_cutoff = 30\nspot_inner_cutoff = nan",
+        "lights[0].spot_inner_cutoff",
+        "finite",
+    );
+    bad_light(
+        "spot_falloff = \"gltf\"\nspot_cutoff = 30\nspot_exponent = 2",
+        "lights[0].spot_exponent",
+        "does not apply",
+    );
+    // An inner angle without the glTF falloff is refused by the loader, naming the file's key.
+    bad_light(
+        "spot_cutoff = 30\nspot_inner_cutoff = 10",
+        "light[0].spot_inner_cutoff",
+        "needs spot_falloff",
+    );
+    let s = parse_scene(
+        &scene_text(
+            "",
+            "spot_falloff = \"gltf\"\nspot_cutoff = 30\nspot_inner_cutoff = 10",
+            "",
+            "",
+        ),
+        Path::new(FILE),
+    )
+    .unwrap();
+    assert_eq!(
+        s.lights[0].spot.falloff,
+        illum::scene::SpotFalloff::Smooth { inner_deg: 10.0 }
+    );
+}

@@ -1,6 +1,6 @@
 // OpenGL 2.1 §2.14.1 lighting in eye space, shared by local.vert (Gouraud, flat) and
 // local.frag (per-pixel Phong). Spliced in by build.rs; feature blocks are chosen with
-// naga defines: SPOT, ATTENUATION, SPECULAR (+ LOCAL_VIEWER, PHONG_SPECULAR), TWO_SIDED.
+// naga defines: SPOT (OpenGL's cone, and glTF's smooth one as an extension), ATTENUATION, SPECULAR (+ LOCAL_VIEWER, PHONG_SPECULAR), TWO_SIDED.
 // The f64 reference is src/shading.rs; the conventions (0^0 = 1, zero vectors for degenerate
 // directions, the attenuation floor) are documented there.
 
@@ -11,7 +11,8 @@ struct Light {
     vec4 diffuse;
     vec4 specular;
     vec4 spot;      // xyz: unit spot direction (eye space); w: cos(cutoff), -2 without a cone
-    vec4 params;    // xyz: constant, linear, quadratic attenuation; w: spot exponent
+    vec4 params;    // xyz: constant, linear, quadratic attenuation; w: spot exponent, or
+                    // -1/(cos inner - cos outer) for glTF's smooth falloff (see below)
 };
 
 struct Material {
@@ -119,12 +120,23 @@ vec4 shade(vec3 p, vec3 normal, bool front_facing) {
             vec4 k = lights[i].params;
             factor = 1.0 / max(k.x + k.y * d + k.z * d * d, MIN_ATTENUATION_DENOMINATOR);
 #endif
-#ifdef SPOT
-            vec4 spot = lights[i].spot;
-            float cos_angle = dot(-l, spot.xyz);
-            factor *= cos_angle >= spot.w ? power(max(cos_angle, 0.0), lights[i].params.w) : 0.0;
-#endif
         }
+#ifdef SPOT
+        // OpenGL applies the cone whatever w: a directional light's is tested on its direction.
+        vec4 spot = lights[i].spot;
+        float cos_angle = dot(-l, spot.xyz);
+        float e = lights[i].params.w;
+        if (e >= 0.0) {
+            factor *= cos_angle >= spot.w ? power(max(cos_angle, 0.0), e) : 0.0;
+        } else {
+            // Extension beyond OpenGL 2.1: KHR_lights_punctual's smooth cone, t^2 with
+            // t = clamp((cos angle - cos outer) / (cos inner - cos outer), 0, 1); spot.w is
+            // cos outer and -e the reciprocal. The branch is uniform over a draw, and only the
+            // SPOT variants carry it.
+            float t = clamp((cos_angle - spot.w) * -e, 0.0, 1.0);
+            factor *= t * t;
+        }
+#endif
         float n_dot_l = dot(n, l);
         vec3 term = m.ambient.rgb * lights[i].ambient.rgb
             + max(n_dot_l, 0.0) * m.diffuse.rgb * lights[i].diffuse.rgb;

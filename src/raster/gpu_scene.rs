@@ -39,10 +39,13 @@ pub fn pack_lights(scene: &Scene) -> Vec<f32> {
     for light in scene.enabled_lights() {
         let e = EyeLight::from_light(light, view);
         // Without a cone every direction passes (cos ≥ -2) with exponent 0: a factor of 1.
-        let (cos_cutoff, exponent) = if light.is_spot() {
-            (e.spot_cutoff_deg.to_radians().cos(), e.spot_exponent)
-        } else {
+        // glTF's smooth falloff is sent as (cos cutoff, -scale): a negative exponent slot.
+        let (cos_cutoff, exponent) = if !light.is_spot() {
             (-2.0, 0.0)
+        } else if let Some((cos_out, scale)) = light.spot.smooth_cone() {
+            (cos_out, -scale)
+        } else {
+            (e.spot_cutoff_deg.to_radians().cos(), e.spot_exponent)
         };
         let vec4 = |v: DVec3, w: f64| [v.x, v.y, v.z, w];
         let rows = [

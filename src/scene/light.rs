@@ -2,7 +2,8 @@
 //!
 //! A light's kind follows from its homogeneous position, as in OpenGL: `w = 0` is a directional
 //! light shining *from* direction `xyz`, `w ≠ 0` a point light at `xyz / w`. A spot is a point
-//! light whose cutoff is not 180°. Positions and spot directions are given either in world space
+//! light whose cutoff is not 180°; as in OpenGL 2.1 §2.14.1 (and Mesa), a directional light's
+//! cone applies too, to its one direction. Positions and spot directions are given either in world space
 //! (fixed in the scene) or in eye space (fixed to the camera: the miner's lamp of the notes).
 
 use glam::{Mat3, Mat4, Vec3, Vec4};
@@ -49,12 +50,27 @@ impl Attenuation {
     }
 }
 
-/// Spot cone: `GL_SPOT_DIRECTION`, `GL_SPOT_CUTOFF` (degrees; 180 = no spot) and `GL_SPOT_EXPONENT`.
+/// How a spot's intensity falls off inside its cone.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub enum SpotFalloff {
+    /// OpenGL 2.1's `(cos θ)^exponent` inside the cutoff (`GL_SPOT_EXPONENT`), 0 outside.
+    #[default]
+    Exponent,
+    /// KHR_lights_punctual's smooth cone (an extension beyond OpenGL 2.1): `t²` with
+    /// `t = clamp((cos θ − cos cutoff) / (cos inner − cos cutoff), 0, 1)`; the cutoff is glTF's
+    /// outer cone angle, `inner_deg` its inner one (`0 ≤ inner < cutoff ≤ 90`).
+    Smooth { inner_deg: f32 },
+}
+
+/// Spot cone: `GL_SPOT_DIRECTION`, `GL_SPOT_CUTOFF` (degrees; 180 = no spot) and
+/// `GL_SPOT_EXPONENT`, or glTF's smooth falloff instead of the exponent.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Spot {
     pub direction: Vec3,
     pub cutoff_deg: f32,
+    /// OpenGL's exponent; only for [`SpotFalloff::Exponent`] (0 otherwise).
     pub exponent: f32,
+    pub falloff: SpotFalloff,
 }
 
 impl Default for Spot {
@@ -63,6 +79,7 @@ impl Default for Spot {
             direction: Vec3::new(0.0, 0.0, -1.0),
             cutoff_deg: 180.0,
             exponent: 0.0,
+            falloff: SpotFalloff::Exponent,
         }
     }
 }
@@ -71,6 +88,19 @@ impl Spot {
     /// True when the cone restricts the light (cutoff other than 180°).
     pub fn is_spot(&self) -> bool {
         self.cutoff_deg != 180.0
+    }
+
+    /// The smooth falloff's `(cos cutoff, 1 / (cos inner − cos cutoff))`, computed in f64, for
+    /// the renderers' `t = (cos θ − cos cutoff) · scale`; `None` for OpenGL's exponent.
+    pub fn smooth_cone(&self) -> Option<(f64, f64)> {
+        match self.falloff {
+            SpotFalloff::Exponent => None,
+            SpotFalloff::Smooth { inner_deg } => {
+                let cos_out = (self.cutoff_deg as f64).to_radians().cos();
+                let cos_in = (inner_deg as f64).to_radians().cos();
+                Some((cos_out, 1.0 / (cos_in - cos_out)))
+            }
+        }
     }
 }
 
@@ -129,9 +159,10 @@ impl Light {
         self.position.w == 0.0
     }
 
-    /// A spot needs a point light: OpenGL ignores the cone for `w = 0`.
+    /// True when a cone restricts the light. OpenGL 2.1 applies the cone whatever `w`: for a
+    /// directional light it scales (or blacks out) the light by its one direction's angle.
     pub fn is_spot(&self) -> bool {
-        !self.is_directional() && self.spot.is_spot()
+        self.spot.is_spot()
     }
 
     /// True when distance attenuation changes anything (point lights only).

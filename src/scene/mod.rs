@@ -30,7 +30,7 @@ pub use file::{
     scene_from_obj,
 };
 pub use gltf_import::load_gltf;
-pub use light::{Attenuation, Light, LightKind, LightSpace, ResolvedLight, Spot};
+pub use light::{Attenuation, Light, LightKind, LightSpace, ResolvedLight, Spot, SpotFalloff};
 pub use light_model::{LightModel, SpecularModel};
 pub use material::{FacedMaterial, Material};
 pub use mesh::Mesh;

@@ -148,11 +148,16 @@ pub fn summary(scene: &Scene) -> String {
         if l.is_spot() {
             let _ = write!(
                 out,
-                " spot {} cutoff {}° exponent {}",
+                " spot {} cutoff {}°",
                 rgb(l.spot.direction),
-                l.spot.cutoff_deg,
-                l.spot.exponent
+                l.spot.cutoff_deg
             );
+            let _ = match l.spot.falloff {
+                super::SpotFalloff::Exponent => write!(out, " exponent {}", l.spot.exponent),
+                super::SpotFalloff::Smooth { inner_deg } => {
+                    write!(out, " glTF falloff from {inner_deg}°")
+                }
+            };
         }
         if !l.enabled {
             let _ = write!(out, " (disabled)");

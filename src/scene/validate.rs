@@ -10,7 +10,7 @@ use std::path::Path;
 
 use glam::{Mat4, Vec3};
 
-use super::{Camera, Light, Material, Mesh, Object, Scene, SceneError};
+use super::{Camera, Light, Material, Mesh, Object, Scene, SceneError, SpotFalloff};
 
 /// The largest image side, and the largest pixel count (2²⁶ = 8192², 1 GiB of RGBA f32).
 pub const MAX_IMAGE_SIDE: u32 = 16384;
@@ -221,7 +221,30 @@ impl Validator<'_> {
                 format!("cutoff {c}° is outside [0, 90] and not 180"),
             ));
         }
-        self.non_negative(l.spot.exponent, &format!("{at}.spot_exponent"))
+        self.non_negative(l.spot.exponent, &format!("{at}.spot_exponent"))?;
+        if let SpotFalloff::Smooth { inner_deg } = l.spot.falloff {
+            if c == 180.0 || c == 0.0 {
+                return Err(self.fail(
+                    &field,
+                    format!("glTF's smooth falloff needs a cone: cutoff {c}° is not in (0, 90]"),
+                ));
+            }
+            let field = format!("{at}.spot_inner_cutoff");
+            self.finite(&[inner_deg], &field)?;
+            if !(0.0..c).contains(&inner_deg) {
+                return Err(self.fail(
+                    &field,
+                    format!("inner cone {inner_deg}° is outside [0, cutoff {c}°)"),
+                ));
+            }
+            if l.spot.exponent != 0.0 {
+                return Err(self.fail(
+                    &format!("{at}.spot_exponent"),
+                    "OpenGL's exponent does not apply to glTF's smooth falloff",
+                ));
+            }
+        }
+        Ok(())
     }
 
     fn material(&self, m: &Material, at: &str) -> Result<(), SceneError> {

@@ -5,7 +5,9 @@
 //!   shows exactly OpenGL's `K_d·I·att(d)·cosθ`), and its specular colour acts on the specular
 //!   lobe the same way. All delta lights are evaluated at every vertex (OpenGL has at most
 //!   eight), with no shadow ray when a light cannot contribute (behind the surface, outside the
-//!   spot cone, zero colour).
+//!   spot cone, zero colour). The spot factor is OpenGL's `cos^e` or glTF's smooth cone
+//!   ([`SpotCone`]); a directional light's cone (OpenGL applies it to its one direction) is a
+//!   constant factor, evaluated once.
 //! - Area lights: every emissive triangle, chosen with probability proportional to its power
 //!   (`area · π · luminance(E)` per emitting side), sampled uniformly by area.
 
@@ -29,11 +31,56 @@ pub enum DeltaKind {
         position: Vec3,
         w: f32,
         attenuation: Attenuation,
-        /// `(direction, cos cutoff, exponent)` for spots.
-        spot: Option<(Vec3, f32, f32)>,
+        spot: Option<SpotCone>,
     },
-    /// `direction` points towards the light.
-    Directional { direction: Vec3 },
+    /// `direction` points towards the light; `spot` is its cone's factor for that direction
+    /// (1 without a cone).
+    Directional { direction: Vec3, spot: f32 },
+}
+
+/// A spot's cone in world space: unit axis, `cos cutoff` and the falloff inside it.
+#[derive(Debug, Clone, Copy)]
+pub struct SpotCone {
+    pub direction: Vec3,
+    pub cos_cutoff: f32,
+    pub falloff: ConeFalloff,
+}
+
+#[derive(Debug, Clone, Copy)]
+pub enum ConeFalloff {
+    /// OpenGL: `(cos θ)^e` inside the cutoff, 0 outside.
+    Exponent(f32),
+    /// glTF: `t²`, `t = clamp((cos θ − cos cutoff) · scale, 0, 1)`.
+    Smooth { scale: f32 },
+}
+
+impl SpotCone {
+    fn from_light(l: &Light, direction: Vec3) -> Self {
+        let falloff = match l.spot.smooth_cone() {
+            Some((_, scale)) => ConeFalloff::Smooth {
+                scale: scale as f32,
+            },
+            None => ConeFalloff::Exponent(l.spot.exponent),
+        };
+        Self {
+            direction,
+            cos_cutoff: l.spot.cutoff_deg.to_radians().cos(),
+            falloff,
+        }
+    }
+
+    /// The factor for light leaving along `-wi` (`wi` towards the light).
+    pub fn factor(&self, wi: Vec3) -> f32 {
+        let c = (-wi).dot(self.direction);
+        match self.falloff {
+            ConeFalloff::Exponent(_) if c < self.cos_cutoff => 0.0,
+            ConeFalloff::Exponent(e) => c.max(0.0).powf(e),
+            ConeFalloff::Smooth { scale } => {
+                let t = ((c - self.cos_cutoff) * scale).clamp(0.0, 1.0);
+                t * t
+            }
+        }
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -58,7 +105,7 @@ impl DeltaLight {
     /// OpenGL's distance and spot factor towards `p`, and the direction to the light.
     pub fn factor(&self, p: Vec3) -> (Vec3, f32, f32) {
         match &self.kind {
-            DeltaKind::Directional { direction } => (*direction, f32::INFINITY, 1.0),
+            DeltaKind::Directional { direction, spot } => (*direction, f32::INFINITY, *spot),
             DeltaKind::Point {
                 position,
                 w,
@@ -72,13 +119,8 @@ impl DeltaLight {
                 // Held finite, so that a zero attenuation coefficient times it stays zero.
                 let d = (len / *w).min(f32::MAX);
                 let mut f = attenuation.factor(d);
-                if let Some((dir, cos_cut, exp)) = spot {
-                    let c = (-wi).dot(*dir);
-                    f *= if c < *cos_cut {
-                        0.0
-                    } else {
-                        c.max(0.0).powf(*exp)
-                    };
+                if let Some(cone) = spot {
+                    f *= cone.factor(wi);
                 }
                 (wi, d, if f.is_finite() { f.max(0.0) } else { 0.0 })
             }
@@ -174,19 +216,20 @@ impl Lights {
             })
             .map(|l| {
                 let r = l.in_world(view);
+                let cone = l
+                    .spot
+                    .is_spot()
+                    .then(|| SpotCone::from_light(l, r.spot_direction));
                 let kind = match world_kind(l, view) {
-                    WorldKind::Directional(direction) => DeltaKind::Directional { direction },
+                    WorldKind::Directional(direction) => DeltaKind::Directional {
+                        direction,
+                        spot: cone.map_or(1.0, |c| c.factor(direction)),
+                    },
                     WorldKind::Point(position, w) => DeltaKind::Point {
                         position,
                         w,
                         attenuation: l.attenuation,
-                        spot: l.spot.is_spot().then(|| {
-                            (
-                                r.spot_direction,
-                                l.spot.cutoff_deg.to_radians().cos(),
-                                l.spot.exponent,
-                            )
-                        }),
+                        spot: cone,
                     },
                 };
                 DeltaLight {

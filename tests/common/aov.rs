@@ -106,8 +106,9 @@ fn on_discontinuity(env: &LightingEnv, p: DVec3, n: DVec3, front: bool) -> bool 
             (l.position.truncate() - p).normalize_or_zero()
         };
         let n_dot_l = n.dot(to_light);
-        let spot_edge = l.position.w != 0.0
-            && l.spot_cutoff_deg != 180.0
+        // OpenGL's cone has a step at its edge (for directional lights too); glTF's is smooth.
+        let spot_edge = l.spot_cutoff_deg != 180.0
+            && l.spot_inner_deg.is_none()
             && ((-to_light).dot(l.spot_direction) - l.spot_cutoff_deg.to_radians().cos()).abs()
                 < EDGE;
         n_dot_l.abs() < EDGE || spot_edge

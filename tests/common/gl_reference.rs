@@ -125,6 +125,7 @@ pub fn load(name: &str) -> Scene {
                     direction: vec3(&l[dir]),
                     cutoff_deg: l["spot_cutoff_deg"].as_f64().unwrap() as f32,
                     exponent: l["spot_exponent"].as_f64().unwrap() as f32,
+                    ..Spot::default()
                 },
             }
         })

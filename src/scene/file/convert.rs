@@ -12,11 +12,12 @@ use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
 
 use super::schema::{
     CameraSpec, LightSpec, MaterialRef, MaterialSpec, MeshSpec, ObjectSpec, RenderSpec, SceneFile,
+    SpotFalloffSpec,
 };
 use crate::scene::obj::{ObjOptions, load_obj_with};
 use crate::scene::{
     Attenuation, Camera, FacedMaterial, Light, LightModel, Material, Mesh, Object, RenderSettings,
-    Scene, SceneError, Spot, presets, primitives,
+    Scene, SceneError, Spot, SpotFalloff, presets, primitives,
 };
 
 /// Meshes larger than this many vertices are refused (a typo such as `stacks = 1000000`).
@@ -33,8 +34,8 @@ pub fn scene_from_file(file: SceneFile, path: &Path) -> Result<Scene, SceneError
         .lights
         .into_iter()
         .enumerate()
-        .map(|(i, l)| light(l, i))
-        .collect();
+        .map(|(i, l)| light(l, i, path))
+        .collect::<Result<_, _>>()?;
     let lm = file.light_model.unwrap_or_default();
     let d = LightModel::default();
     let light_model = LightModel {
@@ -120,14 +121,27 @@ fn camera(c: CameraSpec, path: &Path) -> Result<Camera, SceneError> {
 }
 
 /// The `index`-th light takes `GL_LIGHT<index>`'s defaults: white for the first, black after.
-fn light(l: LightSpec, index: usize) -> Light {
+fn light(l: LightSpec, index: usize, path: &Path) -> Result<Light, SceneError> {
     let d = if index == 0 {
         Light::gl_light0()
     } else {
         Light::default()
     };
     let rgb = |v: Option<[f32; 3]>, default: Vec3| v.map(Vec3::from_array).unwrap_or(default);
-    Light {
+    let falloff = match (l.spot_falloff, l.spot_inner_cutoff) {
+        (Some(SpotFalloffSpec::Gltf), inner) => SpotFalloff::Smooth {
+            inner_deg: inner.unwrap_or(0.0),
+        },
+        (_, Some(_)) => {
+            return Err(SceneError::invalid(
+                path,
+                format!("light[{index}].spot_inner_cutoff"),
+                "an inner cone angle needs spot_falloff = \"gltf\"",
+            ));
+        }
+        (_, None) => SpotFalloff::Exponent,
+    };
+    Ok(Light {
         name: l.name,
         enabled: l.enabled.unwrap_or(d.enabled),
         ambient: rgb(l.ambient, d.ambient),
@@ -147,8 +161,9 @@ fn light(l: LightSpec, index: usize) -> Light {
             direction: rgb(l.spot_direction, d.spot.direction),
             cutoff_deg: l.spot_cutoff.unwrap_or(d.spot.cutoff_deg),
             exponent: l.spot_exponent.unwrap_or(d.spot.exponent),
+            falloff,
         },
-    }
+    })
 }
 
 fn material(spec: &MaterialSpec, at: &str, path: &Path) -> Result<Material, SceneError> {

@@ -59,6 +59,18 @@ pub struct LightSpec {
     pub spot_direction: Option<[f32; 3]>,
     pub spot_cutoff: Option<f32>,
     pub spot_exponent: Option<f32>,
+    pub spot_falloff: Option<SpotFalloffSpec>,
+    /// Degrees; glTF's inner cone angle, only with `spot_falloff = "gltf"`.
+    pub spot_inner_cutoff: Option<f32>,
+}
+
+/// `spot_falloff = "opengl"` (`cos^exponent`, the default) or `"gltf"` (KHR_lights_punctual's
+/// smooth cone from `spot_inner_cutoff` to `spot_cutoff`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SpotFalloffSpec {
+    Opengl,
+    Gltf,
 }
 
 #[derive(Debug, Default, Deserialize)]

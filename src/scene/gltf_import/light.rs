@@ -1,48 +1,27 @@
 //! KHR_lights_punctual → OpenGL lights (see docs/gltf-mapping.md).
 //!
 //! glTF intensities are photometric: candela (lm/sr) for point and spot lights, lux (lm/m²) for
-//! directional ones. Dividing by 683 lm/W gives the radiometric W/sr and W/m² that our lights
-//! carry, which is how Blender's exporter converts its watts (a 50 W point light is written as
-//! 50/(4π)·683 = 2717.57 cd; a 1 W/m² sun as 683 lx), so the imported scene is as bright as it
-//! was in Blender.
+//! directional ones. Dividing by 683 lm/W gives radiometric W/sr and W/m², which is how
+//! Blender's exporter converts its watts (a 50 W point light is written as
+//! 50/(4π)·683 = 2717.57 cd; a 1 W/m² sun as 683 lx). A light colour `I` of ours means radiant
+//! intensity (or irradiance) `π·I` (docs/conventions.md), so the colour is the glTF value over
+//! `683·π`, and the imported scene is as bright as it was in Blender.
+//!
+//! Spots keep glTF's own smooth falloff between the inner and outer cone
+//! ([`SpotFalloff::Smooth`]).
 
 use std::path::Path;
 
 use glam::{Mat4, Vec3, Vec4};
 
-use super::super::{Attenuation, Light, LightSpace, SceneError, Spot};
+use super::super::{Attenuation, Light, LightSpace, SceneError, Spot, SpotFalloff};
 
 /// The luminous efficacy that converts glTF's lumens to watts (the definition of the candela).
 pub const LUMENS_PER_WATT: f32 = 683.0;
 
-/// OpenGL spot exponent standing in for glTF's smooth inner-to-outer cone falloff.
-///
-/// glTF's reference falloff is `t²` with
-/// `t = clamp((cos θ − cos outer)/(cos inner − cos outer), 0, 1)`; OpenGL's is `cos^e θ` inside
-/// the cutoff. We choose `e` so that both agree at the mid angle `θm = (inner + outer)/2`:
-/// `e = ln(tm²)/ln(cos θm)`. Both are then 1 on the axis, equal at θm, and small near the outer
-/// edge. A hard-edged cone (`inner ≥ outer`) gets `e = 0`.
-pub fn spot_exponent(inner_rad: f32, outer_rad: f32) -> f32 {
-    if inner_rad >= outer_rad || outer_rad <= 0.0 {
-        return 0.0;
-    }
-    let mid = 0.5 * (inner_rad + outer_rad);
-    let (cos_in, cos_out, cos_mid) = (
-        inner_rad.max(0.0).cos() as f64,
-        outer_rad.cos() as f64,
-        mid.cos() as f64,
-    );
-    let t = (cos_mid - cos_out) / (cos_in - cos_out);
-    ((t * t).ln() / cos_mid.ln()) as f32
-}
-
-/// glTF's reference spot falloff at angle `theta` from the axis (KHR_lights_punctual README).
-pub fn gltf_spot_falloff(inner_rad: f32, outer_rad: f32, theta_rad: f32) -> f32 {
-    let (cos_in, cos_out) = (inner_rad.cos(), outer_rad.cos());
-    let scale = 1.0 / (cos_in - cos_out).max(0.001);
-    let t = ((theta_rad.cos() - cos_out) * scale).clamp(0.0, 1.0);
-    t * t
-}
+/// glTF candela (or lux) per unit of our light colour: `683 lm/W · π`, since a colour `I`
+/// means radiant intensity `π·I` W/sr (irradiance `π·I` W/m² for directional lights).
+pub const GLTF_INTENSITY_PER_COLOUR: f64 = 683.0 * std::f64::consts::PI;
 
 /// Converts light `light` placed by node world matrix `world`.
 pub(super) fn convert(
@@ -72,7 +51,8 @@ pub(super) fn convert(
             path.display()
         );
     }
-    let radiometric = colour * intensity / LUMENS_PER_WATT;
+    let radiometric =
+        (colour.as_dvec3() * (intensity as f64 / GLTF_INTENSITY_PER_COLOUR)).as_vec3();
     let position = world.transform_point3(Vec3::ZERO);
     // Lights shine along the node's local −Z.
     let forward = world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
@@ -126,7 +106,10 @@ pub(super) fn convert(
             out.spot = Spot {
                 direction: forward,
                 cutoff_deg: outer_cone_angle.to_degrees(),
-                exponent: spot_exponent(inner_cone_angle, outer_cone_angle),
+                exponent: 0.0,
+                falloff: SpotFalloff::Smooth {
+                    inner_deg: inner_cone_angle.to_degrees(),
+                },
             };
         }
     }

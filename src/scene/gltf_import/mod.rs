@@ -22,7 +22,7 @@ use glam::{Mat4, Vec3};
 
 use super::file::input::{Input, read_input};
 use super::{Camera, FacedMaterial, Object, Scene, SceneError};
-pub use light::{LUMENS_PER_WATT, gltf_spot_falloff, spot_exponent};
+pub use light::{GLTF_INTENSITY_PER_COLOUR, LUMENS_PER_WATT};
 pub use material::{DIELECTRIC_F0, MIN_ALPHA, pbr_to_phong, shininess_from_roughness};
 
 /// Loads a `.gltf` or `.glb` file. Errors name the file and the glTF field that is wrong.

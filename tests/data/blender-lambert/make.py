@@ -1,0 +1,250 @@
+"""Blender reference for illum's glTF import and path tracer: a Lambertian Cornell-like box lit
+by one point, one spot and one sun light (KHR_lights_punctual), exported with Blender's own
+glTF exporter and rendered with Cycles.
+
+Run from anywhere with Blender as a Python module (bpy 5.3.1 on Python 3.13) and the `OpenEXR`
+package (3.5.3):
+
+    ~/.pyenv/versions/3.13.0/bin/python tests/data/blender-lambert/make.py
+
+Writes next to this script:
+  box.gltf + box.bin   Blender's glTF export (lights in the exporter's default "Standard" units)
+  cycles.exr           mean of SEEDS independent Cycles renders, with the `variance` (per-sample,
+                       R G B) and `samples` (N) layers of illum's statistical test
+  cycles.json          settings and per-channel image means
+
+The spot: glTF's falloff is t² with t = clamp((cos θ − cos outer)/(cos inner − cos outer), 0, 1);
+Cycles' own spot blend is a different curve. The exporter writes outer = spot_size/2 and
+inner = outer·(1 − spot_blend). After exporting, the render sets spot_blend = 0 (a hard edge at
+the outer cone, where t² is already 0) and multiplies the spot's emission by t², computed in the
+light's node tree from the emission direction in the light's own space (Texture Coordinate →
+Normal; the spot shines along its local −Z, so cos θ = −N.z/|N|).
+"""
+
+import json
+import math
+import os
+import tempfile
+
+import bpy
+import numpy as np
+import OpenEXR
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SIZE = 64
+SEEDS = int(os.environ.get("SEEDS", 16))
+SPP = int(os.environ.get("SPP", 256))  # per seed
+BOUNCES = 8  # Cycles bounces; illum's max_depth is BOUNCES + 2
+
+SPOT_OUTER_DEG = 35.0
+SPOT_BLEND = 0.4  # inner = 35° · 0.6 = 21°
+
+bpy.ops.wm.read_factory_settings(use_empty=True)
+scene = bpy.context.scene
+
+
+def material(name, rgb):
+    m = bpy.data.materials.new(name)
+    m.use_nodes = True
+    bsdf = m.node_tree.nodes["Principled BSDF"]
+    bsdf.inputs["Base Color"].default_value = (*rgb, 1.0)
+    bsdf.inputs["Roughness"].default_value = 1.0
+    bsdf.inputs["Metallic"].default_value = 0.0
+    # No specular layer: Cycles' Principled BSDF is then Lambertian. The exporter writes
+    # KHR_materials_specular (factor 0); illum reads the same through extras.illum.
+    bsdf.inputs["Specular IOR Level"].default_value = 0.0
+    m["illum"] = {"specular": [0.0, 0.0, 0.0]}
+    return m
+
+
+WHITE = material("white", (0.75, 0.75, 0.75))
+RED = material("red", (0.7, 0.12, 0.1))
+GREEN = material("green", (0.12, 0.6, 0.15))
+BLOCK = material("block", (0.6, 0.55, 0.4))
+
+
+def mesh_object(name, verts, faces, mat):
+    me = bpy.data.meshes.new(name)
+    me.from_pydata(verts, [], faces)
+    me.update()
+    me.materials.append(mat)
+    ob = bpy.data.objects.new(name, me)
+    scene.collection.objects.link(ob)
+    return ob
+
+
+# Blender is z-up; the box spans x, y in [-1, 1], z in [0, 2], open at y = -1 (the camera's
+# side). Quads wind counter-clockwise seen from inside the box.
+mesh_object("floor", [(-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)], [(0, 1, 2, 3)], WHITE)
+mesh_object("ceiling", [(-1, -1, 2), (-1, 1, 2), (1, 1, 2), (1, -1, 2)], [(0, 1, 2, 3)], WHITE)
+mesh_object("back", [(-1, 1, 0), (1, 1, 0), (1, 1, 2), (-1, 1, 2)], [(0, 1, 2, 3)], WHITE)
+mesh_object("left", [(-1, -1, 0), (-1, 1, 0), (-1, 1, 2), (-1, -1, 2)], [(0, 1, 2, 3)], RED)
+mesh_object("right", [(1, -1, 0), (1, -1, 2), (1, 1, 2), (1, 1, 0)], [(0, 1, 2, 3)], GREEN)
+
+
+def block(name, cx, cy, half, height, angle_deg):
+    a = math.radians(angle_deg)
+    c, s = math.cos(a), math.sin(a)
+    corners = [(-half, -half), (half, -half), (half, half), (-half, half)]
+    ring = [(cx + c * x - s * y, cy + s * x + c * y) for x, y in corners]
+    verts = [(x, y, 0.0) for x, y in ring] + [(x, y, height) for x, y in ring]
+    faces = [(3, 2, 1, 0), (4, 5, 6, 7)] + [(i, (i + 1) % 4, 4 + (i + 1) % 4, 4 + i) for i in range(4)]
+    return mesh_object(name, verts, faces, BLOCK)
+
+
+block("tall", -0.35, 0.35, 0.3, 1.2, 20.0)
+block("short", 0.4, -0.25, 0.28, 0.55, -18.0)
+
+
+def light(name, kind, location, rotation_deg, energy, colour):
+    data = bpy.data.lights.new(name, kind)
+    data.energy = energy
+    data.color = colour
+    if kind != "SUN":
+        data.shadow_soft_size = 0.0  # a true point
+        data.use_soft_falloff = False
+    else:
+        data.angle = 0.0
+    ob = bpy.data.objects.new(name, data)
+    ob.location = location
+    ob.rotation_euler = [math.radians(a) for a in rotation_deg]
+    scene.collection.objects.link(ob)
+    return ob
+
+
+light("point", "POINT", (0.45, 0.4, 1.75), (0, 0, 0), 12.0, (1.0, 0.92, 0.8))
+spot = light("spot", "SPOT", (-0.55, -0.3, 1.9), (25.0, -20.0, 0.0), 30.0, (0.8, 0.9, 1.0))
+spot.data.spot_size = math.radians(2 * SPOT_OUTER_DEG)
+spot.data.spot_blend = SPOT_BLEND
+# The sun shines in through the open front, from above and behind the camera.
+light("sun", "SUN", (0, -3, 3), (55.0, 0.0, -15.0), 1.5, (1.0, 1.0, 0.95))
+
+cam_data = bpy.data.cameras.new("camera")
+cam_data.sensor_fit = "VERTICAL"
+cam_data.angle_y = math.radians(40.0)
+cam_data.clip_start = 0.1
+cam_data.clip_end = 100.0
+cam = bpy.data.objects.new("camera", cam_data)
+cam.location = (0.0, -3.7, 1.0)
+cam.rotation_euler = (math.radians(90.0), 0.0, 0.0)  # looking along +y
+scene.collection.objects.link(cam)
+scene.camera = cam
+
+scene.render.resolution_x = SIZE
+scene.render.resolution_y = SIZE
+scene.render.resolution_percentage = 100
+
+bpy.ops.export_scene.gltf(
+    filepath=os.path.join(HERE, "box.gltf"),
+    export_format="GLTF_SEPARATE",
+    export_cameras=True,
+    export_lights=True,
+    export_extras=True,
+    export_apply=True,
+)
+
+# --- Cycles render, with glTF's spot falloff in the spot's node tree ---
+cos_out = math.cos(math.radians(SPOT_OUTER_DEG))
+cos_in = math.cos(math.radians(SPOT_OUTER_DEG) * (1.0 - SPOT_BLEND))
+spot.data.spot_blend = 0.0
+spot.data.use_nodes = True
+nt = spot.data.node_tree
+emission = next(n for n in nt.nodes if n.type == "EMISSION")
+coord = nt.nodes.new("ShaderNodeTexCoord")
+norm = nt.nodes.new("ShaderNodeVectorMath")
+norm.operation = "NORMALIZE"
+nt.links.new(coord.outputs["Normal"], norm.inputs[0])
+sep = nt.nodes.new("ShaderNodeSeparateXYZ")
+nt.links.new(norm.outputs["Vector"], sep.inputs[0])
+# t = clamp((−z − cos_out) / (cos_in − cos_out)) = clamp(z · a + b) with a = −1/(cos_in − cos_out)
+t = nt.nodes.new("ShaderNodeMath")
+t.operation = "MULTIPLY_ADD"
+t.use_clamp = True
+nt.links.new(sep.outputs["Z"], t.inputs[0])
+t.inputs[1].default_value = -1.0 / (cos_in - cos_out)
+t.inputs[2].default_value = -cos_out / (cos_in - cos_out)
+t2 = nt.nodes.new("ShaderNodeMath")
+t2.operation = "POWER"
+nt.links.new(t.outputs["Value"], t2.inputs[0])
+t2.inputs[1].default_value = 2.0
+strength = nt.nodes.new("ShaderNodeMath")
+strength.operation = "MULTIPLY"
+nt.links.new(t2.outputs["Value"], strength.inputs[0])
+strength.inputs[1].default_value = emission.inputs["Strength"].default_value
+nt.links.new(strength.outputs["Value"], emission.inputs["Strength"])
+
+scene.render.engine = "CYCLES"
+c = scene.cycles
+c.device = "CPU"
+c.samples = SPP
+c.use_adaptive_sampling = False
+c.use_denoising = False
+c.max_bounces = BOUNCES
+c.diffuse_bounces = BOUNCES
+c.glossy_bounces = BOUNCES
+c.transmission_bounces = BOUNCES
+c.transparent_max_bounces = BOUNCES
+c.sample_clamp_direct = 0.0
+c.sample_clamp_indirect = 0.0
+c.light_sampling_threshold = 0.0
+c.caustics_reflective = True
+c.caustics_refractive = True
+c.blur_glossy = 0.0
+c.pixel_filter_type = "BOX"
+c.filter_width = 1.0
+c.use_light_tree = True
+scene.world = bpy.data.worlds.new("black")
+scene.world.use_nodes = True
+scene.world.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.0
+scene.view_settings.view_transform = "Standard"
+scene.render.film_transparent = False
+scene.render.image_settings.file_format = "OPEN_EXR"
+scene.render.image_settings.color_depth = "32"
+scene.render.image_settings.exr_codec = "ZIP"
+scene.render.threads_mode = "FIXED"
+scene.render.threads = 2
+
+runs = []
+with tempfile.TemporaryDirectory() as tmp:
+    for seed in range(SEEDS):
+        c.seed = seed
+        path = os.path.join(tmp, f"seed{seed}.exr")
+        scene.render.filepath = path
+        bpy.ops.render.render(write_still=True)
+        with OpenEXR.File(path) as f:
+            ch = f.channels()
+            key = next(k for k in ch if k.startswith("RGB"))  # "RGB" or "RGBA", interleaved
+            runs.append(np.asarray(ch[key].pixels, dtype=np.float64)[:, :, :3])
+runs = np.stack(runs)  # seeds, rows (top first), columns, rgb
+mean = runs.mean(axis=0)
+# Per-sample variance: SPP · (variance of the seed means); the t-test divides by N = SEEDS·SPP.
+per_sample = SPP * runs.var(axis=0, ddof=1)
+n = np.full((SIZE, SIZE), float(SEEDS * SPP), dtype=np.float32)
+header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+channels = {
+    "R": mean[:, :, 0].astype(np.float32),
+    "G": mean[:, :, 1].astype(np.float32),
+    "B": mean[:, :, 2].astype(np.float32),
+    "A": np.ones((SIZE, SIZE), dtype=np.float32),
+    "variance.R": per_sample[:, :, 0].astype(np.float32),
+    "variance.G": per_sample[:, :, 1].astype(np.float32),
+    "variance.B": per_sample[:, :, 2].astype(np.float32),
+    "samples.N": n,
+}
+with OpenEXR.File(header, channels) as f:
+    f.write(os.path.join(HERE, "cycles.exr"))
+
+info = {
+    "blender": bpy.app.version_string,
+    "size": SIZE,
+    "seeds": SEEDS,
+    "spp_per_seed": SPP,
+    "cycles_bounces": BOUNCES,
+    "spot_outer_deg": SPOT_OUTER_DEG,
+    "spot_inner_deg": SPOT_OUTER_DEG * (1.0 - SPOT_BLEND),
+    "mean_rgb": mean.reshape(-1, 3).mean(axis=0).tolist(),
+    "mean_rgb_standard_error": (runs.reshape(SEEDS, -1, 3).mean(axis=1).std(axis=0, ddof=1) / math.sqrt(SEEDS)).tolist(),
+}
+with open(os.path.join(HERE, "cycles.json"), "w") as f:
+    json.dump(info, f, indent=2)
+print(json.dumps(info, indent=2))
