@@ -99,6 +99,9 @@ pub struct LightingEnv {
     pub specular_model: SpecularModel,
     /// `GL_LIGHTING`; when off, [`shade_eye`] returns the front diffuse colour.
     pub lighting: bool,
+    /// `GL_NORMALIZE`: when off, [`shade_eye`] lights with the normal as given (any rescaling
+    /// is the caller's, as it is part of transforming the normal into eye space).
+    pub normalize: bool,
 }
 
 impl LightingEnv {
@@ -115,6 +118,7 @@ impl LightingEnv {
             two_sided: lm.two_sided,
             specular_model: lm.specular_model,
             lighting: lm.lighting,
+            normalize: scene.settings.normalize,
         }
     }
 }
@@ -152,7 +156,7 @@ pub fn spot_factor(light: &EyeLight, cos_angle: f64) -> f64 {
 }
 
 /// The colour (RGB, unclamped) of a surface point with eye-space position and normal. The
-/// normal need not be unit length. `front_facing` comes from window-space winding; it selects
+/// normal need not be unit length (it is normalised unless `env.normalize` is off). `front_facing` comes from window-space winding; it selects
 /// the back material and flips the normal only with two-sided lighting.
 pub fn shade_eye(
     env: &LightingEnv,
@@ -164,7 +168,13 @@ pub fn shade_eye(
     if !env.lighting {
         return material.front.diffuse.as_dvec3();
     }
-    let mut n = safe_normalize(normal_eye);
+    let mut n = if env.normalize {
+        safe_normalize(normal_eye)
+    } else if normal_eye.is_finite() {
+        normal_eye
+    } else {
+        DVec3::ZERO
+    };
     let m: &Material = if env.two_sided && !front_facing {
         n = -n;
         &material.back

@@ -16,6 +16,7 @@ fn env(lights: Vec<EyeLight>, global: f64) -> LightingEnv {
         two_sided: false,
         specular_model: SpecularModel::Blinn,
         lighting: true,
+        normalize: true,
     }
 }
 

@@ -25,7 +25,8 @@ struct Material {
 struct Object {
     mat4 modelview;
     mat4 mvp;            // model -> Vulkan clip space (GL projection with the y/z correction)
-    mat4 normal_matrix;  // upper 3x3: inverse transpose of the modelview, rescaled
+    mat4 normal_matrix;  // upper 3x3: inverse transpose of the modelview, rescaled; [3][3]: 1 to
+                         // normalise the normal (GL_NORMALIZE), 0 to light with it as it is
     Material front;
     Material back;
 };
@@ -74,7 +75,7 @@ float power(float base, float e) {
 vec4 shade(vec3 p, vec3 normal, bool front_facing) {
     uint index = pc.object_index;
     Material m = objects[index].front;
-    vec3 n = safe_normalize(normal);
+    vec3 n = objects[index].normal_matrix[3][3] != 0.0 ? safe_normalize(normal) : normal;
 #ifdef TWO_SIDED
     if (!front_facing) {
         m = objects[index].back;

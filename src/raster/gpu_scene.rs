@@ -9,6 +9,7 @@ use glam::{DMat3, DMat4, DVec3, Mat4};
 
 use super::context::Context;
 use super::cull::HiddenFaces;
+use super::cull_state::Culling;
 use super::error::RasterError;
 use super::memory::Buffer;
 use super::variant::Variant;
@@ -84,10 +85,32 @@ fn pack_material(m: &Material, out: &mut Vec<f32>) {
     out.extend(v(m.emission, 1.0));
 }
 
-/// The normal matrix (inverse transpose of the modelview's 3x3), scaled so that its largest
-/// entry is 1: the shader normalises anyway, and this keeps tiny or huge scene scales in range.
-fn normal_matrix(modelview: DMat4) -> DMat4 {
-    let n = DMat3::from_mat4(modelview).inverse().transpose();
+/// How normals reach the lighting equation: `GL_NORMALIZE` and `GL_RESCALE_NORMAL`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NormalState {
+    pub normalize: bool,
+    pub rescale: bool,
+}
+
+/// The shader's normal matrix. With `GL_NORMALIZE` (illum's default) the inverse transpose of
+/// the modelview's 3x3, scaled so that its largest entry is 1 (the shader normalises anyway,
+/// and this keeps tiny or huge scene scales in range), and entry (3, 3) = 1 tells the shader
+/// to normalise. Without it, OpenGL 2.1 §2.11.3's exact matrix, times the rescale factor
+/// `f = 1/sqrt(m31² + m32² + m33²)` (the third row of the inverse modelview's 3x3) under
+/// `GL_RESCALE_NORMAL`, and entry (3, 3) = 0: the shader then lights with the normal as it is.
+fn normal_matrix(modelview: DMat4, normals: NormalState) -> DMat4 {
+    let inverse = DMat3::from_mat4(modelview).inverse();
+    let n = inverse.transpose();
+    if !normals.normalize {
+        let f = if normals.rescale {
+            1.0 / inverse.row(2).length()
+        } else {
+            1.0
+        };
+        let mut m = DMat4::from_mat3(n * f);
+        m.w_axis.w = 0.0;
+        return m;
+    }
     let largest = n.to_cols_array().iter().fold(0.0f64, |a, x| a.max(x.abs()));
     let n = if largest > 0.0 && largest.is_finite() {
         n * (1.0 / largest)
@@ -103,10 +126,16 @@ pub fn model_view_projection(object: &Object, view: DMat4, projection: DMat4) ->
 }
 
 /// The shader's `Object` for one object.
-pub fn pack_object(object: &Object, view: DMat4, projection: DMat4, out: &mut Vec<f32>) {
+pub fn pack_object(
+    object: &Object,
+    view: DMat4,
+    projection: DMat4,
+    normals: NormalState,
+    out: &mut Vec<f32>,
+) {
     let modelview = view * object.transform.as_dmat4();
     let mvp = gl_to_vulkan_clip() * projection * modelview;
-    for m in [modelview, mvp, normal_matrix(modelview)] {
+    for m in [modelview, mvp, normal_matrix(modelview, normals)] {
         out.extend(m.to_cols_array().iter().map(|&x| x as f32));
     }
     pack_material(&object.material.front, out);
@@ -159,7 +188,14 @@ fn unit(n: glam::Vec3) -> [f32; 3] {
 ///   which keeps its winding and makes `c` Vulkan's provoking (first) vertex.
 /// * Flat, face normal: every corner gets its own vertex carrying the geometric face normal
 ///   and the triangle's centroid, where the colour is lit once.
-pub fn vertex_data(mesh: &Mesh, shading: Shading, flat: FlatSource) -> (Vec<u32>, Vec<u32>) {
+/// * Vertex normals upload as unit vectors, or as they are without `GL_NORMALIZE`
+///   (`normalize` false), where their length is part of the lighting.
+pub fn vertex_data(
+    mesh: &Mesh,
+    shading: Shading,
+    flat: FlatSource,
+    normalize: bool,
+) -> (Vec<u32>, Vec<u32>) {
     let bits = |v: [f32; 3]| v.map(f32::to_bits);
     if shading == Shading::Flat && flat == FlatSource::FaceNormal {
         let mut words = Vec::with_capacity(mesh.indices.len() * 27);
@@ -181,7 +217,8 @@ pub fn vertex_data(mesh: &Mesh, shading: Shading, flat: FlatSource) -> (Vec<u32>
     let mut words = Vec::with_capacity(order.len() * 6);
     for &v in &order {
         words.extend(bits(mesh.positions[v as usize].to_array()));
-        words.extend(bits(unit(mesh.normals[v as usize])));
+        let n = mesh.normals[v as usize];
+        words.extend(bits(if normalize { unit(n) } else { n.to_array() }));
     }
     let last_first = shading == Shading::Flat && flat == FlatSource::LastVertex;
     let indices = triangles
@@ -194,6 +231,8 @@ pub fn vertex_data(mesh: &Mesh, shading: Shading, flat: FlatSource) -> (Vec<u32>
 pub(crate) struct GpuObject {
     pub variant: Variant,
     pub hidden: HiddenFaces,
+    /// The scene's culling composed with `hidden`.
+    pub culling: Culling,
     pub vertices: Buffer,
     pub indices: Buffer,
     pub index_count: u32,

@@ -28,6 +28,7 @@
 mod budget;
 mod context;
 mod cull;
+mod cull_state;
 mod error;
 mod format;
 mod gpu_scene;

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::context::Context;
-use super::cull::HiddenFaces;
+use super::cull_state::Culling;
 use super::error::{RasterError, VkContext};
 use super::variant::Variant;
 
@@ -20,7 +20,7 @@ pub(crate) struct Pipelines {
     pub set_layout: vk::DescriptorSetLayout,
     pub layout: vk::PipelineLayout,
     cache: vk::PipelineCache,
-    pipelines: HashMap<(Variant, HiddenFaces, vk::SampleCountFlags), vk::Pipeline>,
+    pipelines: HashMap<(Variant, Culling, vk::SampleCountFlags), vk::Pipeline>,
 }
 
 impl Pipelines {
@@ -73,20 +73,20 @@ impl Pipelines {
         self.pipelines.len()
     }
 
-    /// The pipeline for `variant`, culling `hidden` faces, in a render pass with `samples` and, with AOVs, three
+    /// The pipeline for `variant` with `culling`, in a render pass with `samples` and, with AOVs, three
     /// colour attachments. Pipelines of compatible render passes are reused.
     pub fn get(
         &mut self,
         variant: Variant,
-        hidden: HiddenFaces,
+        culling: Culling,
         render_pass: vk::RenderPass,
         samples: vk::SampleCountFlags,
     ) -> Result<vk::Pipeline, RasterError> {
-        if let Some(&p) = self.pipelines.get(&(variant, hidden, samples)) {
+        if let Some(&p) = self.pipelines.get(&(variant, culling, samples)) {
             return Ok(p);
         }
-        let p = self.create(variant, hidden, render_pass, samples)?;
-        self.pipelines.insert((variant, hidden, samples), p);
+        let p = self.create(variant, culling, render_pass, samples)?;
+        self.pipelines.insert((variant, culling, samples), p);
         Ok(p)
     }
 
@@ -105,7 +105,7 @@ impl Pipelines {
     fn create(
         &self,
         variant: Variant,
-        hidden: HiddenFaces,
+        culling: Culling,
         render_pass: vk::RenderPass,
         samples: vk::SampleCountFlags,
     ) -> Result<vk::Pipeline, RasterError> {
@@ -157,12 +157,8 @@ impl Pipelines {
         // coordinates, y down) is OpenGL's counter-clockwise (window coordinates, y up).
         let raster = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
-            .cull_mode(match hidden {
-                HiddenFaces::None => vk::CullModeFlags::NONE,
-                HiddenFaces::Back => vk::CullModeFlags::BACK,
-                HiddenFaces::Front => vk::CullModeFlags::FRONT,
-            })
-            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .cull_mode(culling.mode)
+            .front_face(culling.front_face)
             .line_width(1.0);
         let multisample =
             vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(samples);

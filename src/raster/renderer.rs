@@ -9,6 +9,7 @@ use ash::vk;
 use super::RasterOptions;
 use super::context::{Context, DeviceInfo};
 use super::cull::{self, HiddenFaces};
+use super::cull_state::Culling;
 use super::error::{RasterError, VkContext};
 use super::gpu_scene::{self, GpuObject, GpuScene, LIGHT_FLOATS, OBJECT_FLOATS};
 use super::memory::Buffer;
@@ -134,7 +135,17 @@ impl Renderer {
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         for (i, object) in scene.objects.iter().enumerate() {
             gpu_scene::check_mesh(scene, i, &object.mesh)?;
-            gpu_scene::pack_object(object, view.as_dmat4(), projection, &mut object_words);
+            let normals = gpu_scene::NormalState {
+                normalize: s.normalize,
+                rescale: s.rescale_normal,
+            };
+            gpu_scene::pack_object(
+                object,
+                view.as_dmat4(),
+                projection,
+                normals,
+                &mut object_words,
+            );
             let shading = object.shading.unwrap_or(s.shading);
             // Specular code only for objects whose materials have some (on a visible face).
             let mut object_features = features.clone();
@@ -148,7 +159,8 @@ impl Renderer {
                 self.opts.aovs,
                 self.opts.all_features,
             );
-            let (vertices, indices) = gpu_scene::vertex_data(&object.mesh, shading, s.flat_source);
+            let (vertices, indices) =
+                gpu_scene::vertex_data(&object.mesh, shading, s.flat_source, s.normalize);
             let hidden = if self.opts.cull_hidden_faces {
                 let mvp = gpu_scene::model_view_projection(object, view.as_dmat4(), projection);
                 cull::hidden_faces(&object.mesh, mvp)
@@ -158,6 +170,7 @@ impl Renderer {
             objects.push(GpuObject {
                 variant,
                 hidden,
+                culling: Culling::new(hidden, s.cull_face, s.front_face),
                 vertices: Buffer::with_words(
                     &self.ctx,
                     "vertices",
@@ -277,7 +290,7 @@ impl Renderer {
         for o in &scene.objects {
             pipelines.push(
                 self.pipelines
-                    .get(o.variant, o.hidden, render_pass, samples)?,
+                    .get(o.variant, o.culling, render_pass, samples)?,
             );
         }
         let target = self.target.as_ref().expect("just created");

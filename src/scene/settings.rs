@@ -4,6 +4,7 @@ use glam::Vec4;
 use serde::{Deserialize, Serialize};
 
 use super::object::{FlatSource, Shading};
+use super::raster_state::{CullFace, FrontFace};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RenderSettings {
@@ -15,6 +16,15 @@ pub struct RenderSettings {
     pub shading: Shading,
     /// Local model: which colour a flat-shaded triangle shows.
     pub flat_source: FlatSource,
+    /// Local model: `GL_CULL_FACE` with this `glCullFace` mode; `None` draws every face.
+    pub cull_face: Option<CullFace>,
+    /// Local model: `glFrontFace`, the winding of front faces (culling and two-sided lighting).
+    pub front_face: FrontFace,
+    /// Local model: `GL_NORMALIZE`. On by default in illum (OpenGL's default is off), so that
+    /// scaled objects and unnormalised mesh normals light as intended.
+    pub normalize: bool,
+    /// Local model: `GL_RESCALE_NORMAL` (only matters with `normalize` off).
+    pub rescale_normal: bool,
     /// Path tracer: samples per pixel.
     pub samples_per_pixel: u32,
     /// Path tracer: longest path in segments from the camera (1 = emitters seen directly,
@@ -36,6 +46,10 @@ impl Default for RenderSettings {
             background: Vec4::new(0.0, 0.0, 0.0, 1.0),
             shading: Shading::Gouraud,
             flat_source: FlatSource::LastVertex,
+            cull_face: None,
+            front_face: FrontFace::Ccw,
+            normalize: true,
+            rescale_normal: false,
             samples_per_pixel: 64,
             max_depth: 8,
             seed: 0,

@@ -7,8 +7,8 @@ use std::sync::Arc;
 use glam::{Mat4, Vec3, Vec4};
 use illum::image::Image;
 use illum::scene::{
-    Attenuation, Camera, FacedMaterial, FlatSource, Light, LightModel, LightSpace, Material, Mesh,
-    Object, Scene, Shading, Spot,
+    Attenuation, Camera, CullFace, FacedMaterial, FlatSource, FrontFace, Light, LightModel,
+    LightSpace, Material, Mesh, Object, Scene, Shading, Spot,
 };
 use serde_json::Value;
 
@@ -88,7 +88,13 @@ fn material(v: &Value) -> Material {
 
 /// The reference scene `name` as an illum scene.
 pub fn load(name: &str) -> Scene {
-    let dir = root().join(name);
+    load_in(&root(), name)
+}
+
+/// The reference scene `name` of the reference folder `root` (its meshes relative to `root`),
+/// with the GL state of tests/data/gl-state (culling, normals) where the file records it.
+pub fn load_in(root: &Path, name: &str) -> Scene {
+    let dir = root.join(name);
     let text = std::fs::read_to_string(dir.join("scene.json")).expect("scene.json");
     let j: Value = serde_json::from_str(&text).expect("valid JSON");
     let cam = &j["camera"];
@@ -137,7 +143,7 @@ pub fn load(name: &str) -> Scene {
         .iter()
         .map(|o| Object {
             name: o["name"].as_str().unwrap().into(),
-            mesh: Arc::new(read_obj(&root().join(o["mesh"].as_str().unwrap()))),
+            mesh: Arc::new(read_obj(&root.join(o["mesh"].as_str().unwrap()))),
             material: FacedMaterial {
                 front: material(&o["material"]["front"]),
                 back: material(&o["material"]["back"]),
@@ -174,12 +180,28 @@ pub fn load(name: &str) -> Scene {
         "FIRST" => FlatSource::FirstVertex,
         _ => FlatSource::LastVertex,
     };
+    scene.settings.cull_face = match j["cull_face"].as_str() {
+        Some("BACK") => Some(CullFace::Back),
+        Some("FRONT") => Some(CullFace::Front),
+        Some("FRONT_AND_BACK") => Some(CullFace::FrontAndBack),
+        _ => None,
+    };
+    if j["front_face"] == "CW" {
+        scene.settings.front_face = FrontFace::Cw;
+    }
+    scene.settings.normalize = j["normalize"].as_bool().unwrap_or(true);
+    scene.settings.rescale_normal = j["rescale_normal"].as_bool().unwrap_or(false);
     scene
 }
 
 /// A reference PNG (`render_rgb16.png` or `render_rgb8.png`) as a linear image.
 pub fn reference_image(name: &str, file: &str) -> Image {
-    let img = image::open(root().join(name).join(file)).expect("reference PNG");
+    reference_image_in(&root(), name, file)
+}
+
+/// A reference PNG of the reference folder `root`.
+pub fn reference_image_in(root: &Path, name: &str, file: &str) -> Image {
+    let img = image::open(root.join(name).join(file)).expect("reference PNG");
     let rgb = img.to_rgb32f();
     let mut out = Image::new(rgb.width(), rgb.height(), Vec4::ONE);
     for (x, y, p) in rgb.enumerate_pixels() {

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use serde::Deserialize;
 use serde::de::{self, MapAccess, SeqAccess, Visitor};
 
-use crate::scene::{FlatSource, LightSpace, Shading, SpecularModel};
+use crate::scene::{CullFace, FlatSource, FrontFace, LightSpace, Shading, SpecularModel};
 
 pub type Rgb = [f32; 3];
 
@@ -221,6 +221,11 @@ pub struct RenderSpec {
     pub background: Option<Vec<f32>>,
     pub shading: Option<Shading>,
     pub flat_source: Option<FlatSource>,
+    /// `GL_CULL_FACE` on with this `glCullFace` mode; absent: off.
+    pub cull_face: Option<CullFace>,
+    pub front_face: Option<FrontFace>,
+    pub normalize: Option<bool>,
+    pub rescale_normal: Option<bool>,
     pub spp: Option<u32>,
     pub max_depth: Option<u32>,
     pub seed: Option<u64>,
