@@ -18,6 +18,7 @@ pub mod obj;
 mod object;
 pub mod presets;
 pub mod primitives;
+mod raster_state;
 mod settings;
 mod summary;
 pub mod teapot;
@@ -31,7 +32,7 @@ pub use file::{
     scene_from_obj,
 };
 pub use gltf_import::load_gltf;
-pub use light::{Attenuation, Light, LightKind, LightSpace, ResolvedLight, Spot};
+pub use light::{Attenuation, Light, LightKind, LightSpace, ResolvedLight, Spot, SpotFalloff};
 pub use light_model::{LightModel, SpecularModel};
 pub use material::{FacedMaterial, Material};
 pub use mesh::Mesh;
@@ -39,6 +40,7 @@ pub use metal_roughness::MetalRoughness;
 pub use obj::{ObjShape, load_obj};
 pub use object::{FlatSource, Object, Shading};
 pub use presets::{preset, preset_names};
+pub use raster_state::{CullFace, FrontFace};
 pub use settings::RenderSettings;
 pub use summary::{EnergyNote, energy_notes, summary};
 pub use teapot::teapot;

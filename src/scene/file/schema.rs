@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use serde::Deserialize;
 use serde::de::{self, MapAccess, SeqAccess, Visitor};
 
-use crate::scene::{FlatSource, LightSpace, Shading, SpecularModel};
+use crate::scene::{CullFace, FlatSource, FrontFace, LightSpace, Shading, SpecularModel};
 
 pub type Rgb = [f32; 3];
 
@@ -59,6 +59,18 @@ pub struct LightSpec {
     pub spot_direction: Option<[f32; 3]>,
     pub spot_cutoff: Option<f32>,
     pub spot_exponent: Option<f32>,
+    pub spot_falloff: Option<SpotFalloffSpec>,
+    /// Degrees; glTF's inner cone angle, only with `spot_falloff = "gltf"`.
+    pub spot_inner_cutoff: Option<f32>,
+}
+
+/// `spot_falloff = "opengl"` (`cos^exponent`, the default) or `"gltf"` (KHR_lights_punctual's
+/// smooth cone from `spot_inner_cutoff` to `spot_cutoff`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SpotFalloffSpec {
+    Opengl,
+    Gltf,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -221,6 +233,11 @@ pub struct RenderSpec {
     pub background: Option<Vec<f32>>,
     pub shading: Option<Shading>,
     pub flat_source: Option<FlatSource>,
+    /// `GL_CULL_FACE` on with this `glCullFace` mode; absent: off.
+    pub cull_face: Option<CullFace>,
+    pub front_face: Option<FrontFace>,
+    pub normalize: Option<bool>,
+    pub rescale_normal: Option<bool>,
     pub spp: Option<u32>,
     pub max_depth: Option<u32>,
     pub seed: Option<u64>,
