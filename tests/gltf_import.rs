@@ -42,7 +42,11 @@ fn spot_light_cone_keeps_gltf_falloff() {
         .unwrap();
     assert!(spot.is_spot());
     // 683 cd → 1 W/sr = π·(1/π); node at (2, 3, 0) rotated −90° about x: its −Z points down −Y.
-    assert!(close(spot.diffuse, Vec3::splat(std::f32::consts::FRAC_1_PI), 1e-6));
+    assert!(close(
+        spot.diffuse,
+        Vec3::splat(std::f32::consts::FRAC_1_PI),
+        1e-6
+    ));
     assert!(close(
         spot.position.truncate(),
         Vec3::new(2.0, 3.0, 0.0),
@@ -78,7 +82,11 @@ fn directional_light_lux_and_direction() {
         .unwrap();
     // 683 lx → 1 W/m² = π·(1/π); the node's −Z is −Y, so the light comes from +Y: position
     // (0, 1, 0, 0).
-    assert!(close(sun.diffuse, Vec3::splat(std::f32::consts::FRAC_1_PI), 1e-6));
+    assert!(close(
+        sun.diffuse,
+        Vec3::splat(std::f32::consts::FRAC_1_PI),
+        1e-6
+    ));
     assert!(sun.is_directional());
     assert!(
         close(sun.position.truncate(), Vec3::Y, 1e-6),
@@ -187,6 +195,7 @@ fn pbr_material_maps_to_phong() {
             base_color: Vec3::new(1.0, 0.766, 0.336),
             metallic: 0.25,
             roughness: 0.5,
+            specular: 1.0,
         })
     );
     // emissive (0.1, 0.2, 0.3) × strength 5.

@@ -24,6 +24,7 @@ fn metal_roughness_gives_the_definition_and_its_phong_reading() {
         base_color: Vec3::new(1.0, 0.766, 0.336),
         metallic: 0.9,
         roughness: 0.3,
+        specular: 1.0,
     };
     assert_eq!(gold.metal_roughness, Some(mr));
     assert_eq!(*gold, mr.phong(Vec3::ZERO, 1.0));
@@ -99,6 +100,7 @@ fn a_programmatic_scene_is_validated_too() {
         base_color: Vec3::ONE,
         metallic: f32::NAN,
         roughness: 0.5,
+        specular: 1.0,
     });
     let err = illum::scene::validate(&s, Path::new("x")).expect_err("NaN metallic");
     assert!(

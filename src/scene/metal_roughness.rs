@@ -16,20 +16,29 @@ pub const DIELECTRIC_F0: f32 = 0.04;
 /// ∞ at roughness 0.
 pub const MIN_ALPHA: f32 = 0.01;
 
-/// `pbrMetallicRoughness`'s constant factors. All three lie in [0, 1] (checked by
-/// `scene::validate`); glTF's `α = roughness²`.
+/// `pbrMetallicRoughness`'s constant factors and KHR_materials_specular's `specularFactor`.
+/// All lie in [0, 1] (checked by `scene::validate`); glTF's `α = roughness²`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MetalRoughness {
     pub base_color: Vec3,
     pub metallic: f32,
     pub roughness: f32,
+    /// The dielectric layer's strength (KHR_materials_specular): it scales the layer's F0
+    /// (0.04) and F90 (1). 1 is glTF's core model; 0 leaves a Lambertian base with no
+    /// reflection on top (what Blender exports for a Principled BSDF with specular 0).
+    pub specular: f32,
 }
 
 impl MetalRoughness {
-    /// Reflectance at normal incidence, `mix(0.04, base, metallic)`.
+    /// The dielectric layer's reflectance at normal incidence, `0.04 · specular`.
+    pub fn dielectric_f0(&self) -> f32 {
+        DIELECTRIC_F0 * self.specular.clamp(0.0, 1.0)
+    }
+
+    /// Reflectance at normal incidence, `mix(0.04 · specular, base, metallic)`.
     pub fn f0(&self) -> Vec3 {
-        Vec3::splat(DIELECTRIC_F0).lerp(self.base_color, self.metallic)
+        Vec3::splat(self.dielectric_f0()).lerp(self.base_color, self.metallic)
     }
 
     /// Checks the ranges glTF allows: every value finite and in [0, 1]. The error names the
@@ -42,7 +51,11 @@ impl MetalRoughness {
                 format!("{c} must lie in [0, 1] in every channel"),
             ));
         }
-        for (key, x) in [("metallic", self.metallic), ("roughness", self.roughness)] {
+        for (key, x) in [
+            ("metallic", self.metallic),
+            ("roughness", self.roughness),
+            ("specular", self.specular),
+        ] {
             if !(0.0..=1.0).contains(&x) {
                 return Err((key, format!("{x} must lie in [0, 1]")));
             }
@@ -51,18 +64,20 @@ impl MetalRoughness {
     }
 
     /// The Phong reading, energy-conserving (`K_d + K_s ≤ 1` wherever `base ≤ 1`):
-    /// specular = F0 = mix(0.04, base, metallic); diffuse = base·(1 − metallic)·(1 − 0.04), the
+    /// specular = F0 = mix(0.04·s, base, metallic); diffuse = base·(1 − metallic)·(1 − 0.04·s)
+    /// (s = `specular`, 1 in glTF's core model), the
     /// part glTF's `fresnel_mix` leaves to the diffuse layer at normal incidence, so that at
     /// normal incidence the two lobes reflect what glTF's BSDF does there (a white dielectric:
     /// 0.96 + 0.04 = 1); shininess n = 2/α² − 2 with α = roughness² (clamped to
     /// [`MIN_ALPHA`]); ambient = diffuse (`glColorMaterial(GL_AMBIENT_AND_DIFFUSE)`).
     pub fn phong(&self, emission: Vec3, alpha: f32) -> Material {
         let metallic = self.metallic.clamp(0.0, 1.0);
-        let diffuse = self.base_color * ((1.0 - metallic) * (1.0 - DIELECTRIC_F0));
+        let f0 = self.dielectric_f0();
+        let diffuse = self.base_color * ((1.0 - metallic) * (1.0 - f0));
         Material {
             ambient: diffuse,
             diffuse,
-            specular: Vec3::splat(DIELECTRIC_F0).lerp(self.base_color, metallic),
+            specular: Vec3::splat(f0).lerp(self.base_color, metallic),
             emission,
             shininess: shininess_from_roughness(self.roughness),
             alpha,
@@ -90,6 +105,7 @@ mod tests {
                     base_color: Vec3::splat(base),
                     metallic,
                     roughness: 0.5,
+                    specular: 1.0,
                 };
                 let m = mr.phong(Vec3::ZERO, 1.0);
                 let sum = (m.diffuse + m.specular).max_element();
@@ -103,9 +119,24 @@ mod tests {
             base_color: Vec3::ONE,
             metallic: 0.0,
             roughness: 1.0,
+            specular: 1.0,
         }
         .phong(Vec3::ZERO, 1.0);
         assert_eq!(white.diffuse, Vec3::splat(0.96));
         assert_eq!(white.diffuse + white.specular, Vec3::ONE);
+    }
+
+    /// KHR_materials_specular's factor 0 removes the dielectric layer: all base, no specular.
+    #[test]
+    fn specular_zero_is_lambertian() {
+        let m = MetalRoughness {
+            base_color: Vec3::new(0.8, 0.5, 0.2),
+            metallic: 0.0,
+            roughness: 0.7,
+            specular: 0.0,
+        }
+        .phong(Vec3::ZERO, 1.0);
+        assert_eq!(m.diffuse, Vec3::new(0.8, 0.5, 0.2));
+        assert_eq!(m.specular, Vec3::ZERO);
     }
 }

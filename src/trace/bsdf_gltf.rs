@@ -23,7 +23,6 @@ use glam::Vec3;
 
 use super::bsdf::{BsdfSample, basis, cosine_hemisphere};
 use crate::scene::MetalRoughness;
-use crate::scene::metal_roughness::DIELECTRIC_F0;
 
 /// Smallest GGX α traced: roughness 0 (a perfect mirror, α = 0) is a delta lobe this
 /// sampler-and-evaluate BSDF cannot hold; α = 10⁻³ is a mirror to within a thousandth of a
@@ -35,8 +34,13 @@ pub const MIN_GGX_ALPHA: f32 = 1e-3;
 pub struct GltfBsdf {
     /// `base·(1 − metallic)`: the diffuse base under the dielectric layer.
     diffuse: Vec3,
-    /// `mix(0.04, base, metallic)`.
+    /// `mix(0.04·s, base, metallic)`, s the dielectric layer's strength (KHR_materials_specular).
     f0: Vec3,
+    /// Reflectance at grazing incidence, `mix(s, 1, metallic)`.
+    f90: f32,
+    /// The dielectric layer's F0 and F90, `0.04·s` and `s`.
+    f0_d: f32,
+    f90_d: f32,
     alpha: f32,
 }
 
@@ -52,17 +56,32 @@ impl GltfBsdf {
         let metallic = mr.metallic.clamp(0.0, 1.0);
         let roughness = mr.roughness.clamp(0.0, 1.0);
         let base = mr.base_color.max(Vec3::ZERO);
+        let s = mr.specular.clamp(0.0, 1.0);
+        let f0_d = mr.dielectric_f0();
         Self {
             diffuse: base * (1.0 - metallic),
-            f0: Vec3::splat(DIELECTRIC_F0).lerp(base, metallic),
+            f0: Vec3::splat(f0_d).lerp(base, metallic),
+            f90: s + (1.0 - s) * metallic,
+            f0_d,
+            f90_d: s,
             alpha: (roughness * roughness).max(MIN_GGX_ALPHA),
         }
+    }
+
+    /// Schlick's Fresnel of the whole material at Schlick weight `w`.
+    fn fresnel(&self, w: f32) -> Vec3 {
+        self.f0 + (Vec3::splat(self.f90) - self.f0) * w
+    }
+
+    /// What the dielectric layer reflects at Schlick weight `w` (the rest reaches the base).
+    fn dielectric_fresnel(&self, w: f32) -> f32 {
+        self.f0_d + (self.f90_d - self.f0_d) * w
     }
 
     /// The albedo shown in the `albedo` AOV: what the BSDF reflects at normal incidence
     /// (F0 plus the diffuse base the dielectric layer lets through).
     pub fn albedo(&self) -> Vec3 {
-        self.f0 + self.diffuse * (1.0 - DIELECTRIC_F0)
+        self.f0 + self.diffuse * (1.0 - self.f0_d)
     }
 
     /// `w` in the frame whose z axis is `n`.
@@ -89,8 +108,8 @@ impl GltfBsdf {
     /// of what they reflect at that angle (Fresnel at `n·v` for both).
     fn p_spec(&self, cos_o: f32) -> f32 {
         let s = schlick_weight(cos_o);
-        let ws = (self.f0 + (Vec3::ONE - self.f0) * s).element_sum();
-        let wd = self.diffuse.element_sum() * (1.0 - DIELECTRIC_F0) * (1.0 - s);
+        let ws = self.fresnel(s).element_sum();
+        let wd = self.diffuse.element_sum() * (1.0 - self.dielectric_fresnel(s));
         if wd > 0.0 { ws / (ws + wd) } else { 1.0 }
     }
 
@@ -104,9 +123,9 @@ impl GltfBsdf {
             return (Vec3::ZERO, Vec3::ZERO);
         }
         let s = schlick_weight(wo.dot(h));
-        let fd = self.diffuse * (FRAC_1_PI * (1.0 - (DIELECTRIC_F0 + (1.0 - DIELECTRIC_F0) * s)));
+        let fd = self.diffuse * (FRAC_1_PI * (1.0 - self.dielectric_fresnel(s)));
         let v = 0.5 / (wi.z * self.smith_root(wo.z) + wo.z * self.smith_root(wi.z));
-        let f = self.f0 + (Vec3::ONE - self.f0) * s;
+        let f = self.fresnel(s);
         (fd, f * (self.ggx_d(h) * v))
     }
 

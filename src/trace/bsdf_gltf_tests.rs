@@ -17,6 +17,7 @@ fn bsdf(base: Vec3, metallic: f32, roughness: f32) -> GltfBsdf {
         base_color: base,
         metallic,
         roughness,
+        specular: 1.0,
     })
 }
 
@@ -214,6 +215,7 @@ fn the_phong_bsdf_reads_a_metal_roughness_material_as_gltf() {
         base_color: Vec3::new(1.0, 0.766, 0.336),
         metallic: 0.9,
         roughness: 0.3,
+        specular: 1.0,
     };
     let (b, scale) = Bsdf::from_material(&mr.phong(Vec3::ZERO, 1.0), SpecularModel::Blinn);
     assert_eq!(scale, None);
@@ -230,4 +232,32 @@ fn the_phong_bsdf_reads_a_metal_roughness_material_as_gltf() {
     let plain = Material::default();
     let (p, _) = Bsdf::from_material(&plain, SpecularModel::Blinn);
     assert_ne!(p.eval(n, o, i), g.eval(n, o, i));
+}
+
+/// KHR_materials_specular's factor 0 leaves exactly the Lambertian base: `base/π` for every
+/// pair of directions, nothing specular, and the sampler's weight is the base colour.
+#[test]
+fn specular_factor_zero_is_lambertian() {
+    let base = Vec3::new(0.8, 0.5, 0.2);
+    let b = GltfBsdf::new(&MetalRoughness {
+        base_color: base,
+        metallic: 0.0,
+        roughness: 0.2,
+        specular: 0.0,
+    });
+    assert_eq!(b.albedo(), base);
+    for (cos_o, cos_i) in [(1.0, 1.0), (0.9, 0.3), (0.2, 0.95), (0.05, 0.05)] {
+        let wi = Vec3::new(-(1.0f32 - cos_i * cos_i).sqrt(), 0.0, cos_i);
+        let (diffuse, specular) = b.eval(Vec3::Z, wo(cos_o), wi);
+        assert!(
+            diffuse.abs_diff_eq(base * std::f32::consts::FRAC_1_PI, 1e-6),
+            "{diffuse} at {cos_o}, {cos_i}"
+        );
+        assert_eq!(specular, Vec3::ZERO);
+    }
+    let (albedo, se) = sampled_albedo(&b, wo(0.3), 4096);
+    assert!(
+        (albedo - base).abs().max_element() < 4.0 * se.max_element() + 1e-3,
+        "{albedo}"
+    );
 }

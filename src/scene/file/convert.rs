@@ -187,6 +187,7 @@ fn material(spec: &MaterialSpec, at: &str, path: &Path) -> Result<Material, Scen
                 base_color: mr.base_color.map(Vec3::from_array).unwrap_or(Vec3::ONE),
                 metallic: mr.metallic.unwrap_or(1.0),
                 roughness: mr.roughness.unwrap_or(1.0),
+                specular: mr.specular.unwrap_or(1.0),
             };
             mr.check().map_err(|(key, why)| {
                 SceneError::invalid(path, format!("{at}.metal_roughness.{key}"), why)

@@ -98,14 +98,15 @@ pub struct MaterialSpec {
     pub metal_roughness: Option<MetalRoughnessSpec>,
 }
 
-/// `metal_roughness = { base_color = [..], metallic = .., roughness = .. }`; absent keys take
-/// glTF's defaults (1, 1, 1).
+/// `metal_roughness = { base_color = [..], metallic = .., roughness = .., specular = .. }`;
+/// absent keys take glTF's defaults (1, 1, 1, and 1 for KHR_materials_specular's factor).
 #[derive(Debug, Default, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MetalRoughnessSpec {
     pub base_color: Option<Rgb>,
     pub metallic: Option<f32>,
     pub roughness: Option<f32>,
+    pub specular: Option<f32>,
 }
 
 /// `material = "name"` (a `[materials.NAME]` table or a preset) or an inline material table.

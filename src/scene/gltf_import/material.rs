@@ -13,7 +13,8 @@ pub use super::super::metal_roughness::{DIELECTRIC_F0, MIN_ALPHA, shininess_from
 
 /// The material of glTF's metallic-roughness factors: the definition itself (for the path
 /// tracer) and its Phong reading, [`MetalRoughness::phong`] (for the local model). Factors
-/// outside [0, 1], which glTF forbids, are clamped into it.
+/// outside [0, 1], which glTF forbids, are clamped into it. The dielectric layer has glTF's
+/// core strength (KHR_materials_specular's factor 1).
 pub fn pbr_to_phong(
     base_color: Vec3,
     metallic: f32,
@@ -21,12 +22,21 @@ pub fn pbr_to_phong(
     emission: Vec3,
     alpha: f32,
 ) -> Material {
+    metal_roughness(base_color, metallic, roughness, 1.0).phong(emission, alpha)
+}
+
+fn metal_roughness(
+    base_color: Vec3,
+    metallic: f32,
+    roughness: f32,
+    specular: f32,
+) -> MetalRoughness {
     MetalRoughness {
         base_color: base_color.clamp(Vec3::ZERO, Vec3::ONE),
         metallic: metallic.clamp(0.0, 1.0),
         roughness: roughness.clamp(0.0, 1.0),
+        specular: specular.clamp(0.0, 1.0),
     }
-    .phong(emission, alpha)
 }
 
 /// `extras: {"illum": {...}}` on a material: exact OpenGL values that override the mapping.
@@ -149,6 +159,21 @@ pub(super) fn convert(
         gltf::material::AlphaMode::Opaque => 1.0,
         _ => a,
     };
+    // KHR_materials_specular: the dielectric layer's strength. Its colour factor and
+    // textures are not read.
+    let specular = material.specular();
+    let specular_factor = specular.as_ref().map_or(1.0, |s| s.specular_factor());
+    if let Some(s) = &specular
+        && (s.specular_color_factor() != [1.0; 3]
+            || s.specular_texture().is_some()
+            || s.specular_color_texture().is_some())
+    {
+        log::warn!(
+            "{}: {field}: KHR_materials_specular's colour factor and textures are ignored; \
+             using specularFactor {specular_factor}",
+            path.display()
+        );
+    }
     let values = [
         r,
         g,
@@ -157,6 +182,7 @@ pub(super) fn convert(
         pbr.metallic_factor(),
         pbr.roughness_factor(),
         strength,
+        specular_factor,
     ];
     if values.iter().any(|v| !v.is_finite()) || !emission.is_finite() {
         return Err(SceneError::invalid(
@@ -176,13 +202,13 @@ pub(super) fn convert(
             path.display()
         );
     }
-    let front = pbr_to_phong(
+    let front = metal_roughness(
         Vec3::new(r, g, b),
         pbr.metallic_factor(),
         pbr.roughness_factor(),
-        emission,
-        alpha,
-    );
+        specular_factor,
+    )
+    .phong(emission, alpha);
     let extras = material.extras().as_ref().map(|raw| raw.get());
     apply_extras(path, &field, extras, front)
 }
