@@ -5,6 +5,10 @@
 // saw, so a test can evaluate the f64 equation at exactly those inputs.
 
 #include "lighting.glsl"
+#ifdef TEXTURE
+#include "texture.glsl"
+layout(location = 4) in vec2 v_uv;
+#endif
 
 #ifdef PHONG_SHADING
 layout(location = 0) in vec3 v_position;
@@ -25,6 +29,19 @@ layout(location = 1) in vec4 v_back;
 layout(location = 2) in vec3 v_position;
 layout(location = 3) in vec3 v_normal;
 #endif
+#ifdef SEPARATE_SPECULAR
+#if defined(FLAT) || defined(FLAT_FACE)
+layout(location = 5) flat in vec3 v_front_secondary;
+#ifdef TWO_SIDED
+layout(location = 6) flat in vec3 v_back_secondary;
+#endif
+#else
+layout(location = 5) in vec3 v_front_secondary;
+#ifdef TWO_SIDED
+layout(location = 6) in vec3 v_back_secondary;
+#endif
+#endif
+#endif
 #endif
 
 layout(location = 0) out vec4 o_color;
@@ -38,15 +55,37 @@ layout(location = 2) out vec4 o_normal;
 void main() {
 #ifdef PHONG_SHADING
     o_color = finish(shade(v_position, v_normal, gl_FrontFacing));
+#ifdef SEPARATE_SPECULAR
+    vec3 secondary = finish(vec4(secondary_color, 0.0)).rgb;
+#endif
 #else
     // Clamped vertex colours interpolate into [0, 1] only up to rounding, which a float target
     // would keep (lavapipe overshoots by 1e-3 at tiny scene scales): clamp again, as writing to
     // OpenGL's fixed-point framebuffer does.
 #ifdef TWO_SIDED
     o_color = finish(gl_FrontFacing ? v_front : v_back);
+#ifdef SEPARATE_SPECULAR
+    vec3 secondary = gl_FrontFacing ? v_front_secondary : v_back_secondary;
+#endif
 #else
     o_color = finish(v_front);
+#ifdef SEPARATE_SPECULAR
+    vec3 secondary = v_front_secondary;
 #endif
+#endif
+#endif
+#ifdef TEXTURE
+    o_color = apply_texture(o_color, v_uv);
+#endif
+#ifdef SEPARATE_SPECULAR
+    // OpenGL's colour sum (§3.9): the secondary colour after texturing.
+    o_color = finish(vec4(o_color.rgb + secondary, o_color.a));
+#endif
+#ifdef TEXTURE
+    // The alpha test (§4.1.4) as glAlphaFunc(GL_GEQUAL, cutoff): glTF's MASK.
+    if (o_color.a < pc.alpha_cutoff) {
+        discard;
+    }
 #endif
 #ifdef AOV
     o_position = vec4(v_position, gl_FrontFacing ? 1.0 : 0.0);

@@ -5,7 +5,9 @@
 // eye position and normal on for per-pixel lighting, UNLIT passes the front diffuse colour.
 // With TWO_SIDED the front and back colours are both computed, as OpenGL does, and the
 // fragment stage picks one by window-space winding. Without it there is no back colour
-// (OpenGL then lights back faces like front faces).
+// (OpenGL then lights back faces like front faces). TEXTURE passes the texture coordinates
+// on; SEPARATE_SPECULAR passes the clamped specular sum (the secondary colour) apart from the
+// primary colour, for the fragment stage to add after texturing.
 
 #include "lighting.glsl"
 
@@ -13,6 +15,10 @@ layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 #ifdef FLAT_FACE
 layout(location = 2) in vec3 a_centroid;
+#endif
+#ifdef TEXTURE
+layout(location = 3) in vec2 a_uv;
+layout(location = 4) out vec2 v_uv;
 #endif
 
 #ifdef PHONG_SHADING
@@ -34,6 +40,19 @@ layout(location = 1) out vec4 v_back;
 layout(location = 2) out vec3 v_position;
 layout(location = 3) out vec3 v_normal;
 #endif
+#ifdef SEPARATE_SPECULAR
+#if defined(FLAT) || defined(FLAT_FACE)
+layout(location = 5) flat out vec3 v_front_secondary;
+#ifdef TWO_SIDED
+layout(location = 6) flat out vec3 v_back_secondary;
+#endif
+#else
+layout(location = 5) out vec3 v_front_secondary;
+#ifdef TWO_SIDED
+layout(location = 6) out vec3 v_back_secondary;
+#endif
+#endif
+#endif
 #endif
 
 void main() {
@@ -42,6 +61,9 @@ void main() {
     gl_Position = objects[index].mvp * model;
     vec3 p = (objects[index].modelview * model).xyz;
     vec3 n = mat3(objects[index].normal_matrix) * a_normal;
+#ifdef TEXTURE
+    v_uv = a_uv;
+#endif
 #ifdef PHONG_SHADING
     v_position = p;
     v_normal = n;
@@ -59,8 +81,14 @@ void main() {
     v_front = finish(objects[index].front.diffuse);
 #else
     v_front = finish(shade(shade_point, n, true));
+#ifdef SEPARATE_SPECULAR
+    v_front_secondary = finish(vec4(secondary_color, 0.0)).rgb;
+#endif
 #ifdef TWO_SIDED
     v_back = finish(shade(shade_point, n, false));
+#ifdef SEPARATE_SPECULAR
+    v_back_secondary = finish(vec4(secondary_color, 0.0)).rgb;
+#endif
 #endif
 #endif
 #endif

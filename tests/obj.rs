@@ -97,9 +97,10 @@ fn mtl_maps_one_to_one() {
     assert_eq!((m.shininess, m.alpha), (270.0, 0.25));
     // `vn 0 0 2`: given normals are kept, made unit length.
     assert_eq!(shapes[0].mesh.normals, vec![Vec3::Z; 3]);
+    // `vt 1 0`: OBJ's v = 0 is the image's bottom row, t = 1 in `Mesh::uvs`.
     assert_eq!(
         shapes[0].mesh.uvs.as_ref().unwrap()[1],
-        glam::Vec2::new(1.0, 0.0)
+        glam::Vec2::new(1.0, 1.0)
     );
 
     let plain = load_obj_with(

@@ -107,6 +107,18 @@ fn every_key_and_preset_is_documented() {
         "axis",
         "angle",
         "euler",
+        "color_control",
+        "texture",
+        "emission_texture",
+        "opacity_texture",
+        "texture_env",
+        "alpha_cutoff",
+        "min_filter",
+        "mag_filter",
+        "wrap",
+        "wrap_s",
+        "wrap_t",
+        "offset",
     ];
     for key in keys {
         assert!(

@@ -1,6 +1,7 @@
 // OpenGL 2.1 §2.14.1 lighting in eye space, shared by local.vert (Gouraud, flat) and
 // local.frag (per-pixel Phong). Spliced in by build.rs; feature blocks are chosen with
-// naga defines: SPOT, ATTENUATION, SPECULAR (+ LOCAL_VIEWER, PHONG_SPECULAR), TWO_SIDED.
+// naga defines: SPOT, ATTENUATION, SPECULAR (+ LOCAL_VIEWER, PHONG_SPECULAR), TWO_SIDED,
+// SEPARATE_SPECULAR (GL_SEPARATE_SPECULAR_COLOR: the specular sum kept apart, see texture.glsl).
 // The f64 reference is src/shading.rs; the conventions (0^0 = 1, zero vectors for degenerate
 // directions, the attenuation floor) are documented there.
 
@@ -42,6 +43,8 @@ layout(push_constant) uniform Push {
     uint object_index;
     uint light_count;
     uint clamp_color;     // 1: clamp to [0, 1] as OpenGL does
+    uint texture_env;     // with TEXTURE: 0 MODULATE, 1 REPLACE, 2 DECAL
+    float alpha_cutoff;   // with TEXTURE: fragments with alpha below it are discarded; -1: none
 } pc;
 
 const float MIN_ATTENUATION_DENOMINATOR = 1e-30;
@@ -70,8 +73,16 @@ float power(float base, float e) {
     return 0.0;
 }
 
+#ifdef SEPARATE_SPECULAR
+// The secondary colour of the last shade() call: its specular sum, not included in its result.
+vec3 secondary_color;
+#endif
+
 vec4 shade(vec3 p, vec3 normal, bool front_facing) {
     uint index = pc.object_index;
+#ifdef SEPARATE_SPECULAR
+    secondary_color = vec3(0.0);
+#endif
     Material m = objects[index].front;
     vec3 n = safe_normalize(normal);
 #ifdef TWO_SIDED
@@ -135,7 +146,13 @@ vec4 shade(vec3 p, vec3 normal, bool front_facing) {
 #else
             float base = dot(n, safe_normalize(l + v));
 #endif
-            term += power(max(base, 0.0), m.specular.a) * m.specular.rgb * lights[i].specular.rgb;
+            vec3 specular = power(max(base, 0.0), m.specular.a) * m.specular.rgb
+                * lights[i].specular.rgb;
+#ifdef SEPARATE_SPECULAR
+            secondary_color += factor * specular;
+#else
+            term += specular;
+#endif
         }
 #endif
         c += factor * term;

@@ -13,6 +13,7 @@ use super::error::RasterError;
 use super::memory::Buffer;
 use super::variant::Variant;
 use super::vertex_order;
+use crate::scene::texture::Texture;
 use crate::scene::{FlatSource, Material, Mesh, Object, Scene, Shading};
 use crate::shading::EyeLight;
 
@@ -156,8 +157,23 @@ fn unit(n: glam::Vec3) -> [f32; 3] {
 ///   which keeps its winding and makes `c` Vulkan's provoking (first) vertex.
 /// * Flat, face normal: every corner gets its own vertex carrying the geometric face normal
 ///   and the triangle's centroid, where the colour is lit once.
-pub fn vertex_data(mesh: &Mesh, shading: Shading, flat: FlatSource) -> (Vec<u32>, Vec<u32>) {
+///
+/// With `texture`, each vertex ends with its texture coordinates after the texture matrix
+/// (`uv · scale + offset`, as OpenGL transforms them per vertex).
+pub fn vertex_data(
+    mesh: &Mesh,
+    shading: Shading,
+    flat: FlatSource,
+    texture: Option<&Texture>,
+) -> (Vec<u32>, Vec<u32>) {
     let bits = |v: [f32; 3]| v.map(f32::to_bits);
+    let st = |v: usize| -> Option<[u32; 2]> {
+        let t = texture?;
+        let uv = mesh.uvs.as_ref().map(|u| u[v]).unwrap_or_default();
+        let [sx, sy] = t.uv_scale;
+        let [ox, oy] = t.uv_offset;
+        Some([(uv.x * sx + ox).to_bits(), (uv.y * sy + oy).to_bits()])
+    };
     if shading == Shading::Flat && flat == FlatSource::FaceNormal {
         let mut words = Vec::with_capacity(mesh.indices.len() * 27);
         for t in 0..mesh.indices.len() {
@@ -165,10 +181,11 @@ pub fn vertex_data(mesh: &Mesh, shading: Shading, flat: FlatSource) -> (Vec<u32>
             let [a, b, c] = corners.map(|p| p.as_dvec3());
             let normal = (b - a).cross(c - a);
             let centroid = ((a + b + c) / 3.0).as_vec3();
-            for p in corners {
+            for (k, p) in corners.into_iter().enumerate() {
                 words.extend(bits(p.to_array()));
                 words.extend(bits(unit(normal.as_vec3())));
                 words.extend(bits(centroid.to_array()));
+                words.extend(st(mesh.indices[t][k] as usize).into_iter().flatten());
             }
         }
         let indices = (0..mesh.indices.len() as u32 * 3).collect();
@@ -179,6 +196,7 @@ pub fn vertex_data(mesh: &Mesh, shading: Shading, flat: FlatSource) -> (Vec<u32>
     for &v in &order {
         words.extend(bits(mesh.positions[v as usize].to_array()));
         words.extend(bits(unit(mesh.normals[v as usize])));
+        words.extend(st(v as usize).into_iter().flatten());
     }
     let last_first = shading == Shading::Flat && flat == FlatSource::LastVertex;
     let indices = triangles
@@ -190,6 +208,12 @@ pub fn vertex_data(mesh: &Mesh, shading: Shading, flat: FlatSource) -> (Vec<u32>
 
 pub(crate) struct GpuObject {
     pub variant: Variant,
+    /// The front material's diffuse texture and the set 1 that binds it, when it has one.
+    pub texture: Option<(super::texture::GpuTexture, vk::DescriptorSet)>,
+    /// `pc.texture_env` (see `texture::env_code`).
+    pub texture_env: u32,
+    /// `pc.alpha_cutoff`: the front material's cut-out, -1 without one.
+    pub alpha_cutoff: f32,
     pub hidden: HiddenFaces,
     pub vertices: Buffer,
     pub indices: Buffer,

@@ -36,6 +36,7 @@ mod pipeline;
 mod readback;
 mod renderer;
 mod target;
+mod texture;
 pub mod variant;
 mod vertex_order;
 

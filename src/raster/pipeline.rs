@@ -1,5 +1,6 @@
 //! Graphics pipelines, one per shader variant and render-target shape, created on first use
-//! and cached; the descriptor set layout (lights, objects) and push constants they share.
+//! and cached; the descriptor set layouts (set 0: lights, objects; set 1: a textured object's
+//! texture, see `texture.rs`) and push constants they share.
 
 use std::collections::HashMap;
 use std::io::Cursor;
@@ -12,12 +13,14 @@ use super::cull::HiddenFaces;
 use super::error::{RasterError, VkContext};
 use super::variant::Variant;
 
-/// Push constants: `vec4 global_ambient; uint object_index; uint light_count; uint clamp`.
-pub const PUSH_CONSTANT_BYTES: u32 = 28;
+/// Push constants: `vec4 global_ambient; uint object_index; uint light_count; uint clamp;
+/// uint texture_env; float alpha_cutoff`.
+pub const PUSH_CONSTANT_BYTES: u32 = 36;
 
 pub(crate) struct Pipelines {
     ctx: Arc<Context>,
     pub set_layout: vk::DescriptorSetLayout,
+    pub texture_set_layout: vk::DescriptorSetLayout,
     pub layout: vk::PipelineLayout,
     cache: vk::PipelineCache,
     pipelines: HashMap<(Variant, HiddenFaces, vk::SampleCountFlags), vk::Pipeline>,
@@ -37,6 +40,7 @@ impl Pipelines {
         let mut this = Self {
             ctx: ctx.clone(),
             set_layout: vk::DescriptorSetLayout::null(),
+            texture_set_layout: vk::DescriptorSetLayout::null(),
             layout: vk::PipelineLayout::null(),
             cache: vk::PipelineCache::null(),
             pipelines: HashMap::new(),
@@ -49,10 +53,18 @@ impl Pipelines {
             )
         }
         .call("vkCreateDescriptorSetLayout")?;
+        let texture_bindings = super::texture::set_layout_bindings();
+        this.texture_set_layout = unsafe {
+            d.create_descriptor_set_layout(
+                &vk::DescriptorSetLayoutCreateInfo::default().bindings(&texture_bindings),
+                None,
+            )
+        }
+        .call("vkCreateDescriptorSetLayout")?;
         let ranges = [vk::PushConstantRange::default()
             .stage_flags(stages)
             .size(PUSH_CONSTANT_BYTES)];
-        let set_layouts = [this.set_layout];
+        let set_layouts = [this.set_layout, this.texture_set_layout];
         this.layout = unsafe {
             d.create_pipeline_layout(
                 &vk::PipelineLayoutCreateInfo::default()
@@ -132,11 +144,8 @@ impl Pipelines {
                 .name(c"main"),
         ];
         let attribute_count = if variant.face_normal() { 3 } else { 2 };
-        let binding = [vk::VertexInputBindingDescription::default()
-            .binding(0)
-            .stride(attribute_count * 12)
-            .input_rate(vk::VertexInputRate::VERTEX)];
-        let attributes: Vec<_> = (0..attribute_count)
+        let textured = variant.has(super::variant::FLAG_TEXTURE);
+        let mut attributes: Vec<_> = (0..attribute_count)
             .map(|i| {
                 vk::VertexInputAttributeDescription::default()
                     .location(i)
@@ -145,6 +154,21 @@ impl Pipelines {
                     .offset(i * 12)
             })
             .collect();
+        if textured {
+            // Texture coordinates after the vec3 attributes, at location 3.
+            attributes.push(
+                vk::VertexInputAttributeDescription::default()
+                    .location(3)
+                    .binding(0)
+                    .format(vk::Format::R32G32_SFLOAT)
+                    .offset(attribute_count * 12),
+            );
+        }
+        let stride = attribute_count * 12 + if textured { 8 } else { 0 };
+        let binding = [vk::VertexInputBindingDescription::default()
+            .binding(0)
+            .stride(stride)
+            .input_rate(vk::VertexInputRate::VERTEX)];
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&binding)
             .vertex_attribute_descriptions(&attributes);
@@ -222,6 +246,7 @@ impl Drop for Pipelines {
             d.destroy_pipeline_cache(self.cache, None);
             d.destroy_pipeline_layout(self.layout, None);
             d.destroy_descriptor_set_layout(self.set_layout, None);
+            d.destroy_descriptor_set_layout(self.texture_set_layout, None);
         }
     }
 }

@@ -15,6 +15,7 @@ use super::memory::Buffer;
 use super::pipeline::Pipelines;
 use super::readback;
 use super::target::{self, Target};
+use super::texture::{self, GpuTexture};
 use super::variant::Variant;
 use crate::image::Rendered;
 use crate::scene::Scene;
@@ -132,6 +133,7 @@ impl Renderer {
         let mut object_words = Vec::with_capacity(scene.objects.len() * OBJECT_FLOATS);
         let mut objects = Vec::with_capacity(scene.objects.len());
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let mut textures = Vec::new();
         for (i, object) in scene.objects.iter().enumerate() {
             gpu_scene::check_mesh(scene, i, &object.mesh)?;
             gpu_scene::pack_object(object, view.as_dmat4(), projection, &mut object_words);
@@ -141,6 +143,10 @@ impl Renderer {
             let m = &object.material;
             object_features.specular &=
                 m.front.has_specular() || (scene.light_model.two_sided && m.back.has_specular());
+            // OpenGL binds one texture per draw: the front material's diffuse texture.
+            let front_textures = m.front.textures.as_deref();
+            let diffuse = front_textures.and_then(|t| t.diffuse.as_ref());
+            object_features.textures = diffuse.is_some();
             let variant = Variant::select(
                 &object_features,
                 shading,
@@ -148,7 +154,18 @@ impl Renderer {
                 self.opts.aovs,
                 self.opts.all_features,
             );
-            let (vertices, indices) = gpu_scene::vertex_data(&object.mesh, shading, s.flat_source);
+            let (vertices, indices) =
+                gpu_scene::vertex_data(&object.mesh, shading, s.flat_source, diffuse);
+            if let Some(t) = diffuse {
+                let gpu = GpuTexture::upload(
+                    &self.ctx,
+                    self.command_buffer,
+                    self.fence,
+                    &t.image,
+                    &t.sampler,
+                )?;
+                textures.push((i, gpu));
+            }
             let hidden = if self.opts.cull_hidden_faces {
                 let mvp = gpu_scene::model_view_projection(object, view.as_dmat4(), projection);
                 cull::hidden_faces(&object.mesh, mvp)
@@ -157,6 +174,9 @@ impl Renderer {
             };
             objects.push(GpuObject {
                 variant,
+                texture: None,
+                texture_env: front_textures.map_or(0, |t| texture::env_code(t.env)),
+                alpha_cutoff: front_textures.and_then(|t| t.alpha_cutoff).unwrap_or(-1.0),
                 hidden,
                 vertices: Buffer::with_words(
                     &self.ctx,
@@ -164,7 +184,17 @@ impl Renderer {
                     &vertices,
                     vk::BufferUsageFlags::VERTEX_BUFFER,
                 )?,
-                index_count: indices.len() as u32,
+                // A cut-out below the material's own alpha, with no texture to raise it, leaves
+                // nothing to draw.
+                index_count: if diffuse.is_none()
+                    && front_textures
+                        .and_then(|t| t.alpha_cutoff)
+                        .is_some_and(|c| m.front.alpha < c)
+                {
+                    0
+                } else {
+                    indices.len() as u32
+                },
                 indices: Buffer::with_words(
                     &self.ctx,
                     "indices",
@@ -178,15 +208,27 @@ impl Renderer {
         let objects_buffer =
             Buffer::with_words(&self.ctx, "objects", &bits(&object_words), storage)?;
         let d = &self.ctx.device;
-        let sizes = [vk::DescriptorPoolSize {
+        let textured = textures.len() as u32;
+        let mut sizes = vec![vk::DescriptorPoolSize {
             ty: vk::DescriptorType::STORAGE_BUFFER,
             descriptor_count: 2,
         }];
+        if textured > 0 {
+            for ty in [
+                vk::DescriptorType::SAMPLED_IMAGE,
+                vk::DescriptorType::SAMPLER,
+            ] {
+                sizes.push(vk::DescriptorPoolSize {
+                    ty,
+                    descriptor_count: textured,
+                });
+            }
+        }
         // SAFETY: valid create infos; the pool is destroyed by GpuScene's Drop.
         let descriptor_pool = unsafe {
             d.create_descriptor_pool(
                 &vk::DescriptorPoolCreateInfo::default()
-                    .max_sets(1)
+                    .max_sets(1 + textured)
                     .pool_sizes(&sizes),
                 None,
             )
@@ -225,6 +267,46 @@ impl Renderer {
                 .buffer_info(&infos[i])
         });
         unsafe { d.update_descriptor_sets(&writes, &[]) };
+        if textured > 0 {
+            let layouts = vec![self.pipelines.texture_set_layout; textured as usize];
+            let allocated = unsafe {
+                d.allocate_descriptor_sets(
+                    &vk::DescriptorSetAllocateInfo::default()
+                        .descriptor_pool(descriptor_pool)
+                        .set_layouts(&layouts),
+                )
+            };
+            let sets = match allocated {
+                Ok(sets) => sets,
+                Err(e) => {
+                    unsafe { d.destroy_descriptor_pool(descriptor_pool, None) };
+                    return Err(RasterError::Vulkan {
+                        call: "vkAllocateDescriptorSets",
+                        result: e,
+                    });
+                }
+            };
+            for ((i, gpu), set) in textures.into_iter().zip(sets) {
+                let image = [vk::DescriptorImageInfo::default()
+                    .image_view(gpu.view)
+                    .image_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)];
+                let sampler = [vk::DescriptorImageInfo::default().sampler(gpu.sampler)];
+                let writes = [
+                    vk::WriteDescriptorSet::default()
+                        .dst_set(set)
+                        .dst_binding(0)
+                        .descriptor_type(vk::DescriptorType::SAMPLED_IMAGE)
+                        .image_info(&image),
+                    vk::WriteDescriptorSet::default()
+                        .dst_set(set)
+                        .dst_binding(1)
+                        .descriptor_type(vk::DescriptorType::SAMPLER)
+                        .image_info(&sampler),
+                ];
+                unsafe { d.update_descriptor_sets(&writes, &[]) };
+                objects[i].texture = Some((gpu, set));
+            }
+        }
         let a = scene.light_model.ambient;
         Ok(GpuScene {
             ctx: self.ctx.clone(),
@@ -338,13 +420,25 @@ impl Renderer {
                     d.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, p);
                     bound = p;
                 }
-                let mut push = Vec::with_capacity(28);
+                if let Some((_, set)) = &o.texture {
+                    d.cmd_bind_descriptor_sets(
+                        cb,
+                        vk::PipelineBindPoint::GRAPHICS,
+                        self.pipelines.layout,
+                        1,
+                        &[*set],
+                        &[],
+                    );
+                }
+                let mut push = Vec::with_capacity(36);
                 for x in scene.global_ambient {
                     push.extend(x.to_ne_bytes());
                 }
-                for x in [i as u32, scene.light_count, self.opts.clamp as u32] {
+                let clamp = self.opts.clamp as u32;
+                for x in [i as u32, scene.light_count, clamp, o.texture_env] {
                     push.extend(x.to_ne_bytes());
                 }
+                push.extend(o.alpha_cutoff.to_ne_bytes());
                 d.cmd_push_constants(
                     cb,
                     self.pipelines.layout,

@@ -38,9 +38,10 @@ impl Variant {
     ) -> Self {
         let aov_flag = if aov { FLAG_AOV } else { 0 };
         if !features.lighting {
+            let texture_flag = if features.textures { FLAG_TEXTURE } else { 0 };
             return Self {
                 mode: mode_index("UNLIT"),
-                flags: aov_flag,
+                flags: aov_flag | texture_flag,
             };
         }
         let mode = mode_index(match (shading, flat_source) {
@@ -78,6 +79,12 @@ impl Variant {
             FLAG_PHONG_SPECULAR,
         );
         set(&mut flags, features.two_sided, FLAG_TWO_SIDED);
+        set(
+            &mut flags,
+            features.textures && specular && features.separate_specular,
+            FLAG_SEPARATE_SPECULAR,
+        );
+        set(&mut flags, features.textures, FLAG_TEXTURE);
         Self { mode, flags }
     }
 

@@ -6,7 +6,7 @@
 pub const MODES: [&str; 5] = ["UNLIT", "FLAT", "FLAT_FACE", "GOURAUD", "PHONG_SHADING"];
 
 /// Feature flags, bit `i` of a variant's flag set is `FLAGS[i]`.
-pub const FLAGS: [&str; 7] = [
+pub const FLAGS: [&str; 9] = [
     "SPOT",
     "ATTENUATION",
     "SPECULAR",
@@ -14,6 +14,8 @@ pub const FLAGS: [&str; 7] = [
     "PHONG_SPECULAR",
     "TWO_SIDED",
     "AOV",
+    "TEXTURE",
+    "SEPARATE_SPECULAR",
 ];
 
 pub const FLAG_SPOT: u32 = 1 << 0;
@@ -23,6 +25,10 @@ pub const FLAG_LOCAL_VIEWER: u32 = 1 << 3;
 pub const FLAG_PHONG_SPECULAR: u32 = 1 << 4;
 pub const FLAG_TWO_SIDED: u32 = 1 << 5;
 pub const FLAG_AOV: u32 = 1 << 6;
+/// The object's front material has a diffuse texture (descriptor set 1, texture coordinates).
+pub const FLAG_TEXTURE: u32 = 1 << 7;
+/// `GL_SEPARATE_SPECULAR_COLOR` on a textured, specular object.
+pub const FLAG_SEPARATE_SPECULAR: u32 = 1 << 8;
 
 /// Flags that change lighting; the unlit mode takes none of them.
 pub const LIGHTING_FLAGS: u32 = FLAG_SPOT
@@ -30,16 +36,20 @@ pub const LIGHTING_FLAGS: u32 = FLAG_SPOT
     | FLAG_SPECULAR
     | FLAG_LOCAL_VIEWER
     | FLAG_PHONG_SPECULAR
-    | FLAG_TWO_SIDED;
+    | FLAG_TWO_SIDED
+    | FLAG_SEPARATE_SPECULAR;
 
-/// True for the combinations build.rs compiles: the view-vector flags need specular, and the
-/// unlit mode has no lighting flags.
+/// True for the combinations build.rs compiles: the view-vector flags need specular, the
+/// separate specular colour needs specular and a texture (without one it sums to the same
+/// colour), and the unlit mode has no lighting flags.
 #[allow(dead_code)]
 pub fn variant_is_valid(mode: usize, flags: u32) -> bool {
     let view_flags = FLAG_LOCAL_VIEWER | FLAG_PHONG_SPECULAR;
     mode < MODES.len()
         && flags < (1 << FLAGS.len())
         && (flags & view_flags == 0 || flags & FLAG_SPECULAR != 0)
+        && (flags & FLAG_SEPARATE_SPECULAR == 0
+            || flags & (FLAG_SPECULAR | FLAG_TEXTURE) == FLAG_SPECULAR | FLAG_TEXTURE)
         && (MODES[mode] != "UNLIT" || flags & LIGHTING_FLAGS == 0)
 }
 

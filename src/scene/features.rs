@@ -30,6 +30,10 @@ pub struct SceneFeatures {
     pub flat: bool,
     pub gouraud: bool,
     pub phong_shading: bool,
+    /// Some object's material (front, or back with two-sided lighting) has a texture image.
+    pub textures: bool,
+    /// `GL_SEPARATE_SPECULAR_COLOR` is set (it changes only textured, specular surfaces).
+    pub separate_specular: bool,
     pub object_count: usize,
     pub triangle_count: usize,
     pub vertex_count: usize,
@@ -71,6 +75,12 @@ impl SceneFeatures {
             two_sided: lm.two_sided,
             local_viewer: lm.local_viewer,
             phong_specular: lm.specular_model == super::SpecularModel::Phong,
+            textures: scene.objects.iter().any(|o| {
+                faces(o)
+                    .iter()
+                    .any(|m| m.textures.as_ref().is_some_and(|t| t.has_images()))
+            }),
+            separate_specular: lm.color_control == super::ColorControl::SeparateSpecularColor,
             object_count: scene.objects.len(),
             ..Default::default()
         };

@@ -15,6 +15,17 @@ pub enum SpecularModel {
     Phong,
 }
 
+/// `GL_LIGHT_MODEL_COLOR_CONTROL`: whether the specular sum is added before or after texturing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ColorControl {
+    /// `GL_SINGLE_COLOR` (OpenGL's default): one lit colour, which the texture then modulates.
+    #[default]
+    SingleColor,
+    /// `GL_SEPARATE_SPECULAR_COLOR`: the specular sum is kept apart and added after texturing.
+    SeparateSpecularColor,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LightModel {
     /// `GL_LIGHT_MODEL_AMBIENT`, default 0.2.
@@ -26,6 +37,8 @@ pub struct LightModel {
     pub specular_model: SpecularModel,
     /// `GL_LIGHTING`: when off, surfaces show their front diffuse colour unlit.
     pub lighting: bool,
+    /// Only textured surfaces tell the two apart.
+    pub color_control: ColorControl,
 }
 
 impl Default for LightModel {
@@ -36,6 +49,7 @@ impl Default for LightModel {
             two_sided: false,
             specular_model: SpecularModel::Blinn,
             lighting: true,
+            color_control: ColorControl::SingleColor,
         }
     }
 }

@@ -1,8 +1,12 @@
 //! Materials: OpenGL's `glMaterial*` state, with separate front and back materials for
 //! two-sided lighting (`GL_FRONT`, `GL_BACK`, `GL_FRONT_AND_BACK`).
 
+use std::sync::Arc;
+
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
+
+use super::texture::MaterialTextures;
 
 /// One face's material: the coefficients `K_a`, `K_d`, `K_s`, emission and the Phong exponent.
 ///
@@ -17,6 +21,10 @@ pub struct Material {
     pub shininess: f32,
     /// Opacity (the alpha of `GL_DIFFUSE`); carried into the output alpha, not used for blending.
     pub alpha: f32,
+    /// Textures and cut-out (src/scene/texture/); `None` for an untextured material, which
+    /// both renderers then draw without any texture code.
+    #[serde(skip)]
+    pub textures: Option<Arc<MaterialTextures>>,
 }
 
 impl Default for Material {
@@ -28,6 +36,7 @@ impl Default for Material {
             emission: Vec3::ZERO,
             shininess: 0.0,
             alpha: 1.0,
+            textures: None,
         }
     }
 }

@@ -20,6 +20,7 @@ pub mod primitives;
 mod settings;
 mod summary;
 pub mod teapot;
+pub mod texture;
 pub mod validate;
 
 pub use camera::Camera;
@@ -31,7 +32,7 @@ pub use file::{
 };
 pub use gltf_import::load_gltf;
 pub use light::{Attenuation, Light, LightKind, LightSpace, ResolvedLight, Spot};
-pub use light_model::{LightModel, SpecularModel};
+pub use light_model::{ColorControl, LightModel, SpecularModel};
 pub use material::{FacedMaterial, Material};
 pub use mesh::Mesh;
 pub use obj::{ObjShape, load_obj};

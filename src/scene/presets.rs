@@ -58,6 +58,7 @@ fn material((_, ambient, diffuse, specular, shininess): &Row) -> Material {
         emission: Vec3::ZERO,
         shininess: *shininess,
         alpha: 1.0,
+        ..Default::default()
     }
 }
 

@@ -256,6 +256,15 @@ impl Validator<'_> {
             .map_err(named)?;
         self.material(&o.material.back, &format!("{at}.back_material"))
             .map_err(named)?;
+        let textured = [&o.material.front, &o.material.back]
+            .iter()
+            .any(|m| m.textures.as_ref().is_some_and(|t| t.has_images()));
+        if textured && o.mesh.uvs.is_none() {
+            return Err(named(self.fail(
+                &format!("{at}.mesh.uvs"),
+                "the material has a texture but the mesh has no texture coordinates",
+            )));
+        }
         self.matrix(&o.transform, &format!("{at}.transform"))
             .map_err(named)
     }

@@ -83,6 +83,7 @@ fn material(v: &Value) -> Material {
         emission: vec3(&v["emission"]),
         shininess: v["shininess"].as_f64().unwrap() as f32,
         alpha: floats(&v["diffuse"])[3],
+        ..Default::default()
     }
 }
 

@@ -22,6 +22,7 @@ pub fn lambert(kd: Vec3, ke: Vec3) -> Material {
         emission: ke,
         shininess: 0.0,
         alpha: 1.0,
+        ..Default::default()
     }
 }
 

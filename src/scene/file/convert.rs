@@ -12,8 +12,10 @@ use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
 
 use super::schema::{
     CameraSpec, LightSpec, MaterialRef, MaterialSpec, MeshSpec, ObjectSpec, RenderSpec, SceneFile,
+    TextureSpec,
 };
 use crate::scene::obj::{ObjOptions, load_obj_with};
+use crate::scene::texture::{ColorSpace, MaterialTextures, Sampler, Texture, load_texture_image};
 use crate::scene::{
     Attenuation, Camera, FacedMaterial, Light, LightModel, Material, Mesh, Object, RenderSettings,
     Scene, SceneError, Spot, presets, primitives,
@@ -43,6 +45,7 @@ pub fn scene_from_file(file: SceneFile, path: &Path) -> Result<Scene, SceneError
         two_sided: lm.two_sided.unwrap_or(d.two_sided),
         specular_model: lm.specular_model.unwrap_or(d.specular_model),
         lighting: lm.lighting.unwrap_or(d.lighting),
+        color_control: lm.color_control.unwrap_or(d.color_control),
     };
     let mut materials = BTreeMap::new();
     for (key, spec) in &file.materials {
@@ -170,7 +173,52 @@ fn material(spec: &MaterialSpec, at: &str, path: &Path) -> Result<Material, Scen
         emission: rgb(spec.emission, base.emission),
         shininess: spec.shininess.unwrap_or(base.shininess),
         alpha: spec.alpha.unwrap_or(base.alpha),
+        textures: textures(spec, at, path)?,
     })
+}
+
+/// The material's textures, read relative to the scene file; `None` when it names none.
+fn textures(
+    spec: &MaterialSpec,
+    at: &str,
+    path: &Path,
+) -> Result<Option<Arc<MaterialTextures>>, SceneError> {
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let load = |t: &Option<TextureSpec>, key: &str, space| -> Result<_, SceneError> {
+        let Some(t) = t else { return Ok(None) };
+        let field = format!("{at}.{key}");
+        let image = load_texture_image(&dir.join(&t.file), space, path, &field, at)?;
+        let d = Sampler::default();
+        Ok(Some(Texture {
+            image: Arc::new(image),
+            sampler: Sampler {
+                mag_filter: t.mag_filter.unwrap_or(d.mag_filter),
+                min_filter: t.min_filter.unwrap_or(d.min_filter),
+                wrap_s: t.wrap_s.or(t.wrap).unwrap_or(d.wrap_s),
+                wrap_t: t.wrap_t.or(t.wrap).unwrap_or(d.wrap_t),
+            },
+            uv_set: 0,
+            uv_scale: t.scale.unwrap_or([1.0, 1.0]),
+            uv_offset: t.offset.unwrap_or([0.0, 0.0]),
+        }))
+    };
+    if let Some(c) = spec.alpha_cutoff
+        && !(0.0..=1.0).contains(&c)
+    {
+        return Err(SceneError::invalid(
+            path,
+            format!("{at}.alpha_cutoff"),
+            format!("{c} is outside [0, 1]"),
+        ));
+    }
+    let textures = MaterialTextures {
+        diffuse: load(&spec.texture, "texture", ColorSpace::Srgb)?,
+        emission: load(&spec.emission_texture, "emission_texture", ColorSpace::Srgb)?,
+        opacity: load(&spec.opacity_texture, "opacity_texture", ColorSpace::Linear)?,
+        env: spec.texture_env.unwrap_or_default(),
+        alpha_cutoff: spec.alpha_cutoff,
+    };
+    Ok((!textures.is_empty()).then(|| Arc::new(textures)))
 }
 
 fn material_ref(

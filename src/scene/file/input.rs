@@ -29,6 +29,8 @@ pub(in crate::scene) enum Input {
     Glb,
     /// An external glTF buffer (`.bin`) named by a `uri`.
     GltfBuffer,
+    /// A PNG or JPEG texture.
+    Texture,
 }
 
 impl Input {
@@ -39,6 +41,7 @@ impl Input {
             Input::Obj => GIB,
             Input::GltfJson => 512 * MIB,
             Input::Glb | Input::GltfBuffer => 2 * GIB,
+            Input::Texture => 256 * MIB,
         }
     }
 
@@ -50,6 +53,7 @@ impl Input {
             Input::GltfJson => "glTF JSON file",
             Input::Glb => "GLB file",
             Input::GltfBuffer => "glTF buffer",
+            Input::Texture => "texture",
         }
     }
 }

@@ -10,7 +10,8 @@ use std::path::PathBuf;
 use serde::Deserialize;
 use serde::de::{self, MapAccess, SeqAccess, Visitor};
 
-use crate::scene::{FlatSource, LightSpace, Shading, SpecularModel};
+use crate::scene::texture::{MagFilter, MinFilter, TexEnv, Wrap};
+use crate::scene::{ColorControl, FlatSource, LightSpace, Shading, SpecularModel};
 
 pub type Rgb = [f32; 3];
 
@@ -69,6 +70,7 @@ pub struct LightModelSpec {
     pub two_sided: Option<bool>,
     pub specular_model: Option<SpecularModel>,
     pub lighting: Option<bool>,
+    pub color_control: Option<ColorControl>,
 }
 
 /// A material: a preset (or OpenGL's defaults) with any of its values overridden.
@@ -82,6 +84,31 @@ pub struct MaterialSpec {
     pub emission: Option<Rgb>,
     pub shininess: Option<f32>,
     pub alpha: Option<f32>,
+    /// The diffuse (base colour) texture, sRGB.
+    pub texture: Option<TextureSpec>,
+    /// Multiplies `emission`, sRGB.
+    pub emission_texture: Option<TextureSpec>,
+    /// Its red channel multiplies alpha, linear.
+    pub opacity_texture: Option<TextureSpec>,
+    pub texture_env: Option<TexEnv>,
+    pub alpha_cutoff: Option<f32>,
+}
+
+/// `texture = { file = "wood.png", min_filter = "linear-mipmap-linear", wrap = "repeat" }`;
+/// keys left out take OpenGL's defaults.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TextureSpec {
+    pub file: PathBuf,
+    pub mag_filter: Option<MagFilter>,
+    pub min_filter: Option<MinFilter>,
+    /// Both `wrap_s` and `wrap_t`.
+    pub wrap: Option<Wrap>,
+    pub wrap_s: Option<Wrap>,
+    pub wrap_t: Option<Wrap>,
+    /// `st = uv · scale + offset` (the texture matrix).
+    pub scale: Option<[f32; 2]>,
+    pub offset: Option<[f32; 2]>,
 }
 
 /// `material = "name"` (a `[materials.NAME]` table or a preset) or an inline material table.

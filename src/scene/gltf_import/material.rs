@@ -34,6 +34,7 @@ pub fn pbr_to_phong(
         emission,
         shininess: shininess_from_roughness(roughness),
         alpha,
+        textures: None,
     }
 }
 

@@ -11,6 +11,9 @@ pub struct Mesh {
     pub positions: Vec<Vec3>,
     /// One unit normal per position (see [`Mesh::generate_normals`] when a file has none).
     pub normals: Vec<Vec3>,
+    /// Texture coordinates `(s, t)`, one per position: t = 0 is the texture image's first
+    /// (top) row, as in glTF and Vulkan (OBJ's `vt`, whose v = 0 is the bottom row, is flipped
+    /// on load).
     pub uvs: Option<Vec<Vec2>>,
     pub indices: Vec<[u32; 3]>,
 }

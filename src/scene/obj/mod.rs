@@ -7,6 +7,7 @@
 //! split at a crease angle ([`Mesh::generate_normals`]).
 
 mod mtl;
+mod mtl_maps;
 
 use std::cell::RefCell;
 use std::io::BufReader;
@@ -152,7 +153,12 @@ fn mesh_from_tobj(m: &tobj::Mesh, crease_deg: f32) -> Result<Mesh, String> {
     let positions = vec3s(&m.positions);
     let count = positions.len();
     let normals = vec3s(&m.normals);
-    let uvs: Vec<Vec2> = m.texcoords.chunks_exact(2).map(Vec2::from_slice).collect();
+    // OBJ's `vt` has v = 0 at the image's bottom; `Mesh::uvs` has t = 0 at its first (top) row.
+    let uvs: Vec<Vec2> = m
+        .texcoords
+        .chunks_exact(2)
+        .map(|c| Vec2::new(c[0], 1.0 - c[1]))
+        .collect();
     if !m.indices.len().is_multiple_of(3) {
         return Err(format!("{} indices do not make triangles", m.indices.len()));
     }

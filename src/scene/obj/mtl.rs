@@ -4,13 +4,17 @@
 //! What is read, per `newmtl`: `Ka`, `Kd`, `Ks`, `Ke` as `r [g b]` (g and b default to r),
 //! `Ns`, `d` (with an optional `-halo`) and `Tr` (alpha = 1 − Tr, when there is no `d`). The
 //! other statements of the format (`Tf`, `Ni`, `illum`, `sharpness`, the PBR extension's `Pr`,
-//! `Pm`, …, and the texture maps) are checked for well-formed arguments and otherwise ignored;
+//! `Pm`, …, and the texture maps other than `map_Kd`, `map_Ke`, `map_d`, which are loaded: see
+//! `mtl_maps.rs`) are checked for well-formed arguments and otherwise ignored;
 //! statements the format does not define are ignored with one warning per file. A malformed
 //! line is an error naming the file, the line and the column.
 
 use std::path::Path;
+use std::sync::Arc;
 
+use super::super::texture::{ColorSpace, MaterialTextures, Texture, load_texture_image};
 use super::super::{Material, SceneError};
+use super::mtl_maps::parse_map;
 
 /// The materials of an MTL file in file order, each with its `newmtl` name.
 pub fn parse_mtl(bytes: &[u8], path: &Path) -> Result<Vec<(String, Material)>, SceneError> {
@@ -48,6 +52,7 @@ struct Current {
     material: Material,
     dissolve: Option<f32>,
     transparency: Option<f32>,
+    textures: MaterialTextures,
 }
 
 struct Reader<'a> {
@@ -88,6 +93,9 @@ impl Reader<'_> {
             if let Some(alpha) = c.dissolve.or(c.transparency.map(|tr| 1.0 - tr)) {
                 m.alpha = alpha;
             }
+            if !c.textures.is_empty() {
+                m.textures = Some(Arc::new(c.textures));
+            }
             self.materials.push((c.name, m));
         }
     }
@@ -119,6 +127,7 @@ impl Reader<'_> {
                     material: Material::default(),
                     dissolve: None,
                     transparency: None,
+                    textures: MaterialTextures::default(),
                 });
             }
             "Ka" | "Kd" | "Ks" | "Ke" => {
@@ -179,6 +188,34 @@ impl Reader<'_> {
                     ));
                 }
                 self.material(&w)?;
+            }
+            "map_Kd" | "map_Ke" | "map_d" => {
+                if w.args.is_empty() {
+                    return Err(self.error(&w, keyword, "needs a texture file name".into()));
+                }
+                let map = parse_map(&w.args).map_err(|(at, m)| self.error(&w, at, m))?;
+                let space = if keyword == "map_d" {
+                    ColorSpace::Linear
+                } else {
+                    ColorSpace::Srgb
+                };
+                let file = self.path.parent().unwrap_or(Path::new("")).join(map.file);
+                let field = format!("line {}: {keyword}", w.line_no);
+                let name = self.material(&w)?.name.clone();
+                let image = load_texture_image(&file, space, self.path, &field, &name)?;
+                let texture = Some(Texture {
+                    image: Arc::new(image),
+                    sampler: map.sampler,
+                    uv_set: 0,
+                    uv_scale: map.scale,
+                    uv_offset: map.offset,
+                });
+                let t = &mut self.material(&w)?.textures;
+                match keyword {
+                    "map_Kd" => t.diffuse = texture,
+                    "map_Ke" => t.emission = texture,
+                    _ => t.opacity = texture,
+                }
             }
             k if k.starts_with("map_")
                 || matches!(k, "bump" | "disp" | "decal" | "refl" | "norm") =>
@@ -358,7 +395,7 @@ mod tests {
 
     #[test]
     fn unknown_statements_and_comments_are_ignored() {
-        let m = parse("# c\nnewmtl a b\n  # indented\nKm 3\nNi 1.5\nillum 2\nmap_Kd t.png\n");
+        let m = parse("# c\nnewmtl a b\n  # indented\nKm 3\nNi 1.5\nillum 2\nmap_Ks t.png\n");
         assert_eq!(m.unwrap()[0].0, "a b");
     }
 }

@@ -59,6 +59,7 @@ fn variations() -> Vec<Scene> {
         emission: e,
         shininess: 0.0,
         alpha: 1.0,
+        ..Default::default()
     };
     for (name, centre, radius, front, back) in [
         (

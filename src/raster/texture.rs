@@ -1,0 +1,321 @@
+//! Textures on the GPU: an image holding the scene texture's whole mipmap chain as built in
+//! the scene model (Mesa's box filter, src/scene/texture/mipmap.rs), in an sRGB or UNORM
+//! format so that sampling decodes colour textures to linear before filtering, as an
+//! `GL_SRGB8_ALPHA8` texture does; a sampler with OpenGL's filters and wraps; and the
+//! descriptor set (set 1) a textured object binds. Untextured objects have none of this.
+
+use std::sync::Arc;
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+
+use super::context::Context;
+use super::error::{RasterError, VkContext};
+use super::memory::Buffer;
+use crate::scene::texture::{ColorSpace, MagFilter, Sampler, TextureImage, Wrap};
+
+/// `GL_TEXTURE_ENV_MODE` as the shader's `pc.texture_env` reads it.
+pub fn env_code(env: crate::scene::texture::TexEnv) -> u32 {
+    use crate::scene::texture::TexEnv;
+    match env {
+        TexEnv::Modulate => 0,
+        TexEnv::Replace => 1,
+        TexEnv::Decal => 2,
+    }
+}
+
+/// The bindings of descriptor set 1: the sampled image and its sampler (fragment stage).
+pub fn set_layout_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 2] {
+    [
+        vk::DescriptorSetLayoutBinding::default()
+            .binding(0)
+            .descriptor_type(vk::DescriptorType::SAMPLED_IMAGE)
+            .descriptor_count(1)
+            .stage_flags(vk::ShaderStageFlags::FRAGMENT),
+        vk::DescriptorSetLayoutBinding::default()
+            .binding(1)
+            .descriptor_type(vk::DescriptorType::SAMPLER)
+            .descriptor_count(1)
+            .stage_flags(vk::ShaderStageFlags::FRAGMENT),
+    ]
+}
+
+fn address_mode(w: Wrap) -> vk::SamplerAddressMode {
+    match w {
+        Wrap::Repeat => vk::SamplerAddressMode::REPEAT,
+        Wrap::ClampToEdge => vk::SamplerAddressMode::CLAMP_TO_EDGE,
+        Wrap::MirroredRepeat => vk::SamplerAddressMode::MIRRORED_REPEAT,
+    }
+}
+
+/// OpenGL's sampler state in Vulkan terms. A non-mipmap minification filter samples level 0
+/// only: `maxLod = 0.25`, the Vulkan specification's way of emulating it (the LOD still decides
+/// between the magnification and minification filters).
+pub fn sampler_info(s: &Sampler, levels: u32) -> vk::SamplerCreateInfo<'static> {
+    let filter = |linear| {
+        if linear {
+            vk::Filter::LINEAR
+        } else {
+            vk::Filter::NEAREST
+        }
+    };
+    let mipmap_mode = if s.min_filter.linear_levels() {
+        vk::SamplerMipmapMode::LINEAR
+    } else {
+        vk::SamplerMipmapMode::NEAREST
+    };
+    let max_lod = if s.min_filter.uses_mipmaps() {
+        (levels - 1) as f32
+    } else {
+        0.25
+    };
+    vk::SamplerCreateInfo::default()
+        .mag_filter(filter(s.mag_filter == MagFilter::Linear))
+        .min_filter(filter(s.min_filter.linear_texels()))
+        .mipmap_mode(mipmap_mode)
+        .address_mode_u(address_mode(s.wrap_s))
+        .address_mode_v(address_mode(s.wrap_t))
+        .address_mode_w(vk::SamplerAddressMode::REPEAT)
+        .min_lod(0.0)
+        .max_lod(max_lod)
+        .anisotropy_enable(false)
+        .unnormalized_coordinates(false)
+}
+
+/// One uploaded texture: image, view and sampler.
+pub(crate) struct GpuTexture {
+    ctx: Arc<Context>,
+    image: vk::Image,
+    pub view: vk::ImageView,
+    pub sampler: vk::Sampler,
+    allocation: Option<Allocation>,
+}
+
+impl GpuTexture {
+    /// Uploads every level of `texture` with `cb` (idle; this waits on `fence` before it
+    /// returns) and makes its sampler.
+    pub fn upload(
+        ctx: &Arc<Context>,
+        cb: vk::CommandBuffer,
+        fence: vk::Fence,
+        texture: &TextureImage,
+        sampler: &Sampler,
+    ) -> Result<Self, RasterError> {
+        let d = &ctx.device;
+        let format = match texture.color_space {
+            ColorSpace::Srgb => vk::Format::R8G8B8A8_SRGB,
+            ColorSpace::Linear => vk::Format::R8G8B8A8_UNORM,
+        };
+        let levels = texture.levels.len() as u32;
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(format)
+            .extent(vk::Extent3D {
+                width: texture.width(),
+                height: texture.height(),
+                depth: 1,
+            })
+            .mip_levels(levels)
+            .array_layers(1)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        // SAFETY: valid create infos on a live device; `this` frees what was made on failure.
+        let image = unsafe { d.create_image(&info, None) }.call("vkCreateImage")?;
+        let mut this = Self {
+            ctx: ctx.clone(),
+            image,
+            view: vk::ImageView::null(),
+            sampler: vk::Sampler::null(),
+            allocation: None,
+        };
+        let requirements = unsafe { d.get_image_memory_requirements(image) };
+        let allocation = ctx
+            .allocator()
+            .allocate(&AllocationCreateDesc {
+                name: "texture",
+                requirements,
+                location: MemoryLocation::GpuOnly,
+                linear: false,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            })
+            .map_err(|e| match e {
+                gpu_allocator::AllocationError::OutOfMemory => RasterError::OutOfMemory {
+                    what: format!("texture `{}`", texture.source.display()),
+                    requested: requirements.size,
+                    limit: None,
+                    device: ctx.info.name.clone(),
+                },
+                other => other.into(),
+            })?;
+        let bound = unsafe { d.bind_image_memory(image, allocation.memory(), allocation.offset()) };
+        this.allocation = Some(allocation);
+        bound.call("vkBindImageMemory")?;
+        let range = vk::ImageSubresourceRange::default()
+            .aspect_mask(vk::ImageAspectFlags::COLOR)
+            .level_count(levels)
+            .layer_count(1);
+        this.view = unsafe {
+            d.create_image_view(
+                &vk::ImageViewCreateInfo::default()
+                    .image(image)
+                    .view_type(vk::ImageViewType::TYPE_2D)
+                    .format(format)
+                    .subresource_range(range),
+                None,
+            )
+        }
+        .call("vkCreateImageView")?;
+        this.sampler = unsafe { d.create_sampler(&sampler_info(sampler, levels), None) }
+            .call("vkCreateSampler")?;
+
+        let bytes: Vec<u8> = texture
+            .levels
+            .iter()
+            .flat_map(|l| l.rgba8.iter().copied())
+            .collect();
+        let words: Vec<u32> = bytes
+            .chunks(4)
+            .map(|c| u32::from_ne_bytes([c[0], c[1], c[2], c[3]]))
+            .collect();
+        let staging = Buffer::with_words(
+            ctx,
+            "texture staging",
+            &words,
+            vk::BufferUsageFlags::TRANSFER_SRC,
+        )?;
+        let mut offset = 0u64;
+        let regions: Vec<_> = texture
+            .levels
+            .iter()
+            .enumerate()
+            .map(|(i, l)| {
+                let region = vk::BufferImageCopy::default()
+                    .buffer_offset(offset)
+                    .image_subresource(
+                        vk::ImageSubresourceLayers::default()
+                            .aspect_mask(vk::ImageAspectFlags::COLOR)
+                            .mip_level(i as u32)
+                            .layer_count(1),
+                    )
+                    .image_extent(vk::Extent3D {
+                        width: l.width,
+                        height: l.height,
+                        depth: 1,
+                    });
+                offset += l.rgba8.len() as u64;
+                region
+            })
+            .collect();
+        let barrier = |from, to, src, dst| {
+            vk::ImageMemoryBarrier::default()
+                .old_layout(from)
+                .new_layout(to)
+                .src_access_mask(src)
+                .dst_access_mask(dst)
+                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .image(image)
+                .subresource_range(range)
+        };
+        // SAFETY: `cb` is idle; the submission is waited for before `staging` drops.
+        unsafe {
+            d.reset_command_buffer(cb, vk::CommandBufferResetFlags::empty())
+                .call("vkResetCommandBuffer")?;
+            d.begin_command_buffer(
+                cb,
+                &vk::CommandBufferBeginInfo::default()
+                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+            )
+            .call("vkBeginCommandBuffer")?;
+            d.cmd_pipeline_barrier(
+                cb,
+                vk::PipelineStageFlags::TOP_OF_PIPE,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::DependencyFlags::empty(),
+                &[],
+                &[],
+                &[barrier(
+                    vk::ImageLayout::UNDEFINED,
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    vk::AccessFlags::empty(),
+                    vk::AccessFlags::TRANSFER_WRITE,
+                )],
+            );
+            d.cmd_copy_buffer_to_image(
+                cb,
+                staging.buffer,
+                image,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &regions,
+            );
+            d.cmd_pipeline_barrier(
+                cb,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::FRAGMENT_SHADER,
+                vk::DependencyFlags::empty(),
+                &[],
+                &[],
+                &[barrier(
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                    vk::AccessFlags::TRANSFER_WRITE,
+                    vk::AccessFlags::SHADER_READ,
+                )],
+            );
+            d.end_command_buffer(cb).call("vkEndCommandBuffer")?;
+            let cbs = [cb];
+            d.queue_submit(
+                ctx.queue,
+                &[vk::SubmitInfo::default().command_buffers(&cbs)],
+                fence,
+            )
+            .call("vkQueueSubmit")?;
+            let waited = d.wait_for_fences(&[fence], true, u64::MAX);
+            d.reset_fences(&[fence]).call("vkResetFences")?;
+            waited.call("vkWaitForFences")?;
+        }
+        Ok(this)
+    }
+}
+
+impl Drop for GpuTexture {
+    fn drop(&mut self) {
+        // SAFETY: frames wait for their fence before a scene drops; null handles are ignored.
+        unsafe {
+            let d = &self.ctx.device;
+            d.destroy_sampler(self.sampler, None);
+            d.destroy_image_view(self.view, None);
+            d.destroy_image(self.image, None);
+        }
+        if let Some(a) = self.allocation.take() {
+            let _ = self.ctx.allocator().free(a);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::texture::MinFilter;
+
+    #[test]
+    fn non_mipmap_filters_sample_level_zero_only() {
+        let s = Sampler {
+            min_filter: MinFilter::Linear,
+            ..Sampler::default()
+        };
+        assert_eq!(sampler_info(&s, 9).max_lod, 0.25);
+        let s = Sampler {
+            min_filter: MinFilter::LinearMipmapLinear,
+            ..Sampler::default()
+        };
+        let info = sampler_info(&s, 9);
+        assert_eq!(info.max_lod, 8.0);
+        assert_eq!(info.mipmap_mode, vk::SamplerMipmapMode::LINEAR);
+        assert_eq!(info.min_filter, vk::Filter::LINEAR);
+    }
+}
