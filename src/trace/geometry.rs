@@ -52,7 +52,7 @@ pub struct Surface {
 }
 
 /// True the first time this process sees `message`.
-fn first_time(message: &str) -> bool {
+pub(super) fn first_time(message: &str) -> bool {
     static SEEN: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
     let mut seen = SEEN.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
     if seen.iter().any(|m| m == message) {
@@ -67,6 +67,8 @@ pub struct Geometry {
     pub tris: Vec<Triangle>,
     pub faces: Vec<Faces>,
     pub two_sided: bool,
+    /// Texture coordinates and textured materials; `None` for an untextured scene.
+    pub textures: Option<super::texture::SceneTextures>,
 }
 
 impl Geometry {
@@ -167,11 +169,13 @@ impl Geometry {
         let soup: Vec<[Vec3; 3]> = tris.iter().map(|t| t.p).collect();
         let (accel, order) = Accel::build(&soup);
         let tris = order.iter().map(|&i| tris[i as usize].clone()).collect();
+        let textures = super::texture::SceneTextures::new(scene, &order);
         Ok(Self {
             accel,
             tris,
             faces,
             two_sided: lm.two_sided,
+            textures,
         })
     }
 

@@ -31,6 +31,8 @@ pub struct Integrator<'a> {
     pub lighting: bool,
     pub background: Vec3,
     pub eye: Vec3,
+    /// A pixel's spread angle (radians, about): the ray cone that picks texture mip levels.
+    pub spread: f32,
     /// Present where eight paths can run in SIMD lanes ([`super::lanes`]).
     #[cfg(target_arch = "x86_64")]
     pub lanes: Option<super::lanes::LaneScene>,
@@ -91,6 +93,11 @@ impl<'a> Integrator<'a> {
             lighting: scene.light_model.lighting,
             background: scene.settings.background.truncate(),
             eye: scene.camera.eye(),
+            spread: {
+                let s = &scene.settings;
+                let proj = scene.camera.projection(s.aspect());
+                2.0 / (proj.y_axis.y.abs() * s.height.max(1) as f32)
+            },
         }
     }
 
@@ -143,6 +150,8 @@ impl<'a> Integrator<'a> {
         // Solid-angle pdf of the BSDF sample that produced the current ray (none for camera rays).
         let mut prev_pdf: Option<f32> = None;
         let mut depth = 1;
+        // Distance along the path so far: the ray cone's width is `spread` times it.
+        let mut travelled = 0.0f32;
         loop {
             out.rays += 1;
             let hit = match first.take() {
@@ -157,7 +166,15 @@ impl<'a> Integrator<'a> {
                 break;
             };
             let s = geo.surface(&hit, d);
-            let bsdf = geo.bsdf(&s);
+            travelled += hit.t;
+            let textured = geo.textures.as_ref().and_then(|t| {
+                let width = self.spread * travelled;
+                t.at(s.object, s.front, hit.prim, hit.b, width, d, s.ns)
+            });
+            let bsdf = match &textured {
+                Some(t) => &t.bsdf,
+                None => geo.bsdf(&s),
+            };
             if depth == 1 {
                 out.hit = true;
                 out.normal = s.ns;
@@ -165,7 +182,10 @@ impl<'a> Integrator<'a> {
                 let le = geo.emitted(&s);
                 out.albedo = if bsdf.is_black() { le } else { bsdf.albedo() };
                 if !self.lighting {
-                    out.radiance = geo.faces[s.object as usize].front.kd;
+                    out.radiance = match &textured {
+                        Some(t) => t.bsdf.kd,
+                        None => geo.faces[s.object as usize].front.kd,
+                    };
                     out.direct = out.radiance;
                     break;
                 }

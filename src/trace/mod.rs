@@ -42,6 +42,7 @@ mod sampler8;
 #[cfg(target_arch = "x86_64")]
 mod simd8;
 mod stack;
+mod texture;
 mod traverse;
 mod triangle;
 mod wide;

@@ -59,6 +59,7 @@ impl LaneScene {
             && !keep_ambient
             && lighting
             && !geo.tris.is_empty()
+            && geo.textures.is_none()
             // Gather indices are `i32`.
             && geo.tris.len() < (i32::MAX as u32 / TRI_FLOATS) as usize
             && geo.faces.len() < (i32::MAX as u32 / FACE_FLOATS) as usize
