@@ -324,15 +324,15 @@ fn lights_inherit_their_parents_transforms() {
 }
 
 #[test]
-fn textures_are_ignored_and_factors_kept() {
-    let scene = load_edited(|j| {
+fn a_missing_texture_image_names_the_material_and_the_file() {
+    let (field, message) = invalid_field(load_edited(|j| {
         j["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = json!({"index": 0});
         j["textures"] = json!([{"source": 0}]);
         j["images"] = json!([{"uri": "not_there.png"}]);
-    })
-    .unwrap();
-    let m = &object(&scene, "child").material.front;
-    assert!(close(m.diffuse, Vec3::new(0.75, 0.5745, 0.252), 1e-6));
+    }));
+    assert_eq!(field, "materials[0].pbrMetallicRoughness.baseColorTexture");
+    assert!(message.contains("images[0]"), "{message}");
+    assert!(message.contains("not_there.png"), "{message}");
 }
 
 #[test]

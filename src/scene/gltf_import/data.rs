@@ -174,7 +174,12 @@ fn split_glb<'a>(path: &Path, bytes: &'a [u8]) -> Result<(&'a [u8], Option<&'a [
 }
 
 /// Reads a buffer's `uri`: an embedded base64 `data:` URI or a relative file path.
-fn read_uri(path: &Path, base: &Path, field: &str, uri: &str) -> Result<Vec<u8>, SceneError> {
+pub(super) fn read_uri(
+    path: &Path,
+    base: &Path,
+    field: &str,
+    uri: &str,
+) -> Result<Vec<u8>, SceneError> {
     let field = format!("{field}.uri");
     if let Some(rest) = uri.strip_prefix("data:") {
         let (_, payload) = rest

@@ -178,14 +178,13 @@ pub(super) fn convert(
             "non-finite colour, metallic, roughness or emissive value",
         ));
     }
-    let textured = pbr.base_color_texture().is_some()
-        || pbr.metallic_roughness_texture().is_some()
+    // Base colour and emissive textures are read by `texture.rs`.
+    let textured = pbr.metallic_roughness_texture().is_some()
         || material.normal_texture().is_some()
-        || material.occlusion_texture().is_some()
-        || material.emissive_texture().is_some();
+        || material.occlusion_texture().is_some();
     if textured {
         log::warn!(
-            "{}: {field}: textures are ignored; using the constant factors",
+            "{}: {field}: metallic-roughness, normal and occlusion textures are ignored",
             path.display()
         );
     }

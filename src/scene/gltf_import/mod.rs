@@ -5,7 +5,8 @@
 //! (positions, normals — flat ones generated when missing, as glTF requires — `TEXCOORD_0`,
 //! indices; strips and fans are unrolled), the first camera met in the tree,
 //! KHR_lights_punctual lights, and materials mapped to OpenGL's model ([`pbr_to_phong`]), with
-//! `extras.illum` for exact values. What is ignored with a warning: textures, skins, morph
+//! `extras.illum` for exact values, with base colour and emissive textures and the alpha
+//! cut-out (`texture.rs`). What is ignored with a warning: other textures, skins, morph
 //! targets, animations, vertex colours, point and line primitives, light `range`. The full
 //! mapping is in docs/gltf-mapping.md.
 
@@ -13,6 +14,7 @@ mod data;
 mod light;
 mod material;
 mod mesh;
+mod texture;
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -38,6 +40,7 @@ pub fn load_gltf(path: &Path) -> Result<Scene, SceneError> {
         doc: &doc,
         meshes: HashMap::new(),
         materials: HashMap::new(),
+        images: HashMap::new(),
         scene: Scene {
             name: path
                 .file_stem()
@@ -57,6 +60,8 @@ struct Importer<'a> {
     meshes: HashMap<(usize, usize), Arc<super::Mesh>>,
     /// Converted materials and whether each is double-sided.
     materials: HashMap<usize, (FacedMaterial, bool)>,
+    /// Decoded texture images, shared by the materials that use them.
+    images: texture::ImageCache,
     scene: Scene,
     camera: Option<Camera>,
 }
@@ -202,7 +207,12 @@ impl Importer<'_> {
         if let Some((m, _)) = self.materials.get(&index) {
             return Ok(m.clone());
         }
-        let (front, back) = material::convert(self.path, material)?;
+        let (mut front, mut back) = material::convert(self.path, material)?;
+        let field = format!("materials[{index}]");
+        let textures =
+            texture::material_textures(self.doc, self.path, &field, material, &mut self.images)?;
+        front.textures = textures.clone();
+        back.textures = textures;
         let faced = FacedMaterial { front, back };
         self.materials
             .insert(index, (faced.clone(), material.double_sided()));

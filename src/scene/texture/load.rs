@@ -34,6 +34,17 @@ pub fn load_texture_image(
         SceneError::Io { source, .. } => fail(source.to_string()),
         other => fail(other.to_string()),
     })?;
+    decode_texture_image(bytes, path, color_space, fail)
+}
+
+/// Decodes PNG or JPEG `bytes` (named `source`); `fail` turns a message into the caller's
+/// error.
+pub fn decode_texture_image(
+    bytes: Vec<u8>,
+    source: &Path,
+    color_space: ColorSpace,
+    fail: impl Fn(String) -> SceneError,
+) -> Result<TextureImage, SceneError> {
     let mut reader = image::ImageReader::new(Cursor::new(bytes))
         .with_guessed_format()
         .map_err(|e| fail(e.to_string()))?;
@@ -50,7 +61,7 @@ pub fn load_texture_image(
     let rgba = decoded.to_rgba8();
     let (width, height) = rgba.dimensions();
     Ok(TextureImage::new(
-        path.to_path_buf(),
+        source.to_path_buf(),
         color_space,
         width,
         height,

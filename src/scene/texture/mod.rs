@@ -11,11 +11,11 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-pub use load::load_texture_image;
+pub use load::{decode_texture_image, load_texture_image};
 pub use mipmap::{MipLevel, srgb_decode, srgb_encode};
 
 /// How a texture's bytes are read: colour textures are sRGB-encoded, data textures linear.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ColorSpace {
     Srgb,
