@@ -188,8 +188,10 @@ pub fn sample(texture: &Texture, uv: Vec2, lod_uv: f32) -> [f32; 4] {
     let size = (img.width() as f32 * img.height() as f32 * (sx * sy).abs()).max(1e-30);
     let lambda = lod_uv + 0.5 * size.log2();
     let s = texture.sampler;
-    if !(lambda > 0.0) || !s.min_filter.uses_mipmaps() {
-        let linear = if lambda > 0.0 {
+    // NaN (a degenerate triangle) counts as magnified: level 0.
+    let minified = lambda > 0.0;
+    if !minified || !s.min_filter.uses_mipmaps() {
+        let linear = if minified {
             s.min_filter.linear_texels()
         } else {
             s.mag_filter == MagFilter::Linear

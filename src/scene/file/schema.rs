@@ -115,7 +115,8 @@ pub struct TextureSpec {
 #[derive(Debug, Clone)]
 pub enum MaterialRef {
     Named(String),
-    Inline(MaterialSpec),
+    /// Boxed: with its texture tables a spec is much larger than a name.
+    Inline(Box<MaterialSpec>),
 }
 
 impl<'de> Deserialize<'de> for MaterialRef {
@@ -131,7 +132,7 @@ impl<'de> Deserialize<'de> for MaterialRef {
             }
             fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<MaterialRef, A::Error> {
                 MaterialSpec::deserialize(de::value::MapAccessDeserializer::new(map))
-                    .map(MaterialRef::Inline)
+                    .map(|spec| MaterialRef::Inline(Box::new(spec)))
             }
         }
         d.deserialize_any(V)
