@@ -14,6 +14,7 @@ use super::error::RasterError;
 use super::memory::Buffer;
 use super::variant::Variant;
 use super::vertex_order;
+use crate::scene::texture::Texture;
 use crate::scene::{FlatSource, Material, Mesh, Object, Scene, Shading};
 use crate::shading::EyeLight;
 
@@ -190,13 +191,24 @@ fn unit(n: glam::Vec3) -> [f32; 3] {
 ///   and the triangle's centroid, where the colour is lit once.
 /// * Vertex normals upload as unit vectors, or as they are without `GL_NORMALIZE`
 ///   (`normalize` false), where their length is part of the lighting.
+///
+/// With `texture`, each vertex ends with its texture coordinates after the texture matrix
+/// (`uv · scale + offset`, as OpenGL transforms them per vertex).
 pub fn vertex_data(
     mesh: &Mesh,
     shading: Shading,
     flat: FlatSource,
     normalize: bool,
+    texture: Option<&Texture>,
 ) -> (Vec<u32>, Vec<u32>) {
     let bits = |v: [f32; 3]| v.map(f32::to_bits);
+    let st = |v: usize| -> Option<[u32; 2]> {
+        let t = texture?;
+        let uv = mesh.uvs.as_ref().map(|u| u[v]).unwrap_or_default();
+        let [sx, sy] = t.uv_scale;
+        let [ox, oy] = t.uv_offset;
+        Some([(uv.x * sx + ox).to_bits(), (uv.y * sy + oy).to_bits()])
+    };
     if shading == Shading::Flat && flat == FlatSource::FaceNormal {
         let mut words = Vec::with_capacity(mesh.indices.len() * 27);
         for t in 0..mesh.indices.len() {
@@ -204,10 +216,11 @@ pub fn vertex_data(
             let [a, b, c] = corners.map(|p| p.as_dvec3());
             let normal = (b - a).cross(c - a);
             let centroid = ((a + b + c) / 3.0).as_vec3();
-            for p in corners {
+            for (k, p) in corners.into_iter().enumerate() {
                 words.extend(bits(p.to_array()));
                 words.extend(bits(unit(normal.as_vec3())));
                 words.extend(bits(centroid.to_array()));
+                words.extend(st(mesh.indices[t][k] as usize).into_iter().flatten());
             }
         }
         let indices = (0..mesh.indices.len() as u32 * 3).collect();
@@ -219,6 +232,7 @@ pub fn vertex_data(
         words.extend(bits(mesh.positions[v as usize].to_array()));
         let n = mesh.normals[v as usize];
         words.extend(bits(if normalize { unit(n) } else { n.to_array() }));
+        words.extend(st(v as usize).into_iter().flatten());
     }
     let last_first = shading == Shading::Flat && flat == FlatSource::LastVertex;
     let indices = triangles
@@ -230,6 +244,12 @@ pub fn vertex_data(
 
 pub(crate) struct GpuObject {
     pub variant: Variant,
+    /// The front material's diffuse texture and the set 1 that binds it, when it has one.
+    pub texture: Option<(super::texture::GpuTexture, vk::DescriptorSet)>,
+    /// `pc.texture_env` (see `texture::env_code`).
+    pub texture_env: u32,
+    /// `pc.alpha_cutoff`: the front material's cut-out, -1 without one.
+    pub alpha_cutoff: f32,
     pub hidden: HiddenFaces,
     /// The scene's culling composed with `hidden`.
     pub culling: Culling,

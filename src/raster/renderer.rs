@@ -16,6 +16,7 @@ use super::memory::Buffer;
 use super::pipeline::Pipelines;
 use super::readback;
 use super::target::{self, Target};
+use super::texture::{self, GpuTexture};
 use super::variant::Variant;
 use crate::image::Rendered;
 use crate::scene::Scene;
@@ -133,6 +134,7 @@ impl Renderer {
         let mut object_words = Vec::with_capacity(scene.objects.len() * OBJECT_FLOATS);
         let mut objects = Vec::with_capacity(scene.objects.len());
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let mut textures = Vec::new();
         for (i, object) in scene.objects.iter().enumerate() {
             gpu_scene::check_mesh(scene, i, &object.mesh)?;
             let normals = gpu_scene::NormalState {
@@ -152,6 +154,10 @@ impl Renderer {
             let m = &object.material;
             object_features.specular &=
                 m.front.has_specular() || (scene.light_model.two_sided && m.back.has_specular());
+            // OpenGL binds one texture per draw: the front material's diffuse texture.
+            let front_textures = m.front.textures.as_deref();
+            let diffuse = front_textures.and_then(|t| t.diffuse.as_ref());
+            object_features.textures = diffuse.is_some();
             let variant = Variant::select(
                 &object_features,
                 shading,
@@ -160,7 +166,17 @@ impl Renderer {
                 self.opts.all_features,
             );
             let (vertices, indices) =
-                gpu_scene::vertex_data(&object.mesh, shading, s.flat_source, s.normalize);
+                gpu_scene::vertex_data(&object.mesh, shading, s.flat_source, s.normalize, diffuse);
+            if let Some(t) = diffuse {
+                let gpu = GpuTexture::upload(
+                    &self.ctx,
+                    self.command_buffer,
+                    self.fence,
+                    &t.image,
+                    &t.sampler,
+                )?;
+                textures.push((i, gpu));
+            }
             let hidden = if self.opts.cull_hidden_faces {
                 let mvp = gpu_scene::model_view_projection(object, view.as_dmat4(), projection);
                 cull::hidden_faces(&object.mesh, mvp)
@@ -169,6 +185,9 @@ impl Renderer {
             };
             objects.push(GpuObject {
                 variant,
+                texture: None,
+                texture_env: front_textures.map_or(0, |t| texture::env_code(t.env)),
+                alpha_cutoff: front_textures.and_then(|t| t.alpha_cutoff).unwrap_or(-1.0),
                 hidden,
                 culling: Culling::new(hidden, s.cull_face, s.front_face),
                 vertices: Buffer::with_words(
@@ -177,7 +196,17 @@ impl Renderer {
                     &vertices,
                     vk::BufferUsageFlags::VERTEX_BUFFER,
                 )?,
-                index_count: indices.len() as u32,
+                // A cut-out below the material's own alpha, with no texture to raise it, leaves
+                // nothing to draw.
+                index_count: if diffuse.is_none()
+                    && front_textures
+                        .and_then(|t| t.alpha_cutoff)
+                        .is_some_and(|c| m.front.alpha < c)
+                {
+                    0
+                } else {
+                    indices.len() as u32
+                },
                 indices: Buffer::with_words(
                     &self.ctx,
                     "indices",
@@ -191,15 +220,27 @@ impl Renderer {
         let objects_buffer =
             Buffer::with_words(&self.ctx, "objects", &bits(&object_words), storage)?;
         let d = &self.ctx.device;
-        let sizes = [vk::DescriptorPoolSize {
+        let textured = textures.len() as u32;
+        let mut sizes = vec![vk::DescriptorPoolSize {
             ty: vk::DescriptorType::STORAGE_BUFFER,
             descriptor_count: 2,
         }];
+        if textured > 0 {
+            for ty in [
+                vk::DescriptorType::SAMPLED_IMAGE,
+                vk::DescriptorType::SAMPLER,
+            ] {
+                sizes.push(vk::DescriptorPoolSize {
+                    ty,
+                    descriptor_count: textured,
+                });
+            }
+        }
         // SAFETY: valid create infos; the pool is destroyed by GpuScene's Drop.
         let descriptor_pool = unsafe {
             d.create_descriptor_pool(
                 &vk::DescriptorPoolCreateInfo::default()
-                    .max_sets(1)
+                    .max_sets(1 + textured)
                     .pool_sizes(&sizes),
                 None,
             )
@@ -238,6 +279,46 @@ impl Renderer {
                 .buffer_info(&infos[i])
         });
         unsafe { d.update_descriptor_sets(&writes, &[]) };
+        if textured > 0 {
+            let layouts = vec![self.pipelines.texture_set_layout; textured as usize];
+            let allocated = unsafe {
+                d.allocate_descriptor_sets(
+                    &vk::DescriptorSetAllocateInfo::default()
+                        .descriptor_pool(descriptor_pool)
+                        .set_layouts(&layouts),
+                )
+            };
+            let sets = match allocated {
+                Ok(sets) => sets,
+                Err(e) => {
+                    unsafe { d.destroy_descriptor_pool(descriptor_pool, None) };
+                    return Err(RasterError::Vulkan {
+                        call: "vkAllocateDescriptorSets",
+                        result: e,
+                    });
+                }
+            };
+            for ((i, gpu), set) in textures.into_iter().zip(sets) {
+                let image = [vk::DescriptorImageInfo::default()
+                    .image_view(gpu.view)
+                    .image_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)];
+                let sampler = [vk::DescriptorImageInfo::default().sampler(gpu.sampler)];
+                let writes = [
+                    vk::WriteDescriptorSet::default()
+                        .dst_set(set)
+                        .dst_binding(0)
+                        .descriptor_type(vk::DescriptorType::SAMPLED_IMAGE)
+                        .image_info(&image),
+                    vk::WriteDescriptorSet::default()
+                        .dst_set(set)
+                        .dst_binding(1)
+                        .descriptor_type(vk::DescriptorType::SAMPLER)
+                        .image_info(&sampler),
+                ];
+                unsafe { d.update_descriptor_sets(&writes, &[]) };
+                objects[i].texture = Some((gpu, set));
+            }
+        }
         let a = scene.light_model.ambient;
         Ok(GpuScene {
             ctx: self.ctx.clone(),
@@ -351,13 +432,25 @@ impl Renderer {
                     d.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, p);
                     bound = p;
                 }
-                let mut push = Vec::with_capacity(28);
+                if let Some((_, set)) = &o.texture {
+                    d.cmd_bind_descriptor_sets(
+                        cb,
+                        vk::PipelineBindPoint::GRAPHICS,
+                        self.pipelines.layout,
+                        1,
+                        &[*set],
+                        &[],
+                    );
+                }
+                let mut push = Vec::with_capacity(36);
                 for x in scene.global_ambient {
                     push.extend(x.to_ne_bytes());
                 }
-                for x in [i as u32, scene.light_count, self.opts.clamp as u32] {
+                let clamp = self.opts.clamp as u32;
+                for x in [i as u32, scene.light_count, clamp, o.texture_env] {
                     push.extend(x.to_ne_bytes());
                 }
+                push.extend(o.alpha_cutoff.to_ne_bytes());
                 d.cmd_push_constants(
                     cb,
                     self.pipelines.layout,

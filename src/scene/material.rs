@@ -1,10 +1,13 @@
 //! Materials: OpenGL's `glMaterial*` state, with separate front and back materials for
 //! two-sided lighting (`GL_FRONT`, `GL_BACK`, `GL_FRONT_AND_BACK`).
 
+use std::sync::Arc;
+
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
 use super::MetalRoughness;
+use super::texture::MaterialTextures;
 
 /// One face's material: the coefficients `K_a`, `K_d`, `K_s`, emission and the Phong exponent.
 ///
@@ -23,6 +26,10 @@ pub struct Material {
     /// renders it (glTF's BSDF) instead of the Phong fields above, which are its local reading.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub metal_roughness: Option<MetalRoughness>,
+    /// Textures and cut-out (src/scene/texture/); `None` for an untextured material, which
+    /// both renderers then draw without any texture code.
+    #[serde(skip)]
+    pub textures: Option<Arc<MaterialTextures>>,
 }
 
 impl Default for Material {
@@ -35,6 +42,7 @@ impl Default for Material {
             shininess: 0.0,
             alpha: 1.0,
             metal_roughness: None,
+            textures: None,
         }
     }
 }

@@ -82,6 +82,7 @@ impl MetalRoughness {
             shininess: shininess_from_roughness(self.roughness),
             alpha,
             metal_roughness: Some(*self),
+            textures: None,
         }
     }
 }

@@ -22,6 +22,7 @@ mod raster_state;
 mod settings;
 mod summary;
 pub mod teapot;
+pub mod texture;
 pub mod validate;
 
 pub use camera::Camera;
@@ -33,7 +34,7 @@ pub use file::{
 };
 pub use gltf_import::load_gltf;
 pub use light::{Attenuation, Light, LightKind, LightSpace, ResolvedLight, Spot, SpotFalloff};
-pub use light_model::{LightModel, SpecularModel};
+pub use light_model::{ColorControl, LightModel, SpecularModel};
 pub use material::{FacedMaterial, Material};
 pub use mesh::Mesh;
 pub use metal_roughness::MetalRoughness;
