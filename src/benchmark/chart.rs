@@ -8,6 +8,7 @@ use std::path::Path;
 use std::sync::Once;
 
 use plotters::coord::Shift;
+use plotters::coord::combinators::{LogCoord, WithKeyPoints};
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
@@ -15,9 +16,20 @@ use super::{BenchError, BenchRow, Method};
 use crate::scene::Shading;
 
 const SIZE: (u32, u32) = (960, 640);
+/// The minor grid: faint, so that the points and labels stand out.
+const MINOR_GRID: RGBColor = RGBColor(238, 238, 238);
+
+fn log_axis(lo: f64, hi: f64) -> WithKeyPoints<LogCoord<f64>> {
+    let (bold, light) = log_key_points(lo, hi);
+    (lo..hi)
+        .log_scale()
+        .with_key_points(bold)
+        .with_light_points(light)
+}
 const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans-subset.ttf");
 
-fn register_font() {
+/// Makes the embedded font the one plotters draws as "sans-serif" (charts, colour bars).
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         if plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_err() {
@@ -32,6 +44,8 @@ struct Series {
     colour: RGBColor,
     marker: Marker,
     points: Vec<(f64, f64)>,
+    /// Text next to each point (the tessellation factor of local rows), or empty.
+    point_labels: Vec<String>,
 }
 
 #[derive(Clone, Copy)]
@@ -75,10 +89,24 @@ fn series(rows: &[BenchRow]) -> Vec<Series> {
                 .partial_cmp(&(b.spp, b.tessellation))
                 .unwrap_or(std::cmp::Ordering::Equal)
         });
+        let drawable = |r: &&&BenchRow| {
+            let (t, e) = (r.seconds, r.errors.rmse);
+            t > 0.0 && e > 0.0 && t.is_finite() && e.is_finite()
+        };
         let points: Vec<(f64, f64)> = mine
             .iter()
+            .filter(drawable)
             .map(|r| (r.seconds, r.errors.rmse))
-            .filter(|&(t, e)| t > 0.0 && e > 0.0 && t.is_finite() && e.is_finite())
+            .collect();
+        // Tessellation levels beside the points, where a series has more than one.
+        let tessellated = mine.iter().filter_map(|r| r.tessellation).count() > 1;
+        let point_labels: Vec<String> = mine
+            .iter()
+            .filter(drawable)
+            .map(|r| match r.tessellation {
+                Some(t) if tessellated => format!("x{t}"),
+                _ => String::new(),
+            })
             .collect();
         let shading_name = shading
             .map(|s| format!("{s:?}").to_lowercase())
@@ -106,7 +134,10 @@ fn series(rows: &[BenchRow]) -> Vec<Series> {
             }
             Method::Local => (format!("local {shading_name}{}", levels()), Marker::Circle),
             Method::LocalFittedAmbient => (
-                format!("local {shading_name} + fitted ambient"),
+                format!(
+                    "local {shading_name} + fitted ambient{}",
+                    fitted_note(&mine)
+                ),
                 Marker::Triangle,
             ),
         };
@@ -115,9 +146,48 @@ fn series(rows: &[BenchRow]) -> Vec<Series> {
             colour: shading_colour(shading, method == Method::LocalFittedAmbient),
             marker,
             points,
+            point_labels,
         });
     }
     out
+}
+
+/// What the fitted ambient was: its mean over channels, or, when the fit is 0 everywhere, what
+/// that means (the local model is already at least as bright as the reference wherever ambient
+/// would add light, so the series is the local one again).
+fn fitted_note(rows: &[&BenchRow]) -> String {
+    let ambients: Vec<glam::Vec3> = rows.iter().filter_map(|r| r.ambient).collect();
+    if ambients.is_empty() {
+        return String::new();
+    }
+    if ambients.iter().all(|a| a.max_element() <= 0.0) {
+        return " = 0 (local already as bright: no ambient helps)".into();
+    }
+    let mean = ambients.iter().map(|a| a.element_sum() / 3.0).sum::<f32>() / ambients.len() as f32;
+    format!(" (mean {})", tick(mean as f64))
+}
+
+/// Log-axis labels: 1, 2 and 5 times each power of ten inside `lo..hi` (so that a range below
+/// 0.01 still has labels), and the minor grid at the other integer multiples.
+fn log_key_points(lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
+    let (mut bold, mut light) = (Vec::new(), Vec::new());
+    let first = lo.log10().floor() as i32;
+    let last = hi.log10().ceil() as i32;
+    for e in first..=last {
+        let p = 10f64.powi(e);
+        for m in 1..10 {
+            let v = m as f64 * p;
+            if v < lo || v > hi {
+                continue;
+            }
+            if [1, 2, 5].contains(&m) {
+                bold.push(v);
+            } else {
+                light.push(v);
+            }
+        }
+    }
+    (bold, light)
 }
 
 /// A log-axis tick label with two significant digits, trailing zeros dropped: 0.0003, 0.12, 5.
@@ -189,7 +259,7 @@ fn plot<DB: DrawingBackend>(
         .margin(16)
         .x_label_area_size(48)
         .y_label_area_size(72)
-        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+        .build_cartesian_2d(log_axis(x0, x1), log_axis(y0, y1))
         .map_err(e)?;
     chart
         .configure_mesh()
@@ -199,6 +269,8 @@ fn plot<DB: DrawingBackend>(
         .y_label_formatter(&|y| tick(*y))
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 16))
+        .bold_line_style(RGBColor(200, 200, 200))
+        .light_line_style(MINOR_GRID)
         .draw()
         .map_err(e)?;
 
@@ -222,13 +294,26 @@ fn plot<DB: DrawingBackend>(
     }
     for s in &all {
         let colour = s.colour;
-        chart
+        let line = chart
             .draw_series(LineSeries::new(s.points.clone(), colour.stroke_width(2)))
             .map_err(e)?
-            .label(s.label.clone())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-            });
+            .label(s.label.clone());
+        // The legend shows the line with the series' marker on it.
+        let stroke = colour.stroke_width(2);
+        let path = move |x: i32, y: i32| {
+            EmptyElement::at((x, y)) + PathElement::new(vec![(0, 0), (24, 0)], stroke)
+        };
+        match s.marker {
+            Marker::Square => line.legend(move |(x, y)| {
+                path(x, y) + Rectangle::new([(9, -3), (15, 3)], colour.filled())
+            }),
+            Marker::Circle => {
+                line.legend(move |(x, y)| path(x, y) + Circle::new((12, 0), 4, colour.filled()))
+            }
+            Marker::Triangle => line.legend(move |(x, y)| {
+                path(x, y) + TriangleMarker::new((12, 0), 6, colour.filled())
+            }),
+        };
         let pts = s.points.iter().copied();
         match s.marker {
             Marker::Square => chart
@@ -244,6 +329,18 @@ fn plot<DB: DrawingBackend>(
                 .map(|_| ()),
         }
         .map_err(e)?;
+        let style = TextStyle::from(("sans-serif", 12)).color(&colour);
+        chart
+            .draw_series(
+                s.points
+                    .iter()
+                    .zip(&s.point_labels)
+                    .filter(|(_, l)| !l.is_empty())
+                    .map(|(&p, l)| {
+                        EmptyElement::at(p) + Text::new(l.clone(), (6, -16), style.clone())
+                    }),
+            )
+            .map_err(e)?;
     }
     chart
         .configure_series_labels()
@@ -317,6 +414,64 @@ mod tests {
         );
         assert!(text.contains("local phong + fitted ambient"));
         assert!(text.contains("1/sqrt(t)"));
+    }
+
+    #[test]
+    fn legend_markers_tessellation_labels_small_ticks_and_a_zero_fit() {
+        let pt = |spp: u32, t: f64, e: f64| row(Method::PathTracer, None, Some(spp), t, e);
+        let local = |method: Method, tess: f64, t: f64, e: f64| BenchRow {
+            tessellation: Some(tess),
+            ambient: (method == Method::LocalFittedAmbient).then_some(glam::Vec3::ZERO),
+            ..row(method, Some(Shading::Phong), None, t, e)
+        };
+        let rows = vec![
+            pt(1, 0.1, 0.05),
+            pt(4, 0.4, 0.012),
+            pt(16, 1.6, 0.004),
+            local(Method::Local, 1.0, 0.01, 0.03),
+            local(Method::Local, 2.0, 0.02, 0.02),
+            local(Method::Local, 4.0, 0.04, 0.015),
+            local(Method::LocalFittedAmbient, 1.0, 0.01, 0.03),
+        ];
+        let dir = tempfile::tempdir().unwrap();
+        let svg = dir.path().join("c.svg");
+        draw(&rows, "t", &svg).unwrap();
+        let text = std::fs::read_to_string(&svg).unwrap();
+        // Three circles on the local series and one on its legend line.
+        assert_eq!(text.matches("<circle").count(), 4, "{text}");
+        // Every <text> element's content (plotters writes it on its own line).
+        let texts: Vec<&str> = text
+            .split("<text")
+            .skip(1)
+            .filter_map(|t| Some(t.split_once('>')?.1.split('<').next()?.trim()))
+            .collect();
+        for label in ["x1", "x2", "x4"] {
+            assert!(
+                texts.contains(&label),
+                "tessellation label {label} missing: {texts:?}"
+            );
+        }
+        // Labels below 0.01, where the last path-traced point is.
+        assert!(texts.contains(&"0.005"), "no y label below 0.01: {texts:?}");
+        assert!(text.contains("= 0 (local already as bright: no ambient helps)"));
+        // The minor grid is drawn in its own faint grey, at most 6 lines per decade per axis.
+        let minor = text.matches("stroke=\"#EEEEEE\"").count();
+        assert!(minor > 0 && minor <= 6 * 6, "{minor} minor grid lines");
+        // The PNG draws the same.
+        draw(&rows, "t", &dir.path().join("c.png")).unwrap();
+    }
+
+    #[test]
+    fn log_key_points_are_1_2_5_per_decade() {
+        let (bold, light) = log_key_points(0.0025, 0.35);
+        let close = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12 * y)
+        };
+        assert!(
+            close(&bold, &[0.005, 0.01, 0.02, 0.05, 0.1, 0.2]),
+            "{bold:?}"
+        );
+        assert_eq!(light.len(), 6 + 6 + 1);
     }
 
     #[test]
