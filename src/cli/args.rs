@@ -170,21 +170,8 @@ pub struct RenderArgs {
     #[arg(long, help_heading = "Global (path tracer)")]
     pub no_progress: bool,
 
-    /// PNG: exposure in stops (values are multiplied by 2^EXPOSURE).
-    #[arg(
-        long,
-        default_value_t = 0.0,
-        allow_negative_numbers = true,
-        value_parser = values::finite_f32,
-        help_heading = "Output"
-    )]
-    pub exposure: f32,
-    /// PNG: tone map.
-    #[arg(long, value_enum, default_value_t = TonemapArg::Clamp, help_heading = "Output")]
-    pub tonemap: TonemapArg,
-    /// PNG: `linear` writes values as OpenGL did (no gamma); `srgb` applies the sRGB curve.
-    #[arg(long, value_enum, default_value_t = EncodingArg::Linear, help_heading = "Output")]
-    pub encoding: EncodingArg,
+    #[command(flatten)]
+    pub display: super::display::DisplayArgs,
     /// PNG: bits per channel.
     #[arg(long, default_value_t = 8, value_parser = parse_bits, help_heading = "Output")]
     pub bits: u8,

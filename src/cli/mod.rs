@@ -4,6 +4,7 @@ mod args;
 mod bench;
 mod check;
 mod compare;
+mod display;
 mod info;
 mod interrupt;
 mod render;

@@ -5,14 +5,12 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::Context;
-use illum::image::{
-    Encoding, ExrOptions, ExrPrecision, FileFormat, PngOptions, Rendered, Tonemap, write_image,
-};
+use illum::image::{ExrOptions, ExrPrecision, FileFormat, PngOptions, Rendered, write_image};
 use illum::raster::{self, RasterOptions};
 use illum::scene::{self, Scene, Shading};
 use illum::trace::{self, TraceOptions};
 
-use super::args::{EncodingArg, Mode, RenderArgs, ShadingArg, TonemapArg};
+use super::args::{Mode, RenderArgs, ShadingArg};
 use super::interrupt;
 use super::values;
 
@@ -87,18 +85,12 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         }
         None => default_outputs(Path::new("out"), &scene.name),
     };
+    let display = args.display.transform();
     let png = PngOptions {
         bits: args.bits,
-        exposure: args.exposure,
-        tonemap: match args.tonemap {
-            TonemapArg::Clamp => Tonemap::Clamp,
-            TonemapArg::Reinhard => Tonemap::Reinhard,
-            TonemapArg::Aces => Tonemap::Aces,
-        },
-        encoding: match args.encoding {
-            EncodingArg::Linear => Encoding::Linear,
-            EncodingArg::Srgb => Encoding::Srgb,
-        },
+        exposure: display.exposure,
+        tonemap: display.tonemap,
+        encoding: display.encoding,
         ..PngOptions::default()
     };
     let exr = ExrOptions {
