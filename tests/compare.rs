@@ -1,6 +1,8 @@
 //! `illum::compare` end to end on a small Cornell box (64x64, 8 spp): every file is written,
 //! `summary.json` agrees with metrics recomputed from the written EXRs, the local parts add up,
-//! and `report.html` loads in headless Chromium with every image decoded and no console error.
+//! and `report.html` loads in headless Chromium with every image decoded, every canvas drawn
+//! and no console error; its probe, display switch, A/B toggle and layout (at 1400 and 400 px)
+//! are driven there by an injected script and checked against the written EXRs.
 //!
 //! Needs Vulkan (lavapipe) and, for the report test, Debian's `chromium`. Without them the
 //! tests skip with a printed reason, except under `CI`, where they fail.
@@ -298,6 +300,11 @@ struct Page {
 /// Loads `page` in headless Chromium and returns the DOM after the load event and the page's
 /// console lines from the log.
 fn load(browser: &Path, page: &Path, screenshot: Option<&Path>) -> Page {
+    load_at(browser, page, screenshot, 1200)
+}
+
+/// [`load`] in a window `window_width` CSS pixels wide.
+fn load_at(browser: &Path, page: &Path, screenshot: Option<&Path>, window_width: u32) -> Page {
     let profile = tempfile::tempdir().unwrap();
     let mut cmd = Command::new(browser);
     cmd.args([
@@ -317,7 +324,9 @@ fn load(browser: &Path, page: &Path, screenshot: Option<&Path>) -> Page {
         Some(p) => cmd
             .arg("--window-size=1200,2400")
             .arg(format!("--screenshot={}", p.display())),
-        None => cmd.arg("--dump-dom"),
+        None => cmd
+            .arg(format!("--window-size={window_width},1000"))
+            .arg("--dump-dom"),
     };
     // Files, not pipes: Chromium logs a lot, and a full pipe would block it.
     let (out_path, err_path) = (profile.path().join("stdout"), profile.path().join("stderr"));
@@ -354,8 +363,13 @@ fn title(dom: &str) -> &str {
 }
 
 fn decoded(dom: &str) -> Option<usize> {
-    let i = dom.find("data-decoded=\"")? + 14;
-    dom[i..].split('"').next()?.parse().ok()
+    attribute(dom, "data-decoded")?.parse().ok()
+}
+
+fn attribute(dom: &str, name: &str) -> Option<String> {
+    let key = format!("{name}=\"");
+    let i = dom.find(&key)? + key.len();
+    Some(dom[i..].split('"').next()?.to_string())
 }
 
 #[test]
@@ -369,7 +383,9 @@ fn report_loads_in_headless_chromium() {
         "network reference"
     );
     let images = html.matches("<img ").count();
-    assert!(images >= 10, "{images}");
+    assert!(images >= 3, "{images}");
+    let canvases = html.matches("<canvas ").count();
+    assert_eq!(canvases, 11);
 
     let page = load(&browser, &report, None);
     assert!(page.console.is_empty(), "console: {:#?}", page.console);
@@ -380,6 +396,10 @@ fn report_loads_in_headless_chromium() {
         &page.dom[..page.dom.len().min(400)]
     );
     assert_eq!(decoded(&page.dom), Some(images));
+    assert_eq!(
+        attribute(&page.dom, "data-drawn"),
+        Some(canvases.to_string())
+    );
 
     // The same check fails on a page with a broken image and a script error.
     let broken = dir.join("broken.html");
@@ -423,12 +443,28 @@ fn cli_compare_writes_the_report_and_rejects_two_stopping_rules() {
         .unwrap();
     assert!(!both.status.success());
     assert!(String::from_utf8_lossy(&both.stderr).contains("--time"));
+    // The display options are render's: the same values, refused the same way (exit 2).
+    let bad = Command::new(exe)
+        .args(["compare", "--exposure", "nan", "-o"])
+        .arg(&out)
+        .arg(&scene)
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--exposure"));
     if output().is_none() {
         return; // no Vulkan: already reported
     }
     let run = Command::new(exe)
         .args(["compare", "--width", "32", "--height", "24", "--spp", "2"])
-        .args(["--shading", "phong", "--no-progress", "-o"])
+        .args([
+            "--shading",
+            "phong",
+            "--no-progress",
+            "--encoding",
+            "srgb",
+            "-o",
+        ])
         .arg(&out)
         .arg(&scene)
         .output()
@@ -446,7 +482,27 @@ fn cli_compare_writes_the_report_and_rejects_two_stopping_rules() {
         (Some(32), Some(24))
     );
     assert_eq!(s["local"]["shading"], "phong");
-    assert!(out.join("report.html").is_file());
+    // --encoding srgb: the render PNGs are sRGB-encoded; error maps stay as they were.
+    let exr = read_exr(&out.join("global.exr")).unwrap().color;
+    let png = read_png(&out.join("global.png"), illum::image::Encoding::Srgb).unwrap();
+    for (p, e) in png.pixels.iter().zip(&exr.pixels) {
+        let want = e.truncate().clamp(glam::Vec3::ZERO, glam::Vec3::ONE);
+        assert!(
+            (p.truncate() - want).abs().max_element() < 0.01,
+            "{p} vs {e}"
+        );
+    }
+    // The report opens in the same display and says how to reproduce the run.
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("\"encoding\":\"srgb\""));
+    let reproduce = &html[html.find("id=\"reproduce\"").unwrap()..];
+    assert!(
+        reproduce.contains("compare --width 32 --height 24 --spp 2"),
+        "{reproduce}"
+    );
+    assert!(reproduce.contains(env!("CARGO_PKG_VERSION")));
+    assert!(reproduce.contains("<dt>seed</dt><dd>0</dd>"));
+    assert!(reproduce.contains("<dt>date</dt><dd>20"));
 }
 
 #[test]
@@ -541,4 +597,257 @@ fn local_parts_match_the_ambient_terms_by_hand() {
         );
         assert!(close(parts.hdr.pixels[i], direct + ka * 0.3));
     }
+}
+
+/// Drives the page as a reader would: moves the pointer over pixel (X, Y) of the local
+/// canvas, switches the display, presses A/B keys and measures the layout; writes what it saw
+/// as JSON into `<pre id="test-out">`.
+const DRIVER: &str = r#"<script>
+window.addEventListener('load', function () {
+  var X = @X, Y = @Y, out = {};
+  var cfg = JSON.parse(document.getElementById('config').textContent), W = cfg.width, H = cfg.height;
+  var local = document.querySelector('canvas.render[data-img=local]');
+  var global = document.querySelector('canvas.render[data-img=global]');
+  var r = local.getBoundingClientRect();
+  local.dispatchEvent(new MouseEvent('mousemove', { bubbles: true,
+    clientX: r.left + (X + 0.5) * r.width / W, clientY: r.top + (Y + 0.5) * r.height / H }));
+  var probe = document.getElementById('probe');
+  var rgb = function (id) { return document.getElementById(id).getAttribute('data-rgb').split(' ').map(Number); };
+  out.probe = { x: +probe.getAttribute('data-x'), y: +probe.getAttribute('data-y'),
+    local: rgb('probe-local'), global: rgb('probe-global'), diff: rgb('probe-diff') };
+  var px = function () { return Array.from(global.getContext('2d').getImageData(X, Y, 1, 1).data.slice(0, 3)); };
+  var radio = function (v) { document.querySelector('input[name=display][value=' + v + ']').click(); };
+  out.initial = px();
+  radio('srgb'); out.srgb = px();
+  radio('exposure');
+  var ev = document.getElementById('ev'); ev.value = 2; ev.dispatchEvent(new Event('input'));
+  out.exposure = px();
+  radio('linear'); out.linear = px();
+  var ab = document.getElementById('ab'), key = function (k) {
+    document.dispatchEvent(new KeyboardEvent('keydown', { key: k, bubbles: true })); return ab.getAttribute('data-showing'); };
+  out.keys = [key('b'), key(' '), key(' '), key('a'), key('s')];
+  var box = function (el) { var b = el.getBoundingClientRect(); return [b.left, b.right]; };
+  out.window = window.innerWidth;
+  out.scroll_width = document.documentElement.scrollWidth;
+  var main = document.querySelector('main'), ms = getComputedStyle(main);
+  out.content = main.clientWidth - parseFloat(ms.paddingLeft) - parseFloat(ms.paddingRight);
+  out.pair = [box(local), box(global)];
+  out.slider = box(document.getElementById('pos'));
+  out.labels = Array.from(document.querySelectorAll('.cbar .ticks span')).map(function (s) {
+    return [box(s), box(s.closest('figure'))]; });
+  var pre = document.createElement('pre'); pre.id = 'test-out'; pre.textContent = JSON.stringify(out);
+  document.body.appendChild(pre);
+});
+</script></body>"#;
+
+/// A pixel whose values are well inside (0, 1) in both images, so every display differs there,
+/// and unlike its neighbours and its mirror (y, x), so a probe reading the wrong pixel fails.
+fn mid_pixel(local: &Image, global: &Image) -> (u32, u32) {
+    let ok = |p: Vec4| p.truncate().min_element() > 0.02 && p.truncate().max_element() < 0.7;
+    let unlike = |img: &Image, x: u32, y: u32| {
+        let v = img.get(x, y);
+        [(y, x), (x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)]
+            .iter()
+            .all(|&(a, b)| img.get(a, b) != v)
+    };
+    (SIZE * 8..SIZE * (SIZE - 8))
+        .map(|i| (i % SIZE, i / SIZE))
+        .filter(|&(x, y)| x > 8 && x < SIZE - 8 && x.abs_diff(y) > 4)
+        .find(|&(x, y)| {
+            ok(local.get(x, y))
+                && ok(global.get(x, y))
+                && unlike(local, x, y)
+                && unlike(global, x, y)
+        })
+        .expect("no mid-grey pixel in the Cornell box")
+}
+
+fn driven(browser: &Path, dir: &Path, x: u32, y: u32, width: u32) -> Value {
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    let script = DRIVER
+        .replace("@X", &x.to_string())
+        .replace("@Y", &y.to_string());
+    let page = dir.join(format!("driven-{width}.html"));
+    std::fs::write(&page, html.replacen("</body>", &script, 1)).unwrap();
+    let loaded = load_at(browser, &page, None, width);
+    std::fs::remove_file(&page).unwrap();
+    // The driver's own repeated getImageData draws a performance hint; anything else fails.
+    let console: Vec<_> = loaded
+        .console
+        .iter()
+        .filter(|l| !l.contains("willReadFrequently"))
+        .collect();
+    assert!(console.is_empty(), "console: {console:#?}");
+    assert_eq!(title(&loaded.dom), "ok");
+    let start = loaded
+        .dom
+        .find("<pre id=\"test-out\">")
+        .expect("driver ran")
+        + 19;
+    let end = start + loaded.dom[start..].find("</pre>").unwrap();
+    serde_json::from_str(&loaded.dom[start..end].replace("&amp;", "&")).unwrap()
+}
+
+fn numbers(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn report_probe_display_switch_and_keys_work_in_chromium() {
+    use illum::image::{DisplayTransform, Encoding, Tonemap};
+    let Some(dir) = output() else { return };
+    let Some(browser) = chromium() else { return };
+    let local = read_exr(&dir.join("local.exr")).unwrap().color;
+    let global = read_exr(&dir.join("global.exr")).unwrap().color;
+    let (x, y) = mid_pixel(&local, &global);
+    let out = driven(&browser, dir, x, y, 1400);
+
+    // The probe reads both linear values and their difference at the pixel under the pointer.
+    let p = &out["probe"];
+    assert_eq!(
+        (p["x"].as_u64(), p["y"].as_u64()),
+        (Some(x as u64), Some(y as u64))
+    );
+    let (l, g) = (local.get(x, y), global.get(x, y));
+    for c in 0..3 {
+        assert_eq!(numbers(&p["local"])[c] as f32, l[c], "local channel {c}");
+        assert_eq!(numbers(&p["global"])[c] as f32, g[c], "global channel {c}");
+        let d = numbers(&p["diff"])[c];
+        assert!(
+            (d - (l[c] as f64 - g[c] as f64)).abs() < 1e-6,
+            "difference channel {c}"
+        );
+    }
+
+    // Each display draws the global render as the PNG writer's transform would (±1 code value
+    // for f64 against f32 rounding); the default is the written global.png (linear, as OpenGL).
+    let code = |d: DisplayTransform| {
+        d.apply(g.truncate())
+            .to_array()
+            .map(|v| (v * 255.0).round() as f64)
+    };
+    let srgb = DisplayTransform {
+        encoding: Encoding::Srgb,
+        ..DisplayTransform::default()
+    };
+    let png = read_png(&dir.join("global.png"), illum::image::Encoding::Linear).unwrap();
+    let written = png
+        .get(x, y)
+        .truncate()
+        .to_array()
+        .map(|v| (v * 255.0).round() as f64);
+    for (name, want) in [
+        ("initial", written),
+        ("linear", code(DisplayTransform::default())),
+        ("srgb", code(srgb)),
+        (
+            "exposure",
+            code(DisplayTransform {
+                exposure: 2.0,
+                tonemap: Tonemap::Clamp,
+                ..srgb
+            }),
+        ),
+    ] {
+        let got = numbers(&out[name]);
+        for c in 0..3 {
+            assert!(
+                (got[c] - want[c]).abs() <= 1.0,
+                "{name}: canvas {got:?}, expected {want:?}"
+            );
+        }
+    }
+    assert_ne!(
+        numbers(&out["srgb"]),
+        numbers(&out["linear"]),
+        "the switch changed nothing"
+    );
+
+    // A shows local, B global, space flips, S splits again.
+    let keys: Vec<&str> = out["keys"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|k| k.as_str().unwrap())
+        .collect();
+    assert_eq!(keys, ["global", "local", "global", "local", "split"]);
+}
+
+/// [left, right] of an element, from the driver's JSON.
+fn span(v: &Value) -> (f64, f64) {
+    let n = numbers(v);
+    (n[0], n[1])
+}
+
+#[test]
+fn report_fills_a_wide_window_and_fits_a_phone() {
+    let Some(dir) = output() else { return };
+    let Some(browser) = chromium() else { return };
+    for width in [1400, 400] {
+        let out = driven(&browser, dir, 1, 1, width);
+        let w = |k: &str| out[k].as_f64().unwrap();
+        let content = w("content");
+        let (a, b) = (span(&out["pair"][0]), span(&out["pair"][1]));
+        let pair = if width >= 1000 { b.1 - a.0 } else { a.1 - a.0 };
+        // The pair fills the content width (side by side when wide, one above the other on a
+        // phone); nothing scrolls sideways.
+        assert!(
+            pair >= 0.9 * content,
+            "{width} px: pair {pair} of {content}"
+        );
+        assert!(
+            w("scroll_width") <= w("window"),
+            "{width} px: page scrolls sideways"
+        );
+        if width >= 1000 {
+            assert!(b.0 > a.1, "{width} px: the pair is not side by side");
+        }
+        // The slider is no wider than one picture of the pair.
+        let s = span(&out["slider"]);
+        assert!(
+            s.1 - s.0 <= a.1 - a.0 + 1.0,
+            "{width} px: slider {s:?}, picture {a:?}"
+        );
+        // Colour-bar labels stay inside their figure.
+        for l in out["labels"].as_array().unwrap() {
+            let (text, fig) = (span(&l[0]), span(&l[1]));
+            assert!(
+                text.0 >= fig.0 - 0.5 && text.1 <= fig.1 + 0.5,
+                "{width} px: {l}"
+            );
+        }
+    }
+}
+
+#[test]
+fn shadow_mask_says_it_does_not_apply_without_opengl_lights() {
+    if output().is_none() {
+        return;
+    }
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut scene = load_scene(&root.join("scenes/cbox-area.toml")).unwrap();
+    scene.settings.width = 16;
+    scene.settings.height = 16;
+    let mut trace = TraceOptions::from_scene(&scene);
+    trace.spp = 1;
+    let opts = CompareOptions {
+        raster: RasterOptions::default(),
+        trace,
+        reference: None,
+    };
+    let c = compare::compare(&scene, &opts).unwrap();
+    assert_eq!(c.shadow.lights, 0);
+    let dir = tempfile::tempdir().unwrap();
+    c.write(dir.path()).unwrap();
+    let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    assert!(html.contains("id=\"shadow-na\"") && html.contains("does not apply"));
+    assert!(!html.contains("alt=\"shadow mask\""));
+    assert_eq!(summary(dir.path())["shadow"]["lights"], 0);
+    // The point-lit box has its mask.
+    let lit = std::fs::read_to_string(output().unwrap().join("report.html")).unwrap();
+    assert!(lit.contains("alt=\"shadow mask\"") && !lit.contains("id=\"shadow-na\""));
 }

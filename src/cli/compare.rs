@@ -55,6 +55,10 @@ pub struct CompareArgs {
     /// Global: no progress bar.
     #[arg(long)]
     pub no_progress: bool,
+    /// The render PNGs and the report's initial display (the report can switch it). The
+    /// default is OpenGL's linear, clamped output, which compares with OpenGL directly.
+    #[command(flatten)]
+    pub display: super::display::DisplayArgs,
 }
 
 pub fn compare(args: &CompareArgs, quiet: bool) -> anyhow::Result<ExitCode> {
@@ -105,7 +109,11 @@ pub fn compare(args: &CompareArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         reference,
     };
     let c = compare::compare(&scene, &opts)?;
-    let wrote = c.write(&args.output)?;
+    let write = compare::WriteOptions {
+        display: args.display.transform(),
+        command_line: Some(compare::current_command_line()),
+    };
+    let wrote = c.write_with(&args.output, &write)?;
     if !quiet {
         let s = c.summary();
         let m = &s.local_vs_global;

@@ -15,7 +15,6 @@
 
 mod ambient_fit;
 mod colorbar;
-mod font;
 pub mod local_parts;
 mod output;
 mod report;
@@ -31,6 +30,8 @@ use std::time::{Duration, Instant};
 pub use ambient_fit::{AmbientFit, fit_ambient};
 pub use colorbar::{Tick, with_colorbar};
 pub use local_parts::LocalParts;
+pub use output::WriteOptions;
+pub use report::current_command_line;
 pub use shadow::{ShadowMask, shadow_mask};
 pub use summary::{MetricsSummary, Summary};
 
@@ -89,6 +90,8 @@ pub struct Comparison {
     /// The path tracer's output with its AOV layers.
     pub global: Rendered,
     pub global_stats: TraceStats,
+    /// The path tracer's seed (for the report's "reproduce" block).
+    pub seed: u64,
     pub global_direct: Image,
     pub global_indirect: Image,
     /// Local (HDR) against global.
@@ -207,6 +210,7 @@ pub fn compare(scene: &Scene, opts: &CompareOptions) -> Result<Comparison, Compa
         local,
         global: out.rendered,
         global_stats: out.stats,
+        seed: opts.trace.seed,
         global_direct,
         global_indirect,
         metrics,

@@ -14,7 +14,8 @@ use super::summary::{
 use super::{CompareError, Comparison, report};
 use crate::image::metrics::mean_luminance;
 use crate::image::{
-    ExrOptions, Image, ImageError, Layer, PngOptions, write_atomic, write_exr, write_png,
+    DisplayTransform, ExrOptions, Image, ImageError, Layer, PngOptions, write_atomic, write_exr,
+    write_png,
 };
 
 /// The PNG files [`Comparison::write`] writes, in the order the report shows them.
@@ -43,7 +44,19 @@ fn layer(name: &str, image: &Image) -> Layer {
     }
 }
 
-fn magma(t: f64) -> Vec4 {
+/// How [`Comparison::write_with`] shows the renders and what the report says about the run.
+#[derive(Debug, Clone, Default)]
+pub struct WriteOptions {
+    /// The display transform of the render PNGs (local, global, their parts, the fitted
+    /// image) and the report's initial display. The default is classic OpenGL's (linear,
+    /// clamped), in which `local.png` compares with OpenGL directly. Error maps and the shadow
+    /// mask are always written with the default.
+    pub display: DisplayTransform,
+    /// The command line that made the comparison, shown in the report's "reproduce" block.
+    pub command_line: Option<String>,
+}
+
+pub(crate) fn magma(t: f64) -> Vec4 {
     let v = t as f32;
     crate::image::metrics::flip_heatmap(&Image::new(1, 1, Vec4::new(v, v, v, 1.0))).pixels[0]
 }
@@ -69,6 +82,7 @@ impl Comparison {
                 spp_min: s.spp_min,
                 spp_max: s.spp_max,
                 max_depth: self.scene.settings.max_depth,
+                seed: self.seed,
                 time_s: s.time.as_secs_f64(),
                 rays_per_s: s.rays_per_s,
                 rel_error: s.rel_error,
@@ -91,6 +105,7 @@ impl Comparison {
                 global_indirect: lum(&self.global_indirect),
             },
             shadow: ShadowSummary {
+                lights: shadow.lights,
                 surface_pixels: shadow.surface_pixels,
                 shadowed_pixels: shadow.shadowed_pixels,
                 shadowed_fraction: if shadow.surface_pixels > 0 {
@@ -115,12 +130,29 @@ impl Comparison {
     /// `ambient_probe` layers), `global.exr` (with the tracer's layers), `summary.json` and
     /// `report.html` (the PNGs embedded).
     pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, CompareError> {
+        self.write_with(dir, &WriteOptions::default())
+    }
+
+    /// [`Comparison::write`] with the render PNGs in `options.display` and the report's
+    /// "reproduce" block naming `options.command_line`.
+    pub fn write_with(
+        &self,
+        dir: &Path,
+        options: &WriteOptions,
+    ) -> Result<Vec<PathBuf>, CompareError> {
         std::fs::create_dir_all(dir).map_err(|source| CompareError::Io {
             path: dir.to_path_buf(),
             action: "create the output directory",
             source,
         })?;
-        let png = PngOptions::default();
+        let maps = PngOptions::default();
+        let d = options.display;
+        let renders = PngOptions {
+            exposure: d.exposure,
+            tonemap: d.tonemap,
+            encoding: d.encoding,
+            ..PngOptions::default()
+        };
         let mut wrote = Vec::new();
         let flip_map = with_colorbar(
             &crate::image::metrics::flip_heatmap(&self.flip.map),
@@ -146,7 +178,8 @@ impl Comparison {
         ];
         for (name, image) in PNG_FILES.iter().zip(images) {
             let path = dir.join(name);
-            write_png(&path, image, &png)?;
+            let is_map = ["difference.png", "flip.png", "shadow-mask.png"].contains(name);
+            write_png(&path, image, if is_map { &maps } else { &renders })?;
             wrote.push(path);
         }
         let exr = ExrOptions::default();
@@ -173,7 +206,7 @@ impl Comparison {
         wrote.push(path);
 
         let path = dir.join("report.html");
-        let html = report::html(self, &summary, dir)?;
+        let html = report::html(self, &summary, options)?;
         write_text(&path, &html)?;
         wrote.push(path);
         Ok(wrote)

@@ -1,73 +1,70 @@
-//! `report.html`: one self-contained page (PNGs embedded as `data:` URIs, inline CSS, SVG and a
-//! few lines of plain JavaScript; nothing from the network) showing both images side by side, a
-//! before/after slider, the difference and FLIP maps with their scales, the parts of each
-//! model, the shadow mask, the metrics tables, the fitted ambient and two small plots.
+//! `report.html`: one self-contained page (nothing from the network) built from the askama
+//! template `templates/report.html` with its stylesheet `report.css` and script `report.js`.
 //!
-//! When every image has decoded, the page sets its title to `ok` (an error sets it to
-//! `error: ...`) and `data-decoded` on `<body>` to the number of decoded images, which a
-//! headless browser test reads back.
+//! The renders (local, global, their parts, the fitted image) are embedded as linear `f32` RGB
+//! and drawn by the script on canvases through the display the reader picks (linear as OpenGL,
+//! sRGB, or an exposure with a tone map), the same formula as [`DisplayTransform::apply`]. The
+//! error maps and the shadow mask are embedded PNGs (they are already display values) with
+//! HTML/CSS colour bars. The script also gives zoom, a pixel probe (local, global and their
+//! difference under the pointer), an A/B key toggle and a before/after slider.
+//!
+//! When every image has decoded and every canvas is drawn, the page sets its title to `ok` (an
+//! error sets it to `error: ...`) and `data-decoded` / `data-drawn` on `<body>` to the counts,
+//! which a headless browser test reads back.
 
-use std::fmt::Write;
-use std::path::Path;
+use askama::Template;
+use glam::Vec4;
 
-use super::font::format_number;
+use super::colorbar::{
+    css_gradient, difference_color, difference_ticks, flip_ticks, format_number,
+};
+use super::output::{WriteOptions, magma};
 use super::summary::{MetricsSummary, Summary};
 use super::{CompareError, Comparison};
 use crate::image::metrics::PerChannel;
+use crate::image::{DisplayTransform, Encoding, Image, Tonemap};
 
-const STYLE: &str = "
-body{font-family:system-ui,sans-serif;margin:1.5em;background:#1b1b1b;color:#ddd;max-width:72em}
-h1,h2{font-weight:600}h2{margin-top:1.6em;border-bottom:1px solid #444}
-.row{display:flex;flex-wrap:wrap;gap:1em}
-figure{margin:0}figcaption{font-size:.85em;color:#aaa;max-width:24em}
-img{image-rendering:pixelated;width:24em;max-width:100%;display:block}
-.slider{position:relative;width:32em;max-width:100%}
-.slider img{width:100%}.slider img.top{position:absolute;left:0;top:0}
-input[type=range]{width:32em;max-width:100%}
-table{border-collapse:collapse;margin:.5em 0}td,th{padding:.2em .7em;text-align:right;border-bottom:1px solid #333}
-th:first-child,td:first-child{text-align:left}
-svg text{fill:#ccc;font-size:11px}
-";
-
-const SCRIPT: &str = "
-window.addEventListener('error', function (e) { document.title = 'error: ' + e.message; });
-var pos = document.getElementById('pos'), cut = document.getElementById('before');
-function slide() { cut.style.clipPath = 'inset(0 ' + (100 - pos.value) + '% 0 0)'; }
-pos.addEventListener('input', slide);
-slide();
-window.addEventListener('load', function () {
-  var bad = Array.prototype.filter.call(document.images, function (i) {
-    return !(i.complete && i.naturalWidth > 0);
-  });
-  document.body.setAttribute('data-decoded', document.images.length - bad.length);
-  if (document.title.indexOf('error') !== 0) {
-    document.title = bad.length === 0 ? 'ok' : 'broken images: ' + bad.length;
-  }
-});
-";
-
-/// RFC 4648 base64 with padding, for `data:` URIs.
+/// RFC 4648 base64 with padding, for `data:` URIs and the embedded pixels.
 pub fn base64(bytes: &[u8]) -> String {
     use base64::Engine;
     base64::engine::general_purpose::STANDARD.encode(bytes)
 }
 
-/// Escapes text for HTML element content and attribute values.
-pub fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
+/// The image's RGB as little-endian `f32`, base64: what `report.js` decodes.
+fn pixels_b64(image: &Image) -> String {
+    let bytes: Vec<u8> = image
+        .pixels
+        .iter()
+        .flat_map(|p| p.truncate().to_array())
+        .flat_map(f32::to_le_bytes)
+        .collect();
+    base64(&bytes)
 }
 
-fn data_uri(dir: &Path, name: &str) -> Result<String, CompareError> {
-    let path = dir.join(name);
-    let bytes = std::fs::read(&path).map_err(|source| CompareError::Io {
-        path,
-        action: "read back for the report",
-        source,
-    })?;
-    Ok(format!("data:image/png;base64,{}", base64(&bytes)))
+/// An 8-bit PNG of display values (the default transform), as a `data:` URI.
+fn png_uri(image: &Image) -> Result<String, CompareError> {
+    use ::image::ImageEncoder;
+    let d = DisplayTransform::default();
+    let rgb: Vec<u8> = image
+        .pixels
+        .iter()
+        .flat_map(|p| d.apply(p.truncate()).to_array())
+        .map(|v| (v * 255.0).round() as u8)
+        .collect();
+    let mut out = Vec::new();
+    ::image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(
+            &rgb,
+            image.width,
+            image.height,
+            ::image::ExtendedColorType::Rgb8,
+        )
+        .map_err(|e| CompareError::Io {
+            path: "report.html".into(),
+            action: "encode an embedded PNG",
+            source: std::io::Error::other(e),
+        })?;
+    Ok(format!("data:image/png;base64,{}", base64(&out)))
 }
 
 fn num(v: f64) -> String {
@@ -82,85 +79,175 @@ fn num(v: f64) -> String {
     }
 }
 
-fn metrics_table(m: &MetricsSummary) -> String {
-    let mut t = format!(
-        "<table><tr><th>{} vs {}</th><th>R</th><th>G</th><th>B</th><th>all</th></tr>",
-        escape(&m.test),
-        escape(&m.reference)
-    );
-    let mut row = |name: &str, p: &PerChannel| {
-        let _ = write!(
-            t,
-            "<tr><td>{name}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            num(p.r),
-            num(p.g),
-            num(p.b),
-            num(p.all)
-        );
-    };
-    row("RMSE", &m.rmse);
-    row("relative MSE", &m.relative_mse);
-    row("PSNR (dB)", &m.psnr);
-    row("SSIM", &m.ssim);
-    row(
-        &format!("mean {} (all: luminance)", escape(&m.test)),
-        &m.mean_test,
-    );
-    row(
-        &format!("mean {} (all: luminance)", escape(&m.reference)),
-        &m.mean_reference,
-    );
-    let _ = write!(
-        t,
-        "<tr><td>FLIP mean / p50 / p90 / p99</td><td colspan=4>{} / {} / {} / {}</td></tr></table>",
-        num(m.flip_mean),
-        num(m.flip_p50),
-        num(m.flip_p90),
-        num(m.flip_p99)
-    );
-    t
+/// A word the shell leaves alone, or the word in single quotes.
+fn shell_word(w: &str) -> String {
+    let plain = !w.is_empty()
+        && w.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "_-./=:,+@%".contains(c));
+    if plain {
+        w.to_string()
+    } else {
+        format!("'{}'", w.replace('\'', "'\\''"))
+    }
 }
 
-/// A histogram of the FLIP errors in 20 bins, as inline SVG.
-fn flip_histogram(c: &Comparison) -> String {
+/// The command line of this process, quoted for a POSIX shell.
+pub fn current_command_line() -> String {
+    std::env::args()
+        .map(|a| shell_word(&a))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+struct Row {
+    name: String,
+    cells: Vec<String>,
+}
+
+struct Table {
+    head: String,
+    rows: Vec<Row>,
+    flip: String,
+}
+
+fn metrics_table(m: &MetricsSummary) -> Table {
+    let row = |name: String, p: &PerChannel| Row {
+        name,
+        cells: [p.r, p.g, p.b, p.all].map(num).to_vec(),
+    };
+    Table {
+        head: format!("{} vs {}", m.test, m.reference),
+        rows: vec![
+            row("RMSE".into(), &m.rmse),
+            row("relative MSE".into(), &m.relative_mse),
+            row("PSNR (dB)".into(), &m.psnr),
+            row("SSIM".into(), &m.ssim),
+            row(format!("mean {} (all: luminance)", m.test), &m.mean_test),
+            row(
+                format!("mean {} (all: luminance)", m.reference),
+                &m.mean_reference,
+            ),
+        ],
+        flip: [m.flip_mean, m.flip_p50, m.flip_p90, m.flip_p99]
+            .map(num)
+            .join(" / "),
+    }
+}
+
+/// A tick of an HTML colour bar: position in % and which end it is aligned to.
+struct Label {
+    pos: f64,
+    align: &'static str,
+    text: String,
+}
+
+struct Bar {
+    gradient: String,
+    labels: Vec<Label>,
+}
+
+fn bar(colormap: impl Fn(f64) -> Vec4, ticks: &[super::Tick]) -> Bar {
+    Bar {
+        gradient: css_gradient(colormap),
+        labels: ticks
+            .iter()
+            .map(|t| Label {
+                pos: 100.0 * t.at,
+                align: if t.at <= 0.0 {
+                    "first"
+                } else if t.at >= 1.0 {
+                    "last"
+                } else {
+                    ""
+                },
+                text: t.label.clone(),
+            })
+            .collect(),
+    }
+}
+
+struct Bin {
+    height: f64,
+    title: String,
+}
+
+/// A part of a model's mean luminance, as a share of the longest bar.
+struct Segment {
+    class: &'static str,
+    width: f64,
+    title: String,
+}
+
+struct PartsBar {
+    name: &'static str,
+    segments: Vec<Segment>,
+    text: String,
+}
+
+/// A render drawn by the script from embedded linear pixels.
+struct Render {
+    key: &'static str,
+    pixels: String,
+}
+
+#[derive(Template)]
+#[template(path = "report.html", escape = "html")]
+struct Page<'a> {
+    s: &'a Summary,
+    style: &'static str,
+    script: &'static str,
+    config: String,
+    intro: String,
+    renders: Vec<Render>,
+    difference: String,
+    difference_bar: Bar,
+    difference_caption: String,
+    flip: String,
+    flip_bar: Bar,
+    histogram: Vec<Bin>,
+    tables: Vec<Table>,
+    reference_file: Option<String>,
+    fit: Vec<Row>,
+    fit_pixels: usize,
+    fit_reduction: String,
+    parts: Vec<PartsBar>,
+    shadow: Option<(String, String)>,
+    command_line: String,
+    version: &'static str,
+    seed: u64,
+    date: String,
+}
+
+const STYLE: &str = include_str!("../../templates/report.css");
+const SCRIPT: &str = include_str!("../../templates/report.js");
+
+/// JSON inside `<script>`: `</` would end the element early.
+fn script_json(v: &serde_json::Value) -> String {
+    v.to_string().replace("</", "<\\/")
+}
+
+fn histogram(c: &Comparison) -> Vec<Bin> {
     let mut bins = [0usize; 20];
     for p in &c.flip.map.pixels {
         bins[((p.x.clamp(0.0, 1.0) * 20.0) as usize).min(19)] += 1;
     }
     let n = c.flip.map.pixels.len().max(1) as f64;
     let max = bins.iter().copied().max().unwrap_or(1).max(1) as f64;
-    let mut svg = String::from(
-        "<svg width=\"420\" height=\"170\" viewBox=\"0 0 420 170\" role=\"img\">\
-         <title>FLIP error histogram</title>",
-    );
-    for (i, &b) in bins.iter().enumerate() {
-        let h = 130.0 * b as f64 / max;
-        let _ = write!(
-            svg,
-            "<rect x=\"{}\" y=\"{:.1}\" width=\"18\" height=\"{:.1}\" fill=\"#e8765a\">\
-             <title>{:.2}–{:.2}: {:.1} %</title></rect>",
-            10 + i * 20,
-            140.0 - h,
-            h,
-            i as f64 / 20.0,
-            (i + 1) as f64 / 20.0,
-            100.0 * b as f64 / n
-        );
-    }
-    for t in [0.0, 0.25, 0.5, 0.75, 1.0] {
-        let _ = write!(
-            svg,
-            "<text x=\"{:.0}\" y=\"156\" text-anchor=\"middle\">{}</text>",
-            10.0 + 400.0 * t,
-            format_number(t)
-        );
-    }
-    svg.push_str("<text x=\"210\" y=\"169\" text-anchor=\"middle\">FLIP error (share of pixels per bin)</text></svg>");
-    svg
+    bins.iter()
+        .enumerate()
+        .map(|(i, &b)| Bin {
+            height: 100.0 * b as f64 / max,
+            title: format!(
+                "FLIP {:.2}–{:.2}: {:.1} % of pixels",
+                i as f64 / 20.0,
+                (i + 1) as f64 / 20.0,
+                100.0 * b as f64 / n
+            ),
+        })
+        .collect()
 }
 
-/// Mean luminance of each model split into its parts, as stacked bars.
-fn parts_chart(s: &Summary) -> String {
+fn parts(s: &Summary) -> Vec<PartsBar> {
     let p = &s.parts;
     let bars = [
         ("local", p.local_direct, p.local_ambient, "ambient"),
@@ -170,55 +257,67 @@ fn parts_chart(s: &Summary) -> String {
         .iter()
         .map(|b| b.1.max(0.0) + b.2.max(0.0))
         .fold(1e-9, f64::max);
-    let mut svg = String::from(
-        "<svg width=\"640\" height=\"110\" viewBox=\"0 0 640 110\" role=\"img\">\
-         <title>Mean luminance by part</title>",
-    );
-    for (i, (name, direct, extra, extra_name)) in bars.iter().enumerate() {
-        let y = 10 + i * 45;
-        let wd = 300.0 * direct.max(0.0) / max;
-        let we = 300.0 * extra.max(0.0) / max;
-        let _ = write!(
-            svg,
-            "<text x=\"0\" y=\"{}\">{name}</text>\
-             <rect x=\"50\" y=\"{y}\" width=\"{wd:.1}\" height=\"28\" fill=\"#6a9fd8\"><title>direct {}</title></rect>\
-             <rect x=\"{:.1}\" y=\"{y}\" width=\"{we:.1}\" height=\"28\" fill=\"#e8b75a\"><title>{extra_name} {}</title></rect>\
-             <text x=\"{:.1}\" y=\"{}\">{} + {} {extra_name}</text>",
-            y + 18,
-            num(*direct),
-            50.0 + wd,
-            num(*extra),
-            55.0 + wd + we,
-            y + 18,
-            num(*direct),
-            num(*extra),
-        );
-    }
-    svg.push_str("</svg>");
-    svg
+    bars.iter()
+        .map(|&(name, direct, extra, extra_name)| PartsBar {
+            name,
+            segments: vec![
+                Segment {
+                    class: "direct",
+                    width: 100.0 * direct.max(0.0) / max,
+                    title: format!("direct {}", num(direct)),
+                },
+                Segment {
+                    class: extra_name,
+                    width: 100.0 * extra.max(0.0) / max,
+                    title: format!("{extra_name} {}", num(extra)),
+                },
+            ],
+            text: format!("{} direct + {} {extra_name}", num(direct), num(extra)),
+        })
+        .collect()
 }
 
-fn figure(uri: &str, alt: &str, caption: &str) -> String {
-    format!(
-        "<figure><img src=\"{uri}\" alt=\"{}\"><figcaption>{caption}</figcaption></figure>",
-        escape(alt)
-    )
+fn display_json(d: &DisplayTransform) -> serde_json::Value {
+    serde_json::json!({
+        "exposure": d.exposure,
+        "tonemap": match d.tonemap {
+            Tonemap::Clamp => "clamp",
+            Tonemap::Reinhard => "reinhard",
+            Tonemap::Aces => "aces",
+        },
+        "encoding": match d.encoding {
+            Encoding::Linear => "linear",
+            Encoding::Srgb => "srgb",
+        },
+    })
 }
 
-/// The page, reading the PNGs [`Comparison::write`] has already put into `dir`.
-pub fn html(c: &Comparison, s: &Summary, dir: &Path) -> Result<String, CompareError> {
-    let img = |name: &str| data_uri(dir, name);
-    let local = img("local.png")?;
-    let global = img("global.png")?;
-    let name = escape(&s.scene);
-    let mut h = String::new();
-    let _ = write!(
-        h,
-        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\">\
-         <title>illum compare: {name}</title><style>{STYLE}</style></head><body>\
-         <h1>{name}: local against global</h1>\
-         <p>{}×{} pixels. Local: OpenGL fixed-function lighting, {:?} shading, {} s. \
-         Global: path tracer, {:.1} spp, max depth {}, {} s (stopped by {}).</p>",
+/// The page for `c` (with its summary `s`).
+pub fn html(c: &Comparison, s: &Summary, options: &WriteOptions) -> Result<String, CompareError> {
+    let renders = [
+        ("local", &c.local.clamped),
+        ("local-hdr", &c.local.hdr),
+        ("global", &c.global.color),
+        ("local-fitted", &c.fitted),
+        ("local-direct", &c.local.direct),
+        ("local-ambient", &c.local.ambient),
+        ("global-direct", &c.global_direct),
+        ("global-indirect", &c.global_indirect),
+    ]
+    .into_iter()
+    .map(|(key, image)| Render {
+        key,
+        pixels: pixels_b64(image),
+    })
+    .collect();
+    let config = serde_json::json!({
+        "width": s.width,
+        "height": s.height,
+        "display": display_json(&options.display),
+    });
+    let intro = format!(
+        "{}×{} pixels. Local: OpenGL fixed-function lighting, {:?} shading, {} s. Global: path \
+         tracer, {:.1} spp, max depth {}, {} s (stopped by {}).",
         s.width,
         s.height,
         s.local.shading,
@@ -226,116 +325,104 @@ pub fn html(c: &Comparison, s: &Summary, dir: &Path) -> Result<String, CompareEr
         s.global.spp_mean,
         s.global.max_depth,
         num(s.global.time_s),
-        escape(&s.global.stop),
+        s.global.stop,
     );
-    h.push_str("<h2>Both renders</h2><div class=\"row\">");
-    h.push_str(&figure(
-        &local,
-        "local render",
-        "Local (as OpenGL shows it: clamped)",
-    ));
-    h.push_str(&figure(&global, "global render", "Global (path traced)"));
-    let _ = write!(
-        h,
-        "</div><h2>Before / after</h2><div class=\"slider\">\
-         <img src=\"{global}\" alt=\"global\"><img id=\"before\" class=\"top\" src=\"{local}\" alt=\"local\"></div>\
-         <input id=\"pos\" type=\"range\" min=\"0\" max=\"100\" value=\"50\" aria-label=\"local | global\">\
-         <p>Left of the cut: local; right: global.</p>"
-    );
-    h.push_str("<h2>Where they differ</h2><div class=\"row\">");
-    h.push_str(&figure(
-        &img("difference.png")?,
-        "signed difference",
-        &format!(
-            "Signed luminance difference local − global: red where local is brighter, blue \
-             where darker, full colour at ±{}.",
-            num(s.difference_scale)
-        ),
-    ));
-    h.push_str(&figure(
-        &img("flip.png")?,
-        "FLIP error map",
-        "FLIP error (0 = no visible difference, 1 = maximal), magma colour map.",
-    ));
-    h.push_str("</div><h2>Metrics</h2>");
-    h.push_str(&metrics_table(&s.local_vs_global));
-    h.push_str(
-        "<p>On linear values: the unclamped local image (local.exr) against the global one. \
-         FLIP sees both as a display does (clamped, 8-bit).</p>",
-    );
+    let mut tables = vec![metrics_table(&s.local_vs_global)];
     if let Some(r) = &s.reference {
-        let _ = write!(h, "<h3>Against {}</h3>", escape(&r.file));
-        h.push_str(&metrics_table(&r.local));
-        h.push_str(&metrics_table(&r.global));
+        tables.push(metrics_table(&r.local));
+        tables.push(metrics_table(&r.global));
     }
-    h.push_str(&flip_histogram(c));
-
     let f = &s.ambient_fit;
     let g = |v: Option<f64>| v.map_or("– (no pixel depends on it)".to_string(), num);
-    let _ = write!(
-        h,
-        "<h2>Fitted ambient</h2><p>The constant global ambient that brings the local image \
-         closest to the global one (least squares over the {} pixels that show an ambient \
-         material; unclamped renders): how good is “ambient = constant” as a stand-in for \
-         global illumination here?</p><table>\
-         <tr><th></th><th>R</th><th>G</th><th>B</th><th>all</th></tr>\
-         <tr><td>scene's global ambient</td><td>{}</td><td>{}</td><td>{}</td><td></td></tr>\
-         <tr><td>fitted global ambient</td><td>{}</td><td>{}</td><td>{}</td><td></td></tr>\
-         <tr><td>RMSE before</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\
-         <tr><td>RMSE after</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr></table>\
-         <p>The fit removes {:.1} % of the squared error.</p>",
-        f.pixels,
-        num(s.local.scene_ambient[0] as f64),
-        num(s.local.scene_ambient[1] as f64),
-        num(s.local.scene_ambient[2] as f64),
-        g(f.ambient[0]),
-        g(f.ambient[1]),
-        g(f.ambient[2]),
-        num(f.rmse_before.r),
-        num(f.rmse_before.g),
-        num(f.rmse_before.b),
-        num(f.rmse_before.all),
-        num(f.rmse_after.r),
-        num(f.rmse_after.g),
-        num(f.rmse_after.b),
-        num(f.rmse_after.all),
-        100.0 * f.mse_reduction,
-    );
-    h.push_str("<div class=\"row\">");
-    h.push_str(&figure(
-        &img("local-fitted.png")?,
-        "local with fitted ambient",
-        "Local with the fitted ambient.",
-    ));
-    h.push_str(&figure(&global, "global render", "Global, for comparison."));
-    h.push_str("</div><h2>Parts of each model</h2><div class=\"row\">");
-    for (file, caption) in [
-        ("local-direct.png", "Local diffuse + specular (+ emission)"),
-        ("local-ambient.png", "Local ambient terms"),
-        ("global-direct.png", "Global direct light (first bounce)"),
-        ("global-indirect.png", "Global indirect light"),
-    ] {
-        h.push_str(&figure(&img(file)?, caption, caption));
-    }
-    h.push_str("</div>");
-    h.push_str(&parts_chart(s));
-    let _ = write!(
-        h,
-        "<h2>Shadows</h2><div class=\"row\">{}</div>",
-        figure(
-            &img("shadow-mask.png")?,
-            "shadow mask",
-            &format!(
+    let a = s.local.scene_ambient;
+    let fit = vec![
+        Row {
+            name: "scene's global ambient".into(),
+            cells: vec![
+                num(a[0] as f64),
+                num(a[1] as f64),
+                num(a[2] as f64),
+                "".into(),
+            ],
+        },
+        Row {
+            name: "fitted global ambient".into(),
+            cells: vec![g(f.ambient[0]), g(f.ambient[1]), g(f.ambient[2]), "".into()],
+        },
+        Row {
+            name: "RMSE before".into(),
+            cells: [
+                f.rmse_before.r,
+                f.rmse_before.g,
+                f.rmse_before.b,
+                f.rmse_before.all,
+            ]
+            .map(num)
+            .to_vec(),
+        },
+        Row {
+            name: "RMSE after".into(),
+            cells: [
+                f.rmse_after.r,
+                f.rmse_after.g,
+                f.rmse_after.b,
+                f.rmse_after.all,
+            ]
+            .map(num)
+            .to_vec(),
+        },
+    ];
+    let shadow = if c.shadow.lights == 0 {
+        None
+    } else {
+        Some((
+            png_uri(&c.shadow.image)?,
+            format!(
                 "White: a light the local model uses is blocked from the visible point ({} of {} \
                  surface pixels, {} %). The local model lights these pixels anyway.",
                 s.shadow.shadowed_pixels,
                 s.shadow.surface_pixels,
                 num(100.0 * s.shadow.shadowed_fraction)
             ),
-        )
-    );
-    let _ = write!(h, "<script>{SCRIPT}</script></body></html>");
-    Ok(h)
+        ))
+    };
+    let page = Page {
+        s,
+        style: STYLE,
+        script: SCRIPT,
+        config: script_json(&config),
+        intro,
+        renders,
+        difference: png_uri(&c.difference)?,
+        difference_bar: bar(difference_color, &difference_ticks(c.difference_scale)),
+        difference_caption: format!(
+            "Signed luminance difference local − global: red where local is brighter, blue \
+             where darker, full colour at ±{} (the 99th percentile of |difference|).",
+            format_number(c.difference_scale)
+        ),
+        flip: png_uri(&crate::image::metrics::flip_heatmap(&c.flip.map))?,
+        flip_bar: bar(magma, &flip_ticks()),
+        histogram: histogram(c),
+        tables,
+        reference_file: s.reference.as_ref().map(|r| r.file.clone()),
+        fit,
+        fit_pixels: f.pixels,
+        fit_reduction: format!("{:.1}", 100.0 * f.mse_reduction),
+        parts: parts(s),
+        shadow,
+        command_line: options
+            .command_line
+            .clone()
+            .unwrap_or_else(|| "(made through the library, not the command line)".into()),
+        version: env!("CARGO_PKG_VERSION"),
+        seed: c.seed,
+        date: humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string(),
+    };
+    page.render().map_err(|e| CompareError::Io {
+        path: "report.html".into(),
+        action: "fill in the report template",
+        source: std::io::Error::other(e),
+    })
 }
 
 #[cfg(test)]
@@ -355,9 +442,20 @@ mod tests {
         ] {
             assert_eq!(base64(i.as_bytes()), o);
         }
-        assert_eq!(
-            escape("<a href=\"x\">&</a>"),
-            "&lt;a href=&quot;x&quot;&gt;&amp;&lt;/a&gt;"
-        );
+    }
+
+    #[test]
+    fn shell_words_are_quoted_only_when_needed() {
+        assert_eq!(shell_word("--spp"), "--spp");
+        assert_eq!(shell_word("scenes/cbox.toml"), "scenes/cbox.toml");
+        assert_eq!(shell_word("my scene.toml"), "'my scene.toml'");
+        assert_eq!(shell_word("it's"), "'it'\\''s'");
+        assert_eq!(shell_word(""), "''");
+    }
+
+    #[test]
+    fn json_in_a_script_cannot_close_it() {
+        let v = serde_json::json!({ "name": "</script><b>" });
+        assert!(!script_json(&v).contains("</"));
     }
 }

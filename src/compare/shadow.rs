@@ -23,6 +23,9 @@ pub struct ShadowMask {
     pub surface_pixels: usize,
     /// Of those, pixels in the shadow of at least one light.
     pub shadowed_pixels: usize,
+    /// The lights tested: enabled OpenGL lights with some diffuse or specular. With none (a
+    /// scene lit by emissive surfaces only) the mask does not apply and is all black.
+    pub lights: usize,
 }
 
 /// Computes the [`ShadowMask`] of `scene` at its image size.
@@ -107,6 +110,7 @@ pub fn shadow_mask(scene: &Scene) -> ShadowMask {
         image,
         surface_pixels,
         shadowed_pixels,
+        lights: lights.len(),
     }
 }
 

@@ -85,6 +85,8 @@ pub struct GlobalSummary {
     pub spp_min: u32,
     pub spp_max: u32,
     pub max_depth: u32,
+    /// Seed of the path tracer's sample sequences.
+    pub seed: u64,
     pub time_s: f64,
     pub rays_per_s: f64,
     /// Relative standard error of the image's mean luminance.
@@ -103,6 +105,8 @@ pub struct PartsSummary {
 
 #[derive(Debug, Clone, Serialize)]
 pub struct ShadowSummary {
+    /// Lights the mask tested; 0 means the mask does not apply (no OpenGL light to block).
+    pub lights: usize,
     pub surface_pixels: usize,
     pub shadowed_pixels: usize,
     /// `shadowed_pixels / surface_pixels` (0 without surface).
