@@ -635,6 +635,8 @@ window.addEventListener('load', function () {
   out.slider = box(document.getElementById('pos'));
   out.labels = Array.from(document.querySelectorAll('.cbar .ticks span')).map(function (s) {
     return [box(s), box(s.closest('figure'))]; });
+  var zoom = document.getElementById('zoom'); zoom.value = '2'; zoom.dispatchEvent(new Event('change'));
+  out.zoomed = [local.getBoundingClientRect().width, local.parentNode.scrollWidth];
   var pre = document.createElement('pre'); pre.id = 'test-out'; pre.textContent = JSON.stringify(out);
   document.body.appendChild(pre);
 });
@@ -775,6 +777,10 @@ fn report_probe_display_switch_and_keys_work_in_chromium() {
         .map(|k| k.as_str().unwrap())
         .collect();
     assert_eq!(keys, ["global", "local", "global", "local", "split"]);
+
+    // Zoom 2x: two CSS pixels per image pixel, scrolling inside the picture's frame.
+    let zoomed = numbers(&out["zoomed"]);
+    assert_eq!(zoomed[0], 2.0 * SIZE as f64, "{zoomed:?}");
 }
 
 /// [left, right] of an element, from the driver's JSON.

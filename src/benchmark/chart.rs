@@ -98,8 +98,13 @@ fn series(rows: &[BenchRow]) -> Vec<Series> {
             .filter(drawable)
             .map(|r| (r.seconds, r.errors.rmse))
             .collect();
-        // Tessellation levels beside the points, where a series has more than one.
-        let tessellated = mine.iter().filter_map(|r| r.tessellation).count() > 1;
+        // Tessellation levels beside the points of the first local series that has more than
+        // one (every local series shares the levels; labelling all would overlap).
+        let tessellated = method == Method::Local
+            && mine.iter().filter_map(|r| r.tessellation).count() > 1
+            && !out
+                .iter()
+                .any(|s: &Series| s.point_labels.iter().any(|l| !l.is_empty()));
         let point_labels: Vec<String> = mine
             .iter()
             .filter(drawable)
@@ -153,15 +158,16 @@ fn series(rows: &[BenchRow]) -> Vec<Series> {
 }
 
 /// What the fitted ambient was: its mean over channels, or, when the fit is 0 everywhere, what
-/// that means (the local model is already at least as bright as the reference wherever ambient
-/// would add light, so the series is the local one again).
+/// that means: the local model is closest to the reference with no global ambient at all (it is
+/// already as bright as the reference where ambient would add light; the fit cannot go below 0),
+/// so the series is the local model with the scene's global ambient replaced by 0.
 fn fitted_note(rows: &[&BenchRow]) -> String {
     let ambients: Vec<glam::Vec3> = rows.iter().filter_map(|r| r.ambient).collect();
     if ambients.is_empty() {
         return String::new();
     }
     if ambients.iter().all(|a| a.max_element() <= 0.0) {
-        return " = 0 (local already as bright: no ambient helps)".into();
+        return " = 0 (best with no global ambient at all)".into();
     }
     let mean = ambients.iter().map(|a| a.element_sum() / 3.0).sum::<f32>() / ambients.len() as f32;
     format!(" (mean {})", tick(mean as f64))
@@ -453,7 +459,7 @@ mod tests {
         }
         // Labels below 0.01, where the last path-traced point is.
         assert!(texts.contains(&"0.005"), "no y label below 0.01: {texts:?}");
-        assert!(text.contains("= 0 (local already as bright: no ambient helps)"));
+        assert!(text.contains("= 0 (best with no global ambient at all)"));
         // The minor grid is drawn in its own faint grey, at most 6 lines per decade per axis.
         let minor = text.matches("stroke=\"#EEEEEE\"").count();
         assert!(minor > 0 && minor <= 6 * 6, "{minor} minor grid lines");
