@@ -157,14 +157,16 @@ impl TraceStats {
     /// Samples per pixel in words: `64 spp` when every pixel has the same whole count,
     /// `37.5 spp (min 16, max 64)` otherwise.
     pub fn spp_words(&self) -> String {
-        if self.spp_min == self.spp_max {
-            format!("{} spp", self.spp_min)
-        } else {
-            format!(
-                "{:.1} spp (min {}, max {})",
-                self.spp_mean, self.spp_min, self.spp_max
-            )
-        }
+        spp_words(self.spp_min, self.spp_mean, self.spp_max)
+    }
+}
+
+/// [`TraceStats::spp_words`] from the three numbers (as a summary file keeps them).
+pub fn spp_words(min: u32, mean: f64, max: u32) -> String {
+    if min == max {
+        format!("{min} spp")
+    } else {
+        format!("{mean:.1} spp (min {min}, max {max})")
     }
 }
 
