@@ -9,5 +9,6 @@ pub mod image;
 pub mod raster;
 pub mod scene;
 pub mod shading;
+pub mod shard;
 pub mod testing;
 pub mod trace;

@@ -14,6 +14,8 @@ Examples:
   illum render scenes/spotlight.toml --mode local -o spot.png --shading phong
   illum render scenes/cbox-area.toml --mode global --spp 256 -o cbox.exr
   illum render scene.gltf --mode global --time 30s --target-error 0.01
+  illum render scenes/cbox-area.toml --spp 256 --samples 0..128 -o part0.exr   one shard
+  illum merge part0.exr part1.exr -o cbox.exr   the one-machine image, bit for bit
   illum compare scenes/cbox-point.toml -o cmp   local vs global: images, metrics, report.html
   illum info scenes/default.toml          what the scene uses (lights, features, triangles)
   illum presets                           the material table
@@ -59,6 +61,9 @@ pub enum Command {
     /// Render and compare with a reference image; exit 0 on match, 1 on mismatch or error,
     /// 2 on bad usage.
     Check(super::check::CheckArgs),
+    /// Merge the partial EXRs of a sharded render (`render --samples A..B` / `--tile I/N`)
+    /// into the image one machine would have rendered, bit for bit.
+    Merge(super::shard::MergeArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -169,6 +174,13 @@ pub struct RenderArgs {
     /// Global: no progress bar.
     #[arg(long, help_heading = "Global (path tracer)")]
     pub no_progress: bool,
+    /// Shard: render only samples A..B of every pixel (of --spp in all; multiples of 8, or B
+    /// = spp) into a partial EXR for `illum merge`.
+    #[arg(long, value_name = "A..B", value_parser = values::sample_range, help_heading = "Shards")]
+    pub samples: Option<(u32, u32)>,
+    /// Shard: render only row band I of N (0-based) into a partial EXR for `illum merge`.
+    #[arg(long, value_name = "I/N", value_parser = values::tile, help_heading = "Shards")]
+    pub tile: Option<(u32, u32)>,
 
     /// PNG: exposure in stops (values are multiplied by 2^EXPOSURE).
     #[arg(

@@ -7,6 +7,7 @@ mod compare;
 mod info;
 mod interrupt;
 mod render;
+mod shard;
 mod values;
 
 use std::process::ExitCode;
@@ -30,6 +31,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Some(Command::Compare(args)) => compare::compare(&args, cli.quiet),
         Some(Command::Bench(args)) => bench::bench(&args, cli.quiet),
         Some(Command::Check(args)) => check::check(&args, cli.quiet),
+        Some(Command::Merge(args)) => shard::merge(&args, cli.quiet),
     }
 }
 

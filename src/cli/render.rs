@@ -84,6 +84,9 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     scene::validate_settings(&scene, &args.scene)?;
     let global = matches!(args.mode, Mode::Global | Mode::Both);
     let trace_options = trace_options(&scene, args, quiet);
+    if args.samples.is_some() || args.tile.is_some() {
+        return super::shard::render_shard(args, &scene, trace_options, quiet);
+    }
     values::check_budget("render", &trace_options)?;
 
     let outputs = match &args.output {
@@ -164,7 +167,7 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
 }
 
 /// The path tracer's options: the scene's, with the command line's on top.
-fn trace_options(scene: &Scene, args: &RenderArgs, quiet: bool) -> TraceOptions {
+pub(super) fn trace_options(scene: &Scene, args: &RenderArgs, quiet: bool) -> TraceOptions {
     let mut opts = TraceOptions::from_scene(scene);
     if let Some(spp) = args.spp {
         opts.spp = spp;
@@ -350,7 +353,7 @@ fn render_global(
 
 /// What every EXR of this process says about itself: software, command line, date, the scene
 /// and its camera (each renderer adds its own figures).
-fn metadata(scene: &Scene) -> ExrMetadata {
+pub(super) fn metadata(scene: &Scene) -> ExrMetadata {
     let camera = &scene.camera;
     ExrMetadata {
         scene: Some(scene.name.clone()),
@@ -362,7 +365,7 @@ fn metadata(scene: &Scene) -> ExrMetadata {
     }
 }
 
-fn write(
+pub(super) fn write(
     path: &Path,
     rendered: &Rendered,
     png: &PngOptions,
@@ -375,7 +378,7 @@ fn write(
     Ok(())
 }
 
-fn report(files: &[PathBuf], quiet: bool) {
+pub(super) fn report(files: &[PathBuf], quiet: bool) {
     if !quiet {
         for f in files {
             println!("wrote {}", f.display());

@@ -84,6 +84,40 @@ pub fn non_negative_f64(s: &str) -> Result<f64, String> {
 }
 
 /// A duration longer than zero, as humantime writes them (`30s`, `2m`, `500ms`).
+/// `A..B` with A < B: a range of sample indices.
+pub fn sample_range(s: &str) -> Result<(u32, u32), String> {
+    let (a, b) = s
+        .split_once("..")
+        .ok_or_else(|| format!("`{s}` is not a range A..B (e.g. 0..64)"))?;
+    let num = |t: &str| {
+        t.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("`{t}` in `{s}` is not a whole number"))
+    };
+    let (a, b) = (num(a)?, num(b)?);
+    if a >= b {
+        return Err(format!("`{s}` is empty: the start must be below the end"));
+    }
+    Ok((a, b))
+}
+
+/// `I/N` with I < N: one of N parts, 0-based.
+pub fn tile(s: &str) -> Result<(u32, u32), String> {
+    let (i, n) = s
+        .split_once('/')
+        .ok_or_else(|| format!("`{s}` is not I/N (e.g. 0/4, 0-based)"))?;
+    let num = |t: &str| {
+        t.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("`{t}` in `{s}` is not a whole number"))
+    };
+    let (i, n) = (num(i)?, num(n)?);
+    if i >= n {
+        return Err(format!("`{s}`: the index must be below the count (0-based)"));
+    }
+    Ok((i, n))
+}
+
 pub fn positive_duration(s: &str) -> Result<Duration, String> {
     let d = humantime::parse_duration(s).map_err(|e| format!("`{s}`: {e}"))?;
     if d.is_zero() {

@@ -13,8 +13,9 @@
 
 use glam::{DMat4, DVec3, Vec3, Vec4};
 
+#[cfg(test)]
 use super::integrator::PathSample;
-use super::lights::luminance;
+use super::sums::Sums;
 use crate::image::{Image, Layer, Rendered};
 
 /// What every pixel keeps: the sums the colour, alpha and the error estimate need.
@@ -65,17 +66,6 @@ impl FilmLayers {
 }
 
 impl Pixel {
-    pub fn add(&mut self, s: &PathSample) {
-        let r = s.radiance;
-        for c in 0..3 {
-            self.sum[c] += r[c] as f64;
-        }
-        let l = luminance(r) as f64;
-        self.lum_sq += l * l;
-        self.count += 1;
-        self.hits += s.hit as u32;
-    }
-
     pub fn mean(&self) -> [f64; 3] {
         let n = self.count.max(1) as f64;
         self.sum.map(|s| s / n)
@@ -116,17 +106,30 @@ pub struct Tile<'a> {
 }
 
 impl Tile<'_> {
-    /// Adds one sample to the tile's pixel `k`.
+    /// Adds one sample to the tile's pixel `k` (a leaf added to its running value).
+    #[cfg(test)]
     pub fn add(&mut self, k: usize, s: &PathSample) {
-        self.pixels[k].add(s);
+        self.add_sums(k, &Sums::leaf(s));
+    }
+
+    /// Adds `s` to the tile's pixel `k`, field by field ([`Sums::combine`] with the pixel's
+    /// running value on the left); the sums the film does not keep are left out.
+    pub fn add_sums(&mut self, k: usize, s: &Sums) {
+        let p = &mut self.pixels[k];
+        for c in 0..3 {
+            p.sum[c] += s.sum[c];
+        }
+        p.lum_sq += s.lum_sq;
+        p.count += s.count;
+        p.hits += s.hits;
         if let Some(q) = self.sum_sq.get_mut(k) {
-            for (q, r) in q.iter_mut().zip(s.radiance.to_array()) {
-                *q += (r as f64) * (r as f64);
+            for c in 0..3 {
+                q[c] += s.sum_sq[c];
             }
         }
         if let Some(a) = self.aovs.get_mut(k) {
-            for (d, v) in a.direct.iter_mut().zip(s.direct.to_array()) {
-                *d += v as f64;
+            for c in 0..3 {
+                a.direct[c] += s.direct[c];
             }
             a.albedo += s.albedo;
             a.normal += s.normal;

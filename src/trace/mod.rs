@@ -43,6 +43,8 @@ mod sampler8;
 #[cfg(target_arch = "x86_64")]
 mod simd8;
 mod stack;
+mod shard;
+mod sums;
 mod traverse;
 mod triangle;
 mod wide;
@@ -55,6 +57,8 @@ use std::time::Duration;
 
 pub use accel::{Accel, Hit};
 pub use render::render;
+pub use shard::{ShardOutput, ShardSpec, rendered_from_sums, render_shard};
+pub use sums::{Span, Sums, canonical_spans, rebuild};
 
 use crate::image::Rendered;
 use crate::scene::Scene;

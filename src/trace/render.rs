@@ -2,9 +2,10 @@
 //! `[s₀, s₁)` to every unconverged pixel; stopping checks between passes, and cancellation
 //! (Ctrl-C) also between the eight-sample packets inside a pass.
 //!
-//! Pass boundaries fall on powers of two up to 64 spp (so each pass completes a stratified
-//! prefix of the low-discrepancy sequence), then every 64 spp; with a time budget a pass is
-//! shortened to what fits in the time left. The first pass takes 8 samples, so that every
+//! Pass boundaries fall on powers of two and finally `spp` (so each pass completes a stratified
+//! prefix of the low-discrepancy sequence, and the film's running value is the canonical sum of
+//! [`super::sums`], which a merge of shards reproduces bit for bit); with a time budget a pass
+//! is shortened to what fits in the time left (deterministic still, but not canonical). The first pass takes 8 samples, so that every
 //! pass can trace eight paths of a pixel at once; with a time budget it takes 1, so that a
 //! budget too short for 8 still gives an image. With error-driven allocation
 //! ([`TraceOptions::distribute`]) the passes stop at a power of two near half the budget and
@@ -29,11 +30,12 @@ use super::lights::Lights;
 use super::memory::{self, MemoryNeed};
 use super::progress::{Goal, Progress};
 use super::sampler::Sampler;
+use super::sums::{Pieces, Sums};
 use super::{StopReason, TraceError, TraceOptions, TraceOutput, TraceStats};
 use crate::scene::Scene;
 
 /// Rows per parallel work item.
-const TILE_ROWS: usize = 2;
+pub(super) const TILE_ROWS: usize = 2;
 /// Adaptive sampling decides from this many samples on.
 const ADAPTIVE_MIN_SPP: u32 = 16;
 
@@ -114,7 +116,7 @@ pub fn render(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, TraceEr
 
 /// The worker count asked for, capped at the cores this process may use: more threads make
 /// no image different and only slow the BVH build (9 s at 1000 threads on two cores).
-fn worker_threads(asked: Option<usize>) -> Option<usize> {
+pub(super) fn worker_threads(asked: Option<usize>) -> Option<usize> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     asked.map(|t| {
         if t > cores {
@@ -127,10 +129,9 @@ fn worker_threads(asked: Option<usize>) -> Option<usize> {
 fn next_pass_end(done: u32, first: u32) -> u32 {
     if done == 0 {
         first
-    } else if done < 64 {
-        done * 2
     } else {
-        done.saturating_add(64)
+        // Powers of two, so that the film's running value is the canonical sum.
+        done.saturating_mul(2)
     }
 }
 
@@ -312,21 +313,20 @@ fn samples_that_fit(
 }
 
 /// One pass: samples `done..end` (or a pixel's planned target) of every pixel not converged.
-struct Pass<'a> {
-    integ: &'a Integrator<'a>,
-    camera: &'a Camera,
-    opts: &'a TraceOptions,
-    width: usize,
-    done: u32,
-    end: u32,
-    planned: Option<&'a [u32]>,
+pub(super) struct Pass<'a> {
+    pub integ: &'a Integrator<'a>,
+    pub camera: &'a Camera,
+    pub opts: &'a TraceOptions,
+    pub width: usize,
+    pub done: u32,
+    pub end: u32,
+    pub planned: Option<&'a [u32]>,
 }
 
 impl Pass<'_> {
     /// Traces the pass into `tile`; returns rays, paths and dropped samples. Stops between
     /// packets once cancelled, so a pixel keeps a contiguous prefix of its samples.
     fn tile(&self, tile: &mut Tile, converged: Option<&[bool]>) -> (u64, u64, u64) {
-        let cancel = self.opts.cancel.as_deref();
         let mut acc = (0u64, 0u64, 0u64);
         for k in 0..tile.pixels.len() {
             if converged.is_some_and(|c| c[k]) {
@@ -335,33 +335,58 @@ impl Pass<'_> {
             let index = tile.first + k;
             let (x, y) = ((index % self.width) as u32, (index / self.width) as u32);
             let end = self.planned.map_or(self.end, |t| t[index]);
-            let mut s = self.done;
-            while s < end {
-                if is_set(cancel) {
-                    return acc;
-                }
-                let n = if end - s >= 8 { 8 } else { 1 };
-                let (rays, dropped) = self.samples(tile, k, [x, y, index as u32, s], n);
-                acc.0 += rays;
-                acc.1 += n as u64;
-                acc.2 += dropped;
-                s += n;
+            let mut pieces = Pieces::new(self.done);
+            let stopped = self.pixel(&mut pieces, [x, y, index as u32], self.done, end, &mut acc);
+            // The canonical pieces of the samples traced, folded in order into the film.
+            for (_, sums) in pieces.pieces() {
+                tile.add_sums(k, sums);
+            }
+            if stopped {
+                return acc;
             }
         }
         acc
+    }
+
+    /// Traces samples `s..end` of the pixel at `(x, y)` (linear index `index`) in order into
+    /// `pieces`, in packets of 8 while 8 are left, adding rays, paths and dropped samples to
+    /// `acc`; true when it stopped early, cancelled.
+    pub fn pixel(
+        &self,
+        pieces: &mut Pieces,
+        [x, y, index]: [u32; 3],
+        mut s: u32,
+        end: u32,
+        acc: &mut (u64, u64, u64),
+    ) -> bool {
+        let cancel = self.opts.cancel.as_deref();
+        while s < end {
+            if is_set(cancel) {
+                return true;
+            }
+            let n = if end - s >= 8 { 8 } else { 1 };
+            let (rays, dropped) = self.samples(pieces, [x, y, index, s], n);
+            acc.0 += rays;
+            acc.1 += n as u64;
+            acc.2 += dropped;
+            s += n;
+        }
+        false
     }
 
     /// Traces samples `s..s + n` (`n` is 1 or 8) of the pixel at `(x, y)` (linear index
     /// `index`, the tile's pixel `k`); returns the rays cast and the samples dropped as
     /// non-finite. Eight samples of one pixel start with coherent camera rays, traced as one
     /// packet.
-    fn samples(&self, tile: &mut Tile, k: usize, [x, y, index, s]: [u32; 4], n: u32) -> (u64, u64) {
+    fn samples(&self, pieces: &mut Pieces, [x, y, index, s]: [u32; 4], n: u32) -> (u64, u64) {
         let (integ, seed, clamp) = (self.integ, self.opts.seed, self.opts.clamp);
         let (mut rays, mut dropped) = (0u64, 0u64);
         let mut add = |mut ps: PathSample| {
             rays += ps.rays as u64;
             if !(ps.radiance.is_finite() && ps.direct.is_finite()) {
                 dropped += 1;
+                // A zero leaf: the summation tree depends on sample indices only.
+                pieces.push(Sums::default());
                 return;
             }
             if let Some(c) = clamp {
@@ -372,7 +397,7 @@ impl Pass<'_> {
                     ps.direct *= f;
                 }
             }
-            tile.add(k, &ps);
+            pieces.push(Sums::leaf(&ps));
         };
         if n == 8 {
             let mut samplers: [Sampler; 8] =
@@ -421,7 +446,7 @@ fn pass_end(done: u32, first: u32, base: u32, spp: u32, fit: Option<u32>) -> Opt
 mod tests {
     use super::*;
 
-    /// Passes end on powers of two up to the first share, then one pass shares out the rest,
+    /// Passes end on powers of two up to the first share (or up to `spp`), then one pass shares out the rest,
     /// or, with a time budget, only what the time left allows.
     #[test]
     fn the_shared_out_pass_keeps_to_the_time_left() {
@@ -431,9 +456,9 @@ mod tests {
         assert_eq!(pass_end(32, 1, 32, 64, Some(10)), Some((42, true)));
         assert_eq!(pass_end(32, 1, 32, 64, Some(100)), Some((64, true)));
         assert_eq!(pass_end(32, 1, 32, 64, Some(0)), None);
-        // Uniform sampling: base is spp, passes every 64 from 64 on.
+        // Uniform sampling: base is spp, passes on powers of two and then spp.
         assert_eq!(pass_end(64, 1, 200, 200, None), Some((128, false)));
-        assert_eq!(pass_end(192, 1, 200, 200, None), Some((200, false)));
+        assert_eq!(pass_end(128, 1, 200, 200, None), Some((200, false)));
         assert_eq!(pass_end(64, 1, 0, 0, Some(7)), Some((71, false)));
         // Without a time budget the first pass is eight samples, then powers of two again;
         // fewer where the sample count is lower.
