@@ -33,7 +33,16 @@ fn check_agree(parts: &[(PathBuf, Partial)]) -> Result<(), ShardError> {
     for (path, part) in &parts[1..] {
         let b = &part.header;
         // The size and the scene's settings are part of the scene hash: named first.
-        let differs: Option<(&str, String, String)> = if b.seed != a.seed {
+        let scene = || {
+            Some((
+                "scene",
+                format!("`{}` (hash {:016x})", b.scene_name, b.scene_hash),
+                format!("`{}` (hash {:016x})", a.scene_name, a.scene_hash),
+            ))
+        };
+        let differs: Option<(&str, String, String)> = if b.scene_name != a.scene_name {
+            scene()
+        } else if b.seed != a.seed {
             Some(("seed", b.seed.to_string(), a.seed.to_string()))
         } else if (b.width, b.height) != (a.width, a.height) {
             Some((
@@ -52,11 +61,7 @@ fn check_agree(parts: &[(PathBuf, Partial)]) -> Result<(), ShardError> {
                 format!("/{}", a.tile.1),
             ))
         } else if b.scene_hash != a.scene_hash {
-            Some((
-                "scene",
-                format!("`{}` (hash {:016x})", b.scene_name, b.scene_hash),
-                format!("`{}` (hash {:016x})", a.scene_name, a.scene_hash),
-            ))
+            scene()
         } else {
             None
         };
