@@ -2,11 +2,12 @@
 # Installs what illum needs from the system and is missing: the Vulkan loader, Mesa's lavapipe
 # (a CPU Vulkan driver, so the local renderer runs without a GPU), the Khronos validation layer
 # (the tests run with it), Chromium (the test that opens `illum compare`'s report) and
-# OpenEXR's tools (the test that reads illum's EXR headers with `exrheader`).
+# OpenEXR's tools (the test that reads illum's EXR headers with `exrheader`), and Slurm with
+# munge (the test that runs a sharded render on a single-node Slurm it starts itself).
 # Safe to run again: it installs nothing that is already there.
 set -euo pipefail
 
-packages=(libvulkan1 mesa-vulkan-drivers vulkan-validationlayers chromium openexr)
+packages=(libvulkan1 mesa-vulkan-drivers vulkan-validationlayers chromium openexr slurm-wlm munge)
 
 missing=()
 if command -v dpkg-query >/dev/null 2>&1; then
@@ -21,7 +22,7 @@ else
 fi
 
 if ((${#missing[@]} == 0)); then
-    echo "setup: Vulkan loader, lavapipe, validation layer, Chromium and OpenEXR tools present"
+    echo "setup: Vulkan loader, lavapipe, validation layer, Chromium, OpenEXR tools and Slurm present"
     exit 0
 fi
 
