@@ -79,17 +79,33 @@ fn assert_bit_identical(a: &Path, b: &Path) {
     let (x, y) = (read_exr(a).unwrap(), read_exr(b).unwrap());
     let bits = |v: &[f32]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
     let colour = |r: &illum::image::Rendered| {
-        bits(&r.color.pixels.iter().flat_map(|p| p.to_array()).collect::<Vec<_>>())
+        bits(
+            &r.color
+                .pixels
+                .iter()
+                .flat_map(|p| p.to_array())
+                .collect::<Vec<_>>(),
+        )
     };
     assert_eq!(colour(&x), colour(&y), "colour of {}", b.display());
-    let names = |r: &illum::image::Rendered| r.layers.iter().map(|l| l.name.clone()).collect::<Vec<_>>();
+    let names =
+        |r: &illum::image::Rendered| r.layers.iter().map(|l| l.name.clone()).collect::<Vec<_>>();
     assert_eq!(names(&x), names(&y));
     assert!(x.layers.len() >= 10, "every AOV layer: {:?}", names(&x));
     for (l, m) in x.layers.iter().zip(&y.layers) {
-        assert_eq!(bits(&l.data), bits(&m.data), "layer {} of {}", l.name, b.display());
+        assert_eq!(
+            bits(&l.data),
+            bits(&m.data),
+            "layer {} of {}",
+            l.name,
+            b.display()
+        );
     }
     let (ma, mb) = (read_exr_metadata(a).unwrap(), read_exr_metadata(b).unwrap());
-    assert_eq!((ma.scene, ma.seed, ma.spp, ma.renderer), (mb.scene, mb.seed, mb.spp, mb.renderer));
+    assert_eq!(
+        (ma.scene, ma.seed, ma.spp, ma.renderer),
+        (mb.scene, mb.seed, mb.spp, mb.renderer)
+    );
     assert_eq!(read_exr_matrices(a).unwrap(), read_exr_matrices(b).unwrap());
 }
 
@@ -143,7 +159,11 @@ fn refused(parts: &[PathBuf], dir: &Path, want: &str) {
     let out = dir.join("refused.exr");
     let m = merge(parts, &out, dir);
     assert_eq!(m.status.code(), Some(1), "{}", stderr(&m));
-    assert!(stderr(&m).contains(want), "want {want:?} in: {}", stderr(&m));
+    assert!(
+        stderr(&m).contains(want),
+        "want {want:?} in: {}",
+        stderr(&m)
+    );
     assert!(!out.exists(), "no output when refused");
 }
 
@@ -163,28 +183,56 @@ fn parts_that_do_not_belong_together_are_refused_by_name() {
     let a = part("a.exr", &["--samples", "0..32"]);
     let b = part("b.exr", &["--samples", "32..72"]);
     let seed3 = part("seed3.exr", &["--samples", "32..72", "--seed", "3"]);
-    refused(&[a.clone(), seed3], d, "part seed3.exr has seed 3, a.exr seed");
+    refused(
+        &[a.clone(), seed3],
+        d,
+        "part seed3.exr has seed 3, a.exr seed",
+    );
     let deep = part("deep.exr", &["--samples", "32..72", "--max-depth", "2"]);
-    refused(&[a.clone(), deep], d, "part deep.exr has settings max_depth 2");
+    refused(
+        &[a.clone(), deep],
+        d,
+        "part deep.exr has settings max_depth 2",
+    );
     let mut other = base_args(&scene("spotlight.toml"));
     other.extend(["--samples", "32..72", "-o", "other.exr"].map(String::from));
     run(&other, d);
-    refused(&[a.clone(), d.join("other.exr")], d, "part other.exr has scene");
+    refused(
+        &[a.clone(), d.join("other.exr")],
+        d,
+        "part other.exr has scene",
+    );
     let mut wide = base_args(&file);
     wide[5] = "22".into();
     wide.extend(["--samples", "32..72", "-o", "wide.exr"].map(String::from));
     run(&wide, d);
-    refused(&[a.clone(), d.join("wide.exr")], d, "part wide.exr has size 22x14, a.exr size 20x14");
+    refused(
+        &[a.clone(), d.join("wide.exr")],
+        d,
+        "part wide.exr has size 22x14, a.exr size 20x14",
+    );
     let over = part("over.exr", &["--samples", "24..72"]);
-    refused(&[a.clone(), over], d, "parts a.exr and over.exr overlap at samples 24..32");
+    refused(
+        &[a.clone(), over],
+        d,
+        "parts a.exr and over.exr overlap at samples 24..32",
+    );
     refused(&[b.clone()], d, "samples 0..32 are in no part");
     refused(&[a.clone()], d, "samples 32..72 are in no part");
     let t0 = part("t0.exr", &["--tile", "0/3"]);
     let t2 = part("t2.exr", &["--tile", "2/3"]);
     refused(&[t0.clone(), t2], d, "no part holds tile 1/3");
     refused(&[t0, a.clone()], d, "tile count");
-    std::fs::write(d.join("plain.exr"), std::fs::read(one_machine(&file, d)).unwrap()).unwrap();
-    refused(&[d.join("plain.exr")], d, "plain.exr: not a partial render of illum");
+    std::fs::write(
+        d.join("plain.exr"),
+        std::fs::read(one_machine(&file, d)).unwrap(),
+    )
+    .unwrap();
+    refused(
+        &[d.join("plain.exr")],
+        d,
+        "plain.exr: not a partial render of illum",
+    );
     // And the merge of the two good parts works.
     let m = merge(&[b, a], &d.join("ok.exr"), d);
     assert!(m.status.success(), "{}", stderr(&m));
@@ -197,14 +245,23 @@ fn shard_options_that_cannot_merge_exactly_are_refused() {
     let file = scene("cbox-area.toml");
     for (extra, want) in [
         (vec!["--samples", "0..40", "--time", "1s"], "--time"),
-        (vec!["--samples", "0..40", "--target-error", "0.1"], "--target-error"),
-        (vec!["--samples", "0..40", "--adaptive", "0.1"], "--adaptive"),
+        (
+            vec!["--samples", "0..40", "--target-error", "0.1"],
+            "--target-error",
+        ),
+        (
+            vec!["--samples", "0..40", "--adaptive", "0.1"],
+            "--adaptive",
+        ),
         (vec!["--tile", "0/2", "--distribute"], "--distribute"),
         (vec!["--samples", "4..40"], "multiples of 8"),
         (vec!["--samples", "0..80"], "goes past the 72 samples"),
         (vec!["--samples", "8..8"], "empty"),
         (vec!["--tile", "2/2"], "below the count"),
-        (vec!["--tile", "0/15"], "more tiles than the image's 14 rows"),
+        (
+            vec!["--tile", "0/15"],
+            "more tiles than the image's 14 rows",
+        ),
     ] {
         let mut args = base_args(&file);
         args.extend(extra.iter().map(|s| s.to_string()));

@@ -14,7 +14,9 @@ use cli_support::{illum, scene, stderr};
 use illum::image::read_exr;
 
 fn script(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/slurm").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scripts/slurm")
+        .join(name)
 }
 
 /// Stops the cluster's daemons however the test ends.
@@ -40,7 +42,10 @@ fn unavailable(why: String) {
 fn an_8_shard_slurm_array_merges_to_the_one_machine_image() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let is_root = Command::new("id").arg("-u").output().map(|o| o.stdout == b"0\n");
+    let is_root = Command::new("id")
+        .arg("-u")
+        .output()
+        .map(|o| o.stdout == b"0\n");
     if is_root.as_ref().map_or(true, |r| !r) {
         return unavailable("the single-node cluster runs as root (SlurmUser=root)".into());
     }
@@ -59,7 +64,9 @@ fn an_8_shard_slurm_array_merges_to_the_one_machine_image() {
     let file = scene("cbox-area.toml");
     let size = ["--width", "24", "--height", "16"];
     let one = d.join("one.exr");
-    let mut args = vec!["render", &file, "--mode", "global", "--spp", "64", "-q", "-o"];
+    let mut args = vec![
+        "render", &file, "--mode", "global", "--spp", "64", "-q", "-o",
+    ];
     args.push(one.to_str().unwrap());
     args.extend(size);
     let out = illum(&args, d);
@@ -77,7 +84,11 @@ fn an_8_shard_slurm_array_merges_to_the_one_machine_image() {
         .unwrap();
     assert!(submit.status.success(), "render.sh: {}", stderr(&submit));
     let ids = String::from_utf8_lossy(&submit.stdout).into_owned();
-    let merge_job = ids.split_whitespace().nth(1).expect("two job ids").to_string();
+    let merge_job = ids
+        .split_whitespace()
+        .nth(1)
+        .expect("two job ids")
+        .to_string();
 
     let parts = d.join("out/merged.exr.parts");
     let logs = || {
@@ -107,7 +118,11 @@ fn an_8_shard_slurm_array_merges_to_the_one_machine_image() {
             "a shard failed: {}",
             logs()
         );
-        assert!(Instant::now() < deadline, "jobs still queued ({state}): {}", logs());
+        assert!(
+            Instant::now() < deadline,
+            "jobs still queued ({state}): {}",
+            logs()
+        );
         std::thread::sleep(Duration::from_millis(250));
     }
     assert!(merged.exists(), "the merge job wrote nothing: {}", logs());
@@ -122,6 +137,11 @@ fn an_8_shard_slurm_array_merges_to_the_one_machine_image() {
     assert_eq!(colour(&a), colour(&b));
     assert_eq!(a.layers.len(), b.layers.len());
     for (x, y) in a.layers.iter().zip(&b.layers) {
-        assert_eq!(bits(x.data.clone()), bits(y.data.clone()), "layer {}", x.name);
+        assert_eq!(
+            bits(x.data.clone()),
+            bits(y.data.clone()),
+            "layer {}",
+            x.name
+        );
     }
 }

@@ -8,9 +8,7 @@ use anyhow::Context;
 use clap::Args;
 use clap::error::ErrorKind;
 use glam::Mat4;
-use illum::image::{
-    CameraMatrices, ExrMetadata, ExrOptions, FileFormat, PngOptions, SppRange,
-};
+use illum::image::{CameraMatrices, ExrMetadata, ExrOptions, FileFormat, PngOptions, SppRange};
 use illum::scene::Scene;
 use illum::shard::{self, ShardHeader, tile_rows};
 use illum::trace::{self, ShardSpec, TraceOptions};
@@ -39,9 +37,15 @@ pub fn render_shard(
     mut opts: TraceOptions,
     quiet: bool,
 ) -> anyhow::Result<ExitCode> {
-    let what = if args.samples.is_some() { "--samples" } else { "--tile" };
+    let what = if args.samples.is_some() {
+        "--samples"
+    } else {
+        "--tile"
+    };
     if args.mode == Mode::Local {
-        return Err(refuse(format!("{what} shards the path tracer: not with --mode local")));
+        return Err(refuse(format!(
+            "{what} shards the path tracer: not with --mode local"
+        )));
     }
     let conflicts = [
         ("--time", args.time.is_some()),

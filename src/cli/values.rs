@@ -113,7 +113,9 @@ pub fn tile(s: &str) -> Result<(u32, u32), String> {
     };
     let (i, n) = (num(i)?, num(n)?);
     if i >= n {
-        return Err(format!("`{s}`: the index must be below the count (0-based)"));
+        return Err(format!(
+            "`{s}`: the index must be below the count (0-based)"
+        ));
     }
     Ok((i, n))
 }

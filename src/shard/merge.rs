@@ -22,8 +22,10 @@ pub struct Merged {
 }
 
 fn name(p: &Path) -> String {
-    p.file_name()
-        .map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned())
+    p.file_name().map_or_else(
+        || p.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
 }
 
 /// Refuses parts of different renders, naming the first field that differs.
@@ -90,9 +92,9 @@ fn check_cover(parts: &[(PathBuf, Partial)]) -> Result<Vec<Vec<usize>>, ShardErr
         } else {
             String::new()
         };
-        let mut list = by_tile.remove(&t).ok_or_else(|| {
-            ShardError::Coverage(format!("no part holds tile {t}/{tiles}"))
-        })?;
+        let mut list = by_tile
+            .remove(&t)
+            .ok_or_else(|| ShardError::Coverage(format!("no part holds tile {t}/{tiles}")))?;
         list.sort_by_key(|&i| parts[i].1.header.samples);
         let mut end = 0u32;
         let mut last: Option<usize> = None;

@@ -53,7 +53,13 @@ pub struct ShardHeader {
 impl ShardHeader {
     /// The header of a shard of `scene` rendered with `opts`; `lanes` is whether the tracer
     /// used SIMD lanes (their rounding differs from one path at a time).
-    pub fn new(scene: &Scene, opts: &TraceOptions, samples: Span, tile: (u32, u32), lanes: bool) -> Self {
+    pub fn new(
+        scene: &Scene,
+        opts: &TraceOptions,
+        samples: Span,
+        tile: (u32, u32),
+        lanes: bool,
+    ) -> Self {
         let camera = &scene.camera;
         Self {
             scene_hash: scene_hash(scene),
@@ -70,9 +76,7 @@ impl ShardHeader {
             tile,
             alpha_miss: scene.settings.background.w,
             view: camera.view().to_cols_array(),
-            projection: camera
-                .projection(scene.settings.aspect())
-                .to_cols_array(),
+            projection: camera.projection(scene.settings.aspect()).to_cols_array(),
             seconds: 0.0,
         }
     }

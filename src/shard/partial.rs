@@ -19,25 +19,65 @@ use crate::trace::{ShardOutput, Span, Sums, canonical_spans};
 /// Words per piece, and their channel names (EXR sorts channels; names find them back).
 const WORDS: usize = 32;
 const FIELDS: [&str; WORDS] = [
-    "sumR.hi", "sumR.lo", "sumG.hi", "sumG.lo", "sumB.hi", "sumB.lo", "lumSq.hi", "lumSq.lo",
-    "sqR.hi", "sqR.lo", "sqG.hi", "sqG.lo", "sqB.hi", "sqB.lo", "directR.hi", "directR.lo",
-    "directG.hi", "directG.lo", "directB.hi", "directB.lo", "albedoR", "albedoG", "albedoB",
-    "normalX", "normalY", "normalZ", "positionX", "positionY", "positionZ", "depth", "count",
+    "sumR.hi",
+    "sumR.lo",
+    "sumG.hi",
+    "sumG.lo",
+    "sumB.hi",
+    "sumB.lo",
+    "lumSq.hi",
+    "lumSq.lo",
+    "sqR.hi",
+    "sqR.lo",
+    "sqG.hi",
+    "sqG.lo",
+    "sqB.hi",
+    "sqB.lo",
+    "directR.hi",
+    "directR.lo",
+    "directG.hi",
+    "directG.lo",
+    "directB.hi",
+    "directB.lo",
+    "albedoR",
+    "albedoG",
+    "albedoB",
+    "normalX",
+    "normalY",
+    "normalZ",
+    "positionX",
+    "positionY",
+    "positionZ",
+    "depth",
+    "count",
     "hits",
 ];
 
 fn to_words(s: &Sums) -> [u32; WORDS] {
     let mut w = [0u32; WORDS];
     let f64s = [
-        s.sum[0], s.sum[1], s.sum[2], s.lum_sq, s.sum_sq[0], s.sum_sq[1], s.sum_sq[2],
-        s.direct[0], s.direct[1], s.direct[2],
+        s.sum[0],
+        s.sum[1],
+        s.sum[2],
+        s.lum_sq,
+        s.sum_sq[0],
+        s.sum_sq[1],
+        s.sum_sq[2],
+        s.direct[0],
+        s.direct[1],
+        s.direct[2],
     ];
     for (i, v) in f64s.iter().enumerate() {
         let b = v.to_bits();
         w[2 * i] = (b >> 32) as u32;
         w[2 * i + 1] = b as u32;
     }
-    let f32s = [s.albedo.to_array(), s.normal.to_array(), s.position.to_array()].concat();
+    let f32s = [
+        s.albedo.to_array(),
+        s.normal.to_array(),
+        s.position.to_array(),
+    ]
+    .concat();
     for (i, v) in f32s.iter().chain([&s.depth]).enumerate() {
         w[20 + i] = v.to_bits();
     }
@@ -80,7 +120,10 @@ fn header_fields(h: &ShardHeader) -> Vec<(&'static str, String)> {
         ("illumPartialSize", format!("{}x{}", h.width, h.height)),
         ("illumPartialSettings", h.settings.clone()),
         ("illumPartialSpp", h.spp.to_string()),
-        ("illumPartialSamples", format!("{}..{}", h.samples.0, h.samples.1)),
+        (
+            "illumPartialSamples",
+            format!("{}..{}", h.samples.0, h.samples.1),
+        ),
         ("illumPartialTile", format!("{}/{}", h.tile.0, h.tile.1)),
         ("illumPartialAlphaMiss", hex_f32s(&[h.alpha_miss])),
         ("illumPartialView", hex_f32s(&h.view)),
@@ -190,7 +233,9 @@ pub fn read_partial(path: &Path) -> Result<Partial, ShardError> {
             .ok_or_else(|| field(name, &format!("{n} hex f32 values")))
     };
     let number = |name: &str| -> Result<u64, ShardError> {
-        attr(name)?.parse().map_err(|_| field(name, "a whole number"))
+        attr(name)?
+            .parse()
+            .map_err(|_| field(name, "a whole number"))
     };
     let size = pair("illumPartialSize", "x")?;
     let samples = pair("illumPartialSamples", "..")?;
@@ -208,7 +253,9 @@ pub fn read_partial(path: &Path) -> Result<Partial, ShardError> {
         samples,
         tile,
         alpha_miss: floats("illumPartialAlphaMiss", 1)?[0],
-        view: floats("illumPartialView", 16)?.try_into().unwrap_or([0.0; 16]),
+        view: floats("illumPartialView", 16)?
+            .try_into()
+            .unwrap_or([0.0; 16]),
         projection: floats("illumPartialProjection", 16)?
             .try_into()
             .unwrap_or([0.0; 16]),

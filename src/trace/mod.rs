@@ -40,10 +40,10 @@ mod render;
 mod sampler;
 #[cfg(target_arch = "x86_64")]
 mod sampler8;
+mod shard;
 #[cfg(target_arch = "x86_64")]
 mod simd8;
 mod stack;
-mod shard;
 mod sums;
 mod traverse;
 mod triangle;
@@ -57,7 +57,7 @@ use std::time::Duration;
 
 pub use accel::{Accel, Hit};
 pub use render::render;
-pub use shard::{ShardOutput, ShardSpec, rendered_from_sums, render_shard};
+pub use shard::{ShardOutput, ShardSpec, render_shard, rendered_from_sums};
 pub use sums::{Span, Sums, canonical_spans, rebuild};
 
 use crate::image::Rendered;

@@ -81,7 +81,11 @@ pub fn canonical_spans(a: u32, b: u32) -> Vec<Span> {
     let b = b as u64;
     while s < b {
         // The largest power of two dividing `s` (any for 0) that still fits.
-        let mut size = if s == 0 { 1u64 << 32 } else { 1u64 << s.trailing_zeros() };
+        let mut size = if s == 0 {
+            1u64 << 32
+        } else {
+            1u64 << s.trailing_zeros()
+        };
         while s + size > b {
             size /= 2;
         }
@@ -149,9 +153,7 @@ impl Pieces {
     /// `acc` + the left fold of the pieces.
     #[cfg(test)]
     pub fn fold_into(&self, acc: &Sums) -> Sums {
-        self.sums[..self.len]
-            .iter()
-            .fold(*acc, |a, p| a.combine(p))
+        self.sums[..self.len].iter().fold(*acc, |a, p| a.combine(p))
     }
 }
 
@@ -174,7 +176,9 @@ pub fn rebuild(n: u32, get: &dyn Fn(Span) -> Option<Sums>) -> Result<Sums, Span>
     }
     canonical_spans(0, n)
         .into_iter()
-        .try_fold(Sums::default(), |acc, span| Ok(acc.combine(&node(span, get)?)))
+        .try_fold(Sums::default(), |acc, span| {
+            Ok(acc.combine(&node(span, get)?))
+        })
 }
 
 #[cfg(test)]
@@ -224,7 +228,12 @@ mod tests {
     fn stack_pieces_rebuild_the_canonical_sum() {
         for n in [1u32, 5, 8, 13, 64, 100, 257] {
             let want = reference(n);
-            for cuts in [vec![], vec![n / 2], vec![n / 3, n / 2 + 1], vec![1, 2, 3, 40]] {
+            for cuts in [
+                vec![],
+                vec![n / 2],
+                vec![n / 3, n / 2 + 1],
+                vec![1, 2, 3, 40],
+            ] {
                 let mut bounds = vec![0];
                 bounds.extend(cuts.into_iter().filter(|&c| c > 0 && c < n));
                 bounds.push(n);
