@@ -8,6 +8,7 @@ mod display;
 mod info;
 mod interrupt;
 mod render;
+mod shard;
 mod values;
 
 use std::process::ExitCode;
@@ -31,6 +32,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Some(Command::Compare(args)) => compare::compare(&args, cli.quiet),
         Some(Command::Bench(args)) => bench::bench(&args, cli.quiet),
         Some(Command::Check(args)) => check::check(&args, cli.quiet),
+        Some(Command::Merge(args)) => shard::merge(&args, cli.quiet),
     }
 }
 

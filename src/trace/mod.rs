@@ -41,9 +41,11 @@ mod render;
 mod sampler;
 #[cfg(target_arch = "x86_64")]
 mod sampler8;
+mod shard;
 #[cfg(target_arch = "x86_64")]
 mod simd8;
 mod stack;
+mod sums;
 mod texture;
 mod traverse;
 mod triangle;
@@ -57,6 +59,8 @@ use std::time::Duration;
 
 pub use accel::{Accel, Hit};
 pub use render::render;
+pub use shard::{ShardOutput, ShardSpec, render_shard, rendered_from_sums};
+pub use sums::{Span, Sums, canonical_spans, rebuild};
 
 use crate::image::Rendered;
 use crate::scene::Scene;
