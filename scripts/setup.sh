@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # Installs what illum needs from the system and is missing: the Vulkan loader, Mesa's lavapipe
 # (a CPU Vulkan driver, so the local renderer runs without a GPU), the Khronos validation layer
-# (the tests run with it) and Chromium (the test that opens `illum compare`'s report).
+# (the tests run with it), Chromium (the test that opens `illum compare`'s report), and for
+# `illum view`'s tests Xvfb plus the X11 libraries winit loads at run time (the headless
+# commands need none of them).
 # Safe to run again: it installs nothing that is already there.
 set -euo pipefail
 
-packages=(libvulkan1 mesa-vulkan-drivers vulkan-validationlayers chromium)
+packages=(libvulkan1 mesa-vulkan-drivers vulkan-validationlayers chromium
+    xvfb libx11-6 libx11-xcb1 libxcursor1 libxi6 libxrandr2 libxkbcommon-x11-0)
 
 missing=()
 if command -v dpkg-query >/dev/null 2>&1; then
@@ -20,7 +23,7 @@ else
 fi
 
 if ((${#missing[@]} == 0)); then
-    echo "setup: Vulkan loader, lavapipe, validation layer and Chromium present"
+    echo "setup: Vulkan loader, lavapipe, validation layer, Chromium and Xvfb present"
     exit 0
 fi
 

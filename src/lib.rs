@@ -11,3 +11,4 @@ pub mod scene;
 pub mod shading;
 pub mod testing;
 pub mod trace;
+pub mod view;

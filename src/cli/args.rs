@@ -17,7 +17,8 @@ Examples:
   illum compare scenes/cbox-point.toml -o cmp   local vs global: images, metrics, report.html
   illum info scenes/default.toml          what the scene uses (lights, features, triangles)
   illum presets                           the material table
-  illum devices                           the Vulkan devices illum can use";
+  illum devices                           the Vulkan devices illum can use
+  illum view scenes/spotlight.toml        orbit and edit it, local and global side by side";
 
 #[derive(Debug, Parser)]
 #[command(name = "illum", version, about, long_about = None, after_help = EXAMPLES)]
@@ -59,6 +60,9 @@ pub enum Command {
     /// Render and compare with a reference image; exit 0 on match, 1 on mismatch or error,
     /// 2 on bad usage.
     Check(super::check::CheckArgs),
+    /// Open a window: orbit the scene, edit it live and watch the local model and the path
+    /// tracer side by side (needs a display; `illum render` works without one).
+    View(super::view::ViewArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -8,6 +8,7 @@ mod info;
 mod interrupt;
 mod render;
 mod values;
+mod view;
 
 use std::process::ExitCode;
 
@@ -30,6 +31,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Some(Command::Compare(args)) => compare::compare(&args, cli.quiet),
         Some(Command::Bench(args)) => bench::bench(&args, cli.quiet),
         Some(Command::Check(args)) => check::check(&args, cli.quiet),
+        Some(Command::View(args)) => view::view(&args),
     }
 }
 

@@ -11,9 +11,9 @@ use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 
 use super::error::{RasterError, VkContext};
 
-const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
+pub(super) const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 /// SPIR-V 1.3 shaders need Vulkan 1.1.
-const NEEDED_API: u32 = vk::API_VERSION_1_1;
+pub(super) const NEEDED_API: u32 = vk::API_VERSION_1_1;
 
 /// One Vulkan physical device, as `illum devices` lists it.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -122,7 +122,7 @@ pub(crate) struct Context {
     pub allocator: ManuallyDrop<Mutex<Allocator>>,
 }
 
-fn load_entry() -> Result<ash::Entry, RasterError> {
+pub(super) fn load_entry() -> Result<ash::Entry, RasterError> {
     // SAFETY: loading the system Vulkan loader; ash checks the entry points it needs.
     unsafe { ash::Entry::load() }.map_err(|e| RasterError::NoLoader(e.to_string()))
 }
@@ -185,7 +185,9 @@ fn create_instance(
     Ok((instance, use_layer))
 }
 
-fn messenger_create_info(sink: &MessageSink) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
+pub(super) fn messenger_create_info(
+    sink: &MessageSink,
+) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
     vk::DebugUtilsMessengerCreateInfoEXT::default()
         .message_severity(
             vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
@@ -200,14 +202,14 @@ fn messenger_create_info(sink: &MessageSink) -> vk::DebugUtilsMessengerCreateInf
         .user_data(sink as *const MessageSink as *mut c_void)
 }
 
-struct Candidate {
-    physical: vk::PhysicalDevice,
-    info: DeviceInfo,
-    rank: u32,
-    queue_family: Option<u32>,
+pub(super) struct Candidate {
+    pub(super) physical: vk::PhysicalDevice,
+    pub(super) info: DeviceInfo,
+    pub(super) rank: u32,
+    pub(super) queue_family: Option<u32>,
 }
 
-fn candidates(instance: &ash::Instance) -> Result<Vec<Candidate>, RasterError> {
+pub(super) fn candidates(instance: &ash::Instance) -> Result<Vec<Candidate>, RasterError> {
     // SAFETY: queries on a live instance.
     let physicals =
         unsafe { instance.enumerate_physical_devices() }.call("vkEnumeratePhysicalDevices")?;
@@ -270,7 +272,7 @@ pub fn devices() -> Result<Vec<DeviceInfo>, RasterError> {
 
 /// Picks a device: `wanted` is an index or a case-insensitive part of the name; without it the
 /// best-ranked usable device (a real GPU over lavapipe).
-fn choose(all: Vec<Candidate>, wanted: Option<&str>) -> Result<Candidate, RasterError> {
+pub(super) fn choose(all: Vec<Candidate>, wanted: Option<&str>) -> Result<Candidate, RasterError> {
     if all.is_empty() {
         return Err(RasterError::NoDevice);
     }

@@ -33,6 +33,7 @@ mod format;
 mod gpu_scene;
 mod memory;
 mod pipeline;
+mod present;
 mod readback;
 mod renderer;
 mod target;
@@ -44,6 +45,7 @@ pub use cull::HiddenFaces;
 pub use error::RasterError;
 pub use format::ColorFormat;
 pub use gpu_scene::{GpuScene, gl_to_vulkan_clip, pack_lights};
+pub use present::Presenter;
 pub use renderer::Renderer;
 pub use variant::Variant;
 

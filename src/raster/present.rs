@@ -1,0 +1,684 @@
+//! Presentation for `illum view`: a Vulkan surface and swapchain for a window, into which an
+//! already rendered 8-bit RGBA frame (row 0 at the top) is copied and presented.
+//!
+//! The renderer itself stays offscreen ([`Renderer`](super::Renderer)); the presenter only
+//! uploads the frame into a host-visible staging buffer and records a buffer-to-image copy into
+//! the acquired swapchain image, so what the window shows is byte for byte what a PNG written
+//! with the same display transform holds. It has its own instance and device (with the surface
+//! and swapchain extensions the offscreen renderer does not need); on lavapipe both are the
+//! same CPU device. One frame is in flight at a time.
+
+use std::ffi::c_char;
+
+use ash::vk;
+use raw_window_handle::{RawDisplayHandle, RawWindowHandle};
+
+use super::context::{
+    MessageSink, NEEDED_API, VALIDATION_LAYER, candidates, choose, load_entry,
+    messenger_create_info,
+};
+use super::error::{RasterError, VkContext};
+
+/// Instance-level objects; dropped after the device-level ones (the last field of
+/// [`Presenter`]).
+struct Base {
+    _entry: ash::Entry,
+    instance: ash::Instance,
+    debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+    messages: Box<MessageSink>,
+    surface_loader: ash::khr::surface::Instance,
+    surface: vk::SurfaceKHR,
+}
+
+impl Drop for Base {
+    fn drop(&mut self) {
+        // SAFETY: the device and swapchain are gone (Presenter's Drop ran first).
+        unsafe {
+            self.surface_loader.destroy_surface(self.surface, None);
+            if let Some((loader, handle)) = self.debug.take() {
+                loader.destroy_debug_utils_messenger(handle, None);
+            }
+            self.instance.destroy_instance(None);
+        }
+    }
+}
+
+struct Staging {
+    buffer: vk::Buffer,
+    memory: vk::DeviceMemory,
+    mapped: *mut u8,
+    size: u64,
+}
+
+/// A window's swapchain and what it takes to copy frames into it.
+pub struct Presenter {
+    physical: vk::PhysicalDevice,
+    device: ash::Device,
+    queue: vk::Queue,
+    swapchain_loader: ash::khr::swapchain::Device,
+    swapchain: vk::SwapchainKHR,
+    images: Vec<vk::Image>,
+    /// One per swapchain image: the copy's completion, waited on by the present.
+    copied: Vec<vk::Semaphore>,
+    extent: vk::Extent2D,
+    /// A B8G8R8A8 swapchain: red and blue swap on upload.
+    bgra: bool,
+    command_pool: vk::CommandPool,
+    command_buffer: vk::CommandBuffer,
+    acquired: vk::Semaphore,
+    fence: vk::Fence,
+    staging: Option<Staging>,
+    /// The swapchain no longer matches the window: recreate before the next frame.
+    stale: bool,
+    wanted: vk::Extent2D,
+    device_name: String,
+    base: Base,
+}
+
+fn create_base(
+    display: RawDisplayHandle,
+    window: RawWindowHandle,
+    validation: bool,
+) -> Result<Base, RasterError> {
+    let entry = load_entry()?;
+    let mut extensions: Vec<*const c_char> = ash_window::enumerate_required_extensions(display)
+        .call("vkEnumerateInstanceExtensionProperties (window surface)")?
+        .to_vec();
+    // SAFETY: plain query on a loaded entry.
+    let use_layer = validation
+        && unsafe { entry.enumerate_instance_layer_properties() }
+            .call("vkEnumerateInstanceLayerProperties")?
+            .iter()
+            .any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER));
+    if use_layer {
+        extensions.push(ash::ext::debug_utils::NAME.as_ptr());
+    }
+    let layers = [VALIDATION_LAYER.as_ptr()];
+    let app = vk::ApplicationInfo::default()
+        .application_name(c"illum view")
+        .engine_name(c"illum")
+        .api_version(NEEDED_API);
+    let mut info = vk::InstanceCreateInfo::default()
+        .application_info(&app)
+        .enabled_extension_names(&extensions);
+    if use_layer {
+        info = info.enabled_layer_names(&layers);
+    }
+    // SAFETY: every pointer in `info` lives until the call returns.
+    let instance = match unsafe { entry.create_instance(&info, None) } {
+        Ok(i) => i,
+        Err(vk::Result::ERROR_INCOMPATIBLE_DRIVER) => return Err(RasterError::NoDevice),
+        Err(result) => {
+            return Err(RasterError::Vulkan {
+                call: "vkCreateInstance (window)",
+                result,
+            });
+        }
+    };
+    let messages = Box::<MessageSink>::default();
+    let debug = if use_layer {
+        let loader = ash::ext::debug_utils::Instance::new(&entry, &instance);
+        let info = messenger_create_info(&messages);
+        // SAFETY: valid create info; the boxed sink outlives the messenger (Base's Drop).
+        unsafe { loader.create_debug_utils_messenger(&info, None) }
+            .ok()
+            .map(|h| (loader, h))
+    } else {
+        None
+    };
+    let surface_loader = ash::khr::surface::Instance::new(&entry, &instance);
+    let mut base = Base {
+        _entry: entry,
+        instance,
+        debug,
+        messages,
+        surface_loader,
+        surface: vk::SurfaceKHR::null(),
+    };
+    // SAFETY: the handles come from a live winit window that outlives the presenter.
+    base.surface =
+        unsafe { ash_window::create_surface(&base._entry, &base.instance, display, window, None) }
+            .call("vkCreateSurfaceKHR")?;
+    Ok(base)
+}
+
+impl Presenter {
+    /// Creates a surface for the window and a swapchain of `width` x `height` (the window's
+    /// inner size in pixels). `device`: as [`RasterOptions::device`](super::RasterOptions).
+    /// With `validation`, the Khronos layer's messages fail [`Presenter::present`].
+    pub fn new(
+        display: RawDisplayHandle,
+        window: RawWindowHandle,
+        width: u32,
+        height: u32,
+        device: Option<&str>,
+        validation: bool,
+    ) -> Result<Self, RasterError> {
+        let base = create_base(display, window, validation)?;
+        let chosen = choose(candidates(&base.instance)?, device)?;
+        let family = chosen.queue_family.expect("checked by choose");
+        // SAFETY: a query on a live instance and surface.
+        let presents = unsafe {
+            base.surface_loader.get_physical_device_surface_support(
+                chosen.physical,
+                family,
+                base.surface,
+            )
+        }
+        .call("vkGetPhysicalDeviceSurfaceSupportKHR")?;
+        if !presents {
+            return Err(RasterError::Option(format!(
+                "`{}` cannot present to this window",
+                chosen.info.name
+            )));
+        }
+        let priorities = [1.0f32];
+        let queues = [vk::DeviceQueueCreateInfo::default()
+            .queue_family_index(family)
+            .queue_priorities(&priorities)];
+        let device_extensions = [ash::khr::swapchain::NAME.as_ptr()];
+        let info = vk::DeviceCreateInfo::default()
+            .queue_create_infos(&queues)
+            .enabled_extension_names(&device_extensions);
+        // SAFETY: valid create info for a physical device of this instance.
+        let device = unsafe { base.instance.create_device(chosen.physical, &info, None) }
+            .call("vkCreateDevice (window)")?;
+        let queue = unsafe { device.get_device_queue(family, 0) };
+        let swapchain_loader = ash::khr::swapchain::Device::new(&base.instance, &device);
+        let mut this = Self {
+            physical: chosen.physical,
+            queue,
+            swapchain_loader,
+            swapchain: vk::SwapchainKHR::null(),
+            images: Vec::new(),
+            copied: Vec::new(),
+            extent: vk::Extent2D::default(),
+            bgra: true,
+            command_pool: vk::CommandPool::null(),
+            command_buffer: vk::CommandBuffer::null(),
+            acquired: vk::Semaphore::null(),
+            fence: vk::Fence::null(),
+            staging: None,
+            stale: true,
+            wanted: vk::Extent2D { width, height },
+            device_name: chosen.info.name.clone(),
+            device,
+            base,
+        };
+        let d = &this.device;
+        // SAFETY: valid create infos on a live device; Drop destroys them.
+        unsafe {
+            this.command_pool = d
+                .create_command_pool(
+                    &vk::CommandPoolCreateInfo::default()
+                        .queue_family_index(family)
+                        .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER),
+                    None,
+                )
+                .call("vkCreateCommandPool")?;
+            this.command_buffer = d
+                .allocate_command_buffers(
+                    &vk::CommandBufferAllocateInfo::default()
+                        .command_pool(this.command_pool)
+                        .level(vk::CommandBufferLevel::PRIMARY)
+                        .command_buffer_count(1),
+                )
+                .call("vkAllocateCommandBuffers")?[0];
+            this.acquired = d
+                .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
+                .call("vkCreateSemaphore")?;
+            this.fence = d
+                .create_fence(
+                    &vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED),
+                    None,
+                )
+                .call("vkCreateFence")?;
+        }
+        this.recreate()?;
+        Ok(this)
+    }
+
+    /// The device presenting, for logs.
+    pub fn device_name(&self) -> &str {
+        &self.device_name
+    }
+
+    /// The swapchain's size in pixels: frames of another size are copied into its top-left
+    /// corner, the rest cleared to black.
+    pub fn extent(&self) -> (u32, u32) {
+        (self.extent.width, self.extent.height)
+    }
+
+    /// The window changed size: the next frame recreates the swapchain.
+    pub fn resize(&mut self, width: u32, height: u32) {
+        self.wanted = vk::Extent2D { width, height };
+        self.stale = true;
+    }
+
+    fn destroy_swapchain(&mut self) {
+        // SAFETY: the device is idle (callers wait) and nothing else uses these.
+        unsafe {
+            for s in self.copied.drain(..) {
+                self.device.destroy_semaphore(s, None);
+            }
+            self.swapchain_loader
+                .destroy_swapchain(self.swapchain, None);
+        }
+        self.swapchain = vk::SwapchainKHR::null();
+        self.images.clear();
+    }
+
+    fn recreate(&mut self) -> Result<(), RasterError> {
+        // SAFETY: waiting for idle before destroying what the GPU may still use.
+        unsafe { self.device.device_wait_idle() }.call("vkDeviceWaitIdle")?;
+        self.destroy_swapchain();
+        let (surface, loader) = (self.base.surface, &self.base.surface_loader);
+        // SAFETY: queries on a live physical device and surface.
+        let caps =
+            unsafe { loader.get_physical_device_surface_capabilities(self.physical, surface) }
+                .call("vkGetPhysicalDeviceSurfaceCapabilitiesKHR")?;
+        let formats = unsafe { loader.get_physical_device_surface_formats(self.physical, surface) }
+            .call("vkGetPhysicalDeviceSurfaceFormatsKHR")?;
+        // UNORM, not SRGB: the frame's bytes are already display values (as in a PNG).
+        let format = formats
+            .iter()
+            .find(|f| f.format == vk::Format::B8G8R8A8_UNORM)
+            .or_else(|| {
+                formats
+                    .iter()
+                    .find(|f| f.format == vk::Format::R8G8B8A8_UNORM)
+            })
+            .copied()
+            .ok_or_else(|| {
+                RasterError::Option(format!(
+                    "the window surface offers no 8-bit UNORM format on `{}` (has {:?})",
+                    self.device_name,
+                    formats.iter().map(|f| f.format).collect::<Vec<_>>()
+                ))
+            })?;
+        if !caps
+            .supported_usage_flags
+            .contains(vk::ImageUsageFlags::TRANSFER_DST)
+        {
+            return Err(RasterError::Option(format!(
+                "the window surface on `{}` cannot be copied into (no TRANSFER_DST usage)",
+                self.device_name
+            )));
+        }
+        self.bgra = format.format == vk::Format::B8G8R8A8_UNORM;
+        let extent = if caps.current_extent.width != u32::MAX {
+            caps.current_extent
+        } else {
+            vk::Extent2D {
+                width: self
+                    .wanted
+                    .width
+                    .clamp(caps.min_image_extent.width, caps.max_image_extent.width),
+                height: self
+                    .wanted
+                    .height
+                    .clamp(caps.min_image_extent.height, caps.max_image_extent.height),
+            }
+        };
+        if extent.width == 0 || extent.height == 0 {
+            // Minimised: nothing to present until the window has a size again.
+            self.extent = extent;
+            return Ok(());
+        }
+        let mut count = caps.min_image_count + 1;
+        if caps.max_image_count > 0 {
+            count = count.min(caps.max_image_count);
+        }
+        let info = vk::SwapchainCreateInfoKHR::default()
+            .surface(surface)
+            .min_image_count(count)
+            .image_format(format.format)
+            .image_color_space(format.color_space)
+            .image_extent(extent)
+            .image_array_layers(1)
+            .image_usage(vk::ImageUsageFlags::TRANSFER_DST)
+            .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .pre_transform(caps.current_transform)
+            .composite_alpha(vk::CompositeAlphaFlagsKHR::OPAQUE)
+            .present_mode(vk::PresentModeKHR::FIFO)
+            .clipped(true);
+        // SAFETY: valid create info for this device's surface.
+        self.swapchain = unsafe { self.swapchain_loader.create_swapchain(&info, None) }
+            .call("vkCreateSwapchainKHR")?;
+        self.images = unsafe { self.swapchain_loader.get_swapchain_images(self.swapchain) }
+            .call("vkGetSwapchainImagesKHR")?;
+        for _ in 0..self.images.len() {
+            let s = unsafe {
+                self.device
+                    .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
+            }
+            .call("vkCreateSemaphore")?;
+            self.copied.push(s);
+        }
+        self.extent = extent;
+        self.stale = false;
+        Ok(())
+    }
+
+    fn ensure_staging(&mut self, size: u64) -> Result<*mut u8, RasterError> {
+        if let Some(s) = &self.staging
+            && s.size >= size
+        {
+            return Ok(s.mapped);
+        }
+        self.free_staging();
+        let d = &self.device;
+        // SAFETY: valid create infos; the memory type is host-visible and coherent.
+        unsafe {
+            let buffer = d
+                .create_buffer(
+                    &vk::BufferCreateInfo::default()
+                        .size(size)
+                        .usage(vk::BufferUsageFlags::TRANSFER_SRC),
+                    None,
+                )
+                .call("vkCreateBuffer (frame)")?;
+            let needs = d.get_buffer_memory_requirements(buffer);
+            let props = self
+                .base
+                .instance
+                .get_physical_device_memory_properties(self.physical);
+            let wanted =
+                vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
+            let Some(type_index) = (0..props.memory_type_count).find(|&i| {
+                needs.memory_type_bits & (1 << i) != 0
+                    && props.memory_types[i as usize]
+                        .property_flags
+                        .contains(wanted)
+            }) else {
+                d.destroy_buffer(buffer, None);
+                return Err(RasterError::Option(format!(
+                    "`{}` has no host-visible coherent memory for frames",
+                    self.device_name
+                )));
+            };
+            let memory = match d.allocate_memory(
+                &vk::MemoryAllocateInfo::default()
+                    .allocation_size(needs.size)
+                    .memory_type_index(type_index),
+                None,
+            ) {
+                Ok(m) => m,
+                Err(_) => {
+                    d.destroy_buffer(buffer, None);
+                    return Err(RasterError::OutOfMemory {
+                        what: "the window's frame buffer".into(),
+                        requested: needs.size,
+                        limit: None,
+                        device: self.device_name.clone(),
+                    });
+                }
+            };
+            let mapped = d
+                .bind_buffer_memory(buffer, memory, 0)
+                .and_then(|_| d.map_memory(memory, 0, size, vk::MemoryMapFlags::empty()));
+            let mapped = match mapped {
+                Ok(p) => p as *mut u8,
+                Err(result) => {
+                    d.destroy_buffer(buffer, None);
+                    d.free_memory(memory, None);
+                    return Err(RasterError::Vulkan {
+                        call: "vkMapMemory (frame)",
+                        result,
+                    });
+                }
+            };
+            self.staging = Some(Staging {
+                buffer,
+                memory,
+                mapped,
+                size,
+            });
+            Ok(mapped)
+        }
+    }
+
+    fn free_staging(&mut self) {
+        if let Some(s) = self.staging.take() {
+            // SAFETY: the fence was waited on, so no copy reads the buffer.
+            unsafe {
+                self.device.destroy_buffer(s.buffer, None);
+                self.device.free_memory(s.memory, None);
+            }
+        }
+    }
+
+    fn check_validation(&self) -> Result<(), RasterError> {
+        let messages = self
+            .base
+            .messages
+            .lock()
+            .map(|mut m| std::mem::take(&mut *m))
+            .unwrap_or_default();
+        if messages.is_empty() {
+            Ok(())
+        } else {
+            Err(RasterError::Validation(messages))
+        }
+    }
+
+    /// Shows `rgba` (`width` x `height` 8-bit RGBA, row 0 at the top) in the window. Returns
+    /// `Ok(false)` when nothing could be shown this time (minimised window, or a swapchain
+    /// that went stale and is recreated on the next call).
+    pub fn present(&mut self, rgba: &[u8], width: u32, height: u32) -> Result<bool, RasterError> {
+        let bytes = width as u64 * height as u64 * 4;
+        if rgba.len() as u64 != bytes {
+            return Err(RasterError::Option(format!(
+                "a {width}x{height} frame needs {bytes} bytes, not {}",
+                rgba.len()
+            )));
+        }
+        if self.stale {
+            self.recreate()?;
+        }
+        if self.swapchain == vk::SwapchainKHR::null() || bytes == 0 {
+            return Ok(false);
+        }
+        let d = self.device.clone();
+        // SAFETY: the fence guards the one command buffer and the staging buffer.
+        unsafe {
+            d.wait_for_fences(&[self.fence], true, u64::MAX)
+                .call("vkWaitForFences")?;
+        }
+        let acquired = unsafe {
+            self.swapchain_loader.acquire_next_image(
+                self.swapchain,
+                u64::MAX,
+                self.acquired,
+                vk::Fence::null(),
+            )
+        };
+        let index = match acquired {
+            Ok((i, suboptimal)) => {
+                self.stale |= suboptimal;
+                i
+            }
+            Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => {
+                self.stale = true;
+                return Ok(false);
+            }
+            Err(result) => {
+                return Err(RasterError::Vulkan {
+                    call: "vkAcquireNextImageKHR",
+                    result,
+                });
+            }
+        };
+        let mapped = self.ensure_staging(bytes)?;
+        // SAFETY: `mapped` holds at least `bytes` bytes and no copy is reading it.
+        let dst = unsafe { std::slice::from_raw_parts_mut(mapped, bytes as usize) };
+        if self.bgra {
+            for (o, i) in dst.chunks_exact_mut(4).zip(rgba.chunks_exact(4)) {
+                o.copy_from_slice(&[i[2], i[1], i[0], i[3]]);
+            }
+        } else {
+            dst.copy_from_slice(rgba);
+        }
+        let image = self.images[index as usize];
+        let staging = self.staging.as_ref().expect("just made").buffer;
+        let cb = self.command_buffer;
+        let range = vk::ImageSubresourceRange::default()
+            .aspect_mask(vk::ImageAspectFlags::COLOR)
+            .level_count(1)
+            .layer_count(1);
+        let barrier = |old, new, src, dst| {
+            vk::ImageMemoryBarrier::default()
+                .old_layout(old)
+                .new_layout(new)
+                .src_access_mask(src)
+                .dst_access_mask(dst)
+                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .image(image)
+                .subresource_range(range)
+        };
+        let copy_w = width.min(self.extent.width);
+        let copy_h = height.min(self.extent.height);
+        // SAFETY: the command buffer is idle (fence waited); every handle is live.
+        unsafe {
+            d.reset_fences(&[self.fence]).call("vkResetFences")?;
+            d.reset_command_buffer(cb, vk::CommandBufferResetFlags::empty())
+                .call("vkResetCommandBuffer")?;
+            d.begin_command_buffer(
+                cb,
+                &vk::CommandBufferBeginInfo::default()
+                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+            )
+            .call("vkBeginCommandBuffer")?;
+            d.cmd_pipeline_barrier(
+                cb,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::DependencyFlags::empty(),
+                &[],
+                &[],
+                &[barrier(
+                    vk::ImageLayout::UNDEFINED,
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    vk::AccessFlags::empty(),
+                    vk::AccessFlags::TRANSFER_WRITE,
+                )],
+            );
+            if copy_w < self.extent.width || copy_h < self.extent.height {
+                d.cmd_clear_color_image(
+                    cb,
+                    image,
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    &vk::ClearColorValue {
+                        float32: [0.0, 0.0, 0.0, 1.0],
+                    },
+                    &[range],
+                );
+                d.cmd_pipeline_barrier(
+                    cb,
+                    vk::PipelineStageFlags::TRANSFER,
+                    vk::PipelineStageFlags::TRANSFER,
+                    vk::DependencyFlags::empty(),
+                    &[],
+                    &[],
+                    &[barrier(
+                        vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                        vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                        vk::AccessFlags::TRANSFER_WRITE,
+                        vk::AccessFlags::TRANSFER_WRITE,
+                    )],
+                );
+            }
+            if copy_w > 0 && copy_h > 0 {
+                let region = vk::BufferImageCopy::default()
+                    .buffer_row_length(width)
+                    .image_subresource(
+                        vk::ImageSubresourceLayers::default()
+                            .aspect_mask(vk::ImageAspectFlags::COLOR)
+                            .layer_count(1),
+                    )
+                    .image_extent(vk::Extent3D {
+                        width: copy_w,
+                        height: copy_h,
+                        depth: 1,
+                    });
+                d.cmd_copy_buffer_to_image(
+                    cb,
+                    staging,
+                    image,
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    &[region],
+                );
+            }
+            d.cmd_pipeline_barrier(
+                cb,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::BOTTOM_OF_PIPE,
+                vk::DependencyFlags::empty(),
+                &[],
+                &[],
+                &[barrier(
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    vk::ImageLayout::PRESENT_SRC_KHR,
+                    vk::AccessFlags::TRANSFER_WRITE,
+                    vk::AccessFlags::empty(),
+                )],
+            );
+            d.end_command_buffer(cb).call("vkEndCommandBuffer")?;
+            let waits = [self.acquired];
+            let stages = [vk::PipelineStageFlags::TRANSFER];
+            let cbs = [cb];
+            let signals = [self.copied[index as usize]];
+            d.queue_submit(
+                self.queue,
+                &[vk::SubmitInfo::default()
+                    .wait_semaphores(&waits)
+                    .wait_dst_stage_mask(&stages)
+                    .command_buffers(&cbs)
+                    .signal_semaphores(&signals)],
+                self.fence,
+            )
+            .call("vkQueueSubmit (frame)")?;
+            let swapchains = [self.swapchain];
+            let indices = [index];
+            let presented = self.swapchain_loader.queue_present(
+                self.queue,
+                &vk::PresentInfoKHR::default()
+                    .wait_semaphores(&signals)
+                    .swapchains(&swapchains)
+                    .image_indices(&indices),
+            );
+            match presented {
+                Ok(suboptimal) => self.stale |= suboptimal,
+                Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => self.stale = true,
+                Err(result) => {
+                    return Err(RasterError::Vulkan {
+                        call: "vkQueuePresentKHR",
+                        result,
+                    });
+                }
+            }
+        }
+        self.check_validation()?;
+        Ok(true)
+    }
+}
+
+impl Drop for Presenter {
+    fn drop(&mut self) {
+        // SAFETY: wait for the GPU, then destroy device-level objects; `base` (instance,
+        // surface) drops after this.
+        unsafe {
+            let _ = self.device.device_wait_idle();
+        }
+        self.free_staging();
+        self.destroy_swapchain();
+        unsafe {
+            let d = &self.device;
+            d.destroy_fence(self.fence, None);
+            d.destroy_semaphore(self.acquired, None);
+            d.destroy_command_pool(self.command_pool, None);
+            d.destroy_device(None);
+        }
+    }
+}

@@ -1,0 +1,587 @@
+//! The viewer's event loop: window, presenter, local renderer, tracer, watcher and script, and
+//! what one frame does.
+//!
+//! A frame is drawn when something changed (input, a new tracer image, a reload, a script
+//! step); the local image is re-rendered whenever the state's generation moved. Idle, the loop
+//! wakes every [`IDLE_POLL`] to look for tracer images and file changes.
+
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use glam::Vec4;
+use winit::application::ApplicationHandler;
+use winit::dpi::PhysicalSize;
+use winit::event::WindowEvent;
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::raw_window_handle::{HasDisplayHandle, HasWindowHandle};
+use winit::window::{Window, WindowId};
+
+use super::composite::{self, ViewPicture};
+use super::input::Input;
+use super::reload::SceneWatcher;
+use super::script::{self, Event};
+use super::state::ViewState;
+use super::tracer::{GlobalImage, Tracer};
+use super::{ViewError, ViewOptions, display_available};
+use crate::image::{ExrOptions, Image, PngOptions, Rendered, write_image};
+use crate::raster::{GpuScene, Presenter, RasterOptions, Renderer};
+use crate::scene;
+
+const IDLE_POLL: Duration = Duration::from_millis(30);
+
+/// Opens the viewer and runs until the window closes or the script quits.
+pub fn run(opts: ViewOptions) -> Result<(), ViewError> {
+    if !display_available() {
+        return Err(ViewError::NoDisplay);
+    }
+    let mut scene = match &opts.scene {
+        Some(path) => scene::load_scene(path)?,
+        None => scene::default_scene(),
+    };
+    if let Some((w, h)) = opts.size {
+        scene.settings.width = w;
+        scene.settings.height = h;
+    }
+    let script = match &opts.script {
+        Some(p) => script::load_script(p)?,
+        None => Vec::new(),
+    };
+    let watcher = match &opts.scene {
+        Some(p) => Some(SceneWatcher::new(p)?),
+        None => None,
+    };
+    // The local renderer first: no Vulkan device fails here as `illum render` does.
+    let renderer = Renderer::new(&raster_options(&opts, false))?;
+    let event_loop = EventLoop::new().map_err(|e| ViewError::Window(e.to_string()))?;
+    let mut app = App {
+        tracer: Tracer::new(opts.threads),
+        state: ViewState::new(scene),
+        script: script.into_iter().enumerate().collect(),
+        scripted: opts.script.is_some(),
+        opts,
+        watcher,
+        renderer,
+        window: None,
+        presenter: None,
+        gpu: None,
+        local: None,
+        local_generation: u64::MAX,
+        traced_generation: None,
+        global: None,
+        global_error: None,
+        reloads: 0,
+        wait: Wait::None,
+        input: Input::default(),
+        redraw: true,
+        frames: 0,
+        started: Instant::now(),
+        error: None,
+    };
+    event_loop
+        .run_app(&mut app)
+        .map_err(|e| ViewError::Window(e.to_string()))?;
+    if let Some(e) = app.error.take() {
+        return Err(e);
+    }
+    let seconds = app.started.elapsed().as_secs_f64();
+    log::info!(
+        "view: {} frames in {seconds:.2} s ({:.1} frames/s)",
+        app.frames,
+        app.frames as f64 / seconds.max(1e-9)
+    );
+    Ok(())
+}
+
+fn raster_options(opts: &ViewOptions, hdr: bool) -> RasterOptions {
+    RasterOptions {
+        device: opts.device.clone(),
+        clamp: !hdr,
+        validation: opts.validation,
+        ..RasterOptions::default()
+    }
+}
+
+/// What the script's head is waiting for.
+enum Wait {
+    None,
+    Frames(u32),
+    Reload { seen: u64, until: Instant },
+}
+
+pub(super) struct App {
+    opts: ViewOptions,
+    pub(super) state: ViewState,
+    script: VecDeque<(usize, Event)>,
+    scripted: bool,
+    watcher: Option<SceneWatcher>,
+    renderer: Renderer,
+    tracer: Tracer,
+    window: Option<Arc<Window>>,
+    presenter: Option<Presenter>,
+    gpu: Option<GpuScene>,
+    local: Option<Rendered>,
+    local_generation: u64,
+    traced_generation: Option<u64>,
+    global: Option<GlobalImage>,
+    global_error: Option<String>,
+    reloads: u64,
+    wait: Wait,
+    pub(super) input: Input,
+    pub(super) redraw: bool,
+    frames: u64,
+    started: Instant,
+    error: Option<ViewError>,
+}
+
+impl App {
+    fn fail(&mut self, event_loop: &ActiveEventLoop, e: ViewError) {
+        if self.error.is_none() {
+            self.error = Some(e);
+        }
+        event_loop.exit();
+    }
+
+    fn open_window(&mut self, event_loop: &ActiveEventLoop) -> Result<(), ViewError> {
+        let s = &self.state.scene.settings;
+        let title = format!("illum view: {}", self.state.scene.name);
+        let attributes = Window::default_attributes()
+            .with_title(title)
+            .with_inner_size(PhysicalSize::new(s.width, s.height));
+        let window = Arc::new(
+            event_loop
+                .create_window(attributes)
+                .map_err(|e| ViewError::Window(e.to_string()))?,
+        );
+        let handle_error =
+            |e: winit::raw_window_handle::HandleError| ViewError::Window(e.to_string());
+        let display = window.display_handle().map_err(handle_error)?.as_raw();
+        let raw = window.window_handle().map_err(handle_error)?.as_raw();
+        let size = window.inner_size();
+        let presenter = Presenter::new(
+            display,
+            raw,
+            size.width,
+            size.height,
+            self.opts.device.as_deref(),
+            self.opts.validation,
+        )?;
+        log::info!("view: presenting on {}", presenter.device_name());
+        self.state.set_size(size.width.max(1), size.height.max(1));
+        self.presenter = Some(presenter);
+        self.window = Some(window);
+        Ok(())
+    }
+
+    /// Reloads the scene when its files changed; a bad edit keeps the last good scene.
+    fn check_reload(&mut self) {
+        let (Some(watcher), Some(path)) = (&mut self.watcher, &self.opts.scene) else {
+            return;
+        };
+        if !watcher.changed() {
+            return;
+        }
+        self.reloads += 1;
+        match scene::load_scene(path) {
+            Ok(scene) => {
+                log::info!("view: reloaded {}", path.display());
+                self.state.replace_scene(scene);
+            }
+            Err(e) => {
+                log::warn!("view: reload failed, keeping the last good scene: {e}");
+                self.state.reload_error = Some(e.to_string());
+            }
+        }
+        self.redraw = true;
+    }
+
+    fn render_local(&mut self) -> Result<(), ViewError> {
+        if self.local_generation == self.state.generation && self.local.is_some() {
+            return Ok(());
+        }
+        if self.renderer.options().clamp == self.state.hdr {
+            self.gpu = None;
+            self.renderer = Renderer::new(&raster_options(&self.opts, self.state.hdr))?;
+        }
+        self.gpu = None;
+        let gpu = self.renderer.upload(&self.state.scene)?;
+        self.local = Some(self.renderer.render(&gpu)?);
+        self.gpu = Some(gpu);
+        self.local_generation = self.state.generation;
+        Ok(())
+    }
+
+    fn update_global(&mut self) {
+        let generation = self.state.generation;
+        let wanted = self.state.view.needs_global() || self.script_waits_for_global();
+        if wanted && self.traced_generation != Some(generation) {
+            self.tracer.restart(&self.state.scene, generation);
+            self.traced_generation = Some(generation);
+            self.global_error = None;
+        }
+        if let Some(result) = self.tracer.poll() {
+            match result {
+                Ok(image) if image.generation == generation => {
+                    self.global = Some(image);
+                    self.redraw = true;
+                }
+                Ok(_) => {}
+                Err(e) => {
+                    self.global_error = Some(e);
+                    self.redraw = true;
+                }
+            }
+        }
+    }
+
+    fn script_waits_for_global(&self) -> bool {
+        self.script
+            .front()
+            .is_some_and(|(_, e)| matches!(e, Event::WaitGlobal { .. }))
+    }
+
+    /// The current global image, if it shows the current state.
+    fn current_global(&self) -> Option<&GlobalImage> {
+        self.global
+            .as_ref()
+            .filter(|g| g.generation == self.state.generation)
+    }
+
+    fn picture(&self) -> Option<ViewPicture> {
+        let local = self.local.as_ref()?;
+        let global = self.current_global().map(|g| &g.rendered.color);
+        Some(composite::view_picture(
+            self.state.view,
+            self.state.split,
+            &local.color,
+            global,
+        ))
+    }
+
+    fn legend(&self, picture: &ViewPicture) -> Vec<(String, [u8; 3])> {
+        let s = &self.state;
+        let lm = &s.scene.light_model;
+        let white = [230, 230, 230];
+        let mut lines = vec![(
+            format!(
+                "view: {}   1 local  2 global  3 split  4 difference  5 FLIP",
+                s.view.name()
+            ),
+            white,
+        )];
+        let lights: String = s
+            .scene
+            .lights
+            .iter()
+            .map(|l| if l.enabled { '+' } else { '-' })
+            .collect();
+        lines.push((
+            format!(
+                "local: {:?}, {:?} specular, {}, {} viewer, {}; lights [{lights}]; exposure {:+.1} {:?}",
+                s.scene.settings.shading,
+                lm.specular_model,
+                if lm.two_sided { "two-sided" } else { "one-sided" },
+                if lm.local_viewer { "local" } else { "infinite" },
+                if s.hdr { "HDR" } else { "clamped" },
+                s.exposure,
+                s.tonemap,
+            )
+            .to_lowercase(),
+            white,
+        ));
+        let global = match (&self.global_error, self.current_global()) {
+            (Some(e), _) => (format!("global: {e}"), [255, 120, 120]),
+            (None, Some(g)) => (
+                format!(
+                    "global: {} spp{}, rel. error {:.4}, {:.2} s",
+                    g.spp,
+                    if g.full_resolution {
+                        ""
+                    } else {
+                        " (preview, 1/4 res)"
+                    },
+                    g.rel_error,
+                    g.since_restart.as_secs_f64()
+                ),
+                white,
+            ),
+            (None, None) if s.view.needs_global() => ("global: tracing...".into(), white),
+            (None, None) => ("global: off in the local view".into(), white),
+        };
+        lines.push(global);
+        if let Some(note) = &picture.note {
+            lines.push((note.clone(), white));
+        }
+        lines.push((
+            "drag: orbit  shift/right-drag: pan  wheel: dolly  F frame  R reset  F1-F8 lights"
+                .into(),
+            [180, 180, 180],
+        ));
+        lines.push((
+            "S shading  B blinn/phong  T two-sided  V viewer  H hdr  E/W exposure  M tone map  [ ] shininess  P shot  Q quit"
+                .into(),
+            [180, 180, 180],
+        ));
+        if let Some(e) = &s.reload_error {
+            for (i, line) in e.lines().enumerate() {
+                let prefix = if i == 0 {
+                    "reload failed (last good scene kept): "
+                } else {
+                    "  "
+                };
+                lines.push((format!("{prefix}{line}"), [255, 120, 120]));
+            }
+        }
+        lines
+    }
+
+    /// The window's frame: the picture, display-transformed, with the legend.
+    fn frame(&self, picture: &ViewPicture) -> Vec<u8> {
+        let display = picture.png_options(&self.state).display();
+        let mut frame = composite::to_rgba8(&picture.image, &display);
+        let (w, h) = (picture.image.width, picture.image.height);
+        let divider = (self.state.view == super::ViewMode::Split)
+            .then(|| composite::split_column(self.state.split, w));
+        composite::draw_overlay(&mut frame, w, h, &self.legend(picture), divider);
+        frame
+    }
+
+    fn draw(&mut self) -> Result<(), ViewError> {
+        self.render_local()?;
+        let Some(picture) = self.picture() else {
+            return Ok(());
+        };
+        let frame = self.frame(&picture);
+        let (w, h) = (picture.image.width, picture.image.height);
+        if let Some(p) = &mut self.presenter {
+            p.present(&frame, w, h)?;
+        }
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// Writes the current view (without legend): the renderer's own image for the local and
+    /// full-resolution global views (with its layers in an EXR), else the composed picture.
+    fn screenshot(&self, file: &Path) -> Result<(), ViewError> {
+        let picture = self
+            .picture()
+            .ok_or_else(|| ViewError::Window("no frame yet".into()))?;
+        let rendered = match self.state.view {
+            super::ViewMode::Local => self.local.clone(),
+            super::ViewMode::Global => self
+                .current_global()
+                .filter(|g| g.full_resolution)
+                .map(|g| g.rendered.clone()),
+            _ => None,
+        }
+        .unwrap_or_else(|| Rendered {
+            color: picture.image.clone(),
+            layers: Vec::new(),
+        });
+        write_file(file, &rendered, &picture.png_options(&self.state))
+    }
+
+    /// `P`: the current view into `file`; the outcome goes to the log (stderr).
+    pub(super) fn user_screenshot(&mut self, file: &Path) {
+        match self.screenshot(file) {
+            Ok(()) => log::warn!("view: wrote {}", file.display()),
+            Err(e) => log::error!("view: screenshot {}: {e}", file.display()),
+        }
+    }
+
+    /// Writes the window as shown (legend included) as a PNG.
+    fn window_shot(&self, file: &Path) -> Result<(), ViewError> {
+        let picture = self
+            .picture()
+            .ok_or_else(|| ViewError::Window("no frame yet".into()))?;
+        let frame = self.frame(&picture);
+        let (w, h) = (picture.image.width, picture.image.height);
+        let pixels = frame
+            .chunks_exact(4)
+            .map(|p| {
+                Vec4::new(
+                    p[0] as f32 / 255.0,
+                    p[1] as f32 / 255.0,
+                    p[2] as f32 / 255.0,
+                    1.0,
+                )
+            })
+            .collect();
+        let color = Image {
+            width: w,
+            height: h,
+            pixels,
+        };
+        write_file(
+            file,
+            &Rendered {
+                color,
+                layers: Vec::new(),
+            },
+            &PngOptions::default(),
+        )
+    }
+
+    /// Carries out script events until one has to wait for a later frame; `Ok(true)` at quit.
+    fn step_script(&mut self) -> Result<bool, ViewError> {
+        while let Some((index, event)) = self.script.front().cloned() {
+            let fail = |message: String| ViewError::ScriptStep {
+                index: index + 1,
+                event: format!("{event:?}"),
+                message,
+            };
+            // Screenshots and waits see the state only once the frame shows it.
+            let drawn = self.local_generation == self.state.generation;
+            match &event {
+                Event::Screenshot { file } | Event::WindowShot { file } if !drawn => {
+                    let _ = file;
+                    return Ok(false);
+                }
+                Event::Screenshot { file } => self.screenshot(file)?,
+                Event::WindowShot { file } => self.window_shot(file)?,
+                Event::WaitGlobal { spp } => {
+                    if let Some(e) = &self.global_error {
+                        return Err(fail(e.clone()));
+                    }
+                    let done = self
+                        .current_global()
+                        .is_some_and(|g| g.full_resolution && g.spp >= *spp);
+                    if !done {
+                        return Ok(false);
+                    }
+                }
+                Event::WaitFrames { frames } => match self.wait {
+                    Wait::Frames(0) => self.wait = Wait::None,
+                    Wait::Frames(ref mut n) => {
+                        *n -= 1;
+                        return Ok(false);
+                    }
+                    _ => {
+                        self.wait = Wait::Frames(*frames);
+                        return Ok(false);
+                    }
+                },
+                Event::WaitReload { timeout_s } => match self.wait {
+                    Wait::Reload { seen, until } => {
+                        if self.reloads > seen {
+                            self.wait = Wait::None;
+                        } else if Instant::now() > until {
+                            return Err(fail(format!("no reload within {timeout_s} s")));
+                        } else {
+                            return Ok(false);
+                        }
+                    }
+                    _ => {
+                        self.wait = Wait::Reload {
+                            seen: self.reloads,
+                            until: Instant::now() + Duration::from_secs_f64(timeout_s.max(0.0)),
+                        };
+                        return Ok(false);
+                    }
+                },
+                Event::Quit => return Ok(true),
+                other => super::input::apply_event(&mut self.state, other).map_err(fail)?,
+            }
+            self.script.pop_front();
+            self.redraw = true;
+        }
+        Ok(false)
+    }
+}
+
+fn write_file(file: &Path, rendered: &Rendered, png: &PngOptions) -> Result<(), ViewError> {
+    if let Some(dir) = file.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| {
+            ViewError::Image(crate::image::ImageError::Io {
+                path: dir.to_path_buf(),
+                action: "creating the folder of",
+                source: e,
+            })
+        })?;
+    }
+    write_image(file, rendered, png, &ExrOptions::default())?;
+    log::info!("view: wrote {}", file.display());
+    Ok(())
+}
+
+/// A screenshot file name that does not exist yet: `illum-view-N.png` in the working folder.
+pub(super) fn next_screenshot_name() -> PathBuf {
+    (1..)
+        .map(|n| PathBuf::from(format!("illum-view-{n}.png")))
+        .find(|p| !p.exists())
+        .expect("some number is free")
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.window.is_some() {
+            return;
+        }
+        if let Err(e) = self.open_window(event_loop) {
+            self.fail(event_loop, e);
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(size) => {
+                if let Some(p) = &mut self.presenter {
+                    p.resize(size.width, size.height);
+                }
+                self.state.set_size(size.width.max(1), size.height.max(1));
+                self.redraw = true;
+            }
+            WindowEvent::RedrawRequested => {
+                if let Err(e) = self.draw() {
+                    self.fail(event_loop, e);
+                }
+            }
+            other => {
+                let quit = super::input::window_input(self, &other);
+                if quit {
+                    event_loop.exit();
+                }
+            }
+        }
+    }
+
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        if self.window.is_none() {
+            return;
+        }
+        self.check_reload();
+        self.update_global();
+        if self.scripted {
+            match self.step_script() {
+                Ok(true) => {
+                    event_loop.exit();
+                    return;
+                }
+                Ok(false) => {}
+                Err(e) => {
+                    self.fail(event_loop, e);
+                    return;
+                }
+            }
+            if self.script.is_empty() {
+                // A script without `quit` leaves the window open for the user.
+                self.scripted = false;
+            }
+        }
+        let needs_frame = self.redraw || self.local_generation != self.state.generation;
+        if needs_frame {
+            self.redraw = false;
+            if let Some(w) = &self.window {
+                w.request_redraw();
+            }
+        }
+        let busy = needs_frame || self.scripted;
+        event_loop.set_control_flow(if busy {
+            ControlFlow::Poll
+        } else {
+            ControlFlow::WaitUntil(Instant::now() + IDLE_POLL)
+        });
+    }
+}

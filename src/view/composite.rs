@@ -1,0 +1,236 @@
+//! The picture of each view (linear or display values, without the legend) and the window's
+//! 8-bit frame with the legend drawn over it.
+//!
+//! Local and global views are linear and go through the display transform (exposure, tone
+//! map) exactly as a PNG does, so the window shows a screenshot's bytes; the difference and
+//! FLIP pictures are display values already (the compare report's conventions).
+
+use glam::Vec4;
+
+use super::state::{ViewMode, ViewState};
+use crate::image::metrics::{FlipOptions, flip, flip_heatmap, signed_difference};
+use crate::image::{DisplayTransform, Image, PngOptions};
+
+/// A view's picture and how to turn it into display values.
+#[derive(Debug, Clone)]
+pub struct ViewPicture {
+    pub image: Image,
+    /// True for linear pictures (display transform applies), false for display values.
+    pub linear: bool,
+    /// A line for the legend (difference scale, FLIP mean).
+    pub note: Option<String>,
+}
+
+impl ViewPicture {
+    /// PNG options that write this picture as the window shows it.
+    pub fn png_options(&self, state: &ViewState) -> PngOptions {
+        if self.linear {
+            state.png_options()
+        } else {
+            PngOptions::default()
+        }
+    }
+}
+
+/// `image` resized to `width` x `height` by nearest neighbour (the tracer's preview).
+pub fn resize_nearest(image: &Image, width: u32, height: u32) -> Image {
+    if (image.width, image.height) == (width, height) {
+        return image.clone();
+    }
+    let mut out = Image::new(width, height, Vec4::ZERO);
+    if image.width == 0 || image.height == 0 {
+        return out;
+    }
+    for y in 0..height {
+        let sy = (y as u64 * image.height as u64 / height as u64) as u32;
+        for x in 0..width {
+            let sx = (x as u64 * image.width as u64 / width as u64) as u32;
+            out.set(x, y, image.get(sx, sy));
+        }
+    }
+    out
+}
+
+/// The picture of `view` from the local image and the path tracer's (if any yet): views that
+/// need the global image show black until it arrives.
+pub fn view_picture(
+    view: ViewMode,
+    split: f32,
+    local: &Image,
+    global: Option<&Image>,
+) -> ViewPicture {
+    let (w, h) = (local.width, local.height);
+    let global = global.map(|g| resize_nearest(g, w, h));
+    let black = || Image::new(w, h, Vec4::new(0.0, 0.0, 0.0, 1.0));
+    match view {
+        ViewMode::Local => ViewPicture {
+            image: local.clone(),
+            linear: true,
+            note: None,
+        },
+        ViewMode::Global => ViewPicture {
+            image: global.unwrap_or_else(black),
+            linear: true,
+            note: None,
+        },
+        ViewMode::Split => {
+            let divider = split_column(split, w);
+            let mut image = local.clone();
+            if let Some(g) = &global {
+                for y in 0..h {
+                    for x in divider..w {
+                        image.set(x, y, g.get(x, y));
+                    }
+                }
+            }
+            ViewPicture {
+                image,
+                linear: true,
+                note: None,
+            }
+        }
+        ViewMode::Difference => match &global {
+            Some(g) => {
+                let (image, scale) =
+                    signed_difference(g, local, None).unwrap_or_else(|_| (black(), 0.0));
+                ViewPicture {
+                    image,
+                    linear: false,
+                    note: Some(format!("global - local, full red/blue = {scale:.3}")),
+                }
+            }
+            None => ViewPicture {
+                image: black(),
+                linear: false,
+                note: None,
+            },
+        },
+        ViewMode::Flip => match &global {
+            Some(g) => match flip(local, g, &FlipOptions::default()) {
+                Ok(f) => ViewPicture {
+                    image: flip_heatmap(&f.map),
+                    linear: false,
+                    note: Some(format!("FLIP mean {:.4}", f.mean)),
+                },
+                Err(_) => ViewPicture {
+                    image: black(),
+                    linear: false,
+                    note: None,
+                },
+            },
+            None => ViewPicture {
+                image: black(),
+                linear: false,
+                note: None,
+            },
+        },
+    }
+}
+
+/// First column of the global side for a divider at `split` (0..1).
+pub fn split_column(split: f32, width: u32) -> u32 {
+    ((split.clamp(0.0, 1.0) * width as f32).round() as u32).min(width)
+}
+
+/// 8-bit RGBA of `picture`, as the default 8-bit PNG writer quantises it.
+pub fn to_rgba8(image: &Image, display: &DisplayTransform) -> Vec<u8> {
+    let mut out = Vec::with_capacity(image.pixels.len() * 4);
+    for p in &image.pixels {
+        let d = display.apply(p.truncate());
+        out.extend([d.x, d.y, d.z].map(|v| (v * 255.0).round() as u8));
+        out.push(255);
+    }
+    out
+}
+
+/// Draws the legend lines over the top-left of the frame on a darkened band, and the split
+/// divider when there is one.
+pub fn draw_overlay(
+    frame: &mut [u8],
+    width: u32,
+    height: u32,
+    lines: &[(String, [u8; 3])],
+    divider: Option<u32>,
+) {
+    let scale = 1u32;
+    let line_h = 10 * scale;
+    let band_h = (lines.len() as u32 * line_h + 4).min(height);
+    let band_w = lines
+        .iter()
+        .map(|(l, _)| l.chars().count() as u32 * 8 * scale + 8)
+        .max()
+        .unwrap_or(0)
+        .min(width);
+    for y in 0..band_h {
+        for x in 0..band_w {
+            let i = ((y * width + x) * 4) as usize;
+            for c in 0..3 {
+                frame[i + c] /= 3;
+            }
+        }
+    }
+    for (row, (text, color)) in lines.iter().enumerate() {
+        let y0 = 2 + row as u32 * line_h;
+        for (k, ch) in text.chars().enumerate() {
+            let Some(glyph) = font8x8::legacy::BASIC_LEGACY.get(ch as usize) else {
+                continue;
+            };
+            let x0 = 4 + k as u32 * 8 * scale;
+            for (gy, bits) in glyph.iter().enumerate() {
+                for gx in 0..8u32 {
+                    if bits >> gx & 1 == 0 {
+                        continue;
+                    }
+                    let (x, y) = (x0 + gx, y0 + gy as u32);
+                    if x < width && y < height {
+                        let i = ((y * width + x) * 4) as usize;
+                        frame[i..i + 3].copy_from_slice(color);
+                    }
+                }
+            }
+        }
+    }
+    if let Some(x) = divider.filter(|&x| x < width) {
+        for y in 0..height {
+            let i = ((y * width + x) * 4) as usize;
+            frame[i..i + 3].copy_from_slice(&[255, 255, 255]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn flat(w: u32, h: u32, v: f32) -> Image {
+        Image::new(w, h, Vec4::new(v, v, v, 1.0))
+    }
+
+    #[test]
+    fn split_shows_local_left_and_global_right() {
+        let local = flat(10, 2, 0.25);
+        let global = flat(5, 1, 0.75);
+        let p = view_picture(ViewMode::Split, 0.3, &local, Some(&global));
+        assert_eq!(p.image.get(2, 1).x, 0.25);
+        assert_eq!(p.image.get(3, 1).x, 0.75);
+        assert_eq!(p.image.get(9, 0).x, 0.75);
+    }
+
+    #[test]
+    fn the_frame_quantises_as_the_png_writer() {
+        let img = flat(1, 1, 0.5);
+        let bytes = to_rgba8(&img, &DisplayTransform::default());
+        assert_eq!(bytes, vec![128, 128, 128, 255]);
+    }
+
+    #[test]
+    fn difference_is_red_where_global_is_brighter() {
+        let local = flat(2, 1, 0.25);
+        let mut global = flat(2, 1, 0.25);
+        global.set(1, 0, Vec4::new(0.5, 0.5, 0.5, 1.0));
+        let p = view_picture(ViewMode::Difference, 0.5, &local, Some(&global));
+        assert!(!p.linear);
+        assert_eq!(p.image.get(0, 0).truncate(), glam::Vec3::ZERO);
+        assert_eq!(p.image.get(1, 0).x, 1.0);
+    }
+}

@@ -1,0 +1,205 @@
+//! What the viewer shows: the scene as edited, the camera, the view and the display settings.
+//! Every change to what the renderers see bumps [`ViewState::generation`], which restarts the
+//! path tracer and re-uploads the local scene.
+
+use serde::Deserialize;
+
+use super::camera;
+use crate::image::{PngOptions, Tonemap};
+use crate::scene::{Camera, Scene, Shading, SpecularModel};
+
+/// Which image the window shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ViewMode {
+    /// The local model (Vulkan), drawn every frame.
+    #[default]
+    Local,
+    /// The path tracer's progressive image.
+    Global,
+    /// Local left of the divider, global right of it.
+    Split,
+    /// Signed difference global − local (red: global brighter, blue: local brighter).
+    Difference,
+    /// NVIDIA's FLIP error of local against global.
+    Flip,
+}
+
+impl ViewMode {
+    pub fn name(self) -> &'static str {
+        match self {
+            ViewMode::Local => "local",
+            ViewMode::Global => "global",
+            ViewMode::Split => "split",
+            ViewMode::Difference => "difference",
+            ViewMode::Flip => "FLIP",
+        }
+    }
+
+    /// Whether the view needs the path tracer's image.
+    pub fn needs_global(self) -> bool {
+        self != ViewMode::Local
+    }
+}
+
+/// The viewer's state.
+#[derive(Debug, Clone)]
+pub struct ViewState {
+    /// The scene as loaded (or last reloaded), edits applied; its camera is the current one and
+    /// its image size the window's.
+    pub scene: Scene,
+    /// The camera the scene file gave: what Reset returns to.
+    pub home: Camera,
+    pub view: ViewMode,
+    /// Split view divider, 0 (left) to 1 (right).
+    pub split: f32,
+    /// Local model: keep HDR values instead of clamping per vertex as OpenGL does.
+    pub hdr: bool,
+    pub exposure: f32,
+    pub tonemap: Tonemap,
+    /// Bumped by every change the renderers see.
+    pub generation: u64,
+    /// The last reload's error, shown until a reload succeeds.
+    pub reload_error: Option<String>,
+}
+
+impl ViewState {
+    pub fn new(scene: Scene) -> Self {
+        Self {
+            home: scene.camera.clone(),
+            scene,
+            view: ViewMode::Local,
+            split: 0.5,
+            hdr: false,
+            exposure: 0.0,
+            tonemap: Tonemap::Clamp,
+            generation: 0,
+            reload_error: None,
+        }
+    }
+
+    fn changed(&mut self) {
+        self.generation += 1;
+    }
+
+    /// The display transform, as `illum render`'s PNG options.
+    pub fn png_options(&self) -> PngOptions {
+        PngOptions {
+            exposure: self.exposure,
+            tonemap: self.tonemap,
+            ..PngOptions::default()
+        }
+    }
+
+    pub fn set_camera(&mut self, camera: Camera) {
+        if camera != self.scene.camera {
+            self.scene.camera = camera;
+            self.changed();
+        }
+    }
+
+    pub fn orbit(&mut self, yaw_deg: f32, pitch_deg: f32) {
+        self.set_camera(camera::orbit(&self.scene.camera, yaw_deg, pitch_deg));
+    }
+
+    pub fn pan(&mut self, dx: f32, dy: f32) {
+        self.set_camera(camera::pan(&self.scene.camera, dx, dy));
+    }
+
+    pub fn dolly(&mut self, factor: f32) {
+        self.set_camera(camera::dolly(&self.scene.camera, factor));
+    }
+
+    pub fn frame_all(&mut self) {
+        self.set_camera(camera::frame_all(&self.scene.camera, &self.scene));
+    }
+
+    pub fn reset(&mut self) {
+        self.set_camera(self.home.clone());
+    }
+
+    /// The image size the renderers draw at (the window's inner size).
+    pub fn set_size(&mut self, width: u32, height: u32) {
+        let s = &mut self.scene.settings;
+        if (s.width, s.height) != (width, height) && width > 0 && height > 0 {
+            s.width = width;
+            s.height = height;
+            self.changed();
+        }
+    }
+
+    /// Shininess of one object or all, both faces; values outside the loader's range [0, 1e4]
+    /// or non-finite are refused with the loader's wording.
+    pub fn set_shininess(&mut self, object: Option<usize>, value: f32) -> Result<(), String> {
+        if !value.is_finite() || value < 0.0 {
+            return Err(format!("shininess: {value} is not a finite number >= 0"));
+        }
+        let count = self.scene.objects.len();
+        let objects: Vec<usize> = match object {
+            Some(i) if i < count => vec![i],
+            Some(i) => return Err(format!("object {i}: the scene has {count} objects")),
+            None => (0..count).collect(),
+        };
+        for i in objects {
+            let m = &mut self.scene.objects[i].material;
+            m.front.shininess = value;
+            m.back.shininess = value;
+        }
+        self.changed();
+        Ok(())
+    }
+
+    pub fn set_light(&mut self, index: usize, enabled: bool) -> Result<(), String> {
+        let count = self.scene.lights.len();
+        let light = self
+            .scene
+            .lights
+            .get_mut(index)
+            .ok_or_else(|| format!("light {index}: the scene has {count} lights"))?;
+        light.enabled = enabled;
+        self.changed();
+        Ok(())
+    }
+
+    pub fn set_shading(&mut self, shading: Shading) {
+        // As `illum render --shading`: objects with their own shading keep it.
+        self.scene.settings.shading = shading;
+        self.changed();
+    }
+
+    pub fn set_specular(&mut self, model: SpecularModel) {
+        self.scene.light_model.specular_model = model;
+        self.changed();
+    }
+
+    pub fn set_two_sided(&mut self, on: bool) {
+        self.scene.light_model.two_sided = on;
+        self.changed();
+    }
+
+    pub fn set_local_viewer(&mut self, on: bool) {
+        self.scene.light_model.local_viewer = on;
+        self.changed();
+    }
+
+    pub fn set_hdr(&mut self, on: bool) {
+        self.hdr = on;
+        self.changed();
+    }
+
+    /// A reloaded scene replaces the current one, keeping the window's size, and the viewer's
+    /// camera unless the file's camera changed.
+    pub fn replace_scene(&mut self, mut scene: Scene) {
+        let (w, h) = (self.scene.settings.width, self.scene.settings.height);
+        scene.settings.width = w;
+        scene.settings.height = h;
+        if scene.camera == self.home {
+            scene.camera = self.scene.camera.clone();
+        } else {
+            self.home = scene.camera.clone();
+        }
+        self.scene = scene;
+        self.reload_error = None;
+        self.changed();
+    }
+}

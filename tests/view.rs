@@ -1,0 +1,363 @@
+//! `illum view` in a real window under Xvfb (started here; CI has no display): scripted runs
+//! whose screenshots match `illum render`, hot reload that survives a bad edit, and the
+//! no-display and no-Vulkan errors. Missing Xvfb or Vulkan fails these tests; it never skips
+//! them (`bash scripts/setup.sh` installs both).
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use illum::image::{Encoding, read_image, read_png};
+use illum::testing::{StatisticalOptions, check_statistical};
+
+/// An Xvfb server on a display number of its own, stopped on drop.
+struct Xvfb {
+    child: Child,
+    display: String,
+}
+
+impl Xvfb {
+    fn start() -> Xvfb {
+        // Display numbers by process id, so parallel test binaries do not collide.
+        let base = 200 + (std::process::id() % 500) * 4;
+        for n in base..base + 40 {
+            let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
+            let lock = PathBuf::from(format!("/tmp/.X{n}-lock"));
+            if socket.exists() || lock.exists() {
+                continue;
+            }
+            let child = Command::new("Xvfb")
+                .args([
+                    &format!(":{n}"),
+                    "-screen",
+                    "0",
+                    "640x480x24",
+                    "-nolisten",
+                    "tcp",
+                ])
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .spawn()
+                .unwrap_or_else(|e| {
+                    panic!("cannot start Xvfb ({e}): `bash scripts/setup.sh` installs xvfb")
+                });
+            let mut server = Xvfb {
+                child,
+                display: format!(":{n}"),
+            };
+            let deadline = Instant::now() + Duration::from_secs(20);
+            while Instant::now() < deadline {
+                if socket.exists() {
+                    return server;
+                }
+                if let Ok(Some(_)) = server.child.try_wait() {
+                    break; // lost a race for this number: try the next
+                }
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            let _ = server.child.kill();
+        }
+        panic!("could not start Xvfb on any display number from {base}");
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn illum(dir: &Path) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_illum"));
+    c.current_dir(dir).env_remove("RUST_LOG");
+    c
+}
+
+fn view(x: &Xvfb, dir: &Path, args: &[&str]) -> Command {
+    let mut c = illum(dir);
+    c.arg("view")
+        .args(args)
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .args(["--threads", "2"]);
+    c
+}
+
+fn run(mut c: Command) -> Output {
+    let o = c.output().expect("run illum");
+    assert!(
+        o.status.success(),
+        "illum failed ({}):\n{}",
+        o.status,
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+/// A small scene with a specular sphere on a plane, so orbit and shininess both show.
+fn scene_text(shininess: f32, eye: [f32; 3]) -> String {
+    format!(
+        r#"[camera]
+eye = [{}, {}, {}]
+target = [0.0, 0.0, 0.0]
+up = [0.0, 1.0, 0.0]
+fovy = 40.0
+
+[[light]]
+position = [2.0, 3.0, 4.0, 1.0]
+diffuse = [0.9, 0.9, 0.9]
+specular = [1.0, 1.0, 1.0]
+
+[[object]]
+mesh = {{ kind = "sphere", stacks = 24, slices = 32, radius = 1.0 }}
+material = {{ diffuse = [0.7, 0.2, 0.2], specular = [0.6, 0.6, 0.6], shininess = {shininess:?} }}
+
+[[object]]
+mesh = {{ kind = "plane", size = 6.0 }}
+translate = [0.0, -1.0, 0.0]
+material = {{ diffuse = [0.6, 0.6, 0.6] }}
+
+[render]
+width = 96
+height = 72
+spp = 16
+"#,
+        eye[0], eye[1], eye[2]
+    )
+}
+
+#[test]
+fn without_a_display_view_exits_1_and_points_to_render() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = illum(dir.path())
+        .arg("view")
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("no display") && err.contains("illum render"),
+        "{err}"
+    );
+}
+
+#[test]
+fn without_vulkan_view_fails_as_render_does() {
+    let x = Xvfb::start();
+    let dir = tempfile::tempdir().unwrap();
+    let o = view(&x, dir.path(), &[])
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("no Vulkan"), "{err}");
+    assert!(err.contains("scripts/setup.sh"), "{err}");
+}
+
+/// Orbit, set shininess, screenshot the local view (equal to `illum render` of the same camera
+/// and shininess, byte for byte), then the global view after 16 spp (statistically equal to
+/// an independent `illum render --mode global` with another seed), and the split window.
+#[test]
+fn scripted_screenshots_match_illum_render() {
+    let x = Xvfb::start();
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("scene.toml"), scene_text(10.0, [0.0, 1.0, 5.0])).unwrap();
+    std::fs::write(
+        d.join("events.toml"),
+        r#"
+[[event]]
+do = "orbit"
+yaw_deg = 35.0
+pitch_deg = 10.0
+[[event]]
+do = "shininess"
+value = 100.0
+[[event]]
+do = "screenshot"
+file = "shots/local.png"
+[[event]]
+do = "view"
+view = "global"
+[[event]]
+do = "wait_global"
+spp = 16
+[[event]]
+do = "screenshot"
+file = "shots/global.exr"
+[[event]]
+do = "view"
+view = "split"
+[[event]]
+do = "window_shot"
+file = "shots/window.png"
+[[event]]
+do = "quit"
+"#,
+    )
+    .unwrap();
+    run(view(&x, d, &["scene.toml", "--script", "events.toml"]));
+
+    // The same camera, computed by the viewer's orbit, written into a scene for `illum render`.
+    let original = illum::scene::load_scene(&d.join("scene.toml")).unwrap();
+    let orbited = illum::view::camera::orbit(&original.camera, 35.0, 10.0);
+    let eye = orbited.eye();
+    assert!((eye.length() - 26f32.sqrt()).abs() < 1e-4, "{eye}");
+    std::fs::write(d.join("ref.toml"), scene_text(100.0, eye.to_array())).unwrap();
+    run({
+        let mut c = illum(d);
+        c.args([
+            "render",
+            "ref.toml",
+            "--mode",
+            "local",
+            "-o",
+            "ref-local.png",
+        ]);
+        c
+    });
+    let shot = std::fs::read(d.join("shots/local.png")).unwrap();
+    let reference = std::fs::read(d.join("ref-local.png")).unwrap();
+    assert!(
+        shot == reference,
+        "the local screenshot differs from `illum render` of the same camera"
+    );
+    // And the orbit and the shininess change did change the picture.
+    run({
+        let mut c = illum(d);
+        c.args([
+            "render",
+            "scene.toml",
+            "--mode",
+            "local",
+            "-o",
+            "before.png",
+        ]);
+        c
+    });
+    assert_ne!(std::fs::read(d.join("before.png")).unwrap(), shot);
+
+    run({
+        let mut c = illum(d);
+        c.args([
+            "render",
+            "ref.toml",
+            "--mode",
+            "global",
+            "--spp",
+            "64",
+            "--seed",
+            "7",
+            "--no-progress",
+            "-o",
+            "ref-global.exr",
+        ]);
+        c
+    });
+    let global = read_image(&d.join("shots/global.exr")).unwrap();
+    assert_eq!((global.color.width, global.color.height), (96, 72));
+    let outcome = check_statistical(
+        &global,
+        &d.join("ref-global.exr"),
+        &StatisticalOptions {
+            output_dir: Some(d.join("stat")),
+            update: false,
+            ..StatisticalOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(outcome.passed, "{outcome}");
+
+    // The window: local left of the divider (bytes as the local PNG), legend on top.
+    let window = read_png(&d.join("shots/window.png"), Encoding::Linear).unwrap();
+    let local = read_png(&d.join("ref-local.png"), Encoding::Linear).unwrap();
+    assert_eq!((window.width, window.height), (96, 72));
+    let y = 70; // below the legend
+    for x in 0..40 {
+        assert_eq!(window.get(x, y), local.get(x, y), "pixel {x},{y}");
+    }
+    assert_eq!(window.get(48, y).truncate(), glam::Vec3::ONE, "divider");
+}
+
+/// A bad edit keeps the last good scene and shows the loader's message; a good edit reloads.
+#[test]
+fn a_bad_hot_reload_keeps_the_last_scene() {
+    let x = Xvfb::start();
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, scene_text(10.0, [0.0, 1.0, 5.0])).unwrap();
+    std::fs::write(
+        d.join("events.toml"),
+        r#"
+[[event]]
+do = "screenshot"
+file = "before.png"
+[[event]]
+do = "wait_reload"
+timeout_s = 30
+[[event]]
+do = "screenshot"
+file = "bad.png"
+[[event]]
+do = "window_shot"
+file = "bad-window.png"
+[[event]]
+do = "wait_reload"
+timeout_s = 30
+[[event]]
+do = "screenshot"
+file = "good.png"
+[[event]]
+do = "quit"
+"#,
+    )
+    .unwrap();
+    let mut child = view(&x, d, &["scene.toml", "--script", "events.toml"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let wait_for = |name: &str| {
+        let deadline = Instant::now() + Duration::from_secs(60);
+        while !d.join(name).exists() {
+            assert!(Instant::now() < deadline, "{name} never appeared");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    };
+    wait_for("before.png");
+    std::fs::write(&scene, "[camera\neye = [0, 0, 5]\n").unwrap();
+    wait_for("bad-window.png");
+    std::fs::write(&scene, scene_text(10.0, [0.0, 3.0, 4.0])).unwrap();
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    let before = std::fs::read(d.join("before.png")).unwrap();
+    assert_eq!(
+        std::fs::read(d.join("bad.png")).unwrap(),
+        before,
+        "the bad edit changed the view"
+    );
+    // The loader's message is on screen, in the legend's red.
+    let window = read_png(&d.join("bad-window.png"), Encoding::Linear).unwrap();
+    let red = glam::Vec4::new(1.0, 120.0 / 255.0, 120.0 / 255.0, 1.0);
+    assert!(
+        window
+            .pixels
+            .iter()
+            .any(|p| (*p - red).abs().max_element() < 1e-6)
+    );
+    // The good edit (a new camera) shows as `illum render` of the file.
+    run({
+        let mut c = illum(d);
+        c.args(["render", "scene.toml", "--mode", "local", "-o", "after.png"]);
+        c
+    });
+    let good = std::fs::read(d.join("good.png")).unwrap();
+    assert_ne!(good, before);
+    assert_eq!(good, std::fs::read(d.join("after.png")).unwrap());
+}
