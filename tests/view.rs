@@ -259,7 +259,7 @@ do = "quit"
         ]);
         c
     });
-    let global = read_image(&d.join("shots/global.exr")).unwrap();
+    let global = read_image(&d.join("shots/global.exr"), Encoding::Linear).unwrap();
     assert_eq!((global.color.width, global.color.height), (96, 72));
     let outcome = check_statistical(
         &global,
@@ -318,7 +318,7 @@ do = "quit"
 "#,
     )
     .unwrap();
-    let mut child = view(&x, d, &["scene.toml", "--script", "events.toml"])
+    let child = view(&x, d, &["scene.toml", "--script", "events.toml"])
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();

@@ -514,7 +514,10 @@ impl Presenter {
         let dst = unsafe { std::slice::from_raw_parts_mut(mapped, bytes as usize) };
         if self.bgra {
             for (o, i) in dst.chunks_exact_mut(4).zip(rgba.chunks_exact(4)) {
-                o.copy_from_slice(&[i[2], i[1], i[0], i[3]]);
+                // Swap bytes 0 and 2 of each pixel.
+                let v = u32::from_le_bytes([i[0], i[1], i[2], i[3]]);
+                let v = (v & 0xFF00_FF00) | ((v & 0xFF) << 16) | ((v >> 16) & 0xFF);
+                o.copy_from_slice(&v.to_le_bytes());
             }
         } else {
             dst.copy_from_slice(rgba);

@@ -76,7 +76,7 @@ pub fn run(opts: ViewOptions) -> Result<(), ViewError> {
         input: Input::default(),
         redraw: true,
         frames: 0,
-        started: Instant::now(),
+        first_frame: None,
         error: None,
     };
     event_loop
@@ -85,12 +85,15 @@ pub fn run(opts: ViewOptions) -> Result<(), ViewError> {
     if let Some(e) = app.error.take() {
         return Err(e);
     }
-    let seconds = app.started.elapsed().as_secs_f64();
-    log::info!(
-        "view: {} frames in {seconds:.2} s ({:.1} frames/s)",
-        app.frames,
-        app.frames as f64 / seconds.max(1e-9)
-    );
+    if let Some(first) = app.first_frame {
+        // From the end of the first frame (start-up and the first upload excluded).
+        let seconds = first.elapsed().as_secs_f64();
+        let frames = app.frames.saturating_sub(1);
+        log::info!(
+            "view: {frames} frames in {seconds:.3} s ({:.1} frames/s)",
+            frames as f64 / seconds.max(1e-9)
+        );
+    }
     Ok(())
 }
 
@@ -131,7 +134,7 @@ pub(super) struct App {
     pub(super) input: Input,
     pub(super) redraw: bool,
     frames: u64,
-    started: Instant,
+    first_frame: Option<Instant>,
     error: Option<ViewError>,
 }
 
@@ -205,8 +208,15 @@ impl App {
             self.renderer = Renderer::new(&raster_options(&self.opts, self.state.hdr))?;
         }
         self.gpu = None;
+        let t = Instant::now();
         let gpu = self.renderer.upload(&self.state.scene)?;
+        let uploaded = t.elapsed();
         self.local = Some(self.renderer.render(&gpu)?);
+        log::debug!(
+            "view: local: upload {:.1} ms, draw + read back {:.1} ms",
+            uploaded.as_secs_f64() * 1e3,
+            (t.elapsed() - uploaded).as_secs_f64() * 1e3
+        );
         self.gpu = Some(gpu);
         self.local_generation = self.state.generation;
         Ok(())
@@ -348,16 +358,28 @@ impl App {
     }
 
     fn draw(&mut self) -> Result<(), ViewError> {
+        let t0 = Instant::now();
         self.render_local()?;
+        let t1 = Instant::now();
         let Some(picture) = self.picture() else {
             return Ok(());
         };
         let frame = self.frame(&picture);
+        let t2 = Instant::now();
         let (w, h) = (picture.image.width, picture.image.height);
         if let Some(p) = &mut self.presenter {
             p.present(&frame, w, h)?;
         }
+        log::debug!(
+            "view: frame: local {:.1} ms, compose {:.1} ms, present {:.1} ms",
+            (t1 - t0).as_secs_f64() * 1e3,
+            (t2 - t1).as_secs_f64() * 1e3,
+            t2.elapsed().as_secs_f64() * 1e3
+        );
         self.frames += 1;
+        if self.first_frame.is_none() {
+            self.first_frame = Some(Instant::now());
+        }
         Ok(())
     }
 
@@ -481,7 +503,13 @@ impl App {
                     }
                 },
                 Event::Quit => return Ok(true),
-                other => super::input::apply_event(&mut self.state, other).map_err(fail)?,
+                other => {
+                    // One change a frame, as a user's input arrives.
+                    super::input::apply_event(&mut self.state, other).map_err(fail)?;
+                    self.script.pop_front();
+                    self.redraw = true;
+                    return Ok(false);
+                }
             }
             self.script.pop_front();
             self.redraw = true;

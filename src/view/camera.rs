@@ -68,7 +68,7 @@ pub fn orbit(camera: &Camera, yaw_deg: f32, pitch_deg: f32) -> Camera {
         .acos();
     let limit = 1f32.to_radians();
     let new_angle = (angle - pitch_deg.to_radians()).clamp(limit, std::f32::consts::PI - limit);
-    let offset = Quat::from_axis_angle(right, angle - new_angle) * offset;
+    let offset = Quat::from_axis_angle(right, new_angle - angle) * offset;
     Camera::LookAt {
         eye: target + offset,
         target,

@@ -9,7 +9,7 @@ use glam::Vec4;
 
 use super::state::{ViewMode, ViewState};
 use crate::image::metrics::{FlipOptions, flip, flip_heatmap, signed_difference};
-use crate::image::{DisplayTransform, Image, PngOptions};
+use crate::image::{DisplayTransform, Encoding, Image, PngOptions, Tonemap};
 
 /// A view's picture and how to turn it into display values.
 #[derive(Debug, Clone)]
@@ -132,13 +132,27 @@ pub fn split_column(split: f32, width: u32) -> u32 {
     ((split.clamp(0.0, 1.0) * width as f32).round() as u32).min(width)
 }
 
-/// 8-bit RGBA of `picture`, as the default 8-bit PNG writer quantises it.
+/// 8-bit RGBA of `image`, as the 8-bit PNG writer quantises it (the same float operations as
+/// [`DisplayTransform::apply`], with a fast path for the default clamp and linear encoding).
 pub fn to_rgba8(image: &Image, display: &DisplayTransform) -> Vec<u8> {
-    let mut out = Vec::with_capacity(image.pixels.len() * 4);
-    for p in &image.pixels {
-        let d = display.apply(p.truncate());
-        out.extend([d.x, d.y, d.z].map(|v| (v * 255.0).round() as u8));
-        out.push(255);
+    let mut out = vec![255u8; image.pixels.len() * 4];
+    if display.tonemap == Tonemap::Clamp && display.encoding == Encoding::Linear {
+        let scale = display.exposure.exp2();
+        let q = |x: f32| {
+            let t = x * scale;
+            let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
+            (t * 255.0).round() as u8
+        };
+        for (o, p) in out.chunks_exact_mut(4).zip(&image.pixels) {
+            o[0] = q(p.x);
+            o[1] = q(p.y);
+            o[2] = q(p.z);
+        }
+    } else {
+        for (o, p) in out.chunks_exact_mut(4).zip(&image.pixels) {
+            let d = display.apply(p.truncate());
+            o[..3].copy_from_slice(&[d.x, d.y, d.z].map(|v| (v * 255.0).round() as u8));
+        }
     }
     out
 }
@@ -221,6 +235,37 @@ mod tests {
         let img = flat(1, 1, 0.5);
         let bytes = to_rgba8(&img, &DisplayTransform::default());
         assert_eq!(bytes, vec![128, 128, 128, 255]);
+        // The fast path and the general one agree on every 16-bit value and some outside.
+        let values: Vec<f32> = (0..=65535)
+            .map(|i| i as f32 / 65535.0)
+            .chain([-1.0, 2.0, f32::NAN, f32::INFINITY, 0.5 / 255.0, 1.5 / 255.0])
+            .collect();
+        let img = Image {
+            width: values.len() as u32,
+            height: 1,
+            pixels: values
+                .iter()
+                .map(|&v| Vec4::new(v, v * 0.7, v * 1.3, 1.0))
+                .collect(),
+        };
+        for exposure in [0.0, 0.5, -1.25] {
+            let d = DisplayTransform {
+                exposure,
+                ..DisplayTransform::default()
+            };
+            let general: Vec<u8> = img
+                .pixels
+                .iter()
+                .flat_map(|p| {
+                    let v = d.apply(p.truncate());
+                    [v.x, v.y, v.z]
+                        .map(|c| (c * 255.0).round() as u8)
+                        .into_iter()
+                        .chain([255])
+                })
+                .collect();
+            assert!(to_rgba8(&img, &d) == general, "exposure {exposure}");
+        }
     }
 
     #[test]
