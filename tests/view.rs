@@ -119,8 +119,8 @@ translate = [0.0, -1.0, 0.0]
 material = {{ diffuse = [0.6, 0.6, 0.6] }}
 
 [render]
-width = 96
-height = 72
+width = 160
+height = 120
 spp = 16
 "#,
         eye[0], eye[1], eye[2]
@@ -260,7 +260,7 @@ do = "quit"
         c
     });
     let global = read_image(&d.join("shots/global.exr"), Encoding::Linear).unwrap();
-    assert_eq!((global.color.width, global.color.height), (96, 72));
+    assert_eq!((global.color.width, global.color.height), (160, 120));
     let outcome = check_statistical(
         &global,
         &d.join("ref-global.exr"),
@@ -276,12 +276,12 @@ do = "quit"
     // The window: local left of the divider (bytes as the local PNG), legend on top.
     let window = read_png(&d.join("shots/window.png"), Encoding::Linear).unwrap();
     let local = read_png(&d.join("ref-local.png"), Encoding::Linear).unwrap();
-    assert_eq!((window.width, window.height), (96, 72));
-    let y = 70; // below the legend
-    for x in 0..40 {
+    assert_eq!((window.width, window.height), (160, 120));
+    let y = 110; // below the legend
+    for x in 0..70 {
         assert_eq!(window.get(x, y), local.get(x, y), "pixel {x},{y}");
     }
-    assert_eq!(window.get(48, y).truncate(), glam::Vec3::ONE, "divider");
+    assert_eq!(window.get(80, y).truncate(), glam::Vec3::ONE, "divider");
 }
 
 /// A bad edit keeps the last good scene and shows the loader's message; a good edit reloads.

@@ -275,7 +275,7 @@ impl App {
         let white = [230, 230, 230];
         let mut lines = vec![(
             format!(
-                "view: {}   1 local  2 global  3 split  4 difference  5 FLIP",
+                "view: {}   1 local 2 global 3 split 4 diff 5 FLIP",
                 s.view.name()
             ),
             white,
@@ -288,14 +288,20 @@ impl App {
             .collect();
         lines.push((
             format!(
-                "local: {:?}, {:?} specular, {}, {} viewer, {}; lights [{lights}]; exposure {:+.1} {:?}",
+                "local: {:?}, {:?}, {}, {} viewer, {}",
                 s.scene.settings.shading,
                 lm.specular_model,
                 if lm.two_sided { "two-sided" } else { "one-sided" },
                 if lm.local_viewer { "local" } else { "infinite" },
-                if s.hdr { "HDR" } else { "clamped" },
-                s.exposure,
-                s.tonemap,
+                if s.hdr { "hdr" } else { "clamped" },
+            )
+            .to_lowercase(),
+            white,
+        ));
+        lines.push((
+            format!(
+                "lights [{lights}]  exposure {:+.1}  tone map {:?}",
+                s.exposure, s.tonemap
             )
             .to_lowercase(),
             white,
@@ -306,11 +312,7 @@ impl App {
                 format!(
                     "global: {} spp{}, rel. error {:.4}, {:.2} s",
                     g.spp,
-                    if g.full_resolution {
-                        ""
-                    } else {
-                        " (preview, 1/4 res)"
-                    },
+                    if g.full_resolution { "" } else { " (1/4 res)" },
                     g.rel_error,
                     g.since_restart.as_secs_f64()
                 ),
@@ -323,16 +325,15 @@ impl App {
         if let Some(note) = &picture.note {
             lines.push((note.clone(), white));
         }
-        lines.push((
-            "drag: orbit  shift/right-drag: pan  wheel: dolly  F frame  R reset  F1-F8 lights"
-                .into(),
-            [180, 180, 180],
-        ));
-        lines.push((
-            "S shading  B blinn/phong  T two-sided  V viewer  H hdr  E/W exposure  M tone map  [ ] shininess  P shot  Q quit"
-                .into(),
-            [180, 180, 180],
-        ));
+        let grey = [180, 180, 180];
+        for keys in [
+            "drag orbit  shift/right-drag pan  wheel dolly",
+            "F frame  R reset  F1-F8 lights  P shot  Q quit",
+            "S shading  B blinn/phong  T two-sided  V viewer",
+            "H hdr  E/W exposure  M tone map  [ ] shininess",
+        ] {
+            lines.push((keys.into(), grey));
+        }
         if let Some(e) = &s.reload_error {
             for (i, line) in e.lines().enumerate() {
                 let prefix = if i == 0 {
