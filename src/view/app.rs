@@ -310,7 +310,7 @@ impl App {
             (Some(e), _) => (format!("global: {e}"), [255, 120, 120]),
             (None, Some(g)) => (
                 format!(
-                    "global: {} spp{}, rel. error {:.4}, {:.2} s",
+                    "global: {} spp{}, rel. error {:.1e}, {:.2} s",
                     g.spp,
                     if g.full_resolution { "" } else { " (1/4 res)" },
                     g.rel_error,
