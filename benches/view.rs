@@ -20,7 +20,14 @@ fn start_xvfb() -> (std::process::Child, String) {
             continue;
         }
         let mut child = Command::new("Xvfb")
-            .args([&format!(":{n}"), "-screen", "0", "1280x720x24", "-nolisten", "tcp"])
+            .args([
+                &format!(":{n}"),
+                "-screen",
+                "0",
+                "1280x720x24",
+                "-nolisten",
+                "tcp",
+            ])
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .spawn()
@@ -33,6 +40,7 @@ fn start_xvfb() -> (std::process::Child, String) {
             std::thread::sleep(Duration::from_millis(20));
         }
         let _ = child.kill();
+        let _ = child.wait();
     }
     panic!("no free X display number");
 }
@@ -60,13 +68,11 @@ fn frames_per_second(display: &str, dir: &Path, scene: &Path) -> f64 {
         .lines()
         .find(|l| l.contains(" frames in "))
         .unwrap_or_else(|| panic!("no frame count in the log:\n{log}"));
-    let rate = line
-        .rsplit('(')
+    line.rsplit('(')
         .next()
         .and_then(|r| r.split(' ').next())
         .and_then(|r| r.parse().ok())
-        .unwrap_or_else(|| panic!("cannot read the rate in `{line}`"));
-    rate
+        .unwrap_or_else(|| panic!("cannot read the rate in `{line}`"))
 }
 
 fn main() {
@@ -85,7 +91,10 @@ fn main() {
     let (mut xvfb, display) = start_xvfb();
     let scenes = [
         ("default", root.join("scenes/default.toml")),
-        ("spotlight (37k triangles)", root.join("scenes/spotlight.toml")),
+        (
+            "spotlight (37k triangles)",
+            root.join("scenes/spotlight.toml"),
+        ),
         ("sphere (1M triangles)", sphere),
     ];
     println!("illum view, 1280x720, orbiting {FRAMES} frames, local view:");

@@ -233,6 +233,16 @@ impl App {
         if let Some(result) = self.tracer.poll() {
             match result {
                 Ok(image) if image.generation == generation => {
+                    log::debug!(
+                        "view: global {} spp{} {:.1} ms after the change",
+                        image.spp,
+                        if image.full_resolution {
+                            ""
+                        } else {
+                            " (1/4 res)"
+                        },
+                        image.since_restart.as_secs_f64() * 1e3
+                    );
                     self.global = Some(image);
                     self.redraw = true;
                 }
@@ -291,7 +301,11 @@ impl App {
                 "local: {:?}, {:?}, {}, {} viewer, {}",
                 s.scene.settings.shading,
                 lm.specular_model,
-                if lm.two_sided { "two-sided" } else { "one-sided" },
+                if lm.two_sided {
+                    "two-sided"
+                } else {
+                    "one-sided"
+                },
                 if lm.local_viewer { "local" } else { "infinite" },
                 if s.hdr { "hdr" } else { "clamped" },
             )
