@@ -314,8 +314,8 @@ impl App {
         ));
         lines.push((
             format!(
-                "lights [{lights}]  exposure {:+.1}  tone map {:?}",
-                s.exposure, s.tonemap
+                "lights [{lights}] picked {}  exposure {:+.1}  tone map {:?}",
+                s.selected_light, s.exposure, s.tonemap
             )
             .to_lowercase(),
             white,
@@ -342,7 +342,8 @@ impl App {
         let grey = [180, 180, 180];
         for keys in [
             "drag orbit  shift/right-drag pan  wheel dolly",
-            "F frame  R reset  F1-F8 lights  P shot  Q quit",
+            "F frame  R reset  F1-F8 lights  L pick, ctrl-drag move",
+            "P shot  Q quit",
             "S shading  B blinn/phong  T two-sided  V viewer",
             "H hdr  E/W exposure  M tone map  [ ] shininess",
         ] {

@@ -4,7 +4,8 @@
 //! in the split view a left drag that starts on the divider moves it. Keys: `1`–`5` the views,
 //! `F` frame all, `R` reset, `S` shading, `B` Blinn / Phong, `T` two-sided, `V` local viewer,
 //! `H` HDR, `E` / `W` exposure ±½ stop, `M` tone map, `[` / `]` shininess ÷ / × 1.25, `F1`–`F8`
-//! toggle lights, `P` screenshot, `Q` / Escape quit.
+//! toggle lights, `L` picks the next light and ctrl + left drag moves it, `P` screenshot,
+//! `Q` / Escape quit.
 
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::keyboard::{Key, ModifiersState, NamedKey};
@@ -42,6 +43,7 @@ pub fn apply_event(state: &mut ViewState, event: &Event) -> Result<(), String> {
         Event::Reset => state.reset(),
         Event::Shininess { value, object } => state.set_shininess(object, value)?,
         Event::Light { index, enabled } => state.set_light(index, enabled)?,
+        Event::MoveLight { index, x, y } => state.move_light(index, x, y)?,
         Event::View { view } => state.view = view,
         Event::Split { at } => state.split = at.clamp(0.0, 1.0),
         Event::Shading { shading } => state.set_shading(shading),
@@ -134,6 +136,10 @@ fn key(state: &mut ViewState, key: &Key) -> Option<Event> {
                     file: super::app::next_screenshot_name(),
                 });
             }
+            "l" => {
+                let n = state.scene.lights.len().max(1);
+                state.selected_light = (state.selected_light + 1) % n;
+            }
             "q" => return Some(Event::Quit),
             _ => {}
         },
@@ -180,7 +186,13 @@ pub(super) fn window_input(app: &mut App, event: &WindowEvent) -> bool {
             if let Some((px, py)) = app.input.cursor {
                 let (dx, dy) = ((x - px) as f32, (y - py) as f32);
                 let pan = app.input.right || (app.input.left && app.input.modifiers.shift_key());
-                if app.input.dragging_divider {
+                let light = app.input.left && app.input.modifiers.control_key();
+                if light {
+                    let i = app.state.selected_light;
+                    let _ =
+                        app.state
+                            .move_light(i, dx / h.max(1.0) as f32, -dy / h.max(1.0) as f32);
+                } else if app.input.dragging_divider {
                     app.state.split = (x / w.max(1.0)).clamp(0.0, 1.0) as f32;
                     app.redraw = true;
                 } else if pan {

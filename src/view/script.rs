@@ -66,6 +66,15 @@ pub enum Event {
         value: f32,
         object: Option<usize>,
     },
+    /// Move a light in the image plane (fractions of the visible height; see
+    /// `ViewState::move_light`).
+    MoveLight {
+        index: usize,
+        #[serde(default)]
+        x: f32,
+        #[serde(default)]
+        y: f32,
+    },
     /// Turn a light on or off.
     Light {
         index: usize,

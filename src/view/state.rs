@@ -61,6 +61,8 @@ pub struct ViewState {
     pub generation: u64,
     /// The last reload's error, shown until a reload succeeds.
     pub reload_error: Option<String>,
+    /// The light that `L` picked and ctrl + drag moves.
+    pub selected_light: usize,
 }
 
 impl ViewState {
@@ -75,6 +77,7 @@ impl ViewState {
             tonemap: Tonemap::Clamp,
             generation: 0,
             reload_error: None,
+            selected_light: 0,
         }
     }
 
@@ -149,6 +152,51 @@ impl ViewState {
         Ok(())
     }
 
+    /// Moves light `index` in the image plane by `dx`, `dy` (fractions of the visible height
+    /// at the target's distance, as [`camera::pan`]): a point light along the camera's right
+    /// and up vectors (in eye coordinates for an eye-space light), a directional light turned
+    /// by 90° per unit about the camera's up and right vectors.
+    pub fn move_light(&mut self, index: usize, dx: f32, dy: f32) -> Result<(), String> {
+        use glam::{Quat, Vec3, Vec4};
+        let count = self.scene.lights.len();
+        if index >= count {
+            return Err(format!("light {index}: the scene has {count} lights"));
+        }
+        let camera = camera::as_look_at(&self.scene.camera, 5.0);
+        let crate::scene::Camera::LookAt {
+            eye,
+            target,
+            up,
+            fovy_deg,
+            ..
+        } = camera
+        else {
+            unreachable!("as_look_at returns a look-at camera")
+        };
+        let light = &mut self.scene.lights[index];
+        let (right, true_up) = match light.space {
+            crate::scene::LightSpace::Eye => (Vec3::X, Vec3::Y),
+            crate::scene::LightSpace::World => {
+                let forward = (target - eye).normalize_or(-Vec3::Z);
+                let right = forward.cross(up).normalize_or(Vec3::X);
+                (right, right.cross(forward))
+            }
+        };
+        let p = light.position;
+        if p.w == 0.0 {
+            let turn = Quat::from_axis_angle(true_up, dx * std::f32::consts::FRAC_PI_2)
+                * Quat::from_axis_angle(right, -dy * std::f32::consts::FRAC_PI_2);
+            light.position = (turn * p.truncate()).extend(0.0);
+        } else {
+            let height = 2.0 * (target - eye).length() * (fovy_deg.to_radians() / 2.0).tan();
+            let shift = (right * dx + true_up * dy) * height;
+            let moved = p.truncate() / p.w + shift;
+            light.position = Vec4::new(moved.x, moved.y, moved.z, 1.0);
+        }
+        self.changed();
+        Ok(())
+    }
+
     pub fn set_light(&mut self, index: usize, enabled: bool) -> Result<(), String> {
         let count = self.scene.lights.len();
         let light = self
@@ -201,5 +249,51 @@ impl ViewState {
         self.scene = scene;
         self.reload_error = None;
         self.changed();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{Vec3, Vec4};
+
+    #[test]
+    fn a_dragged_point_light_moves_in_the_image_plane() {
+        let mut scene = crate::scene::default_scene();
+        scene.camera = Camera::LookAt {
+            eye: Vec3::new(0.0, 0.0, 5.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fovy_deg: 90.0,
+            near: 0.1,
+            far: 100.0,
+        };
+        scene.lights[0].position = Vec4::new(1.0, 2.0, 3.0, 1.0);
+        scene.lights[0].space = crate::scene::LightSpace::World;
+        let mut s = ViewState::new(scene);
+        let g = s.generation;
+        s.move_light(0, 0.1, -0.2).unwrap();
+        // Visible height at distance 5 with a 90° field of view: 10.
+        let p = s.scene.lights[0].position;
+        assert!(
+            (p - Vec4::new(2.0, 0.0, 3.0, 1.0)).abs().max_element() < 1e-5,
+            "{p}"
+        );
+        assert!(s.generation > g);
+        assert!(s.move_light(9, 0.0, 0.0).is_err());
+    }
+
+    #[test]
+    fn a_dragged_directional_light_turns() {
+        let mut scene = crate::scene::default_scene();
+        scene.camera = Camera::default();
+        scene.lights[0].position = Vec4::new(0.0, 0.0, 1.0, 0.0);
+        let mut s = ViewState::new(scene);
+        s.move_light(0, 1.0, 0.0).unwrap();
+        let p = s.scene.lights[0].position;
+        assert!(
+            (p - Vec4::new(1.0, 0.0, 0.0, 0.0)).abs().max_element() < 1e-5,
+            "{p}"
+        );
     }
 }
