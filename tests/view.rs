@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
+use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::{Duration, Instant};
 
 use illum::image::{Encoding, read_image, read_png};
@@ -18,9 +19,12 @@ struct Xvfb {
 
 impl Xvfb {
     fn start() -> Xvfb {
-        // Display numbers by process id, so parallel test binaries do not collide.
-        let base = 200 + (std::process::id() % 500) * 4;
-        for n in base..base + 40 {
+        // Display numbers by process id, so parallel test binaries do not collide, and by a
+        // counter, so the tests of this binary (threads of one process) do not either.
+        static NEXT: AtomicU32 = AtomicU32::new(0);
+        let base = 200 + (std::process::id() % 500) * 8;
+        for _ in 0..40 {
+            let n = base + NEXT.fetch_add(1, Ordering::Relaxed);
             let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
             let lock = PathBuf::from(format!("/tmp/.X{n}-lock"));
             if socket.exists() || lock.exists() {
@@ -47,11 +51,16 @@ impl Xvfb {
             };
             let deadline = Instant::now() + Duration::from_secs(20);
             while Instant::now() < deadline {
-                if socket.exists() {
-                    return server;
-                }
                 if let Ok(Some(_)) = server.child.try_wait() {
                     break; // lost a race for this number: try the next
+                }
+                if socket.exists() {
+                    // Ours only if our server still runs (not another one's socket).
+                    std::thread::sleep(Duration::from_millis(50));
+                    if let Ok(None) = server.child.try_wait() {
+                        return server;
+                    }
+                    break;
                 }
                 std::thread::sleep(Duration::from_millis(20));
             }
