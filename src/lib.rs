@@ -12,3 +12,4 @@ pub mod shading;
 pub mod shard;
 pub mod testing;
 pub mod trace;
+pub mod view;

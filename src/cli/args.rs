@@ -19,7 +19,8 @@ Examples:
   illum compare scenes/cbox-point.toml -o cmp   local vs global: images, metrics, report.html
   illum info scenes/default.toml          what the scene uses (lights, features, triangles)
   illum presets                           the material table
-  illum devices                           the Vulkan devices illum can use";
+  illum devices                           the Vulkan devices illum can use
+  illum view scenes/spotlight.toml        orbit and edit it, local and global side by side";
 
 #[derive(Debug, Parser)]
 #[command(name = "illum", version, about, long_about = None, after_help = EXAMPLES)]
@@ -64,6 +65,9 @@ pub enum Command {
     /// Merge the partial EXRs of a sharded render (`render --samples A..B` / `--tile I/N`)
     /// into the image one machine would have rendered, bit for bit.
     Merge(super::shard::MergeArgs),
+    /// Open a window: orbit the scene, edit it live and watch the local model and the path
+    /// tracer side by side (needs a display; `illum render` works without one).
+    View(super::view::ViewArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

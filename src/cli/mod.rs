@@ -10,6 +10,7 @@ mod interrupt;
 mod render;
 mod shard;
 mod values;
+mod view;
 
 use std::process::ExitCode;
 
@@ -33,6 +34,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Some(Command::Bench(args)) => bench::bench(&args, cli.quiet),
         Some(Command::Check(args)) => check::check(&args, cli.quiet),
         Some(Command::Merge(args)) => shard::merge(&args, cli.quiet),
+        Some(Command::View(args)) => view::view(&args),
     }
 }
 
