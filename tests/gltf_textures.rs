@@ -54,8 +54,10 @@ fn base_colour_texture_with_sampler_transform_and_mask() {
     assert_eq!(d.image.color_space, ColorSpace::Srgb);
     assert_eq!((d.image.width(), d.image.height()), (4, 4));
     assert_eq!(d.image.texel(0, 1, 1)[3], 128.0 / 255.0);
-    // The factor stays in the material: the texture multiplies it.
-    assert!(close(m.diffuse, glam::Vec3::new(0.75, 0.5745, 0.252), 1e-6));
+    // The factor stays in the material (its energy-conserving Phong reading, base·(1 − m)·0.96):
+    // the texture multiplies it.
+    let factor = glam::Vec3::new(0.75, 0.5745, 0.252) * 0.96;
+    assert!(close(m.diffuse, factor, 1e-6), "{}", m.diffuse);
 }
 
 #[test]
