@@ -560,3 +560,58 @@ fn an_image_too_big_for_the_device_says_how_much_it_needs() {
         assert!(!dir.path().join("big.exr").exists());
     }
 }
+
+/// Every option that takes its value from the scene says what that is, and `check --metric`
+/// lists the metrics.
+#[test]
+fn help_shows_every_default_and_the_metric_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let help = |sub: &str| {
+        let o = illum(&[sub, "--help"], dir.path());
+        assert_eq!(o.status.code(), Some(0), "{sub} --help");
+        // One line per option, whatever the terminal: clap wraps the text.
+        stdout(&o).split_whitespace().collect::<Vec<_>>().join(" ")
+    };
+    let render = help("render");
+    for default in [
+        "[default: the scene's `spp`, 64 unless it says]",
+        "[default: the scene's `max_depth`, 8 unless it says]",
+        "[default: the scene's `seed`, 0 unless it says]",
+        "[default: the scene's `shading`, gouraud unless it says]",
+        "[default: both]",
+        "[default: 1]",
+    ] {
+        assert!(
+            render.contains(default),
+            "render --help lacks {default}:\n{render}"
+        );
+    }
+    let check = help("check");
+    assert!(
+        check.contains("[possible values: flip-mean, flip-p99, rmse, relmse]"),
+        "{check}"
+    );
+    assert!(
+        check.contains("[default: the scene's `spp`, 64 unless it says]"),
+        "{check}"
+    );
+    let compare = help("compare");
+    assert!(
+        compare.contains("[default: the scene's `max_depth`, 8 unless it says]"),
+        "{compare}"
+    );
+    // A metric that does not exist is a usage error naming the values.
+    let o = illum(
+        &[
+            "check",
+            "x.toml",
+            "--reference",
+            "r.png",
+            "--metric",
+            "psnr",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("flip-mean"), "{}", stderr(&o));
+}

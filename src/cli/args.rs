@@ -117,7 +117,8 @@ pub struct RenderArgs {
     #[arg(long, value_parser = values::image_side())]
     pub height: Option<u32>,
 
-    /// Local: shading of objects without their own override.
+    /// Local: shading of objects without their own override [default: the scene's
+    /// `shading`, gouraud unless it says].
     #[arg(long, value_enum, help_heading = "Local (Vulkan)")]
     pub shading: Option<ShadingArg>,
     /// Local: Vulkan device index or part of its name (see `illum devices`).
@@ -143,7 +144,8 @@ pub struct RenderArgs {
     #[arg(long, help_heading = "Local (Vulkan)")]
     pub validate: bool,
 
-    /// Global: samples per pixel (overrides the scene's; 0 = until --time or --target-error).
+    /// Global: samples per pixel; 0 = until --time or --target-error [default: the scene's
+    /// `spp`, 64 unless it says].
     #[arg(long, help_heading = "Global (path tracer)")]
     pub spp: Option<u32>,
     /// Global: stop after this long, e.g. 30s, 2m, 500ms.
@@ -156,10 +158,11 @@ pub struct RenderArgs {
     /// cores run); the image does not depend on it.
     #[arg(long, value_parser = values::threads(), help_heading = "Global (path tracer)")]
     pub threads: Option<usize>,
-    /// Global: path segments from the camera (1 = emitters only, 2 = direct lighting).
+    /// Global: path segments from the camera, 1 = emitters only, 2 = direct lighting
+    /// [default: the scene's `max_depth`, 8 unless it says].
     #[arg(long, value_parser = values::at_least_one(), help_heading = "Global (path tracer)")]
     pub max_depth: Option<u32>,
-    /// Global: seed of the sample sequences.
+    /// Global: seed of the sample sequences [default: the scene's `seed`, 0 unless it says].
     #[arg(long, help_heading = "Global (path tracer)")]
     pub seed: Option<u64>,
     /// Global: clamp each sample's largest channel to this (removes fireflies; biased).

@@ -9,6 +9,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, ValueEnum};
 use illum::check::{self, CheckError, Mode};
 use illum::raster::RasterOptions;
@@ -47,7 +48,12 @@ pub struct CheckArgs {
     #[arg(long, value_enum, default_value_t = CheckMode::Local)]
     pub mode: CheckMode,
     /// Metric of the deterministic check.
-    #[arg(long, default_value = "flip-mean", value_parser = |s: &str| s.parse::<Metric>())]
+    #[arg(
+        long,
+        default_value = "flip-mean",
+        value_parser = PossibleValuesParser::new(["flip-mean", "flip-p99", "rmse", "relmse"])
+            .try_map(|s| s.parse::<Metric>())
+    )]
     pub metric: Metric,
     /// Pass when the metric is at most this (a finite number of at least 0).
     #[arg(
@@ -73,10 +79,10 @@ pub struct CheckArgs {
     /// Image height (default: the reference's; alone, the width keeps the scene's aspect ratio).
     #[arg(long, value_parser = values::image_side())]
     pub height: Option<u32>,
-    /// Global: samples per pixel (overrides the scene's).
+    /// Global: samples per pixel [default: the scene's `spp`, 64 unless it says].
     #[arg(long)]
     pub spp: Option<u32>,
-    /// Global: seed of the sample sequences (overrides the scene's).
+    /// Global: seed of the sample sequences [default: the scene's `seed`, 0 unless it says].
     #[arg(long)]
     pub seed: Option<u64>,
     /// Local: Vulkan device index or part of its name.

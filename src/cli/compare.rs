@@ -22,10 +22,11 @@ pub struct CompareArgs {
     /// Output directory (created if missing).
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Local: shading of objects without their own override.
+    /// Local: shading of objects without their own override [default: the scene's
+    /// `shading`, gouraud unless it says].
     #[arg(long, value_enum)]
     pub shading: Option<ShadingArg>,
-    /// Global: samples per pixel (default: the scene's).
+    /// Global: samples per pixel [default: the scene's `spp`, 64 unless it says].
     #[arg(long, value_parser = values::at_least_one(), conflicts_with_all = ["time", "target_error"])]
     pub spp: Option<u32>,
     /// Global: render for this long instead, e.g. 10s, 2m.
@@ -49,7 +50,8 @@ pub struct CompareArgs {
     /// Global: worker threads, 1 to 4096 (default: every core).
     #[arg(long, value_parser = values::threads())]
     pub threads: Option<usize>,
-    /// Global: path segments from the camera.
+    /// Global: path segments from the camera [default: the scene's `max_depth`, 8 unless it
+    /// says].
     #[arg(long, value_parser = values::at_least_one())]
     pub max_depth: Option<u32>,
     /// Global: no progress bar.
