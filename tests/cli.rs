@@ -615,3 +615,31 @@ fn help_shows_every_default_and_the_metric_values() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("flip-mean"), "{}", stderr(&o));
 }
+
+/// -v and -q are global options: under their own heading, once, in every subcommand's help.
+#[test]
+fn verbose_and_quiet_are_listed_once_as_global_options() {
+    let dir = tempfile::tempdir().unwrap();
+    for sub in ["render", "check", "compare", "bench", "info", "merge"] {
+        let o = illum(&[sub, "--help"], dir.path());
+        let text = stdout(&o);
+        let (_, global) = text
+            .split_once("Global options:")
+            .unwrap_or_else(|| panic!("{sub} --help has no `Global options:` heading:\n{text}"));
+        // The section ends at the next heading (a line that starts in column 0).
+        let end = global
+            .lines()
+            .skip(1)
+            .position(|l| !l.is_empty() && !l.starts_with(' '))
+            .map_or(global.len(), |n| {
+                global.lines().take(n + 1).map(|l| l.len() + 1).sum()
+            });
+        let global = &global[..end.min(global.len())];
+        assert!(
+            global.contains("--verbose") && global.contains("--quiet"),
+            "{sub}: {global}"
+        );
+        assert_eq!(text.matches("--verbose").count(), 1, "{sub}");
+        assert_eq!(text.matches("--quiet").count(), 1, "{sub}");
+    }
+}
