@@ -430,18 +430,19 @@ fn report_loads_in_headless_chromium() {
 }
 
 #[test]
-fn cli_compare_writes_the_report_and_rejects_two_stopping_rules() {
+fn cli_compare_writes_the_report_and_needs_a_stopping_rule() {
     let exe = env!("CARGO_BIN_EXE_illum");
     let scene = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/cbox-point.toml");
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("cmp");
     let both = Command::new(exe)
-        .args(["compare", "--spp", "2", "--time", "1s", "-o"])
+        .args(["compare", "--spp", "0", "-o"])
         .arg(&out)
         .arg(&scene)
         .output()
         .unwrap();
-    assert!(!both.status.success());
+    // --spp 0 (no sample limit) with no time budget or target error, as in `render`.
+    assert_eq!(both.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&both.stderr).contains("--time"));
     // The display options are render's: the same values, refused the same way (exit 2).
     let bad = Command::new(exe)

@@ -1,26 +1,41 @@
 //! What `illum` accepts: subcommands, their flags and the help text with examples.
 
 use std::path::PathBuf;
-use std::time::Duration;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use super::values;
 
+/// Every line that starts with `illum` is run by tests/help_examples.rs (a `\` at the end
+/// continues it); keep each line within 80 columns, as clap does not wrap after_help text
+/// without mangling it.
 const EXAMPLES: &str = "\
 Examples:
-  illum                                   render the built-in scene both ways into ./out/
-  illum render scenes/cbox-area.toml      local and global images into ./out/
+  # the built-in scene both ways into ./out/
+  illum
+  # local and global images into ./out/
+  illum render scenes/cbox-area.toml
   illum render scenes/spotlight.toml --mode local -o spot.png --shading phong
   illum render scenes/cbox-area.toml --mode global --spp 256 -o cbox.exr
-  illum render scene.gltf --mode global --time 30s --target-error 0.01
-  illum render scenes/cbox-area.toml --spp 256 --samples 0..128 -o part0.exr   one shard
-  illum merge part0.exr part1.exr -o cbox.exr   the one-machine image, bit for bit
-  illum compare scenes/cbox-point.toml -o cmp   local vs global: images, metrics, report.html
-  illum info scenes/default.toml          what the scene uses (lights, features, triangles)
-  illum presets                           the material table
-  illum devices                           the Vulkan devices illum can use
-  illum view scenes/spotlight.toml        orbit and edit it, local and global side by side";
+  # a glTF scene for 30 s at most, or until the error is 1 %
+  illum render tests/data/blender-lambert/box.gltf --mode global \\
+      --time 30s --target-error 0.01
+  # any scene key from the command line (docs/scene-format.md spells them)
+  illum render scenes/spotlight.toml --set camera.fovy=30 \\
+      --set 'light[0].diffuse=[1, 0.5, 0.2]' --set render.spp=16
+  # two shards of one render, merged into the image one machine renders
+  illum render scenes/cbox-area.toml --spp 256 --samples 0..128 -o part0.exr
+  illum render scenes/cbox-area.toml --spp 256 --samples 128..256 -o part1.exr
+  illum merge part0.exr part1.exr -o cbox.exr
+  # local vs global: images, metrics, report.html
+  illum compare scenes/cbox-point.toml -o cmp
+  # what the scene uses (lights, features, triangles)
+  illum info scenes/default.toml
+  # the material table, and the Vulkan devices illum can use
+  illum presets
+  illum devices
+  # orbit and edit it, local and global side by side (needs a display)
+  illum view scenes/spotlight.toml";
 
 #[derive(Debug, Parser)]
 #[command(name = "illum", version, about, long_about = None, after_help = EXAMPLES)]
@@ -37,6 +52,9 @@ pub struct Cli {
     /// Only errors.
     #[arg(short, long, global = true, help_heading = "Global options")]
     pub quiet: bool,
+    // With no subcommand: changes to the built-in scene.
+    #[command(flatten)]
+    pub set: super::scene_flags::SetFlags,
     #[command(subcommand)]
     pub command: Option<Command>,
 }
@@ -49,6 +67,8 @@ pub enum Command {
     /// Print what a scene contains and which renderer features it needs.
     Info {
         scene: PathBuf,
+        #[command(flatten)]
+        set: super::scene_flags::SetFlags,
         /// Machine-readable output.
         #[arg(long)]
         json: bool,
@@ -110,6 +130,10 @@ pub enum EncodingArg {
 pub struct RenderArgs {
     /// Scene file: .toml (illum's format), .obj (+ .mtl), .gltf or .glb.
     pub scene: PathBuf,
+    #[command(flatten)]
+    pub set: super::scene_flags::SetFlags,
+    /// Which renderers: `both` writes one image of each. (`illum check` compares one image
+    /// with one reference, so its --mode is local or global, local by default.)
     #[arg(long, value_enum, default_value_t = Mode::Both)]
     pub mode: Mode,
     /// Output file, .png or .exr. With `--mode both`, `-local` and `-global` are inserted before
@@ -123,16 +147,8 @@ pub struct RenderArgs {
     #[arg(long, value_parser = values::image_side())]
     pub height: Option<u32>,
 
-    /// Local: shading of objects without their own override [default: the scene's
-    /// `shading`, gouraud unless it says].
-    #[arg(long, value_enum, help_heading = "Local (Vulkan)")]
-    pub shading: Option<ShadingArg>,
-    /// Local: Vulkan device index or part of its name (see `illum devices`).
-    #[arg(long, help_heading = "Local (Vulkan)")]
-    pub device: Option<String>,
-    /// Local: multisampling, 1, 4 or 8 samples per pixel.
-    #[arg(long, default_value_t = 1, value_parser = parse_msaa, help_heading = "Local (Vulkan)")]
-    pub msaa: u32,
+    #[command(flatten)]
+    pub local: super::render_flags::LocalFlags,
     /// Local: keep values above 1 (the default for EXR output).
     #[arg(long, conflicts_with = "clamp", help_heading = "Local (Vulkan)")]
     pub hdr: bool,
@@ -146,47 +162,10 @@ pub struct RenderArgs {
     /// rgba16 / rgba8 (clamped only; faster on lavapipe).
     #[arg(long, default_value = "auto", help_heading = "Local (Vulkan)")]
     pub color_format: illum::raster::ColorFormat,
-    /// Local: enable the Khronos validation layer (on by default in debug builds).
-    #[arg(long, help_heading = "Local (Vulkan)")]
-    pub validate: bool,
-
-    /// Global: samples per pixel; 0 = until --time or --target-error [default: the scene's
-    /// `spp`, 64 unless it says].
-    #[arg(long, help_heading = "Global (path tracer)")]
-    pub spp: Option<u32>,
-    /// Global: stop after this long, e.g. 30s, 2m, 500ms.
-    #[arg(long, value_parser = values::positive_duration, help_heading = "Global (path tracer)")]
-    pub time: Option<Duration>,
-    /// Global: stop when the relative standard error of the image mean falls below this.
-    #[arg(long, value_parser = values::positive_f64, help_heading = "Global (path tracer)")]
-    pub target_error: Option<f64>,
-    /// Global: worker threads, 1 to 4096 (default: every core; at most as many as there are
-    /// cores run); the image does not depend on it.
-    #[arg(long, value_parser = values::threads(), help_heading = "Global (path tracer)")]
-    pub threads: Option<usize>,
-    /// Global: path segments from the camera, 1 = emitters only, 2 = direct lighting
-    /// [default: the scene's `max_depth`, 8 unless it says].
-    #[arg(long, value_parser = values::at_least_one(), help_heading = "Global (path tracer)")]
-    pub max_depth: Option<u32>,
-    /// Global: seed of the sample sequences [default: the scene's `seed`, 0 unless it says].
-    #[arg(long, help_heading = "Global (path tracer)")]
-    pub seed: Option<u64>,
-    /// Global: clamp each sample's largest channel to this (removes fireflies; biased).
-    #[arg(long, value_parser = values::positive_f32, help_heading = "Global (path tracer)")]
-    pub clamp_fireflies: Option<f32>,
-    /// Global: stop sampling a pixel once its relative standard error is below this.
-    #[arg(long, value_parser = values::positive_f32, help_heading = "Global (path tracer)")]
-    pub adaptive: Option<f32>,
-    /// Global: treat --spp as the image mean and give half of it to every pixel, the rest
-    /// where the estimated error is largest (lower error for the same samples).
-    #[arg(long, help_heading = "Global (path tracer)")]
-    pub distribute: bool,
-    /// Global: add the local model's ambient terms (a hybrid, non-physical view).
-    #[arg(long, help_heading = "Global (path tracer)")]
-    pub keep_ambient: bool,
-    /// Global: no progress bar.
-    #[arg(long, help_heading = "Global (path tracer)")]
-    pub no_progress: bool,
+    #[command(flatten)]
+    pub path: super::render_flags::PathFlags,
+    #[command(flatten)]
+    pub sampling: super::render_flags::SamplingFlags,
     /// Shard: render only samples A..B of every pixel (of --spp in all; multiples of 8, or B
     /// = spp) into a partial EXR for `illum merge`.
     #[arg(long, value_name = "A..B", value_parser = values::sample_range, help_heading = "Shards")]
@@ -221,27 +200,18 @@ impl RenderArgs {
                 ),
             ));
         }
-        if self.aov && self.msaa > 1 {
+        if self.aov && self.local.msaa > 1 {
             return Err(values::usage_error(
                 Some("render"),
                 ErrorKind::ArgumentConflict,
                 format!(
                     "--aov needs --msaa 1 (averaged positions and normals are meaningless), \
                      not --msaa {}",
-                    self.msaa
+                    self.local.msaa
                 ),
             ));
         }
         Ok(())
-    }
-}
-
-fn parse_msaa(s: &str) -> Result<u32, String> {
-    match s {
-        "1" => Ok(1),
-        "4" => Ok(4),
-        "8" => Ok(8),
-        _ => Err(format!("`{s}` is not 1, 4 or 8")),
     }
 }
 

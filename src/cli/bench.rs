@@ -8,20 +8,25 @@ use clap::Args;
 use illum::benchmark::{self, BenchOptions, Method};
 use illum::scene;
 
+use super::render_flags::{self, LocalFlags, PathFlags};
+use super::scene_flags::SetFlags;
 use super::values;
 
 #[derive(Debug, Args)]
 #[command(after_help = "\
-Writes DIR/bench.csv (method, shading, tessellation, spp, seconds, rmse, relmse, flip,
-triangles, ambient), DIR/bench.png and DIR/bench.svg, and caches the rendered reference as
-DIR/reference-<scene hash>-<spp>spp.exr.
+Writes DIR/bench.csv (method, shading, tessellation, spp, seconds, rmse,
+relmse, flip, triangles, ambient), DIR/bench.png and DIR/bench.svg, and caches
+the rendered reference as DIR/reference-<scene hash>-<spp>spp.exr.
 
 Examples:
   illum bench scenes/cbox-area.toml -o out/bench-cbox --time 30s
-  illum bench scenes/spotlight.toml -o out/bench-spot --reference-spp 512 --tessellation 0.25,0.5,1,2,4")]
+  illum bench scenes/spotlight.toml -o out/bench-spot --reference-spp 512 \\
+      --tessellation 0.25,0.5,1,2,4")]
 pub struct BenchArgs {
     /// Scene file: .toml (tessellation sweep available), .obj, .gltf or .glb.
     pub scene: PathBuf,
+    #[command(flatten)]
+    pub set: SetFlags,
     /// Output directory.
     #[arg(short, long, default_value = "out/bench")]
     pub output: PathBuf,
@@ -49,18 +54,20 @@ pub struct BenchArgs {
     /// Leave out the local model (no Vulkan needed).
     #[arg(long)]
     pub no_local: bool,
-    /// Local: Vulkan device index or part of its name.
-    #[arg(long)]
-    pub device: Option<String>,
-    /// Path tracer worker threads, 1 to 4096 (default: every core).
-    #[arg(long, value_parser = values::threads())]
-    pub threads: Option<usize>,
+    /// The local renderer's options; --shading benchmarks that shading alone instead of all
+    /// three.
+    #[command(flatten)]
+    pub local: LocalFlags,
+    #[command(flatten)]
+    pub path: PathFlags,
 }
 
 pub fn bench(args: &BenchArgs, quiet: bool) -> anyhow::Result<ExitCode> {
-    let mut scene = scene::load_scene(&args.scene)?;
+    let mut scene = args.set.load(Some("bench"), Some(&args.scene))?;
     values::apply_size("bench", &mut scene, args.width, args.height)?;
-    // load_scene validated everything; only the settings changed since.
+    // --seed and --max-depth reach every path-traced render through the scene.
+    render_flags::apply(&mut scene, &args.local, &args.path);
+    // The loader validated everything; only the settings changed since.
     scene::validate_settings(&scene, &args.scene)?;
     let defaults = BenchOptions::default();
     let options = BenchOptions {
@@ -70,11 +77,12 @@ pub fn bench(args: &BenchArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         reference_spp: args.reference_spp,
         tessellation: args.tessellation.clone(),
         local: !args.no_local,
-        raster: illum::raster::RasterOptions {
-            device: args.device.clone(),
-            ..defaults.raster.clone()
+        shadings: match args.local.shading() {
+            Some(shading) => vec![shading],
+            None => defaults.shadings.clone(),
         },
-        threads: args.threads,
+        raster: args.local.raster_options(defaults.raster.clone()),
+        threads: args.path.threads,
         ..defaults
     };
     if !quiet {

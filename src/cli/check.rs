@@ -15,8 +15,9 @@ use illum::check::{self, CheckError, Mode};
 use illum::raster::RasterOptions;
 use illum::scene;
 use illum::testing::{Artifacts, Check, CheckOptions, Metric, StatisticalOptions};
-use illum::trace::TraceOptions;
 
+use super::render_flags::{self, LocalFlags, PathFlags, SamplingFlags};
+use super::scene_flags::SetFlags;
 use super::values;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -29,22 +30,29 @@ pub enum CheckMode {
 
 #[derive(Debug, Args)]
 #[command(after_help = "\
-The image size is the reference's unless --width/--height are given; a size that differs from
-the reference's is refused before rendering (exit 1, naming both). Always writes
-NAME-actual.png and NAME-difference.png (NAME: the reference's file stem) into -o DIR, or
-beside the reference. Exit status: 0 match (or blessed), 1 mismatch or error, 2 bad usage.
+The image size is the reference's unless --width/--height are given; a size
+that differs from the reference's is refused before rendering (exit 1, naming
+both). Always writes NAME-actual.png and NAME-difference.png (NAME: the
+reference's file stem) into -o DIR, or beside the reference. Exit status:
+0 match (or blessed), 1 mismatch or error, 2 bad usage.
 
 Examples:
-  illum check scenes/spotlight.toml --reference tests/data/references/spotlight-local.png
+  illum check scenes/spotlight.toml \\
+      --reference tests/data/references/spotlight-local.png -o out
   illum check scenes/cbox-area.toml --mode global --statistical --spp 64 \\
-      --reference tests/data/references/cbox-area-global.exr
-  illum check scenes/spotlight.toml --reference ref.png --update    bless the current render")]
+      --reference tests/data/references/cbox-area-global.exr -o out
+  # bless the current render as the reference
+  illum check scenes/spotlight.toml --reference ref.png --update")]
 pub struct CheckArgs {
     /// Scene file: .toml, .obj, .gltf or .glb.
     pub scene: PathBuf,
+    #[command(flatten)]
+    pub set: SetFlags,
     /// Reference image: .png or .exr (statistical: an EXR with variance and samples layers).
     #[arg(long)]
     pub reference: PathBuf,
+    /// Which renderer's image is checked. One image meets one reference, so there is no
+    /// `both` here (`illum render`'s default) and the default is the local renderer's.
     #[arg(long, value_enum, default_value_t = CheckMode::Local)]
     pub mode: CheckMode,
     /// Metric of the deterministic check.
@@ -79,15 +87,12 @@ pub struct CheckArgs {
     /// Image height (default: the reference's; alone, the width keeps the scene's aspect ratio).
     #[arg(long, value_parser = values::image_side())]
     pub height: Option<u32>,
-    /// Global: samples per pixel [default: the scene's `spp`, 64 unless it says].
-    #[arg(long)]
-    pub spp: Option<u32>,
-    /// Global: seed of the sample sequences [default: the scene's `seed`, 0 unless it says].
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Local: Vulkan device index or part of its name.
-    #[arg(long)]
-    pub device: Option<String>,
+    #[command(flatten)]
+    pub local: LocalFlags,
+    #[command(flatten)]
+    pub path: PathFlags,
+    #[command(flatten)]
+    pub sampling: SamplingFlags,
 }
 
 pub fn check(args: &CheckArgs, quiet: bool) -> anyhow::Result<ExitCode> {
@@ -99,7 +104,7 @@ pub fn check(args: &CheckArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         )
         .into());
     }
-    let mut scene = scene::load_scene(&args.scene)?;
+    let mut scene = args.set.load(Some("check"), Some(&args.scene))?;
     if args.width.is_none() && args.height.is_none() {
         // The reference's size, so that a check of a scene at its own size needs no flags.
         if let Some((w, h)) = check::reference_size(&args.reference)? {
@@ -107,7 +112,8 @@ pub fn check(args: &CheckArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         }
     }
     values::apply_size("check", &mut scene, args.width, args.height)?;
-    // load_scene validated everything; only the settings changed since.
+    render_flags::apply(&mut scene, &args.local, &args.path);
+    // The loader validated everything; only the settings changed since.
     scene::validate_settings(&scene, &args.scene)?;
     let update = args.update || illum::testing::update_requested();
     let test = if args.statistical {
@@ -130,18 +136,11 @@ pub fn check(args: &CheckArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         .reference
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("png"));
-    let raster_options = RasterOptions {
-        device: args.device.clone(),
+    let raster_options = args.local.raster_options(RasterOptions {
         clamp: png_reference,
         ..RasterOptions::default()
-    };
-    let mut trace_options = TraceOptions::from_scene(&scene);
-    if let Some(spp) = args.spp {
-        trace_options.spp = spp;
-    }
-    if let Some(seed) = args.seed {
-        trace_options.seed = seed;
-    }
+    });
+    let trace_options = render_flags::trace_options(&scene, &args.path, &args.sampling, quiet);
     if args.mode == CheckMode::Global {
         values::check_budget("check", &trace_options)?;
     }

@@ -2,39 +2,33 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Duration;
 
 use anyhow::Context;
 use clap::Args;
 use illum::compare::{self, CompareOptions, Reference};
 use illum::image::{Encoding, read_image};
 use illum::raster::RasterOptions;
-use illum::scene::{self, Shading};
-use illum::trace::TraceOptions;
+use illum::scene;
 
-use super::args::ShadingArg;
+use super::render_flags::{self, LocalFlags, PathFlags, SamplingFlags};
+use super::scene_flags::SetFlags;
 use super::values;
 
 #[derive(Debug, Args)]
+#[command(after_help = "\
+Examples:
+  illum compare scenes/cbox-point.toml -o cmp
+  # for looking: sRGB, one stop brighter
+  illum compare scenes/cbox-area.toml -o cmp-srgb --encoding srgb --exposure 1
+  illum compare scenes/spotlight.toml -o cmp-phong --shading phong --seed 7")]
 pub struct CompareArgs {
     /// Scene file: .toml, .obj (+ .mtl), .gltf or .glb.
     pub scene: PathBuf,
+    #[command(flatten)]
+    pub set: SetFlags,
     /// Output directory (created if missing).
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Local: shading of objects without their own override [default: the scene's
-    /// `shading`, gouraud unless it says].
-    #[arg(long, value_enum)]
-    pub shading: Option<ShadingArg>,
-    /// Global: samples per pixel [default: the scene's `spp`, 64 unless it says].
-    #[arg(long, value_parser = values::at_least_one(), conflicts_with_all = ["time", "target_error"])]
-    pub spp: Option<u32>,
-    /// Global: render for this long instead, e.g. 10s, 2m.
-    #[arg(long, value_parser = values::positive_duration, conflicts_with = "target_error")]
-    pub time: Option<Duration>,
-    /// Global: render until the relative standard error of the image mean is below this.
-    #[arg(long, value_parser = values::positive_f64)]
-    pub target_error: Option<f64>,
     /// Also measure both renders against this image (.png read as stored, or .exr).
     #[arg(long)]
     pub reference: Option<PathBuf>,
@@ -44,19 +38,12 @@ pub struct CompareArgs {
     /// Image height (overrides the scene's; alone, the width keeps the scene's aspect ratio).
     #[arg(long, value_parser = values::image_side())]
     pub height: Option<u32>,
-    /// Local: Vulkan device index or part of its name.
-    #[arg(long)]
-    pub device: Option<String>,
-    /// Global: worker threads, 1 to 4096 (default: every core).
-    #[arg(long, value_parser = values::threads())]
-    pub threads: Option<usize>,
-    /// Global: path segments from the camera [default: the scene's `max_depth`, 8 unless it
-    /// says].
-    #[arg(long, value_parser = values::at_least_one())]
-    pub max_depth: Option<u32>,
-    /// Global: no progress bar.
-    #[arg(long)]
-    pub no_progress: bool,
+    #[command(flatten)]
+    pub local: LocalFlags,
+    #[command(flatten)]
+    pub path: PathFlags,
+    #[command(flatten)]
+    pub sampling: SamplingFlags,
     /// The render PNGs and the report's initial display (the report can switch it). The
     /// default is OpenGL's linear, clamped output, which compares with OpenGL directly.
     #[command(flatten)]
@@ -64,33 +51,12 @@ pub struct CompareArgs {
 }
 
 pub fn compare(args: &CompareArgs, quiet: bool) -> anyhow::Result<ExitCode> {
-    let mut scene = scene::load_scene(&args.scene)?;
+    let mut scene = args.set.load(Some("compare"), Some(&args.scene))?;
     values::apply_size("compare", &mut scene, args.width, args.height)?;
-    if let Some(m) = args.max_depth {
-        scene.settings.max_depth = m;
-    }
-    if let Some(s) = args.shading {
-        scene.settings.shading = match s {
-            ShadingArg::Flat => Shading::Flat,
-            ShadingArg::Gouraud => Shading::Gouraud,
-            ShadingArg::Phong => Shading::Phong,
-        };
-    }
-    // load_scene validated everything; only the settings changed since.
+    render_flags::apply(&mut scene, &args.local, &args.path);
+    // The loader validated everything; only the settings changed since.
     scene::validate_settings(&scene, &args.scene)?;
-
-    let mut trace = TraceOptions::from_scene(&scene);
-    if let Some(spp) = args.spp {
-        (trace.spp, trace.time_budget, trace.target_error) = (spp, None, None);
-    }
-    if let Some(t) = args.time {
-        (trace.spp, trace.time_budget, trace.target_error) = (0, Some(t), None);
-    }
-    if let Some(e) = args.target_error {
-        (trace.spp, trace.time_budget, trace.target_error) = (0, None, Some(e));
-    }
-    trace.threads = args.threads;
-    trace.progress = !(args.no_progress || quiet);
+    let trace = render_flags::trace_options(&scene, &args.path, &args.sampling, quiet);
     values::check_budget("compare", &trace)?;
 
     let reference = match &args.reference {
@@ -103,10 +69,7 @@ pub fn compare(args: &CompareArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         None => None,
     };
     let opts = CompareOptions {
-        raster: RasterOptions {
-            device: args.device.clone(),
-            ..RasterOptions::default()
-        },
+        raster: args.local.raster_options(RasterOptions::default()),
         trace,
         reference,
     };

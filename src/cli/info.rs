@@ -7,8 +7,10 @@ use std::process::ExitCode;
 use illum::raster;
 use illum::scene;
 
-pub fn info(path: &Path, json: bool) -> anyhow::Result<ExitCode> {
-    let scene = scene::load_scene(path)?;
+use super::scene_flags::SetFlags;
+
+pub fn info(path: &Path, set: &SetFlags, json: bool) -> anyhow::Result<ExitCode> {
+    let scene = set.load(Some("info"), Some(path))?;
     let features = scene.features();
     if json {
         // The features at the top level (as before), plus the materials the path tracer scales.

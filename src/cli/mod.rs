@@ -8,6 +8,8 @@ mod display;
 mod info;
 mod interrupt;
 mod render;
+mod render_flags;
+mod scene_flags;
 mod shard;
 mod values;
 mod view;
@@ -24,10 +26,19 @@ const NO_VULKAN_HINT: &str = "`bash scripts/setup.sh` installs lavapipe, or use 
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     // Every command may write; Ctrl-C must never leave a temporary file behind.
     interrupt::install();
+    if cli.command.is_some() && !cli.set.set.is_empty() {
+        return Err(values::usage_error(
+            None,
+            clap::error::ErrorKind::ArgumentConflict,
+            "--set before a subcommand applies to `illum` alone: put it after the subcommand \
+             (illum render SCENE --set PATH=VALUE)",
+        )
+        .into());
+    }
     match cli.command {
-        None => render::default_scene(cli.quiet),
+        None => render::default_scene(&cli.set, cli.quiet),
         Some(Command::Render(args)) => render::render(&args, cli.quiet),
-        Some(Command::Info { scene, json }) => info::info(&scene, json),
+        Some(Command::Info { scene, set, json }) => info::info(&scene, &set, json),
         Some(Command::Presets { json }) => info::presets(json),
         Some(Command::Devices) => info::devices(),
         Some(Command::Compare(args)) => compare::compare(&args, cli.quiet),

@@ -10,18 +10,20 @@ use illum::image::{
     SppRange, write_image,
 };
 use illum::raster::{self, RasterOptions};
-use illum::scene::{self, Scene, Shading};
+use illum::scene::{self, Scene};
 use illum::trace::{self, TraceOptions};
 
-use super::args::{Mode, RenderArgs, ShadingArg};
+use super::args::{Mode, RenderArgs};
 use super::interrupt;
+use super::render_flags;
+use super::scene_flags::SetFlags;
 use super::values;
 
 /// `illum` alone: the embedded default scene, with every renderer this machine has. Without
 /// Vulkan the local image is skipped with a note; any other local failure is reported after the
 /// global image is written, and the exit status is 1.
-pub fn default_scene(quiet: bool) -> anyhow::Result<ExitCode> {
-    let scene = scene::default_scene();
+pub fn default_scene(set: &SetFlags, quiet: bool) -> anyhow::Result<ExitCode> {
+    let scene = set.load(None, None)?;
     let outputs = default_outputs(Path::new("out"), &scene.name);
     let png = PngOptions::default();
     let exr = ExrOptions {
@@ -78,12 +80,13 @@ fn exit_status(failed: bool) -> ExitCode {
 /// status is 1.
 pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     args.check_combinations()?;
-    let mut scene = scene::load_scene(&args.scene)?;
-    apply_overrides(&mut scene, args)?;
-    // load_scene validated everything; only the settings changed since.
+    let mut scene = args.set.load(Some("render"), Some(&args.scene))?;
+    values::apply_size("render", &mut scene, args.width, args.height)?;
+    render_flags::apply(&mut scene, &args.local, &args.path);
+    // The loader validated everything; only the settings changed since.
     scene::validate_settings(&scene, &args.scene)?;
     let global = matches!(args.mode, Mode::Global | Mode::Both);
-    let trace_options = trace_options(&scene, args, quiet);
+    let trace_options = render_flags::trace_options(&scene, &args.path, &args.sampling, quiet);
     if args.samples.is_some() || args.tile.is_some() {
         return super::shard::render_shard(args, &scene, trace_options, quiet);
     }
@@ -118,14 +121,11 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     let mut wrote = Vec::new();
     let mut local_failed = false;
     if matches!(args.mode, Mode::Local | Mode::Both) {
-        let opts = RasterOptions {
-            device: args.device.clone(),
-            msaa: args.msaa,
+        let opts = args.local.raster_options(RasterOptions {
             aovs: args.aov,
             color_format: args.color_format,
-            validation: args.validate || RasterOptions::default().validation,
             ..RasterOptions::default()
-        };
+        });
         // The UNORM formats hold only [0, 1]: they imply clamping.
         let unorm = !args.color_format.is_hdr();
         let clamp = match (args.hdr, args.clamp || unorm) {
@@ -158,37 +158,6 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     }
     report(&wrote, quiet);
     Ok(exit_status(local_failed))
-}
-
-/// The path tracer's options: the scene's, with the command line's on top.
-pub(super) fn trace_options(scene: &Scene, args: &RenderArgs, quiet: bool) -> TraceOptions {
-    let mut opts = TraceOptions::from_scene(scene);
-    if let Some(spp) = args.spp {
-        opts.spp = spp;
-    }
-    opts.time_budget = args.time.or(opts.time_budget);
-    opts.target_error = args.target_error.or(opts.target_error);
-    opts.threads = args.threads;
-    opts.max_depth = args.max_depth.unwrap_or(opts.max_depth);
-    opts.seed = args.seed.unwrap_or(opts.seed);
-    opts.clamp = args.clamp_fireflies;
-    opts.adaptive = args.adaptive;
-    opts.distribute = args.distribute;
-    opts.keep_ambient = args.keep_ambient;
-    opts.progress = !(args.no_progress || quiet);
-    opts
-}
-
-fn apply_overrides(scene: &mut Scene, args: &RenderArgs) -> Result<(), clap::Error> {
-    values::apply_size("render", scene, args.width, args.height)?;
-    if let Some(s) = args.shading {
-        scene.settings.shading = match s {
-            ShadingArg::Flat => Shading::Flat,
-            ShadingArg::Gouraud => Shading::Gouraud,
-            ShadingArg::Phong => Shading::Phong,
-        };
-    }
-    Ok(())
 }
 
 struct Outputs {

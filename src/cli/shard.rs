@@ -48,10 +48,10 @@ pub fn render_shard(
         )));
     }
     let conflicts = [
-        ("--time", args.time.is_some()),
-        ("--target-error", args.target_error.is_some()),
-        ("--adaptive", args.adaptive.is_some()),
-        ("--distribute", args.distribute),
+        ("--time", args.sampling.time.is_some()),
+        ("--target-error", args.sampling.target_error.is_some()),
+        ("--adaptive", args.sampling.adaptive.is_some()),
+        ("--distribute", args.sampling.distribute),
     ];
     if let Some((flag, _)) = conflicts.iter().find(|(_, on)| *on) {
         return Err(refuse(format!(

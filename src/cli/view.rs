@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use clap::Args;
 use illum::view::{self, ViewError, ViewOptions};
 
+use super::scene_flags::SetFlags;
 use super::values;
 
 #[derive(Debug, Args)]
@@ -13,6 +14,9 @@ pub struct ViewArgs {
     /// Scene file: .toml, .obj (+ .mtl), .gltf or .glb; without it the built-in scene.
     /// Edits to the file (or its OBJ/MTL) reload it while the window is open.
     pub scene: Option<PathBuf>,
+    // Applied at every reload too.
+    #[command(flatten)]
+    pub set: SetFlags,
     /// Carry out the events of this TOML file (orbit, set shininess, switch view, screenshot,
     /// quit, ...; see docs/viewer.md), then exit at `quit`.
     #[arg(long)]
@@ -36,13 +40,16 @@ pub struct ViewArgs {
 
 pub fn view(args: &ViewArgs) -> anyhow::Result<ExitCode> {
     let size = match (args.width, args.height) {
-        (None, None) => None,
+        (None, None) => {
+            if !args.set.set.is_empty() {
+                // A bad --set is a usage error before any window opens.
+                args.set.load(Some("view"), args.scene.as_deref())?;
+            }
+            None
+        }
         (w, h) => {
             // One side alone keeps the scene's aspect ratio, as in `illum render`.
-            let mut scene = match &args.scene {
-                Some(p) => illum::scene::load_scene(p)?,
-                None => illum::scene::default_scene(),
-            };
+            let mut scene = args.set.load(Some("view"), args.scene.as_deref())?;
             values::apply_size("view", &mut scene, w, h)?;
             Some((scene.settings.width, scene.settings.height))
         }
@@ -54,6 +61,7 @@ pub fn view(args: &ViewArgs) -> anyhow::Result<ExitCode> {
         device: args.device.clone(),
         validation: args.validate || cfg!(debug_assertions),
         threads: args.threads,
+        overrides: args.set.set.clone(),
     };
     match view::run(opts) {
         Ok(()) => Ok(ExitCode::SUCCESS),

@@ -29,6 +29,10 @@ pub enum SceneError {
     /// A Wavefront OBJ/MTL file that tobj could not read.
     #[error("{}: OBJ: {message}", path.display())]
     Obj { path: PathBuf, message: String },
+    /// A `--set PATH=VALUE` override that names no key of the scene, has the wrong type or
+    /// makes the scene invalid; `message` names the field.
+    #[error("--set {argument}: {message}")]
+    Override { argument: String, message: String },
     /// A glTF file that the gltf crate could not read or that uses what we cannot map.
     #[error("{}: glTF: {message}", path.display())]
     Gltf { path: PathBuf, message: String },

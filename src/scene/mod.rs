@@ -29,8 +29,8 @@ pub use camera::Camera;
 pub use error::SceneError;
 pub use features::SceneFeatures;
 pub use file::{
-    DEFAULT_SCENE_TOML, default_scene, frame_bounds, load_scene, parse_scene, read_scene_text,
-    scene_from_obj,
+    DEFAULT_SCENE_TOML, SceneOverride, default_scene, default_scene_with, frame_bounds, load_scene,
+    load_scene_with, parse_scene, parse_scene_with, read_scene_text, scene_from_obj,
 };
 pub use gltf_import::load_gltf;
 pub use light::{Attenuation, Light, LightKind, LightSpace, ResolvedLight, Spot, SpotFalloff};

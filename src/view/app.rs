@@ -37,8 +37,8 @@ pub fn run(opts: ViewOptions) -> Result<(), ViewError> {
         return Err(ViewError::NoDisplay);
     }
     let mut scene = match &opts.scene {
-        Some(path) => scene::load_scene(path)?,
-        None => scene::default_scene(),
+        Some(path) => scene::load_scene_with(path, &opts.overrides)?,
+        None => scene::default_scene_with(&opts.overrides)?,
     };
     if let Some((w, h)) = opts.size {
         scene.settings.width = w;
@@ -186,7 +186,7 @@ impl App {
             return;
         }
         self.reloads += 1;
-        match scene::load_scene(path) {
+        match scene::load_scene_with(path, &self.opts.overrides) {
             Ok(scene) => {
                 log::info!("view: reloaded {}", path.display());
                 self.state.replace_scene(scene);

@@ -41,6 +41,8 @@ pub struct ViewOptions {
     pub validation: bool,
     /// Path tracer threads (default: every core but one).
     pub threads: Option<usize>,
+    /// `--set PATH=VALUE` changes to the scene, applied at every (re)load.
+    pub overrides: Vec<crate::scene::SceneOverride>,
 }
 
 #[derive(Debug, thiserror::Error)]

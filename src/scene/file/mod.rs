@@ -5,6 +5,8 @@
 mod convert;
 pub(super) mod input;
 mod locate;
+mod model_toml;
+mod overrides;
 mod schema;
 
 use std::path::Path;
@@ -15,6 +17,7 @@ use glam::{Vec3, Vec4};
 use super::obj::load_obj;
 use super::validate::validate;
 use super::{Camera, Light, LightSpace, Object, Scene, SceneError};
+pub use overrides::{SceneOverride, parse_scene_with};
 
 /// The embedded default scene: the notes' three materials on three spheres.
 pub const DEFAULT_SCENE_TOML: &str = include_str!("../../../scenes/default.toml");
@@ -48,6 +51,32 @@ pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
     Ok(scene)
 }
 
+/// [`load_scene`] with `--set` overrides applied before validation (see [`SceneOverride`]):
+/// to the whole file for `.toml`, to the camera, lights, light model and render settings for
+/// OBJ and glTF. An override's error is [`SceneError::Override`], naming it.
+pub fn load_scene_with(path: &Path, overrides: &[SceneOverride]) -> Result<Scene, SceneError> {
+    if overrides.is_empty() {
+        return load_scene(path);
+    }
+    let toml = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    if toml {
+        let text = read_scene_text(path)?;
+        return parse_scene_with(&text, path, overrides);
+    }
+    overrides::override_model(load_scene(path)?, path, overrides)
+}
+
+/// [`default_scene`] with `--set` overrides applied to its TOML text.
+pub fn default_scene_with(overrides: &[SceneOverride]) -> Result<Scene, SceneError> {
+    parse_scene_with(
+        DEFAULT_SCENE_TOML,
+        Path::new("scenes/default.toml"),
+        overrides,
+    )
+}
+
 /// Reads a native TOML scene's text, refusing what is not a regular file or is over the TOML
 /// limit (docs/scene-format.md, "Input limits") before reading it.
 pub fn read_scene_text(path: &Path) -> Result<String, SceneError> {
@@ -57,7 +86,16 @@ pub fn read_scene_text(path: &Path) -> Result<String, SceneError> {
 /// Parses native TOML scene text; `path` names the file in errors and relative paths in the
 /// scene (OBJ files) resolve against its folder.
 pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneError> {
-    let file: schema::SceneFile = toml::from_str(text).map_err(|e| {
+    let file = parse_file(text, path)?;
+    let scene = convert::scene_from_file(file, path)?;
+    validate(&scene, path)?;
+    Ok(scene)
+}
+
+/// The text as the schema reads it, before defaults, conversion and validation; errors carry the
+/// line, column and key path.
+fn parse_file(text: &str, path: &Path) -> Result<schema::SceneFile, SceneError> {
+    toml::from_str(text).map_err(|e| {
         let offset = e.span().map(|s| s.start).unwrap_or(0);
         let (line, column) = locate::line_column(text, offset);
         let key = locate::key_path(text, e.span());
@@ -72,10 +110,7 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneError> {
                 format!("`{key}`: {message}")
             },
         }
-    })?;
-    let scene = convert::scene_from_file(file, path)?;
-    validate(&scene, path)?;
-    Ok(scene)
+    })
 }
 
 /// The embedded `scenes/default.toml`: black plastic, brass and polished silver spheres under

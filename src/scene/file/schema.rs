@@ -1,14 +1,15 @@
 //! The native TOML scene file as serde sees it: every table denies unknown keys, so a typo is
 //! an error rather than a silent default. Absent keys are `None` here and take OpenGL's
 //! defaults when the file is turned into a [`Scene`](crate::scene::Scene) (see `build.rs`).
-//! `docs/scene-format.md` documents every key.
+//! `docs/scene-format.md` documents every key. The plain tables also serialise, for the TOML
+//! form of a loaded scene that `--set` overrides act on (`model_toml`).
 
 use std::collections::BTreeMap;
 use std::fmt;
 use std::path::PathBuf;
 
-use serde::Deserialize;
 use serde::de::{self, MapAccess, SeqAccess, Visitor};
+use serde::{Deserialize, Serialize};
 
 use crate::scene::texture::{MagFilter, MinFilter, TexEnv, Wrap};
 use crate::scene::{
@@ -32,7 +33,7 @@ pub struct SceneFile {
     pub render: Option<RenderSpec>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraSpec {
     pub eye: Option<[f32; 3]>,
@@ -47,7 +48,7 @@ pub struct CameraSpec {
     pub projection: Option<[f32; 16]>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct LightSpec {
     pub name: Option<String>,
@@ -69,14 +70,14 @@ pub struct LightSpec {
 
 /// `spot_falloff = "opengl"` (`cos^exponent`, the default) or `"gltf"` (KHR_lights_punctual's
 /// smooth cone from `spot_inner_cutoff` to `spot_cutoff`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SpotFalloffSpec {
     Opengl,
     Gltf,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct LightModelSpec {
     pub ambient: Option<Rgb>,
@@ -255,7 +256,7 @@ pub struct ObjectSpec {
     pub shading: Option<Shading>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RenderSpec {
     pub width: Option<u32>,
