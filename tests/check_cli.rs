@@ -1,5 +1,5 @@
 //! `illum check` as a user runs it: exit codes (0 match, 1 mismatch or error, 2 usage) and the
-//! pictures it always writes.
+//! pictures it always writes. (The examples of its `--help` run in tests/help_examples.rs.)
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -249,24 +249,4 @@ fn the_size_comes_from_the_reference_and_a_mismatch_is_refused_first() {
     let written = dir.path().join("none-actual.png");
     assert_eq!(image::image_dimensions(&written).unwrap(), (8, 8));
     assert!(!none.exists(), "no reference is made without --update");
-}
-
-/// The first example of `illum check --help`, as written (plus -o, to keep the pictures out of
-/// the tree): the reference is 96x96 and the scene 256x256.
-#[test]
-fn the_local_help_example_passes() {
-    if !vulkan() {
-        return;
-    }
-    let help = illum(&["check", "--help"]);
-    let help = String::from_utf8_lossy(&help.stdout);
-    let example = "illum check scenes/spotlight.toml --reference \
-                   tests/data/references/spotlight-local.png";
-    assert!(help.contains(example), "{help}");
-    let dir = tempfile::tempdir().unwrap();
-    let mut args: Vec<&str> = example.split(' ').skip(1).collect();
-    args.extend(["-o", dir.path().to_str().unwrap()]);
-    let o = illum(&args);
-    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
-    assert!(dir.path().join("spotlight-local-actual.png").exists());
 }

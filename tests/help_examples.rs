@@ -170,7 +170,9 @@ fn every_example_in_the_help_and_the_readme_runs() {
                 .env("DISPLAY", &x.display)
                 .env_remove("WAYLAND_DISPLAY");
         }
+        let start = std::time::Instant::now();
         let o = c.output().unwrap();
+        eprintln!("{:5.1} s  {example}", start.elapsed().as_secs_f64());
         assert!(
             o.status.success(),
             "{source}: `{example}` failed ({}):\n{}",

@@ -21,7 +21,7 @@ the rendered reference as DIR/reference-<scene hash>-<spp>spp.exr.
 Examples:
   illum bench scenes/cbox-area.toml -o out/bench-cbox --time 30s
   illum bench scenes/spotlight.toml -o out/bench-spot --reference-spp 512 \\
-      --tessellation 0.25,0.5,1,2,4")]
+      --tessellation 0.5,1,2")]
 pub struct BenchArgs {
     /// Scene file: .toml (tessellation sweep available), .obj, .gltf or .glb.
     pub scene: PathBuf,
