@@ -60,7 +60,7 @@ fn set_reaches_the_render_of_a_toml_scene() {
 }
 
 #[test]
-fn set_reaches_obj_scenes_and_the_built_in_scene() {
+fn set_reaches_obj_and_gltf_scenes_and_the_built_in_scene() {
     let dir = tempfile::tempdir().unwrap();
     let obj = repo("tests/data/gl/meshes/sphere_12x20.obj");
     let args = ["--set", "render.width=20", "--set", "render.height=10"];
@@ -68,6 +68,18 @@ fn set_reaches_obj_scenes_and_the_built_in_scene() {
     assert_eq!(
         image::image_dimensions(dir.path().join("obj.png")).unwrap(),
         (20, 10)
+    );
+    // A glTF scene the same way: through the TOML form of its camera, lights and settings.
+    let gltf = repo("tests/data/blender-lambert/box.gltf");
+    render_global(
+        dir.path(),
+        &gltf,
+        "gltf.png",
+        &["--set", "render.width=12", "--set", "render.height=10"],
+    );
+    assert_eq!(
+        image::image_dimensions(dir.path().join("gltf.png")).unwrap(),
+        (12, 10)
     );
     // An OBJ scene's objects come from the file: --set says what it can reach.
     let o = illum(
