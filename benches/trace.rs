@@ -121,7 +121,7 @@ fn build_1m_triangles(bencher: Bencher, threads: usize) {
 }
 
 /// A 16k-triangle sphere, alone or with a unit cube at `z = -far`: the build must not depend on
-/// how far (issue 12; before `trace/build_space.rs`, 0.03 s at 1e10 and 50 s at 1e30).
+/// how far (issue 12; before `trace/accel/build_space.rs`, 0.03 s at 1e10 and 50 s at 1e30).
 #[divan::bench(args = ["none", "1e10", "1e30", "3.4e38"], sample_count = 5)]
 fn build_sphere_with_far_cube(bencher: Bencher, far: &str) {
     let mut tris = triangles(&[common::object(

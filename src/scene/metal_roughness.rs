@@ -1,6 +1,6 @@
 //! glTF 2.0's metallic-roughness material, kept beside its Phong mapping: one definition, two
 //! readings. The local model (and OpenGL) renders the Phong fields of [`Material`]; the path
-//! tracer renders glTF's own BSDF (`trace::bsdf_gltf`) from the [`MetalRoughness`] a material
+//! tracer renders glTF's own BSDF (`trace::bsdf::gltf`) from the [`MetalRoughness`] a material
 //! carries. docs/gltf-mapping.md lists both readings.
 
 use glam::Vec3;

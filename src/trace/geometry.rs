@@ -4,9 +4,10 @@
 use glam::Vec3;
 
 use super::TraceError;
+use super::accel::triangle::{double_area, hit_point};
 use super::accel::{Accel, Hit};
 use super::bsdf::Bsdf;
-use super::triangle::{double_area, hit_point};
+use super::once::first_time;
 use crate::scene::{EnergyNote, Scene, Shading};
 
 /// Per-triangle data, in BVH order.
@@ -49,17 +50,6 @@ pub struct Surface {
     pub prim: u32,
     pub object: u32,
     pub t: f32,
-}
-
-/// True the first time this process sees `message`.
-pub(super) fn first_time(message: &str) -> bool {
-    static SEEN: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
-    let mut seen = SEEN.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-    if seen.iter().any(|m| m == message) {
-        return false;
-    }
-    seen.push(message.to_string());
-    true
 }
 
 pub struct Geometry {

@@ -11,10 +11,10 @@
 use glam::Vec3;
 
 use super::accel::Hit;
+use super::accel::triangle::offset_ray_origin;
 use super::geometry::Geometry;
 use super::lights::Lights;
 use super::sampler::Sampler;
-use super::triangle::offset_ray_origin;
 use crate::scene::Scene;
 
 /// pbrt's shadow-ray shortening, relative to the distance between offset end points.
@@ -33,9 +33,6 @@ pub struct Integrator<'a> {
     pub eye: Vec3,
     /// A pixel's spread angle (radians, about): the ray cone that picks texture mip levels.
     pub spread: f32,
-    /// Present where eight paths can run in SIMD lanes ([`super::lanes`]).
-    #[cfg(target_arch = "x86_64")]
-    pub lanes: Option<super::lanes::LaneScene>,
 }
 
 /// One camera path's contributions and first-hit AOVs.
@@ -71,22 +68,8 @@ impl<'a> Integrator<'a> {
         lights: &'a Lights,
         max_depth: u32,
         keep_ambient: bool,
-        lanes: bool,
     ) -> Self {
-        #[cfg(not(target_arch = "x86_64"))]
-        let _ = lanes;
         Self {
-            #[cfg(target_arch = "x86_64")]
-            lanes: lanes
-                .then(|| {
-                    super::lanes::LaneScene::new(
-                        geo,
-                        lights,
-                        keep_ambient,
-                        scene.light_model.lighting,
-                    )
-                })
-                .flatten(),
             geo,
             lights,
             max_depth,
@@ -107,34 +90,6 @@ impl<'a> Integrator<'a> {
     pub fn trace(&self, o: Vec3, d: Vec3, sampler: &mut Sampler) -> PathSample {
         let first = self.geo.accel.closest_hit(o, d, f32::INFINITY);
         self.trace_from(o, d, first, sampler)
-    }
-
-    /// Whether [`Self::trace8`] runs in SIMD lanes.
-    pub fn uses_lanes(&self) -> bool {
-        #[cfg(target_arch = "x86_64")]
-        return self.lanes.is_some();
-        #[cfg(not(target_arch = "x86_64"))]
-        false
-    }
-
-    /// Eight camera paths of one pixel whose first hits are known (traced in a packet): in
-    /// SIMD lanes where the scene allows it, else one after another.
-    pub fn trace8(
-        &self,
-        rays: &[(Vec3, Vec3); 8],
-        first: &[Option<Hit>; 8],
-        samplers: &mut [Sampler; 8],
-    ) -> [PathSample; 8] {
-        #[cfg(target_arch = "x86_64")]
-        if let Some(lanes) = &self.lanes {
-            // SAFETY: a `LaneScene` exists only where the CPU has AVX2.
-            unsafe {
-                if let Some(mut lane_sampler) = super::sampler8::Sampler8::from_lanes(samplers) {
-                    return super::lanes::trace8(self, lanes, rays, first, &mut lane_sampler);
-                }
-            }
-        }
-        std::array::from_fn(|k| self.trace_from(rays[k].0, rays[k].1, first[k], &mut samplers[k]))
     }
 
     /// [`Self::trace`] for a camera ray whose first hit is already known (traced in a packet).

@@ -3,6 +3,15 @@
 //! raster path, with the physical reading of OpenGL's lights and materials written down in
 //! `docs/conventions.md`.
 //!
+//! - `accel`: the acceleration structure, which knows nothing of paths: the BVH build, its
+//!   8-wide nodes, single-ray and packet traversals, small scenes without a tree, and the
+//!   watertight triangle tests.
+//! - `simd`: eight-lane AVX types shared by the packets and the lanes.
+//! - At the top, the integrator: `integrator` (one path at a time) and `lanes` (eight in SIMD
+//!   lanes, on top of it), chosen between by `paths`; `geometry`, `bsdf`, `lights`, `texture`,
+//!   `sampler` and `camera` feed them; `render` runs the passes into the `film`, `shard` and
+//!   `sums` split and merge them, and `allocate`, `memory` and `progress` plan and report.
+//!
 //! ```no_run
 //! # fn main() -> Result<(), illum::trace::TraceError> {
 //! let scene = illum::scene::Scene::default();
@@ -15,43 +24,25 @@
 
 mod accel;
 mod allocate;
-mod block;
 mod bsdf;
-mod bsdf_gltf;
-mod build_space;
 mod camera;
-mod duplicates;
 mod film;
-#[cfg(target_arch = "x86_64")]
-mod flat;
-#[cfg(target_arch = "x86_64")]
-mod flat_packet;
 mod geometry;
-mod huge_pages;
 mod integrator;
 #[cfg(target_arch = "x86_64")]
 mod lanes;
 mod lights;
 mod memory;
-mod node;
-#[cfg(target_arch = "x86_64")]
-mod packet;
+mod once;
+mod paths;
 mod progress;
 mod render;
 mod sampler;
-#[cfg(target_arch = "x86_64")]
-mod sampler8;
 mod shard;
 #[cfg(target_arch = "x86_64")]
-mod simd8;
-mod stack;
+mod simd;
 mod sums;
 mod texture;
-mod traverse;
-mod triangle;
-mod wide;
-#[cfg(target_arch = "x86_64")]
-mod woop8;
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;

@@ -25,9 +25,10 @@ use super::allocate::{mark_converged, plan};
 use super::camera::Camera;
 use super::film::{Film, FilmLayers, Tile};
 use super::geometry::Geometry;
-use super::integrator::{Integrator, PathSample};
+use super::integrator::PathSample;
 use super::lights::Lights;
 use super::memory::{self, MemoryNeed};
+use super::paths::Paths;
 use super::progress::{Goal, Progress};
 use super::sampler::Sampler;
 use super::sums::{Pieces, Sums};
@@ -145,7 +146,7 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
     let cancel = opts.cancel.as_deref();
     let geo = Geometry::new(scene)?;
     let lights = Lights::new(scene, &geo);
-    let integ = Integrator::new(
+    let tracer = Paths::new(
         scene,
         &geo,
         &lights,
@@ -212,7 +213,7 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
             .map(|t| (t, conv_tiles.next()))
             .collect();
         let pass = Pass {
-            integ: &integ,
+            tracer: &tracer,
             camera: &camera,
             opts,
             width: w as usize,
@@ -289,7 +290,7 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
             dropped_samples: dropped,
             rel_error,
             stop,
-            lanes: integ.uses_lanes(),
+            lanes: tracer.uses_lanes(),
         },
     })
 }
@@ -314,7 +315,7 @@ fn samples_that_fit(
 
 /// One pass: samples `done..end` (or a pixel's planned target) of every pixel not converged.
 pub(super) struct Pass<'a> {
-    pub integ: &'a Integrator<'a>,
+    pub tracer: &'a Paths<'a>,
     pub camera: &'a Camera,
     pub opts: &'a TraceOptions,
     pub width: usize,
@@ -379,7 +380,7 @@ impl Pass<'_> {
     /// non-finite. Eight samples of one pixel start with coherent camera rays, traced as one
     /// packet.
     fn samples(&self, pieces: &mut Pieces, [x, y, index, s]: [u32; 4], n: u32) -> (u64, u64) {
-        let (integ, seed, clamp) = (self.integ, self.opts.seed, self.opts.clamp);
+        let (integ, seed, clamp) = (&self.tracer.integ, self.opts.seed, self.opts.clamp);
         let (mut rays, mut dropped) = (0u64, 0u64);
         let mut add = |mut ps: PathSample| {
             rays += ps.rays as u64;
@@ -405,7 +406,7 @@ impl Pass<'_> {
             let rays: [(Vec3, Vec3); 8] =
                 std::array::from_fn(|j| self.camera.ray(x, y, samplers[j].next_2d()));
             let first = integ.geo.accel.closest_hit8(&rays, f32::INFINITY);
-            integ
+            self.tracer
                 .trace8(&rays, &first, &mut samplers)
                 .into_iter()
                 .for_each(&mut add);

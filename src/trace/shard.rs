@@ -14,8 +14,8 @@ use rayon::prelude::*;
 use super::camera::Camera;
 use super::film::{Film, FilmLayers};
 use super::geometry::Geometry;
-use super::integrator::Integrator;
 use super::lights::Lights;
+use super::paths::Paths;
 use super::render::{Pass, TILE_ROWS, worker_threads};
 use super::sums::{Pieces, Span, Sums, canonical_spans};
 use super::{TraceError, TraceOptions};
@@ -106,7 +106,7 @@ pub fn render_shard(
     pool.install(|| {
         let geo = Geometry::new(scene)?;
         let lights = Lights::new(scene, &geo);
-        let integ = Integrator::new(
+        let tracer = Paths::new(
             scene,
             &geo,
             &lights,
@@ -134,7 +134,7 @@ pub fn render_shard(
             ..opts.clone()
         };
         let pass = Pass {
-            integ: &integ,
+            tracer: &tracer,
             camera: &camera,
             opts: &opts,
             width: w,
@@ -162,7 +162,7 @@ pub fn render_shard(
         Ok(ShardOutput {
             spans,
             sums,
-            lanes: integ.uses_lanes(),
+            lanes: tracer.uses_lanes(),
             setup_time,
             time: start.elapsed(),
             rays,

@@ -49,7 +49,7 @@ impl SceneTextures {
         let lm = &scene.light_model;
         let side = |m: &Material| {
             let t = m.textures.as_ref()?;
-            if t.emission.is_some() && crate::trace::geometry::first_time("emission textures") {
+            if t.emission.is_some() && crate::trace::once::first_time("emission textures") {
                 log::warn!(
                     "the path tracer does not draw emission textures yet: emission is uniform"
                 );

@@ -1,9 +1,9 @@
 //! Rays no renderer should make (NaN, infinite or zero directions, NaN origins and limits) and
 //! far-apart geometry: every query returns, the traversals' stacks stay bounded, hits stay right.
 
+use super::node::NodeRay;
+use super::triangle::RayFrame;
 use super::*;
-use crate::trace::node::NodeRay;
-use crate::trace::triangle::RayFrame;
 
 /// A closed sphere with 800 triangles: big enough for a tree (not the flat set).
 fn sphere() -> Vec<[Vec3; 3]> {
@@ -11,7 +11,7 @@ fn sphere() -> Vec<[Vec3; 3]> {
     (0..m.triangle_count()).map(|t| m.triangle(t)).collect()
 }
 
-/// A sphere small enough for the flat set of [`super::super::flat`].
+/// A sphere small enough for the flat set of [`super::flat`].
 fn small_sphere() -> Vec<[Vec3; 3]> {
     let m = crate::scene::primitives::uv_sphere(4, 8, 1.0);
     (0..m.triangle_count()).map(|t| m.triangle(t)).collect()
@@ -103,12 +103,12 @@ fn walks_end_for_nan_rays_that_enter_every_child() {
             assert_eq!(traverse::closest_avx::<2>(b, &node_ray, &frame, INF), None);
             assert!(!traverse::any_avx::<2>(b, &node_ray, &frame, INF));
             let rays = [(Vec3::splat(NAN), -Vec3::Z); 8];
-            let (kz, packet) = super::super::packet::prepare(&rays, accel.scale, INF)
+            let (kz, packet) = super::packet::prepare(&rays, accel.scale, INF)
                 .expect("NaN rays share the fallback axis");
             assert_eq!(kz, 2);
-            let hits = super::super::packet::closest::<2>(b, &packet);
+            let hits = super::packet::closest::<2>(b, &packet);
             assert_eq!(hits, [None; 8]);
-            assert_eq!(super::super::packet::occluded::<2>(b, &packet), 0);
+            assert_eq!(super::packet::occluded::<2>(b, &packet), 0);
         }
     }
 }

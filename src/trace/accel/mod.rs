@@ -1,15 +1,20 @@
 //! The acceleration structure: a BVH built by obvhs (PLOC, reinsertion and SAH leaf collapse,
 //! in parallel), collapsed into 8-wide nodes with full-precision SoA child boxes and leaves of
-//! 4-triangle SoA blocks ([`super::wide`]), traversed here with SIMD node and triangle tests
-//! ([`super::node`], [`super::block`]) and the watertight triangle test of [`super::triangle`].
-//! Scenes of up to [`super::flat::MAX_FLAT_TRIANGLES`] triangles trace single rays through
-//! [`super::flat`] instead, which tests every triangle, and packets from one origin through
-//! [`super::flat_packet`], which tests those the packet's frustum does not cull.
+//! 4-triangle SoA blocks ([`wide`]), traversed here with SIMD node and triangle tests ([`node`],
+//! [`block`]) and the watertight triangle test of [`triangle`]. Scenes of up to
+//! [`flat::MAX_FLAT_TRIANGLES`] triangles trace single rays through [`flat`] instead, which
+//! tests every triangle, and packets from one origin through [`flat_packet`], which tests those
+//! the packet's frustum does not cull.
+//!
+//! Its parts: the build ([`build_space`], [`duplicates`], [`wide`], [`huge_pages`]); the node
+//! test ([`node`]); the triangle tests ([`triangle`], [`block`], and [`woop8`] for eight lanes);
+//! the traversals ([`traverse`] and its [`stack`] for single rays, [`packet`] for eight rays,
+//! [`flat`] and [`flat_packet`] for small scenes), which return a [`Hit`] ([`hit`]).
 //!
 //! The BVH lives in a frame scaled by a power of two (exact in floating point) that brings the
 //! scene to about 16 units, so that no scene scale comes near the limits of `f32` in the slab
 //! test's products; node boxes are built from triangle bounds padded by a few ulps. A scene
-//! with far outliers is framed and built as [`super::build_space`] describes.
+//! with far outliers is framed and built as [`build_space`] describes.
 
 use std::time::{Duration, Instant};
 
@@ -18,14 +23,33 @@ use obvhs::{BvhBuildParams, aabb::Aabb, bvh2::builder::build_bvh2};
 
 use rayon::prelude::*;
 
-use super::build_space::{Core, refit};
-use super::duplicates::group_identical;
+mod block;
+mod build_space;
+mod duplicates;
 #[cfg(target_arch = "x86_64")]
-use super::flat::{FlatSet, MAX_FLAT_TRIANGLES};
-use super::node::NodeRay;
-use super::traverse;
-use super::triangle::RayFrame;
-use super::wide::WideBvh;
+mod flat;
+#[cfg(target_arch = "x86_64")]
+mod flat_packet;
+mod hit;
+mod huge_pages;
+mod node;
+#[cfg(target_arch = "x86_64")]
+mod packet;
+mod stack;
+mod traverse;
+pub(super) mod triangle;
+mod wide;
+#[cfg(target_arch = "x86_64")]
+mod woop8;
+
+use build_space::{Core, refit};
+use duplicates::group_identical;
+#[cfg(target_arch = "x86_64")]
+use flat::{FlatSet, MAX_FLAT_TRIANGLES};
+pub use hit::Hit;
+use node::NodeRay;
+use triangle::RayFrame;
+use wide::WideBvh;
 
 /// Scene extent that the BVH frame is scaled to (2⁴).
 const TARGET_EXTENT_LOG2: i32 = 4;
@@ -48,14 +72,6 @@ fn build_params(triangles: usize) -> BvhBuildParams {
 /// Largest leaf obvhs's SAH collapse may make (two 4-triangle blocks).
 const MAX_LEAF_TRIANGLES: u32 = 4;
 
-/// A closest hit: the (reordered) triangle index, the world-space distance and barycentrics.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Hit {
-    pub prim: u32,
-    pub t: f32,
-    pub b: [f32; 3],
-}
-
 pub struct Accel {
     bvh: WideBvh,
     triangles: usize,
@@ -63,7 +79,7 @@ pub struct Accel {
     inv_scale: f32,
     /// Whether the CPU runs the 8-wide AVX node test.
     avx: bool,
-    /// Whether it also has FMA, for the frustum packets of [`super::flat_packet`].
+    /// Whether it also has FMA, for the frustum packets of [`flat_packet`].
     fma: bool,
     /// Every triangle in blocks of eight, for scenes so small that testing them all beats the
     /// BVH (only where the CPU has AVX).
@@ -257,9 +273,9 @@ impl Accel {
             // SAFETY: `packet` returns one only where the CPU reports AVX.
             let hits = unsafe {
                 match kz {
-                    0 => super::packet::closest::<0>(b, &packet),
-                    1 => super::packet::closest::<1>(b, &packet),
-                    _ => super::packet::closest::<2>(b, &packet),
+                    0 => packet::closest::<0>(b, &packet),
+                    1 => packet::closest::<1>(b, &packet),
+                    _ => packet::closest::<2>(b, &packet),
                 }
             };
             return hits.map(|h| {
@@ -295,9 +311,9 @@ impl Accel {
             // SAFETY: `packet` returns one only where the CPU reports AVX.
             return unsafe {
                 match kz {
-                    0 => super::packet::occluded::<0>(b, &packet),
-                    1 => super::packet::occluded::<1>(b, &packet),
-                    _ => super::packet::occluded::<2>(b, &packet),
+                    0 => packet::occluded::<0>(b, &packet),
+                    1 => packet::occluded::<1>(b, &packet),
+                    _ => packet::occluded::<2>(b, &packet),
                 }
             };
         }
@@ -316,16 +332,12 @@ impl Accel {
     /// The eight rays as a BVH packet and their shared dominant axis, where the CPU has AVX and
     /// they share one.
     #[cfg(target_arch = "x86_64")]
-    fn packet(
-        &self,
-        rays: &[(Vec3, Vec3); 8],
-        t_max: f32,
-    ) -> Option<(usize, super::packet::Packet)> {
+    fn packet(&self, rays: &[(Vec3, Vec3); 8], t_max: f32) -> Option<(usize, packet::Packet)> {
         if !self.avx || self.bvh.nodes.is_empty() {
             return None;
         }
         // SAFETY: `avx` is set only where the CPU reports AVX.
-        unsafe { super::packet::prepare(rays, self.scale, t_max) }
+        unsafe { packet::prepare(rays, self.scale, t_max) }
     }
 
     /// True when anything lies along `origin + t·dir` for `0 < t < t_max`; false for the rays

@@ -208,9 +208,7 @@ fn grouped_copies_trace_like_brute_force() {
         let frame = RayFrame::new(Vec3A::from(o), Vec3A::from(d));
         let brute = tris
             .iter()
-            .filter_map(|t| {
-                super::super::triangle::intersect(&frame, &t.map(Vec3A::from), f32::INFINITY)
-            })
+            .filter_map(|t| super::triangle::intersect(&frame, &t.map(Vec3A::from), f32::INFINITY))
             .map(|h| h.t)
             .fold(f32::INFINITY, f32::min);
         match accel.closest_hit(o, d, f32::INFINITY) {

@@ -4,9 +4,8 @@
 
 use std::f32::consts::PI;
 
-use super::vec3::V3;
 use crate::trace::bsdf::{COS_TAYLOR, SIN_TAYLOR};
-use crate::trace::simd8::{F8, U8};
+use crate::trace::simd::{F8, U8, V3};
 
 /// The integrator's power heuristic in every lane.
 #[inline]
@@ -61,7 +60,7 @@ pub fn cosine_hemisphere8(n: V3, u: [F8; 2]) -> V3 {
     t.scale(x).add(bt.scale(y)).add(n.scale(z))
 }
 
-/// [`offset_ray_origin`](crate::trace::triangle::offset_ray_origin) towards the side of `n`
+/// [`offset_ray_origin`](crate::trace::accel::triangle::offset_ray_origin) towards the side of `n`
 /// itself.
 #[inline]
 #[target_feature(enable = "avx2")]

@@ -15,18 +15,17 @@ use std::mem::{offset_of, size_of};
 use glam::Vec3;
 
 mod kernels;
-mod vec3;
+mod sampler8;
 
 use kernels::{cosine_hemisphere8, offset_ray_origin8, pick8, power_heuristic8};
-use vec3::V3;
 
 use super::accel::Hit;
+use super::accel::triangle::gamma;
 use super::geometry::{Geometry, Triangle};
 use super::integrator::{Integrator, PathSample, RR_DEPTH, SHADOW_EPSILON};
 use super::lights::Lights;
-use super::sampler8::Sampler8;
-use super::simd8::{F8, M8, U8};
-use super::triangle::gamma;
+use super::simd::{F8, M8, U8, V3};
+pub use sampler8::Sampler8;
 
 /// What the lanes need beyond the scalar integrator's data, built once per render.
 pub struct LaneScene {

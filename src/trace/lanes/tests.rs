@@ -17,8 +17,9 @@ fn cbox() -> Scene {
 fn both_ways(scene: &Scene) -> Vec<(PathSample, PathSample)> {
     let geo = Geometry::new(scene).expect("geometry");
     let lights = Lights::new(scene, &geo);
-    let integ = Integrator::new(scene, &geo, &lights, scene.settings.max_depth, false, true);
-    assert!(integ.lanes.is_some(), "the Cornell box runs in lanes");
+    let integ = Integrator::new(scene, &geo, &lights, scene.settings.max_depth, false);
+    let lane_scene = LaneScene::new(&geo, &lights, false, scene.light_model.lighting)
+        .expect("the Cornell box runs in lanes");
     let camera = Camera::new(scene);
     let (w, h) = (scene.settings.width, scene.settings.height);
     let mut pairs = Vec::new();
@@ -33,7 +34,11 @@ fn both_ways(scene: &Scene) -> Vec<(PathSample, PathSample)> {
                 s.next_2d();
             });
             let hits = geo.accel.closest_hit8(&rays, f32::INFINITY);
-            let got = integ.trace8(&rays, &hits, &mut lanes);
+            // SAFETY: a `LaneScene` exists only where the CPU has AVX2.
+            let got = unsafe {
+                let mut sampler = Sampler8::from_lanes(&lanes).expect("one pixel's streams");
+                trace8(&integ, &lane_scene, &rays, &hits, &mut sampler)
+            };
             for k in 0..8 {
                 let want = integ.trace_from(rays[k].0, rays[k].1, hits[k], &mut scalar[k]);
                 pairs.push((got[k], want));

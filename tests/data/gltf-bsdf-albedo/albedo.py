@@ -1,7 +1,7 @@
 """Directional albedo of glTF 2.0's metallic-roughness BSDF (Appendix B), in f64 by quadrature.
 
 Independent of illum's code: written from the specification's formulas, integrated with
-Gauss-Legendre rules (numpy), and checked in as albedo.csv for src/trace/bsdf_gltf_tests.rs.
+Gauss-Legendre rules (numpy), and checked in as albedo.csv for src/trace/bsdf/gltf_tests.rs.
 Run: python3 tests/data/gltf-bsdf-albedo/albedo.py > tests/data/gltf-bsdf-albedo/albedo.csv
 
 albedo(wo) = ∫ f(wo, wi) cos θi dωi, split in its two parts:

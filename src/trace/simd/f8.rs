@@ -1,5 +1,5 @@
 //! Eight lanes in one AVX register: `f32` lanes for the ray-packet traversal
-//! ([`super::packet`]) and the eight-path integrator ([`super::lanes`]), `u32` lanes (AVX2) for
+//! ([`crate::trace::accel`]) and the eight-path integrator ([`crate::trace::lanes`]), `u32` lanes (AVX2) for
 //! its sampler. Every method carries its `#[target_feature]`, so the types can only be used from
 //! functions compiled for it, where each method inlines to one or two instructions.
 

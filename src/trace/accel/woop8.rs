@@ -4,7 +4,7 @@
 //! [`super::packet`]) or one ray against eight triangles (small scenes, [`super::flat`]): the
 //! caller splats whichever side is shared.
 
-use super::simd8::{F8, M8};
+use crate::trace::simd::{F8, M8};
 
 /// The lanes that hit within `(0, t_max)`, with their distances, edge functions and `1/det`.
 pub struct Hits8 {
@@ -22,8 +22,8 @@ pub struct Hits8 {
 /// lane is left: after the edge signs, then after the distance range.
 macro_rules! woop8 {
     ($vertex:expr, $o:expr, $s:expr, $t_max:expr) => {{
-        use $crate::trace::simd8::F8;
-        use $crate::trace::triangle::gamma;
+        use $crate::trace::simd::F8;
+        use $crate::trace::accel::triangle::gamma;
         let vertex = $vertex;
         let (o, s, tmax): ([F8; 3], [F8; 3], F8) = ($o, $s, $t_max);
         let zero = F8::splat(0.0);
@@ -96,7 +96,7 @@ macro_rules! woop8 {
                     .mul(inv_det.abs());
                 // `t < t_max` and `t > delta_t` are false for NaN, so NaN lanes drop out here.
                 let mask = in_range.and(t.lt(tmax)).and(t.gt(delta_t));
-                (mask.bits() != 0).then_some($crate::trace::woop8::Hits8 {
+                (mask.bits() != 0).then_some($crate::trace::accel::woop8::Hits8 {
                     mask,
                     t,
                     e,

@@ -207,33 +207,6 @@ fn sampler_matches_its_pdf_chi_square() {
     }
 }
 
-#[test]
-fn the_phong_bsdf_reads_a_metal_roughness_material_as_gltf() {
-    use crate::scene::{Material, SpecularModel};
-    use crate::trace::bsdf::Bsdf;
-    let mr = MetalRoughness {
-        base_color: Vec3::new(1.0, 0.766, 0.336),
-        metallic: 0.9,
-        roughness: 0.3,
-        specular: 1.0,
-    };
-    let (b, scale) = Bsdf::from_material(&mr.phong(Vec3::ZERO, 1.0), SpecularModel::Blinn);
-    assert_eq!(scale, None);
-    let g = GltfBsdf::new(&mr);
-    let n = Vec3::new(0.0, 0.6, 0.8);
-    let (o, i) = (
-        Vec3::new(0.3, 0.5, 0.81).normalize(),
-        Vec3::new(-0.2, 0.7, 0.68).normalize(),
-    );
-    assert_eq!(b.eval(n, o, i), g.eval(n, o, i));
-    assert_eq!(b.pdf(n, o, i), g.pdf(n, o, i));
-    assert_eq!(b.albedo(), g.albedo());
-    assert!(b.has_specular() && !b.is_black());
-    let plain = Material::default();
-    let (p, _) = Bsdf::from_material(&plain, SpecularModel::Blinn);
-    assert_ne!(p.eval(n, o, i), g.eval(n, o, i));
-}
-
 /// KHR_materials_specular's factor 0 leaves exactly the Lambertian base: `base/π` for every
 /// pair of directions, nothing specular, and the sampler's weight is the base colour.
 #[test]

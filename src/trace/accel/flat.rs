@@ -14,10 +14,10 @@
 
 use glam::Vec3A;
 
-use super::accel::Hit;
-use super::simd8::F8;
+use super::hit::Hit;
 use super::triangle::RayFrame;
 use super::woop8::woop8;
+use crate::trace::simd::F8;
 
 /// Up to this many triangles every one is tested instead of a BVH. Measured with single rays
 /// from inside closed spheres (closest hit and occlusion, one thread): the flat test takes

@@ -1,13 +1,13 @@
 //! [`Sampler`]'s streams for eight samples of one pixel at once, one per AVX2 lane, for the
-//! eight-path integrator ([`super::lanes`]).
+//! eight-path integrator ([`super`]).
 //!
 //! The samples of one pixel share every per-dimension seed (they depend on the pixel and the
 //! dimension only), so each draw hashes its seeds once for all eight lanes; only the index
 //! shuffle, the Sobol generator and the Owen scrambles run per lane. Every lane returns
 //! exactly the bits its scalar [`Sampler`] would.
 
-use super::sampler::{SEED_1D, SEED_X, SEED_Y, SOBOL1_REV, Sampler, dimension_seed, hash};
-use super::simd8::{F8, U8};
+use crate::trace::sampler::{SEED_1D, SEED_X, SEED_Y, SOBOL1_REV, Sampler, dimension_seed, hash};
+use crate::trace::simd::{F8, U8};
 
 /// Eight sample streams of one pixel, all at the same dimension.
 pub struct Sampler8 {
@@ -16,7 +16,7 @@ pub struct Sampler8 {
     dim: u32,
 }
 
-/// [`super::sampler::laine_karras`] in every lane, with one seed for all.
+/// [`crate::trace::sampler::laine_karras`] in every lane, with one seed for all.
 #[inline]
 #[target_feature(enable = "avx2")]
 fn laine_karras8(x: U8, seed: u32) -> U8 {

@@ -23,11 +23,11 @@
 
 use glam::{Vec3, Vec3A};
 
-use super::accel::Hit;
 use super::flat::{Block8, FlatSet, MAX_FLAT_TRIANGLES};
+use super::hit::Hit;
 use super::packet::{directions, shared_dominant_axis};
-use super::simd8::{F8, M8};
 use super::woop8::{Hits8, woop8};
+use crate::trace::simd::{F8, M8};
 
 /// The margin by which the frustum test must clear a triangle, relative to the largest
 /// coordinate magnitude involved (2⁻¹¹: thousands of ulps, and a small fraction of a pixel's
@@ -301,7 +301,7 @@ fn from_ordered_bits(b: u32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::trace::triangle::RayFrame;
+    use crate::trace::accel::triangle::RayFrame;
 
     fn supported() -> bool {
         let ok = is_x86_feature_detected!("avx") && is_x86_feature_detected!("fma");

@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 
-use crate::trace::simd8::{F8, M8, U8};
+use super::f8::{F8, M8, U8};
 
 /// Eight vectors, one per lane.
 #[derive(Clone, Copy)]

@@ -13,12 +13,12 @@
 
 use glam::Vec3;
 
-use super::accel::Hit;
-use super::simd8::F8;
+use super::hit::Hit;
 use super::stack::{Entered, Entry, Stack};
 use super::triangle::gamma;
 use super::wide::{LEAF, WIDTH, WideBvh, leaf_blocks};
 use super::woop8::{Hits8, woop8};
+use crate::trace::simd::F8;
 
 /// Eight rays in the BVH's frame, lane `i` of each array belonging to ray `i`; all share the
 /// dominant axis `KZ` of their [`super::triangle::RayFrame`]s, whose shear is `shear`.

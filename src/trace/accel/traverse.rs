@@ -1,8 +1,8 @@
-//! The single-ray traversals of [`super::accel::Accel`]: closest hit (children visited near to
+//! The single-ray traversals of [`super::Accel`]: closest hit (children visited near to
 //! far, culled by the best distance so far) and occlusion (stops at the first hit), each
 //! generated with the AVX and with the portable node test of [`super::node`].
 
-use super::accel::Hit;
+use super::hit::Hit;
 use super::node::NodeRay;
 use super::stack::{Entered, Entry, Stack};
 use super::triangle::RayFrame;

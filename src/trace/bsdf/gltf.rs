@@ -21,7 +21,7 @@ use std::f32::consts::{FRAC_1_PI, PI};
 
 use glam::Vec3;
 
-use super::bsdf::{BsdfSample, basis, cosine_hemisphere};
+use super::sampling::{BsdfSample, basis, cosine_hemisphere};
 use crate::scene::MetalRoughness;
 
 /// Smallest GGX α traced: roughness 0 (a perfect mirror, α = 0) is a delta lobe this
@@ -205,5 +205,5 @@ impl GltfBsdf {
 }
 
 #[cfg(test)]
-#[path = "bsdf_gltf_tests.rs"]
+#[path = "gltf_tests.rs"]
 mod tests;
