@@ -3,8 +3,9 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand};
 
+use super::choices::{Mode, ShadingArg};
 use super::values;
 
 const EXAMPLES: &str = "\
@@ -70,40 +71,10 @@ pub enum Command {
     Check(super::check::CheckArgs),
     /// Merge the partial EXRs of a sharded render (`render --samples A..B` / `--tile I/N`)
     /// into the image one machine would have rendered, bit for bit.
-    Merge(super::shard::MergeArgs),
+    Merge(MergeArgs),
     /// Open a window: orbit the scene, edit it live and watch the local model and the path
     /// tracer side by side (needs a display; `illum render` works without one).
     View(super::view::ViewArgs),
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Mode {
-    /// OpenGL's fixed-function lighting on Vulkan.
-    Local,
-    /// Global illumination with the CPU path tracer.
-    Global,
-    /// Both, one image each.
-    Both,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ShadingArg {
-    Flat,
-    Gouraud,
-    Phong,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum TonemapArg {
-    Clamp,
-    Reinhard,
-    Aces,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum EncodingArg {
-    Linear,
-    Srgb,
 }
 
 #[derive(Debug, Args)]
@@ -251,4 +222,14 @@ fn parse_bits(s: &str) -> Result<u8, String> {
         "16" => Ok(16),
         _ => Err(format!("`{s}` is not 8 or 16")),
     }
+}
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The partial EXRs, in any order.
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// The image, .exr (with the AOV layers, as `render -o X.exr` writes) or .png.
+    #[arg(short, long)]
+    pub output: PathBuf,
 }

@@ -12,7 +12,7 @@ use illum::raster::RasterOptions;
 use illum::scene::{self, Shading};
 use illum::trace::TraceOptions;
 
-use super::args::ShadingArg;
+use super::choices::ShadingArg;
 use super::values;
 
 #[derive(Debug, Args)]

@@ -4,7 +4,7 @@
 use clap::Args;
 use illum::image::{DisplayTransform, Encoding, Tonemap};
 
-use super::args::{EncodingArg, TonemapArg};
+use super::choices::{EncodingArg, TonemapArg};
 use super::values;
 
 /// How linear values become PNG code values (and the report's initial display).

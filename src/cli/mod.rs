@@ -3,10 +3,12 @@
 mod args;
 mod bench;
 mod check;
+mod choices;
 mod compare;
 mod display;
 mod info;
 mod interrupt;
+mod output;
 mod render;
 mod shard;
 mod values;

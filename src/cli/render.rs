@@ -6,15 +6,16 @@ use std::time::Instant;
 
 use anyhow::Context;
 use illum::image::{
-    CameraMatrices, ExrMetadata, ExrOptions, ExrPrecision, FileFormat, PngOptions, Rendered,
-    SppRange, write_image,
+    CameraMatrices, ExrMetadata, ExrOptions, ExrPrecision, FileFormat, PngOptions, SppRange,
 };
 use illum::raster::{self, RasterOptions};
 use illum::scene::{self, Scene, Shading};
 use illum::trace::{self, TraceOptions};
 
-use super::args::{Mode, RenderArgs, ShadingArg};
+use super::args::RenderArgs;
+use super::choices::{Mode, ShadingArg};
 use super::interrupt;
+use super::output::{report, write};
 use super::values;
 
 /// `illum` alone: the embedded default scene, with every renderer this machine has. Without
@@ -356,26 +357,5 @@ pub(super) fn metadata(scene: &Scene) -> ExrMetadata {
             projection: camera.projection(scene.settings.aspect()),
         }),
         ..ExrMetadata::for_this_process()
-    }
-}
-
-pub(super) fn write(
-    path: &Path,
-    rendered: &Rendered,
-    png: &PngOptions,
-    exr: &ExrOptions,
-) -> anyhow::Result<()> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
-    write_image(path, rendered, png, exr)?;
-    Ok(())
-}
-
-pub(super) fn report(files: &[PathBuf], quiet: bool) {
-    if !quiet {
-        for f in files {
-            println!("wrote {}", f.display());
-        }
     }
 }

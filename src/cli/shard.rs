@@ -1,11 +1,9 @@
 //! `illum render --samples A..B / --tile I/N` (one shard into a partial EXR) and
 //! `illum merge PARTS... -o OUT` (the one-machine image from the parts).
 
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
-use clap::Args;
 use clap::error::ErrorKind;
 use glam::Mat4;
 use illum::image::{CameraMatrices, ExrMetadata, ExrOptions, FileFormat, PngOptions, SppRange};
@@ -13,18 +11,10 @@ use illum::scene::Scene;
 use illum::shard::{self, ShardHeader, tile_rows};
 use illum::trace::{self, ShardSpec, TraceOptions};
 
-use super::args::{Mode, RenderArgs};
+use super::args::{MergeArgs, RenderArgs};
+use super::choices::Mode;
+use super::output::{report, write};
 use super::values::usage_error;
-
-#[derive(Debug, Args)]
-pub struct MergeArgs {
-    /// The partial EXRs, in any order.
-    #[arg(required = true)]
-    pub parts: Vec<PathBuf>,
-    /// The image, .exr (with the AOV layers, as `render -o X.exr` writes) or .png.
-    #[arg(short, long)]
-    pub output: PathBuf,
-}
 
 fn refuse(message: String) -> anyhow::Error {
     usage_error(Some("render"), ErrorKind::ArgumentConflict, message).into()
@@ -126,7 +116,7 @@ pub fn render_shard(
             out.rays as f64 / (out.time - out.setup_time).as_secs_f64().max(1e-9) / 1e6
         );
     }
-    super::render::report(&[output], quiet);
+    report(&[output], quiet);
     Ok(ExitCode::SUCCESS)
 }
 
@@ -162,7 +152,7 @@ pub fn merge(args: &MergeArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         metadata,
         ..ExrOptions::default()
     };
-    super::render::write(&args.output, &merged.rendered, &PngOptions::default(), &exr)?;
-    super::render::report(std::slice::from_ref(&args.output), quiet);
+    write(&args.output, &merged.rendered, &PngOptions::default(), &exr)?;
+    report(std::slice::from_ref(&args.output), quiet);
     Ok(ExitCode::SUCCESS)
 }
