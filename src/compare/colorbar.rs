@@ -111,6 +111,12 @@ pub fn css_gradient(colormap: impl Fn(f64) -> Vec4) -> String {
     format!("linear-gradient(to right,{})", stops.join(","))
 }
 
+/// FLIP's magma colour map at error `t` (0 to 1).
+pub(crate) fn magma(t: f64) -> Vec4 {
+    let v = t as f32;
+    crate::image::metrics::flip_heatmap(&Image::new(1, 1, Vec4::new(v, v, v, 1.0))).pixels[0]
+}
+
 /// FLIP's magma map from error 0 to 1, ticks every quarter.
 pub fn flip_ticks() -> Vec<Tick> {
     [0.0, 0.25, 0.5, 0.75, 1.0]

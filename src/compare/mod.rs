@@ -30,8 +30,7 @@ use std::time::{Duration, Instant};
 pub use ambient_fit::{AmbientFit, fit_ambient};
 pub use colorbar::{Tick, with_colorbar};
 pub use local_parts::LocalParts;
-pub use output::WriteOptions;
-pub use report::current_command_line;
+pub use report::{WriteOptions, current_command_line};
 pub use shadow::{ShadowMask, shadow_mask};
 pub use summary::{MetricsSummary, Summary};
 

@@ -4,9 +4,8 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use glam::Vec4;
-
-use super::colorbar::{difference_color, difference_ticks, flip_ticks, with_colorbar};
+use super::colorbar::{difference_color, difference_ticks, flip_ticks, magma, with_colorbar};
+use super::report::WriteOptions;
 use super::summary::{
     GlobalSummary, LocalSummary, MetricsSummary, PartsSummary, ReferenceSummary, ShadowSummary,
     Summary, Timings,
@@ -14,8 +13,7 @@ use super::summary::{
 use super::{CompareError, Comparison, report};
 use crate::image::metrics::mean_luminance;
 use crate::image::{
-    DisplayTransform, ExrOptions, Image, ImageError, Layer, PngOptions, write_atomic, write_exr,
-    write_png,
+    ExrOptions, Image, ImageError, Layer, PngOptions, write_atomic, write_exr, write_png,
 };
 
 /// The PNG files [`Comparison::write`] writes, in the order the report shows them.
@@ -42,23 +40,6 @@ fn layer(name: &str, image: &Image) -> Layer {
             .flat_map(|p| p.truncate().to_array())
             .collect(),
     }
-}
-
-/// How [`Comparison::write_with`] shows the renders and what the report says about the run.
-#[derive(Debug, Clone, Default)]
-pub struct WriteOptions {
-    /// The display transform of the render PNGs (local, global, their parts, the fitted
-    /// image) and the report's initial display. The default is classic OpenGL's (linear,
-    /// clamped), in which `local.png` compares with OpenGL directly. Error maps and the shadow
-    /// mask are always written with the default.
-    pub display: DisplayTransform,
-    /// The command line that made the comparison, shown in the report's "reproduce" block.
-    pub command_line: Option<String>,
-}
-
-pub(crate) fn magma(t: f64) -> Vec4 {
-    let v = t as f32;
-    crate::image::metrics::flip_heatmap(&Image::new(1, 1, Vec4::new(v, v, v, 1.0))).pixels[0]
 }
 
 impl Comparison {

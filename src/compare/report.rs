@@ -16,13 +16,24 @@ use askama::Template;
 use glam::Vec4;
 
 use super::colorbar::{
-    css_gradient, difference_color, difference_ticks, flip_ticks, format_number,
+    css_gradient, difference_color, difference_ticks, flip_ticks, format_number, magma,
 };
-use super::output::{WriteOptions, magma};
 use super::summary::{MetricsSummary, Summary};
 use super::{CompareError, Comparison};
 use crate::image::metrics::PerChannel;
 use crate::image::{DisplayTransform, Encoding, Image, Tonemap};
+
+/// How [`Comparison::write_with`] shows the renders and what the report says about the run.
+#[derive(Debug, Clone, Default)]
+pub struct WriteOptions {
+    /// The display transform of the render PNGs (local, global, their parts, the fitted
+    /// image) and the report's initial display. The default is classic OpenGL's (linear,
+    /// clamped), in which `local.png` compares with OpenGL directly. Error maps and the shadow
+    /// mask are always written with the default.
+    pub display: DisplayTransform,
+    /// The command line that made the comparison, shown in the report's "reproduce" block.
+    pub command_line: Option<String>,
+}
 
 /// RFC 4648 base64 with padding, for `data:` URIs and the embedded pixels.
 pub fn base64(bytes: &[u8]) -> String {

@@ -12,8 +12,7 @@ use ash::vk;
 
 use super::context::Context;
 use super::error::RasterError;
-use super::format::ColorFormat;
-use super::target::{AOV_FORMAT, AOV_PIXEL_BYTES};
+use super::format::{AOV_FORMAT, AOV_PIXEL_BYTES, ColorFormat};
 
 /// Bytes per D32 depth sample.
 const DEPTH_SAMPLE_BYTES: u64 = 4;

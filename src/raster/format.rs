@@ -2,9 +2,15 @@
 //! output (values above 1 survive into EXR) and 16-bit UNORM when clamping: that holds exactly
 //! what a 16-bit PNG stores and is much cheaper on lavapipe, whose float render targets cost
 //! about 13 ms more per 1920x1080 frame (clear, store, copy of 33 MB instead of 17 MB). 8-bit
-//! UNORM holds what an 8-bit PNG stores (and OpenGL's RGBA8 buffers).
+//! UNORM holds what an 8-bit PNG stores (and OpenGL's RGBA8 buffers). The AOV attachments'
+//! format is fixed.
 
 use ash::vk;
+
+/// AOV attachments (positions, normals) are always 32-bit floats.
+pub const AOV_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+/// Bytes per AOV pixel.
+pub const AOV_PIXEL_BYTES: u64 = 16;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum ColorFormat {

@@ -11,14 +11,10 @@ use gpu_allocator::MemoryLocation;
 use super::budget::{DeviceLimits, TargetShape};
 use super::context::Context;
 use super::error::{RasterError, VkContext};
-use super::format::ColorFormat;
+use super::format::{AOV_FORMAT, AOV_PIXEL_BYTES, ColorFormat};
 use super::memory::{Buffer, Image2d};
 
-/// AOV attachments (positions, normals) are always 32-bit floats.
-pub const AOV_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
-/// Bytes per AOV pixel.
-pub const AOV_PIXEL_BYTES: u64 = 16;
 
 /// MSAA sample counts the device offers for both RGBA32F colour and D32 depth.
 pub fn supported_samples(ctx: &Context) -> Vec<u32> {
