@@ -17,8 +17,7 @@ pub fn power_heuristic8(a: F8, b: F8) -> F8 {
     w.blend(F8::splat(1.0), a2.eq(F8::splat(f32::INFINITY)))
 }
 
-/// [`cosine_hemisphere`](crate::trace::bsdf::cosine_hemisphere) in every lane, operation for
-/// operation.
+/// `bsdf::sampling::cosine_hemisphere` in every lane, operation for operation.
 #[inline]
 #[target_feature(enable = "avx2")]
 pub fn cosine_hemisphere8(n: V3, u: [F8; 2]) -> V3 {
