@@ -12,7 +12,7 @@ use illum::raster::RasterOptions;
 use illum::scene::{Scene, Shading};
 use illum::trace::TraceOptions;
 
-use super::args::ShadingArg;
+use super::choices::ShadingArg;
 use super::values;
 
 /// The local (Vulkan) renderer's options that every rendering command takes.

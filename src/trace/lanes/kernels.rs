@@ -4,9 +4,8 @@
 
 use std::f32::consts::PI;
 
-use super::vec3::V3;
 use crate::trace::bsdf::{COS_TAYLOR, SIN_TAYLOR};
-use crate::trace::simd8::{F8, U8};
+use crate::trace::simd::{F8, U8, V3};
 
 /// The integrator's power heuristic in every lane.
 #[inline]
@@ -18,8 +17,7 @@ pub fn power_heuristic8(a: F8, b: F8) -> F8 {
     w.blend(F8::splat(1.0), a2.eq(F8::splat(f32::INFINITY)))
 }
 
-/// [`cosine_hemisphere`](crate::trace::bsdf::cosine_hemisphere) in every lane, operation for
-/// operation.
+/// `bsdf::sampling::cosine_hemisphere` in every lane, operation for operation.
 #[inline]
 #[target_feature(enable = "avx2")]
 pub fn cosine_hemisphere8(n: V3, u: [F8; 2]) -> V3 {
@@ -61,7 +59,7 @@ pub fn cosine_hemisphere8(n: V3, u: [F8; 2]) -> V3 {
     t.scale(x).add(bt.scale(y)).add(n.scale(z))
 }
 
-/// [`offset_ray_origin`](crate::trace::triangle::offset_ray_origin) towards the side of `n`
+/// [`offset_ray_origin`](crate::trace::accel::triangle::offset_ray_origin) towards the side of `n`
 /// itself.
 #[inline]
 #[target_feature(enable = "avx2")]
