@@ -1,0 +1,258 @@
+#!/usr/bin/env python3
+"""Renders the vertex-colour OpenGL references in this folder with Mesa's real fixed-function
+pipeline (OSMesa + PyOpenGL, no shaders: glColorMaterial, glColor4f per vertex, glBegin) and
+writes, per scene, what illum needs to draw the same thing: `scene.toml` (the camera as the
+matrices GL used, read back; lights in eye space; `color_material`), `mesh.obj` (`v x y z r g b`,
+`vn`, `f a//a ...`: the float32 values GL drew) and `render.png` (GL's 8-bit RGB output, row 0
+at the top, no gamma).
+
+Run from anywhere: `PYOPENGL_PLATFORM=osmesa python3 make_references.py` (Debian: libosmesa6,
+python3-opengl, python3-numpy).
+"""
+import json
+import math
+import os
+import struct
+import zlib
+
+os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
+
+import numpy as np  # noqa: E402
+from OpenGL import GL as gl  # noqa: E402
+from OpenGL import GLU as glu  # noqa: E402
+from OpenGL import arrays, osmesa  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+F = np.float32
+
+
+def write_png(path, rgb):
+    """8-bit RGB PNG, rows top first; `rgb` is an (h, w, >= 3) uint8 array."""
+    h, w, _ = rgb.shape
+    raw = b"".join(b"\0" + rgb[y, :, :3].tobytes() for y in range(h))
+
+    def chunk(tag, data):
+        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data))
+
+    with open(path, "wb") as f:
+        f.write(b"\x89PNG\r\n\x1a\n")
+        f.write(chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)))
+        f.write(chunk(b"IDAT", zlib.compress(raw, 9)))
+        f.write(chunk(b"IEND", b""))
+
+
+def gradient(p):
+    """A smooth colour over the unit cube around the origin: red along x, green along y."""
+    x, y, z = p
+    return (0.5 + 0.45 * x, 0.5 + 0.45 * y, 0.5 - 0.4 * z)
+
+
+def sphere(stacks=12, slices=24, theta_max=180.0, color=gradient):
+    """Unit sphere (or, with `theta_max` < 180, a bowl open at the bottom... i.e. the cap from
+    the top pole down to `theta_max`), counter-clockwise from outside, normals outwards."""
+    pos, tris = [], []
+    for i in range(stacks + 1):
+        th = math.radians(theta_max) * i / stacks
+        for j in range(slices + 1):
+            ph = 2 * math.pi * j / slices
+            pos.append((math.sin(th) * math.cos(ph), math.cos(th), -math.sin(th) * math.sin(ph)))
+    row = slices + 1
+    for i in range(stacks):
+        for j in range(slices):
+            a, b = i * row + j, (i + 1) * row + j
+            if i > 0:
+                tris.append((a, b, a + 1))
+            if i < stacks - 1 or theta_max < 180.0:
+                tris.append((a + 1, b, b + 1))
+    return {"positions": pos, "normals": pos, "colors": [color(p) for p in pos],
+            "triangles": tris}
+
+
+def quad(cells=6, color=gradient):
+    pos, tris = [], []
+    for k in range(cells + 1):
+        for i in range(cells + 1):
+            pos.append((2 * i / cells - 1, 2 * k / cells - 1, 0.0))
+    row = cells + 1
+    for k in range(cells):
+        for i in range(cells):
+            a = k * row + i
+            tris += [(a, a + 1, a + row + 1), (a, a + row + 1, a + row)]
+    return {"positions": pos, "normals": [(0.0, 0.0, 1.0)] * len(pos),
+            "colors": [color(p) for p in pos], "triangles": tris}
+
+
+def saturated(p):
+    x, y, _ = p
+    return (0.9 if x > 0 else 0.15, 0.2 + 0.6 * (0.5 + 0.5 * y), 0.85 if x <= 0 else 0.1)
+
+
+MODES = {
+    "ambient_and_diffuse": gl.GL_AMBIENT_AND_DIFFUSE,
+    "diffuse": gl.GL_DIFFUSE,
+    "ambient": gl.GL_AMBIENT,
+    "specular": gl.GL_SPECULAR,
+    "emission": gl.GL_EMISSION,
+}
+FACES = {"front": gl.GL_FRONT, "back": gl.GL_BACK, "front_and_back": gl.GL_FRONT_AND_BACK}
+
+POINT = {"position": (1.5, 2.0, 3.0, 1.0), "diffuse": (0.7, 0.7, 0.65), "specular": (1, 1, 1)}
+FILL = {"position": (-0.6, 0.3, 0.5, 0.0), "diffuse": (0.2, 0.25, 0.3), "specular": (0, 0, 0)}
+BELOW = {"position": (0.0, -1.0, -0.3, 0.0), "diffuse": (0.2, 0.2, 0.15), "specular": (0, 0, 0)}
+
+BASE = {"ambient": (0.2, 0.2, 0.2), "diffuse": (0.8, 0.8, 0.8), "specular": (0.5, 0.5, 0.5),
+        "emission": (0.0, 0.0, 0.0), "shininess": 24.0}
+
+SCENES = {
+    # The default mode: the gradient is both ambient and diffuse, white highlights on top.
+    "ambient_and_diffuse_sphere": dict(
+        mesh=sphere(), mode="ambient_and_diffuse", face="front_and_back", lights=[POINT, FILL],
+        material=BASE, eye=(0.3, 0.5, 3.2), global_ambient=(0.2, 0.2, 0.2)),
+    # Diffuse only: the material's own reddish ambient stays under the coloured diffuse.
+    "diffuse_quad": dict(
+        mesh=quad(), mode="diffuse", face="front", lights=[POINT, FILL],
+        material=dict(BASE, ambient=(0.6, 0.15, 0.1), specular=(0.1, 0.1, 0.1)), eye=(0.2, -0.3, 3.0),
+        global_ambient=(0.25, 0.25, 0.25)),
+    # The colours are the highlight's: a blue-grey diffuse sphere with coloured highlights.
+    "specular_sphere": dict(
+        mesh=sphere(color=saturated), mode="specular", face="front_and_back",
+        lights=[POINT, FILL], material=dict(BASE, diffuse=(0.25, 0.3, 0.35), shininess=12.0),
+        eye=(0.0, 0.4, 3.2), global_ambient=(0.2, 0.2, 0.2)),
+    # The colours glow: emission plus a dim lit grey.
+    "emission_quad": dict(
+        mesh=quad(color=lambda p: tuple(0.6 * c for c in gradient(p))), mode="emission",
+        face="front_and_back", lights=[FILL],
+        material=dict(BASE, diffuse=(0.3, 0.3, 0.3), specular=(0, 0, 0)),
+        eye=(-0.3, 0.2, 3.0), global_ambient=(0.2, 0.2, 0.2)),
+    # A bowl seen from below with two-sided lighting: only the back (inside) material tracks
+    # the colour, as emission; the outside keeps its plain grey front material. (Mesa 22.3.6
+    # mis-renders GL_BACK with the ambient, diffuse and specular modes: see README.md.)
+    "back_two_sided_bowl": dict(
+        mesh=sphere(stacks=8, slices=24, theta_max=100.0,
+                    color=lambda p: tuple(0.5 * c for c in gradient(p))),
+        mode="emission", face="back", two_sided=True, lights=[POINT, FILL, BELOW],
+        material=dict(BASE, diffuse=(0.45, 0.45, 0.45), specular=(0.2, 0.2, 0.2)),
+        eye=(0.3, -1.2, 3.0), global_ambient=(0.2, 0.2, 0.2)),
+    # Flat shading: each triangle shows its last vertex's colour, lit there.
+    "flat_sphere": dict(
+        mesh=sphere(stacks=8, slices=16), mode="ambient_and_diffuse", face="front_and_back",
+        lights=[POINT, FILL], material=BASE, eye=(0.4, 0.6, 3.2),
+        global_ambient=(0.2, 0.2, 0.2), flat=True),
+}
+
+SIZE = 64
+
+
+def f32(v):
+    return tuple(float(F(x)) for x in v)
+
+
+def render(name, s):
+    w = h = SIZE
+    ctx = osmesa.OSMesaCreateContextExt(osmesa.OSMESA_RGBA, 24, 0, 0, None)
+    buf = arrays.GLubyteArray.zeros((h, w, 4))
+    assert osmesa.OSMesaMakeCurrent(ctx, buf, gl.GL_UNSIGNED_BYTE, w, h)
+    info = {k: gl.glGetString(getattr(gl, k)).decode() for k in ("GL_RENDERER", "GL_VERSION")}
+    gl.glViewport(0, 0, w, h)
+    gl.glDisable(gl.GL_DITHER)
+    gl.glEnable(gl.GL_DEPTH_TEST)
+    gl.glEnable(gl.GL_NORMALIZE)
+    gl.glClearColor(0.1, 0.1, 0.1, 1.0)
+    gl.glClear(gl.GL_COLOR_BUFFER_BIT | gl.GL_DEPTH_BUFFER_BIT)
+    flat = s.get("flat", False)
+    gl.glShadeModel(gl.GL_FLAT if flat else gl.GL_SMOOTH)
+
+    gl.glMatrixMode(gl.GL_PROJECTION)
+    gl.glLoadIdentity()
+    glu.gluPerspective(40.0, w / h, 0.5, 40.0)
+    gl.glMatrixMode(gl.GL_MODELVIEW)
+    gl.glLoadIdentity()
+    gl.glEnable(gl.GL_LIGHTING)
+    # Identity modelview: the light positions are in eye space.
+    for i, light in enumerate(s["lights"]):
+        gl.glEnable(gl.GL_LIGHT0 + i)
+        gl.glLightfv(gl.GL_LIGHT0 + i, gl.GL_POSITION, light["position"])
+        gl.glLightfv(gl.GL_LIGHT0 + i, gl.GL_DIFFUSE, (*light["diffuse"], 1.0))
+        gl.glLightfv(gl.GL_LIGHT0 + i, gl.GL_SPECULAR, (*light["specular"], 1.0))
+    gl.glLightModelfv(gl.GL_LIGHT_MODEL_AMBIENT, (*s["global_ambient"], 1.0))
+    two_sided = s.get("two_sided", False)
+    gl.glLightModeli(gl.GL_LIGHT_MODEL_TWO_SIDE, int(two_sided))
+    glu.gluLookAt(*s["eye"], 0.0, 0.0, 0.0, 0.0, 1.0, 0.0)
+    view = np.array(gl.glGetFloatv(gl.GL_MODELVIEW_MATRIX), F).reshape(16)
+    proj = np.array(gl.glGetFloatv(gl.GL_PROJECTION_MATRIX), F).reshape(16)
+
+    m = s["material"]
+    for key, pname in (("ambient", gl.GL_AMBIENT), ("diffuse", gl.GL_DIFFUSE),
+                       ("specular", gl.GL_SPECULAR), ("emission", gl.GL_EMISSION)):
+        gl.glMaterialfv(gl.GL_FRONT_AND_BACK, pname, (*m[key], 1.0))
+    gl.glMaterialf(gl.GL_FRONT_AND_BACK, gl.GL_SHININESS, m["shininess"])
+    # glColorMaterial before glEnable, as the specification recommends.
+    gl.glColorMaterial(FACES[s["face"]], MODES[s["mode"]])
+    gl.glEnable(gl.GL_COLOR_MATERIAL)
+
+    mesh = s["mesh"]
+    pos = [f32(p) for p in mesh["positions"]]
+    nrm = [f32(n) for n in mesh["normals"]]
+    col = [f32(c) for c in mesh["colors"]]
+    gl.glBegin(gl.GL_TRIANGLES)
+    for tri in mesh["triangles"]:
+        for i in tri:
+            gl.glColor4f(*col[i], 1.0)
+            gl.glNormal3f(*nrm[i])
+            gl.glVertex3f(*pos[i])
+    gl.glEnd()
+    gl.glFinish()
+    err = gl.glGetError()
+    assert err == gl.GL_NO_ERROR, err
+    pixels = np.frombuffer(
+        gl.glReadPixels(0, 0, w, h, gl.GL_RGBA, gl.GL_UNSIGNED_BYTE), np.uint8
+    ).reshape(h, w, 4)[::-1]
+    osmesa.OSMesaDestroyContext(ctx)
+
+    out = os.path.join(HERE, name)
+    os.makedirs(out, exist_ok=True)
+    write_png(os.path.join(out, "render.png"), pixels)
+    with open(os.path.join(out, "mesh.obj"), "w") as f:
+        f.write(f"# {name}: written by make_references.py (v x y z r g b)\n")
+        for p, c in zip(pos, col):
+            f.write("v %r %r %r %r %r %r\n" % (*p, *c))
+        for n in nrm:
+            f.write("vn %r %r %r\n" % n)
+        for a, b, c in mesh["triangles"]:
+            f.write(f"f {a+1}//{a+1} {b+1}//{b+1} {c+1}//{c+1}\n")
+    fmt = lambda v: "[" + ", ".join(repr(float(x)) for x in v) + "]"  # noqa: E731
+    lights = "".join(f"""
+[[light]]
+position = {fmt(light['position'])}
+space = "eye"
+diffuse = {fmt(light['diffuse'])}
+specular = {fmt(light['specular'])}
+""" for light in s["lights"])
+    with open(os.path.join(out, "scene.toml"), "w") as f:
+        f.write(f"""# {name}: OpenGL reference scene, written by make_references.py; render.png is
+# Mesa's fixed-function output ({info['GL_RENDERER']}, {info['GL_VERSION']}).
+[camera]
+view = {fmt(view)}
+projection = {fmt(proj)}
+{lights}
+[light_model]
+ambient = {fmt(s['global_ambient'])}
+two_sided = {str(two_sided).lower()}
+
+[[object]]
+mesh = {{ kind = "obj", file = "mesh.obj", use_mtl = false }}
+material = {{ ambient = {fmt(m['ambient'])}, diffuse = {fmt(m['diffuse'])}, specular = {fmt(m['specular'])}, emission = {fmt(m['emission'])}, shininess = {m['shininess']!r} }}
+
+[render]
+width = {w}
+height = {h}
+background = [0.1, 0.1, 0.1]
+shading = "{'flat' if flat else 'gouraud'}"
+color_material = {{ face = "{s['face']}", mode = "{s['mode']}" }}
+""")
+    return info
+
+
+if __name__ == "__main__":
+    infos = {name: render(name, s) for name, s in SCENES.items()}
+    print(json.dumps(next(iter(infos.values()))))
