@@ -13,6 +13,9 @@ layout(location = 4) in vec2 v_uv;
 #ifdef PHONG_SHADING
 layout(location = 0) in vec3 v_position;
 layout(location = 1) in vec3 v_normal;
+#ifdef VERTEX_COLOR
+layout(location = 7) in vec4 v_color;
+#endif
 #else
 #if defined(FLAT) || defined(FLAT_FACE)
 layout(location = 0) flat in vec4 v_front;
@@ -54,6 +57,9 @@ layout(location = 2) out vec4 o_normal;
 
 void main() {
 #ifdef PHONG_SHADING
+#ifdef VERTEX_COLOR
+    vertex_color = v_color;
+#endif
     o_color = finish(shade(v_position, v_normal, gl_FrontFacing));
 #ifdef SEPARATE_SPECULAR
     vec3 secondary = finish(vec4(secondary_color, 0.0)).rgb;

@@ -7,7 +7,9 @@
 // fragment stage picks one by window-space winding. Without it there is no back colour
 // (OpenGL then lights back faces like front faces). TEXTURE passes the texture coordinates
 // on; SEPARATE_SPECULAR passes the clamped specular sum (the secondary colour) apart from the
-// primary colour, for the fragment stage to add after texturing.
+// primary colour, for the fragment stage to add after texturing. VERTEX_COLOR reads a colour per
+// vertex: lit through GL_COLOR_MATERIAL (PHONG_SHADING passes it on to light per pixel), or
+// shown as it is when UNLIT, as OpenGL shows the current colour with lighting off.
 
 #include "lighting.glsl"
 
@@ -19,6 +21,12 @@ layout(location = 2) in vec3 a_centroid;
 #ifdef TEXTURE
 layout(location = 3) in vec2 a_uv;
 layout(location = 4) out vec2 v_uv;
+#endif
+#ifdef VERTEX_COLOR
+layout(location = 4) in vec4 a_color;
+#ifdef PHONG_SHADING
+layout(location = 7) out vec4 v_color;
+#endif
 #endif
 
 #ifdef PHONG_SHADING
@@ -64,9 +72,15 @@ void main() {
 #ifdef TEXTURE
     v_uv = a_uv;
 #endif
+#ifdef VERTEX_COLOR
+    vertex_color = a_color;
+#endif
 #ifdef PHONG_SHADING
     v_position = p;
     v_normal = n;
+#ifdef VERTEX_COLOR
+    v_color = a_color;
+#endif
 #else
 #ifdef AOV
     v_position = p;
@@ -78,7 +92,11 @@ void main() {
     vec3 shade_point = p;
 #endif
 #ifdef UNLIT
+#ifdef VERTEX_COLOR
+    v_front = finish(a_color);
+#else
     v_front = finish(objects[index].front.diffuse);
+#endif
 #else
     v_front = finish(shade(shade_point, n, true));
 #ifdef SEPARATE_SPECULAR

@@ -22,6 +22,10 @@
 //! * two-sided lighting: a back face uses the back material and `−n`;
 //! * `0^0 = 1` (shininess or spot exponent 0 gives a factor of 1).
 //!
+//! With `GL_COLOR_MATERIAL`, [`shade_vertex`] first puts a vertex's colour in place of the
+//! material term(s) `glColorMaterial` chose (OpenGL 2.1 §2.14.3), then lights as above; with
+//! lighting off it returns the vertex colour (OpenGL's current colour).
+//!
 //! Degenerate inputs have defined results instead of NaN: a zero normal, a light exactly on the
 //! surface (`d = 0`, so `L = 0`) or a zero `L + V` give a zero vector, which contributes no
 //! diffuse or specular light. An attenuation denominator below [`MIN_ATTENUATION_DENOMINATOR`]
@@ -29,7 +33,9 @@
 
 use glam::{DMat3, DMat4, DVec3, DVec4};
 
-use crate::scene::{FacedMaterial, Light, LightSpace, Material, Scene, SpecularModel, SpotFalloff};
+use crate::scene::{
+    ColorMaterial, FacedMaterial, Light, LightSpace, Material, Scene, SpecularModel, SpotFalloff,
+};
 
 /// Smallest attenuation denominator used: keeps `att` finite for a light on the surface with
 /// `constant = 0`. The shaders use the same bound.
@@ -102,6 +108,8 @@ pub struct LightingEnv {
     /// `GL_NORMALIZE`: when off, [`shade_eye`] lights with the normal as given (any rescaling
     /// is the caller's, as it is part of transforming the normal into eye space).
     pub normalize: bool,
+    /// `GL_COLOR_MATERIAL` with its face and mode; `None` when off.
+    pub color_material: Option<ColorMaterial>,
 }
 
 impl LightingEnv {
@@ -119,6 +127,7 @@ impl LightingEnv {
             specular_model: lm.specular_model,
             lighting: lm.lighting,
             normalize: scene.settings.normalize,
+            color_material: scene.settings.color_material,
         }
     }
 }
@@ -217,6 +226,35 @@ pub fn shade_eye(
         c += att * spot * term;
     }
     c
+}
+
+/// [`shade_eye`] at a vertex whose colour (linear RGBA) is `color`: with lighting off the colour
+/// itself, else lit with the material colour material makes of it. Without a colour, or with
+/// colour material off, exactly [`shade_eye`].
+pub fn shade_vertex(
+    env: &LightingEnv,
+    material: &FacedMaterial,
+    color: Option<glam::Vec4>,
+    position_eye: DVec3,
+    normal_eye: DVec3,
+    front_facing: bool,
+) -> DVec3 {
+    let Some(color) = color else {
+        return shade_eye(env, material, position_eye, normal_eye, front_facing);
+    };
+    if !env.lighting {
+        return color.truncate().as_dvec3();
+    }
+    match env.color_material {
+        Some(cm) => shade_eye(
+            env,
+            &cm.apply(material, color),
+            position_eye,
+            normal_eye,
+            front_facing,
+        ),
+        None => shade_eye(env, material, position_eye, normal_eye, front_facing),
+    }
 }
 
 /// OpenGL's colour clamp to `[0, 1]` (applied per vertex before interpolation in Gouraud mode).

@@ -17,6 +17,7 @@ fn env(lights: Vec<EyeLight>, global: f64) -> LightingEnv {
         specular_model: SpecularModel::Blinn,
         lighting: true,
         normalize: true,
+        color_material: None,
     }
 }
 
@@ -257,4 +258,33 @@ fn clamp_is_per_channel() {
         clamp_color(DVec3::new(-1.0, 0.5, 2.0)),
         DVec3::new(0.0, 0.5, 1.0)
     );
+}
+
+/// Colour material by hand: DIFFUSE on the front only, a white light straight on (n·L = 1),
+/// global ambient 0.2 times the untouched ambient 0.2; the back face (two-sided) keeps its
+/// material; lighting off shows the colour itself.
+#[test]
+fn colour_material_replaces_the_chosen_term_per_vertex() {
+    use crate::scene::{ColorMaterial, ColorMaterialFace, ColorMaterialMode};
+    let mut e = env(vec![white(DVec4::new(0.0, 0.0, 1.0, 0.0))], 0.2);
+    e.two_sided = true;
+    e.color_material = Some(ColorMaterial {
+        face: ColorMaterialFace::Front,
+        mode: ColorMaterialMode::Diffuse,
+    });
+    let m = FacedMaterial::default();
+    let c = Vec4::new(0.5, 0.25, 1.0, 1.0);
+    let front = shade_vertex(&e, &m, Some(c), DVec3::ZERO, DVec3::Z, true);
+    let want = DVec3::new(0.5, 0.25, 1.0) + DVec3::splat(0.2 * 0.2);
+    assert!((front - want).abs().max_element() < EPS, "{front}");
+    // The back face (its normal -z flipped towards the light) lights its own diffuse 0.8.
+    let back = shade_vertex(&e, &m, Some(c), DVec3::ZERO, -DVec3::Z, false);
+    assert!((back - DVec3::splat(0.2 * 0.2 + 0.8)).abs().max_element() < EPS, "{back}");
+    assert_eq!(
+        shade_vertex(&e, &m, None, DVec3::ZERO, DVec3::Z, true),
+        shade_eye(&e, &m, DVec3::ZERO, DVec3::Z, true)
+    );
+    e.lighting = false;
+    let unlit = shade_vertex(&e, &m, Some(c), DVec3::ZERO, DVec3::Z, true);
+    assert!((unlit - c.truncate().as_dvec3()).abs().max_element() < EPS);
 }

@@ -20,6 +20,7 @@ fn floor() -> Mesh {
         ],
         normals: vec![Vec3::Y; 4],
         uvs: None,
+        colors: None,
         indices: vec![[0, 1, 2], [0, 2, 3]],
     }
 }

@@ -125,6 +125,7 @@ fn triangle_scene(flat_source: FlatSource) -> Scene {
             Vec3::new(0.0, 0.8, 0.6),
         ],
         uvs: None,
+        colors: None,
         indices: vec![[0, 1, 2]],
     };
     scene.objects[0].mesh = Arc::new(mesh);

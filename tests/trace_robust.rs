@@ -221,6 +221,7 @@ fn stress_scene(s: f32, shininess: f32, albedo: f32, model: SpecularModel) -> Sc
             ],
             normals: vec![Vec3::Z; 3],
             uvs: None,
+            colors: None,
             indices: vec![[0, 1, 2], [0, 0, 0]],
         },
         white,

@@ -2,7 +2,8 @@
 // local.frag (per-pixel Phong). Spliced in by build.rs; feature blocks are chosen with
 // naga defines: SPOT (OpenGL's cone, and glTF's smooth one as an extension), ATTENUATION,
 // SPECULAR (+ LOCAL_VIEWER, PHONG_SPECULAR), TWO_SIDED, SEPARATE_SPECULAR
-// (GL_SEPARATE_SPECULAR_COLOR: the specular sum kept apart, see texture.glsl).
+// (GL_SEPARATE_SPECULAR_COLOR: the specular sum kept apart, see texture.glsl), VERTEX_COLOR
+// (GL_COLOR_MATERIAL: the vertex colour replaces the material term pc.color_material picks).
 // The f64 reference is src/shading.rs; the conventions (0^0 = 1, zero vectors for degenerate
 // directions, the attenuation floor) are documented there.
 
@@ -48,6 +49,9 @@ layout(push_constant) uniform Push {
     uint clamp_color;     // 1: clamp to [0, 1] as OpenGL does
     uint texture_env;     // with TEXTURE: 0 MODULATE, 1 REPLACE, 2 DECAL
     float alpha_cutoff;   // with TEXTURE: fragments with alpha below it are discarded; -1: none
+    uint color_material;  // with VERTEX_COLOR: bits 0-2 the glColorMaterial mode (0 ambient and
+                          // diffuse, 1 diffuse, 2 ambient, 3 specular, 4 emission); bit 3: the
+                          // front material tracks the colour, bit 4: the back one
 } pc;
 
 const float MIN_ATTENUATION_DENOMINATOR = 1e-30;
@@ -81,6 +85,33 @@ float power(float base, float e) {
 vec3 secondary_color;
 #endif
 
+#ifdef VERTEX_COLOR
+// OpenGL's current colour at this vertex (or, per pixel, interpolated): set before shade().
+vec4 vertex_color;
+
+// glColorMaterial: `m` (the back material when `back`) with the chosen term replaced.
+Material color_material(Material m, bool back) {
+    uint cm = pc.color_material;
+    if ((cm & (back ? 16u : 8u)) == 0u) {
+        return m;
+    }
+    uint mode = cm & 7u;
+    if (mode == 0u || mode == 2u) {
+        m.ambient.rgb = vertex_color.rgb;
+    }
+    if (mode <= 1u) {
+        m.diffuse = vertex_color;  // the diffuse alpha too: OpenGL's lit alpha
+    }
+    if (mode == 3u) {
+        m.specular.rgb = vertex_color.rgb;  // .a stays the shininess
+    }
+    if (mode == 4u) {
+        m.emission.rgb = vertex_color.rgb;
+    }
+    return m;
+}
+#endif
+
 vec4 shade(vec3 p, vec3 normal, bool front_facing) {
     uint index = pc.object_index;
 #ifdef SEPARATE_SPECULAR
@@ -88,11 +119,16 @@ vec4 shade(vec3 p, vec3 normal, bool front_facing) {
 #endif
     Material m = objects[index].front;
     vec3 n = objects[index].normal_matrix[3][3] != 0.0 ? safe_normalize(normal) : normal;
+    bool back = false;
 #ifdef TWO_SIDED
     if (!front_facing) {
         m = objects[index].back;
         n = -n;
+        back = true;
     }
+#endif
+#ifdef VERTEX_COLOR
+    m = color_material(m, back);
 #endif
     vec3 c = m.emission.rgb + m.ambient.rgb * pc.global_ambient.rgb;
 #ifdef SPECULAR

@@ -15,7 +15,7 @@ use super::memory::Buffer;
 use super::variant::Variant;
 use super::vertex_order;
 use crate::scene::texture::Texture;
-use crate::scene::{FlatSource, Material, Mesh, Object, Scene, Shading};
+use crate::scene::{ColorMaterial, FlatSource, Material, Mesh, Object, Scene, Shading};
 use crate::shading::EyeLight;
 
 /// Floats per light in the shader's `Light` struct (six vec4).
@@ -143,6 +143,16 @@ pub fn pack_object(
     pack_material(&object.material.back, out);
 }
 
+/// `pc.color_material`: the mode in bits 0-2, bit 3 when the front material tracks the vertex
+/// colour, bit 4 for the back one; 0 (no face) when colour material is off, which only the
+/// unlit variant, showing the colours as they are, then reads.
+pub fn color_material_code(cm: Option<ColorMaterial>) -> u32 {
+    let Some(cm) = cm else { return 0 };
+    let front = if cm.affects(true) { 8 } else { 0 };
+    let back = if cm.affects(false) { 16 } else { 0 };
+    cm.mode_code() | front | back
+}
+
 /// Checks what the GPU would otherwise read out of bounds.
 pub fn check_mesh(scene: &Scene, index: usize, mesh: &Mesh) -> Result<(), RasterError> {
     let err = |field: String, message: String| RasterError::Scene {
@@ -156,6 +166,18 @@ pub fn check_mesh(scene: &Scene, index: usize, mesh: &Mesh) -> Result<(), Raster
             format!(
                 "{} normals for {} positions",
                 mesh.normals.len(),
+                mesh.positions.len()
+            ),
+        ));
+    }
+    if let Some(colors) = &mesh.colors
+        && colors.len() != mesh.positions.len()
+    {
+        return Err(err(
+            format!("objects[{index}].mesh.colors"),
+            format!(
+                "{} colours for {} positions",
+                colors.len(),
                 mesh.positions.len()
             ),
         ));
@@ -192,14 +214,17 @@ fn unit(n: glam::Vec3) -> [f32; 3] {
 /// * Vertex normals upload as unit vectors, or as they are without `GL_NORMALIZE`
 ///   (`normalize` false), where their length is part of the lighting.
 ///
-/// With `texture`, each vertex ends with its texture coordinates after the texture matrix
-/// (`uv · scale + offset`, as OpenGL transforms them per vertex).
+/// With `texture`, each vertex goes on with its texture coordinates after the texture matrix
+/// (`uv · scale + offset`, as OpenGL transforms them per vertex); with `colors`, it ends with
+/// its RGBA colour (flat face-normal shading, lit once at the centroid, gives every corner the
+/// mean of the three).
 pub fn vertex_data(
     mesh: &Mesh,
     shading: Shading,
     flat: FlatSource,
     normalize: bool,
     texture: Option<&Texture>,
+    colors: Option<&[glam::Vec4]>,
 ) -> (Vec<u32>, Vec<u32>) {
     let bits = |v: [f32; 3]| v.map(f32::to_bits);
     let st = |v: usize| -> Option<[u32; 2]> {
@@ -209,6 +234,7 @@ pub fn vertex_data(
         let [ox, oy] = t.uv_offset;
         Some([(uv.x * sx + ox).to_bits(), (uv.y * sy + oy).to_bits()])
     };
+    let rgba = |c: glam::Vec4| c.to_array().map(f32::to_bits);
     if shading == Shading::Flat && flat == FlatSource::FaceNormal {
         let mut words = Vec::with_capacity(mesh.indices.len() * 27);
         for t in 0..mesh.indices.len() {
@@ -216,11 +242,16 @@ pub fn vertex_data(
             let [a, b, c] = corners.map(|p| p.as_dvec3());
             let normal = (b - a).cross(c - a);
             let centroid = ((a + b + c) / 3.0).as_vec3();
+            let mean = colors.map(|cs| {
+                let sum: glam::DVec4 = mesh.indices[t].iter().map(|&v| cs[v as usize].as_dvec4()).sum();
+                (sum / 3.0).as_vec4()
+            });
             for (k, p) in corners.into_iter().enumerate() {
                 words.extend(bits(p.to_array()));
                 words.extend(bits(unit(normal.as_vec3())));
                 words.extend(bits(centroid.to_array()));
                 words.extend(st(mesh.indices[t][k] as usize).into_iter().flatten());
+                words.extend(mean.map(rgba).into_iter().flatten());
             }
         }
         let indices = (0..mesh.indices.len() as u32 * 3).collect();
@@ -233,6 +264,7 @@ pub fn vertex_data(
         let n = mesh.normals[v as usize];
         words.extend(bits(if normalize { unit(n) } else { n.to_array() }));
         words.extend(st(v as usize).into_iter().flatten());
+        words.extend(colors.map(|cs| rgba(cs[v as usize])).into_iter().flatten());
     }
     let last_first = shading == Shading::Flat && flat == FlatSource::LastVertex;
     let indices = triangles
@@ -269,6 +301,8 @@ pub struct GpuScene {
     pub(crate) descriptor_pool: vk::DescriptorPool,
     pub(crate) descriptor_set: vk::DescriptorSet,
     pub(crate) global_ambient: [f32; 4],
+    /// `pc.color_material` (see [`color_material_code`]).
+    pub(crate) color_material: u32,
     pub(crate) width: u32,
     pub(crate) height: u32,
     pub(crate) background: [f32; 4],

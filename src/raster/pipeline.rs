@@ -14,8 +14,8 @@ use super::error::{RasterError, VkContext};
 use super::variant::Variant;
 
 /// Push constants: `vec4 global_ambient; uint object_index; uint light_count; uint clamp;
-/// uint texture_env; float alpha_cutoff`.
-pub const PUSH_CONSTANT_BYTES: u32 = 36;
+/// uint texture_env; float alpha_cutoff; uint color_material`.
+pub const PUSH_CONSTANT_BYTES: u32 = 40;
 
 pub(crate) struct Pipelines {
     ctx: Arc<Context>,
@@ -164,7 +164,18 @@ impl Pipelines {
                     .offset(attribute_count * 12),
             );
         }
-        let stride = attribute_count * 12 + if textured { 8 } else { 0 };
+        let mut stride = attribute_count * 12 + if textured { 8 } else { 0 };
+        if variant.vertex_color() {
+            // The colour last, at location 4.
+            attributes.push(
+                vk::VertexInputAttributeDescription::default()
+                    .location(4)
+                    .binding(0)
+                    .format(vk::Format::R32G32B32A32_SFLOAT)
+                    .offset(stride),
+            );
+            stride += 16;
+        }
         let binding = [vk::VertexInputBindingDescription::default()
             .binding(0)
             .stride(stride)

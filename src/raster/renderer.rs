@@ -13,13 +13,13 @@ use super::cull_state::Culling;
 use super::error::{RasterError, VkContext};
 use super::gpu_scene::{self, GpuObject, GpuScene, LIGHT_FLOATS, OBJECT_FLOATS};
 use super::memory::Buffer;
-use super::pipeline::Pipelines;
+use super::pipeline::{PUSH_CONSTANT_BYTES, Pipelines};
 use super::readback;
 use super::target::{self, Target};
 use super::texture::{self, GpuTexture};
 use super::variant::Variant;
 use crate::image::Rendered;
-use crate::scene::Scene;
+use crate::scene::{Scene, SceneFeatures};
 
 pub struct Renderer {
     opts: RasterOptions,
@@ -158,6 +158,7 @@ impl Renderer {
             let front_textures = m.front.textures.as_deref();
             let diffuse = front_textures.and_then(|t| t.diffuse.as_ref());
             object_features.textures = diffuse.is_some();
+            object_features.vertex_colors = SceneFeatures::reads_vertex_colors(scene, object);
             let variant = Variant::select(
                 &object_features,
                 shading,
@@ -165,8 +166,19 @@ impl Renderer {
                 self.opts.aovs,
                 self.opts.all_features,
             );
-            let (vertices, indices) =
-                gpu_scene::vertex_data(&object.mesh, shading, s.flat_source, s.normalize, diffuse);
+            let colors = object
+                .mesh
+                .colors
+                .as_deref()
+                .filter(|_| object_features.vertex_colors);
+            let (vertices, indices) = gpu_scene::vertex_data(
+                &object.mesh,
+                shading,
+                s.flat_source,
+                s.normalize,
+                diffuse,
+                colors,
+            );
             if let Some(t) = diffuse {
                 let gpu = GpuTexture::upload(
                     &self.ctx,
@@ -329,6 +341,7 @@ impl Renderer {
             descriptor_pool,
             descriptor_set,
             global_ambient: [a.x, a.y, a.z, 1.0],
+            color_material: gpu_scene::color_material_code(s.color_material),
             width: s.width,
             height: s.height,
             background: s.background.to_array(),
@@ -442,7 +455,7 @@ impl Renderer {
                         &[],
                     );
                 }
-                let mut push = Vec::with_capacity(36);
+                let mut push = Vec::with_capacity(PUSH_CONSTANT_BYTES as usize);
                 for x in scene.global_ambient {
                     push.extend(x.to_ne_bytes());
                 }
@@ -451,6 +464,7 @@ impl Renderer {
                     push.extend(x.to_ne_bytes());
                 }
                 push.extend(o.alpha_cutoff.to_ne_bytes());
+                push.extend(scene.color_material.to_ne_bytes());
                 d.cmd_push_constants(
                     cb,
                     self.pipelines.layout,

@@ -37,11 +37,16 @@ impl Variant {
         all_features: bool,
     ) -> Self {
         let aov_flag = if aov { FLAG_AOV } else { 0 };
+        let color_flag = if features.vertex_colors {
+            FLAG_VERTEX_COLOR
+        } else {
+            0
+        };
         if !features.lighting {
             let texture_flag = if features.textures { FLAG_TEXTURE } else { 0 };
             return Self {
                 mode: mode_index("UNLIT"),
-                flags: aov_flag | texture_flag,
+                flags: aov_flag | texture_flag | color_flag,
             };
         }
         let mode = mode_index(match (shading, flat_source) {
@@ -50,7 +55,7 @@ impl Variant {
             (Shading::Gouraud, _) => "GOURAUD",
             (Shading::Phong, _) => "PHONG_SHADING",
         });
-        let mut flags = aov_flag;
+        let mut flags = aov_flag | color_flag;
         let set = |flags: &mut u32, on: bool, flag: u32| {
             if on {
                 *flags |= flag;
@@ -98,6 +103,11 @@ impl Variant {
 
     pub fn mode_name(&self) -> &'static str {
         MODES[self.mode]
+    }
+
+    /// The vertices carry a colour (a vec4 after the other attributes).
+    pub fn vertex_color(&self) -> bool {
+        self.has(FLAG_VERTEX_COLOR)
     }
 
     /// Flat face-normal shading draws de-indexed corners with a third attribute (the centroid).

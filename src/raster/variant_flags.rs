@@ -6,7 +6,7 @@
 pub const MODES: [&str; 5] = ["UNLIT", "FLAT", "FLAT_FACE", "GOURAUD", "PHONG_SHADING"];
 
 /// Feature flags, bit `i` of a variant's flag set is `FLAGS[i]`.
-pub const FLAGS: [&str; 9] = [
+pub const FLAGS: [&str; 10] = [
     "SPOT",
     "ATTENUATION",
     "SPECULAR",
@@ -16,6 +16,7 @@ pub const FLAGS: [&str; 9] = [
     "AOV",
     "TEXTURE",
     "SEPARATE_SPECULAR",
+    "VERTEX_COLOR",
 ];
 
 pub const FLAG_SPOT: u32 = 1 << 0;
@@ -29,6 +30,9 @@ pub const FLAG_AOV: u32 = 1 << 6;
 pub const FLAG_TEXTURE: u32 = 1 << 7;
 /// `GL_SEPARATE_SPECULAR_COLOR` on a textured, specular object.
 pub const FLAG_SEPARATE_SPECULAR: u32 = 1 << 8;
+/// The object's mesh has vertex colours that its shading reads: through `GL_COLOR_MATERIAL`
+/// when lit, as they are when unlit (a vec4 attribute at location 4).
+pub const FLAG_VERTEX_COLOR: u32 = 1 << 9;
 
 /// Flags that change lighting; the unlit mode takes none of them.
 pub const LIGHTING_FLAGS: u32 = FLAG_SPOT

@@ -32,6 +32,9 @@ pub struct SceneFeatures {
     pub phong_shading: bool,
     /// Some object's material (front, or back with two-sided lighting) has a texture image.
     pub textures: bool,
+    /// Some object's mesh has vertex colours that shading reads: lit through
+    /// `GL_COLOR_MATERIAL`, or shown as they are with lighting off (OpenGL's current colour).
+    pub vertex_colors: bool,
     /// `GL_SEPARATE_SPECULAR_COLOR` is set (it changes only textured, specular surfaces).
     pub separate_specular: bool,
     pub object_count: usize,
@@ -40,6 +43,12 @@ pub struct SceneFeatures {
 }
 
 impl SceneFeatures {
+    /// Whether `object`'s vertex colours change how it looks in `scene`.
+    pub fn reads_vertex_colors(scene: &Scene, object: &super::Object) -> bool {
+        object.mesh.colors.is_some()
+            && (scene.settings.color_material.is_some() || !scene.light_model.lighting)
+    }
+
     pub fn of(scene: &Scene) -> Self {
         let lm = &scene.light_model;
         let lights: Vec<_> = scene.lights.iter().filter(|l| l.enabled).collect();
@@ -80,6 +89,10 @@ impl SceneFeatures {
                     .iter()
                     .any(|m| m.textures.as_ref().is_some_and(|t| t.has_images()))
             }),
+            vertex_colors: scene
+                .objects
+                .iter()
+                .any(|o| Self::reads_vertex_colors(scene, o)),
             separate_specular: lm.color_control == super::ColorControl::SeparateSpecularColor,
             object_count: scene.objects.len(),
             ..Default::default()

@@ -5,6 +5,7 @@
 //! settings. Scene files (TOML, OBJ/MTL, glTF) load into it; `raster` and `trace` render it.
 
 mod camera;
+mod color_material;
 mod error;
 mod features;
 mod file;
@@ -26,6 +27,7 @@ pub mod texture;
 pub mod validate;
 
 pub use camera::Camera;
+pub use color_material::{ColorMaterial, ColorMaterialFace, ColorMaterialMode};
 pub use error::SceneError;
 pub use features::SceneFeatures;
 pub use file::{

@@ -37,6 +37,7 @@ pub fn open_sphere(stacks: u32, slices: u32, radius: f32, theta_min_deg: f32) ->
     let closed_top = theta_min == 0.0;
     let mut mesh = Mesh {
         uvs: Some(Vec::new()),
+        colors: None,
         ..Mesh::default()
     };
     // Computed in f64 and rounded once, as the references' generator does.
@@ -143,6 +144,7 @@ pub fn icosphere(subdivisions: u32, radius: f32) -> Mesh {
         normals: positions.clone(),
         positions: positions.into_iter().map(|p| p * radius).collect(),
         uvs: None,
+        colors: None,
         indices: faces,
     }
 }
@@ -157,6 +159,7 @@ pub fn plane(cells_x: u32, cells_z: u32, size: f32) -> Mesh {
     let (cx, cz) = (cells_x.max(1), cells_z.max(1));
     let mut mesh = Mesh {
         uvs: Some(Vec::new()),
+        colors: None,
         ..Mesh::default()
     };
     for k in 0..=cz {
@@ -185,6 +188,7 @@ pub fn cube(size: f32) -> Mesh {
     let h = size / 2.0;
     let mut mesh = Mesh {
         uvs: Some(Vec::new()),
+        colors: None,
         ..Mesh::default()
     };
     // Each face: its normal and two in-plane axes (u, v) with u × v = normal.
@@ -220,6 +224,7 @@ pub fn cylinder(segments: u32, radius: f32, height: f32, capped: bool) -> Mesh {
     let h = height / 2.0;
     let mut mesh = Mesh {
         uvs: Some(Vec::new()),
+        colors: None,
         ..Mesh::default()
     };
     let dir = |k: u32| {

@@ -3,6 +3,7 @@
 use glam::Vec4;
 use serde::{Deserialize, Serialize};
 
+use super::color_material::ColorMaterial;
 use super::object::{FlatSource, Shading};
 use super::raster_state::{CullFace, FrontFace};
 
@@ -25,6 +26,9 @@ pub struct RenderSettings {
     pub normalize: bool,
     /// Local model: `GL_RESCALE_NORMAL` (only matters with `normalize` off).
     pub rescale_normal: bool,
+    /// Both renderers: `GL_COLOR_MATERIAL` with this `glColorMaterial`; `None` is off. Only
+    /// meshes with vertex colours are affected.
+    pub color_material: Option<ColorMaterial>,
     /// Path tracer: samples per pixel.
     pub samples_per_pixel: u32,
     /// Path tracer: longest path in segments from the camera (1 = emitters seen directly,
@@ -50,6 +54,7 @@ impl Default for RenderSettings {
             front_face: FrontFace::Ccw,
             normalize: true,
             rescale_normal: false,
+            color_material: None,
             samples_per_pixel: 64,
             max_depth: 8,
             seed: 0,

@@ -318,6 +318,17 @@ impl Validator<'_> {
                 return Err(self.fail(&format!("{at}.uvs[{i}]"), "not a finite number"));
             }
         }
+        if let Some(colors) = &m.colors {
+            if colors.len() != n {
+                return Err(self.fail(
+                    &format!("{at}.colors"),
+                    format!("{} colours for {n} positions", colors.len()),
+                ));
+            }
+            if let Some(i) = colors.iter().position(|c| !c.is_finite()) {
+                return Err(self.fail(&format!("{at}.colors[{i}]"), "not a finite number"));
+            }
+        }
         for (i, p) in m.positions.iter().enumerate() {
             self.finite(&p.to_array(), &format!("{at}.positions[{i}]"))?;
         }

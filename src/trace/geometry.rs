@@ -69,6 +69,8 @@ pub struct Geometry {
     pub two_sided: bool,
     /// Texture coordinates and textured materials; `None` for an untextured scene.
     pub textures: Option<super::texture::SceneTextures>,
+    /// Vertex colours read through colour material; `None` where no object has any.
+    pub colors: Option<super::vertex_color::SceneColors>,
 }
 
 impl Geometry {
@@ -170,12 +172,14 @@ impl Geometry {
         let (accel, order) = Accel::build(&soup);
         let tris = order.iter().map(|&i| tris[i as usize].clone()).collect();
         let textures = super::texture::SceneTextures::new(scene, &order);
+        let colors = super::vertex_color::SceneColors::new(scene, &order);
         Ok(Self {
             accel,
             tris,
             faces,
             two_sided: lm.two_sided,
             textures,
+            colors,
         })
     }
 
@@ -233,9 +237,28 @@ impl Geometry {
         }
     }
 
-    /// Radiance emitted by the surface towards the ray that hit it.
-    pub fn emitted(&self, s: &Surface) -> Vec3 {
-        let f = &self.faces[s.object as usize];
-        if s.front { f.emit_front } else { f.emit_back }
+    /// Radiance emitted by the surface towards the ray that hit it at barycentrics `b`.
+    pub fn emitted(&self, s: &Surface, b: [f32; 3]) -> Vec3 {
+        self.emission_at(s.prim, b, s.front)
+    }
+
+    /// Radiance the `front` (or back) side of triangle `prim` (BVH order) emits at
+    /// barycentrics `b`: its vertex colour under colour material's emission mode, else its
+    /// material's.
+    pub fn emission_at(&self, prim: u32, b: [f32; 3], front: bool) -> Vec3 {
+        if let Some(e) = self.colors.as_ref().and_then(|c| c.emission(prim, b, front)) {
+            return e;
+        }
+        let f = &self.faces[self.tris[prim as usize].object as usize];
+        if front { f.emit_front } else { f.emit_back }
+    }
+
+    /// [`Self::emission_at`] averaged over the triangle, for choosing emitters by power.
+    pub fn mean_emission(&self, prim: u32, front: bool) -> Vec3 {
+        if let Some(e) = self.colors.as_ref().and_then(|c| c.mean_emission(prim, front)) {
+            return e;
+        }
+        let f = &self.faces[self.tris[prim as usize].object as usize];
+        if front { f.emit_front } else { f.emit_back }
     }
 }

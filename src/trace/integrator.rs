@@ -169,31 +169,41 @@ impl<'a> Integrator<'a> {
             };
             let s = geo.surface(&hit, d);
             travelled += hit.t;
+            let colored = geo
+                .colors
+                .as_ref()
+                .and_then(|c| c.at(s.object, s.front, hit.prim, hit.b));
             let textured = geo.textures.as_ref().and_then(|t| {
                 let width = self.spread * travelled;
-                t.at(s.object, s.front, hit.prim, hit.b, width, d, s.ns)
+                let material = colored.as_ref().map(|c| &c.material);
+                t.at(s.object, s.front, hit.prim, hit.b, width, d, s.ns, material)
             });
-            let bsdf = match &textured {
-                Some(t) => &t.bsdf,
-                None => geo.bsdf(&s),
+            let bsdf = match (&textured, &colored) {
+                (Some(t), _) => &t.bsdf,
+                (None, Some(c)) => &c.bsdf,
+                (None, None) => geo.bsdf(&s),
             };
             if depth == 1 {
                 out.hit = true;
                 out.normal = s.ns;
                 out.position = s.p;
                 out.depth = (s.p - self.eye).length();
-                let le = geo.emitted(&s);
+                let le = geo.emitted(&s, hit.b);
                 out.albedo = if bsdf.is_black() { le } else { bsdf.albedo() };
                 if !self.lighting {
-                    out.radiance = match &textured {
-                        Some(t) => t.bsdf.kd,
-                        None => geo.faces[s.object as usize].front.kd,
+                    // OpenGL shows the current colour unlit: the vertex colour where there is
+                    // one, else the front diffuse colour.
+                    let color = geo.colors.as_ref().and_then(|c| c.color(hit.prim, hit.b));
+                    out.radiance = match (&textured, color) {
+                        (Some(t), _) => t.bsdf.kd,
+                        (None, Some(c)) => c.truncate(),
+                        (None, None) => geo.faces[s.object as usize].front.kd,
                     };
                     out.direct = out.radiance;
                     break;
                 }
             }
-            let le = geo.emitted(&s);
+            let le = geo.emitted(&s, hit.b);
             if le != Vec3::ZERO {
                 let w = match prev_pdf {
                     None => 1.0,

@@ -243,8 +243,8 @@ impl Lights {
         let mut emissive = Vec::new();
         let mut power = Vec::new();
         for (i, t) in geometry.tris.iter().enumerate() {
-            let f = &geometry.faces[t.object as usize];
-            let w = t.area * PI * (luminance(f.emit_front) + luminance(f.emit_back));
+            let emit = |front| luminance(geometry.mean_emission(i as u32, front));
+            let w = t.area * PI * (emit(true) + emit(false));
             if w > 0.0 && w.is_finite() {
                 emissive.push(i as u32);
                 power.push(w as f64);
@@ -321,12 +321,7 @@ impl Lights {
         }
         let wi = v * (1.0 / dist);
         let cos_l = tri.ng.dot(-wi);
-        let f = &geo.faces[tri.object as usize];
-        let le = if cos_l > 0.0 {
-            f.emit_front
-        } else {
-            f.emit_back
-        };
+        let le = geo.emission_at(prim, b, cos_l > 0.0);
         if le == Vec3::ZERO || cos_l == 0.0 {
             return None;
         }

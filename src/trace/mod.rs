@@ -49,6 +49,7 @@ mod sums;
 mod texture;
 mod traverse;
 mod triangle;
+mod vertex_color;
 mod wide;
 #[cfg(target_arch = "x86_64")]
 mod woop8;

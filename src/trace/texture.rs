@@ -100,7 +100,9 @@ impl SceneTextures {
 
     /// The textured BSDF at a hit of triangle `prim` (BVH order) of `object` with barycentrics
     /// `b`, on the `front` side, seen along `dir` (unit) by a cone `width` wide there, with
-    /// shading normal `n`; `None` where that side has no texture.
+    /// shading normal `n`; `None` where that side has no texture. `material`, where given, is
+    /// the side's material with its vertex colour in place (colour material), which the texture
+    /// then modulates as OpenGL's does.
     #[allow(clippy::too_many_arguments)]
     pub fn at(
         &self,
@@ -111,6 +113,7 @@ impl SceneTextures {
         width: f32,
         dir: Vec3,
         n: Vec3,
+        material: Option<&Material>,
     ) -> Option<TexturedHit> {
         let sides = &self.sides[object as usize];
         let side = if front || !self.two_sided {
@@ -124,7 +127,7 @@ impl SceneTextures {
         let cos = n.dot(dir).abs().max(1e-6);
         let lod = base + (width / cos).max(f32::MIN_POSITIVE).log2();
         let c = sample(texture, uv, lod);
-        let mut m = side.material.clone();
+        let mut m = material.unwrap_or(&side.material).clone();
         m.diffuse *= Vec3::new(c[0], c[1], c[2]);
         Some(TexturedHit {
             bsdf: Bsdf::from_material(&m, self.model).0,

@@ -81,6 +81,7 @@ pub fn uv_sphere(stacks: u32, slices: u32, radius: f32) -> Mesh {
         positions,
         normals,
         uvs: None,
+        colors: None,
         indices,
     }
 }

@@ -107,6 +107,7 @@ pub fn floor(s: f32, h: f32) -> Mesh {
         ],
         normals: vec![Vec3::Y; 4],
         uvs: None,
+        colors: None,
         indices: vec![[0, 1, 2], [0, 2, 3]],
     }
 }
@@ -141,6 +142,7 @@ pub fn cbox_scene(size: u32) -> Scene {
                 .collect(),
             normals: Vec::new(),
             uvs: None,
+            colors: None,
             indices: mesh.indices.chunks(3).map(|t| [t[0], t[1], t[2]]).collect(),
         };
         out.generate_normals(0.0);

@@ -11,7 +11,8 @@ use std::sync::Arc;
 use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
 
 use super::schema::{
-    CameraSpec, LightSpec, MaterialRef, MaterialSpec, MeshSpec, ObjectSpec, RenderSpec, SceneFile,
+    CameraSpec, ColorMaterialSpec, LightSpec, MaterialRef, MaterialSpec, MeshSpec, ObjectSpec,
+    RenderSpec, SceneFile,
     SpotFalloffSpec, TextureSpec,
 };
 use crate::scene::obj::{ObjOptions, load_obj_with};
@@ -543,6 +544,7 @@ fn settings(r: RenderSpec, path: &Path) -> Result<RenderSettings, SceneError> {
         front_face: r.front_face.unwrap_or(d.front_face),
         normalize: r.normalize.unwrap_or(d.normalize),
         rescale_normal: r.rescale_normal.unwrap_or(d.rescale_normal),
+        color_material: r.color_material.map(ColorMaterialSpec::resolve),
         samples_per_pixel: r.spp.unwrap_or(d.samples_per_pixel),
         max_depth: r.max_depth.unwrap_or(d.max_depth),
         seed: r.seed.unwrap_or(d.seed),

@@ -12,7 +12,8 @@ use serde::de::{self, MapAccess, SeqAccess, Visitor};
 
 use crate::scene::texture::{MagFilter, MinFilter, TexEnv, Wrap};
 use crate::scene::{
-    ColorControl, CullFace, FlatSource, FrontFace, LightSpace, Shading, SpecularModel,
+    ColorControl, ColorMaterial, ColorMaterialFace, ColorMaterialMode, CullFace, FlatSource,
+    FrontFace, LightSpace, Shading, SpecularModel,
 };
 
 pub type Rgb = [f32; 3];
@@ -269,9 +270,30 @@ pub struct RenderSpec {
     pub front_face: Option<FrontFace>,
     pub normalize: Option<bool>,
     pub rescale_normal: Option<bool>,
+    /// `GL_COLOR_MATERIAL`: a table `{ face = .., mode = .. }` (keys optional).
+    pub color_material: Option<ColorMaterialSpec>,
     pub spp: Option<u32>,
     pub max_depth: Option<u32>,
     pub seed: Option<u64>,
     pub time_budget: Option<f64>,
     pub target_error: Option<f64>,
+}
+
+/// `color_material = { face = "front_and_back", mode = "ambient_and_diffuse" }`; absent keys
+/// take OpenGL's defaults (those two).
+#[derive(Debug, Default, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ColorMaterialSpec {
+    pub face: Option<ColorMaterialFace>,
+    pub mode: Option<ColorMaterialMode>,
+}
+
+impl ColorMaterialSpec {
+    pub fn resolve(self) -> ColorMaterial {
+        let d = ColorMaterial::default();
+        ColorMaterial {
+            face: self.face.unwrap_or(d.face),
+            mode: self.mode.unwrap_or(d.mode),
+        }
+    }
 }

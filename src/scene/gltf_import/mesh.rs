@@ -1,8 +1,9 @@
-//! glTF primitives → [`Mesh`]: triangles (lists, strips and fans), positions, normals, UVs.
+//! glTF primitives → [`Mesh`]: triangles (lists, strips and fans), positions, normals, UVs and
+//! `COLOR_0` vertex colours.
 
 use std::path::Path;
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 use gltf::Semantic;
 use gltf::accessor::Dimensions;
 use gltf::mesh::Mode;
@@ -34,13 +35,18 @@ pub(super) fn convert(
     let mut positions_accessor = None;
     let mut normals_accessor = None;
     let mut uv_accessor = None;
+    let mut color_accessor = None;
     for (semantic, accessor) in primitive.attributes() {
         match semantic {
             Semantic::Positions => positions_accessor = Some(accessor),
             Semantic::Normals => normals_accessor = Some(accessor),
             Semantic::TexCoords(0) => uv_accessor = Some(accessor),
-            Semantic::Colors(_) => {
-                log::warn!("{}: {field}: vertex colours ignored", path.display())
+            Semantic::Colors(0) => color_accessor = Some(accessor),
+            Semantic::Colors(set) => {
+                log::warn!(
+                    "{}: {field}: COLOR_{set} ignored (only COLOR_0 is drawn)",
+                    path.display()
+                )
             }
             _ => {}
         }
@@ -133,6 +139,14 @@ pub(super) fn convert(
         }
         None => None,
     };
+    let colors = match color_accessor {
+        Some(a) => {
+            let colors = read_colors(doc, path, &attr("COLOR_0"), &a)?;
+            same_count("COLOR_0", colors.len())?;
+            Some(colors)
+        }
+        None => None,
+    };
     let order: Vec<u32> = match primitive.indices() {
         Some(a) => {
             let name = format!("{field}.indices");
@@ -167,6 +181,7 @@ pub(super) fn convert(
         positions,
         normals: normals.clone().unwrap_or_default(),
         uvs,
+        colors,
         indices,
     };
     if normals.is_none() {
@@ -174,6 +189,35 @@ pub(super) fn convert(
         mesh.generate_normals(0.0);
     }
     Ok(Some(mesh))
+}
+
+/// `COLOR_0`: VEC3 or VEC4 of `FLOAT` or normalised `UNSIGNED_BYTE` / `UNSIGNED_SHORT`, linear
+/// (glTF 2.0 §3.7.2.1); VEC3 has alpha 1.
+fn read_colors(
+    doc: &Document,
+    path: &Path,
+    field: &str,
+    accessor: &gltf::Accessor,
+) -> Result<Vec<Vec4>, SceneError> {
+    let dims = match accessor.dimensions() {
+        Dimensions::Vec4 => Dimensions::Vec4,
+        _ => Dimensions::Vec3,
+    };
+    let raw = read_accessor(doc, path, field, accessor, dims, Want::FloatOrUnorm)?;
+    if let Some(k) = raw.iter().position(|v| !v.is_finite()) {
+        return Err(SceneError::invalid(
+            path,
+            field,
+            format!("element {} is not finite", k / dims.multiplicity()),
+        ));
+    }
+    Ok(raw
+        .chunks_exact(dims.multiplicity())
+        .map(|c| {
+            let alpha = c.get(3).copied().unwrap_or(1.0);
+            Vec4::new(c[0] as f32, c[1] as f32, c[2] as f32, alpha as f32)
+        })
+        .collect())
 }
 
 /// Flattened `f64` triples → `Vec3`, rejecting non-finite values.

@@ -23,7 +23,7 @@ use std::sync::Arc;
 use glam::{Mat4, Vec3};
 
 use super::file::input::{Input, read_input};
-use super::{Camera, FacedMaterial, Object, Scene, SceneError};
+use super::{Camera, ColorMaterial, FacedMaterial, Mesh, Object, Scene, SceneError};
 pub use light::{GLTF_INTENSITY_PER_COLOUR, LUMENS_PER_WATT};
 pub use material::{DIELECTRIC_F0, MIN_ALPHA, pbr_to_phong, shininess_from_roughness};
 
@@ -171,11 +171,14 @@ impl Importer<'_> {
         let count = mesh.primitives().len();
         for primitive in mesh.primitives() {
             let key = (mesh.index(), primitive.index());
+            let material = self.material(&primitive.material())?;
+            let opaque = primitive.material().alpha_mode() == gltf::material::AlphaMode::Opaque;
             let converted = match self.meshes.get(&key) {
                 Some(m) => Some(m.clone()),
                 None => {
                     let field = format!("meshes[{}].primitives[{}]", key.0, key.1);
-                    let m = mesh::convert(self.doc, self.path, &field, &primitive)?.map(Arc::new);
+                    let m = mesh::convert(self.doc, self.path, &field, &primitive)?
+                        .map(|m| Arc::new(tint_by_material(m, &material, opaque)));
                     if let Some(m) = &m {
                         self.meshes.insert(key, m.clone());
                     }
@@ -183,7 +186,9 @@ impl Importer<'_> {
                 }
             };
             let Some(converted) = converted else { continue };
-            let material = self.material(&primitive.material())?;
+            if converted.colors.is_some() {
+                self.scene.settings.color_material = Some(ColorMaterial::default());
+            }
             self.scene.objects.push(Object {
                 name: if count > 1 {
                     format!("{base_name}#{}", primitive.index())
@@ -218,6 +223,25 @@ impl Importer<'_> {
             .insert(index, (faced.clone(), material.double_sided()));
         Ok(faced)
     }
+}
+
+/// glTF's `COLOR_0` multiplies the base colour; in the local reading the base colour becomes
+/// ambient and diffuse alike (`pbr_to_phong`), so the vertex colours become `COLOR_0` times the
+/// material's diffuse colour and alpha, which `glColorMaterial(GL_FRONT_AND_BACK,
+/// GL_AMBIENT_AND_DIFFUSE)` then puts in place of both (docs/gltf-mapping.md). An `OPAQUE`
+/// material ignores alpha, `COLOR_0`'s included.
+fn tint_by_material(mut mesh: Mesh, material: &FacedMaterial, opaque: bool) -> Mesh {
+    let m = &material.front;
+    let tint = m.diffuse.extend(m.alpha);
+    if let Some(colors) = mesh.colors.as_mut() {
+        for c in colors {
+            *c *= tint;
+            if opaque {
+                c.w = 1.0;
+            }
+        }
+    }
+    mesh
 }
 
 /// A node's local matrix, checked finite.

@@ -1,8 +1,8 @@
-//! Triangle meshes: indexed positions with per-vertex normals and optional UVs.
+//! Triangle meshes: indexed positions with per-vertex normals and optional UVs and colours.
 
 mod normals;
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 use serde::{Deserialize, Serialize};
 
 /// An indexed triangle mesh. Triangles wind counter-clockwise seen from their front.
@@ -15,6 +15,11 @@ pub struct Mesh {
     /// (top) row, as in glTF and Vulkan (OBJ's `vt`, whose v = 0 is the bottom row, is flipped
     /// on load).
     pub uvs: Option<Vec<Vec2>>,
+    /// Linear RGBA vertex colours, one per position (glTF's `COLOR_0`, OBJ's `v x y z r g b`):
+    /// OpenGL's current colour per vertex, read through [`super::ColorMaterial`]. `None`: no
+    /// per-vertex colour, and no renderer pays for one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub colors: Option<Vec<Vec4>>,
     pub indices: Vec<[u32; 3]>,
 }
 
@@ -51,6 +56,7 @@ impl Mesh {
         let normals = normals::generate(self, crease_deg);
         self.positions = normals.positions;
         self.uvs = normals.uvs;
+        self.colors = normals.colors;
         self.normals = normals.normals;
         self.indices = normals.indices;
     }

@@ -26,6 +26,7 @@ pub(super) struct Generated {
     pub positions: Vec<Vec3>,
     pub normals: Vec<Vec3>,
     pub uvs: Option<Vec<Vec2>>,
+    pub colors: Option<Vec<glam::Vec4>>,
     pub indices: Vec<[u32; 3]>,
 }
 
@@ -105,6 +106,7 @@ pub(super) fn generate(mesh: &Mesh, crease_deg: f32) -> Generated {
         positions: mesh.positions.clone(),
         normals: vec![FALLBACK; mesh.positions.len()],
         uvs: mesh.uvs.clone(),
+        colors: mesh.colors.clone(),
         indices: tris.clone(),
     };
     let mut used = vec![false; mesh.positions.len()];
@@ -124,6 +126,10 @@ pub(super) fn generate(mesh: &Mesh, crease_deg: f32) -> Generated {
                     if let Some(uvs) = out.uvs.as_mut() {
                         let uv = uvs[v as usize];
                         uvs.push(uv);
+                    }
+                    if let Some(colors) = out.colors.as_mut() {
+                        let c = colors[v as usize];
+                        colors.push(c);
                     }
                     out.normals.push(fan_normal(root));
                     (out.positions.len() - 1) as u32

@@ -13,7 +13,7 @@ use std::cell::RefCell;
 use std::io::BufReader;
 use std::path::Path;
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 
 use super::file::input::{Input, read_input};
 use super::{Material, Mesh, SceneError};
@@ -172,10 +172,18 @@ fn mesh_from_tobj(m: &tobj::Mesh, crease_deg: f32) -> Result<Mesh, String> {
             "vertex index {bad} out of range ({count} vertices)"
         ));
     }
+    // `v x y z r g b` (tobj reads the colours, in single-index mode one per position): taken
+    // as linear, alpha 1.
+    let colors: Vec<Vec4> = m
+        .vertex_color
+        .chunks_exact(3)
+        .map(|c| Vec4::new(c[0], c[1], c[2], 1.0))
+        .collect();
     let mut mesh = Mesh {
         positions,
         normals: Vec::new(),
         uvs: (uvs.len() == count && count > 0).then_some(uvs),
+        colors: (colors.len() == count && count > 0).then_some(colors),
         indices,
     };
     // Single-index mode gives one normal per position when every face has them.

@@ -60,6 +60,7 @@ impl LaneScene {
             && lighting
             && !geo.tris.is_empty()
             && geo.textures.is_none()
+            && geo.colors.is_none()
             // Gather indices are `i32`.
             && geo.tris.len() < (i32::MAX as u32 / TRI_FLOATS) as usize
             && geo.faces.len() < (i32::MAX as u32 / FACE_FLOATS) as usize
