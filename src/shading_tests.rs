@@ -279,7 +279,10 @@ fn colour_material_replaces_the_chosen_term_per_vertex() {
     assert!((front - want).abs().max_element() < EPS, "{front}");
     // The back face (its normal -z flipped towards the light) lights its own diffuse 0.8.
     let back = shade_vertex(&e, &m, Some(c), DVec3::ZERO, -DVec3::Z, false);
-    assert!((back - DVec3::splat(0.2 * 0.2 + 0.8)).abs().max_element() < EPS, "{back}");
+    assert!(
+        (back - DVec3::splat(0.2 * 0.2 + 0.8)).abs().max_element() < EPS,
+        "{back}"
+    );
     assert_eq!(
         shade_vertex(&e, &m, None, DVec3::ZERO, DVec3::Z, true),
         shade_eye(&e, &m, DVec3::ZERO, DVec3::Z, true)

@@ -35,7 +35,12 @@ fn obj_vertex_colours_are_read_and_plain_vertices_have_none() {
         ]
     );
     std::fs::write(&path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
-    assert!(illum::scene::load_obj(&path).unwrap()[0].mesh.colors.is_none());
+    assert!(
+        illum::scene::load_obj(&path).unwrap()[0]
+            .mesh
+            .colors
+            .is_none()
+    );
 }
 
 /// One triangle with `COLOR_0` of `component_type` (5126 float, 5121 u8, 5123 u16) and `kind`
@@ -101,7 +106,9 @@ fn gltf_color_0_multiplies_the_base_colour_through_colour_material() {
         (
             5121,
             "VEC4",
-            vec![255.0, 0.0, 51.0, 255.0, 0.0, 255.0, 0.0, 102.0, 17.0, 34.0, 51.0, 0.0],
+            vec![
+                255.0, 0.0, 51.0, 255.0, 0.0, 255.0, 0.0, 102.0, 17.0, 34.0, 51.0, 0.0,
+            ],
             [
                 Vec4::new(1.0, 0.0, 0.2, 1.0),
                 Vec4::new(0.0, 1.0, 0.0, 0.4),
@@ -112,8 +119,7 @@ fn gltf_color_0_multiplies_the_base_colour_through_colour_material() {
             5123,
             "VEC4",
             vec![
-                65535.0, 0.0, 13107.0, 65535.0, 0.0, 65535.0, 0.0, 32767.0, 0.0, 0.0, 65535.0,
-                0.0,
+                65535.0, 0.0, 13107.0, 65535.0, 0.0, 65535.0, 0.0, 32767.0, 0.0, 0.0, 65535.0, 0.0,
             ],
             [
                 Vec4::new(1.0, 0.0, 0.2, 1.0),
@@ -134,7 +140,12 @@ fn gltf_color_0_multiplies_the_base_colour_through_colour_material() {
         let o = &scene.objects[0];
         let m = &o.material.front;
         // glTF's base colour enters the Phong mapping linearly: K_a = K_d = base · 0.96.
-        assert!((m.diffuse - Vec3::new(0.5, 1.0, 0.25) * 0.96).abs().max_element() < 1e-6);
+        assert!(
+            (m.diffuse - Vec3::new(0.5, 1.0, 0.25) * 0.96)
+                .abs()
+                .max_element()
+                < 1e-6
+        );
         assert_eq!(m.ambient, m.diffuse);
         // The default alphaMode OPAQUE ignores alpha: the base colour's 0.8 and COLOR_0's.
         assert_eq!(m.alpha, 1.0);
@@ -203,6 +214,8 @@ fn a_colour_count_that_disagrees_with_the_positions_is_an_error_naming_the_field
     let mut mesh = (*scene.objects[0].mesh).clone();
     mesh.colors = Some(vec![Vec4::ONE; 2]);
     scene.objects[0].mesh = std::sync::Arc::new(mesh);
-    let e = illum::scene::validate(&scene, &path).unwrap_err().to_string();
+    let e = illum::scene::validate(&scene, &path)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("objects[0].mesh.colors"), "{e}");
 }

@@ -8,7 +8,9 @@ mod common;
 
 use common::*;
 use glam::{DVec3, DVec4, Vec3, Vec4};
-use illum::scene::{Camera, ColorMaterial, ColorMaterialFace, ColorMaterialMode, Light, Mesh, Scene};
+use illum::scene::{
+    Camera, ColorMaterial, ColorMaterialFace, ColorMaterialMode, Light, Mesh, Scene,
+};
 use illum::trace::{TraceOptions, render};
 
 /// The colour at world x: linear, so interpolation over any triangulation is exact.
@@ -111,7 +113,10 @@ fn assert_matches_gradient(s: &Scene, img: &illum::image::Image) {
 
 #[test]
 fn diffuse_colour_gradient_under_a_directional_light_is_the_colour() {
-    for mode in [ColorMaterialMode::Diffuse, ColorMaterialMode::AmbientAndDiffuse] {
+    for mode in [
+        ColorMaterialMode::Diffuse,
+        ColorMaterialMode::AmbientAndDiffuse,
+    ] {
         let mut s = gradient_scene(mode);
         // Straight on with colour 1: radiance K_d · 1 · cos 0 = K_d (docs/conventions.md).
         s.lights.push(Light {
@@ -132,7 +137,12 @@ fn emission_colour_gradient_seen_directly_is_the_colour() {
     // Without colour material the quad is its material: black, not emitting.
     let mut off = s.clone();
     off.settings.color_material = None;
-    assert!(run(&off, 4, 1).pixels.iter().all(|p| p.truncate() == Vec3::ZERO));
+    assert!(
+        run(&off, 4, 1)
+            .pixels
+            .iter()
+            .all(|p| p.truncate() == Vec3::ZERO)
+    );
 }
 
 #[test]
@@ -173,22 +183,42 @@ fn uniform_colours_render_as_the_constant_material() {
         if !light_color {
             light.colors = None;
         }
-        let e = if light_color { Vec3::ZERO } else { emit.truncate() };
-        s.objects.push(object("light", light, lambert(Vec3::ZERO, e)));
+        let e = if light_color {
+            Vec3::ZERO
+        } else {
+            emit.truncate()
+        };
+        s.objects
+            .push(object("light", light, lambert(Vec3::ZERO, e)));
         let mut ground = floor(6.0, 0.0);
         ground.colors = floor_color.then(|| vec![kd; ground.positions.len()]);
-        let d = if floor_color { Vec3::splat(0.9) } else { kd.truncate() };
-        s.objects.push(object("floor", ground, lambert(d, Vec3::ZERO)));
+        let d = if floor_color {
+            Vec3::splat(0.9)
+        } else {
+            kd.truncate()
+        };
+        s.objects
+            .push(object("floor", ground, lambert(d, Vec3::ZERO)));
         s.settings.color_material = Some(ColorMaterial {
             face: ColorMaterialFace::FrontAndBack,
             mode,
         });
         s
     };
-    let reference = mean_rgb(&run(&scene(false, false, ColorMaterialMode::Emission), 64, 3));
+    let reference = mean_rgb(&run(
+        &scene(false, false, ColorMaterialMode::Emission),
+        64,
+        3,
+    ));
     for (name, s) in [
-        ("coloured emitter", scene(true, false, ColorMaterialMode::Emission)),
-        ("coloured floor", scene(false, true, ColorMaterialMode::Diffuse)),
+        (
+            "coloured emitter",
+            scene(true, false, ColorMaterialMode::Emission),
+        ),
+        (
+            "coloured floor",
+            scene(false, true, ColorMaterialMode::Diffuse),
+        ),
     ] {
         let m = mean_rgb(&run(&s, 64, 3));
         assert!(

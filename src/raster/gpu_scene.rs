@@ -243,7 +243,10 @@ pub fn vertex_data(
             let normal = (b - a).cross(c - a);
             let centroid = ((a + b + c) / 3.0).as_vec3();
             let mean = colors.map(|cs| {
-                let sum: glam::DVec4 = mesh.indices[t].iter().map(|&v| cs[v as usize].as_dvec4()).sum();
+                let sum: glam::DVec4 = mesh.indices[t]
+                    .iter()
+                    .map(|&v| cs[v as usize].as_dvec4())
+                    .sum();
                 (sum / 3.0).as_vec4()
             });
             for (k, p) in corners.into_iter().enumerate() {

@@ -148,12 +148,18 @@ mod tests {
             ..Default::default()
         }
         .apply(&m, c);
-        assert_eq!((ambient.front.ambient, ambient.front.diffuse), (rgb, m.front.diffuse));
+        assert_eq!(
+            (ambient.front.ambient, ambient.front.diffuse),
+            (rgb, m.front.diffuse)
+        );
         let diffuse = ColorMaterial {
             mode: ColorMaterialMode::Diffuse,
             ..Default::default()
         }
         .apply(&m, c);
-        assert_eq!((diffuse.back.ambient, diffuse.back.diffuse), (m.back.ambient, rgb));
+        assert_eq!(
+            (diffuse.back.ambient, diffuse.back.diffuse),
+            (m.back.ambient, rgb)
+        );
     }
 }

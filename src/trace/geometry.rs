@@ -246,7 +246,11 @@ impl Geometry {
     /// barycentrics `b`: its vertex colour under colour material's emission mode, else its
     /// material's.
     pub fn emission_at(&self, prim: u32, b: [f32; 3], front: bool) -> Vec3 {
-        if let Some(e) = self.colors.as_ref().and_then(|c| c.emission(prim, b, front)) {
+        if let Some(e) = self
+            .colors
+            .as_ref()
+            .and_then(|c| c.emission(prim, b, front))
+        {
             return e;
         }
         let f = &self.faces[self.tris[prim as usize].object as usize];
@@ -255,7 +259,11 @@ impl Geometry {
 
     /// [`Self::emission_at`] averaged over the triangle, for choosing emitters by power.
     pub fn mean_emission(&self, prim: u32, front: bool) -> Vec3 {
-        if let Some(e) = self.colors.as_ref().and_then(|c| c.mean_emission(prim, front)) {
+        if let Some(e) = self
+            .colors
+            .as_ref()
+            .and_then(|c| c.mean_emission(prim, front))
+        {
             return e;
         }
         let f = &self.faces[self.tris[prim as usize].object as usize];

@@ -49,7 +49,11 @@ impl SceneColors {
             let m = &o.material;
             sides.push([
                 m.front.clone(),
-                if lm.two_sided { m.back.clone() } else { m.front.clone() },
+                if lm.two_sided {
+                    m.back.clone()
+                } else {
+                    m.front.clone()
+                },
             ]);
             let colors = o
                 .mesh

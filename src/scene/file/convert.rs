@@ -12,8 +12,7 @@ use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
 
 use super::schema::{
     CameraSpec, ColorMaterialSpec, LightSpec, MaterialRef, MaterialSpec, MeshSpec, ObjectSpec,
-    RenderSpec, SceneFile,
-    SpotFalloffSpec, TextureSpec,
+    RenderSpec, SceneFile, SpotFalloffSpec, TextureSpec,
 };
 use crate::scene::obj::{ObjOptions, load_obj_with};
 use crate::scene::texture::{ColorSpace, MaterialTextures, Sampler, Texture, load_texture_image};
