@@ -134,3 +134,82 @@ fn back_face_colour_material_with_two_sided_lighting_matches_opengl() {
 fn flat_shading_takes_the_last_vertex_colour_as_opengl() {
     check("flat_sphere");
 }
+
+/// The other variants that read colours compile, validate and use them: per-pixel Phong and
+/// face-normal flat shading come much closer to Mesa's Gouraud render of the smooth sphere
+/// with the colours than without (they differ from Gouraud at the highlight and the facets),
+/// and with lighting off every pixel shows a colour inside the range of the mesh's own.
+#[test]
+fn phong_face_normal_and_unlit_variants_read_the_colours() {
+    let name = "ambient_and_diffuse_sphere";
+    let mut phong = load(name);
+    phong.settings.shading = illum::scene::Shading::Phong;
+    let mut phong_off = phong.clone();
+    phong_off.settings.color_material = None;
+    let on = compare(name, &phong, "phong");
+    let off = compare(name, &phong_off, "phong-off").map(|r| r.0);
+    if let (Some((on, _, variants)), Some(off)) = (on, off) {
+        assert!(variants[0].starts_with("phong_shading") && variants[0].contains("+vertex_color"));
+        assert!(on > off + 0.2, "Phong: {on} with colours, {off} without");
+    }
+    let mut face = load(name);
+    face.settings.shading = illum::scene::Shading::Flat;
+    face.settings.flat_source = illum::scene::FlatSource::FaceNormal;
+    let mut face_off = face.clone();
+    face_off.settings.color_material = None;
+    // Facets against Gouraud: the mean difference, not the share of exact pixels, tells.
+    let gl = reference(name);
+    let mean_error = |scene: &Scene| -> Option<f32> {
+        let opts = RasterOptions {
+            color_format: ColorFormat::Rgba8,
+            ..common::options()
+        };
+        let mut r = common::renderer(&opts)?;
+        let gpu = r.upload(scene).expect("upload");
+        let img = r.render(&gpu).expect("render").color;
+        let sum: f32 = gl
+            .pixels
+            .iter()
+            .zip(&img.pixels)
+            .map(|(a, b)| (a.truncate() - b.truncate()).abs().element_sum())
+            .sum();
+        Some(sum / (3 * img.pixels.len()) as f32)
+    };
+    if let (Some(on), Some(off)) = (mean_error(&face), mean_error(&face_off)) {
+        eprintln!("face-normal flat: mean error {on} with colours, {off} without");
+        assert!(
+            on < 0.5 * off,
+            "face-normal flat: {on} with colours, {off} without"
+        );
+    }
+    let mut unlit = load(name);
+    unlit.light_model.lighting = false;
+    let opts = RasterOptions {
+        color_format: ColorFormat::Rgba8,
+        ..common::options()
+    };
+    let Some(mut r) = common::renderer(&opts) else {
+        return;
+    };
+    let gpu = r.upload(&unlit).expect("upload");
+    assert_eq!(gpu.variant_names(), ["unlit+vertex_color"]);
+    let img = r.render(&gpu).expect("render").color;
+    let colors = unlit.objects[0].mesh.colors.as_ref().expect("colours");
+    let lo = colors.iter().fold(Vec4::ONE, |a, c| a.min(*c)).truncate();
+    let hi = colors.iter().fold(Vec4::ZERO, |a, c| a.max(*c)).truncate();
+    let background = unlit.settings.background.truncate();
+    let mut shown = 0;
+    for p in &img.pixels {
+        let c = p.truncate();
+        if (c - background).abs().max_element() < 1e-3 {
+            continue;
+        }
+        shown += 1;
+        let slack = 1.0 / 255.0;
+        assert!(
+            c.cmpge(lo - slack).all() && c.cmple(hi + slack).all(),
+            "{c} outside {lo}..{hi}"
+        );
+    }
+    assert!(shown > 1000, "{shown} pixels drawn");
+}
