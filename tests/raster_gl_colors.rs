@@ -34,16 +34,22 @@ fn load(name: &str) -> Scene {
     illum::scene::load_scene(&folder(name).join("scene.toml")).expect("scene")
 }
 
-/// Renders `scene` and returns the fraction of pixels within 2/255 of case `name`'s Mesa
-/// render and the largest difference; `None` without a Vulkan device.
-fn compare(name: &str, scene: &Scene, label: &str) -> Option<(f64, f32, Vec<String>)> {
+/// `scene` in an 8-bit target, as GL's, and its objects' shader variants; `None` without a
+/// Vulkan device.
+fn render(scene: &Scene) -> Option<(Image, Vec<String>)> {
     let opts = RasterOptions {
         color_format: ColorFormat::Rgba8,
         ..common::options()
     };
     let mut r = common::renderer(&opts)?;
     let gpu = r.upload(scene).expect("upload");
-    let ours = r.render(&gpu).expect("render").color;
+    Some((r.render(&gpu).expect("render").color, gpu.variant_names()))
+}
+
+/// Renders `scene` and returns the fraction of pixels within 2/255 of case `name`'s Mesa
+/// render and the largest difference; `None` without a Vulkan device.
+fn compare(name: &str, scene: &Scene, label: &str) -> Option<(f64, f32, Vec<String>)> {
+    let (ours, variants) = render(scene)?;
     common::save_png(&ours, &format!("gl-colors-{name}-{label}"));
     let gl = reference(name);
     let within = common::fraction_within(&gl, &ours, 2.0 / 255.0 + 1e-6);
@@ -58,7 +64,7 @@ fn compare(name: &str, scene: &Scene, label: &str) -> Option<(f64, f32, Vec<Stri
         within * 100.0,
         worst * 255.0
     );
-    Some((within, worst, gpu.variant_names()))
+    Some((within, worst, variants))
 }
 
 fn check(name: &str) {
@@ -160,13 +166,7 @@ fn phong_face_normal_and_unlit_variants_read_the_colours() {
     // Facets against Gouraud: the mean difference, not the share of exact pixels, tells.
     let gl = reference(name);
     let mean_error = |scene: &Scene| -> Option<f32> {
-        let opts = RasterOptions {
-            color_format: ColorFormat::Rgba8,
-            ..common::options()
-        };
-        let mut r = common::renderer(&opts)?;
-        let gpu = r.upload(scene).expect("upload");
-        let img = r.render(&gpu).expect("render").color;
+        let (img, _) = render(scene)?;
         let sum: f32 = gl
             .pixels
             .iter()
@@ -184,16 +184,10 @@ fn phong_face_normal_and_unlit_variants_read_the_colours() {
     }
     let mut unlit = load(name);
     unlit.light_model.lighting = false;
-    let opts = RasterOptions {
-        color_format: ColorFormat::Rgba8,
-        ..common::options()
-    };
-    let Some(mut r) = common::renderer(&opts) else {
+    let Some((img, variants)) = render(&unlit) else {
         return;
     };
-    let gpu = r.upload(&unlit).expect("upload");
-    assert_eq!(gpu.variant_names(), ["unlit+vertex_color"]);
-    let img = r.render(&gpu).expect("render").color;
+    assert_eq!(variants, ["unlit+vertex_color"]);
     let colors = unlit.objects[0].mesh.colors.as_ref().expect("colours");
     let lo = colors.iter().fold(Vec4::ONE, |a, c| a.min(*c)).truncate();
     let hi = colors.iter().fold(Vec4::ZERO, |a, c| a.max(*c)).truncate();
