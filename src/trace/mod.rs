@@ -43,6 +43,7 @@ mod shard;
 mod simd;
 mod sums;
 mod texture;
+mod vertex_color;
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;

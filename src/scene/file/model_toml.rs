@@ -8,7 +8,9 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::schema::{CameraSpec, LightModelSpec, LightSpec, RenderSpec, SpotFalloffSpec};
+use super::schema::{
+    CameraSpec, ColorMaterialSpec, LightModelSpec, LightSpec, RenderSpec, SpotFalloffSpec,
+};
 use crate::scene::{Camera, Light, Scene, SceneError, SpotFalloff};
 
 /// The top-level keys this form has.
@@ -49,6 +51,10 @@ pub fn scene_table(scene: &Scene, path: &Path) -> Result<toml::Table, SceneError
             front_face: Some(s.front_face),
             normalize: Some(s.normalize),
             rescale_normal: Some(s.rescale_normal),
+            color_material: s.color_material.map(|c| ColorMaterialSpec {
+                face: Some(c.face),
+                mode: Some(c.mode),
+            }),
             spp: Some(s.samples_per_pixel),
             max_depth: Some(s.max_depth),
             seed: Some(s.seed),
