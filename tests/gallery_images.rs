@@ -19,12 +19,14 @@ use std::path::{Path, PathBuf};
 
 use glam::{Mat4, Vec3};
 use illum::check::{self, Mode};
-use illum::image::{ExrOptions, ExrPrecision, Layer, Rendered, write_exr};
+use illum::image::{
+    ExrOptions, ExrPrecision, Layer, Rendered, SAMPLE_COUNT_LAYER, SAMPLE_VARIANCE_LAYER, write_exr,
+};
 use illum::raster::RasterOptions;
 use illum::scene::{Camera, Scene, load_scene};
 use illum::testing::{
-    self, Artifacts, Check, CheckOptions, Metric, SAMPLES_LAYER, StatisticalOptions,
-    VARIANCE_LAYER, check_render, update_requested,
+    self, Artifacts, Check, CheckOptions, Metric, StatisticalOptions, check_render,
+    update_requested,
 };
 use illum::trace::TraceOptions;
 
@@ -64,7 +66,9 @@ fn vulkan() -> bool {
 }
 
 fn local(scene: &Scene) -> Rendered {
-    illum::raster::render(scene, &RasterOptions::default()).unwrap()
+    illum::raster::render(scene, &RasterOptions::default())
+        .unwrap()
+        .rendered
 }
 
 /// Moves the image by 1/16 pixel in x and y (through the projection): Vulkan only promises
@@ -112,7 +116,8 @@ fn local_test(file: &str, threshold: f64) {
     let s = scene(file, LOCAL_WIDTH);
     let name = file.trim_end_matches(".toml");
     let path = reference(&format!("{name}-local.png"));
-    testing::assert_render_matches(&local(&s).color, &path, Metric::FlipMean, threshold).unwrap();
+    let options = CheckOptions::new(Metric::FlipMean, threshold);
+    testing::assert_render_matches(&local(&s), &path, &options);
     if update_requested() {
         return;
     }
@@ -162,7 +167,7 @@ const THREE_LIGHTS: f64 = 0.040;
 /// Keeps only what the statistical test reads, so the committed EXR stays small.
 fn statistics_only(mut r: Rendered) -> Rendered {
     r.layers
-        .retain(|l: &Layer| l.name == VARIANCE_LAYER || l.name == SAMPLES_LAYER);
+        .retain(|l: &Layer| l.name == SAMPLE_VARIANCE_LAYER || l.name == SAMPLE_COUNT_LAYER);
     r
 }
 
@@ -202,7 +207,7 @@ fn global_test(file: &str) -> Option<(Scene, PathBuf)> {
             alpha: false,
             ..ExrOptions::default()
         };
-        write_exr(&path, &r.color, &r.layers, &exr).unwrap();
+        write_exr(&r.color, &r.layers, &path, &exr).unwrap();
         return None;
     }
     let outcome = statistical(&global(&s, TEST_SPP, 1), &path);

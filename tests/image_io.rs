@@ -14,7 +14,7 @@ fn default_png_encoding_is_opengl_framebuffer() {
 
     let dir = tempfile::tempdir().unwrap();
     let ours = dir.path().join("brass8.png");
-    write_png(&ours, &linear, &PngOptions::default()).unwrap();
+    write_png(&linear, &ours, &PngOptions::default()).unwrap();
 
     let ours = image::open(&ours).unwrap().into_rgb8().into_raw();
     let gl = image::open(data.join("render_rgb8.png"))
@@ -35,7 +35,7 @@ fn default_png_encoding_is_opengl_framebuffer() {
         ..PngOptions::default()
     };
     let srgb_path = dir.path().join("brass_srgb.png");
-    write_png(&srgb_path, &linear, &srgb).unwrap();
+    write_png(&linear, &srgb_path, &srgb).unwrap();
     let srgb = image::open(&srgb_path).unwrap().into_rgb8().into_raw();
     assert!(srgb.iter().zip(&gl).filter(|(a, b)| a != b).count() > ours.len() / 10);
 }
@@ -102,7 +102,7 @@ fn exr_files_never_hold_nan_or_infinity() {
             alpha: true,
             ..ExrOptions::default()
         };
-        write_exr(&path, &color, std::slice::from_ref(&variance), &opts).unwrap();
+        write_exr(&color, std::slice::from_ref(&variance), &path, &opts).unwrap();
         let image = read_all_flat_layers_from_file(&path).unwrap();
         let channels = &image.layer_data[0].channel_data.list;
         assert_eq!(channels.len(), 7);

@@ -54,7 +54,9 @@ fn one_shot_render_api() {
         return;
     }
     let scene = common::lit_sphere(32, Shading::Gouraud);
-    let out = raster::render(&scene, &common::options()).expect("render");
+    let out = raster::render(&scene, &common::options())
+        .expect("render")
+        .rendered;
     assert_eq!((out.color.width, out.color.height), (32, 32));
     assert!(out.layers.is_empty());
     // Row 0 is the top: the light is above, so the upper half is brighter.

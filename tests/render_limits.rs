@@ -134,9 +134,9 @@ fn huge_emission_gives_finite_layers() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("e.exr");
         illum::image::write_exr(
-            &path,
             &out.rendered.color,
             &out.rendered.layers,
+            &path,
             &illum::image::ExrOptions::default(),
         )
         .unwrap();

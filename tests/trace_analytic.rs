@@ -6,8 +6,9 @@ mod common;
 
 use common::*;
 use glam::{DVec3, Vec3};
+use illum::image::{SAMPLE_COUNT_LAYER, SAMPLE_VARIANCE_LAYER};
 use illum::scene::{Attenuation, Camera, Scene, Shading};
-use illum::trace::{TraceOptions, TraceOutput, render};
+use illum::trace::{GlobalRender, TraceOptions, render};
 
 fn inside_camera() -> Camera {
     Camera::LookAt {
@@ -35,7 +36,7 @@ fn furnace(rho: f32, e: f32, stacks: u32) -> Scene {
     s
 }
 
-fn run(scene: &Scene, spp: u32, max_depth: u32) -> TraceOutput {
+fn run(scene: &Scene, spp: u32, max_depth: u32) -> GlobalRender {
     let mut opts = TraceOptions::from_scene(scene);
     opts.spp = spp;
     opts.max_depth = max_depth;
@@ -47,24 +48,14 @@ fn run(scene: &Scene, spp: u32, max_depth: u32) -> TraceOutput {
 /// The mean within 1 % of `expected`, and every pixel within noise: 5 standard errors of its
 /// mean (the variance layer over the sample count) plus `tol` relative for what the variance
 /// cannot see.
-fn assert_uniform(out: &TraceOutput, expected: f32, tol: f32) {
+fn assert_uniform(out: &GlobalRender, expected: f32, tol: f32) {
     let m = mean_rgb(&out.rendered.color);
     assert!(
         (m.x / expected - 1.0).abs() < 0.01,
         "mean {m}, expected {expected}"
     );
-    let var = &out
-        .rendered
-        .layers
-        .iter()
-        .find(|l| l.name == "variance")
-        .expect("variance");
-    let samples = &out
-        .rendered
-        .layers
-        .iter()
-        .find(|l| l.name == "samples")
-        .expect("samples");
+    let var = &out.rendered.layer(SAMPLE_VARIANCE_LAYER).expect("variance");
+    let samples = &out.rendered.layer(SAMPLE_COUNT_LAYER).expect("samples");
     for (i, p) in out.rendered.color.pixels.iter().enumerate() {
         let sigma = (var.data[3 * i] / samples.data[i]).sqrt();
         let err = (p.x - expected).abs();

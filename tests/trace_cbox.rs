@@ -6,20 +6,21 @@
 mod common;
 
 use common::*;
-use illum::trace::{TraceOptions, TraceOutput, render};
+use illum::image::{SAMPLE_COUNT_LAYER, SAMPLE_VARIANCE_LAYER};
+use illum::trace::{GlobalRender, TraceOptions, render};
 
 /// The reference's own noise per pixel (shared/refs/gi/README.md).
 const REFERENCE_SIGMA: f64 = 0.0011;
 
-fn render_cbox(spp: u32) -> TraceOutput {
+fn render_cbox(spp: u32) -> GlobalRender {
     render_cbox_depth(spp, 65)
 }
 
-fn render_cbox_depth(spp: u32, max_depth: u32) -> TraceOutput {
+fn render_cbox_depth(spp: u32, max_depth: u32) -> GlobalRender {
     render_cbox_with(spp, |o| o.max_depth = max_depth)
 }
 
-fn render_cbox_with(spp: u32, set: impl FnOnce(&mut TraceOptions)) -> TraceOutput {
+fn render_cbox_with(spp: u32, set: impl FnOnce(&mut TraceOptions)) -> GlobalRender {
     let scene = cbox_scene(256);
     let mut opts = TraceOptions::from_scene(&scene);
     opts.spp = spp;
@@ -62,20 +63,16 @@ fn p_value(z: f64) -> f64 {
 }
 
 /// Fraction of pixels whose three channels all pass the Šidák-corrected Z-test.
-fn z_test_pass_fraction(out: &TraceOutput) -> f64 {
+fn z_test_pass_fraction(out: &GlobalRender) -> f64 {
     let reference = cbox_reference();
     let img = &out.rendered.color;
     let var = out
         .rendered
-        .layers
-        .iter()
-        .find(|l| l.name == "variance")
+        .layer(SAMPLE_VARIANCE_LAYER)
         .expect("variance layer");
     let samples = out
         .rendered
-        .layers
-        .iter()
-        .find(|l| l.name == "samples")
+        .layer(SAMPLE_COUNT_LAYER)
         .expect("samples layer");
     let n = img.pixels.len();
     // Šidák correction of α = 0.01 over every pixel and channel tested.

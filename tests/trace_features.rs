@@ -7,7 +7,7 @@ mod common;
 use common::*;
 use glam::{Vec3, Vec4};
 use illum::scene::{Camera, Light, Scene, Spot};
-use illum::trace::{TraceOptions, TraceOutput, render};
+use illum::trace::{GlobalRender, TraceOptions, render};
 
 fn above() -> Camera {
     Camera::LookAt {
@@ -31,7 +31,7 @@ fn below() -> Camera {
     }
 }
 
-fn run(scene: &Scene, spp: u32, max_depth: u32) -> TraceOutput {
+fn run(scene: &Scene, spp: u32, max_depth: u32) -> GlobalRender {
     let mut o = TraceOptions::from_scene(scene);
     o.spp = spp;
     o.max_depth = max_depth;

@@ -8,9 +8,9 @@ mod common;
 use common::*;
 use glam::{DVec3, DVec4, Vec3};
 use illum::scene::{Attenuation, Camera, Light, Scene, Spot, SpotFalloff};
-use illum::trace::{TraceOptions, TraceOutput, render};
+use illum::trace::{GlobalRender, TraceOptions, render};
 
-fn run(scene: &Scene, spp: u32) -> TraceOutput {
+fn run(scene: &Scene, spp: u32) -> GlobalRender {
     let mut opts = TraceOptions::from_scene(scene);
     opts.spp = spp;
     // Direct lighting only: the plane sees no other surface anyway.

@@ -202,8 +202,8 @@ pub fn run(
     })?;
     let (reference_path, reference, reference_rendered) = reference::obtain(scene, dir, options)?;
     crate::image::write_png(
-        &dir.join("reference.png"),
         &reference,
+        &dir.join("reference.png"),
         &crate::image::PngOptions::default(),
     )?;
     let metric_error = |source| BenchError::Metric {

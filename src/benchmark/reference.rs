@@ -103,9 +103,9 @@ pub fn obtain(
     };
     let out = trace::render(scene, &opts)?;
     write_exr(
-        &path,
         &out.rendered.color,
         &out.rendered.layers,
+        &path,
         &ExrOptions::default(),
     )?;
     Ok((path, out.rendered.color, true))

@@ -96,7 +96,7 @@ fn write_actual(rendered: &Rendered, reference: &Path, check: &Check) -> Result<
             })
         })?;
     }
-    write_png(&actual, &rendered.color, png).map_err(ImageTestError::from)?;
+    write_png(&rendered.color, &actual, png).map_err(ImageTestError::from)?;
     Ok(())
 }
 
@@ -116,7 +116,7 @@ pub fn render(
     trace_options: &TraceOptions,
 ) -> Result<Rendered, CheckError> {
     Ok(match mode {
-        Mode::Local => raster::render(scene, raster_options)?,
+        Mode::Local => raster::render(scene, raster_options)?.rendered,
         Mode::Global => trace::render(scene, trace_options)?.rendered,
     })
 }
@@ -204,8 +204,8 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let png = dir.path().join("r.png");
         crate::image::write_png(
-            &png,
             &crate::image::Image::new(6, 4, glam::Vec4::ONE),
+            &png,
             &Default::default(),
         )
         .unwrap();

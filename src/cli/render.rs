@@ -267,7 +267,8 @@ fn render_local_with(
                 ..opts.clone()
             },
         )
-        .context("local renderer (Vulkan)")?;
+        .context("local renderer (Vulkan)")?
+        .rendered;
         let seconds = start.elapsed().as_secs_f64();
         log::info!("local render took {seconds:.3} s");
         let mut exr = exr.clone();
@@ -368,7 +369,7 @@ pub(super) fn write(
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    write_image(path, rendered, png, exr)?;
+    write_image(rendered, path, png, exr)?;
     Ok(())
 }
 

@@ -92,6 +92,7 @@ pub fn render_local_parts(scene: &Scene, opts: &RasterOptions) -> Result<LocalPa
             ..opts.clone()
         },
     )?
+    .rendered
     .color;
     let time = start.elapsed();
     let mut hdr_renderer = Renderer::new(&RasterOptions {

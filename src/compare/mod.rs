@@ -41,8 +41,11 @@ use crate::raster::{RasterError, RasterOptions};
 use crate::scene::Scene;
 use crate::trace::{self, TraceError, TraceOptions, TraceStats};
 
-/// How to compare. Image size and shading come from `scene.settings` (set them before).
-#[derive(Debug, Clone)]
+/// How to compare. Image size and shading come from `scene.settings` (set them before). The
+/// default renders locally with [`RasterOptions::default`] and globally with
+/// [`TraceOptions::default`] (the built-in 64 spp); [`CompareOptions::from_scene`] takes the
+/// path tracer's settings from the scene.
+#[derive(Debug, Clone, Default)]
 pub struct CompareOptions {
     /// Device, MSAA and validation of the local renders; `clamp` and `aovs` are ignored.
     pub raster: RasterOptions,
@@ -50,6 +53,16 @@ pub struct CompareOptions {
     pub trace: TraceOptions,
     /// An image both renders are also measured against.
     pub reference: Option<Reference>,
+}
+
+impl CompareOptions {
+    /// Default local options and the scene's path tracer settings ([`TraceOptions::from_scene`]).
+    pub fn from_scene(scene: &Scene) -> Self {
+        Self {
+            trace: TraceOptions::from_scene(scene),
+            ..Self::default()
+        }
+    }
 }
 
 /// A reference image and where it came from (shown in the report).

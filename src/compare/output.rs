@@ -129,7 +129,7 @@ impl Comparison {
     /// the PNGs of `PNG_FILES`, `local.exr` (HDR, with `direct`, `ambient` and
     /// `ambient_probe` layers), `global.exr` (with the tracer's layers), `summary.json` and
     /// `report.html` (the PNGs embedded).
-    pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, CompareError> {
+    pub fn write(&self, dir: impl AsRef<Path>) -> Result<Vec<PathBuf>, CompareError> {
         self.write_with(dir, &WriteOptions::default())
     }
 
@@ -137,9 +137,10 @@ impl Comparison {
     /// "reproduce" block naming `options.command_line`.
     pub fn write_with(
         &self,
-        dir: &Path,
+        dir: impl AsRef<Path>,
         options: &WriteOptions,
     ) -> Result<Vec<PathBuf>, CompareError> {
+        let dir = dir.as_ref();
         std::fs::create_dir_all(dir).map_err(|source| CompareError::Io {
             path: dir.to_path_buf(),
             action: "create the output directory",
@@ -179,7 +180,7 @@ impl Comparison {
         for (name, image) in PNG_FILES.iter().zip(images) {
             let path = dir.join(name);
             let is_map = ["difference.png", "flip.png", "shadow-mask.png"].contains(name);
-            write_png(&path, image, if is_map { &maps } else { &renders })?;
+            write_png(image, &path, if is_map { &maps } else { &renders })?;
             wrote.push(path);
         }
         let exr = ExrOptions::default();
@@ -189,10 +190,10 @@ impl Comparison {
             layer("ambient_probe", &self.local.probe),
         ];
         let path = dir.join("local.exr");
-        write_exr(&path, &self.local.hdr, &local_layers, &exr)?;
+        write_exr(&self.local.hdr, &local_layers, &path, &exr)?;
         wrote.push(path);
         let path = dir.join("global.exr");
-        write_exr(&path, &self.global.color, &self.global.layers, &exr)?;
+        write_exr(&self.global.color, &self.global.layers, &path, &exr)?;
         wrote.push(path);
 
         let summary = self.summary();

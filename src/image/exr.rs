@@ -14,6 +14,11 @@
 //! is `R`, `G`, `B` (or a grey `Y`), alpha `A` (1 when absent); every other channel is grouped
 //! into a [`Layer`] by the text before its last `.`. Channels of a layer come back in the order
 //! R, G, B, A, X, Y, Z, W, then alphabetically (EXR itself stores them sorted).
+//!
+//! The path tracer's layers are listed in docs/conventions.md. Two of them have a fixed meaning
+//! that the statistical test relies on: [`SAMPLE_VARIANCE_LAYER`](super::SAMPLE_VARIANCE_LAYER)
+//! (`variance.R`, `.G`, `.B`: the unbiased variance of one sample, not of the pixel's mean) and
+//! [`SAMPLE_COUNT_LAYER`](super::SAMPLE_COUNT_LAYER) (`samples.N`: the sample count).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -49,11 +54,12 @@ pub struct ExrOptions {
 
 /// Writes colour and extra layers to `path` as an EXR, atomically (see [`write_atomic`]).
 pub fn write_exr(
-    path: &Path,
     color: &Image,
     layers: &[Layer],
+    path: impl AsRef<Path>,
     options: &ExrOptions,
 ) -> Result<(), ImageError> {
+    let path = path.as_ref();
     write_atomic(path, |writer| {
         let channels = channel_list(path, color, layers, options)?;
         let size = (color.width as usize, color.height as usize);
@@ -210,7 +216,8 @@ impl Held {
 }
 
 /// Reads an EXR: colour (R, G, B or Y; A or 1) and every other channel as layers.
-pub fn read_exr(path: &Path) -> Result<Rendered, ImageError> {
+pub fn read_exr(path: impl AsRef<Path>) -> Result<Rendered, ImageError> {
+    let path = path.as_ref();
     let image = x::read()
         .no_deep_data()
         .largest_resolution_level()

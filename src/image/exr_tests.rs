@@ -52,7 +52,7 @@ fn float32_round_trip_with_layers_is_exact() {
         alpha: true,
         ..ExrOptions::default()
     };
-    write_exr(&path, &img, &layers, &opts).unwrap();
+    write_exr(&img, &layers, &path, &opts).unwrap();
     let back = read_exr(&path).unwrap();
     assert_eq!(back.color, img);
     // Read back in name order: Z, normal, variance.
@@ -69,7 +69,7 @@ fn half_round_trip_is_within_half_precision_and_rgb_drops_alpha() {
         alpha: false,
         ..ExrOptions::default()
     };
-    write_exr(&path, &img, &layers(24), &opts).unwrap();
+    write_exr(&img, &layers(24), &path, &opts).unwrap();
     let back = read_exr(&path).unwrap();
     for (a, b) in img.pixels.iter().zip(&back.color.pixels) {
         for c in 0..3 {
@@ -94,7 +94,7 @@ fn layer_mistakes_are_errors_naming_the_layer_and_leave_no_file() {
     let img = test_image(4, 4);
     let mut short = layers(16);
     short[1].data.pop();
-    let msg = write_exr(&path, &img, &short, &ExrOptions::default())
+    let msg = write_exr(&img, &short, &path, &ExrOptions::default())
         .unwrap_err()
         .to_string();
     assert!(
@@ -104,7 +104,7 @@ fn layer_mistakes_are_errors_naming_the_layer_and_leave_no_file() {
 
     let mut twice = layers(16);
     twice.push(twice[1].clone());
-    let msg = write_exr(&path, &img, &twice, &ExrOptions::default())
+    let msg = write_exr(&img, &twice, &path, &ExrOptions::default())
         .unwrap_err()
         .to_string();
     assert!(msg.contains("normal.X") && msg.contains("twice"), "{msg}");
@@ -114,11 +114,11 @@ fn layer_mistakes_are_errors_naming_the_layer_and_leave_no_file() {
         channels: vec!["R.x".into()],
         data: vec![0.0; 16],
     }];
-    assert!(write_exr(&path, &img, &dotted, &ExrOptions::default()).is_err());
+    assert!(write_exr(&img, &dotted, &path, &ExrOptions::default()).is_err());
     let mut absurd = img.clone();
     absurd.height = u32::MAX;
     assert!(matches!(
-        write_exr(&path, &absurd, &[], &ExrOptions::default()),
+        write_exr(&absurd, &[], &path, &ExrOptions::default()),
         Err(ImageError::PixelCount { .. })
     ));
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
@@ -289,7 +289,7 @@ fn metadata_round_trips_through_the_header() {
         metadata: metadata.clone(),
         ..ExrOptions::default()
     };
-    write_exr(&path, &test_image(3, 2), &[], &opts).unwrap();
+    write_exr(&test_image(3, 2), &[], &path, &opts).unwrap();
     let back = read_exr_metadata(&path).unwrap();
     // A shell splits the line back into the arguments.
     let words = shlex::split(back.command_line.as_deref().unwrap()).unwrap();
@@ -310,6 +310,6 @@ fn metadata_round_trips_through_the_header() {
     assert!(to_ndc.is_some());
     // Without metadata the header has none of it.
     let plain = dir.path().join("plain.exr");
-    write_exr(&plain, &test_image(3, 2), &[], &ExrOptions::default()).unwrap();
+    write_exr(&test_image(3, 2), &[], &plain, &ExrOptions::default()).unwrap();
     assert_eq!(read_exr_metadata(&plain).unwrap(), ExrMetadata::default());
 }

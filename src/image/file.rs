@@ -36,14 +36,15 @@ impl FileFormat {
 /// Writes a render to `path` as PNG (colour through `png`; layers dropped) or EXR (colour and
 /// layers, `exr`), chosen by the extension. Atomic either way.
 pub fn write_image(
-    path: &Path,
     rendered: &Rendered,
+    path: impl AsRef<Path>,
     png: &PngOptions,
     exr: &ExrOptions,
 ) -> Result<(), ImageError> {
+    let path = path.as_ref();
     match FileFormat::from_path(path)? {
-        FileFormat::Png => write_png(path, &rendered.color, png),
-        FileFormat::Exr => write_exr(path, &rendered.color, &rendered.layers, exr),
+        FileFormat::Png => write_png(&rendered.color, path, png),
+        FileFormat::Exr => write_exr(&rendered.color, &rendered.layers, path, exr),
     }
 }
 
@@ -77,17 +78,17 @@ mod tests {
         };
         let (png, exr) = (PngOptions::default(), ExrOptions::default());
         let exr_path = dir.path().join("x.EXR");
-        write_image(&exr_path, &rendered, &png, &exr).unwrap();
+        write_image(&rendered, &exr_path, &png, &exr).unwrap();
         assert_eq!(read_image(&exr_path, Encoding::Linear).unwrap(), rendered);
         let png_path = dir.path().join("x.png");
-        write_image(&png_path, &rendered, &png, &exr).unwrap();
+        write_image(&rendered, &png_path, &png, &exr).unwrap();
         let back = read_image(&png_path, Encoding::Linear).unwrap();
         assert_eq!(
             back.color.get(1, 1),
             Vec4::new(64.0 / 255.0, 1.0, 128.0 / 255.0, 1.0)
         );
         assert!(back.layers.is_empty());
-        let err = write_image(&dir.path().join("x.jpg"), &rendered, &png, &exr).unwrap_err();
+        let err = write_image(&rendered, &dir.path().join("x.jpg"), &png, &exr).unwrap_err();
         assert!(
             err.to_string()
                 .contains("x.jpg: unsupported file extension")

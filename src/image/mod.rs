@@ -33,10 +33,14 @@ pub use tonemap::{
     DisplayTransform, Encoding, Tonemap, aces_narkowicz, reinhard, srgb_eotf, srgb_oetf,
 };
 
+use std::fmt;
+
 use glam::Vec4;
 
 /// A linear RGBA image, row-major, row 0 at the top.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// `{:?}` prints a summary (size and mean), not the pixels.
+#[derive(Clone, PartialEq)]
 pub struct Image {
     pub width: u32,
     pub height: u32,
@@ -63,7 +67,8 @@ impl Image {
 
 /// An extra image layer (AOV) stored beside the colour in an EXR: depth, normal, variance, ...
 /// `data` holds `channels.len()` interleaved values per pixel, in the colour image's pixel order.
-#[derive(Debug, Clone, PartialEq)]
+/// `{:?}` prints the name, channels and value count, not the values.
+#[derive(Clone, PartialEq)]
 pub struct Layer {
     /// Layer name, e.g. `normal`; channels are written as `normal.X`, `normal.Y`, ...
     pub name: String,
@@ -72,9 +77,102 @@ pub struct Layer {
     pub data: Vec<f32>,
 }
 
-/// What a renderer returns: the colour image and any extra layers it was asked for.
+/// A colour image and its extra layers: what both renderers produce (inside
+/// [`LocalRender`](crate::raster::LocalRender) and [`GlobalRender`](crate::trace::GlobalRender))
+/// and what an EXR holds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rendered {
     pub color: Image,
     pub layers: Vec<Layer>,
+}
+
+impl Rendered {
+    /// The layer called `name`, if there is one.
+    pub fn layer(&self, name: &str) -> Option<&Layer> {
+        self.layers.iter().find(|l| l.name == name)
+    }
+}
+
+/// Name of the layer with the unbiased **variance of one sample** per pixel and channel
+/// (channels `R`, `G`, `B`): not the variance of the pixel's mean, which is this divided by the
+/// pixel's [`SAMPLE_COUNT_LAYER`]. The path tracer writes it, `illum render -o FILE.exr` stores
+/// it, and the statistical test ([`crate::testing::check_statistical`]) reads it, all with this
+/// one meaning (docs/testing.md).
+pub const SAMPLE_VARIANCE_LAYER: &str = "variance";
+/// Name of the layer with the number of samples averaged into each pixel (one channel, `N`; any
+/// one channel name is read).
+pub const SAMPLE_COUNT_LAYER: &str = "samples";
+
+impl fmt::Debug for Image {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let n = self.pixels.len().max(1) as f64;
+        let sum = self
+            .pixels
+            .iter()
+            .fold(glam::DVec4::ZERO, |s, p| s + p.as_dvec4());
+        f.debug_struct("Image")
+            .field("width", &self.width)
+            .field("height", &self.height)
+            .field("mean", &(sum / n).as_vec4().to_array())
+            .finish_non_exhaustive()
+    }
+}
+
+impl fmt::Debug for Layer {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Layer")
+            .field("name", &self.name)
+            .field("channels", &self.channels)
+            .field("values", &self.data.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl AsRef<Image> for Image {
+    fn as_ref(&self) -> &Image {
+        self
+    }
+}
+
+impl AsRef<Image> for Rendered {
+    fn as_ref(&self) -> &Image {
+        &self.color
+    }
+}
+
+impl AsRef<Rendered> for Rendered {
+    fn as_ref(&self) -> &Rendered {
+        self
+    }
+}
+
+#[cfg(test)]
+mod debug_tests {
+    use super::*;
+
+    /// `{:?}` of a large image or layer is a line, not its pixels.
+    #[test]
+    fn debug_prints_a_summary() {
+        let image = Image::new(512, 512, Vec4::new(0.25, 0.5, 1.0, 1.0));
+        let text = format!("{image:?}");
+        assert_eq!(
+            text,
+            "Image { width: 512, height: 512, mean: [0.25, 0.5, 1.0, 1.0], .. }"
+        );
+        let layer = Layer {
+            name: "depth".into(),
+            channels: vec!["Z".into()],
+            data: vec![1.0; 512 * 512],
+        };
+        let rendered = Rendered {
+            color: image,
+            layers: vec![layer],
+        };
+        let text = format!("{rendered:?}");
+        assert!(text.len() < 200, "{text}");
+        assert!(
+            text.contains("name: \"depth\"") && text.contains("values: 262144"),
+            "{text}"
+        );
+    }
 }

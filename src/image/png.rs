@@ -64,7 +64,12 @@ impl PngOptions {
 }
 
 /// Writes `image` to `path` as a PNG, atomically (see [`write_atomic`]).
-pub fn write_png(path: &Path, image: &Image, options: &PngOptions) -> Result<(), ImageError> {
+pub fn write_png(
+    image: &Image,
+    path: impl AsRef<Path>,
+    options: &PngOptions,
+) -> Result<(), ImageError> {
+    let path = path.as_ref();
     write_atomic(path, |writer| {
         let (bytes, color) = encode_pixels(path, image, options)?;
         ::image::codecs::png::PngEncoder::new(writer)
@@ -153,7 +158,8 @@ pub(crate) fn check_layout(path: &Path, image: &Image) -> Result<(), ImageError>
 
 /// Reads a PNG (8 or 16 bit, grey or RGB, with or without alpha) into a linear image,
 /// decoding colour with `encoding`.
-pub fn read_png(path: &Path, encoding: Encoding) -> Result<Image, ImageError> {
+pub fn read_png(path: impl AsRef<Path>, encoding: Encoding) -> Result<Image, ImageError> {
+    let path = path.as_ref();
     let file = std::fs::File::open(path).map_err(|source| ImageError::Io {
         path: path.to_path_buf(),
         action: "open",
@@ -225,7 +231,7 @@ mod tests {
             Vec4::new(f32::INFINITY, 0.0, 0.999, 1.0),
             Vec4::new(0.1, 0.2, 0.3, 1.0),
         ];
-        write_png(&path, &img, &PngOptions::default()).unwrap();
+        write_png(&img, &path, &PngOptions::default()).unwrap();
         assert_eq!(
             raw_rgb8(&path),
             [128, 64, 255, 0, 1, 1, 255, 0, 255, 26, 51, 77]
@@ -242,7 +248,7 @@ mod tests {
             alpha: true,
             ..PngOptions::default()
         };
-        write_png(&path, &img, &opts).unwrap();
+        write_png(&img, &path, &opts).unwrap();
         let back = read_png(&path, Encoding::Linear).unwrap();
         assert_eq!((back.width, back.height), (16, 8));
         for (a, b) in img.pixels.iter().zip(&back.pixels) {
@@ -262,10 +268,10 @@ mod tests {
             encoding: Encoding::Srgb,
             ..PngOptions::default()
         };
-        write_png(&path, &img, &opts).unwrap();
+        write_png(&img, &path, &opts).unwrap();
         // 0.5 linear is sRGB 0.7354 -> code 188, not 128.
         let mut half = Image::new(1, 1, Vec4::new(0.5, 0.5, 0.5, 1.0));
-        write_png(&dir.path().join("h.png"), &half, &opts).unwrap();
+        write_png(&half, &dir.path().join("h.png"), &opts).unwrap();
         assert_eq!(raw_rgb8(&dir.path().join("h.png")), [188, 188, 188]);
         let back = read_png(&path, Encoding::Srgb).unwrap();
         for (a, b) in img.pixels.iter().zip(&back.pixels) {
@@ -281,7 +287,7 @@ mod tests {
             alpha: true,
             ..opts
         };
-        write_png(&dir.path().join("h.png"), &half, &opts).unwrap();
+        write_png(&half, &dir.path().join("h.png"), &opts).unwrap();
         let a = ::image::open(dir.path().join("h.png"))
             .unwrap()
             .into_rgba8();
@@ -299,7 +305,7 @@ mod tests {
         std::fs::write(&path, b"previous").unwrap();
         let mut img = ramp(4, 4);
         img.set(2, 3, Vec4::new(0.0, f32::NAN, 0.0, 1.0));
-        let err = write_png(&path, &img, &PngOptions::default()).unwrap_err();
+        let err = write_png(&img, &path, &PngOptions::default()).unwrap_err();
         let msg = err.to_string();
         assert!(msg.contains("(2, 3)") && msg.contains("channel G") && msg.contains("nan.png"));
         assert_eq!(std::fs::read(&path).unwrap(), b"previous");
@@ -317,19 +323,19 @@ mod tests {
         let mut img = ramp(4, 4);
         img.width = 1 << 30; // claims far more pixels than it holds
         assert!(matches!(
-            write_png(&path, &img, &PngOptions::default()),
+            write_png(&img, &path, &PngOptions::default()),
             Err(ImageError::PixelCount { .. })
         ));
         let empty = Image::new(0, 3, Vec4::ZERO);
         assert!(matches!(
-            write_png(&path, &empty, &PngOptions::default()),
+            write_png(&empty, &path, &PngOptions::default()),
             Err(ImageError::Size { .. })
         ));
         let bits = PngOptions {
             bits: 12,
             ..PngOptions::default()
         };
-        let msg = write_png(&path, &ramp(2, 2), &bits)
+        let msg = write_png(&ramp(2, 2), &path, &bits)
             .unwrap_err()
             .to_string();
         assert!(msg.contains("12 bits"), "{msg}");
@@ -362,7 +368,7 @@ mod tests {
             tonemap: Tonemap::Reinhard,
             ..PngOptions::default()
         };
-        write_png(&path, &img, &opts).unwrap();
+        write_png(&img, &path, &opts).unwrap();
         // 2·1 -> 2/3 -> 170; 2·0.25 -> 1/3 -> 85; 2·3 -> 6/7 -> 218.6 -> 219.
         assert_eq!(raw_rgb8(&path), [170, 85, 219]);
     }

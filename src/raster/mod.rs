@@ -51,7 +51,9 @@ pub use present::Presenter;
 pub use renderer::Renderer;
 pub use variant::Variant;
 
-use crate::image::Rendered;
+use std::time::{Duration, Instant};
+
+use crate::image::{Image, Rendered};
 use crate::scene::Scene;
 
 /// How to render. Image size, background, shading and flat source come from `scene.settings`.
@@ -102,9 +104,50 @@ impl Default for RasterOptions {
     }
 }
 
-/// Renders `scene` once: creates a renderer, uploads, draws and reads back.
-pub fn render(scene: &Scene, opts: &RasterOptions) -> Result<Rendered, RasterError> {
+/// What [`render`] returns: the image (and AOV layers when asked for) and how it was made,
+/// shaped as the path tracer's [`GlobalRender`](crate::trace::GlobalRender) is.
+#[derive(Debug, Clone)]
+pub struct LocalRender {
+    pub rendered: Rendered,
+    pub stats: LocalStats,
+}
+
+/// How a local render went.
+#[derive(Debug, Clone)]
+pub struct LocalStats {
+    /// The Vulkan device that drew it (`llvmpipe (…)` for lavapipe).
+    pub device: String,
+    /// Triangles drawn (after tessellation; before culling of hidden faces).
+    pub triangles: usize,
+    /// Wall time of the whole render: device setup, upload, draw and read-back.
+    pub time: Duration,
+}
+
+impl AsRef<Rendered> for LocalRender {
+    fn as_ref(&self) -> &Rendered {
+        &self.rendered
+    }
+}
+
+impl AsRef<Image> for LocalRender {
+    fn as_ref(&self) -> &Image {
+        &self.rendered.color
+    }
+}
+
+/// Renders `scene` once: creates a renderer, uploads, draws and reads back. To draw many frames
+/// of one scene, keep a [`Renderer`] and a [`GpuScene`] instead.
+pub fn render(scene: &Scene, opts: &RasterOptions) -> Result<LocalRender, RasterError> {
+    let start = Instant::now();
     let mut renderer = Renderer::new(opts)?;
     let gpu = renderer.upload(scene)?;
-    renderer.render(&gpu)
+    let rendered = renderer.render(&gpu)?;
+    Ok(LocalRender {
+        rendered,
+        stats: LocalStats {
+            device: renderer.device().name.clone(),
+            triangles: gpu.triangle_count(),
+            time: start.elapsed(),
+        },
+    })
 }

@@ -44,9 +44,9 @@ impl ArtifactPaths {
                 source,
             })?;
         }
-        write_png(&self.actual, actual, actual_png)?;
+        write_png(actual, &self.actual, actual_png)?;
         // Difference pictures hold display values already.
-        write_png(&self.difference, difference, &PngOptions::default())
+        write_png(difference, &self.difference, &PngOptions::default())
     }
 }
 

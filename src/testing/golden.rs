@@ -80,6 +80,14 @@ pub struct CheckOptions {
     pub png: PngOptions,
 }
 
+impl Default for CheckOptions {
+    /// FLIP mean ≤ 0.01 (far under what a one-pixel shift of an edge costs), otherwise as
+    /// [`CheckOptions::new`].
+    fn default() -> Self {
+        Self::new(Metric::FlipMean, 0.01)
+    }
+}
+
 impl CheckOptions {
     /// The given metric and threshold, update from `ILLUM_UPDATE_REFERENCES`, pictures beside the
     /// reference on failure, default PNG options.
@@ -150,10 +158,11 @@ impl fmt::Display for Comparison {
 /// compared with its own blessed PNG scores exactly 0. With an EXR reference linear values are
 /// compared as they are.
 pub fn check_render(
-    actual: &Image,
-    reference: &Path,
+    actual: impl AsRef<Image>,
+    reference: impl AsRef<Path>,
     options: &CheckOptions,
 ) -> Result<Comparison, ImageTestError> {
+    let (actual, reference) = (actual.as_ref(), reference.as_ref());
     if options.threshold.is_nan() || options.threshold < 0.0 {
         return Err(ImageTestError::InvalidSetting {
             setting: "threshold",
@@ -182,7 +191,7 @@ pub fn check_render(
             alpha: true,
             ..ExrOptions::default()
         };
-        write_image(reference, &rendered, &options.png, &exr)?;
+        write_image(&rendered, reference, &options.png, &exr)?;
         comparison.updated = true;
         return Ok(comparison);
     }
@@ -243,20 +252,19 @@ pub fn check_render(
     Ok(comparison)
 }
 
-/// [`check_render`] with [`CheckOptions::new`]: `Ok` when the render matches (or the reference
-/// was updated), [`ImageTestError::Mismatch`] when it does not. For `cargo test`:
-/// `assert_render_matches(...).unwrap()` panics with a message naming both pictures.
+/// [`check_render`] for `cargo test`: returns the outcome when the render matches (or the
+/// reference was updated) and panics otherwise, with the metric, its threshold and the
+/// `-actual.png` / `-difference.png` written, or the reason the check could not run.
+#[track_caller]
 pub fn assert_render_matches(
-    actual: &Image,
-    reference: &Path,
-    metric: Metric,
-    threshold: f64,
-) -> Result<Comparison, ImageTestError> {
-    let comparison = check_render(actual, reference, &CheckOptions::new(metric, threshold))?;
-    if comparison.passed {
-        Ok(comparison)
-    } else {
-        Err(ImageTestError::Mismatch(Box::new(comparison)))
+    actual: impl AsRef<Image>,
+    reference: impl AsRef<Path>,
+    options: &CheckOptions,
+) -> Comparison {
+    match check_render(actual, reference, options) {
+        Ok(comparison) if comparison.passed => comparison,
+        Ok(comparison) => panic!("image test failed: {comparison}"),
+        Err(e) => panic!("image test could not run: {e}"),
     }
 }
 

@@ -118,7 +118,7 @@ fn planted_change_fails_and_writes_both_pictures_beside_the_reference() {
 }
 
 #[test]
-fn assert_form_returns_a_mismatch_error_and_honours_output_dir() {
+fn assert_form_panics_with_the_outcome_and_honours_output_dir() {
     let dir = tempfile::tempdir().unwrap();
     let reference = dir.path().join("ref.exr");
     let bless = CheckOptions {
@@ -156,11 +156,35 @@ fn assert_form_returns_a_mismatch_error_and_honours_output_dir() {
     if update_requested() {
         return; // the assert form would bless instead of failing
     }
-    match assert_render_matches(&brighter, &reference, Metric::Rmse, 1e-3) {
-        Err(ImageTestError::Mismatch(c)) => assert!(!c.passed),
-        other => panic!("expected a mismatch, got {other:?}"),
-    }
-    assert!(assert_render_matches(&picture(), &reference, Metric::Rmse, 1e-6).is_ok());
+    let rmse = |threshold| CheckOptions::new(Metric::Rmse, threshold);
+    let panic = std::panic::catch_unwind(|| {
+        assert_render_matches(&brighter, &reference, &rmse(1e-3));
+    })
+    .expect_err("the assert form panics on a mismatch");
+    let message = panic.downcast_ref::<String>().expect("a formatted message");
+    assert!(
+        message.starts_with("image test failed: ")
+            && message.contains("rmse")
+            && message.contains("exceeds threshold 0.001")
+            && message.contains("-difference.png"),
+        "{message}"
+    );
+    assert!(assert_render_matches(&picture(), &reference, &rmse(1e-6)).passed);
+    let missing = std::panic::catch_unwind(|| {
+        assert_render_matches(
+            &picture(),
+            reference.with_file_name("none.png"),
+            &rmse(1e-6),
+        );
+    })
+    .expect_err("a missing reference panics");
+    let message = missing
+        .downcast_ref::<String>()
+        .expect("a formatted message");
+    assert!(
+        message.contains("could not run") && message.contains("none.png"),
+        "{message}"
+    );
 }
 
 #[test]

@@ -1,5 +1,11 @@
 //! Golden-image tests for `cargo test` (ours and users') and for `illum check`.
 //!
+//! Every check takes the thing tested first (an [`Image`](crate::image::Image), a
+//! [`Rendered`], or a whole [`LocalRender`](crate::raster::LocalRender) /
+//! [`GlobalRender`](crate::trace::GlobalRender)), then the reference's path, then its options.
+//! A `check_*` function returns the outcome, passed or not, as `Ok` (and `Err` only when it could
+//! not run); an `assert_*` function panics with the outcome when it did not pass.
+//!
 //! Two ways to compare a render with a committed reference:
 //! - **Deterministic** ([`check_render`], [`assert_render_matches`]): one [`Metric`] (FLIP mean or
 //!   99th percentile, RMSE, relative MSE) against a threshold. For the rasteriser, whose output is
@@ -16,16 +22,16 @@
 //! [`CheckOptions::update`]) blesses the current render as the new reference instead of comparing.
 //!
 //! ```no_run
-//! use std::path::Path;
+//! use illum::glam::Vec4;
 //! use illum::image::Image;
-//! use illum::testing::{Metric, assert_render_matches};
+//! use illum::testing::{CheckOptions, Metric, assert_render_matches};
 //!
 //! // In a real test this is the renderer's output.
-//! let image = Image::new(64, 64, glam::Vec4::new(0.2, 0.4, 0.6, 1.0));
+//! let image = Image::new(64, 64, Vec4::new(0.2, 0.4, 0.6, 1.0));
 //! // Document what sets each threshold, e.g.: FLIP mean 0.01 is well under what a one-pixel
 //! // shift of the silhouette costs on this scene.
-//! assert_render_matches(&image, Path::new("tests/data/golden/brass.png"), Metric::FlipMean, 0.01)
-//!     .unwrap();
+//! let options = CheckOptions::new(Metric::FlipMean, 0.01);
+//! assert_render_matches(&image, "tests/data/golden/brass.png", &options);
 //! ```
 
 pub(crate) mod artifacts;
@@ -39,9 +45,10 @@ pub use golden::{
     Artifacts, CheckOptions, Comparison, Metric, assert_render_matches, check_render,
 };
 pub use statistical::{
-    SAMPLES_LAYER, StatisticalComparison, StatisticalOptions, VARIANCE_LAYER,
-    assert_statistically_matches, check_statistical, statistics_layers,
+    StatisticalComparison, StatisticalOptions, assert_statistically_matches, check_statistical,
+    statistics_layers,
 };
+pub(crate) use statistical::{sample_count_layer, sample_variance_layer};
 
 use std::fmt;
 use std::path::Path;
@@ -50,12 +57,19 @@ use crate::image::metrics::MetricError;
 use crate::image::{ImageError, Rendered};
 
 /// Which check to run: what `illum check` chooses between with `--metric` or `--statistical`.
+/// The default is [`CheckOptions::default`] (FLIP mean ≤ 0.01).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Check {
     /// Deterministic: one metric against a threshold (raster output).
     Metric(CheckOptions),
     /// Statistical: per-pixel t-test against a mean + variance reference (path-traced output).
     Statistical(StatisticalOptions),
+}
+
+impl Default for Check {
+    fn default() -> Self {
+        Check::Metric(CheckOptions::default())
+    }
 }
 
 /// The outcome of [`check`].
@@ -95,18 +109,34 @@ impl fmt::Display for Outcome {
 
 /// Runs either check on a render: [`check_render`] on its colour, or [`check_statistical`] on
 /// colour and layers. `Ok` whether it passed or not (see [`Outcome::passed`]); `Err` when it
-/// could not run. This is the one call `illum check` needs.
+/// could not run. This is the one call `illum check` needs; [`assert_check`] panics instead.
 pub fn check(
-    actual: &Rendered,
-    reference: &Path,
+    actual: impl AsRef<Rendered>,
+    reference: impl AsRef<Path>,
     check: &Check,
 ) -> Result<Outcome, ImageTestError> {
+    let actual = actual.as_ref();
     Ok(match check {
         Check::Metric(options) => Outcome::Metric(check_render(&actual.color, reference, options)?),
         Check::Statistical(options) => {
             Outcome::Statistical(check_statistical(actual, reference, options)?)
         }
     })
+}
+
+/// [`check`] for `cargo test`: returns the outcome when the render passes (or the reference was
+/// updated) and panics otherwise, with the outcome or the reason the check could not run.
+#[track_caller]
+pub fn assert_check(
+    actual: impl AsRef<Rendered>,
+    reference: impl AsRef<Path>,
+    check: &Check,
+) -> Outcome {
+    match self::check(actual, reference, check) {
+        Ok(outcome) if outcome.passed() => outcome,
+        Ok(outcome) => panic!("image test failed: {outcome}"),
+        Err(e) => panic!("image test could not run: {e}"),
+    }
 }
 
 /// The environment variable that blesses renders as references: `1`, `true` or `yes`.
@@ -149,10 +179,6 @@ pub enum ImageTestError {
         setting: &'static str,
         reason: String,
     },
-    #[error("{0}")]
-    Mismatch(Box<Comparison>),
-    #[error("{0}")]
-    StatisticalMismatch(Box<StatisticalComparison>),
 }
 
 #[cfg(test)]

@@ -16,9 +16,11 @@
 //! With [`StatisticalOptions::reference_exact`] the reference is a plain EXR taken as noise-free
 //! (`s_r² = 0`), and the test becomes a one-sample t-test with `n_a − 1` degrees of freedom.
 //!
-//! Layers (EXR, see [`statistics_layers`]): [`VARIANCE_LAYER`] `variance` with channels R, G, B,
-//! the unbiased variance of one sample; [`SAMPLES_LAYER`] `samples` with channel N, the number
-//! of samples averaged into the pixel.
+//! Layers (EXR, see [`statistics_layers`]): [`SAMPLE_VARIANCE_LAYER`] `variance` with channels
+//! R, G, B, the unbiased variance of **one sample** (not of the pixel's mean: the test divides
+//! by the count itself); [`SAMPLE_COUNT_LAYER`] `samples` with one channel (`N`), the number of
+//! samples averaged into the pixel. The path tracer writes both with exactly this meaning, so an
+//! EXR from `illum render --mode global -o FILE.exr` is a reference or a render as it is.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -30,32 +32,35 @@ use super::student_t::two_sided_p;
 use super::{ImageTestError, update_requested};
 use crate::image::metrics::flip_heatmap;
 use crate::image::{
-    ExrOptions, FileFormat, Image, Layer, PngOptions, Rendered, read_exr, write_exr,
+    ExrOptions, FileFormat, Image, Layer, PngOptions, Rendered, SAMPLE_COUNT_LAYER,
+    SAMPLE_VARIANCE_LAYER, read_exr, write_exr,
 };
 
-/// Name of the per-sample variance layer (channels R, G, B).
-pub const VARIANCE_LAYER: &str = "variance";
-/// Name of the sample-count layer (channel N).
-pub const SAMPLES_LAYER: &str = "samples";
-
-/// Builds the two layers a statistical reference or render carries: per-pixel per-sample
-/// variance and per-pixel sample counts, in the image's pixel order.
-pub fn statistics_layers(variance: &[Vec3], samples: &[f32]) -> [Layer; 2] {
+/// Builds the two layers a statistical reference or render carries, in the image's pixel order:
+/// each pixel's unbiased variance of one sample ([`SAMPLE_VARIANCE_LAYER`]) and its sample count
+/// ([`SAMPLE_COUNT_LAYER`]). The path tracer's film builds its layers with this too.
+pub fn statistics_layers(sample_variance: &[Vec3], samples: &[f32]) -> [Layer; 2] {
     [
-        Layer {
-            name: VARIANCE_LAYER.into(),
-            channels: vec!["R".into(), "G".into(), "B".into()],
-            data: variance.iter().flat_map(|v| v.to_array()).collect(),
-        },
-        samples_layer(samples),
+        sample_variance_layer(sample_variance.iter().flat_map(|v| v.to_array()).collect()),
+        sample_count_layer(samples.to_vec()),
     ]
 }
 
-fn samples_layer(samples: &[f32]) -> Layer {
+/// The [`SAMPLE_VARIANCE_LAYER`] from interleaved R, G, B values.
+pub(crate) fn sample_variance_layer(data: Vec<f32>) -> Layer {
     Layer {
-        name: SAMPLES_LAYER.into(),
+        name: SAMPLE_VARIANCE_LAYER.into(),
+        channels: vec!["R".into(), "G".into(), "B".into()],
+        data,
+    }
+}
+
+/// The [`SAMPLE_COUNT_LAYER`] (channel `N`).
+pub(crate) fn sample_count_layer(data: Vec<f32>) -> Layer {
+    Layer {
+        name: SAMPLE_COUNT_LAYER.into(),
         channels: vec!["N".into()],
-        data: samples.to_vec(),
+        data,
     }
 }
 
@@ -145,10 +150,10 @@ impl fmt::Display for StatisticalComparison {
     }
 }
 
-/// Per-pixel statistics of one image: mean, per-sample variance (if known) and sample count.
+/// Per-pixel statistics of one image: mean, variance of one sample (if known) and sample count.
 struct Stats {
     mean: Vec<Vec4>,
-    variance: Option<Vec<Vec3>>,
+    sample_variance: Option<Vec<Vec3>>,
     samples: Vec<f64>,
 }
 
@@ -180,18 +185,18 @@ fn stats(
             ))),
         }
     };
-    let variance = find(VARIANCE_LAYER, 3)?.map(|l| {
+    let sample_variance = find(SAMPLE_VARIANCE_LAYER, 3)?.map(|l| {
         l.data
             .chunks_exact(3)
             .map(|c| Vec3::new(c[0], c[1], c[2]))
             .collect()
     });
-    let samples: Vec<f64> = match (find(SAMPLES_LAYER, 1)?, samples) {
+    let samples: Vec<f64> = match (find(SAMPLE_COUNT_LAYER, 1)?, samples) {
         (Some(l), _) => l.data.iter().map(|&n| n as f64).collect(),
         (None, Some(n)) => vec![n; pixels],
         (None, None) => {
             return Err(invalid(format!(
-                "no `{SAMPLES_LAYER}` layer and no sample count given"
+                "no `{SAMPLE_COUNT_LAYER}` layer and no sample count given"
             )));
         }
     };
@@ -202,7 +207,7 @@ fn stats(
     }
     Ok(Stats {
         mean: rendered.color.pixels.clone(),
-        variance,
+        sample_variance,
         samples,
     })
 }
@@ -211,10 +216,11 @@ fn stats(
 /// `variance` and `samples`) and returns the outcome, passed or not; `Err` only when the test
 /// could not run. `illum check` calls this for path-traced output.
 pub fn check_statistical(
-    actual: &Rendered,
-    reference: &Path,
+    actual: impl AsRef<Rendered>,
+    reference: impl AsRef<Path>,
     options: &StatisticalOptions,
 ) -> Result<StatisticalComparison, ImageTestError> {
+    let (actual, reference) = (actual.as_ref(), reference.as_ref());
     if FileFormat::from_path(reference)? != FileFormat::Exr {
         return Err(ImageTestError::InvalidReference {
             path: reference.to_path_buf(),
@@ -242,22 +248,24 @@ pub fn check_statistical(
     };
     let test = stats(actual, options.samples, None)?;
     if options.update {
-        if test.variance.is_none() {
+        if test.sample_variance.is_none() {
             return Err(ImageTestError::InvalidRender {
-                reason: format!("it has no `{VARIANCE_LAYER}` layer to bless as a reference"),
+                reason: format!(
+                    "it has no `{SAMPLE_VARIANCE_LAYER}` layer to bless as a reference"
+                ),
             });
         }
         let mut layers = actual.layers.clone();
-        if !layers.iter().any(|l| l.name == SAMPLES_LAYER) {
+        if !layers.iter().any(|l| l.name == SAMPLE_COUNT_LAYER) {
             let n: Vec<f32> = test.samples.iter().map(|&n| n as f32).collect();
-            layers.push(samples_layer(&n));
+            layers.push(sample_count_layer(n));
         }
         let exr = ExrOptions {
             alpha: true,
             ..ExrOptions::default()
         };
         create_parent(reference)?;
-        write_exr(reference, &actual.color, &layers, &exr)?;
+        write_exr(&actual.color, &layers, reference, &exr)?;
         outcome.updated = true;
         return Ok(outcome);
     }
@@ -268,26 +276,26 @@ pub fn check_statistical(
     }
     let expected_file = read_exr(reference)?;
     let expected = if options.reference_exact {
-        if test.variance.is_none() {
+        if test.sample_variance.is_none() {
             return Err(ImageTestError::InvalidRender {
                 reason: format!(
-                    "it needs a `{VARIANCE_LAYER}` layer when the reference is taken as exact"
+                    "it needs a `{SAMPLE_VARIANCE_LAYER}` layer when the reference is taken as exact"
                 ),
             });
         }
         let pixels = expected_file.color.pixels.len();
         Stats {
             mean: expected_file.color.pixels.clone(),
-            variance: Some(vec![Vec3::ZERO; pixels]),
+            sample_variance: Some(vec![Vec3::ZERO; pixels]),
             samples: vec![f64::INFINITY; pixels],
         }
     } else {
         stats(&expected_file, None, Some(reference))?
     };
-    let Some(expected_variance) = &expected.variance else {
+    let Some(expected_variance) = &expected.sample_variance else {
         return Err(ImageTestError::InvalidReference {
             path: reference.to_path_buf(),
-            reason: format!("no `{VARIANCE_LAYER}` layer"),
+            reason: format!("no `{SAMPLE_VARIANCE_LAYER}` layer"),
         });
     };
     let (a, r) = (&actual.color, &expected_file.color);
@@ -313,7 +321,10 @@ pub fn check_statistical(
         let mut min_p = 1.0f64;
         for c in 0..3 {
             let var_r = expected_variance[i][c] as f64;
-            let var_a = test.variance.as_ref().map_or(var_r, |v| v[i][c] as f64);
+            let var_a = test
+                .sample_variance
+                .as_ref()
+                .map_or(var_r, |v| v[i][c] as f64);
             let p = welch_p(
                 test.mean[i][c] as f64,
                 var_a,
@@ -356,23 +367,19 @@ pub fn check_statistical(
     Ok(outcome)
 }
 
-/// [`check_statistical`] with [`StatisticalOptions::default`] (plus the given sample count for
-/// renders without a `samples` layer): `Ok` on pass or update,
-/// [`ImageTestError::StatisticalMismatch`] on failure.
+/// [`check_statistical`] for `cargo test`: returns the outcome when the render passes (or the
+/// reference was updated) and panics otherwise, with the outcome (share of pixels that accept,
+/// the pictures written) or the reason the test could not run.
+#[track_caller]
 pub fn assert_statistically_matches(
-    actual: &Rendered,
-    reference: &Path,
-    samples: Option<f64>,
-) -> Result<StatisticalComparison, ImageTestError> {
-    let options = StatisticalOptions {
-        samples,
-        ..StatisticalOptions::default()
-    };
-    let outcome = check_statistical(actual, reference, &options)?;
-    if outcome.passed {
-        Ok(outcome)
-    } else {
-        Err(ImageTestError::StatisticalMismatch(Box::new(outcome)))
+    actual: impl AsRef<Rendered>,
+    reference: impl AsRef<Path>,
+    options: &StatisticalOptions,
+) -> StatisticalComparison {
+    match check_statistical(actual, reference, options) {
+        Ok(outcome) if outcome.passed => outcome,
+        Ok(outcome) => panic!("statistical image test failed: {outcome}"),
+        Err(e) => panic!("statistical image test could not run: {e}"),
     }
 }
 

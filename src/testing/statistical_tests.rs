@@ -85,7 +85,7 @@ fn reference(dir: &Path, n: usize) -> PathBuf {
     }
     let path = dir.join("reference.exr");
     let layers = statistics_layers(&variance, &vec![n as f32; variance.len()]);
-    write_exr(&path, &color, &layers, &ExrOptions::default()).unwrap();
+    write_exr(&color, &layers, &path, &ExrOptions::default()).unwrap();
     path
 }
 
@@ -120,11 +120,20 @@ fn rejects_a_planted_two_percent_bias_and_writes_pictures() {
         Some(dir.path().join("reference-actual.png"))
     );
     assert!(dir.path().join("reference-difference.png").exists());
-    match assert_statistically_matches(&render(1, 256, 1.02), &reference, None) {
-        Err(ImageTestError::StatisticalMismatch(o)) => assert!(o.to_string().contains("FAILED")),
-        Ok(o) if o.updated => {} // running under ILLUM_UPDATE_REFERENCES=1
-        other => panic!("expected a statistical mismatch, got {other:?}"),
+    if update_requested() {
+        return; // the assert form would bless instead of failing
     }
+    let biased = render(1, 256, 1.02);
+    let panic = std::panic::catch_unwind(|| {
+        assert_statistically_matches(&biased, &reference, &StatisticalOptions::default())
+    })
+    .expect_err("the assert form panics on a mismatch");
+    let message = panic.downcast_ref::<String>().expect("a formatted message");
+    assert!(
+        message.starts_with("statistical image test failed: reference: FAILED")
+            && message.contains("% of pixels accept"),
+        "{message}"
+    );
 }
 
 #[test]
@@ -187,7 +196,7 @@ fn blessing_writes_layers_and_the_render_then_matches_itself() {
     assert!(check_statistical(&r, &path, &bless).unwrap().updated);
     let back = read_exr(&path).unwrap();
     let names: Vec<_> = back.layers.iter().map(|l| l.name.as_str()).collect();
-    assert_eq!(names, [SAMPLES_LAYER, VARIANCE_LAYER]);
+    assert_eq!(names, [SAMPLE_COUNT_LAYER, SAMPLE_VARIANCE_LAYER]);
     let outcome = check_statistical(&r, &path, &options()).unwrap();
     assert!(outcome.passed && outcome.rejected_pixels == 0, "{outcome}");
 }
@@ -202,9 +211,9 @@ fn unusable_references_are_errors() {
     let plain = dir.path().join("plain.exr");
     let layers = [statistics_layers(&[], &vec![64.0; (W * H) as usize])[1].clone()];
     write_exr(
-        &plain,
         &Image::new(W, H, Vec4::ONE),
         &layers,
+        &plain,
         &ExrOptions::default(),
     )
     .unwrap();
@@ -252,7 +261,7 @@ fn exact_reference_without_layers_runs_a_one_sample_test() {
         }
     }
     let path = dir.path().join("exact.exr");
-    write_exr(&path, &truth_image, &[], &ExrOptions::default()).unwrap();
+    write_exr(&truth_image, &[], &path, &ExrOptions::default()).unwrap();
     let exact = StatisticalOptions {
         reference_exact: true,
         ..options()

@@ -228,7 +228,8 @@ impl Film {
     /// `alpha_miss`) and, when the film kept them, the AOV layers: direct, indirect (never
     /// negative: colour − direct loses a few ulps), albedo, normal and position in world space,
     /// `normal_eye` and `position_eye` through `view` (world → eye), depth, variance (of one
-    /// sample, as [`crate::testing::VARIANCE_LAYER`] wants it) and sample count. Each sum is
+    /// sample, [`crate::image::SAMPLE_VARIANCE_LAYER`], as the statistical test reads it) and sample
+    /// count ([`crate::image::SAMPLE_COUNT_LAYER`]). Each sum is
     /// freed once converted, so the film and its output do not both stay whole in memory.
     /// Every value is finite: f64 results beyond `f32::MAX` are held at it.
     pub fn into_rendered(self, alpha_miss: f32, view: DMat4) -> Rendered {
@@ -290,19 +291,16 @@ impl Film {
                 position_eye,
                 depth,
             ]);
-            let mut variance = layer("variance", &["R", "G", "B"], n);
+            let mut variance = Vec::with_capacity(3 * n);
             for (p, q) in pixels.iter().zip(&sum_sq) {
-                variance
-                    .data
-                    .extend(p.sample_variance(q).iter().map(|&v| to_f32(v)));
+                variance.extend(p.sample_variance(q).iter().map(|&v| to_f32(v)));
             }
             drop(sum_sq);
-            if variance.data.len() == 3 * n {
-                layers.push(variance);
+            if variance.len() == 3 * n {
+                layers.push(crate::testing::sample_variance_layer(variance));
             }
-            let mut count = layer("samples", &["Y"], n);
-            count.data.extend(pixels.iter().map(|p| p.count as f32));
-            layers.push(count);
+            let count = pixels.iter().map(|p| p.count as f32).collect();
+            layers.push(crate::testing::sample_count_layer(count));
         }
         let mut color = Image::new(width, height, Vec4::ZERO);
         for (c, p) in color.pixels.iter_mut().zip(&pixels) {
@@ -352,7 +350,7 @@ mod tests {
     }
 
     /// The `variance` layer holds the unbiased variance of one sample (what
-    /// `crate::testing::VARIANCE_LAYER` means), not the variance of the pixel's mean.
+    /// `crate::image::SAMPLE_VARIANCE_LAYER` means), not the variance of the pixel's mean.
     #[test]
     fn variance_layer_is_per_sample() {
         let mut film = Film::new(1, 1, ALL).unwrap();
@@ -368,11 +366,11 @@ mod tests {
         let out = film.into_rendered(0.0, DMat4::IDENTITY);
         let layer = |name: &str| &out.layers.iter().find(|l| l.name == name).unwrap().data;
         // Samples 1, 2, 4, 5: mean 3, unbiased variance 10 / 3.
-        let v = layer(crate::testing::VARIANCE_LAYER);
+        let v = layer(crate::image::SAMPLE_VARIANCE_LAYER);
         assert!((v[0] - 10.0 / 3.0).abs() < 1e-5, "{v:?}");
         assert!((v[1] - 40.0 / 3.0).abs() < 1e-4, "{v:?}");
         assert_eq!(v[2], 0.0);
-        assert_eq!(layer(crate::testing::SAMPLES_LAYER), &vec![4.0]);
+        assert_eq!(layer(crate::image::SAMPLE_COUNT_LAYER), &vec![4.0]);
     }
 
     /// Samples near `f32::MAX` give the largest finite values, not infinity, in the colour,

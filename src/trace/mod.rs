@@ -5,7 +5,7 @@
 //!
 //! ```no_run
 //! # fn main() -> Result<(), illum::trace::TraceError> {
-//! let scene = illum::scene::Scene::default();
+//! let scene = illum::scene::default_scene();
 //! let mut opts = illum::trace::TraceOptions::from_scene(&scene);
 //! opts.spp = 16;
 //! let out = illum::trace::render(&scene, &opts)?;
@@ -62,8 +62,8 @@ pub use render::render;
 pub use shard::{ShardOutput, ShardSpec, render_shard, rendered_from_sums};
 pub use sums::{Span, Sums, canonical_spans, rebuild};
 
-use crate::image::Rendered;
-use crate::scene::Scene;
+use crate::image::{Image, Rendered};
+use crate::scene::{RenderSettings, Scene};
 
 /// How long and how to render. [`TraceOptions::from_scene`] takes the defaults from
 /// `scene.settings`; rendering stops at the first of `spp`, `time_budget`, `target_error`,
@@ -108,9 +108,21 @@ pub struct TraceOptions {
     pub layers: bool,
 }
 
+impl Default for TraceOptions {
+    /// The built-in render settings ([`RenderSettings::default`]: 64 spp, depth 8, seed 0);
+    /// [`TraceOptions::from_scene`] takes a scene file's instead.
+    fn default() -> Self {
+        Self::from_settings(&RenderSettings::default())
+    }
+}
+
 impl TraceOptions {
+    /// The scene's render settings: spp, time budget, target error, seed and depth.
     pub fn from_scene(scene: &Scene) -> Self {
-        let s = &scene.settings;
+        Self::from_settings(&scene.settings)
+    }
+
+    fn from_settings(s: &RenderSettings) -> Self {
         Self {
             spp: s.samples_per_pixel,
             // A budget beyond what a Duration holds is no budget at all.
@@ -197,10 +209,25 @@ pub struct TraceStats {
     pub lanes: bool,
 }
 
+/// What [`render`] returns: the image with its AOV layers (when
+/// [`TraceOptions::layers`]) and how the render went, shaped as the local renderer's
+/// [`LocalRender`](crate::raster::LocalRender) is.
 #[derive(Debug, Clone)]
-pub struct TraceOutput {
+pub struct GlobalRender {
     pub rendered: Rendered,
     pub stats: TraceStats,
+}
+
+impl AsRef<Rendered> for GlobalRender {
+    fn as_ref(&self) -> &Rendered {
+        &self.rendered
+    }
+}
+
+impl AsRef<Image> for GlobalRender {
+    fn as_ref(&self) -> &Image {
+        &self.rendered.color
+    }
 }
 
 #[derive(Debug, thiserror::Error)]

@@ -31,7 +31,7 @@ use super::memory::{self, MemoryNeed};
 use super::progress::{Goal, Progress};
 use super::sampler::Sampler;
 use super::sums::{Pieces, Sums};
-use super::{StopReason, TraceError, TraceOptions, TraceOutput, TraceStats};
+use super::{GlobalRender, StopReason, TraceError, TraceOptions, TraceStats};
 use crate::scene::Scene;
 
 /// Rows per parallel work item.
@@ -95,7 +95,7 @@ fn film_layers(opts: &TraceOptions) -> FilmLayers {
 /// Renders `scene` with global illumination. The BVH is built here, so nothing is spent on the
 /// tracer unless it is asked for. A render that needs more memory than the process can have is
 /// refused before anything is allocated ([`TraceError::Memory`]).
-pub fn render(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, TraceError> {
+pub fn render(scene: &Scene, opts: &TraceOptions) -> Result<GlobalRender, TraceError> {
     validate(scene, opts)?;
     let (w, h) = (scene.settings.width, scene.settings.height);
     let extra = if opts.adaptive.is_some() { 1 } else { 0 } + if opts.distribute { 4 } else { 0 };
@@ -140,7 +140,7 @@ fn is_set(flag: Option<&AtomicBool>) -> bool {
     flag.is_some_and(|c| c.load(Ordering::Relaxed))
 }
 
-fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, TraceError> {
+fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<GlobalRender, TraceError> {
     let start = Instant::now();
     let cancel = opts.cancel.as_deref();
     let geo = Geometry::new(scene)?;
@@ -272,7 +272,7 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<TraceOutput, Tra
     let rel_error = film.relative_error();
     let trace_secs = render_start.elapsed().as_secs_f64().max(1e-9);
     let rendered = film.into_rendered(alpha_miss, scene.camera.view().as_dmat4());
-    Ok(TraceOutput {
+    Ok(GlobalRender {
         rendered,
         stats: TraceStats {
             spp_min,

@@ -544,7 +544,7 @@ fn write_file(file: &Path, rendered: &Rendered, png: &PngOptions) -> Result<(), 
             })
         })?;
     }
-    write_image(file, rendered, png, &ExrOptions::default())?;
+    write_image(rendered, file, png, &ExrOptions::default())?;
     log::info!("view: wrote {}", file.display());
     Ok(())
 }

@@ -21,7 +21,8 @@ pub const DEFAULT_SCENE_TOML: &str = include_str!("../../../scenes/default.toml"
 
 /// Loads a scene by its extension: `.toml` (native), `.obj` (the OBJ as a whole scene),
 /// `.gltf` / `.glb` (glTF 2.0).
-pub fn load_scene(path: &Path) -> Result<Scene, SceneError> {
+pub fn load_scene(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
+    let path = path.as_ref();
     let ext = path
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())

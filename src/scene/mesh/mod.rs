@@ -6,7 +6,8 @@ use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 
 /// An indexed triangle mesh. Triangles wind counter-clockwise seen from their front.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+/// `{:?}` prints the counts, not the vertices.
+#[derive(Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Mesh {
     pub positions: Vec<Vec3>,
     /// One unit normal per position (see [`Mesh::generate_normals`] when a file has none).
@@ -16,6 +17,16 @@ pub struct Mesh {
     /// on load).
     pub uvs: Option<Vec<Vec2>>,
     pub indices: Vec<[u32; 3]>,
+}
+
+impl std::fmt::Debug for Mesh {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Mesh")
+            .field("positions", &self.positions.len())
+            .field("triangles", &self.indices.len())
+            .field("uvs", &self.uvs.is_some())
+            .finish_non_exhaustive()
+    }
 }
 
 impl Mesh {

@@ -7,12 +7,21 @@
 
 use super::ColorSpace;
 
-/// One mipmap level: RGBA8 texels, row 0 at the top.
-#[derive(Debug, Clone, PartialEq)]
+/// One mipmap level: RGBA8 texels, row 0 at the top. `{:?}` prints the size, not the texels.
+#[derive(Clone, PartialEq)]
 pub struct MipLevel {
     pub width: u32,
     pub height: u32,
     pub rgba8: Vec<u8>,
+}
+
+impl std::fmt::Debug for MipLevel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MipLevel")
+            .field("width", &self.width)
+            .field("height", &self.height)
+            .finish_non_exhaustive()
+    }
 }
 
 /// The sRGB transfer function's inverse (IEC 61966-2-1), byte → linear.
