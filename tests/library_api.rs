@@ -13,7 +13,7 @@ use std::path::Path;
 use illum::glam::Vec4;
 use illum::image::{SAMPLE_COUNT_LAYER, SAMPLE_VARIANCE_LAYER, read_exr};
 use illum::{
-    Check, CheckOptions, CompareOptions, Image, Metric, RasterOptions, Rendered, Scene,
+    Check, CheckOptions, CompareOptions, Image, Metric, Outcome, RasterOptions, Rendered, Scene,
     StatisticalOptions, TraceOptions,
 };
 
@@ -199,36 +199,59 @@ fn render_exr(dir: &Path, name: &str, seed: &str) -> Rendered {
     read_exr(dir.join(name)).unwrap()
 }
 
-/// The `variance` layer of `illum render` holds the variance of one sample, so that
-/// `variance / samples` is the variance of the pixel's mean: between two independent renders
-/// the summed squared differences of the means match the summed `σ²_a/n_a + σ²_b/n_b` (a layer
-/// holding the variance of the mean would make the ratio 32, one multiplied by the count
-/// 1/32). The statistical test reads the EXRs as they are: it accepts the second render against
-/// the first and rejects a brighter one.
+/// The `variance` layer of `illum render` holds the variance of one sample: summed over the
+/// image it matches the spread of single samples measured here independently, as the variance
+/// over 64 seeds of one-sample renders of the same pixels (a layer holding the variance of the
+/// 32-sample mean would be 32 times smaller, one multiplied by the count 32 times larger). The
+/// statistical test reads the EXRs as they are: it accepts a second render against the first
+/// and rejects a brighter one.
 #[test]
 fn statistical_test_reads_the_exr_that_illum_render_writes() {
     let dir = tempfile::tempdir().unwrap();
     let a = render_exr(dir.path(), "a.exr", "1");
     let b = render_exr(dir.path(), "b.exr", "2");
-    let layer = |r: &Rendered, name| r.layer(name).expect(name).data.clone();
-    let (var_a, var_b) = (
-        layer(&a, SAMPLE_VARIANCE_LAYER),
-        layer(&b, SAMPLE_VARIANCE_LAYER),
-    );
-    let (n_a, n_b) = (layer(&a, SAMPLE_COUNT_LAYER), layer(&b, SAMPLE_COUNT_LAYER));
-    assert!(n_a.iter().chain(&n_b).all(|&n| n == 32.0));
-    let (mut squares, mut variances) = (0.0f64, 0.0f64);
+    let samples = a.layer(SAMPLE_COUNT_LAYER).expect("samples layer");
+    assert!(samples.data.iter().all(|&n| n == 32.0));
+    let layer_sum: f64 = a
+        .layer(SAMPLE_VARIANCE_LAYER)
+        .expect("variance layer")
+        .data
+        .iter()
+        .map(|&v| v as f64)
+        .sum();
+
+    let scene = {
+        let mut s = illum::load(scene_path("cbox-area.toml")).unwrap();
+        (s.settings.width, s.settings.height) = (24, 24);
+        s
+    };
+    const SEEDS: u64 = 64;
+    let one_sample: Vec<Image> = (0..SEEDS)
+        .map(|seed| {
+            let options = TraceOptions {
+                spp: 1,
+                seed: 1000 + seed,
+                layers: false,
+                ..TraceOptions::from_scene(&scene)
+            };
+            let render = illum::render_global(&scene, &options).unwrap();
+            assert_eq!(render.stats.spp_max, 1);
+            render.rendered.color
+        })
+        .collect();
+    let mut spread_sum = 0.0f64;
     for i in 0..a.color.pixels.len() {
         for c in 0..3 {
-            let d = (a.color.pixels[i][c] - b.color.pixels[i][c]) as f64;
-            squares += d * d;
-            variances += (var_a[3 * i + c] / n_a[i] + var_b[3 * i + c] / n_b[i]) as f64;
+            let values: Vec<f64> = one_sample.iter().map(|im| im.pixels[i][c] as f64).collect();
+            let mean = values.iter().sum::<f64>() / SEEDS as f64;
+            let squares: f64 = values.iter().map(|v| (v - mean).powi(2)).sum();
+            spread_sum += squares / (SEEDS - 1) as f64;
         }
     }
-    let ratio = squares / variances;
+    let ratio = layer_sum / spread_sum;
     assert!(
-        (0.5..2.0).contains(&ratio),
-        "Σ d² / Σ (σ²_a/n_a + σ²_b/n_b) = {ratio}"
+        (0.6..1.6).contains(&ratio),
+        "variance layer / variance of one sample, summed over the image: {ratio}"
     );
 
     let statistical = Check::Statistical(StatisticalOptions {
@@ -238,10 +261,15 @@ fn statistical_test_reads_the_exr_that_illum_render_writes() {
     let reference = dir.path().join("a.exr");
     let outcome = illum::assert_check(&b, &reference, &statistical);
     assert!(outcome.passed(), "{outcome}");
+    // 50 % brighter: about 5 standard errors of the two means in a typical pixel (measured:
+    // 86 % of pixels accept); a variance layer read 32 times too large would accept it.
     let mut brighter = b.clone();
     for p in &mut brighter.color.pixels {
-        *p = (p.truncate() * 1.1).extend(p.w);
+        *p = (p.truncate() * 1.5).extend(p.w);
     }
-    let outcome = illum::check(&brighter, &reference, &statistical).unwrap();
-    assert!(!outcome.passed(), "{outcome}");
+    let Outcome::Statistical(outcome) = illum::check(&brighter, &reference, &statistical).unwrap()
+    else {
+        panic!("a statistical check gives a statistical outcome");
+    };
+    assert!(!outcome.passed && outcome.accepted < 0.95, "{outcome}");
 }
