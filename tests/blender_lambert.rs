@@ -50,7 +50,7 @@ fn trace(scene: &illum::scene::Scene, seed: u64) -> illum::image::Rendered {
 
 fn scene() -> illum::scene::Scene {
     let mut scene = load_gltf(&data().join("box.gltf")).expect("load");
-    let reference = read_exr(&data().join("cycles.exr")).unwrap().color;
+    let reference = read_exr(data().join("cycles.exr")).unwrap().color;
     scene.settings.width = reference.width;
     scene.settings.height = reference.height;
     scene
@@ -77,7 +77,7 @@ fn path_tracer_matches_cycles_on_blenders_gltf_export() {
         output_dir: Some(PathBuf::from(env!("CARGO_TARGET_TMPDIR"))),
         ..StatisticalOptions::default()
     };
-    let outcome = check_statistical(&rendered, &data().join("cycles.exr"), &options).unwrap();
+    let outcome = check_statistical(&rendered, data().join("cycles.exr"), &options).unwrap();
     eprintln!("{outcome}");
     assert!(outcome.passed, "{outcome}");
 }

@@ -57,7 +57,7 @@ fn output() -> Option<&'static Path> {
             return None;
         }
         let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-        let mut scene = load_scene(&root.join("scenes/cbox-point.toml")).unwrap();
+        let mut scene = load_scene(root.join("scenes/cbox-point.toml")).unwrap();
         scene.settings.width = SIZE;
         scene.settings.height = SIZE;
         // Some ambient, so that the ambient part and the fit have something to show.
@@ -164,7 +164,7 @@ fn every_file_is_written() {
         assert!(len > 0, "{f} is empty");
     }
     for f in FILES.iter().filter(|f| f.ends_with(".png")) {
-        let img = read_png(&dir.join(f), illum::image::Encoding::Linear).unwrap();
+        let img = read_png(dir.join(f), illum::image::Encoding::Linear).unwrap();
         assert_eq!(img.width, SIZE, "{f}");
         // The two error maps carry their colour bar below the picture.
         if ["difference.png", "flip.png"].contains(f) {
@@ -182,8 +182,8 @@ fn every_file_is_written() {
 fn summary_agrees_with_metrics_recomputed_from_the_exrs() {
     let Some(dir) = output() else { return };
     let s = summary(dir);
-    let local = read_exr(&dir.join("local.exr")).unwrap();
-    let global = read_exr(&dir.join("global.exr")).unwrap();
+    let local = read_exr(dir.join("local.exr")).unwrap();
+    let global = read_exr(dir.join("global.exr")).unwrap();
     let m = metrics::compare(&local.color, &global.color).unwrap();
     check_metrics(&s["local_vs_global"], &m, "local_vs_global");
     check_metrics(
@@ -483,8 +483,8 @@ fn cli_compare_writes_the_report_and_rejects_two_stopping_rules() {
     );
     assert_eq!(s["local"]["shading"], "phong");
     // --encoding srgb: the render PNGs are sRGB-encoded; error maps stay as they were.
-    let exr = read_exr(&out.join("global.exr")).unwrap().color;
-    let png = read_png(&out.join("global.png"), illum::image::Encoding::Srgb).unwrap();
+    let exr = read_exr(out.join("global.exr")).unwrap().color;
+    let png = read_png(out.join("global.png"), illum::image::Encoding::Srgb).unwrap();
     for (p, e) in png.pixels.iter().zip(&exr.pixels) {
         let want = e.truncate().clamp(glam::Vec3::ZERO, glam::Vec3::ONE);
         assert!(
@@ -511,7 +511,7 @@ fn with_lighting_off_nothing_depends_on_ambient() {
         return;
     }
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let mut scene = load_scene(&root.join("scenes/cbox-point.toml")).unwrap();
+    let mut scene = load_scene(root.join("scenes/cbox-point.toml")).unwrap();
     scene.settings.width = 24;
     scene.settings.height = 24;
     scene.light_model.lighting = false;
@@ -703,8 +703,8 @@ fn report_probe_display_switch_and_keys_work_in_chromium() {
     use illum::image::{DisplayTransform, Encoding, Tonemap};
     let Some(dir) = output() else { return };
     let Some(browser) = chromium() else { return };
-    let local = read_exr(&dir.join("local.exr")).unwrap().color;
-    let global = read_exr(&dir.join("global.exr")).unwrap().color;
+    let local = read_exr(dir.join("local.exr")).unwrap().color;
+    let global = read_exr(dir.join("global.exr")).unwrap().color;
     let (x, y) = mid_pixel(&local, &global);
     let out = driven(&browser, dir, x, y, 1400);
 
@@ -736,7 +736,7 @@ fn report_probe_display_switch_and_keys_work_in_chromium() {
         encoding: Encoding::Srgb,
         ..DisplayTransform::default()
     };
-    let png = read_png(&dir.join("global.png"), illum::image::Encoding::Linear).unwrap();
+    let png = read_png(dir.join("global.png"), illum::image::Encoding::Linear).unwrap();
     let written = png
         .get(x, y)
         .truncate()
@@ -835,7 +835,7 @@ fn shadow_mask_says_it_does_not_apply_without_opengl_lights() {
         return;
     }
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let mut scene = load_scene(&root.join("scenes/cbox-area.toml")).unwrap();
+    let mut scene = load_scene(root.join("scenes/cbox-area.toml")).unwrap();
     scene.settings.width = 16;
     scene.settings.height = 16;
     let mut trace = TraceOptions::from_scene(&scene);

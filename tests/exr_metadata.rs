@@ -191,8 +191,8 @@ fn exrheader_reads_the_attributes() {
 #[test]
 fn both_renderers_write_world_and_eye_layers_and_alpha() {
     let dir = tempfile::tempdir().unwrap();
-    let local = read_exr(&render(dir.path(), "local", &["--aov"])).unwrap();
-    let global = read_exr(&render(dir.path(), "global", &["--spp", "4"])).unwrap();
+    let local = read_exr(render(dir.path(), "local", &["--aov"])).unwrap();
+    let global = read_exr(render(dir.path(), "global", &["--spp", "4"])).unwrap();
     // The local renderer reads the pixel centre; the tracer averages 4 samples over the pixel.
     for (name, r, tol) in [("local", &local, 1e-3), ("global", &global, 0.2)] {
         let n = centre(r, "normal");

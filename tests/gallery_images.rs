@@ -117,7 +117,7 @@ fn local_test(file: &str, threshold: f64) {
     let name = file.trim_end_matches(".toml");
     let path = reference(&format!("{name}-local.png"));
     let options = CheckOptions::new(Metric::FlipMean, threshold);
-    testing::assert_render_matches(&local(&s), &path, &options);
+    testing::assert_render_matches(local(&s), &path, &options);
     if update_requested() {
         return;
     }

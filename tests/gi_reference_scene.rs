@@ -21,7 +21,7 @@ fn vec3(v: &Value) -> Vec3 {
 #[test]
 fn cbox_area_is_the_mitsuba_reference() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let s = load_scene(&root.join("scenes/cbox-area.toml")).unwrap();
+    let s = load_scene(root.join("scenes/cbox-area.toml")).unwrap();
     let text = std::fs::read_to_string(root.join("tests/data/cbox-area/scene.json")).unwrap();
     let r: Value = serde_json::from_str(&text).unwrap();
 

@@ -34,7 +34,7 @@ fn assert_mat_close(a: Mat4, b: Mat4, what: &str) {
 
 fn check(scene_file: &str, reference: &str) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let s: Scene = load_scene(&root.join("scenes").join(scene_file)).unwrap();
+    let s: Scene = load_scene(root.join("scenes").join(scene_file)).unwrap();
     let text = std::fs::read_to_string(
         root.join("tests/data/gl")
             .join(reference)

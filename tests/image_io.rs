@@ -9,7 +9,7 @@ use illum::image::{Encoding, PngOptions, read_png, write_png};
 #[test]
 fn default_png_encoding_is_opengl_framebuffer() {
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gl/a_brass");
-    let linear = read_png(&data.join("render_rgb16.png"), Encoding::Linear).unwrap();
+    let linear = read_png(data.join("render_rgb16.png"), Encoding::Linear).unwrap();
     assert_eq!((linear.width, linear.height), (256, 256));
 
     let dir = tempfile::tempdir().unwrap();
@@ -44,7 +44,7 @@ fn default_png_encoding_is_opengl_framebuffer() {
 #[test]
 fn reads_mitsuba_reference_exr() {
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cbox-area");
-    let rendered = illum::image::read_exr(&data.join("reference.exr")).unwrap();
+    let rendered = illum::image::read_exr(data.join("reference.exr")).unwrap();
     assert_eq!((rendered.color.width, rendered.color.height), (256, 256));
     let info: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(data.join("reference_info.json")).unwrap())

@@ -11,14 +11,14 @@ use illum::testing::{CheckOptions, Metric, check_render};
 #[test]
 fn mesa_16_bit_render_matches_its_8_bit_render() {
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gl/a_brass");
-    let render = read_png(&data.join("render_rgb16.png"), Encoding::Linear).unwrap();
+    let render = read_png(data.join("render_rgb16.png"), Encoding::Linear).unwrap();
     let out = tempfile::tempdir().unwrap();
     let options = CheckOptions {
         update: false, // never bless the independent reference
         output_dir: Some(out.path().to_path_buf()),
         ..CheckOptions::new(Metric::Rmse, 1.2e-4)
     };
-    let c = check_render(&render, &data.join("render_rgb8.png"), &options).unwrap();
+    let c = check_render(&render, data.join("render_rgb8.png"), &options).unwrap();
     assert!(c.passed, "{c}");
 
     // One code value brighter everywhere is caught, and the pictures land in the output dir.
@@ -26,7 +26,7 @@ fn mesa_16_bit_render_matches_its_8_bit_render() {
     for p in &mut brighter.pixels {
         *p += glam::Vec4::splat(1.0 / 255.0);
     }
-    let c = check_render(&brighter, &data.join("render_rgb8.png"), &options).unwrap();
+    let c = check_render(&brighter, data.join("render_rgb8.png"), &options).unwrap();
     assert!(!c.passed, "{c}");
     assert!(out.path().join("render_rgb8-actual.png").exists());
     assert!(out.path().join("render_rgb8-difference.png").exists());

@@ -148,7 +148,7 @@ fn missing_files_name_the_file() {
 
 #[test]
 fn an_obj_file_is_a_scene() {
-    let scene = load_scene(&cbox("cbox_area.obj")).unwrap();
+    let scene = load_scene(cbox("cbox_area.obj")).unwrap();
     assert_eq!(scene.name, "cbox_area");
     assert_eq!(scene.objects.len(), 8);
     assert_eq!(

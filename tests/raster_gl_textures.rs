@@ -36,7 +36,7 @@ fn check(name: &str) {
     let Some(mut r) = common::renderer(&opts) else {
         return;
     };
-    let scene = illum::scene::load_scene(&folder(name).join("scene.toml")).expect("scene");
+    let scene = illum::scene::load_scene(folder(name).join("scene.toml")).expect("scene");
     let gpu = r.upload(&scene).expect("upload");
     let ours = r.render(&gpu).expect("render").color;
     common::save_png(&ours, &format!("gl-textures-{name}-actual"));

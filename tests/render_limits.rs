@@ -69,7 +69,7 @@ fn cli_time_of_u64_max_seconds_stops_at_spp() {
         );
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(o.status.success(), "{time}: {err}");
-        let image = illum::image::read_exr(&dir.path().join("x.exr")).unwrap();
+        let image = illum::image::read_exr(dir.path().join("x.exr")).unwrap();
         let samples = image.layers.iter().find(|l| l.name == "samples").unwrap();
         assert!(samples.data.iter().all(|&n| n == 4.0), "{time}");
     }

@@ -119,7 +119,7 @@ fn mtl_maps_load_relative_to_the_mtl_folder_and_vt_is_flipped() {
         "mtllib lib/m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 1 0.25\nvn 0 0 1\nusemtl skin\nf 1/1/1 2/2/1 3/3/1\n",
     )
     .unwrap();
-    let scene = load_scene(&dir.path().join("quad.obj")).unwrap();
+    let scene = load_scene(dir.path().join("quad.obj")).unwrap();
     let o = &scene.objects[0];
     let t = o.material.front.textures.clone().unwrap();
     let kd = t.diffuse.as_ref().unwrap();
@@ -137,7 +137,7 @@ fn mtl_maps_load_relative_to_the_mtl_folder_and_vt_is_flipped() {
     assert!(t_of(1.0) && t_of(0.75), "{uvs:?}");
 
     std::fs::write(lib.join("m.mtl"), "newmtl skin\nmap_Kd maps/missing.png\n").unwrap();
-    let e = load_scene(&dir.path().join("quad.obj"))
+    let e = load_scene(dir.path().join("quad.obj"))
         .unwrap_err()
         .to_string();
     assert!(

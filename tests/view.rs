@@ -213,7 +213,7 @@ do = "quit"
     run(view(&x, d, &["scene.toml", "--script", "events.toml"]));
 
     // The same camera, computed by the viewer's orbit, written into a scene for `illum render`.
-    let original = illum::scene::load_scene(&d.join("scene.toml")).unwrap();
+    let original = illum::scene::load_scene(d.join("scene.toml")).unwrap();
     let orbited = illum::view::camera::orbit(&original.camera, 35.0, 10.0);
     let eye = orbited.eye();
     assert!((eye.length() - 26f32.sqrt()).abs() < 1e-4, "{eye}");
@@ -272,7 +272,7 @@ do = "quit"
     assert_eq!((global.color.width, global.color.height), (160, 120));
     let outcome = check_statistical(
         &global,
-        &d.join("ref-global.exr"),
+        d.join("ref-global.exr"),
         &StatisticalOptions {
             output_dir: Some(d.join("stat")),
             update: false,
@@ -283,8 +283,8 @@ do = "quit"
     assert!(outcome.passed, "{outcome}");
 
     // The window: local left of the divider (bytes as the local PNG), legend on top.
-    let window = read_png(&d.join("shots/window.png"), Encoding::Linear).unwrap();
-    let local = read_png(&d.join("ref-local.png"), Encoding::Linear).unwrap();
+    let window = read_png(d.join("shots/window.png"), Encoding::Linear).unwrap();
+    let local = read_png(d.join("ref-local.png"), Encoding::Linear).unwrap();
     assert_eq!((window.width, window.height), (160, 120));
     let y = 110; // below the legend
     for x in 0..70 {
@@ -352,7 +352,7 @@ do = "quit"
         "the bad edit changed the view"
     );
     // The loader's message is on screen, in the legend's red.
-    let window = read_png(&d.join("bad-window.png"), Encoding::Linear).unwrap();
+    let window = read_png(d.join("bad-window.png"), Encoding::Linear).unwrap();
     let red = glam::Vec4::new(1.0, 120.0 / 255.0, 120.0 / 255.0, 1.0);
     assert!(
         window

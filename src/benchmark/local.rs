@@ -133,7 +133,7 @@ pub(super) fn sweep(
 }
 
 fn picture(dir: &Path, name: &str, image: &Image) -> Result<(), BenchError> {
-    Ok(write_png(image, &dir.join(name), &PngOptions::default())?)
+    Ok(write_png(image, dir.join(name), &PngOptions::default())?)
 }
 
 fn render(renderer: &mut Renderer, scene: &Scene) -> Result<Rendered, BenchError> {

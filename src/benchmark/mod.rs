@@ -203,7 +203,7 @@ pub fn run(
     let (reference_path, reference, reference_rendered) = reference::obtain(scene, dir, options)?;
     crate::image::write_png(
         &reference,
-        &dir.join("reference.png"),
+        dir.join("reference.png"),
         &crate::image::PngOptions::default(),
     )?;
     let metric_error = |source| BenchError::Metric {

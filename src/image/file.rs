@@ -88,7 +88,7 @@ mod tests {
             Vec4::new(64.0 / 255.0, 1.0, 128.0 / 255.0, 1.0)
         );
         assert!(back.layers.is_empty());
-        let err = write_image(&rendered, &dir.path().join("x.jpg"), &png, &exr).unwrap_err();
+        let err = write_image(&rendered, dir.path().join("x.jpg"), &png, &exr).unwrap_err();
         assert!(
             err.to_string()
                 .contains("x.jpg: unsupported file extension")

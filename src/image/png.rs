@@ -271,7 +271,7 @@ mod tests {
         write_png(&img, &path, &opts).unwrap();
         // 0.5 linear is sRGB 0.7354 -> code 188, not 128.
         let mut half = Image::new(1, 1, Vec4::new(0.5, 0.5, 0.5, 1.0));
-        write_png(&half, &dir.path().join("h.png"), &opts).unwrap();
+        write_png(&half, dir.path().join("h.png"), &opts).unwrap();
         assert_eq!(raw_rgb8(&dir.path().join("h.png")), [188, 188, 188]);
         let back = read_png(&path, Encoding::Srgb).unwrap();
         for (a, b) in img.pixels.iter().zip(&back.pixels) {
@@ -287,7 +287,7 @@ mod tests {
             alpha: true,
             ..opts
         };
-        write_png(&half, &dir.path().join("h.png"), &opts).unwrap();
+        write_png(&half, dir.path().join("h.png"), &opts).unwrap();
         let a = ::image::open(dir.path().join("h.png"))
             .unwrap()
             .into_rgba8();
@@ -352,7 +352,7 @@ mod tests {
             msg.contains("junk.png") && msg.contains("decoding"),
             "{msg}"
         );
-        let msg = read_png(&dir.path().join("gone.png"), Encoding::Linear)
+        let msg = read_png(dir.path().join("gone.png"), Encoding::Linear)
             .unwrap_err()
             .to_string();
         assert!(msg.contains("gone.png") && msg.contains("open"), "{msg}");

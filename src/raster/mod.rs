@@ -5,7 +5,7 @@
 //! buffer, per-object matrices and materials, vertices and indices), drawn into an offscreen
 //! colour (16-bit UNORM when clamped, RGBA32F for HDR) + D32 target (optionally
 //! multisampled), copied into a host-visible buffer and read back into an
-//! [`Image`](crate::image::Image) with row 0 at the top. Shaders are GLSL 450
+//! [`Image`] with row 0 at the top. Shaders are GLSL 450
 //! compiled by `build.rs` with naga into one variant per feature set; [`Variant::select`]
 //! picks the smallest one a scene needs.
 //!

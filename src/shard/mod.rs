@@ -1,6 +1,6 @@
 //! Sharded renders that merge exactly: a shard (`illum render --samples A..B --tile I/N`)
 //! writes a *partial* EXR holding each pixel's canonical pieces of its sample range
-//! losslessly ([`partial`]), with header attributes identifying the render ([`ShardHeader`]);
+//! losslessly (`shard/partial.rs`), with header attributes identifying the render ([`ShardHeader`]);
 //! [`merge`] checks that parts agree and cover every row and sample once, rebuilds the
 //! canonical sums and converts them as the film does, so the merged image equals the
 //! one-machine render bit for bit. See docs/distributed.md.

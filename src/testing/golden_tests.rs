@@ -69,7 +69,7 @@ fn planted_change_fails_and_writes_both_pictures_beside_the_reference() {
         update: true,
         ..options(Metric::FlipMean, 0.01)
     };
-    check_render(&picture(), &reference, &bless).unwrap();
+    check_render(picture(), &reference, &bless).unwrap();
 
     // The planted bug: a 4x4 block of the disc lit green.
     let mut changed = picture();
@@ -80,7 +80,7 @@ fn planted_change_fails_and_writes_both_pictures_beside_the_reference() {
     }
     // Without the change the same check passes.
     let opts = options(Metric::FlipMean, 0.01);
-    assert!(check_render(&picture(), &reference, &opts).unwrap().passed);
+    assert!(check_render(picture(), &reference, &opts).unwrap().passed);
 
     let c = check_render(&changed, &reference, &opts).unwrap();
     assert!(!c.passed && c.value > 0.01, "{c}");
@@ -90,14 +90,14 @@ fn planted_change_fails_and_writes_both_pictures_beside_the_reference() {
         Some(dir.path().join("disc-difference.png"))
     );
     let actual =
-        crate::image::read_png(&dir.path().join("disc-actual.png"), Default::default()).unwrap();
+        crate::image::read_png(dir.path().join("disc-actual.png"), Default::default()).unwrap();
     assert_eq!(
         actual.get(15, 11).y,
         1.0,
         "the actual picture is the render"
     );
-    let diff = crate::image::read_png(&dir.path().join("disc-difference.png"), Default::default())
-        .unwrap();
+    let diff =
+        crate::image::read_png(dir.path().join("disc-difference.png"), Default::default()).unwrap();
     assert!(
         diff.get(15, 11).x > diff.get(2, 2).x,
         "the heat map shows where"
@@ -125,7 +125,7 @@ fn assert_form_panics_with_the_outcome_and_honours_output_dir() {
         update: true,
         ..options(Metric::Rmse, 0.0)
     };
-    check_render(&picture(), &reference, &bless).unwrap();
+    check_render(picture(), &reference, &bless).unwrap();
     let mut brighter = picture();
     for p in &mut brighter.pixels {
         *p *= 1.1;
@@ -169,13 +169,9 @@ fn assert_form_panics_with_the_outcome_and_honours_output_dir() {
             && message.contains("-difference.png"),
         "{message}"
     );
-    assert!(assert_render_matches(&picture(), &reference, &rmse(1e-6)).passed);
+    assert!(assert_render_matches(picture(), &reference, &rmse(1e-6)).passed);
     let missing = std::panic::catch_unwind(|| {
-        assert_render_matches(
-            &picture(),
-            reference.with_file_name("none.png"),
-            &rmse(1e-6),
-        );
+        assert_render_matches(picture(), reference.with_file_name("none.png"), &rmse(1e-6));
     })
     .expect_err("a missing reference panics");
     let message = missing
@@ -196,13 +192,13 @@ fn always_writes_pictures_when_asked() {
         update: true,
         ..options(Metric::Rmse, 0.0)
     };
-    check_render(&picture(), &reference, &bless).unwrap();
+    check_render(picture(), &reference, &bless).unwrap();
     let folder = dir.path().join("golden");
     let opts = CheckOptions {
         artifacts: Artifacts::Always,
         ..options(Metric::Rmse, 0.0)
     };
-    let c = check_render(&picture(), &reference, &opts).unwrap();
+    let c = check_render(picture(), &reference, &opts).unwrap();
     assert!(c.passed && c.actual_path.is_some());
     assert_eq!(
         files(&folder),
@@ -214,17 +210,17 @@ fn always_writes_pictures_when_asked() {
 fn missing_reference_and_bad_settings_are_errors() {
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("nothing.png");
-    let err = check_render(&picture(), &missing, &options(Metric::Rmse, 0.1)).unwrap_err();
+    let err = check_render(picture(), &missing, &options(Metric::Rmse, 0.1)).unwrap_err();
     let msg = err.to_string();
     assert!(
         msg.contains("nothing.png") && msg.contains("ILLUM_UPDATE_REFERENCES=1"),
         "{msg}"
     );
-    let err = check_render(&picture(), &missing, &options(Metric::Rmse, f64::NAN)).unwrap_err();
+    let err = check_render(picture(), &missing, &options(Metric::Rmse, f64::NAN)).unwrap_err();
     assert!(err.to_string().contains("threshold"));
     let err = check_render(
-        &picture(),
-        &dir.path().join("r.tif"),
+        picture(),
+        dir.path().join("r.tif"),
         &options(Metric::Rmse, 0.1),
     )
     .unwrap_err();
@@ -235,8 +231,8 @@ fn missing_reference_and_bad_settings_are_errors() {
         update: true,
         ..options(Metric::Rmse, 0.1)
     };
-    check_render(&Image::new(8, 8, Vec4::ONE), &small, &bless).unwrap();
-    let msg = check_render(&picture(), &small, &options(Metric::Rmse, 0.1))
+    check_render(Image::new(8, 8, Vec4::ONE), &small, &bless).unwrap();
+    let msg = check_render(picture(), &small, &options(Metric::Rmse, 0.1))
         .unwrap_err()
         .to_string();
     assert!(

@@ -101,7 +101,7 @@ fn accepts_noisy_renders_from_the_same_distribution() {
     let dir = tempfile::tempdir().unwrap();
     let reference = reference(dir.path(), 4096);
     for seed in [1, 2, 3] {
-        let outcome = check_statistical(&render(seed, 256, 1.0), &reference, &options()).unwrap();
+        let outcome = check_statistical(render(seed, 256, 1.0), &reference, &options()).unwrap();
         assert!(outcome.passed, "{outcome}");
         assert!(outcome.actual_path.is_none(), "no pictures on success");
     }
@@ -112,7 +112,7 @@ fn accepts_noisy_renders_from_the_same_distribution() {
 fn rejects_a_planted_two_percent_bias_and_writes_pictures() {
     let dir = tempfile::tempdir().unwrap();
     let reference = reference(dir.path(), 4096);
-    let outcome = check_statistical(&render(1, 256, 1.02), &reference, &options()).unwrap();
+    let outcome = check_statistical(render(1, 256, 1.02), &reference, &options()).unwrap();
     assert!(!outcome.passed, "{outcome}");
     assert!(outcome.accepted < 0.95, "{outcome}");
     assert_eq!(
@@ -149,17 +149,17 @@ fn without_a_variance_layer_the_reference_variance_is_used() {
         ..options()
     };
     assert!(
-        check_statistical(&strip(render(4, 256, 1.0)), &reference, &opts)
+        check_statistical(strip(render(4, 256, 1.0)), &reference, &opts)
             .unwrap()
             .passed
     );
     assert!(
-        !check_statistical(&strip(render(4, 256, 1.02)), &reference, &opts)
+        !check_statistical(strip(render(4, 256, 1.02)), &reference, &opts)
             .unwrap()
             .passed
     );
     // Without a sample count there is nothing to test with.
-    let err = check_statistical(&strip(render(4, 16, 1.0)), &reference, &options()).unwrap_err();
+    let err = check_statistical(strip(render(4, 16, 1.0)), &reference, &options()).unwrap_err();
     assert!(err.to_string().contains("no `samples` layer"), "{err}");
 }
 
@@ -205,7 +205,7 @@ fn blessing_writes_layers_and_the_render_then_matches_itself() {
 fn unusable_references_are_errors() {
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("ref.png");
-    let err = check_statistical(&render(1, 4, 1.0), &png, &options()).unwrap_err();
+    let err = check_statistical(render(1, 4, 1.0), &png, &options()).unwrap_err();
     assert!(err.to_string().contains("must be an EXR"), "{err}");
 
     let plain = dir.path().join("plain.exr");
@@ -217,13 +217,13 @@ fn unusable_references_are_errors() {
         &ExrOptions::default(),
     )
     .unwrap();
-    let err = check_statistical(&render(1, 4, 1.0), &plain, &options()).unwrap_err();
+    let err = check_statistical(render(1, 4, 1.0), &plain, &options()).unwrap_err();
     assert!(
         err.to_string().contains("plain.exr: no `variance` layer"),
         "{err}"
     );
 
-    let err = check_statistical(&render(1, 1, 1.0), &plain, &options()).unwrap_err();
+    let err = check_statistical(render(1, 1, 1.0), &plain, &options()).unwrap_err();
     assert!(err.to_string().contains("at least 2 samples"), "{err}");
 
     let bless = StatisticalOptions {
@@ -235,7 +235,7 @@ fn unusable_references_are_errors() {
         color: Image::new(W, H, Vec4::ONE),
         layers: Vec::new(),
     };
-    let err = check_statistical(&bare, &dir.path().join("new.exr"), &bless).unwrap_err();
+    let err = check_statistical(&bare, dir.path().join("new.exr"), &bless).unwrap_err();
     assert!(
         err.to_string().contains("no `variance` layer to bless"),
         "{err}"
@@ -247,7 +247,7 @@ fn unusable_references_are_errors() {
         artifacts: Artifacts::Never,
         ..options()
     };
-    assert!(check_statistical(&render(1, 4, 1.0), &plain, &opts).is_err());
+    assert!(check_statistical(render(1, 4, 1.0), &plain, &opts).is_err());
 }
 
 #[test]
@@ -267,17 +267,17 @@ fn exact_reference_without_layers_runs_a_one_sample_test() {
         ..options()
     };
     assert!(
-        check_statistical(&render(5, 256, 1.0), &path, &exact)
+        check_statistical(render(5, 256, 1.0), &path, &exact)
             .unwrap()
             .passed
     );
     assert!(
-        !check_statistical(&render(5, 256, 1.02), &path, &exact)
+        !check_statistical(render(5, 256, 1.02), &path, &exact)
             .unwrap()
             .passed
     );
     // Without the flag the plain EXR is not a statistical reference.
-    let err = check_statistical(&render(5, 256, 1.0), &path, &options()).unwrap_err();
+    let err = check_statistical(render(5, 256, 1.0), &path, &options()).unwrap_err();
     assert!(err.to_string().contains("no `samples` layer"), "{err}");
     // And the render must bring its own variance.
     let bare = Rendered {

@@ -1,7 +1,7 @@
 //! Textures in the scene model: decoded images, OpenGL 2.1's sampler state (filters, wraps),
 //! the texture environment, and the per-material set of textures (diffuse / base colour,
 //! emission, opacity) with an optional alpha cut-out. Backend-free: the local renderer uploads
-//! [`TextureImage::mip_chain`] as it is, the path tracer samples the same levels.
+//! [`TextureImage::levels`] as they are, the path tracer samples the same levels.
 
 mod load;
 mod mipmap;
@@ -34,7 +34,7 @@ pub struct TextureImage {
 
 impl TextureImage {
     /// An image from RGBA8 texels, row 0 at the top (as image files store them), with its
-    /// mipmaps built as Mesa builds them (see [`mipmap`]).
+    /// mipmaps built as Mesa builds them (see `scene/texture/mipmap.rs`).
     pub fn new(
         source: PathBuf,
         color_space: ColorSpace,
