@@ -53,7 +53,10 @@ fn main() -> Result<(), Box<dyn Error>> {
     );
 
     // 4. Compare local with global: metrics, maps, the fitted ambient and report.html.
-    let options = CompareOptions::from_scene(&scene);
+    let options = CompareOptions {
+        trace: trace.clone(),
+        ..CompareOptions::default()
+    };
     let comparison = illum::compare(&scene, &options)?;
     comparison.write(out.join("compare"))?;
     println!(
@@ -64,14 +67,22 @@ fn main() -> Result<(), Box<dyn Error>> {
         out.join("compare/report.html").display()
     );
 
-    // 5. Check: the global render against a reference EXR (mean, per-sample variance and
-    // sample counts) with the per-pixel statistical test; the first run blesses it.
+    // 5. Check: a render against a reference EXR (mean, variance of one sample, sample counts)
+    // with the per-pixel statistical test. The first run blesses this render as the reference;
+    // later runs test an independent render (another seed) against it.
     let reference = out.join("reference.exr");
+    let bless = !reference.exists();
+    let tested = if bless {
+        global
+    } else {
+        let seed = trace.seed.wrapping_add(1);
+        illum::render_global(&scene, &TraceOptions { seed, ..trace })?
+    };
     let check = Check::Statistical(StatisticalOptions {
-        update: !reference.exists(),
+        update: bless,
         ..StatisticalOptions::default()
     });
-    let outcome = illum::check(&global, &reference, &check)?;
+    let outcome = illum::check(&tested, &reference, &check)?;
     println!("check: {outcome}");
     if !outcome.passed() {
         std::process::exit(1);
