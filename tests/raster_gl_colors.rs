@@ -31,7 +31,7 @@ fn reference(name: &str) -> Image {
 }
 
 fn load(name: &str) -> Scene {
-    illum::scene::load_scene(&folder(name).join("scene.toml")).expect("scene")
+    illum::scene::load_scene(folder(name).join("scene.toml")).expect("scene")
 }
 
 /// `scene` in an 8-bit target, as GL's, and its objects' shader variants; `None` without a

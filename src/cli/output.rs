@@ -14,7 +14,7 @@ pub(super) fn write(
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    write_image(path, rendered, png, exr)?;
+    write_image(rendered, path, png, exr)?;
     Ok(())
 }
 

@@ -237,7 +237,8 @@ fn render_local_with(
                 ..opts.clone()
             },
         )
-        .context("local renderer (Vulkan)")?;
+        .context("local renderer (Vulkan)")?
+        .rendered;
         let seconds = start.elapsed().as_secs_f64();
         log::info!("local render took {seconds:.3} s");
         let mut exr = exr.clone();

@@ -85,7 +85,7 @@ fn reference(dir: &Path, n: usize) -> PathBuf {
     }
     let path = dir.join("reference.exr");
     let layers = statistics_layers(&variance, &vec![n as f32; variance.len()]);
-    write_exr(&path, &color, &layers, &ExrOptions::default()).unwrap();
+    write_exr(&color, &layers, &path, &ExrOptions::default()).unwrap();
     path
 }
 
@@ -101,7 +101,7 @@ fn accepts_noisy_renders_from_the_same_distribution() {
     let dir = tempfile::tempdir().unwrap();
     let reference = reference(dir.path(), 4096);
     for seed in [1, 2, 3] {
-        let outcome = check_statistical(&render(seed, 256, 1.0), &reference, &options()).unwrap();
+        let outcome = check_statistical(render(seed, 256, 1.0), &reference, &options()).unwrap();
         assert!(outcome.passed, "{outcome}");
         assert!(outcome.actual_path.is_none(), "no pictures on success");
     }
@@ -112,7 +112,7 @@ fn accepts_noisy_renders_from_the_same_distribution() {
 fn rejects_a_planted_two_percent_bias_and_writes_pictures() {
     let dir = tempfile::tempdir().unwrap();
     let reference = reference(dir.path(), 4096);
-    let outcome = check_statistical(&render(1, 256, 1.02), &reference, &options()).unwrap();
+    let outcome = check_statistical(render(1, 256, 1.02), &reference, &options()).unwrap();
     assert!(!outcome.passed, "{outcome}");
     assert!(outcome.accepted < 0.95, "{outcome}");
     assert_eq!(
@@ -120,11 +120,20 @@ fn rejects_a_planted_two_percent_bias_and_writes_pictures() {
         Some(dir.path().join("reference-actual.png"))
     );
     assert!(dir.path().join("reference-difference.png").exists());
-    match assert_statistically_matches(&render(1, 256, 1.02), &reference, None) {
-        Err(ImageTestError::StatisticalMismatch(o)) => assert!(o.to_string().contains("FAILED")),
-        Ok(o) if o.updated => {} // running under ILLUM_UPDATE_REFERENCES=1
-        other => panic!("expected a statistical mismatch, got {other:?}"),
+    if update_requested() {
+        return; // the assert form would bless instead of failing
     }
+    let biased = render(1, 256, 1.02);
+    let panic = std::panic::catch_unwind(|| {
+        assert_statistically_matches(&biased, &reference, &StatisticalOptions::default())
+    })
+    .expect_err("the assert form panics on a mismatch");
+    let message = panic.downcast_ref::<String>().expect("a formatted message");
+    assert!(
+        message.starts_with("statistical image test failed: reference: FAILED")
+            && message.contains("% of pixels accept"),
+        "{message}"
+    );
 }
 
 #[test]
@@ -140,17 +149,17 @@ fn without_a_variance_layer_the_reference_variance_is_used() {
         ..options()
     };
     assert!(
-        check_statistical(&strip(render(4, 256, 1.0)), &reference, &opts)
+        check_statistical(strip(render(4, 256, 1.0)), &reference, &opts)
             .unwrap()
             .passed
     );
     assert!(
-        !check_statistical(&strip(render(4, 256, 1.02)), &reference, &opts)
+        !check_statistical(strip(render(4, 256, 1.02)), &reference, &opts)
             .unwrap()
             .passed
     );
     // Without a sample count there is nothing to test with.
-    let err = check_statistical(&strip(render(4, 16, 1.0)), &reference, &options()).unwrap_err();
+    let err = check_statistical(strip(render(4, 16, 1.0)), &reference, &options()).unwrap_err();
     assert!(err.to_string().contains("no `samples` layer"), "{err}");
 }
 
@@ -187,7 +196,7 @@ fn blessing_writes_layers_and_the_render_then_matches_itself() {
     assert!(check_statistical(&r, &path, &bless).unwrap().updated);
     let back = read_exr(&path).unwrap();
     let names: Vec<_> = back.layers.iter().map(|l| l.name.as_str()).collect();
-    assert_eq!(names, [SAMPLES_LAYER, VARIANCE_LAYER]);
+    assert_eq!(names, [SAMPLE_COUNT_LAYER, SAMPLE_VARIANCE_LAYER]);
     let outcome = check_statistical(&r, &path, &options()).unwrap();
     assert!(outcome.passed && outcome.rejected_pixels == 0, "{outcome}");
 }
@@ -196,25 +205,25 @@ fn blessing_writes_layers_and_the_render_then_matches_itself() {
 fn unusable_references_are_errors() {
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("ref.png");
-    let err = check_statistical(&render(1, 4, 1.0), &png, &options()).unwrap_err();
+    let err = check_statistical(render(1, 4, 1.0), &png, &options()).unwrap_err();
     assert!(err.to_string().contains("must be an EXR"), "{err}");
 
     let plain = dir.path().join("plain.exr");
     let layers = [statistics_layers(&[], &vec![64.0; (W * H) as usize])[1].clone()];
     write_exr(
-        &plain,
         &Image::new(W, H, Vec4::ONE),
         &layers,
+        &plain,
         &ExrOptions::default(),
     )
     .unwrap();
-    let err = check_statistical(&render(1, 4, 1.0), &plain, &options()).unwrap_err();
+    let err = check_statistical(render(1, 4, 1.0), &plain, &options()).unwrap_err();
     assert!(
         err.to_string().contains("plain.exr: no `variance` layer"),
         "{err}"
     );
 
-    let err = check_statistical(&render(1, 1, 1.0), &plain, &options()).unwrap_err();
+    let err = check_statistical(render(1, 1, 1.0), &plain, &options()).unwrap_err();
     assert!(err.to_string().contains("at least 2 samples"), "{err}");
 
     let bless = StatisticalOptions {
@@ -226,7 +235,7 @@ fn unusable_references_are_errors() {
         color: Image::new(W, H, Vec4::ONE),
         layers: Vec::new(),
     };
-    let err = check_statistical(&bare, &dir.path().join("new.exr"), &bless).unwrap_err();
+    let err = check_statistical(&bare, dir.path().join("new.exr"), &bless).unwrap_err();
     assert!(
         err.to_string().contains("no `variance` layer to bless"),
         "{err}"
@@ -238,7 +247,7 @@ fn unusable_references_are_errors() {
         artifacts: Artifacts::Never,
         ..options()
     };
-    assert!(check_statistical(&render(1, 4, 1.0), &plain, &opts).is_err());
+    assert!(check_statistical(render(1, 4, 1.0), &plain, &opts).is_err());
 }
 
 #[test]
@@ -252,23 +261,23 @@ fn exact_reference_without_layers_runs_a_one_sample_test() {
         }
     }
     let path = dir.path().join("exact.exr");
-    write_exr(&path, &truth_image, &[], &ExrOptions::default()).unwrap();
+    write_exr(&truth_image, &[], &path, &ExrOptions::default()).unwrap();
     let exact = StatisticalOptions {
         reference_exact: true,
         ..options()
     };
     assert!(
-        check_statistical(&render(5, 256, 1.0), &path, &exact)
+        check_statistical(render(5, 256, 1.0), &path, &exact)
             .unwrap()
             .passed
     );
     assert!(
-        !check_statistical(&render(5, 256, 1.02), &path, &exact)
+        !check_statistical(render(5, 256, 1.02), &path, &exact)
             .unwrap()
             .passed
     );
     // Without the flag the plain EXR is not a statistical reference.
-    let err = check_statistical(&render(5, 256, 1.0), &path, &options()).unwrap_err();
+    let err = check_statistical(render(5, 256, 1.0), &path, &options()).unwrap_err();
     assert!(err.to_string().contains("no `samples` layer"), "{err}");
     // And the render must bring its own variance.
     let bare = Rendered {
