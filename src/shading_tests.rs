@@ -214,6 +214,7 @@ fn light_on_the_surface_and_zero_normal_stay_finite() {
 #[test]
 fn world_lights_move_into_eye_space_and_eye_lights_stay() {
     let scene = Scene {
+        animation: None,
         camera: Camera::LookAt {
             eye: Vec3::new(0.0, 0.0, 5.0),
             target: Vec3::ZERO,

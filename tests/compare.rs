@@ -545,6 +545,7 @@ fn local_parts_match_the_ambient_terms_by_hand() {
     // ambient 0.1 (no attenuation): the ambient part is K_a·0.3, the probe K_a.
     let ka = glam::Vec3::new(0.5, 0.25, 1.0);
     let mut scene = Scene {
+        animation: None,
         camera: Camera::LookAt {
             eye: glam::Vec3::new(0.0, 3.0, 0.01),
             target: glam::Vec3::ZERO,

@@ -129,6 +129,14 @@ fn every_key_and_preset_is_documented() {
         "wrap_s",
         "wrap_t",
         "offset",
+        "first_frame",
+        "frame_count",
+        "orbit",
+        "keyframe",
+        "centre",
+        "degrees_per_frame",
+        "frames_per_turn",
+        "frame",
     ];
     for key in keys {
         assert!(

@@ -2,6 +2,8 @@
 //! locally or globally and compare the render with a reference through [`crate::testing`].
 //! A render whose size differs from the reference's is refused before it starts.
 
+pub mod manifest;
+
 use std::path::{Path, PathBuf};
 
 use crate::image::{ImageError, Rendered, write_png};

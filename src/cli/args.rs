@@ -16,6 +16,7 @@ Examples:
   illum render scene.gltf --mode global --time 30s --target-error 0.01
   illum render scenes/cbox-area.toml --spp 256 --samples 0..128 -o part0.exr   one shard
   illum merge part0.exr part1.exr -o cbox.exr   the one-machine image, bit for bit
+  illum render scenes/turntable.toml --frames 0..36 -o out/frame-####.png   an animation
   illum compare scenes/cbox-point.toml -o cmp   local vs global: images, metrics, report.html
   illum info scenes/default.toml          what the scene uses (lights, features, triangles)
   illum presets                           the material table
@@ -110,6 +111,9 @@ pub enum EncodingArg {
 pub struct RenderArgs {
     /// Scene file: .toml (illum's format), .obj (+ .mtl), .gltf or .glb.
     pub scene: PathBuf,
+    /// More scenes, rendered one after another with the same options (`-o` then needs
+    /// `{scene}`, replaced by each scene's name).
+    pub more_scenes: Vec<PathBuf>,
     #[arg(long, value_enum, default_value_t = Mode::Both)]
     pub mode: Mode,
     /// Output file, .png or .exr. With `--mode both`, `-local` and `-global` are inserted before
@@ -194,6 +198,12 @@ pub struct RenderArgs {
     /// Shard: render only row band I of N (0-based) into a partial EXR for `illum merge`.
     #[arg(long, value_name = "I/N", value_parser = values::tile, help_heading = "Shards")]
     pub tile: Option<(u32, u32)>,
+
+    /// Animation: render frames A..B of the scene's camera path (half-open: A to B-1; `all`:
+    /// the scene's `first_frame` and `frame_count`); `#`s in -o are the frame number
+    /// (out/frame-####.png).
+    #[arg(long, value_name = "A..B|all", value_parser = super::frames::parse_frames, help_heading = "Animation")]
+    pub frames: Option<super::frames::Frames>,
 
     #[command(flatten)]
     pub display: super::display::DisplayArgs,

@@ -11,6 +11,7 @@ use std::process::ExitCode;
 
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, ValueEnum};
+use illum::check::manifest::TestCase;
 use illum::check::{self, CheckError, Mode};
 use illum::raster::RasterOptions;
 use illum::scene;
@@ -40,11 +41,12 @@ Examples:
       --reference tests/data/references/cbox-area-global.exr
   illum check scenes/spotlight.toml --reference ref.png --update    bless the current render")]
 pub struct CheckArgs {
-    /// Scene file: .toml, .obj, .gltf or .glb.
-    pub scene: PathBuf,
+    /// Scene file: .toml, .obj, .gltf or .glb (or a whole suite: --manifest).
+    #[arg(required_unless_present = "manifest")]
+    pub scene: Option<PathBuf>,
     /// Reference image: .png or .exr (statistical: an EXR with variance and samples layers).
-    #[arg(long)]
-    pub reference: PathBuf,
+    #[arg(long, required_unless_present = "manifest")]
+    pub reference: Option<PathBuf>,
     #[arg(long, value_enum, default_value_t = CheckMode::Local)]
     pub mode: CheckMode,
     /// Metric of the deterministic check.
@@ -88,9 +90,27 @@ pub struct CheckArgs {
     /// Local: Vulkan device index or part of its name.
     #[arg(long)]
     pub device: Option<String>,
+    /// A suite of image tests instead of SCENE and --reference: `[[test]]` tables of scene,
+    /// reference, mode, metric, threshold, statistical, width, height, spp, seed.
+    #[arg(
+        long,
+        conflicts_with_all = [
+            "scene", "reference", "mode", "metric", "threshold", "statistical", "width",
+            "height", "spp", "seed",
+        ],
+        help_heading = "Suites"
+    )]
+    pub manifest: Option<PathBuf>,
+    /// Run only the suite's tests whose index i (0-based, in file order) has i mod N = I; the
+    /// exit status is the worst of them.
+    #[arg(long, value_name = "I/N", value_parser = values::tile, requires = "manifest", help_heading = "Suites")]
+    pub shard: Option<(u32, u32)>,
 }
 
 pub fn check(args: &CheckArgs, quiet: bool) -> anyhow::Result<ExitCode> {
+    if let Some(manifest) = &args.manifest {
+        return super::check_suite::check_suite(args, manifest, quiet);
+    }
     if args.statistical && args.mode != CheckMode::Global {
         return Err(values::usage_error(
             Some("check"),
@@ -99,18 +119,43 @@ pub fn check(args: &CheckArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         )
         .into());
     }
-    let mut scene = scene::load_scene(&args.scene)?;
-    if args.width.is_none() && args.height.is_none() {
+    let test = TestCase {
+        name: String::new(),
+        scene: args
+            .scene
+            .clone()
+            .expect("clap requires SCENE without --manifest"),
+        reference: args.reference.clone().expect("clap requires --reference"),
+        mode: match args.mode {
+            CheckMode::Local => Mode::Local,
+            CheckMode::Global => Mode::Global,
+        },
+        metric: args.metric,
+        threshold: args.threshold,
+        statistical: args.statistical,
+        width: args.width,
+        height: args.height,
+        spp: args.spp,
+        seed: args.seed,
+    };
+    run_test(&test, args, quiet)
+}
+
+/// Renders and compares one test; `args` gives what applies to every test of a suite
+/// (`--update`, `-o`, `--device`). A test with a name (of a suite) prints it with its outcome.
+pub(super) fn run_test(t: &TestCase, args: &CheckArgs, quiet: bool) -> anyhow::Result<ExitCode> {
+    let mut scene = scene::load_scene(&t.scene)?;
+    if t.width.is_none() && t.height.is_none() {
         // The reference's size, so that a check of a scene at its own size needs no flags.
-        if let Some((w, h)) = check::reference_size(&args.reference)? {
+        if let Some((w, h)) = check::reference_size(&t.reference)? {
             (scene.settings.width, scene.settings.height) = (w, h);
         }
     }
-    values::apply_size("check", &mut scene, args.width, args.height)?;
+    values::apply_size("check", &mut scene, t.width, t.height)?;
     // load_scene validated everything; only the settings changed since.
-    scene::validate_settings(&scene, &args.scene)?;
+    scene::validate_settings(&scene, &t.scene)?;
     let update = args.update || illum::testing::update_requested();
-    let test = if args.statistical {
+    let test = if t.statistical {
         Check::Statistical(StatisticalOptions {
             output_dir: args.output.clone(),
             update,
@@ -122,11 +167,11 @@ pub fn check(args: &CheckArgs, quiet: bool) -> anyhow::Result<ExitCode> {
             output_dir: args.output.clone(),
             update,
             artifacts: Artifacts::Always,
-            ..CheckOptions::new(args.metric, args.threshold)
+            ..CheckOptions::new(t.metric, t.threshold)
         })
     };
     // A PNG reference holds what OpenGL shows (clamped); an EXR keeps HDR values.
-    let png_reference = args
+    let png_reference = t
         .reference
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("png"));
@@ -136,23 +181,19 @@ pub fn check(args: &CheckArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         ..RasterOptions::default()
     };
     let mut trace_options = TraceOptions::from_scene(&scene);
-    if let Some(spp) = args.spp {
+    if let Some(spp) = t.spp {
         trace_options.spp = spp;
     }
-    if let Some(seed) = args.seed {
+    if let Some(seed) = t.seed {
         trace_options.seed = seed;
     }
-    if args.mode == CheckMode::Global {
+    if t.mode == Mode::Global {
         values::check_budget("check", &trace_options)?;
     }
-    let mode = match args.mode {
-        CheckMode::Local => Mode::Local,
-        CheckMode::Global => Mode::Global,
-    };
     let outcome = match check::check_scene(
         &scene,
-        mode,
-        &args.reference,
+        t.mode,
+        &t.reference,
         &test,
         &raster_options,
         &trace_options,
@@ -165,7 +206,11 @@ pub fn check(args: &CheckArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         Err(e) => return Err(e.into()),
     };
     if !quiet || !outcome.passed() {
-        println!("{outcome}");
+        if t.name.is_empty() {
+            println!("{outcome}");
+        } else {
+            println!("{}: {outcome}", t.name);
+        }
     }
     Ok(if outcome.passed() {
         ExitCode::SUCCESS

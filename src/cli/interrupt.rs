@@ -9,6 +9,9 @@ use std::sync::{Arc, Mutex};
 /// The flag of the render that listens now, if any.
 static LISTENER: Mutex<Option<Arc<AtomicBool>>> = Mutex::new(None);
 
+/// Set by the first Ctrl-C that stopped a render: a batch renders nothing after it.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
 /// The exit status of a process ended by SIGINT (128 + 2), as shells report it.
 pub const EXIT_INTERRUPTED: i32 = 130;
 
@@ -27,6 +30,7 @@ fn on_interrupt() {
     match listener {
         Some(flag) => {
             flag.store(true, Ordering::Relaxed);
+            INTERRUPTED.store(true, Ordering::Relaxed);
             eprintln!("\nillum: interrupted: writing what has been rendered (Ctrl-C again aborts)");
         }
         None => abort(),
@@ -46,6 +50,11 @@ pub fn abort() -> ! {
     }
     #[cfg(not(target_os = "linux"))]
     std::process::exit(EXIT_INTERRUPTED)
+}
+
+/// Whether a Ctrl-C has stopped a render of this process.
+pub fn interrupted() -> bool {
+    INTERRUPTED.load(Ordering::Relaxed)
 }
 
 /// While the returned guard lives, the first Ctrl-C sets its flag instead of aborting.

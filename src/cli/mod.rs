@@ -3,8 +3,10 @@
 mod args;
 mod bench;
 mod check;
+mod check_suite;
 mod compare;
 mod display;
+mod frames;
 mod info;
 mod interrupt;
 mod render;

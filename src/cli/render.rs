@@ -78,23 +78,43 @@ fn exit_status(failed: bool) -> ExitCode {
 /// status is 1.
 pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     args.check_combinations()?;
-    let mut scene = scene::load_scene(&args.scene)?;
+    if !args.more_scenes.is_empty() || args.frames.is_some() {
+        return super::frames::render_batch(args, quiet);
+    }
+    let scene = load(&args.scene, args)?;
+    render_scene(&scene, args, args.output.as_deref(), &scene.name, quiet)
+}
+
+/// Loads `path` with the command line's size and shading on top.
+pub(super) fn load(path: &Path, args: &RenderArgs) -> anyhow::Result<Scene> {
+    let mut scene = scene::load_scene(path)?;
     apply_overrides(&mut scene, args)?;
     // load_scene validated everything; only the settings changed since.
-    scene::validate_settings(&scene, &args.scene)?;
+    scene::validate_settings(&scene, path)?;
+    Ok(scene)
+}
+
+/// Renders a loaded scene into `output` (or ./out/DEFAULT_NAME-local.png and the rest).
+pub(super) fn render_scene(
+    scene: &Scene,
+    args: &RenderArgs,
+    output: Option<&Path>,
+    default_name: &str,
+    quiet: bool,
+) -> anyhow::Result<ExitCode> {
     let global = matches!(args.mode, Mode::Global | Mode::Both);
-    let trace_options = trace_options(&scene, args, quiet);
+    let trace_options = trace_options(scene, args, quiet);
     if args.samples.is_some() || args.tile.is_some() {
-        return super::shard::render_shard(args, &scene, trace_options, quiet);
+        return super::shard::render_shard(args, scene, trace_options, output, quiet);
     }
     values::check_budget("render", &trace_options)?;
 
-    let outputs = match &args.output {
+    let outputs = match output {
         Some(file) => {
             FileFormat::from_path(file)?;
             explicit_outputs(file, args.mode)
         }
-        None => default_outputs(Path::new("out"), &scene.name),
+        None => default_outputs(Path::new("out"), default_name),
     };
     let display = args.display.transform();
     let png = PngOptions {
@@ -112,7 +132,7 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         },
         // The scene's alpha and background, for compositing.
         alpha: true,
-        metadata: metadata(&scene),
+        metadata: metadata(scene),
     };
 
     let mut wrote = Vec::new();
@@ -134,7 +154,7 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
             _ => None,
         };
         let local: Vec<_> = outputs.local.iter().map(|p| (p.clone(), clamp)).collect();
-        match render_local_with(&scene, &opts, &local, &png, &exr) {
+        match render_local_with(scene, &opts, &local, &png, &exr) {
             Ok(files) => wrote.extend(files),
             Err(e) if global => {
                 eprintln!(
@@ -148,7 +168,7 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     }
     if global {
         wrote.extend(render_global(
-            &scene,
+            scene,
             trace_options,
             &outputs.global,
             &png,

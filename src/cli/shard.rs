@@ -1,7 +1,7 @@
 //! `illum render --samples A..B / --tile I/N` (one shard into a partial EXR) and
 //! `illum merge PARTS... -o OUT` (the one-machine image from the parts).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
@@ -30,11 +30,12 @@ fn refuse(message: String) -> anyhow::Error {
     usage_error(Some("render"), ErrorKind::ArgumentConflict, message).into()
 }
 
-/// Renders the shard `args` names into its partial EXR.
+/// Renders the shard `args` names into its partial EXR, `output`.
 pub fn render_shard(
     args: &RenderArgs,
     scene: &Scene,
     mut opts: TraceOptions,
+    output: Option<&Path>,
     quiet: bool,
 ) -> anyhow::Result<ExitCode> {
     let what = if args.samples.is_some() {
@@ -90,9 +91,8 @@ pub fn render_shard(
             tile.0, tile.1
         )));
     }
-    let output = args
-        .output
-        .clone()
+    let output = output
+        .map(Path::to_path_buf)
         .ok_or_else(|| refuse(format!("{what} writes a partial EXR: give -o PART.exr")))?;
     if FileFormat::from_path(&output)? != FileFormat::Exr {
         return Err(refuse(format!(

@@ -22,6 +22,7 @@ fn scene(w: u32) -> Scene {
         shading: None,
     };
     let mut s = Scene {
+        animation: None,
         name: "shadow".into(),
         camera: Camera::LookAt {
             eye: Vec3::new(-0.4, 3.0, 1.5),

@@ -4,6 +4,7 @@
 //! materials, the light model) with OpenGL's defaults, the camera, the geometry and the render
 //! settings. Scene files (TOML, OBJ/MTL, glTF) load into it; `raster` and `trace` render it.
 
+mod animation;
 mod camera;
 mod error;
 mod features;
@@ -25,6 +26,7 @@ pub mod teapot;
 pub mod texture;
 pub mod validate;
 
+pub use animation::{Animation, CameraPath, Keyframe, Orbit};
 pub use camera::Camera;
 pub use error::SceneError;
 pub use features::SceneFeatures;
@@ -57,6 +59,8 @@ pub struct Scene {
     pub light_model: LightModel,
     pub objects: Vec<Object>,
     pub settings: RenderSettings,
+    /// A camera path and frame range (`[animation]`), for `illum render --frames`.
+    pub animation: Option<Animation>,
 }
 
 impl Scene {

@@ -108,6 +108,7 @@ pub fn brass() -> Material {
 /// A unit sphere seen from z = 5 lit by one white point light, `size` pixels square.
 pub fn lit_sphere(size: u32, shading: Shading) -> Scene {
     let mut scene = Scene {
+        animation: None,
         name: "lit_sphere".into(),
         camera: Camera::LookAt {
             eye: Vec3::new(0.0, 0.0, 5.0),

@@ -39,6 +39,7 @@ pub fn object(name: &str, mesh: Mesh, material: Material) -> Object {
 /// A scene with physical defaults: no ambient, no OpenGL light, black background.
 pub fn empty_scene(width: u32, height: u32, camera: Camera) -> Scene {
     let mut s = Scene {
+        animation: None,
         name: "test".into(),
         camera,
         lights: Vec::new(),

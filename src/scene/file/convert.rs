@@ -57,6 +57,10 @@ pub fn scene_from_file(file: SceneFile, path: &Path) -> Result<Scene, SceneError
         objects.extend(object(spec, i, &materials, path)?);
     }
     let settings = settings(file.render.unwrap_or_default(), path)?;
+    let animation = file
+        .animation
+        .map(|spec| super::animation::animation(spec, &camera, path))
+        .transpose()?;
     Ok(Scene {
         name,
         camera,
@@ -64,6 +68,7 @@ pub fn scene_from_file(file: SceneFile, path: &Path) -> Result<Scene, SceneError
         light_model,
         objects,
         settings,
+        animation,
     })
 }
 

@@ -2,6 +2,7 @@
 //! as a whole scene, and the dispatch by extension. Every loaded scene passes
 //! [`validate`](super::validate::validate) before it is returned.
 
+mod animation;
 mod convert;
 pub(super) mod input;
 mod locate;

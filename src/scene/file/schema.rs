@@ -30,6 +30,7 @@ pub struct SceneFile {
     #[serde(default, rename = "object")]
     pub objects: Vec<ObjectSpec>,
     pub render: Option<RenderSpec>,
+    pub animation: Option<AnimationSpec>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -274,4 +275,36 @@ pub struct RenderSpec {
     pub seed: Option<u64>,
     pub time_budget: Option<f64>,
     pub target_error: Option<f64>,
+}
+
+/// `[animation]`: a frame range and either `orbit = { .. }` or `[[animation.keyframe]]`s.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnimationSpec {
+    pub first_frame: Option<u32>,
+    pub frame_count: Option<u32>,
+    pub orbit: Option<OrbitSpec>,
+    #[serde(default, rename = "keyframe")]
+    pub keyframes: Vec<KeyframeSpec>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OrbitSpec {
+    pub centre: Option<[f32; 3]>,
+    pub axis: Option<[f32; 3]>,
+    pub radius: Option<f32>,
+    pub degrees_per_frame: Option<f64>,
+    pub frames_per_turn: Option<f64>,
+}
+
+/// Keys left out take the previous keyframe's value (the first's: the scene camera's).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KeyframeSpec {
+    pub frame: f32,
+    pub eye: Option<[f32; 3]>,
+    pub target: Option<[f32; 3]>,
+    pub up: Option<[f32; 3]>,
+    pub fovy: Option<f32>,
 }

@@ -1,0 +1,267 @@
+//! A suite of image tests in one TOML file, for `illum check --manifest SUITE.toml`: one
+//! `[[test]]` table per test with the scene, the reference and the options `illum check` takes
+//! for one test (`docs/distributed.md`, "Test suites"). Paths are relative to the manifest's
+//! folder. [`Manifest::shard`] picks the tests of one CI job: index `i` (0-based, in file order)
+//! goes to shard `i mod N`, so the shards of a suite cover every test exactly once and stay
+//! balanced as tests are added anywhere.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use super::Mode;
+use crate::testing::Metric;
+
+/// The largest image side a test may ask for, as for `illum render`.
+const MAX_SIDE: u32 = 16384;
+
+/// One test of a suite, with every default filled in.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TestCase {
+    /// `name`, or the reference's file stem.
+    pub name: String,
+    pub scene: PathBuf,
+    pub reference: PathBuf,
+    pub mode: Mode,
+    pub metric: Metric,
+    pub threshold: f64,
+    pub statistical: bool,
+    pub width: Option<u32>,
+    pub height: Option<u32>,
+    pub spp: Option<u32>,
+    pub seed: Option<u64>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Manifest {
+    pub tests: Vec<TestCase>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ManifestError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// Syntax, a type or an unknown key, as toml reports it (with line and column).
+    #[error("{}: {message}", path.display())]
+    Parse { path: PathBuf, message: String },
+    #[error("{}: `{field}`: {message}", path.display())]
+    Invalid {
+        path: PathBuf,
+        field: String,
+        message: String,
+    },
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ManifestFile {
+    #[serde(default, rename = "test")]
+    tests: Vec<TestSpec>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TestSpec {
+    name: Option<String>,
+    scene: PathBuf,
+    reference: PathBuf,
+    mode: Option<String>,
+    metric: Option<String>,
+    threshold: Option<f64>,
+    statistical: Option<bool>,
+    width: Option<u32>,
+    height: Option<u32>,
+    spp: Option<u32>,
+    seed: Option<u64>,
+}
+
+impl Manifest {
+    /// The tests of shard `index` of `count` (`illum check --shard I/N`), with their indices
+    /// in the suite.
+    pub fn shard(&self, index: u32, count: u32) -> impl Iterator<Item = (usize, &TestCase)> {
+        self.tests
+            .iter()
+            .enumerate()
+            .filter(move |(i, _)| *i as u64 % u64::from(count) == u64::from(index))
+    }
+}
+
+/// Reads and checks the suite at `path`.
+pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ManifestError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_manifest(&text, path)
+}
+
+/// Parses suite text; `path` names it in errors and its folder anchors relative paths.
+pub fn parse_manifest(text: &str, path: &Path) -> Result<Manifest, ManifestError> {
+    let file: ManifestFile = toml::from_str(text).map_err(|e| ManifestError::Parse {
+        path: path.to_path_buf(),
+        message: e.to_string().trim_end().to_owned(),
+    })?;
+    if file.tests.is_empty() {
+        return Err(invalid(
+            path,
+            "test",
+            "no [[test]] tables: the suite is empty",
+        ));
+    }
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let tests = file
+        .tests
+        .into_iter()
+        .enumerate()
+        .map(|(i, spec)| test_case(spec, i, dir, path))
+        .collect::<Result<_, _>>()?;
+    Ok(Manifest { tests })
+}
+
+fn invalid(path: &Path, field: impl Into<String>, message: impl Into<String>) -> ManifestError {
+    ManifestError::Invalid {
+        path: path.to_path_buf(),
+        field: field.into(),
+        message: message.into(),
+    }
+}
+
+fn test_case(spec: TestSpec, i: usize, dir: &Path, path: &Path) -> Result<TestCase, ManifestError> {
+    let field = |key: &str| format!("test[{i}].{key}");
+    let mode = match spec.mode.as_deref() {
+        None | Some("local") => Mode::Local,
+        Some("global") => Mode::Global,
+        Some(other) => {
+            return Err(invalid(
+                path,
+                field("mode"),
+                format!("`{other}` is not local or global"),
+            ));
+        }
+    };
+    let metric = match &spec.metric {
+        None => Metric::FlipMean,
+        Some(m) => m
+            .parse()
+            .map_err(|e: String| invalid(path, field("metric"), e))?,
+    };
+    let threshold = spec.threshold.unwrap_or(0.01);
+    if !(threshold.is_finite() && threshold >= 0.0) {
+        return Err(invalid(
+            path,
+            field("threshold"),
+            format!("{threshold} must be a finite number of at least 0"),
+        ));
+    }
+    let statistical = spec.statistical.unwrap_or(false);
+    if statistical && mode != Mode::Global {
+        return Err(invalid(
+            path,
+            field("statistical"),
+            "the statistical test needs path-traced output: mode = \"global\"",
+        ));
+    }
+    for (key, side) in [("width", spec.width), ("height", spec.height)] {
+        if side.is_some_and(|s| s == 0 || s > MAX_SIDE) {
+            return Err(invalid(
+                path,
+                field(key),
+                format!("{} is outside 1..={MAX_SIDE}", side.unwrap_or(0)),
+            ));
+        }
+    }
+    let name = spec.name.unwrap_or_else(|| {
+        spec.reference
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    });
+    Ok(TestCase {
+        name,
+        scene: dir.join(spec.scene),
+        reference: dir.join(spec.reference),
+        mode,
+        metric,
+        threshold,
+        statistical,
+        width: spec.width,
+        height: spec.height,
+        spp: spec.spp,
+        seed: spec.seed,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn suite(n: usize) -> Manifest {
+        let text: String = (0..n)
+            .map(|i| format!("[[test]]\nscene = \"s{i}.toml\"\nreference = \"r{i}.png\"\n"))
+            .collect();
+        parse_manifest(&text, Path::new("suites/m.toml")).unwrap()
+    }
+
+    #[test]
+    fn the_shards_of_a_suite_hold_every_test_once() {
+        for n in [1usize, 2, 5, 7] {
+            let m = suite(n);
+            for count in 1..=4u32 {
+                let mut seen: Vec<usize> = (0..count)
+                    .flat_map(|index| m.shard(index, count).map(|(i, _)| i).collect::<Vec<_>>())
+                    .collect();
+                seen.sort_unstable();
+                assert_eq!(
+                    seen,
+                    (0..n).collect::<Vec<_>>(),
+                    "{n} tests, {count} shards"
+                );
+            }
+        }
+        let m = suite(5);
+        let names: Vec<&str> = m.shard(1, 2).map(|(_, t)| t.name.as_str()).collect();
+        assert_eq!(names, ["r1", "r3"]);
+    }
+
+    #[test]
+    fn defaults_are_illum_checks_and_paths_are_relative_to_the_manifest() {
+        let t = &suite(1).tests[0];
+        assert_eq!(t.scene, Path::new("suites/s0.toml"));
+        assert_eq!(t.reference, Path::new("suites/r0.png"));
+        assert_eq!(
+            (t.mode, t.metric, t.threshold),
+            (Mode::Local, Metric::FlipMean, 0.01)
+        );
+        assert!(!t.statistical);
+    }
+
+    #[test]
+    fn bad_tests_are_refused_by_field() {
+        let base = "[[test]]\nscene = \"a.toml\"\nreference = \"a.png\"\n";
+        for (extra, field) in [
+            ("mode = \"both\"", "`test[1].mode`"),
+            ("metric = \"psnr\"", "`test[1].metric`"),
+            ("threshold = -1.0", "`test[1].threshold`"),
+            ("statistical = true", "`test[1].statistical`"),
+            ("width = 0", "`test[1].width`"),
+            ("colour = 1", "colour"),
+        ] {
+            let text = format!("{base}{base}{extra}\n");
+            let err = parse_manifest(&text, Path::new("m.toml"))
+                .unwrap_err()
+                .to_string();
+            assert!(
+                err.starts_with("m.toml") && err.contains(field),
+                "{extra}: {err}"
+            );
+        }
+        let err = parse_manifest("", Path::new("m.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("empty"), "{err}");
+    }
+}
