@@ -35,6 +35,8 @@ Examples:
   # the material table, and the Vulkan devices illum can use
   illum presets
   illum devices
+  # frames 0 to 3 of the scene's turntable, one PNG each
+  illum render scenes/turntable.toml --frames 0..4 -o out/frame-####.png
   # orbit and edit it, local and global side by side (needs a display)
   illum view scenes/spotlight.toml";
 
@@ -103,6 +105,9 @@ pub struct RenderArgs {
     pub scene: PathBuf,
     #[command(flatten)]
     pub set: super::scene_flags::SetFlags,
+    /// More scenes, rendered one after another with the same options (`-o` then needs
+    /// `{scene}`, replaced by each scene's name).
+    pub more_scenes: Vec<PathBuf>,
     /// Which renderers: `both` writes one image of each. (`illum check` compares one image
     /// with one reference, so its --mode is local or global, local by default.)
     #[arg(long, value_enum, default_value_t = Mode::Both)]
@@ -144,6 +149,12 @@ pub struct RenderArgs {
     /// Shard: render only row band I of N (0-based) into a partial EXR for `illum merge`.
     #[arg(long, value_name = "I/N", value_parser = values::tile, help_heading = "Shards")]
     pub tile: Option<(u32, u32)>,
+
+    /// Animation: render frames A..B of the scene's camera path (half-open: A to B-1; `all`:
+    /// the scene's `first_frame` and `frame_count`); `#`s in -o are the frame number
+    /// (out/frame-####.png).
+    #[arg(long, value_name = "A..B|all", value_parser = super::frames::parse_frames, help_heading = "Animation")]
+    pub frames: Option<super::frames::Frames>,
 
     #[command(flatten)]
     pub display: super::display::DisplayArgs,

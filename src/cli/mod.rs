@@ -3,9 +3,11 @@
 mod args;
 mod bench;
 mod check;
+mod check_suite;
 mod choices;
 mod compare;
 mod display;
+mod frames;
 mod info;
 mod interrupt;
 mod output;

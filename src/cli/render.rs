@@ -81,24 +81,44 @@ fn exit_status(failed: bool) -> ExitCode {
 /// status is 1.
 pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     args.check_combinations()?;
-    let mut scene = args.set.load(Some("render"), Some(&args.scene))?;
+    if !args.more_scenes.is_empty() || args.frames.is_some() {
+        return super::frames::render_batch(args, quiet);
+    }
+    let scene = load(&args.scene, args)?;
+    render_scene(&scene, args, args.output.as_deref(), &scene.name, quiet)
+}
+
+/// Loads `path` with the command line's `--set` overrides, size and render flags on top.
+pub(super) fn load(path: &Path, args: &RenderArgs) -> anyhow::Result<Scene> {
+    let mut scene = args.set.load(Some("render"), Some(path))?;
     values::apply_size("render", &mut scene, args.width, args.height)?;
     render_flags::apply(&mut scene, &args.local, &args.path);
     // The loader validated everything; only the settings changed since.
-    scene::validate_settings(&scene, &args.scene)?;
+    scene::validate_settings(&scene, path)?;
+    Ok(scene)
+}
+
+/// Renders a loaded scene into `output` (or ./out/DEFAULT_NAME-local.png and the rest).
+pub(super) fn render_scene(
+    scene: &Scene,
+    args: &RenderArgs,
+    output: Option<&Path>,
+    default_name: &str,
+    quiet: bool,
+) -> anyhow::Result<ExitCode> {
     let global = matches!(args.mode, Mode::Global | Mode::Both);
-    let trace_options = render_flags::trace_options(&scene, &args.path, &args.sampling, quiet);
+    let trace_options = render_flags::trace_options(scene, &args.path, &args.sampling, quiet);
     if args.samples.is_some() || args.tile.is_some() {
-        return super::shard::render_shard(args, &scene, trace_options, quiet);
+        return super::shard::render_shard(args, scene, trace_options, output, quiet);
     }
     values::check_budget("render", &trace_options)?;
 
-    let outputs = match &args.output {
+    let outputs = match output {
         Some(file) => {
             FileFormat::from_path(file)?;
             explicit_outputs(file, args.mode)
         }
-        None => default_outputs(Path::new("out"), &scene.name),
+        None => default_outputs(Path::new("out"), default_name),
     };
     let display = args.display.transform();
     let png = PngOptions {
@@ -116,7 +136,7 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         },
         // The scene's alpha and background, for compositing.
         alpha: true,
-        metadata: metadata(&scene),
+        metadata: metadata(scene),
     };
 
     let mut wrote = Vec::new();
@@ -135,7 +155,7 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
             _ => None,
         };
         let local: Vec<_> = outputs.local.iter().map(|p| (p.clone(), clamp)).collect();
-        match render_local_with(&scene, &opts, &local, &png, &exr) {
+        match render_local_with(scene, &opts, &local, &png, &exr) {
             Ok(files) => wrote.extend(files),
             Err(e) if global => {
                 eprintln!(
@@ -149,7 +169,7 @@ pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     }
     if global {
         wrote.extend(render_global(
-            &scene,
+            scene,
             trace_options,
             &outputs.global,
             &png,
