@@ -29,8 +29,8 @@ pub use camera::Camera;
 pub use error::SceneError;
 pub use features::SceneFeatures;
 pub use file::{
-    DEFAULT_SCENE_TOML, default_scene, frame_bounds, load_scene, parse_scene, read_scene_text,
-    scene_from_obj,
+    DEFAULT_SCENE_TOML, SaveError, default_scene, frame_bounds, load_scene, parse_scene,
+    read_scene_text, save_scene, scene_from_obj, scene_to_toml,
 };
 pub use gltf_import::load_gltf;
 pub use light::{Attenuation, Light, LightKind, LightSpace, ResolvedLight, Spot, SpotFalloff};

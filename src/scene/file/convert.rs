@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
-use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
+use glam::{EulerRot, Mat4, Quat, Vec2, Vec3, Vec4};
 
 use super::schema::{
     CameraSpec, LightSpec, MaterialRef, MaterialSpec, MeshSpec, ObjectSpec, RenderSpec, SceneFile,
@@ -460,6 +460,23 @@ fn builtin_mesh(spec: &MeshSpec, at: &str, path: &Path) -> Result<Mesh, SceneErr
                 ));
             }
             crate::scene::teapot::teapot(divisions)
+        }
+        MeshSpec::Triangles {
+            ref positions,
+            ref normals,
+            ref uvs,
+            ref indices,
+        } => {
+            limit(positions.len() as u64)?;
+            let vec3s = |v: &[[f32; 3]]| v.iter().copied().map(Vec3::from_array).collect();
+            Mesh {
+                positions: vec3s(positions),
+                normals: vec3s(normals),
+                uvs: uvs
+                    .as_ref()
+                    .map(|uvs| uvs.iter().copied().map(Vec2::from_array).collect()),
+                indices: indices.clone(),
+            }
         }
         MeshSpec::Obj { .. } => unreachable!("OBJ meshes are loaded by `object`"),
     })

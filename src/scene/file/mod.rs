@@ -6,6 +6,7 @@ mod convert;
 pub(super) mod input;
 mod locate;
 mod schema;
+mod write;
 
 use std::path::Path;
 use std::sync::Arc;
@@ -15,6 +16,7 @@ use glam::{Vec3, Vec4};
 use super::obj::load_obj;
 use super::validate::validate;
 use super::{Camera, Light, LightSpace, Object, Scene, SceneError};
+pub use write::{SaveError, save_scene, scene_to_toml};
 
 /// The embedded default scene: the notes' three materials on three spheres.
 pub const DEFAULT_SCENE_TOML: &str = include_str!("../../../scenes/default.toml");

@@ -7,8 +7,8 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::path::PathBuf;
 
-use serde::Deserialize;
 use serde::de::{self, MapAccess, SeqAccess, Visitor};
+use serde::{Deserialize, Serialize, Serializer};
 
 use crate::scene::texture::{MagFilter, MinFilter, TexEnv, Wrap};
 use crate::scene::{
@@ -17,22 +17,22 @@ use crate::scene::{
 
 pub type Rgb = [f32; 3];
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneFile {
     pub name: Option<String>,
     pub camera: Option<CameraSpec>,
-    #[serde(default, rename = "light")]
+    #[serde(default, rename = "light", skip_serializing_if = "Vec::is_empty")]
     pub lights: Vec<LightSpec>,
     pub light_model: Option<LightModelSpec>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub materials: BTreeMap<String, MaterialSpec>,
-    #[serde(default, rename = "object")]
+    #[serde(default, rename = "object", skip_serializing_if = "Vec::is_empty")]
     pub objects: Vec<ObjectSpec>,
     pub render: Option<RenderSpec>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraSpec {
     pub eye: Option<[f32; 3]>,
@@ -47,7 +47,7 @@ pub struct CameraSpec {
     pub projection: Option<[f32; 16]>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct LightSpec {
     pub name: Option<String>,
@@ -69,14 +69,14 @@ pub struct LightSpec {
 
 /// `spot_falloff = "opengl"` (`cos^exponent`, the default) or `"gltf"` (KHR_lights_punctual's
 /// smooth cone from `spot_inner_cutoff` to `spot_cutoff`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SpotFalloffSpec {
     Opengl,
     Gltf,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct LightModelSpec {
     pub ambient: Option<Rgb>,
@@ -88,7 +88,7 @@ pub struct LightModelSpec {
 }
 
 /// A material: a preset (or OpenGL's defaults) with any of its values overridden.
-#[derive(Debug, Default, Clone, Deserialize)]
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialSpec {
     pub preset: Option<String>,
@@ -112,7 +112,7 @@ pub struct MaterialSpec {
 
 /// `metal_roughness = { base_color = [..], metallic = .., roughness = .., specular = .. }`;
 /// absent keys take glTF's defaults (1, 1, 1, and 1 for KHR_materials_specular's factor).
-#[derive(Debug, Default, Clone, Deserialize)]
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct MetalRoughnessSpec {
     pub base_color: Option<Rgb>,
@@ -123,7 +123,7 @@ pub struct MetalRoughnessSpec {
 
 /// `texture = { file = "wood.png", min_filter = "linear-mipmap-linear", wrap = "repeat" }`;
 /// keys left out take OpenGL's defaults.
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TextureSpec {
     pub file: PathBuf,
@@ -166,8 +166,17 @@ impl<'de> Deserialize<'de> for MaterialRef {
     }
 }
 
+impl Serialize for MaterialRef {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            MaterialRef::Named(name) => s.serialize_str(name),
+            MaterialRef::Inline(spec) => spec.serialize(s),
+        }
+    }
+}
+
 /// Which mesh an object draws: `mesh = { kind = "sphere", stacks = 32, ... }`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
 pub enum MeshSpec {
     Sphere {
@@ -203,10 +212,18 @@ pub enum MeshSpec {
         use_mtl: Option<bool>,
         crease: Option<f32>,
     },
+    /// The mesh itself, as the scene writer saves meshes it cannot name otherwise: one normal
+    /// (and optionally one UV) per position, counter-clockwise index triples.
+    Triangles {
+        positions: Vec<[f32; 3]>,
+        normals: Vec<[f32; 3]>,
+        uvs: Option<Vec<[f32; 2]>>,
+        indices: Vec<[u32; 3]>,
+    },
 }
 
 /// `rotate = { axis = [x, y, z], angle = deg }` or `rotate = { euler = [x, y, z] }` (degrees).
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RotateSpec {
     pub axis: Option<[f32; 3]>,
@@ -240,7 +257,13 @@ impl<'de> Deserialize<'de> for Scale {
     }
 }
 
-#[derive(Debug, Deserialize)]
+impl Serialize for Scale {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.0.serialize(s)
+    }
+}
+
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectSpec {
     pub name: Option<String>,
@@ -255,7 +278,7 @@ pub struct ObjectSpec {
     pub shading: Option<Shading>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RenderSpec {
     pub width: Option<u32>,
