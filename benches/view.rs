@@ -4,7 +4,9 @@
 //!
 //! `cargo bench --bench view` (starts its own Xvfb; needs `bash scripts/setup.sh`). The viewer
 //! logs `view: N frames in T s` from the end of its first frame to quit; this prints that rate.
-//! The path tracer is idle (local view), as while a user orbits in the local view.
+//! The path tracer is idle (local view), as while a user orbits in the local view. Each scene
+//! runs twice: with the editing panel closed and open (egui laid out, tessellated and drawn
+//! over every frame).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -45,8 +47,11 @@ fn start_xvfb() -> (std::process::Child, String) {
     panic!("no free X display number");
 }
 
-fn frames_per_second(display: &str, dir: &Path, scene: &Path) -> f64 {
+fn frames_per_second(display: &str, dir: &Path, scene: &Path, panel: bool) -> f64 {
     let mut script = String::new();
+    if panel {
+        script.push_str("[[event]]\ndo = \"panel\"\nopen = true\n");
+    }
     for _ in 0..=FRAMES {
         script.push_str("[[event]]\ndo = \"orbit\"\nyaw_deg = 1.0\n");
     }
@@ -98,9 +103,11 @@ fn main() {
         ("sphere (1M triangles)", sphere),
     ];
     println!("illum view, 1280x720, orbiting {FRAMES} frames, local view:");
+    println!("  {:<28} {:>14} {:>14}", "", "panel closed", "panel open");
     for (name, scene) in &scenes {
-        let fps = frames_per_second(&display, dir.path(), scene);
-        println!("  {name:<28} {fps:>7.1} frames/s");
+        let closed = frames_per_second(&display, dir.path(), scene, false);
+        let open = frames_per_second(&display, dir.path(), scene, true);
+        println!("  {name:<28} {closed:>7.1} frames/s {open:>7.1} frames/s");
     }
     let _ = xvfb.kill();
     let _ = xvfb.wait();

@@ -370,3 +370,179 @@ do = "quit"
     assert_ne!(good, before);
     assert_eq!(good, std::fs::read(d.join("after.png")).unwrap());
 }
+
+/// Save writes the edited scene (camera and shininess changed through the script, as the keys
+/// and the panel change them) as TOML that loads back to exactly that scene.
+#[test]
+fn save_writes_the_edited_scene() {
+    let x = Xvfb::start();
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("scene.toml"), scene_text(10.0, [0.0, 1.0, 5.0])).unwrap();
+    std::fs::write(
+        d.join("events.toml"),
+        r#"
+[[event]]
+do = "orbit"
+yaw_deg = 20.0
+[[event]]
+do = "shininess"
+value = 77.5
+object = 0
+[[event]]
+do = "save"
+file = "saved.toml"
+[[event]]
+do = "quit"
+"#,
+    )
+    .unwrap();
+    run(view(&x, d, &["scene.toml", "--script", "events.toml"]));
+
+    let mut expected = illum::scene::load_scene(&d.join("scene.toml")).unwrap();
+    expected.camera = illum::view::camera::orbit(&expected.camera, 20.0, 0.0);
+    let m = &mut expected.objects[0].material;
+    m.front.shininess = 77.5;
+    m.back.shininess = 77.5;
+    let saved = illum::scene::load_scene(&d.join("saved.toml")).unwrap();
+    assert_eq!(saved.objects[0].material.front.shininess, 77.5);
+    assert_eq!(saved.objects[1].material.front.shininess, 0.0);
+    assert_eq!(saved, expected);
+    // Only the finished file is left: no temporary beside it.
+    let names: Vec<_> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
+    assert!(names.is_empty(), "{names:?}");
+}
+
+/// The editing panel, drawn by egui into the swapchain: the window as presented (read back
+/// from the swapchain) changes where the panel is and nowhere else; with the panel closed it
+/// is the composed frame byte for byte. An edit through the panel's code path (the script's
+/// `edit`) changes the render to what `illum render` draws of the saved, edited scene, and a
+/// refused edit changes nothing and shows the validator's message.
+#[test]
+fn the_panel_draws_over_the_window_and_its_edits_change_the_render() {
+    let x = Xvfb::start();
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("scene.toml"), scene_text(10.0, [0.0, 1.0, 5.0])).unwrap();
+    std::fs::write(
+        d.join("events.toml"),
+        r#"
+[[event]]
+do = "window_shot"
+file = "closed-composed.png"
+[[event]]
+do = "window_capture"
+file = "closed.png"
+[[event]]
+do = "panel"
+open = true
+[[event]]
+do = "wait_frames"
+frames = 3
+[[event]]
+do = "window_capture"
+file = "open.png"
+[[event]]
+do = "screenshot"
+file = "before.png"
+[[event]]
+do = "edit"
+field = "lights[0].diffuse"
+value = [0.2, 0.9, 0.3]
+[[event]]
+do = "edit"
+field = "objects[1].material.preset"
+value = "jade"
+[[event]]
+do = "edit"
+field = "lights[0].spot_cutoff"
+value = 100.0
+expect_error = "lights[0].spot_cutoff"
+[[event]]
+do = "screenshot"
+file = "after.png"
+[[event]]
+do = "window_shot"
+file = "refused.png"
+[[event]]
+do = "save"
+file = "edited.toml"
+[[event]]
+do = "quit"
+"#,
+    )
+    .unwrap();
+    let (w, h) = (480, 360);
+    run(view(
+        &x,
+        d,
+        &[
+            "scene.toml",
+            "--script",
+            "events.toml",
+            "--width",
+            "480",
+            "--height",
+            "360",
+        ],
+    ));
+
+    let read = |name: &str| read_png(&d.join(name), Encoding::Linear).unwrap();
+    assert_eq!(
+        std::fs::read(d.join("closed.png")).unwrap(),
+        std::fs::read(d.join("closed-composed.png")).unwrap(),
+        "the presented window differs from the composed frame"
+    );
+    let (closed, open) = (read("closed.png"), read("open.png"));
+    assert_eq!((open.width, open.height), (w, h));
+    let mut changed_left = 0;
+    for y in 0..h {
+        for x in 0..w {
+            let same = open.get(x, y) == closed.get(x, y);
+            if x >= 400 {
+                assert!(same, "pixel {x},{y} right of the panel changed");
+            } else if !same {
+                changed_left += 1;
+            }
+        }
+    }
+    assert!(
+        changed_left > (250 * h) as usize / 2,
+        "the panel changed only {changed_left} pixels"
+    );
+
+    let edited = illum::scene::load_scene(&d.join("edited.toml")).unwrap();
+    assert_eq!(edited.lights[0].diffuse, glam::Vec3::new(0.2, 0.9, 0.3));
+    assert_eq!(
+        edited.lights[0].spot.cutoff_deg, 180.0,
+        "the refused edit stuck"
+    );
+    assert_eq!(
+        edited.objects[1].material.front,
+        illum::scene::preset("jade").unwrap()
+    );
+    run({
+        let mut c = illum(d);
+        c.args(["render", "edited.toml", "--mode", "local", "-o", "ref.png"])
+            .args(["--width", "480", "--height", "360"]);
+        c
+    });
+    let after = std::fs::read(d.join("after.png")).unwrap();
+    assert_ne!(after, std::fs::read(d.join("before.png")).unwrap());
+    assert!(
+        after == std::fs::read(d.join("ref.png")).unwrap(),
+        "the edited view differs from `illum render` of the saved scene"
+    );
+    // The refusal is on screen, in the legend's red.
+    let red = glam::Vec4::new(1.0, 120.0 / 255.0, 120.0 / 255.0, 1.0);
+    assert!(
+        read("refused.png")
+            .pixels
+            .iter()
+            .any(|p| (*p - red).abs().max_element() < 1e-6)
+    );
+}

@@ -8,47 +8,14 @@
 //! and swapchain extensions the offscreen renderer does not need); on lavapipe both are the
 //! same CPU device. One frame is in flight at a time.
 
-use std::ffi::c_char;
-
 use ash::vk;
 use raw_window_handle::{RawDisplayHandle, RawWindowHandle};
 
-use super::context::{
-    MessageSink, NEEDED_API, VALIDATION_LAYER, candidates, choose, load_entry,
-    messenger_create_info,
-};
+use super::context::{candidates, choose};
 use super::error::{RasterError, VkContext};
-
-/// Instance-level objects; dropped after the device-level ones (the last field of
-/// [`Presenter`]).
-struct Base {
-    _entry: ash::Entry,
-    instance: ash::Instance,
-    debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
-    messages: Box<MessageSink>,
-    surface_loader: ash::khr::surface::Instance,
-    surface: vk::SurfaceKHR,
-}
-
-impl Drop for Base {
-    fn drop(&mut self) {
-        // SAFETY: the device and swapchain are gone (Presenter's Drop ran first).
-        unsafe {
-            self.surface_loader.destroy_surface(self.surface, None);
-            if let Some((loader, handle)) = self.debug.take() {
-                loader.destroy_debug_utils_messenger(handle, None);
-            }
-            self.instance.destroy_instance(None);
-        }
-    }
-}
-
-struct Staging {
-    buffer: vk::Buffer,
-    memory: vk::DeviceMemory,
-    mapped: *mut u8,
-    size: u64,
-}
+use super::host_buffer::{HostBuffer, copy_swapping_red_blue};
+use super::overlay_ui::{Overlay, UiFrame};
+use super::present_surface::{Base, create_base};
 
 /// A window's swapchain and what it takes to copy frames into it.
 pub struct Presenter {
@@ -67,79 +34,19 @@ pub struct Presenter {
     command_buffer: vk::CommandBuffer,
     acquired: vk::Semaphore,
     fence: vk::Fence,
-    staging: Option<Staging>,
+    staging: Option<HostBuffer>,
+    /// A window capture's read back.
+    capture: Option<HostBuffer>,
+    format: vk::Format,
+    /// The swapchain images can be read back (`TRANSFER_SRC` usage).
+    can_capture: bool,
+    /// The editing panel's renderer, made at the first frame that draws it.
+    overlay: Option<Overlay>,
     /// The swapchain no longer matches the window: recreate before the next frame.
     stale: bool,
     wanted: vk::Extent2D,
     device_name: String,
     base: Base,
-}
-
-fn create_base(
-    display: RawDisplayHandle,
-    window: RawWindowHandle,
-    validation: bool,
-) -> Result<Base, RasterError> {
-    let entry = load_entry()?;
-    let mut extensions: Vec<*const c_char> = ash_window::enumerate_required_extensions(display)
-        .call("vkEnumerateInstanceExtensionProperties (window surface)")?
-        .to_vec();
-    // SAFETY: plain query on a loaded entry.
-    let use_layer = validation
-        && unsafe { entry.enumerate_instance_layer_properties() }
-            .call("vkEnumerateInstanceLayerProperties")?
-            .iter()
-            .any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER));
-    if use_layer {
-        extensions.push(ash::ext::debug_utils::NAME.as_ptr());
-    }
-    let layers = [VALIDATION_LAYER.as_ptr()];
-    let app = vk::ApplicationInfo::default()
-        .application_name(c"illum view")
-        .engine_name(c"illum")
-        .api_version(NEEDED_API);
-    let mut info = vk::InstanceCreateInfo::default()
-        .application_info(&app)
-        .enabled_extension_names(&extensions);
-    if use_layer {
-        info = info.enabled_layer_names(&layers);
-    }
-    // SAFETY: every pointer in `info` lives until the call returns.
-    let instance = match unsafe { entry.create_instance(&info, None) } {
-        Ok(i) => i,
-        Err(vk::Result::ERROR_INCOMPATIBLE_DRIVER) => return Err(RasterError::NoDevice),
-        Err(result) => {
-            return Err(RasterError::Vulkan {
-                call: "vkCreateInstance (window)",
-                result,
-            });
-        }
-    };
-    let messages = Box::<MessageSink>::default();
-    let debug = if use_layer {
-        let loader = ash::ext::debug_utils::Instance::new(&entry, &instance);
-        let info = messenger_create_info(&messages);
-        // SAFETY: valid create info; the boxed sink outlives the messenger (Base's Drop).
-        unsafe { loader.create_debug_utils_messenger(&info, None) }
-            .ok()
-            .map(|h| (loader, h))
-    } else {
-        None
-    };
-    let surface_loader = ash::khr::surface::Instance::new(&entry, &instance);
-    let mut base = Base {
-        _entry: entry,
-        instance,
-        debug,
-        messages,
-        surface_loader,
-        surface: vk::SurfaceKHR::null(),
-    };
-    // SAFETY: the handles come from a live winit window that outlives the presenter.
-    base.surface =
-        unsafe { ash_window::create_surface(&base._entry, &base.instance, display, window, None) }
-            .call("vkCreateSurfaceKHR")?;
-    Ok(base)
 }
 
 impl Presenter {
@@ -199,6 +106,10 @@ impl Presenter {
             acquired: vk::Semaphore::null(),
             fence: vk::Fence::null(),
             staging: None,
+            capture: None,
+            format: vk::Format::UNDEFINED,
+            can_capture: false,
+            overlay: None,
             stale: true,
             wanted: vk::Extent2D { width, height },
             device_name: chosen.info.name.clone(),
@@ -306,6 +217,21 @@ impl Presenter {
             )));
         }
         self.bgra = format.format == vk::Format::B8G8R8A8_UNORM;
+        if self
+            .overlay
+            .as_ref()
+            .is_some_and(|o| !o.fits(format.format))
+        {
+            self.overlay = None;
+        }
+        self.format = format.format;
+        self.can_capture = caps
+            .supported_usage_flags
+            .contains(vk::ImageUsageFlags::TRANSFER_SRC);
+        let mut usage = vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::COLOR_ATTACHMENT;
+        if self.can_capture {
+            usage |= vk::ImageUsageFlags::TRANSFER_SRC;
+        }
         let extent = if caps.current_extent.width != u32::MAX {
             caps.current_extent
         } else {
@@ -336,7 +262,7 @@ impl Presenter {
             .image_color_space(format.color_space)
             .image_extent(extent)
             .image_array_layers(1)
-            .image_usage(vk::ImageUsageFlags::TRANSFER_DST)
+            .image_usage(usage)
             .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
             .pre_transform(caps.current_transform)
             .composite_alpha(vk::CompositeAlphaFlagsKHR::OPAQUE)
@@ -355,6 +281,9 @@ impl Presenter {
             .call("vkCreateSemaphore")?;
             self.copied.push(s);
         }
+        if let Some(o) = &mut self.overlay {
+            o.set_images(&self.images, extent)?;
+        }
         self.extent = extent;
         self.stale = false;
         Ok(())
@@ -367,85 +296,48 @@ impl Presenter {
             return Ok(s.mapped);
         }
         self.free_staging();
-        let d = &self.device;
-        // SAFETY: valid create infos; the memory type is host-visible and coherent.
-        unsafe {
-            let buffer = d
-                .create_buffer(
-                    &vk::BufferCreateInfo::default()
-                        .size(size)
-                        .usage(vk::BufferUsageFlags::TRANSFER_SRC),
-                    None,
-                )
-                .call("vkCreateBuffer (frame)")?;
-            let needs = d.get_buffer_memory_requirements(buffer);
-            let props = self
-                .base
-                .instance
-                .get_physical_device_memory_properties(self.physical);
-            let wanted =
-                vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
-            let Some(type_index) = (0..props.memory_type_count).find(|&i| {
-                needs.memory_type_bits & (1 << i) != 0
-                    && props.memory_types[i as usize]
-                        .property_flags
-                        .contains(wanted)
-            }) else {
-                d.destroy_buffer(buffer, None);
-                return Err(RasterError::Option(format!(
-                    "`{}` has no host-visible coherent memory for frames",
-                    self.device_name
-                )));
-            };
-            let memory = match d.allocate_memory(
-                &vk::MemoryAllocateInfo::default()
-                    .allocation_size(needs.size)
-                    .memory_type_index(type_index),
-                None,
-            ) {
-                Ok(m) => m,
-                Err(_) => {
-                    d.destroy_buffer(buffer, None);
-                    return Err(RasterError::OutOfMemory {
-                        what: "the window's frame buffer".into(),
-                        requested: needs.size,
-                        limit: None,
-                        device: self.device_name.clone(),
-                    });
-                }
-            };
-            let mapped = d
-                .bind_buffer_memory(buffer, memory, 0)
-                .and_then(|_| d.map_memory(memory, 0, size, vk::MemoryMapFlags::empty()));
-            let mapped = match mapped {
-                Ok(p) => p as *mut u8,
-                Err(result) => {
-                    d.destroy_buffer(buffer, None);
-                    d.free_memory(memory, None);
-                    return Err(RasterError::Vulkan {
-                        call: "vkMapMemory (frame)",
-                        result,
-                    });
-                }
-            };
-            self.staging = Some(Staging {
-                buffer,
-                memory,
-                mapped,
-                size,
-            });
-            Ok(mapped)
-        }
+        let buffer = self.host_buffer(size, vk::BufferUsageFlags::TRANSFER_SRC)?;
+        Ok(self.staging.insert(buffer).mapped)
+    }
+
+    fn host_buffer(
+        &self,
+        size: u64,
+        usage: vk::BufferUsageFlags,
+    ) -> Result<HostBuffer, RasterError> {
+        HostBuffer::new(
+            &self.base.instance,
+            self.physical,
+            &self.device,
+            size,
+            usage,
+            &self.device_name,
+        )
     }
 
     fn free_staging(&mut self) {
-        if let Some(s) = self.staging.take() {
-            // SAFETY: the fence was waited on, so no copy reads the buffer.
-            unsafe {
-                self.device.destroy_buffer(s.buffer, None);
-                self.device.free_memory(s.memory, None);
-            }
+        // The fence was waited on, so no copy uses them.
+        for b in [self.staging.take(), self.capture.take()]
+            .into_iter()
+            .flatten()
+        {
+            b.destroy(&self.device);
         }
+    }
+
+    /// Makes the panel's renderer for the current swapchain, once.
+    fn ensure_overlay(&mut self) -> Result<&mut Overlay, RasterError> {
+        if self.overlay.is_none() {
+            let mut o = Overlay::new(
+                &self.base.instance,
+                self.physical,
+                &self.device,
+                self.format,
+            )?;
+            o.set_images(&self.images, self.extent)?;
+            self.overlay = Some(o);
+        }
+        Ok(self.overlay.as_mut().expect("just made"))
     }
 
     fn check_validation(&self) -> Result<(), RasterError> {
@@ -466,6 +358,23 @@ impl Presenter {
     /// `Ok(false)` when nothing could be shown this time (minimised window, or a swapchain
     /// that went stale and is recreated on the next call).
     pub fn present(&mut self, rgba: &[u8], width: u32, height: u32) -> Result<bool, RasterError> {
+        Ok(self
+            .present_with(rgba, width, height, None, false)?
+            .is_some())
+    }
+
+    /// As [`Presenter::present`], with egui's panel drawn over the frame when `ui` is given;
+    /// with `capture`, the swapchain image as presented is read back and returned as 8-bit
+    /// RGBA of the swapchain's size (see [`Presenter::extent`]), else an empty vector.
+    /// `Ok(None)` when nothing could be shown this time.
+    pub fn present_with(
+        &mut self,
+        rgba: &[u8],
+        width: u32,
+        height: u32,
+        ui: Option<&UiFrame>,
+        capture: bool,
+    ) -> Result<Option<Vec<u8>>, RasterError> {
         let bytes = width as u64 * height as u64 * 4;
         if rgba.len() as u64 != bytes {
             return Err(RasterError::Option(format!(
@@ -477,7 +386,13 @@ impl Presenter {
             self.recreate()?;
         }
         if self.swapchain == vk::SwapchainKHR::null() || bytes == 0 {
-            return Ok(false);
+            return Ok(None);
+        }
+        if capture && !self.can_capture {
+            return Err(RasterError::Option(format!(
+                "the window surface on `{}` cannot be read back (no TRANSFER_SRC usage)",
+                self.device_name
+            )));
         }
         let d = self.device.clone();
         // SAFETY: the fence guards the one command buffer and the staging buffer.
@@ -500,7 +415,7 @@ impl Presenter {
             }
             Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => {
                 self.stale = true;
-                return Ok(false);
+                return Ok(None);
             }
             Err(result) => {
                 return Err(RasterError::Vulkan {
@@ -513,14 +428,22 @@ impl Presenter {
         // SAFETY: `mapped` holds at least `bytes` bytes and no copy is reading it.
         let dst = unsafe { std::slice::from_raw_parts_mut(mapped, bytes as usize) };
         if self.bgra {
-            for (o, i) in dst.chunks_exact_mut(4).zip(rgba.chunks_exact(4)) {
-                // Swap bytes 0 and 2 of each pixel.
-                let v = u32::from_le_bytes([i[0], i[1], i[2], i[3]]);
-                let v = (v & 0xFF00_FF00) | ((v & 0xFF) << 16) | ((v >> 16) & 0xFF);
-                o.copy_from_slice(&v.to_le_bytes());
-            }
+            copy_swapping_red_blue(dst, rgba);
         } else {
             dst.copy_from_slice(rgba);
+        }
+        let (full_w, full_h) = (self.extent.width, self.extent.height);
+        let capture_bytes = full_w as u64 * full_h as u64 * 4;
+        if capture && self.capture.as_ref().is_none_or(|c| c.size < capture_bytes) {
+            if let Some(old) = self.capture.take() {
+                old.destroy(&self.device);
+            }
+            self.capture =
+                Some(self.host_buffer(capture_bytes, vk::BufferUsageFlags::TRANSFER_DST)?);
+        }
+        if let Some(ui) = ui {
+            let (queue, pool) = (self.queue, self.command_pool);
+            self.ensure_overlay()?.prepare(queue, pool, ui)?;
         }
         let image = self.images[index as usize];
         let staging = self.staging.as_ref().expect("just made").buffer;
@@ -613,17 +536,64 @@ impl Presenter {
                     &[region],
                 );
             }
+            // Where the image is now: copied into, or drawn over by the panel.
+            let mut layout = vk::ImageLayout::TRANSFER_DST_OPTIMAL;
+            let mut stage = vk::PipelineStageFlags::TRANSFER;
+            let mut access = vk::AccessFlags::TRANSFER_WRITE;
+            if let (Some(ui), Some(overlay)) = (ui, self.overlay.as_mut()) {
+                overlay.record(cb, index as usize, self.extent, ui)?;
+                layout = vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL;
+                stage = vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT;
+                access = vk::AccessFlags::COLOR_ATTACHMENT_WRITE;
+            }
+            if let Some(target) = self.capture.as_ref().filter(|_| capture) {
+                d.cmd_pipeline_barrier(
+                    cb,
+                    stage,
+                    vk::PipelineStageFlags::TRANSFER,
+                    vk::DependencyFlags::empty(),
+                    &[],
+                    &[],
+                    &[barrier(
+                        layout,
+                        vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                        access,
+                        vk::AccessFlags::TRANSFER_READ,
+                    )],
+                );
+                let region = vk::BufferImageCopy::default()
+                    .image_subresource(
+                        vk::ImageSubresourceLayers::default()
+                            .aspect_mask(vk::ImageAspectFlags::COLOR)
+                            .layer_count(1),
+                    )
+                    .image_extent(vk::Extent3D {
+                        width: full_w,
+                        height: full_h,
+                        depth: 1,
+                    });
+                d.cmd_copy_image_to_buffer(
+                    cb,
+                    image,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    target.buffer,
+                    &[region],
+                );
+                layout = vk::ImageLayout::TRANSFER_SRC_OPTIMAL;
+                stage = vk::PipelineStageFlags::TRANSFER;
+                access = vk::AccessFlags::empty();
+            }
             d.cmd_pipeline_barrier(
                 cb,
-                vk::PipelineStageFlags::TRANSFER,
+                stage,
                 vk::PipelineStageFlags::BOTTOM_OF_PIPE,
                 vk::DependencyFlags::empty(),
                 &[],
                 &[],
                 &[barrier(
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    layout,
                     vk::ImageLayout::PRESENT_SRC_KHR,
-                    vk::AccessFlags::TRANSFER_WRITE,
+                    access,
                     vk::AccessFlags::empty(),
                 )],
             );
@@ -663,7 +633,23 @@ impl Presenter {
             }
         }
         self.check_validation()?;
-        Ok(true)
+        let Some(target) = self.capture.as_ref().filter(|_| capture) else {
+            return Ok(Some(Vec::new()));
+        };
+        // SAFETY: the fence signals when the copy into `target` is done; it holds
+        // `capture_bytes` bytes.
+        unsafe {
+            d.wait_for_fences(&[self.fence], true, u64::MAX)
+                .call("vkWaitForFences (capture)")?;
+        }
+        let src = unsafe { std::slice::from_raw_parts(target.mapped, capture_bytes as usize) };
+        let mut out = vec![0u8; capture_bytes as usize];
+        if self.bgra {
+            copy_swapping_red_blue(&mut out, src);
+        } else {
+            out.copy_from_slice(src);
+        }
+        Ok(Some(out))
     }
 }
 
@@ -674,6 +660,7 @@ impl Drop for Presenter {
         unsafe {
             let _ = self.device.device_wait_idle();
         }
+        self.overlay = None;
         self.free_staging();
         self.destroy_swapchain();
         unsafe {

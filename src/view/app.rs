@@ -20,6 +20,7 @@ use winit::window::{Window, WindowId};
 
 use super::composite::{self, ViewPicture};
 use super::input::Input;
+use super::panel::Panel;
 use super::reload::SceneWatcher;
 use super::script::{self, Event};
 use super::state::ViewState;
@@ -64,6 +65,8 @@ pub fn run(opts: ViewOptions) -> Result<(), ViewError> {
         watcher,
         renderer,
         window: None,
+        panel: None,
+        capture: None,
         presenter: None,
         gpu: None,
         local: None,
@@ -122,6 +125,9 @@ pub(super) struct App {
     renderer: Renderer,
     tracer: Tracer,
     window: Option<Arc<Window>>,
+    pub(super) panel: Option<Panel>,
+    /// A script's `window_capture`: read back the next presented frame into this file.
+    capture: Option<PathBuf>,
     presenter: Option<Presenter>,
     gpu: Option<GpuScene>,
     local: Option<Rendered>,
@@ -173,6 +179,7 @@ impl App {
         log::info!("view: presenting on {}", presenter.device_name());
         self.state.set_size(size.width.max(1), size.height.max(1));
         self.presenter = Some(presenter);
+        self.panel = Some(Panel::new(&window));
         self.window = Some(window);
         Ok(())
     }
@@ -343,11 +350,14 @@ impl App {
         for keys in [
             "drag orbit  shift/right-drag pan  wheel dolly",
             "F frame  R reset  F1-F8 lights  L pick, ctrl-drag move",
-            "P shot  Q quit",
+            "P shot  ctrl-S save  N edit panel  Q quit",
             "S shading  B blinn/phong  T two-sided  V viewer",
             "H hdr  E/W exposure  M tone map  [ ] shininess",
         ] {
             lines.push((keys.into(), grey));
+        }
+        if let Some(e) = &s.edit_error {
+            lines.push((format!("edit refused: {e}"), [255, 120, 120]));
         }
         if let Some(e) = &s.reload_error {
             for (i, line) in e.lines().enumerate() {
@@ -375,6 +385,19 @@ impl App {
 
     fn draw(&mut self) -> Result<(), ViewError> {
         let t0 = Instant::now();
+        // The panel first: its edits show in this very frame.
+        let ui = match (&mut self.panel, &self.window) {
+            (Some(panel), Some(window)) if panel.open => {
+                let out = panel.run(window, &self.state);
+                for edit in &out.edits {
+                    // A refused edit is shown (state.edit_error) and changes nothing.
+                    let _ = self.state.apply_edit(edit);
+                }
+                self.redraw |= out.repaint || !out.edits.is_empty();
+                Some(out.frame)
+            }
+            _ => None,
+        };
         self.render_local()?;
         let t1 = Instant::now();
         let Some(picture) = self.picture() else {
@@ -384,7 +407,13 @@ impl App {
         let t2 = Instant::now();
         let (w, h) = (picture.image.width, picture.image.height);
         if let Some(p) = &mut self.presenter {
-            p.present(&frame, w, h)?;
+            let capture = self.capture.is_some();
+            let shown = p.present_with(&frame, w, h, ui.as_ref(), capture)?;
+            if let (Some(file), Some(rgba)) = (self.capture.as_ref(), shown.filter(|_| capture)) {
+                let (cw, ch) = p.extent();
+                write_rgba8_png(file, &rgba, cw, ch)?;
+                self.capture = None;
+            }
         }
         log::debug!(
             "view: frame: local {:.1} ms, compose {:.1} ms, present {:.1} ms",
@@ -428,37 +457,27 @@ impl App {
         }
     }
 
+    /// Ctrl + `S`: the edited scene into `file`; the outcome goes to the log (stderr).
+    pub(super) fn user_save(&mut self, file: &Path) {
+        match self.save(file) {
+            Ok(()) => log::warn!("view: saved the scene as {}", file.display()),
+            Err(e) => log::error!("view: save: {e}"),
+        }
+    }
+
+    fn save(&self, file: &Path) -> Result<(), ViewError> {
+        scene::save_scene(&self.state.edited_scene(), file)?;
+        log::info!("view: saved {}", file.display());
+        Ok(())
+    }
+
     /// Writes the window as shown (legend included) as a PNG.
     fn window_shot(&self, file: &Path) -> Result<(), ViewError> {
         let picture = self
             .picture()
             .ok_or_else(|| ViewError::Window("no frame yet".into()))?;
         let frame = self.frame(&picture);
-        let (w, h) = (picture.image.width, picture.image.height);
-        let pixels = frame
-            .chunks_exact(4)
-            .map(|p| {
-                Vec4::new(
-                    p[0] as f32 / 255.0,
-                    p[1] as f32 / 255.0,
-                    p[2] as f32 / 255.0,
-                    1.0,
-                )
-            })
-            .collect();
-        let color = Image {
-            width: w,
-            height: h,
-            pixels,
-        };
-        write_file(
-            file,
-            &Rendered {
-                color,
-                layers: Vec::new(),
-            },
-            &PngOptions::default(),
-        )
+        write_rgba8_png(file, &frame, picture.image.width, picture.image.height)
     }
 
     /// Carries out script events until one has to wait for a later frame; `Ok(true)` at quit.
@@ -471,13 +490,32 @@ impl App {
             };
             // Screenshots and waits see the state only once the frame shows it.
             let drawn = self.local_generation == self.state.generation;
+            if self.capture.is_some() {
+                // A capture waits for its frame.
+                return Ok(false);
+            }
             match &event {
+                Event::Panel { open } => {
+                    if let Some(panel) = &mut self.panel {
+                        panel.open = *open;
+                    }
+                    self.script.pop_front();
+                    self.redraw = true;
+                    return Ok(false);
+                }
+                Event::WindowCapture { file } => {
+                    self.capture = Some(file.clone());
+                    self.script.pop_front();
+                    self.redraw = true;
+                    return Ok(false);
+                }
                 Event::Screenshot { file } | Event::WindowShot { file } if !drawn => {
                     let _ = file;
                     return Ok(false);
                 }
                 Event::Screenshot { file } => self.screenshot(file)?,
                 Event::WindowShot { file } => self.window_shot(file)?,
+                Event::Save { file } => self.save(file)?,
                 Event::WaitGlobal { spp } => {
                     if let Some(e) = &self.global_error {
                         return Err(fail(e.clone()));
@@ -534,6 +572,34 @@ impl App {
     }
 }
 
+/// An 8-bit RGBA frame as the window shows it, written as an opaque PNG.
+fn write_rgba8_png(file: &Path, rgba: &[u8], w: u32, h: u32) -> Result<(), ViewError> {
+    let pixels = rgba
+        .chunks_exact(4)
+        .map(|p| {
+            Vec4::new(
+                p[0] as f32 / 255.0,
+                p[1] as f32 / 255.0,
+                p[2] as f32 / 255.0,
+                1.0,
+            )
+        })
+        .collect();
+    let color = Image {
+        width: w,
+        height: h,
+        pixels,
+    };
+    write_file(
+        file,
+        &Rendered {
+            color,
+            layers: Vec::new(),
+        },
+        &PngOptions::default(),
+    )
+}
+
 fn write_file(file: &Path, rendered: &Rendered, png: &PngOptions) -> Result<(), ViewError> {
     if let Some(dir) = file.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| {
@@ -549,10 +615,11 @@ fn write_file(file: &Path, rendered: &Rendered, png: &PngOptions) -> Result<(), 
     Ok(())
 }
 
-/// A screenshot file name that does not exist yet: `illum-view-N.png` in the working folder.
-pub(super) fn next_screenshot_name() -> PathBuf {
+/// A file name that does not exist yet, `illum-view-N.EXT` in the working folder: where `P`
+/// writes screenshots and ctrl + `S` the edited scene.
+pub(super) fn next_free_name(ext: &str) -> PathBuf {
     (1..)
-        .map(|n| PathBuf::from(format!("illum-view-{n}.png")))
+        .map(|n| PathBuf::from(format!("illum-view-{n}.{ext}")))
         .find(|p| !p.exists())
         .expect("some number is free")
 }
@@ -583,6 +650,12 @@ impl ApplicationHandler for App {
                 }
             }
             other => {
+                if let (Some(panel), Some(window)) = (&mut self.panel, &self.window)
+                    && panel.on_event(window, &other)
+                {
+                    self.redraw = true;
+                    return;
+                }
                 let quit = super::input::window_input(self, &other);
                 if quit {
                     event_loop.exit();
@@ -614,7 +687,8 @@ impl ApplicationHandler for App {
                 self.scripted = false;
             }
         }
-        let needs_frame = self.redraw || self.local_generation != self.state.generation;
+        let needs_frame =
+            self.redraw || self.capture.is_some() || self.local_generation != self.state.generation;
         if needs_frame {
             self.redraw = false;
             if let Some(w) = &self.window {

@@ -5,12 +5,14 @@
 //! `F` frame all, `R` reset, `S` shading, `B` Blinn / Phong, `T` two-sided, `V` local viewer,
 //! `H` HDR, `E` / `W` exposure ±½ stop, `M` tone map, `[` / `]` shininess ÷ / × 1.25, `F1`–`F8`
 //! toggle lights, `L` picks the next light and ctrl + left drag moves it, `P` screenshot,
-//! `Q` / Escape quit.
+//! ctrl + `S` saves the edited scene, `N` shows or hides the editing panel, `Q` / Escape quit.
+//! Events the open panel uses (the pointer over it, typing into it) do not reach these.
 
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::keyboard::{Key, ModifiersState, NamedKey};
 
 use super::app::App;
+use super::edit::Edit;
 use super::script::Event;
 use super::state::{ViewMode, ViewState};
 use crate::image::Tonemap;
@@ -42,6 +44,26 @@ pub fn apply_event(state: &mut ViewState, event: &Event) -> Result<(), String> {
         Event::FrameAll => state.frame_all(),
         Event::Reset => state.reset(),
         Event::Shininess { value, object } => state.set_shininess(object, value)?,
+        Event::Edit {
+            ref field,
+            ref value,
+            ref expect_error,
+        } => {
+            let result = Edit::new(field, value.clone()).and_then(|e| state.apply_edit(&e));
+            match (result, expect_error) {
+                (Ok(()), None) => {}
+                (Err(e), None) => return Err(e),
+                (Err(e), Some(want)) if e.contains(want.as_str()) => {}
+                (Err(e), Some(want)) => {
+                    return Err(format!("refused with `{e}`, not with `{want}`"));
+                }
+                (Ok(()), Some(want)) => {
+                    return Err(format!(
+                        "accepted, but a refusal with `{want}` was expected"
+                    ));
+                }
+            }
+        }
         Event::Light { index, enabled } => state.set_light(index, enabled)?,
         Event::MoveLight { index, x, y } => state.move_light(index, x, y)?,
         Event::View { view } => state.view = view,
@@ -62,12 +84,23 @@ pub fn apply_event(state: &mut ViewState, event: &Event) -> Result<(), String> {
         | Event::WaitReload { .. }
         | Event::Screenshot { .. }
         | Event::WindowShot { .. }
+        | Event::Save { .. }
+        | Event::Panel { .. }
+        | Event::WindowCapture { .. }
         | Event::Quit => {}
     }
     Ok(())
 }
 
-fn key(state: &mut ViewState, key: &Key) -> Option<Event> {
+fn key(state: &mut ViewState, key: &Key, modifiers: ModifiersState) -> Option<Event> {
+    if modifiers.control_key()
+        && let Key::Character(c) = key
+        && c.eq_ignore_ascii_case("s")
+    {
+        return Some(Event::Save {
+            file: super::app::next_free_name("toml"),
+        });
+    }
     match key {
         Key::Named(NamedKey::Escape) => return Some(Event::Quit),
         Key::Named(named) => {
@@ -133,9 +166,10 @@ fn key(state: &mut ViewState, key: &Key) -> Option<Event> {
             }
             "p" => {
                 return Some(Event::Screenshot {
-                    file: super::app::next_screenshot_name(),
+                    file: super::app::next_free_name("png"),
                 });
             }
+            "n" => return Some(Event::Panel { open: true }),
             "l" => {
                 let n = state.scene.lights.len().max(1);
                 state.selected_light = (state.selected_light + 1) % n;
@@ -157,10 +191,16 @@ pub(super) fn window_input(app: &mut App, event: &WindowEvent) -> bool {
     match event {
         WindowEvent::ModifiersChanged(m) => app.input.modifiers = m.state(),
         WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
-            match key(&mut app.state, &event.logical_key) {
+            match key(&mut app.state, &event.logical_key, app.input.modifiers) {
                 Some(Event::Quit) => return true,
                 Some(Event::Screenshot { file }) => {
                     app.user_screenshot(&file);
+                }
+                Some(Event::Save { file }) => app.user_save(&file),
+                Some(Event::Panel { .. }) => {
+                    if let Some(panel) = &mut app.panel {
+                        panel.open = !panel.open;
+                    }
                 }
                 _ => {}
             }

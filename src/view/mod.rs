@@ -11,7 +11,9 @@
 mod app;
 pub mod camera;
 pub mod composite;
+pub mod edit;
 mod input;
+pub mod panel;
 pub mod reload;
 pub mod script;
 pub mod state;
@@ -58,6 +60,8 @@ pub enum ViewError {
     Raster(#[from] RasterError),
     #[error(transparent)]
     Image(#[from] ImageError),
+    #[error(transparent)]
+    Save(#[from] crate::scene::SaveError),
     #[error("{}: {message}", path.display())]
     Script { path: PathBuf, message: String },
     #[error("script event {index} ({event}): {message}")]

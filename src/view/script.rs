@@ -9,6 +9,10 @@
 //! do = "shininess"
 //! value = 100.0          # every object's front and back; `object = 0` for one
 //! [[event]]
+//! do = "edit"            # any light, material or light model field, as the panel edits it
+//! field = "lights[0].diffuse"
+//! value = [1.0, 0.5, 0.5]
+//! [[event]]
 //! do = "view"
 //! view = "split"
 //! [[event]]
@@ -17,6 +21,9 @@
 //! [[event]]
 //! do = "screenshot"
 //! file = "out/split.png"
+//! [[event]]
+//! do = "save"            # the edited scene, as TOML that loads back to it
+//! file = "out/edited.toml"
 //! [[event]]
 //! do = "quit"
 //! ```
@@ -65,6 +72,15 @@ pub enum Event {
     Shininess {
         value: f32,
         object: Option<usize>,
+    },
+    /// Set one field of a light, a material or the light model, as the editing panel does
+    /// (see `edit::Field`): `field = "lights[0].diffuse"`, `value = [1.0, 0.5, 0.5]`. With
+    /// `expect_error`, the edit must be refused with a message containing it (which the window
+    /// then shows); else a refused edit fails the run.
+    Edit {
+        field: String,
+        value: toml::Value,
+        expect_error: Option<String>,
     },
     /// Move a light in the image plane (fractions of the visible height; see
     /// `ViewState::move_light`).
@@ -128,6 +144,18 @@ pub enum Event {
     },
     /// Write the whole window as the user sees it, legend included (PNG).
     WindowShot {
+        file: PathBuf,
+    },
+    /// Open or close the editing panel.
+    Panel {
+        open: bool,
+    },
+    /// Read back the window's image as presented (the panel included) into a PNG.
+    WindowCapture {
+        file: PathBuf,
+    },
+    /// Write the edited scene as a TOML scene file (see `ViewState::edited_scene`).
+    Save {
         file: PathBuf,
     },
     Quit,

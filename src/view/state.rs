@@ -63,10 +63,15 @@ pub struct ViewState {
     pub reload_error: Option<String>,
     /// The light that `L` picked and ctrl + drag moves.
     pub selected_light: usize,
+    /// The last refused edit's message (panel or script), shown until an edit succeeds.
+    pub edit_error: Option<String>,
+    /// The image size the scene file gave (the scene's own is the window's): what Save writes.
+    pub file_size: (u32, u32),
 }
 
 impl ViewState {
     pub fn new(scene: Scene) -> Self {
+        let file_size = (scene.settings.width, scene.settings.height);
         Self {
             home: scene.camera.clone(),
             scene,
@@ -78,7 +83,36 @@ impl ViewState {
             generation: 0,
             reload_error: None,
             selected_light: 0,
+            edit_error: None,
+            file_size,
         }
+    }
+
+    /// Applies a panel or script edit if the edited scene passes the loader's validation;
+    /// else keeps the scene and returns (and shows) the message.
+    pub fn apply_edit(&mut self, edit: &super::edit::Edit) -> Result<(), String> {
+        match super::edit::edited(&self.scene, edit) {
+            Ok(scene) => {
+                if scene != self.scene {
+                    self.scene = scene;
+                    self.changed();
+                }
+                self.edit_error = None;
+                Ok(())
+            }
+            Err(e) => {
+                self.edit_error = Some(e.clone());
+                Err(e)
+            }
+        }
+    }
+
+    /// The scene as edited, with the file's image size rather than the window's: what Save
+    /// writes.
+    pub fn edited_scene(&self) -> Scene {
+        let mut scene = self.scene.clone();
+        (scene.settings.width, scene.settings.height) = self.file_size;
+        scene
     }
 
     fn changed(&mut self) {
@@ -238,6 +272,7 @@ impl ViewState {
     /// A reloaded scene replaces the current one, keeping the window's size, and the viewer's
     /// camera unless the file's camera changed.
     pub fn replace_scene(&mut self, mut scene: Scene) {
+        self.file_size = (scene.settings.width, scene.settings.height);
         let (w, h) = (self.scene.settings.width, self.scene.settings.height);
         scene.settings.width = w;
         scene.settings.height = h;

@@ -1,0 +1,346 @@
+//! The editing panel (egui): every light and material field of the scene model, the light
+//! model and the preset list, on the left of the window, toggled with `N`.
+//!
+//! The widgets show the current scene and turn each change into an [`Edit`], which the viewer
+//! applies through [`ViewState::apply_edit`] as the script's `edit` event does: validated as
+//! the loader validates, a refused value snaps back and the message shows at the panel's top
+//! (and in the legend). egui-winit turns the window's events into egui's input; the painted
+//! triangles go to the presenter ([`UiFrame`]), which draws them over the frame.
+
+use std::time::Duration;
+
+use egui::{Color32, ComboBox, DragValue, Ui};
+use glam::{Vec3, Vec4};
+use toml::Value;
+use winit::event::WindowEvent;
+use winit::window::Window;
+
+use super::edit::Edit;
+use super::state::ViewState;
+use crate::raster::UiFrame;
+use crate::scene::{ColorControl, LightSpace, Material, SpecularModel, SpotFalloff, preset_names};
+
+/// The panel's width in points.
+pub const PANEL_WIDTH: f32 = 300.0;
+
+/// egui's context and its winit input state.
+pub struct Panel {
+    ctx: egui::Context,
+    input: egui_winit::State,
+    pub open: bool,
+}
+
+/// What one run of the panel produced.
+pub struct PanelOutput {
+    pub frame: UiFrame,
+    pub edits: Vec<Edit>,
+    /// egui wants another frame soon (an animation, a tooltip).
+    pub repaint: bool,
+}
+
+impl Panel {
+    pub fn new(window: &Window) -> Panel {
+        let ctx = egui::Context::default();
+        let input = egui_winit::State::new(
+            ctx.clone(),
+            egui::ViewportId::ROOT,
+            window,
+            Some(window.scale_factor() as f32),
+            None,
+            None,
+        );
+        Panel {
+            ctx,
+            input,
+            open: false,
+        }
+    }
+
+    /// Passes a window event to egui; true when egui used it (the pointer is over the panel,
+    /// a value is being typed), so that the viewer's own input should not see it.
+    pub fn on_event(&mut self, window: &Window, event: &WindowEvent) -> bool {
+        let response = self.input.on_window_event(window, event);
+        self.open && (response.consumed || self.pointer_over_panel())
+    }
+
+    fn pointer_over_panel(&self) -> bool {
+        self.ctx.is_pointer_over_egui()
+    }
+
+    /// Lays out the panel for `state` and paints it.
+    pub fn run(&mut self, window: &Window, state: &ViewState) -> PanelOutput {
+        let raw = self.input.take_egui_input(window);
+        let mut edits = Vec::new();
+        let output = self.ctx.run_ui(raw, |ui| {
+            egui::Panel::left("illum-edit")
+                .default_size(PANEL_WIDTH)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| panel_ui(ui, state, &mut edits))
+                });
+        });
+        self.input
+            .handle_platform_output(window, output.platform_output);
+        let repaint = output
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .is_some_and(|v| v.repaint_delay < Duration::from_millis(500));
+        let pixels_per_point = output.pixels_per_point;
+        PanelOutput {
+            frame: UiFrame {
+                primitives: self.ctx.tessellate(output.shapes, pixels_per_point),
+                textures: output.textures_delta,
+                pixels_per_point,
+            },
+            edits,
+            repaint,
+        }
+    }
+}
+
+fn f64s(values: &[f32]) -> Value {
+    Value::Array(values.iter().map(|&x| Value::Float(x as f64)).collect())
+}
+
+/// Collects the panel's edits, each a field path and its new value.
+struct Edits<'a>(&'a mut Vec<Edit>);
+
+impl Edits<'_> {
+    fn push(&mut self, field: String, value: Value) {
+        if let Ok(edit) = Edit::new(&field, value) {
+            self.0.push(edit);
+        }
+    }
+
+    fn values(&mut self, ui: &mut Ui, label: &str, field: String, values: &[f32], speed: f32) {
+        let mut edited = values.to_vec();
+        let mut changed = false;
+        ui.horizontal(|ui| {
+            ui.label(label);
+            for v in &mut edited {
+                changed |= ui.add(DragValue::new(v).speed(speed)).changed();
+            }
+        });
+        if changed {
+            self.push(field, f64s(&edited));
+        }
+    }
+
+    fn rgb(&mut self, ui: &mut Ui, label: &str, field: String, v: Vec3) {
+        self.values(ui, label, field, &v.to_array(), 0.005);
+    }
+
+    fn number(&mut self, ui: &mut Ui, label: &str, field: String, v: f32, speed: f32) {
+        let mut x = v;
+        let changed = ui
+            .horizontal(|ui| {
+                ui.label(label);
+                ui.add(DragValue::new(&mut x).speed(speed)).changed()
+            })
+            .inner;
+        if changed {
+            self.push(field, Value::Float(x as f64));
+        }
+    }
+
+    fn flag(&mut self, ui: &mut Ui, label: &str, field: String, v: bool) {
+        let mut on = v;
+        if ui.checkbox(&mut on, label).changed() {
+            self.push(field, Value::Boolean(on));
+        }
+    }
+
+    /// A choice among named values (as the scene format spells them).
+    fn choice(&mut self, ui: &mut Ui, label: &str, field: String, current: &str, names: &[&str]) {
+        let mut picked = None;
+        ComboBox::from_label(label)
+            .selected_text(current)
+            .show_ui(ui, |ui| {
+                for &name in names {
+                    if ui.selectable_label(name == current, name).clicked() && name != current {
+                        picked = Some(name);
+                    }
+                }
+            });
+        if let Some(name) = picked {
+            self.push(field, Value::String(name.into()));
+        }
+    }
+}
+
+fn panel_ui(ui: &mut Ui, state: &ViewState, edits: &mut Vec<Edit>) {
+    let mut e = Edits(edits);
+    let scene = &state.scene;
+    ui.heading("Edit (N hides)");
+    if let Some(msg) = &state.edit_error {
+        ui.colored_label(Color32::from_rgb(255, 120, 120), format!("refused: {msg}"));
+    }
+    egui::CollapsingHeader::new("Light model")
+        .default_open(true)
+        .show(ui, |ui| {
+            let lm = &scene.light_model;
+            e.rgb(ui, "ambient", "light_model.ambient".into(), lm.ambient);
+            e.flag(
+                ui,
+                "local viewer",
+                "light_model.local_viewer".into(),
+                lm.local_viewer,
+            );
+            e.flag(
+                ui,
+                "two-sided",
+                "light_model.two_sided".into(),
+                lm.two_sided,
+            );
+            e.flag(ui, "lighting", "light_model.lighting".into(), lm.lighting);
+            let specular = match lm.specular_model {
+                SpecularModel::Blinn => "blinn",
+                SpecularModel::Phong => "phong",
+            };
+            let names = ["blinn", "phong"];
+            e.choice(
+                ui,
+                "specular",
+                "light_model.specular_model".into(),
+                specular,
+                &names,
+            );
+            let control = match lm.color_control {
+                ColorControl::SingleColor => "single-color",
+                ColorControl::SeparateSpecularColor => "separate-specular-color",
+            };
+            let names = ["single-color", "separate-specular-color"];
+            e.choice(
+                ui,
+                "colour control",
+                "light_model.color_control".into(),
+                control,
+                &names,
+            );
+        });
+    for (i, l) in scene.lights.iter().enumerate() {
+        let title = match &l.name {
+            Some(name) => format!("Light {i}: {name}"),
+            None => format!("Light {i}"),
+        };
+        egui::CollapsingHeader::new(title)
+            .default_open(i == 0)
+            .show(ui, |ui| {
+                let f = |key: &str| format!("lights[{i}].{key}");
+                e.flag(ui, "enabled", f("enabled"), l.enabled);
+                e.rgb(ui, "ambient", f("ambient"), l.ambient);
+                e.rgb(ui, "diffuse", f("diffuse"), l.diffuse);
+                e.rgb(ui, "specular", f("specular"), l.specular);
+                let p: Vec4 = l.position;
+                e.values(ui, "position", f("position"), &p.to_array(), 0.02);
+                let space = match l.space {
+                    LightSpace::World => "world",
+                    LightSpace::Eye => "eye",
+                };
+                e.choice(ui, "space", f("space"), space, &["world", "eye"]);
+                let a = l.attenuation;
+                let abc = [a.constant, a.linear, a.quadratic];
+                e.values(ui, "attenuation", f("attenuation"), &abc, 0.005);
+                let d = l.spot.direction.to_array();
+                e.values(ui, "spot direction", f("spot_direction"), &d, 0.01);
+                e.number(ui, "spot cutoff", f("spot_cutoff"), l.spot.cutoff_deg, 0.5);
+                let falloff = match l.spot.falloff {
+                    SpotFalloff::Exponent => "opengl",
+                    SpotFalloff::Smooth { .. } => "gltf",
+                };
+                e.choice(
+                    ui,
+                    "falloff",
+                    f("spot_falloff"),
+                    falloff,
+                    &["opengl", "gltf"],
+                );
+                match l.spot.falloff {
+                    SpotFalloff::Exponent => e.number(
+                        ui,
+                        "spot exponent",
+                        f("spot_exponent"),
+                        l.spot.exponent,
+                        0.2,
+                    ),
+                    SpotFalloff::Smooth { inner_deg } => {
+                        e.number(ui, "inner cutoff", f("spot_inner_cutoff"), inner_deg, 0.5)
+                    }
+                }
+            });
+    }
+    let presets: Vec<&str> = preset_names().collect();
+    for (i, o) in scene.objects.iter().enumerate() {
+        egui::CollapsingHeader::new(format!("Object {i}: {}", o.name))
+            .default_open(i == 0)
+            .show(ui, |ui| {
+                let (front, back) = (&o.material.front, &o.material.back);
+                if front == back && !scene.light_model.two_sided {
+                    material_ui(
+                        ui,
+                        &mut e,
+                        &format!("objects[{i}].material"),
+                        front,
+                        &presets,
+                    );
+                } else {
+                    ui.label("front");
+                    material_ui(
+                        ui,
+                        &mut e,
+                        &format!("objects[{i}].material.front"),
+                        front,
+                        &presets,
+                    );
+                    ui.label("back");
+                    material_ui(
+                        ui,
+                        &mut e,
+                        &format!("objects[{i}].material.back"),
+                        back,
+                        &presets,
+                    );
+                }
+            });
+    }
+}
+
+fn material_ui(ui: &mut Ui, e: &mut Edits, at: &str, m: &Material, presets: &[&str]) {
+    let f = |key: &str| format!("{at}.{key}");
+    e.choice(ui, "preset", f("preset"), "(pick to replace)", presets);
+    e.rgb(ui, "ambient", f("ambient"), m.ambient);
+    e.rgb(ui, "diffuse", f("diffuse"), m.diffuse);
+    e.rgb(ui, "specular", f("specular"), m.specular);
+    e.rgb(ui, "emission", f("emission"), m.emission);
+    e.number(ui, "shininess", f("shininess"), m.shininess, 0.5);
+    e.number(ui, "alpha", f("alpha"), m.alpha, 0.01);
+    if let Some(mr) = &m.metal_roughness {
+        ui.label("metal_roughness (the path tracer renders this)");
+        e.rgb(
+            ui,
+            "base colour",
+            f("metal_roughness.base_color"),
+            mr.base_color,
+        );
+        e.number(
+            ui,
+            "metallic",
+            f("metal_roughness.metallic"),
+            mr.metallic,
+            0.01,
+        );
+        e.number(
+            ui,
+            "roughness",
+            f("metal_roughness.roughness"),
+            mr.roughness,
+            0.01,
+        );
+        e.number(
+            ui,
+            "specular",
+            f("metal_roughness.specular"),
+            mr.specular,
+            0.01,
+        );
+    }
+}
