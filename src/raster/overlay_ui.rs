@@ -123,19 +123,20 @@ impl Overlay {
         &mut self,
         queue: vk::Queue,
         pool: vk::CommandPool,
-        ui: &UiFrame,
+        ui: &mut UiFrame,
     ) -> Result<(), RasterError> {
         for id in self.to_free.drain(..) {
             self.renderer.free_texture(id).map_err(ui_error)?;
         }
-        for (id, deltas) in &ui.textures.set {
+        // Drained: egui insists that every delta is handled.
+        for (id, deltas) in ui.textures.set.drain() {
             for delta in deltas {
                 self.renderer
-                    .set_texture(queue, pool, *id, delta)
+                    .set_texture(queue, pool, id, &delta)
                     .map_err(ui_error)?;
             }
         }
-        self.to_free.extend(ui.textures.free.iter().copied());
+        self.to_free.extend(ui.textures.free.drain());
         Ok(())
     }
 

@@ -372,7 +372,7 @@ impl Presenter {
         rgba: &[u8],
         width: u32,
         height: u32,
-        ui: Option<&UiFrame>,
+        mut ui: Option<&mut UiFrame>,
         capture: bool,
     ) -> Result<Option<Vec<u8>>, RasterError> {
         let bytes = width as u64 * height as u64 * 4;
@@ -385,6 +385,19 @@ impl Presenter {
         if self.stale {
             self.recreate()?;
         }
+        let d = self.device.clone();
+        // SAFETY: the fence guards the one command buffer, the staging buffer and the
+        // panel's textures.
+        unsafe {
+            d.wait_for_fences(&[self.fence], true, u64::MAX)
+                .call("vkWaitForFences")?;
+        }
+        // The panel's texture changes first, whether or not this frame can be shown: egui
+        // sends each only once.
+        if let Some(ui) = ui.as_deref_mut() {
+            let (queue, pool) = (self.queue, self.command_pool);
+            self.ensure_overlay()?.prepare(queue, pool, ui)?;
+        }
         if self.swapchain == vk::SwapchainKHR::null() || bytes == 0 {
             return Ok(None);
         }
@@ -393,12 +406,6 @@ impl Presenter {
                 "the window surface on `{}` cannot be read back (no TRANSFER_SRC usage)",
                 self.device_name
             )));
-        }
-        let d = self.device.clone();
-        // SAFETY: the fence guards the one command buffer and the staging buffer.
-        unsafe {
-            d.wait_for_fences(&[self.fence], true, u64::MAX)
-                .call("vkWaitForFences")?;
         }
         let acquired = unsafe {
             self.swapchain_loader.acquire_next_image(
@@ -441,10 +448,7 @@ impl Presenter {
             self.capture =
                 Some(self.host_buffer(capture_bytes, vk::BufferUsageFlags::TRANSFER_DST)?);
         }
-        if let Some(ui) = ui {
-            let (queue, pool) = (self.queue, self.command_pool);
-            self.ensure_overlay()?.prepare(queue, pool, ui)?;
-        }
+
         let image = self.images[index as usize];
         let staging = self.staging.as_ref().expect("just made").buffer;
         let cb = self.command_buffer;
@@ -540,7 +544,7 @@ impl Presenter {
             let mut layout = vk::ImageLayout::TRANSFER_DST_OPTIMAL;
             let mut stage = vk::PipelineStageFlags::TRANSFER;
             let mut access = vk::AccessFlags::TRANSFER_WRITE;
-            if let (Some(ui), Some(overlay)) = (ui, self.overlay.as_mut()) {
+            if let (Some(ui), Some(overlay)) = (ui.as_deref(), self.overlay.as_mut()) {
                 overlay.record(cb, index as usize, self.extent, ui)?;
                 layout = vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL;
                 stage = vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT;

@@ -385,8 +385,14 @@ impl App {
 
     fn draw(&mut self) -> Result<(), ViewError> {
         let t0 = Instant::now();
-        // The panel first: its edits show in this very frame.
-        let ui = match (&mut self.panel, &self.window) {
+        self.render_local()?;
+        let t1 = Instant::now();
+        let Some(picture) = self.picture() else {
+            return Ok(());
+        };
+        let frame = self.frame(&picture);
+        // The panel shows this state; its edits show in the next frame.
+        let mut ui = match (&mut self.panel, &self.window) {
             (Some(panel), Some(window)) if panel.open => {
                 let out = panel.run(window, &self.state);
                 for edit in &out.edits {
@@ -398,17 +404,11 @@ impl App {
             }
             _ => None,
         };
-        self.render_local()?;
-        let t1 = Instant::now();
-        let Some(picture) = self.picture() else {
-            return Ok(());
-        };
-        let frame = self.frame(&picture);
         let t2 = Instant::now();
         let (w, h) = (picture.image.width, picture.image.height);
         if let Some(p) = &mut self.presenter {
             let capture = self.capture.is_some();
-            let shown = p.present_with(&frame, w, h, ui.as_ref(), capture)?;
+            let shown = p.present_with(&frame, w, h, ui.as_mut(), capture)?;
             if let (Some(file), Some(rgba)) = (self.capture.as_ref(), shown.filter(|_| capture)) {
                 let (cw, ch) = p.extent();
                 write_rgba8_png(file, &rgba, cw, ch)?;
