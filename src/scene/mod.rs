@@ -33,8 +33,9 @@ pub use color_material::{ColorMaterial, ColorMaterialFace, ColorMaterialMode};
 pub use error::SceneError;
 pub use features::SceneFeatures;
 pub use file::{
-    DEFAULT_SCENE_TOML, SceneOverride, default_scene, default_scene_with, frame_bounds, load_scene,
-    load_scene_with, parse_scene, parse_scene_with, read_scene_text, scene_from_obj,
+    DEFAULT_SCENE_TOML, SaveError, SceneOverride, default_scene, default_scene_with, frame_bounds,
+    load_scene, load_scene_with, parse_scene, parse_scene_with, read_scene_text, save_scene,
+    scene_from_obj, scene_to_toml,
 };
 pub use gltf_import::load_gltf;
 pub use light::{Attenuation, Light, LightKind, LightSpace, ResolvedLight, Spot, SpotFalloff};

@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
-use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
+use glam::{EulerRot, Mat4, Quat, Vec2, Vec3, Vec4};
 
 use super::schema::{
     CameraSpec, ColorMaterialSpec, LightSpec, MaterialRef, MaterialSpec, MeshSpec, ObjectSpec,
@@ -465,6 +465,27 @@ fn builtin_mesh(spec: &MeshSpec, at: &str, path: &Path) -> Result<Mesh, SceneErr
                 ));
             }
             crate::scene::teapot::teapot(divisions)
+        }
+        MeshSpec::Triangles {
+            ref positions,
+            ref normals,
+            ref uvs,
+            ref colors,
+            ref indices,
+        } => {
+            limit(positions.len() as u64)?;
+            let vec3s = |v: &[[f32; 3]]| v.iter().copied().map(Vec3::from_array).collect();
+            Mesh {
+                positions: vec3s(positions),
+                normals: vec3s(normals),
+                uvs: uvs
+                    .as_ref()
+                    .map(|uvs| uvs.iter().copied().map(Vec2::from_array).collect()),
+                colors: colors
+                    .as_ref()
+                    .map(|c| c.iter().copied().map(Vec4::from_array).collect()),
+                indices: indices.clone(),
+            }
         }
         MeshSpec::Obj { .. } => unreachable!("OBJ meshes are loaded by `object`"),
     })

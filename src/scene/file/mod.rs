@@ -9,6 +9,7 @@ mod locate;
 mod model_toml;
 mod overrides;
 mod schema;
+mod write;
 
 use std::path::Path;
 use std::sync::Arc;
@@ -19,6 +20,7 @@ use super::obj::load_obj;
 use super::validate::validate;
 use super::{Camera, Light, LightSpace, Object, Scene, SceneError};
 pub use overrides::{SceneOverride, parse_scene_with};
+pub use write::{SaveError, save_scene, scene_to_toml};
 
 /// The embedded default scene: the notes' three materials on three spheres.
 pub const DEFAULT_SCENE_TOML: &str = include_str!("../../../scenes/default.toml");

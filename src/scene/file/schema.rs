@@ -9,7 +9,7 @@ use std::fmt;
 use std::path::PathBuf;
 
 use serde::de::{self, MapAccess, SeqAccess, Visitor};
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Serialize, Serializer};
 
 use crate::scene::texture::{MagFilter, MinFilter, TexEnv, Wrap};
 use crate::scene::{
@@ -19,17 +19,17 @@ use crate::scene::{
 
 pub type Rgb = [f32; 3];
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneFile {
     pub name: Option<String>,
     pub camera: Option<CameraSpec>,
-    #[serde(default, rename = "light")]
+    #[serde(default, rename = "light", skip_serializing_if = "Vec::is_empty")]
     pub lights: Vec<LightSpec>,
     pub light_model: Option<LightModelSpec>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub materials: BTreeMap<String, MaterialSpec>,
-    #[serde(default, rename = "object")]
+    #[serde(default, rename = "object", skip_serializing_if = "Vec::is_empty")]
     pub objects: Vec<ObjectSpec>,
     pub render: Option<RenderSpec>,
     pub animation: Option<AnimationSpec>,
@@ -91,7 +91,7 @@ pub struct LightModelSpec {
 }
 
 /// A material: a preset (or OpenGL's defaults) with any of its values overridden.
-#[derive(Debug, Default, Clone, Deserialize)]
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialSpec {
     pub preset: Option<String>,
@@ -115,7 +115,7 @@ pub struct MaterialSpec {
 
 /// `metal_roughness = { base_color = [..], metallic = .., roughness = .., specular = .. }`;
 /// absent keys take glTF's defaults (1, 1, 1, and 1 for KHR_materials_specular's factor).
-#[derive(Debug, Default, Clone, Deserialize)]
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct MetalRoughnessSpec {
     pub base_color: Option<Rgb>,
@@ -126,7 +126,7 @@ pub struct MetalRoughnessSpec {
 
 /// `texture = { file = "wood.png", min_filter = "linear-mipmap-linear", wrap = "repeat" }`;
 /// keys left out take OpenGL's defaults.
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TextureSpec {
     pub file: PathBuf,
@@ -169,8 +169,17 @@ impl<'de> Deserialize<'de> for MaterialRef {
     }
 }
 
+impl Serialize for MaterialRef {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            MaterialRef::Named(name) => s.serialize_str(name),
+            MaterialRef::Inline(spec) => spec.serialize(s),
+        }
+    }
+}
+
 /// Which mesh an object draws: `mesh = { kind = "sphere", stacks = 32, ... }`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
 pub enum MeshSpec {
     Sphere {
@@ -206,10 +215,20 @@ pub enum MeshSpec {
         use_mtl: Option<bool>,
         crease: Option<f32>,
     },
+    /// The mesh itself, as the scene writer saves meshes it cannot name otherwise: one normal
+    /// (and optionally one UV) per position, counter-clockwise index triples.
+    Triangles {
+        positions: Vec<[f32; 3]>,
+        normals: Vec<[f32; 3]>,
+        uvs: Option<Vec<[f32; 2]>>,
+        /// Linear RGBA vertex colours, one per position (read through `color_material`).
+        colors: Option<Vec<[f32; 4]>>,
+        indices: Vec<[u32; 3]>,
+    },
 }
 
 /// `rotate = { axis = [x, y, z], angle = deg }` or `rotate = { euler = [x, y, z] }` (degrees).
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RotateSpec {
     pub axis: Option<[f32; 3]>,
@@ -243,7 +262,13 @@ impl<'de> Deserialize<'de> for Scale {
     }
 }
 
-#[derive(Debug, Deserialize)]
+impl Serialize for Scale {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.0.serialize(s)
+    }
+}
+
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectSpec {
     pub name: Option<String>,
@@ -301,17 +326,17 @@ impl ColorMaterialSpec {
 }
 
 /// `[animation]`: a frame range and either `orbit = { .. }` or `[[animation.keyframe]]`s.
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct AnimationSpec {
     pub first_frame: Option<u32>,
     pub frame_count: Option<u32>,
     pub orbit: Option<OrbitSpec>,
-    #[serde(default, rename = "keyframe")]
+    #[serde(default, rename = "keyframe", skip_serializing_if = "Vec::is_empty")]
     pub keyframes: Vec<KeyframeSpec>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct OrbitSpec {
     pub centre: Option<[f32; 3]>,
@@ -322,7 +347,7 @@ pub struct OrbitSpec {
 }
 
 /// Keys left out take the previous keyframe's value (the first's: the scene camera's).
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct KeyframeSpec {
     pub frame: f32,
