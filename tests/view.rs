@@ -441,7 +441,8 @@ do = "quit"
     for y in 0..h {
         for x in 0..w {
             let same = open.get(x, y) == closed.get(x, y);
-            if x >= 400 {
+            // Right of the panel only the legend's band (moved beside the panel) may change.
+            if x >= 400 && y >= 120 {
                 assert!(same, "pixel {x},{y} right of the panel changed");
             } else if !same {
                 changed_left += 1;

@@ -379,7 +379,8 @@ impl App {
         let (w, h) = (picture.image.width, picture.image.height);
         let divider = (self.state.view == super::ViewMode::Split)
             .then(|| composite::split_column(self.state.split, w));
-        composite::draw_overlay(&mut frame, w, h, &self.legend(picture), divider);
+        let left = self.panel.as_ref().map_or(0, Panel::covered_width);
+        composite::draw_overlay(&mut frame, w, h, &self.legend(picture), left, divider);
         frame
     }
 

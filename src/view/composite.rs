@@ -157,15 +157,18 @@ pub fn to_rgba8(image: &Image, display: &DisplayTransform) -> Vec<u8> {
     out
 }
 
-/// Draws the legend lines over the top-left of the frame on a darkened band, and the split
-/// divider when there is one.
+/// Draws the legend lines over the top-left of the frame on a darkened band (from column
+/// `left`, so that an open editing panel does not hide it), and the split divider when there
+/// is one.
 pub fn draw_overlay(
     frame: &mut [u8],
     width: u32,
     height: u32,
     lines: &[(String, [u8; 3])],
+    left: u32,
     divider: Option<u32>,
 ) {
+    let left = left.min(width);
     let scale = 1u32;
     let line_h = 10 * scale;
     let band_h = (lines.len() as u32 * line_h + 4).min(height);
@@ -174,9 +177,9 @@ pub fn draw_overlay(
         .map(|(l, _)| l.chars().count() as u32 * 8 * scale + 8)
         .max()
         .unwrap_or(0)
-        .min(width);
+        .min(width - left);
     for y in 0..band_h {
-        for x in 0..band_w {
+        for x in left..left + band_w {
             let i = ((y * width + x) * 4) as usize;
             for c in 0..3 {
                 frame[i + c] /= 3;
@@ -189,7 +192,7 @@ pub fn draw_overlay(
             let Some(glyph) = font8x8::legacy::BASIC_LEGACY.get(ch as usize) else {
                 continue;
             };
-            let x0 = 4 + k as u32 * 8 * scale;
+            let x0 = left + 4 + k as u32 * 8 * scale;
             for (gy, bits) in glyph.iter().enumerate() {
                 for gx in 0..8u32 {
                     if bits >> gx & 1 == 0 {

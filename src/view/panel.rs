@@ -39,6 +39,15 @@ pub struct PanelOutput {
 }
 
 impl Panel {
+    /// The width in pixels the open panel covers at the window's left edge (0 when closed).
+    pub fn covered_width(&self) -> u32 {
+        if self.open {
+            (PANEL_WIDTH * self.ctx.pixels_per_point()).ceil() as u32
+        } else {
+            0
+        }
+    }
+
     pub fn new(window: &Window) -> Panel {
         let ctx = egui::Context::default();
         let input = egui_winit::State::new(
