@@ -8,10 +8,9 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::schema::{
-    CameraSpec, ColorMaterialSpec, LightModelSpec, LightSpec, RenderSpec, SpotFalloffSpec,
-};
-use crate::scene::{Camera, Light, Scene, SceneError, SpotFalloff};
+use super::schema::{CameraSpec, LightModelSpec, LightSpec, RenderSpec};
+use super::write::{camera_spec, light_model_spec, light_spec, render_spec};
+use crate::scene::{Scene, SceneError};
 
 /// The top-level keys this form has.
 pub const KEYS: [&str; 5] = ["name", "camera", "light", "light_model", "render"];
@@ -25,94 +24,18 @@ struct ModelFile {
     render: RenderSpec,
 }
 
-/// The scene's non-geometry state as a scene file's top-level table.
+/// The scene's non-geometry state as a scene file's top-level table (written as `illum view`'s
+/// Save writes it).
 pub fn scene_table(scene: &Scene, path: &Path) -> Result<toml::Table, SceneError> {
-    let s = &scene.settings;
-    let lm = &scene.light_model;
     let file = ModelFile {
         name: scene.name.clone(),
-        camera: camera(&scene.camera),
-        light: scene.lights.iter().map(light).collect(),
-        light_model: LightModelSpec {
-            ambient: Some(lm.ambient.to_array()),
-            local_viewer: Some(lm.local_viewer),
-            two_sided: Some(lm.two_sided),
-            specular_model: Some(lm.specular_model),
-            lighting: Some(lm.lighting),
-            color_control: Some(lm.color_control),
-        },
-        render: RenderSpec {
-            width: Some(s.width),
-            height: Some(s.height),
-            background: Some(s.background.to_array().to_vec()),
-            shading: Some(s.shading),
-            flat_source: Some(s.flat_source),
-            cull_face: s.cull_face,
-            front_face: Some(s.front_face),
-            normalize: Some(s.normalize),
-            rescale_normal: Some(s.rescale_normal),
-            color_material: s.color_material.map(|c| ColorMaterialSpec {
-                face: Some(c.face),
-                mode: Some(c.mode),
-            }),
-            spp: Some(s.samples_per_pixel),
-            max_depth: Some(s.max_depth),
-            seed: Some(s.seed),
-            time_budget: s.time_budget_s,
-            target_error: s.target_error,
-        },
+        camera: camera_spec(&scene.camera),
+        light: scene.lights.iter().map(light_spec).collect(),
+        light_model: light_model_spec(scene),
+        render: render_spec(scene),
     };
     // TOML integers are i64: a seed above i64::MAX has no TOML form.
     toml::Table::try_from(file).map_err(|e| SceneError::invalid(path, "settings", e.to_string()))
-}
-
-fn camera(c: &Camera) -> CameraSpec {
-    match *c {
-        Camera::LookAt {
-            eye,
-            target,
-            up,
-            fovy_deg,
-            near,
-            far,
-        } => CameraSpec {
-            eye: Some(eye.to_array()),
-            target: Some(target.to_array()),
-            up: Some(up.to_array()),
-            fovy: Some(fovy_deg),
-            near: Some(near),
-            far: Some(far),
-            ..CameraSpec::default()
-        },
-        Camera::Matrices { view, projection } => CameraSpec {
-            view: Some(view.to_cols_array()),
-            projection: Some(projection.to_cols_array()),
-            ..CameraSpec::default()
-        },
-    }
-}
-
-fn light(l: &Light) -> LightSpec {
-    let (spot_exponent, spot_falloff, spot_inner_cutoff) = match l.spot.falloff {
-        SpotFalloff::Exponent => (Some(l.spot.exponent), None, None),
-        SpotFalloff::Smooth { inner_deg } => (None, Some(SpotFalloffSpec::Gltf), Some(inner_deg)),
-    };
-    let a = &l.attenuation;
-    LightSpec {
-        name: l.name.clone(),
-        enabled: Some(l.enabled),
-        ambient: Some(l.ambient.to_array()),
-        diffuse: Some(l.diffuse.to_array()),
-        specular: Some(l.specular.to_array()),
-        position: Some(l.position.to_array()),
-        space: Some(l.space),
-        attenuation: Some([a.constant, a.linear, a.quadratic]),
-        spot_direction: Some(l.spot.direction.to_array()),
-        spot_cutoff: Some(l.spot.cutoff_deg),
-        spot_exponent,
-        spot_falloff,
-        spot_inner_cutoff,
-    }
 }
 
 #[cfg(test)]

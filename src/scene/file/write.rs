@@ -71,14 +71,7 @@ pub fn scene_to_toml(scene: &Scene, path: &Path) -> Result<String, SaveError> {
         name: Some(scene.name.clone()),
         camera: Some(camera_spec(&scene.camera)),
         lights: scene.lights.iter().map(light_spec).collect(),
-        light_model: Some(LightModelSpec {
-            ambient: Some(scene.light_model.ambient.to_array()),
-            local_viewer: Some(scene.light_model.local_viewer),
-            two_sided: Some(scene.light_model.two_sided),
-            specular_model: Some(scene.light_model.specular_model),
-            lighting: Some(scene.light_model.lighting),
-            color_control: Some(scene.light_model.color_control),
-        }),
+        light_model: Some(light_model_spec(scene)),
         materials: Default::default(),
         objects,
         render: Some(render_spec(scene)),
@@ -100,7 +93,7 @@ pub fn scene_to_toml(scene: &Scene, path: &Path) -> Result<String, SaveError> {
     Ok(text)
 }
 
-fn camera_spec(camera: &Camera) -> CameraSpec {
+pub(super) fn camera_spec(camera: &Camera) -> CameraSpec {
     match *camera {
         Camera::LookAt {
             eye,
@@ -126,7 +119,7 @@ fn camera_spec(camera: &Camera) -> CameraSpec {
     }
 }
 
-fn light_spec(l: &Light) -> LightSpec {
+pub(super) fn light_spec(l: &Light) -> LightSpec {
     let (falloff, inner, exponent) = match l.spot.falloff {
         SpotFalloff::Exponent => (SpotFalloffSpec::Opengl, None, Some(l.spot.exponent)),
         // The loader refuses an exponent with glTF's falloff and sets it to 0.
@@ -243,7 +236,19 @@ fn texture_spec(t: &Texture, at: &str) -> Result<TextureSpec, FieldError> {
     })
 }
 
-fn render_spec(scene: &Scene) -> RenderSpec {
+pub(super) fn light_model_spec(scene: &Scene) -> LightModelSpec {
+    let lm = &scene.light_model;
+    LightModelSpec {
+        ambient: Some(lm.ambient.to_array()),
+        local_viewer: Some(lm.local_viewer),
+        two_sided: Some(lm.two_sided),
+        specular_model: Some(lm.specular_model),
+        lighting: Some(lm.lighting),
+        color_control: Some(lm.color_control),
+    }
+}
+
+pub(super) fn render_spec(scene: &Scene) -> RenderSpec {
     let s = &scene.settings;
     RenderSpec {
         width: Some(s.width),
