@@ -54,6 +54,14 @@ fn two_shards_cover_the_suite_once_with_the_worst_status() {
     assert_eq!(ran0, BTreeSet::from([0, 2, 4]));
     assert_eq!(ran1, BTreeSet::from([1, 3]));
 
+    // With -o, each test's pictures go into a folder of its name, so none overwrites another's.
+    let out = illum(&["check", "--manifest", &suite, "-o", "pics", "-q"], d);
+    assert!(out.status.success(), "{}", stderr(&out));
+    for i in 0..5 {
+        let actual = d.join(format!("pics/ref-{i}/ref-{i}-actual.png"));
+        assert!(actual.is_file(), "{} is missing", actual.display());
+    }
+
     // Test 1 now holds another seed's image: shard 1/2 fails, 0/2 still passes.
     std::fs::copy(d.join("ref-3.exr"), d.join("ref-1.exr")).unwrap();
     assert_eq!(shard(&suite, "1/2", d), (Some(1), BTreeSet::from([1, 3])));

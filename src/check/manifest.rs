@@ -113,13 +113,45 @@ pub fn parse_manifest(text: &str, path: &Path) -> Result<Manifest, ManifestError
         ));
     }
     let dir = path.parent().unwrap_or(Path::new(""));
-    let tests = file
+    let tests: Vec<TestCase> = file
         .tests
         .into_iter()
         .enumerate()
         .map(|(i, spec)| test_case(spec, i, dir, path))
         .collect::<Result<_, _>>()?;
+    // Each test's pictures go into a folder of its own name under `-o`: two tests of one name
+    // would overwrite each other's.
+    for (i, t) in tests.iter().enumerate() {
+        if let Some(j) = tests[..i].iter().position(|u| u.folder() == t.folder()) {
+            return Err(invalid(
+                path,
+                format!("test[{i}].name"),
+                format!(
+                    "`{}` is test[{j}]'s name too (a test's name defaults to its reference's \
+                     file stem, and names its folder of pictures): give one a `name`",
+                    t.name
+                ),
+            ));
+        }
+    }
     Ok(Manifest { tests })
+}
+
+impl TestCase {
+    /// The folder of this test's pictures under `check -o DIR`: its name, with anything but
+    /// letters, digits, `.`, `-` and `_` replaced by `_`.
+    pub fn folder(&self) -> String {
+        self.name
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_') {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect()
+    }
 }
 
 fn invalid(path: &Path, field: impl Into<String>, message: impl Into<String>) -> ManifestError {
@@ -198,6 +230,21 @@ fn test_case(spec: TestSpec, i: usize, dir: &Path, path: &Path) -> Result<TestCa
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn two_tests_of_one_name_are_refused_by_field() {
+        let text = "[[test]]\nscene = \"a.toml\"\nreference = \"r/x.png\"\n\n\
+                    [[test]]\nscene = \"b.toml\"\nreference = \"s/x.png\"\n";
+        let e = parse_manifest(text, Path::new("suite.toml")).unwrap_err();
+        let ManifestError::Invalid { field, message, .. } = e else {
+            panic!("{e}");
+        };
+        assert_eq!(field, "test[1].name");
+        assert!(message.contains("test[0]"), "{message}");
+        let named = text.replacen("scene = \"b.toml\"", "name = \"y\"\nscene = \"b.toml\"", 1);
+        let m = parse_manifest(&named, Path::new("suite.toml")).unwrap();
+        assert_eq!(m.tests[1].folder(), "y");
+    }
 
     fn suite(n: usize) -> Manifest {
         let text: String = (0..n)

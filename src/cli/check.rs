@@ -6,7 +6,7 @@
 //! rendering); 2 bad usage (clap's own code, also for `--statistical` without
 //! `--mode global` and `--spp 0` with no time budget or target error).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::builder::{PossibleValuesParser, TypedValueParser};
@@ -143,12 +143,19 @@ pub fn check(args: &CheckArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         spp: args.sampling.spp,
         seed: args.path.seed,
     };
-    run_test(&test, args, quiet)
+    run_test(&test, args, args.output.as_deref(), quiet)
 }
 
-/// Renders and compares one test; `args` gives what applies to every test of a suite
-/// (`--update`, `-o`, `--set` and the render flags; a test's own size, spp and seed win). A test with a name (of a suite) prints it with its outcome.
-pub(super) fn run_test(t: &TestCase, args: &CheckArgs, quiet: bool) -> anyhow::Result<ExitCode> {
+/// Renders and compares one test, writing its pictures into `output` (or beside the reference);
+/// `args` gives what applies to every test of a suite (`--update`, `--set` and the render
+/// flags; a test's own size, spp and seed win). A test with a name (of a suite) prints it with
+/// its outcome.
+pub(super) fn run_test(
+    t: &TestCase,
+    args: &CheckArgs,
+    output: Option<&Path>,
+    quiet: bool,
+) -> anyhow::Result<ExitCode> {
     let mut scene = args.set.load(Some("check"), Some(&t.scene))?;
     if t.width.is_none() && t.height.is_none() {
         // The reference's size, so that a check of a scene at its own size needs no flags.
@@ -166,14 +173,14 @@ pub(super) fn run_test(t: &TestCase, args: &CheckArgs, quiet: bool) -> anyhow::R
     let update = args.update || illum::testing::update_requested();
     let test = if t.statistical {
         Check::Statistical(StatisticalOptions {
-            output_dir: args.output.clone(),
+            output_dir: output.map(Path::to_path_buf),
             update,
             artifacts: Artifacts::Always,
             ..StatisticalOptions::default()
         })
     } else {
         Check::Metric(CheckOptions {
-            output_dir: args.output.clone(),
+            output_dir: output.map(Path::to_path_buf),
             update,
             artifacts: Artifacts::Always,
             ..CheckOptions::new(t.metric, t.threshold)

@@ -22,7 +22,9 @@ pub fn check_suite(args: &CheckArgs, path: &Path, quiet: bool) -> anyhow::Result
             name: format!("test {i} ({})", test.name),
             ..test.clone()
         };
-        let code = match run_test(&labelled, args, quiet) {
+        // With -o DIR each test's pictures go into DIR/NAME/ (names are unique in a suite).
+        let output = args.output.as_ref().map(|d| d.join(test.folder()));
+        let code = match run_test(&labelled, args, output.as_deref(), quiet) {
             Ok(code) if code == ExitCode::SUCCESS => 0,
             Ok(code) if code == ExitCode::from(2) => 2,
             Ok(_) => 1,
