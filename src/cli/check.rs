@@ -140,8 +140,10 @@ pub fn check(args: &CheckArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         statistical: args.statistical,
         width: args.width,
         height: args.height,
-        spp: args.sampling.spp,
-        seed: args.path.seed,
+        // --spp and --seed reach the render through the shared flags; only a suite's tests
+        // carry their own.
+        spp: None,
+        seed: None,
     };
     run_test(&test, args, args.output.as_deref(), quiet)
 }
