@@ -98,7 +98,7 @@ fn dimmer(s: &Scene) -> Scene {
     t
 }
 
-fn flip_mean(image: &Rendered, reference: &Path, threshold: f64) -> testing::Comparison {
+fn flip_mean(image: &Rendered, reference: &Path, threshold: f64) -> testing::MetricComparison {
     let options = CheckOptions {
         update: false,
         artifacts: Artifacts::Never,

@@ -105,7 +105,7 @@ impl CheckOptions {
 
 /// The outcome of a deterministic check.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Comparison {
+pub struct MetricComparison {
     /// The reference's file stem.
     pub name: String,
     pub reference: PathBuf,
@@ -121,7 +121,7 @@ pub struct Comparison {
     pub difference_path: Option<PathBuf>,
 }
 
-impl fmt::Display for Comparison {
+impl fmt::Display for MetricComparison {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if self.updated {
             return write!(
@@ -161,7 +161,7 @@ pub fn check_render(
     actual: impl AsRef<Image>,
     reference: impl AsRef<Path>,
     options: &CheckOptions,
-) -> Result<Comparison, ImageTestError> {
+) -> Result<MetricComparison, ImageTestError> {
     let (actual, reference) = (actual.as_ref(), reference.as_ref());
     if options.threshold.is_nan() || options.threshold < 0.0 {
         return Err(ImageTestError::InvalidSetting {
@@ -170,7 +170,7 @@ pub fn check_render(
         });
     }
     let format = FileFormat::from_path(reference)?;
-    let mut comparison = Comparison {
+    let mut comparison = MetricComparison {
         name: test_name(reference),
         reference: reference.to_path_buf(),
         metric: options.metric,
@@ -260,7 +260,7 @@ pub fn assert_render_matches(
     actual: impl AsRef<Image>,
     reference: impl AsRef<Path>,
     options: &CheckOptions,
-) -> Comparison {
+) -> MetricComparison {
     match check_render(actual, reference, options) {
         Ok(comparison) if comparison.passed => comparison,
         Ok(comparison) => panic!("image test failed: {comparison}"),

@@ -42,7 +42,7 @@ mod student_t;
 use std::path::PathBuf;
 
 pub use golden::{
-    Artifacts, CheckOptions, Comparison, Metric, assert_render_matches, check_render,
+    Artifacts, CheckOptions, Metric, MetricComparison, assert_render_matches, check_render,
 };
 pub use statistical::{
     StatisticalComparison, StatisticalOptions, assert_statistically_matches, check_statistical,
@@ -75,7 +75,7 @@ impl Default for Check {
 /// The outcome of [`check`].
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outcome {
-    Metric(Comparison),
+    Metric(MetricComparison),
     Statistical(StatisticalComparison),
 }
 
