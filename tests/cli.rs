@@ -381,6 +381,38 @@ fn info_and_presets_print_the_scene_and_the_table() {
     for v in ["0.329412", "0.780392", "0.992157", "27.8974"] {
         assert!(brass.contains(v), "{brass}");
     }
+    // --json prints each f32 as its shortest decimal (black plastic's diffuse is 0.01), not as
+    // the f64 expansion 0.009999999776482582; and the output is JSON all the same.
+    let o = illum(&["presets", "--json"], dir.path());
+    let text = stdout(&o);
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["black-plastic"]["diffuse"][0].as_f64(), Some(0.01));
+    assert!(!text.contains("0.00999999"), "{text}");
+    let o = illum(&["info", &scene("default.toml"), "--json"], dir.path());
+    let text = stdout(&o);
+    assert!(!text.contains("999999"), "{text}");
+}
+
+/// `illum presets | head -1`: the reader goes away and illum ends without a panic message.
+#[test]
+fn a_closed_stdout_ends_quietly() {
+    use std::io::Read;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_illum"))
+        .args(["info", &scene("default.toml")])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
+    child.wait().unwrap();
+    assert!(!err.contains("panicked"), "{err}");
 }
 
 /// Runs `illum ARGS` and checks that it is a usage error: exit 2, clap's usage line for `sub`,

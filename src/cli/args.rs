@@ -69,6 +69,7 @@ pub enum Command {
     Render(RenderArgs),
     /// Print what a scene contains and which renderer features it needs.
     Info {
+        /// Scene file: .toml (illum's format), .obj (+ .mtl), .gltf or .glb.
         scene: PathBuf,
         #[command(flatten)]
         set: super::scene_flags::SetFlags,
@@ -78,6 +79,8 @@ pub enum Command {
     },
     /// Print the named material presets (the notes' table and the classic OpenGL table).
     Presets {
+        /// Machine-readable output: each preset's ambient, diffuse, specular, emission,
+        /// shininess and alpha by name.
         #[arg(long)]
         json: bool,
     },
@@ -213,4 +216,28 @@ pub struct MergeArgs {
     /// The image, .exr (with the AOV layers, as `render -o X.exr` writes) or .png.
     #[arg(short, long)]
     pub output: PathBuf,
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    /// Every argument, positional ones included, says what it is in `--help`.
+    #[test]
+    fn every_argument_of_every_command_has_help() {
+        fn walk(cmd: &clap::Command, path: &str, missing: &mut Vec<String>) {
+            for arg in cmd.get_arguments() {
+                let builtin = matches!(arg.get_id().as_str(), "help" | "version");
+                if !builtin && !arg.is_hide_set() && arg.get_help().is_none() {
+                    missing.push(format!("{path} {}", arg.get_id()));
+                }
+            }
+            for sub in cmd.get_subcommands() {
+                walk(sub, &format!("{path} {}", sub.get_name()), missing);
+            }
+        }
+        let mut missing = Vec::new();
+        walk(&super::Cli::command(), "illum", &mut missing);
+        assert!(missing.is_empty(), "arguments without help: {missing:?}");
+    }
 }

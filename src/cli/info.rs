@@ -13,15 +13,21 @@ pub fn info(path: &Path, set: &SetFlags, json: bool) -> anyhow::Result<ExitCode>
     let scene = set.load(Some("info"), Some(path))?;
     let features = scene.features();
     if json {
-        // The features at the top level (as before), plus the materials the path tracer scales.
-        let mut value = serde_json::to_value(&features)?;
-        if let Some(map) = value.as_object_mut() {
-            map.insert(
-                "energy_scaled".into(),
-                serde_json::to_value(scene::energy_notes(&scene))?,
-            );
+        // Serialised straight from the structs, not through `serde_json::Value`, whose numbers
+        // are f64: an f32 0.01 would print as 0.009999999776482582.
+        #[derive(serde::Serialize)]
+        struct Info<'a> {
+            /// The features at the top level (as before), plus the materials the path tracer
+            /// scales.
+            #[serde(flatten)]
+            features: &'a scene::SceneFeatures,
+            energy_scaled: Vec<scene::EnergyNote>,
         }
-        println!("{}", serde_json::to_string_pretty(&value)?);
+        let info = Info {
+            features: &features,
+            energy_scaled: scene::energy_notes(&scene),
+        };
+        println!("{}", serde_json::to_string_pretty(&info)?);
         return Ok(ExitCode::SUCCESS);
     }
     print!("{}", scene::summary(&scene));
@@ -37,14 +43,9 @@ pub fn info(path: &Path, set: &SetFlags, json: bool) -> anyhow::Result<ExitCode>
 
 pub fn presets(json: bool) -> anyhow::Result<ExitCode> {
     if json {
-        let table: serde_json::Map<_, _> = scene::presets::presets()
-            .map(|(name, m)| {
-                (
-                    name.to_string(),
-                    serde_json::to_value(m).unwrap_or_default(),
-                )
-            })
-            .collect();
+        // By name, as before; serialised from the materials themselves so f32 values print
+        // as written (0.01, not their f64 expansion).
+        let table: std::collections::BTreeMap<_, _> = scene::presets::presets().collect();
         println!("{}", serde_json::to_string_pretty(&table)?);
         return Ok(ExitCode::SUCCESS);
     }
