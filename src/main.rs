@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use clap::Parser;
 
 fn main() -> ExitCode {
+    restore_default_sigpipe();
     let args =
         cli::Cli::try_parse().unwrap_or_else(|e| cli::with_usage(e, std::env::args_os()).exit());
     let level = match (args.quiet, args.verbose) {
@@ -30,5 +31,16 @@ fn main() -> ExitCode {
             eprintln!("illum: error: {}", cli::error_message(&e));
             ExitCode::FAILURE
         }
+    }
+}
+
+/// Rust starts programs with SIGPIPE ignored, so `illum presets | head -1` would panic in
+/// `println!` once `head` exits. Like other command-line tools, end quietly instead. Outputs
+/// never go to stdout (images are written to named files, atomically), so nothing is cut short.
+fn restore_default_sigpipe() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: called first thing in main, before any thread exists; SIG_DFL is a valid handler.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
