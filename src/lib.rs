@@ -55,6 +55,11 @@
 //! The same is `examples/quick_start.rs` (`cargo run --example quick_start`). For the
 //! statistical test of path-traced renders see [`testing`]; for files, [`image`].
 
+/// The README's Rust example, compiled by `cargo test` as a doc test so it keeps up with the API.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeExample;
+
 pub mod benchmark;
 pub mod check;
 pub mod compare;
