@@ -70,6 +70,7 @@ pub mod shading;
 pub mod shard;
 pub mod testing;
 pub mod trace;
+mod units;
 pub mod view;
 
 /// The vector and matrix crate of illum's API (`Vec3`, `Vec4`, `Mat4`, …), re-exported so

@@ -586,7 +586,7 @@ fn an_image_too_big_for_the_device_says_how_much_it_needs() {
         .clone();
     if device.contains("llvmpipe") || o.status.code() != Some(0) {
         assert_eq!(o.status.code(), Some(1), "{err}");
-        assert!(err.contains("4.00 GiB (4294967296 bytes)"), "{err}");
+        assert!(err.contains("4 GiB (4294967296 bytes)"), "{err}");
         assert!(err.contains("maxMemoryAllocationSize"), "{err}");
         assert!(!err.contains("setup.sh"), "{err}");
         assert!(!dir.path().join("big.exr").exists());

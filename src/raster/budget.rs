@@ -149,8 +149,8 @@ mod tests {
         };
         let big = shape(8192, 4, false, ColorFormat::Rgba32F);
         let text = big.check(&limits).unwrap_err().to_string();
-        assert!(text.contains("4.00 GiB (4294967296 bytes)"), "{text}");
-        assert!(text.contains("2.00 GiB (2147483648 bytes)"), "{text}");
+        assert!(text.contains("4 GiB (4294967296 bytes)"), "{text}");
+        assert!(text.contains("2 GiB (2147483648 bytes)"), "{text}");
         assert!(
             text.contains("8192x8192") && text.contains("4-sample colour"),
             "{text}"

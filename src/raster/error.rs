@@ -90,19 +90,12 @@ impl RasterError {
     }
 }
 
-/// `n` bytes for people: `4.00 GiB (4294967296 bytes)`.
+/// `n` bytes for people, with the exact count: `4 GiB (4294967296 bytes)`.
 pub(crate) fn bytes(n: u64) -> String {
-    const UNITS: [&str; 4] = ["KiB", "MiB", "GiB", "TiB"];
     if n < 1024 {
-        return format!("{n} bytes");
+        return crate::units::size_text(n);
     }
-    let mut value = n as f64 / 1024.0;
-    let mut unit = 0;
-    while value >= 1024.0 && unit + 1 < UNITS.len() {
-        value /= 1024.0;
-        unit += 1;
-    }
-    format!("{value:.2} {} ({n} bytes)", UNITS[unit])
+    format!("{} ({n} bytes)", crate::units::size_text(n))
 }
 
 /// Wraps an `ash` result with the name of the call that produced it.
@@ -123,8 +116,8 @@ mod tests {
     #[test]
     fn sizes_read_in_binary_units_with_the_exact_count() {
         assert_eq!(bytes(512), "512 bytes");
-        assert_eq!(bytes(4 << 30), "4.00 GiB (4294967296 bytes)");
-        assert_eq!(bytes(1536 << 10), "1.50 MiB (1572864 bytes)");
+        assert_eq!(bytes(4 << 30), "4 GiB (4294967296 bytes)");
+        assert_eq!(bytes(1536 << 10), "1.5 MiB (1572864 bytes)");
     }
 
     #[test]
@@ -136,7 +129,7 @@ mod tests {
             device: "llvmpipe".into(),
         };
         let text = e.to_string();
-        assert!(text.contains("1.00 GiB (1073741824 bytes)"), "{text}");
+        assert!(text.contains("1 GiB (1073741824 bytes)"), "{text}");
         assert!(
             text.contains("out of memory") && text.contains("llvmpipe"),
             "{text}"

@@ -78,16 +78,7 @@ pub fn check(
     }
 }
 
-/// A memory size for people: `1.5 GiB`, `12.0 MiB`.
-pub fn size(bytes: u64) -> String {
-    const MIB: f64 = (1u64 << 20) as f64;
-    let b = bytes as f64;
-    if b >= 1024.0 * MIB {
-        format!("{:.1} GiB", b / (1024.0 * MIB))
-    } else {
-        format!("{:.1} MiB", b / MIB)
-    }
-}
+use crate::units::size_text as size;
 
 /// The value in kB of `key:` in a `/proc` file of `key: value kB` lines, in bytes.
 fn proc_kb(text: &str, key: &str) -> Option<u64> {
@@ -178,7 +169,7 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(
-            err.contains("8192x8192") && err.contains("15.5 GiB") && err.contains("4.0 GiB"),
+            err.contains("8192x8192") && err.contains("15.5 GiB") && err.contains("4 GiB"),
             "{err}"
         );
         assert!(err.contains("MemAvailable"), "{err}");

@@ -66,21 +66,7 @@ pub(in crate::scene) const DATA_URI_LIMIT: u64 = 384 * MIB;
 /// and `data:` URIs): about 50 M triangles.
 pub(in crate::scene) const GLTF_BUFFERS_LIMIT: u64 = 2 * GIB;
 
-/// `bytes` in words for messages: "1.5 GiB", "16 MiB", "812 bytes".
-pub(in crate::scene) fn size_text(bytes: u64) -> String {
-    let (value, unit) = if bytes >= GIB {
-        (bytes as f64 / GIB as f64, "GiB")
-    } else if bytes >= MIB {
-        (bytes as f64 / MIB as f64, "MiB")
-    } else {
-        return format!("{bytes} bytes");
-    };
-    let text = format!("{value:.2}");
-    format!(
-        "{} {unit}",
-        text.trim_end_matches('0').trim_end_matches('.')
-    )
-}
+pub(in crate::scene) use crate::units::size_text;
 
 fn io_error(path: &Path, message: String) -> SceneError {
     SceneError::Io {
@@ -191,15 +177,6 @@ fn too_large(path: &Path, kind: Input, len: u64) -> SceneError {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn sizes_read_as_words() {
-        assert_eq!(size_text(812), "812 bytes");
-        assert_eq!(size_text(16 * MIB), "16 MiB");
-        assert_eq!(size_text(3 * MIB / 2), "1.5 MiB");
-        assert_eq!(size_text(2 * GIB), "2 GiB");
-        assert_eq!(size_text(GIB + GIB / 2), "1.5 GiB");
-    }
 
     #[test]
     fn a_file_past_its_limit_is_refused_before_it_is_read() {
