@@ -116,6 +116,15 @@ fn load_render_both_ways_and_check() {
     // The local image is lit, and unlike the global one carries no layers unless asked.
     assert!(local.rendered.color.pixels.iter().any(|p| p.x > 0.1));
     assert!(local.rendered.layers.is_empty());
+
+    // The reusable renderer (many frames of one uploaded scene) returns the same shape, and
+    // the same picture as the one-shot call.
+    let mut renderer = illum::raster::Renderer::new(&RasterOptions::default()).unwrap();
+    let gpu = renderer.upload(&scene).unwrap();
+    let frame: illum::LocalRender = renderer.render(&gpu).unwrap();
+    assert_eq!(frame.stats.triangles, local.stats.triangles);
+    assert_eq!(frame.stats.device, local.stats.device);
+    assert_eq!(frame.rendered.color.pixels, local.rendered.color.pixels);
 }
 
 #[test]

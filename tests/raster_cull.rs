@@ -27,7 +27,7 @@ fn both(scene: &Scene) -> Option<(Image, Image, Vec<HiddenFaces>)> {
         } else {
             assert!(gpu.hidden_faces().iter().all(|h| *h == HiddenFaces::None));
         }
-        images.push(r.render(&gpu).expect("render").color);
+        images.push(r.render(&gpu).expect("render").rendered.color);
     }
     let unculled = images.pop().expect("two renders");
     Some((images.pop().expect("two renders"), unculled, hidden))

@@ -85,7 +85,7 @@ fn extreme_lights_light_the_scene_as_the_f64_equation_says() {
             };
             scene.objects = vec![common::object(floor(), material, Mat4::IDENTITY)];
             let gpu = renderer.upload(&scene).expect("upload");
-            let img = renderer.render(&gpu).expect("render").color;
+            let img = renderer.render(&gpu).expect("render").rendered.color;
             let env = LightingEnv::from_scene(&scene);
             let view = scene.camera.view().as_dmat4();
             let p = view.transform_point3(DVec3::ZERO);

@@ -13,7 +13,7 @@ use illum::shading::{LightingEnv, shade_eye};
 fn render(scene: &Scene, opts: &RasterOptions) -> Option<illum::image::Rendered> {
     let mut r = common::renderer(opts)?;
     let gpu = r.upload(scene).expect("upload");
-    Some(r.render(&gpu).expect("render"))
+    Some(r.render(&gpu).expect("render").rendered)
 }
 
 #[test]
@@ -26,7 +26,7 @@ fn a_scene_needing_little_gets_the_smallest_variant() {
     scene.objects[0].material.front.specular = Vec3::ZERO;
     let small = r.upload(&scene).unwrap();
     assert_eq!(small.variant_names(), ["gouraud"]);
-    let small_img = r.render(&small).unwrap().color;
+    let small_img = r.render(&small).unwrap().rendered.color;
 
     let mut full = common::options();
     full.all_features = true;
@@ -35,7 +35,7 @@ fn a_scene_needing_little_gets_the_smallest_variant() {
     };
     let big = rf.upload(&scene).unwrap();
     assert_eq!(big.variant_names(), ["gouraud+spot+attenuation+specular"]);
-    let big_img = rf.render(&big).unwrap().color;
+    let big_img = rf.render(&big).unwrap().rendered.color;
     // The skipped code computes factors of 1 and +0 here: the images are the same.
     let diff = small_img
         .pixels
@@ -266,7 +266,7 @@ fn msaa_smooths_edges_only() {
         other => {
             let mut r = other.expect("renderer");
             let gpu = r.upload(&scene).unwrap();
-            r.render(&gpu).unwrap()
+            r.render(&gpu).unwrap().rendered
         }
     };
     let bg = scene.settings.background;
@@ -408,7 +408,7 @@ fn eye_space_lights_move_with_the_camera() {
     eye.lights[0].position = view * world.lights[0].position;
     let mut draw = |s: &Scene| {
         let gpu = r.upload(s).unwrap();
-        r.render(&gpu).unwrap().color
+        r.render(&gpu).unwrap().rendered.color
     };
     let (a, b) = (draw(&world), draw(&eye));
     let diff = |x: &illum::image::Image, y: &illum::image::Image| {
@@ -450,7 +450,7 @@ fn shading_is_per_object() {
     scene.objects.push(right);
     let mut draw = |s: &Scene| {
         let gpu = r.upload(s).unwrap();
-        r.render(&gpu).unwrap().color
+        r.render(&gpu).unwrap().rendered.color
     };
     let all_flat = draw(&scene);
     let mut all_phong = scene.clone();

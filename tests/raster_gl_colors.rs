@@ -43,7 +43,10 @@ fn render(scene: &Scene) -> Option<(Image, Vec<String>)> {
     };
     let mut r = common::renderer(&opts)?;
     let gpu = r.upload(scene).expect("upload");
-    Some((r.render(&gpu).expect("render").color, gpu.variant_names()))
+    Some((
+        r.render(&gpu).expect("render").rendered.color,
+        gpu.variant_names(),
+    ))
 }
 
 /// Renders `scene` and returns the fraction of pixels within 2/255 of case `name`'s Mesa

@@ -17,7 +17,7 @@ fn check_with(name: &str, file: &str, opts: illum::raster::RasterOptions) {
     };
     let scene = gl_reference::load(name);
     let gpu = r.upload(&scene).expect("upload");
-    let ours = r.render(&gpu).expect("render").color;
+    let ours = r.render(&gpu).expect("render").rendered.color;
     let reference = gl_reference::reference_image(name, file);
     common::save_png(&ours, &format!("gl-{name}-actual"));
     let within = common::fraction_within(&reference, &ours, 2.0 / 255.0 + 1e-6);
@@ -103,7 +103,7 @@ fn first_vertex_flat_differs_from_opengl_default() {
     let mut scene = gl_reference::load("k_flat_last_vertex");
     scene.settings.flat_source = illum::scene::FlatSource::FirstVertex;
     let gpu = r.upload(&scene).unwrap();
-    let ours = r.render(&gpu).unwrap().color;
+    let ours = r.render(&gpu).unwrap().rendered.color;
     let reference = gl_reference::reference_image("k_flat_last_vertex", "render_rgb16.png");
     let within = common::fraction_within(&reference, &ours, 2.0 / 255.0 + 1e-6);
     assert!(within < 0.9, "first vertex matched {:.2}%", within * 100.0);
@@ -118,7 +118,7 @@ fn one_sided_lighting_differs_from_two_sided_reference() {
     let mut scene = gl_reference::load("i_two_side_on");
     scene.light_model.two_sided = false;
     let gpu = r.upload(&scene).unwrap();
-    let ours = r.render(&gpu).unwrap().color;
+    let ours = r.render(&gpu).unwrap().rendered.color;
     let reference = gl_reference::reference_image("i_two_side_on", "render_rgb16.png");
     let within = common::fraction_within(&reference, &ours, 2.0 / 255.0 + 1e-6);
     assert!(within < 0.9, "one-sided matched {:.2}%", within * 100.0);

@@ -21,7 +21,7 @@ fn compare(name: &str, edit: impl Fn(&mut illum::scene::Scene)) -> Option<(f64, 
     let mut scene = gl_reference::load_in(&root(), name);
     edit(&mut scene);
     let gpu = r.upload(&scene).expect("upload");
-    let ours = r.render(&gpu).expect("render").color;
+    let ours = r.render(&gpu).expect("render").rendered.color;
     let reference = gl_reference::reference_image_in(&root(), name, "render_rgb16.png");
     common::save_png(&ours, &format!("gl-state-{name}-actual"));
     let within = common::fraction_within(&reference, &ours, 2.0 / 255.0 + 1e-6);
@@ -126,7 +126,7 @@ fn scene_culling_composes_with_hidden_face_culling() {
                 if hidden {
                     assert_eq!(gpu.hidden_faces(), [HiddenFaces::Back]);
                 }
-                images.push(r.render(&gpu).expect("render").color);
+                images.push(r.render(&gpu).expect("render").rendered.color);
             }
             assert_eq!(images[0].pixels, images[1].pixels, "{cull:?} {front:?}");
             // Which side shows: the outside (brass front) unless the visible winding is culled.

@@ -38,7 +38,7 @@ fn check(name: &str) {
     };
     let scene = illum::scene::load_scene(folder(name).join("scene.toml")).expect("scene");
     let gpu = r.upload(&scene).expect("upload");
-    let ours = r.render(&gpu).expect("render").color;
+    let ours = r.render(&gpu).expect("render").rendered.color;
     common::save_png(&ours, &format!("gl-textures-{name}-actual"));
     let gl = reference(name);
     let within = common::fraction_within(&gl, &ours, 2.0 / 255.0 + 1e-6);

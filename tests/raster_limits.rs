@@ -26,6 +26,6 @@ fn an_image_side_beyond_the_device_limit_names_both_numbers() {
     // The renderer is still usable at a size the device allows.
     (scene.settings.width, scene.settings.height) = (8, 8);
     let gpu = renderer.upload(&scene).expect("upload");
-    let image = renderer.render(&gpu).expect("an 8x8 render").color;
+    let image = renderer.render(&gpu).expect("an 8x8 render").rendered.color;
     assert_eq!((image.width, image.height), (8, 8));
 }

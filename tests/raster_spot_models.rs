@@ -74,7 +74,7 @@ fn assert_agrees(scene: &Scene) -> Option<f64> {
 fn mean(scene: &Scene) -> Option<Vec3> {
     let mut r = common::renderer(&aov_options())?;
     let gpu = r.upload(scene).expect("upload");
-    let img = r.render(&gpu).expect("render").color;
+    let img = r.render(&gpu).expect("render").rendered.color;
     let sum: Vec4 = img.pixels.iter().copied().sum();
     Some((sum / img.pixels.len() as f32).truncate())
 }

@@ -183,7 +183,7 @@ fn clamped_gouraud_and_flat_stay_finite_and_in_range() {
                 s.settings.shading = shading;
                 let mut r = r.borrow_mut();
                 let gpu = r.upload(&s).expect("upload");
-                let img = r.render(&gpu).expect("render").color;
+                let img = r.render(&gpu).expect("render").rendered.color;
                 prop_assert!(
                     img.pixels
                         .iter()
@@ -218,7 +218,7 @@ fn tiny_scene_gouraud_stays_in_range_in_a_float_target() {
     let mut s = scene(&c);
     s.settings.shading = Shading::Gouraud;
     let gpu = r.upload(&s).expect("upload");
-    let img = r.render(&gpu).expect("render").color;
+    let img = r.render(&gpu).expect("render").rendered.color;
     let worst = img
         .pixels
         .iter()
@@ -252,7 +252,7 @@ fn light_on_the_surface() {
         for shading in [Shading::Gouraud, Shading::Phong, Shading::Flat] {
             s.settings.shading = shading;
             let gpu = r.upload(&s).expect("upload");
-            let img = r.render(&gpu).expect("render").color;
+            let img = r.render(&gpu).expect("render").rendered.color;
             assert!(common::all_finite(&img), "{shading:?} clamp {clamp}");
         }
     }

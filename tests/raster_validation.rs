@@ -77,13 +77,13 @@ fn empty_light_list_and_empty_scene() {
     let mut scene = common::lit_sphere(32, Shading::Phong);
     scene.lights.clear();
     let gpu = r.upload(&scene).expect("upload");
-    let img = r.render(&gpu).expect("render").color;
+    let img = r.render(&gpu).expect("render").rendered.color;
     // Only global ambient (0.2) times the material's ambient remains.
     let a = scene.objects[0].material.front.ambient * 0.2;
     let centre = img.get(16, 16).truncate();
     assert!((centre - a).abs().max_element() < 1e-6, "{centre} vs {a}");
     scene.objects.clear();
     let gpu = r.upload(&scene).expect("upload");
-    let img = r.render(&gpu).expect("render").color;
+    let img = r.render(&gpu).expect("render").rendered.color;
     assert!(img.pixels.iter().all(|p| *p == scene.settings.background));
 }

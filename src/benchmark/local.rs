@@ -138,7 +138,7 @@ fn picture(dir: &Path, name: &str, image: &Image) -> Result<(), BenchError> {
 
 fn render(renderer: &mut Renderer, scene: &Scene) -> Result<Rendered, BenchError> {
     let gpu = renderer.upload(scene)?;
-    Ok(renderer.render(&gpu)?)
+    Ok(renderer.render(&gpu)?.rendered)
 }
 
 /// One warm-up (pipeline creation for a new variant), then the median of `repeats` timed

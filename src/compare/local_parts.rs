@@ -101,7 +101,7 @@ pub fn render_local_parts(scene: &Scene, opts: &RasterOptions) -> Result<LocalPa
     })?;
     let mut render = |s: &Scene| -> Result<Image, RasterError> {
         let gpu = hdr_renderer.upload(s)?;
-        Ok(hdr_renderer.render(&gpu)?.color)
+        Ok(hdr_renderer.render(&gpu)?.rendered.color)
     };
     let hdr = render(scene)?;
     // With lighting off, surfaces show their diffuse colour and nothing depends on ambient.

@@ -145,13 +145,7 @@ pub fn render(scene: &Scene, opts: &RasterOptions) -> Result<LocalRender, Raster
     let start = Instant::now();
     let mut renderer = Renderer::new(opts)?;
     let gpu = renderer.upload(scene)?;
-    let rendered = renderer.render(&gpu)?;
-    Ok(LocalRender {
-        rendered,
-        stats: LocalStats {
-            device: renderer.device().name.clone(),
-            triangles: gpu.triangle_count(),
-            time: start.elapsed(),
-        },
-    })
+    let mut local = renderer.render(&gpu)?;
+    local.stats.time = start.elapsed();
+    Ok(local)
 }

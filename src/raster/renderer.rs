@@ -6,7 +6,6 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::RasterOptions;
 use super::context::{Context, DeviceInfo};
 use super::cull::{self, HiddenFaces};
 use super::cull_state::Culling;
@@ -18,6 +17,7 @@ use super::readback;
 use super::target::{self, Target};
 use super::texture::{self, GpuTexture};
 use super::variant::Variant;
+use super::{LocalRender, LocalStats, RasterOptions};
 use crate::image::Rendered;
 use crate::scene::{Scene, SceneFeatures};
 
@@ -540,10 +540,20 @@ impl Renderer {
         readback::decode(target.readback.mapped()?, scene, target)
     }
 
-    /// Draws and reads back one frame.
-    pub fn render(&mut self, scene: &GpuScene) -> Result<Rendered, RasterError> {
+    /// Draws and reads back one frame, shaped as [`render`](super::render)'s result; its
+    /// `stats.time` is this frame's draw and read-back (the upload is [`Renderer::upload`]'s).
+    pub fn render(&mut self, scene: &GpuScene) -> Result<LocalRender, RasterError> {
+        let start = std::time::Instant::now();
         self.draw(scene)?;
-        self.read_back(scene)
+        let rendered = self.read_back(scene)?;
+        Ok(LocalRender {
+            rendered,
+            stats: LocalStats {
+                device: self.device().name.clone(),
+                triangles: scene.triangle_count(),
+                time: start.elapsed(),
+            },
+        })
     }
 }
 

@@ -218,7 +218,7 @@ impl App {
         let t = Instant::now();
         let gpu = self.renderer.upload(&self.state.scene)?;
         let uploaded = t.elapsed();
-        self.local = Some(self.renderer.render(&gpu)?);
+        self.local = Some(self.renderer.render(&gpu)?.rendered);
         log::debug!(
             "view: local: upload {:.1} ms, draw + read back {:.1} ms",
             uploaded.as_secs_f64() * 1e3,

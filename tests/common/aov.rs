@@ -47,7 +47,7 @@ pub fn compare(renderer: &mut Renderer, scene: &Scene, floor: f64) -> Agreement 
         o.shading = None;
     }
     let gpu = renderer.upload(&scene).expect("upload");
-    let rendered = renderer.render(&gpu).expect("render");
+    let rendered = renderer.render(&gpu).expect("render").rendered;
     let env = LightingEnv::from_scene(&scene);
     let position = &layer(&rendered, "position_eye").data;
     let normal = &layer(&rendered, "normal_eye").data;
