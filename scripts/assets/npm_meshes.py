@@ -1,0 +1,176 @@
+"""Converts two classic meshes from npm into the OBJ files of scenes/assets/, once.
+
+    python3 scripts/assets/npm_meshes.py        (needs `npm` on PATH and Python 3.8+, no packages)
+
+- `bunny@1.0.1` (the Stanford bunny, Mikola Lysenko's npm package, public domain): its
+  `positions` and `cells` (3 674 triangles) become scenes/assets/bunny.obj, positions only;
+  illum generates the normals (smooth up to its crease angle).
+- `teapot@1.0.0` (the Utah teapot, same author, public domain): its `positions` and `cells`
+  (992 triangles) become scenes/assets/teapot.obj with generated *cylindrical* uvs, since the
+  package has none: u = the angle around the vertical (y) axis, atan2(x, z) / 2π + 1/2, and
+  v = (y − y_min) / (y_max − y_min). A triangle that straddles the seam (the −z half-plane,
+  where the angle wraps from 1 back to 0) gets its own uvs with u + 1 on the low side, so the
+  checkerboard does not squeeze a whole turn into it; the texture repeats, so u in [1, 1.5) is
+  the same as u − 1 (no vertex lies on the axis, where the angle is undefined). Positions are scaled by 1/5 (the package's are five times Newell's).
+  teapot.mtl names the checkerboard as `map_Kd`.
+- scenes/assets/checker.png: an 8 × 8 checkerboard of 8-pixel squares (64 × 64 RGB, 8-bit),
+  light (0.9) and dark (0.2 red, 0.25 green, 0.55 blue) in sRGB, written by this script with
+  zlib (no image library).
+
+npm pack fetches the exact versions; their shasums are checked against the ones recorded here.
+"""
+
+import hashlib
+import json
+import math
+import os
+import re
+import struct
+import subprocess
+import tarfile
+import tempfile
+import zlib
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+OUT = os.path.join(ROOT, "scenes", "assets")
+
+PACKAGES = {
+    # name@version: (sha1 of the tarball as npm reports it, module file inside the package)
+    "bunny@1.0.1": ("86383da45ab7a99571a5a572b7be0e3564815f9e", "index.js"),
+    "teapot@1.0.0": ("e89f7054ea6645acefbd71540e163e9cb44eddb5", "teapot.js"),
+}
+
+
+def fetch(spec, tmp):
+    """`npm pack` the package into tmp, check its sha1, return the module's text."""
+    sha, module = PACKAGES[spec]
+    name = subprocess.run(
+        ["npm", "pack", spec, "--silent"], cwd=tmp, check=True, capture_output=True, text=True
+    ).stdout.strip().splitlines()[-1]
+    path = os.path.join(tmp, name)
+    with open(path, "rb") as f:
+        got = hashlib.sha1(f.read()).hexdigest()
+    if got != sha:
+        raise SystemExit(f"{spec}: tarball sha1 {got}, expected {sha}")
+    with tarfile.open(path) as tar:
+        return tar.extractfile(f"package/{module}").read().decode()
+
+
+def arrays(js):
+    """The `exports.positions=[...]` and `exports.cells=[...]` JSON arrays of a module."""
+    out = {}
+    for key in ("positions", "cells"):
+        m = re.search(rf"exports\.{key}\s*=\s*(\[.*?\]\])", js, re.S)
+        out[key] = json.loads(m.group(1))
+    if any(len(c) != 3 for c in out["cells"]):
+        raise SystemExit("a cell that is not a triangle")
+    return out["positions"], out["cells"]
+
+
+def fmt(x):
+    return f"{x:.6f}".rstrip("0").rstrip(".") if x != 0 else "0"
+
+
+def write(path, text):
+    with open(path, "w", newline="\n") as f:
+        f.write(text)
+    print(f"wrote {os.path.relpath(path, ROOT)} ({len(text.encode())} bytes)")
+
+
+def bunny(js):
+    positions, cells = arrays(js)
+    lines = [
+        "# The Stanford bunny (Stanford 3D Scanning Repository), from the npm package bunny@1.0.1",
+        "# (public domain); converted by scripts/assets/npm_meshes.py. Positions only: illum",
+        f"# generates the normals. {len(positions)} vertices, {len(cells)} triangles, y up.",
+        "o bunny",
+    ]
+    lines += [f"v {' '.join(fmt(c) for c in p)}" for p in positions]
+    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in cells]
+    write(os.path.join(OUT, "bunny.obj"), "\n".join(lines) + "\n")
+
+
+def teapot(js):
+    positions, cells = arrays(js)
+    positions = [[c / 5.0 for c in p] for p in positions]
+    y_lo = min(p[1] for p in positions)
+    y_hi = max(p[1] for p in positions)
+
+    def uv(p):
+        u = math.atan2(p[0], p[2]) / (2.0 * math.pi) + 0.5
+        return [u, (p[1] - y_lo) / (y_hi - y_lo)]
+
+    uvs = [uv(p) for p in positions]
+    extra = []  # seam copies of corners: (u + 1, v)
+    faces = []
+    for tri in cells:
+        us = [uvs[i][0] for i in tri]
+        if max(us) - min(us) > 0.5:
+            us = [u + 1.0 if u < 0.5 else u for u in us]
+        corners = []
+        for i, u in zip(tri, us):
+            t = i
+            if u != uvs[i][0]:
+                extra.append([u, uvs[i][1]])
+                t = len(positions) + len(extra) - 1
+            corners.append((i, t))
+        faces.append(corners)
+    lines = [
+        "# The Utah teapot (Martin Newell, 1975), from the npm package teapot@1.0.0 (public",
+        "# domain); converted by scripts/assets/npm_meshes.py: positions / 5, cylindrical uvs",
+        "# around y generated by the script (the package has none). Normals are illum's.",
+        f"# {len(positions)} vertices, {len(cells)} triangles, y up.",
+        "mtllib teapot.mtl",
+        "o teapot",
+    ]
+    lines += [f"v {' '.join(fmt(c) for c in p)}" for p in positions]
+    lines += [f"vt {fmt(u)} {fmt(v)}" for u, v in uvs + extra]
+    lines.append("usemtl checker")
+    lines += ["f " + " ".join(f"{i + 1}/{t + 1}" for i, t in f) for f in faces]
+    write(os.path.join(OUT, "teapot.obj"), "\n".join(lines) + "\n")
+    write(
+        os.path.join(OUT, "teapot.mtl"),
+        "# The teapot's checkerboard (scripts/assets/npm_meshes.py): 16 squares around, 4 up.\n"
+        "newmtl checker\n"
+        "Ka 0.2 0.2 0.2\n"
+        "Kd 0.9 0.9 0.9\n"
+        "Ks 0.5 0.5 0.5\n"
+        "Ns 40\n"
+        "map_Kd -s 2 0.5 checker.png\n",
+    )
+
+
+def checker_png():
+    size, square = 64, 8
+    light, dark = (230, 230, 230), (51, 64, 140)
+    rows = b""
+    for y in range(size):
+        row = bytearray([0])  # filter: none
+        for x in range(size):
+            row += bytes(light if (x // square + y // square) % 2 == 0 else dark)
+        rows += bytes(row)
+
+    def chunk(kind, data):
+        body = kind + data
+        return struct.pack(">I", len(data)) + body + struct.pack(">I", zlib.crc32(body))
+
+    png = b"\x89PNG\r\n\x1a\n"
+    png += chunk(b"IHDR", struct.pack(">IIBBBBB", size, size, 8, 2, 0, 0, 0))
+    png += chunk(b"IDAT", zlib.compress(rows, 9))
+    png += chunk(b"IEND", b"")
+    path = os.path.join(OUT, "checker.png")
+    with open(path, "wb") as f:
+        f.write(png)
+    print(f"wrote {os.path.relpath(path, ROOT)} ({len(png)} bytes)")
+
+
+def main():
+    os.makedirs(OUT, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        bunny(fetch("bunny@1.0.1", tmp))
+        teapot(fetch("teapot@1.0.0", tmp))
+    checker_png()
+
+
+if __name__ == "__main__":
+    main()
