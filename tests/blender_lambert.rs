@@ -4,56 +4,20 @@
 //! the imported file must give Cycles' image mean within 2 % per channel and pass the suite's
 //! per-pixel statistical test against Cycles' mean and per-sample variance.
 
-use std::path::{Path, PathBuf};
+mod blender_support;
 
+use blender_support::{cycles_mean, data, load_at_reference_size, mean, statistical};
 use glam::Vec3;
-use illum::image::{Image, read_exr};
-use illum::scene::{SpotFalloff, load_gltf};
-use illum::testing::{StatisticalOptions, check_statistical};
-use illum::trace::{TraceOptions, render};
+use illum::scene::SpotFalloff;
 
-/// Cycles' bounces (cycles.json) plus the camera segment and the last one to a light.
-const MAX_DEPTH: u32 = 8 + 2;
 const SPP: u32 = 128;
 
-fn data() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/blender-lambert")
-}
-
-fn mean(img: &Image) -> Vec3 {
-    let sum: glam::DVec3 = img.pixels.iter().map(|p| p.truncate().as_dvec3()).sum();
-    (sum / img.pixels.len() as f64).as_vec3()
-}
-
-fn cycles_mean() -> Vec3 {
-    let info: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(data().join("cycles.json")).unwrap())
-            .unwrap();
-    let m = info["mean_rgb"].as_array().unwrap();
-    Vec3::new(
-        m[0].as_f64().unwrap() as f32,
-        m[1].as_f64().unwrap() as f32,
-        m[2].as_f64().unwrap() as f32,
-    )
-}
-
 fn trace(scene: &illum::scene::Scene, seed: u64) -> illum::image::Rendered {
-    let opts = TraceOptions {
-        spp: SPP,
-        seed,
-        max_depth: MAX_DEPTH,
-        progress: false,
-        ..TraceOptions::from_scene(scene)
-    };
-    render(scene, &opts).expect("render").rendered
+    blender_support::trace(scene, SPP, seed)
 }
 
 fn scene() -> illum::scene::Scene {
-    let mut scene = load_gltf(&data().join("box.gltf")).expect("load");
-    let reference = read_exr(data().join("cycles.exr")).unwrap().color;
-    scene.settings.width = reference.width;
-    scene.settings.height = reference.height;
-    scene
+    load_at_reference_size(&data("blender-lambert"), "box.gltf")
 }
 
 #[test]
@@ -65,19 +29,14 @@ fn path_tracer_matches_cycles_on_blenders_gltf_export() {
         SpotFalloff::Smooth { inner_deg } if (inner_deg - 21.0).abs() < 1e-3
     )));
     let rendered = trace(&scene, 1);
-    let (got, want) = (mean(&rendered.color), cycles_mean());
+    let (got, want) = (mean(&rendered.color), cycles_mean(&data("blender-lambert")));
     let ratio = got / want;
     eprintln!("illum {got}, Cycles {want}, ratio {ratio}");
     assert!(
         (ratio - Vec3::ONE).abs().max_element() < 0.02,
         "image mean {got} vs Cycles {want}: ratio {ratio}"
     );
-    let options = StatisticalOptions {
-        update: false,
-        output_dir: Some(PathBuf::from(env!("CARGO_TARGET_TMPDIR"))),
-        ..StatisticalOptions::default()
-    };
-    let outcome = check_statistical(&rendered, data().join("cycles.exr"), &options).unwrap();
+    let outcome = statistical(&rendered, &data("blender-lambert"));
     eprintln!("{outcome}");
     assert!(outcome.passed, "{outcome}");
 }
@@ -86,19 +45,14 @@ fn path_tracer_matches_cycles_on_blenders_gltf_export() {
 /// exponent standing in for glTF's spot falloff, the image is rejected.
 #[test]
 fn wrong_units_or_spot_falloff_are_rejected() {
-    let options = StatisticalOptions {
-        update: false,
-        output_dir: Some(PathBuf::from(env!("CARGO_TARGET_TMPDIR"))),
-        ..StatisticalOptions::default()
-    };
-    let reference = data().join("cycles.exr");
+    let dir = data("blender-lambert");
     let mut bright = scene();
     for l in &mut bright.lights {
         l.diffuse *= std::f32::consts::PI;
         l.specular *= std::f32::consts::PI;
     }
     let r = trace(&bright, 2);
-    assert!(!check_statistical(&r, &reference, &options).unwrap().passed);
+    assert!(!statistical(&r, &dir).passed);
     // The previous importer's stand-in: cos^e with e = 13.8-ish chosen to agree at the mid
     // angle; e = ln(t_m²)/ln(cos θ_m) for inner 21°, outer 35°.
     let mut exponent = scene();
@@ -115,7 +69,7 @@ fn wrong_units_or_spot_falloff_are_rejected() {
         }
     }
     let r = trace(&exponent, 3);
-    let outcome = check_statistical(&r, &reference, &options).unwrap();
+    let outcome = statistical(&r, &dir);
     eprintln!("exponent stand-in: {outcome}, mean {}", mean(&r.color));
     assert!(!outcome.passed, "{outcome}");
 }

@@ -24,13 +24,13 @@ Normal; the spot shines along its local −Z, so cos θ = −N.z/|N|).
 import json
 import math
 import os
-import tempfile
+import sys
 
 import bpy
-import numpy as np
-import OpenEXR
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.dirname(HERE))
+import blender_cycles  # noqa: E402  (tests/data/blender_cycles.py: Cycles settings, seeds, EXR)
 SIZE = 64
 SEEDS = int(os.environ.get("SEEDS", 16))
 SPP = int(os.environ.get("SPP", 256))  # per seed
@@ -173,78 +173,14 @@ nt.links.new(t2.outputs["Value"], strength.inputs[0])
 strength.inputs[1].default_value = emission.inputs["Strength"].default_value
 nt.links.new(strength.outputs["Value"], emission.inputs["Strength"])
 
-scene.render.engine = "CYCLES"
-c = scene.cycles
-c.device = "CPU"
-c.samples = SPP
-c.use_adaptive_sampling = False
-c.use_denoising = False
-c.max_bounces = BOUNCES
-c.diffuse_bounces = BOUNCES
-c.glossy_bounces = BOUNCES
-c.transmission_bounces = BOUNCES
-c.transparent_max_bounces = BOUNCES
-c.sample_clamp_direct = 0.0
-c.sample_clamp_indirect = 0.0
-c.light_sampling_threshold = 0.0
-c.caustics_reflective = True
-c.caustics_refractive = True
-c.blur_glossy = 0.0
-c.pixel_filter_type = "BOX"
-c.filter_width = 1.0
-c.use_light_tree = True
-scene.world = bpy.data.worlds.new("black")
-scene.world.use_nodes = True
-scene.world.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.0
-scene.view_settings.view_transform = "Standard"
-scene.render.film_transparent = False
-scene.render.image_settings.file_format = "OPEN_EXR"
-scene.render.image_settings.color_depth = "32"
-scene.render.image_settings.exr_codec = "ZIP"
-scene.render.threads_mode = "FIXED"
-scene.render.threads = 2
-
-runs = []
-with tempfile.TemporaryDirectory() as tmp:
-    for seed in range(SEEDS):
-        c.seed = seed
-        path = os.path.join(tmp, f"seed{seed}.exr")
-        scene.render.filepath = path
-        bpy.ops.render.render(write_still=True)
-        with OpenEXR.File(path) as f:
-            ch = f.channels()
-            key = next(k for k in ch if k.startswith("RGB"))  # "RGB" or "RGBA", interleaved
-            runs.append(np.asarray(ch[key].pixels, dtype=np.float64)[:, :, :3])
-runs = np.stack(runs)  # seeds, rows (top first), columns, rgb
-mean = runs.mean(axis=0)
-# Per-sample variance: SPP · (variance of the seed means); the t-test divides by N = SEEDS·SPP.
-per_sample = SPP * runs.var(axis=0, ddof=1)
-n = np.full((SIZE, SIZE), float(SEEDS * SPP), dtype=np.float32)
-header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
-channels = {
-    "R": mean[:, :, 0].astype(np.float32),
-    "G": mean[:, :, 1].astype(np.float32),
-    "B": mean[:, :, 2].astype(np.float32),
-    "A": np.ones((SIZE, SIZE), dtype=np.float32),
-    "variance.R": per_sample[:, :, 0].astype(np.float32),
-    "variance.G": per_sample[:, :, 1].astype(np.float32),
-    "variance.B": per_sample[:, :, 2].astype(np.float32),
-    "samples.N": n,
-}
-with OpenEXR.File(header, channels) as f:
-    f.write(os.path.join(HERE, "cycles.exr"))
-
-info = {
-    "blender": bpy.app.version_string,
-    "size": SIZE,
-    "seeds": SEEDS,
-    "spp_per_seed": SPP,
-    "cycles_bounces": BOUNCES,
-    "spot_outer_deg": SPOT_OUTER_DEG,
-    "spot_inner_deg": SPOT_OUTER_DEG * (1.0 - SPOT_BLEND),
-    "mean_rgb": mean.reshape(-1, 3).mean(axis=0).tolist(),
-    "mean_rgb_standard_error": (runs.reshape(SEEDS, -1, 3).mean(axis=1).std(axis=0, ddof=1) / math.sqrt(SEEDS)).tolist(),
-}
-with open(os.path.join(HERE, "cycles.json"), "w") as f:
-    json.dump(info, f, indent=2)
+info = blender_cycles.render_reference(
+    scene,
+    HERE,
+    SIZE,
+    SEEDS,
+    SPP,
+    BOUNCES,
+    spot_outer_deg=SPOT_OUTER_DEG,
+    spot_inner_deg=SPOT_OUTER_DEG * (1.0 - SPOT_BLEND),
+)
 print(json.dumps(info, indent=2))
