@@ -41,15 +41,19 @@ fn the_teapot_loads_with_uvs_and_its_checkerboard() {
     assert_eq!(triangles(&scene), 992);
     unit_normals(&scene);
     let teapot = &scene.objects[0];
-    let uvs = teapot.mesh.uvs.as_ref().expect("the teapot's generated uvs");
+    let uvs = teapot
+        .mesh
+        .uvs
+        .as_ref()
+        .expect("the teapot's generated uvs");
     // No triangle spans more than half a turn in u: the script gave the seam's triangles
     // their own uvs (u + 1 on the low side) instead of squeezing a whole turn into them (a
     // span near 1). Half a turn exactly is a triangle across the axis, at the knob's tip and
     // the bottom's centre, where a cylindrical mapping has no good answer.
     for t in &teapot.mesh.indices {
         let u = t.map(|i| uvs[i as usize].x);
-        let span = u.iter().cloned().fold(f32::MIN, f32::max)
-            - u.iter().cloned().fold(f32::MAX, f32::min);
+        let span =
+            u.iter().cloned().fold(f32::MIN, f32::max) - u.iter().cloned().fold(f32::MAX, f32::min);
         assert!(span <= 0.5 + 1e-6, "triangle {t:?}: u {u:?}");
     }
     let texture = teapot.material.front.textures.as_ref().expect("map_Kd");
@@ -59,5 +63,8 @@ fn the_teapot_loads_with_uvs_and_its_checkerboard() {
     assert_eq!((diffuse.image.width(), diffuse.image.height()), (64, 64));
     // 8-pixel squares: texel (0, 0) is light, (8, 0) dark, (8, 8) light again.
     let [light, dark, again] = [(0, 0), (8, 0), (8, 8)].map(|(x, y)| diffuse.image.texel(0, x, y));
-    assert!(light[0] > 0.7 && dark[0] < 0.1 && again == light, "{light:?} {dark:?}");
+    assert!(
+        light[0] > 0.7 && dark[0] < 0.1 && again == light,
+        "{light:?} {dark:?}"
+    );
 }

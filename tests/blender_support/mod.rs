@@ -30,8 +30,7 @@ pub fn mean(img: &Image) -> Vec3 {
 /// Cycles' image mean per channel, as cycles.json in `dir` records it.
 pub fn cycles_mean(dir: &Path) -> Vec3 {
     let info: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("cycles.json")).unwrap())
-            .unwrap();
+        serde_json::from_str(&std::fs::read_to_string(dir.join("cycles.json")).unwrap()).unwrap();
     let m = info["mean_rgb"].as_array().unwrap();
     Vec3::new(
         m[0].as_f64().unwrap() as f32,

@@ -1,4 +1,5 @@
-"""Cycles settings and the seed-averaged reference EXR that illum's Blender tests compare with.
+"""What the Blender references of illum's tests share: Lambertian materials, point and sun
+lights, the camera, the glTF export, the Cycles settings and the seed-averaged reference EXR.
 
 Used by the make.py of tests/data/blender-lambert and tests/data/blender-textured. `render_reference` renders the scene `seeds` times at `spp` samples each, with
 8-ish bounces of every kind, no clamping, light threshold 0, a box pixel filter of width 1, no
@@ -17,6 +18,68 @@ import tempfile
 import bpy
 import numpy as np
 import OpenEXR
+
+
+def lambertian(name, rgb):
+    """Principled BSDF, roughness 1, metallic 0 and Specular IOR Level 0: Lambertian in Cycles.
+    The exporter writes KHR_materials_specular (factor 0); illum reads the same through the
+    custom property `illum`, which the exporter writes as `extras.illum`."""
+    m = bpy.data.materials.new(name)
+    m.use_nodes = True
+    bsdf = m.node_tree.nodes["Principled BSDF"]
+    bsdf.inputs["Base Color"].default_value = (*rgb, 1.0)
+    bsdf.inputs["Roughness"].default_value = 1.0
+    bsdf.inputs["Metallic"].default_value = 0.0
+    bsdf.inputs["Specular IOR Level"].default_value = 0.0
+    m["illum"] = {"specular": [0.0, 0.0, 0.0]}
+    return m
+
+
+def light(scene, name, kind, location, rotation_deg, energy, colour):
+    """A point or spot of radius 0 with no soft falloff, or a sun of angle 0."""
+    data = bpy.data.lights.new(name, kind)
+    data.energy = energy
+    data.color = colour
+    if kind != "SUN":
+        data.shadow_soft_size = 0.0  # a true point
+        data.use_soft_falloff = False
+    else:
+        data.angle = 0.0
+    ob = bpy.data.objects.new(name, data)
+    ob.location = location
+    ob.rotation_euler = [math.radians(a) for a in rotation_deg]
+    scene.collection.objects.link(ob)
+    return ob
+
+
+def camera(scene, location, rotation_deg, size):
+    """The scene's camera: 40° vertical field of view, a size × size image."""
+    cam_data = bpy.data.cameras.new("camera")
+    cam_data.sensor_fit = "VERTICAL"
+    cam_data.angle_y = math.radians(40.0)
+    cam_data.clip_start = 0.1
+    cam_data.clip_end = 100.0
+    cam = bpy.data.objects.new("camera", cam_data)
+    cam.location = location
+    cam.rotation_euler = [math.radians(a) for a in rotation_deg]
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    scene.render.resolution_x = size
+    scene.render.resolution_y = size
+    scene.render.resolution_percentage = 100
+    return cam
+
+
+def export_gltf(path):
+    """Blender's own glTF exporter: separate .gltf + .bin (+ images), cameras, lights, extras."""
+    bpy.ops.export_scene.gltf(
+        filepath=path,
+        export_format="GLTF_SEPARATE",
+        export_cameras=True,
+        export_lights=True,
+        export_extras=True,
+        export_apply=True,
+    )
 
 
 def configure(scene, spp, bounces):

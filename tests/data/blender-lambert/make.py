@@ -30,7 +30,7 @@ import bpy
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
-import blender_cycles  # noqa: E402  (tests/data/blender_cycles.py: Cycles settings, seeds, EXR)
+import blender_cycles  # noqa: E402  (tests/data/blender_cycles.py)
 SIZE = 64
 SEEDS = int(os.environ.get("SEEDS", 16))
 SPP = int(os.environ.get("SPP", 256))  # per seed
@@ -43,24 +43,10 @@ bpy.ops.wm.read_factory_settings(use_empty=True)
 scene = bpy.context.scene
 
 
-def material(name, rgb):
-    m = bpy.data.materials.new(name)
-    m.use_nodes = True
-    bsdf = m.node_tree.nodes["Principled BSDF"]
-    bsdf.inputs["Base Color"].default_value = (*rgb, 1.0)
-    bsdf.inputs["Roughness"].default_value = 1.0
-    bsdf.inputs["Metallic"].default_value = 0.0
-    # No specular layer: Cycles' Principled BSDF is then Lambertian. The exporter writes
-    # KHR_materials_specular (factor 0); illum reads the same through extras.illum.
-    bsdf.inputs["Specular IOR Level"].default_value = 0.0
-    m["illum"] = {"specular": [0.0, 0.0, 0.0]}
-    return m
-
-
-WHITE = material("white", (0.75, 0.75, 0.75))
-RED = material("red", (0.7, 0.12, 0.1))
-GREEN = material("green", (0.12, 0.6, 0.15))
-BLOCK = material("block", (0.6, 0.55, 0.4))
+WHITE = blender_cycles.lambertian("white", (0.75, 0.75, 0.75))
+RED = blender_cycles.lambertian("red", (0.7, 0.12, 0.1))
+GREEN = blender_cycles.lambertian("green", (0.12, 0.6, 0.15))
+BLOCK = blender_cycles.lambertian("block", (0.6, 0.55, 0.4))
 
 
 def mesh_object(name, verts, faces, mat):
@@ -96,52 +82,18 @@ block("tall", -0.35, 0.35, 0.3, 1.2, 20.0)
 block("short", 0.4, -0.25, 0.28, 0.55, -18.0)
 
 
-def light(name, kind, location, rotation_deg, energy, colour):
-    data = bpy.data.lights.new(name, kind)
-    data.energy = energy
-    data.color = colour
-    if kind != "SUN":
-        data.shadow_soft_size = 0.0  # a true point
-        data.use_soft_falloff = False
-    else:
-        data.angle = 0.0
-    ob = bpy.data.objects.new(name, data)
-    ob.location = location
-    ob.rotation_euler = [math.radians(a) for a in rotation_deg]
-    scene.collection.objects.link(ob)
-    return ob
 
 
-light("point", "POINT", (0.45, 0.4, 1.75), (0, 0, 0), 12.0, (1.0, 0.92, 0.8))
-spot = light("spot", "SPOT", (-0.55, -0.3, 1.9), (25.0, -20.0, 0.0), 30.0, (0.8, 0.9, 1.0))
+blender_cycles.light(scene, "point", "POINT", (0.45, 0.4, 1.75), (0, 0, 0), 12.0, (1.0, 0.92, 0.8))
+spot = blender_cycles.light(scene, "spot", "SPOT", (-0.55, -0.3, 1.9), (25.0, -20.0, 0.0), 30.0, (0.8, 0.9, 1.0))
 spot.data.spot_size = math.radians(2 * SPOT_OUTER_DEG)
 spot.data.spot_blend = SPOT_BLEND
 # The sun shines in through the open front, from above and behind the camera.
-light("sun", "SUN", (0, -3, 3), (55.0, 0.0, -15.0), 1.5, (1.0, 1.0, 0.95))
+blender_cycles.light(scene, "sun", "SUN", (0, -3, 3), (55.0, 0.0, -15.0), 1.5, (1.0, 1.0, 0.95))
 
-cam_data = bpy.data.cameras.new("camera")
-cam_data.sensor_fit = "VERTICAL"
-cam_data.angle_y = math.radians(40.0)
-cam_data.clip_start = 0.1
-cam_data.clip_end = 100.0
-cam = bpy.data.objects.new("camera", cam_data)
-cam.location = (0.0, -3.7, 1.0)
-cam.rotation_euler = (math.radians(90.0), 0.0, 0.0)  # looking along +y
-scene.collection.objects.link(cam)
-scene.camera = cam
+blender_cycles.camera(scene, (0.0, -3.7, 1.0), (90.0, 0.0, 0.0), SIZE)  # looking along +y
 
-scene.render.resolution_x = SIZE
-scene.render.resolution_y = SIZE
-scene.render.resolution_percentage = 100
-
-bpy.ops.export_scene.gltf(
-    filepath=os.path.join(HERE, "box.gltf"),
-    export_format="GLTF_SEPARATE",
-    export_cameras=True,
-    export_lights=True,
-    export_extras=True,
-    export_apply=True,
-)
+blender_cycles.export_gltf(os.path.join(HERE, "box.gltf"))
 
 # --- Cycles render, with glTF's spot falloff in the spot's node tree ---
 cos_out = math.cos(math.radians(SPOT_OUTER_DEG))

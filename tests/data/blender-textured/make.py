@@ -44,27 +44,20 @@ image = bpy.data.images.load(os.path.abspath(CHECKER))
 image.colorspace_settings.name = "sRGB"
 
 
-def material(name, rgb, textured):
-    m = bpy.data.materials.new(name)
-    m.use_nodes = True
+def checked(name):
+    """Lambertian, its base colour the checkerboard with Closest (nearest) lookups."""
+    m = blender_cycles.lambertian(name, (1.0, 1.0, 1.0))
     bsdf = m.node_tree.nodes["Principled BSDF"]
-    bsdf.inputs["Base Color"].default_value = (*rgb, 1.0)
-    bsdf.inputs["Roughness"].default_value = 1.0
-    bsdf.inputs["Metallic"].default_value = 0.0
-    # No specular layer: Cycles' Principled BSDF is then Lambertian (as in blender-lambert).
-    bsdf.inputs["Specular IOR Level"].default_value = 0.0
-    m["illum"] = {"specular": [0.0, 0.0, 0.0]}
-    if textured:
-        tex = m.node_tree.nodes.new("ShaderNodeTexImage")
-        tex.image = image
-        tex.interpolation = "Closest"
-        tex.extension = "REPEAT"
-        m.node_tree.links.new(tex.outputs["Color"], bsdf.inputs["Base Color"])
+    tex = m.node_tree.nodes.new("ShaderNodeTexImage")
+    tex.image = image
+    tex.interpolation = "Closest"
+    tex.extension = "REPEAT"
+    m.node_tree.links.new(tex.outputs["Color"], bsdf.inputs["Base Color"])
     return m
 
 
-CHECKED = material("checked", (1.0, 1.0, 1.0), True)
-WHITE = material("white", (0.75, 0.75, 0.75), False)
+CHECKED = checked("checked")
+WHITE = blender_cycles.lambertian("white", (0.75, 0.75, 0.75))
 
 
 def mesh_object(name, verts, faces, uvs, mat):
@@ -119,48 +112,14 @@ def cube(name, cx, cy, half, angle_deg):
 cube("cube", 0.25, 0.2, 0.5, 30.0)
 
 
-def light(name, kind, location, rotation_deg, energy, colour):
-    data = bpy.data.lights.new(name, kind)
-    data.energy = energy
-    data.color = colour
-    if kind != "SUN":
-        data.shadow_soft_size = 0.0  # a true point
-        data.use_soft_falloff = False
-    else:
-        data.angle = 0.0
-    ob = bpy.data.objects.new(name, data)
-    ob.location = location
-    ob.rotation_euler = [math.radians(a) for a in rotation_deg]
-    scene.collection.objects.link(ob)
-    return ob
 
 
-light("point", "POINT", (-0.9, -0.6, 1.8), (0, 0, 0), 40.0, (1.0, 0.95, 0.85))
-light("sun", "SUN", (0, -3, 3), (50.0, 0.0, 35.0), 1.2, (0.9, 0.95, 1.0))
+blender_cycles.light(scene, "point", "POINT", (-0.9, -0.6, 1.8), (0, 0, 0), 40.0, (1.0, 0.95, 0.85))
+blender_cycles.light(scene, "sun", "SUN", (0, -3, 3), (50.0, 0.0, 35.0), 1.2, (0.9, 0.95, 1.0))
 
-cam_data = bpy.data.cameras.new("camera")
-cam_data.sensor_fit = "VERTICAL"
-cam_data.angle_y = math.radians(40.0)
-cam_data.clip_start = 0.1
-cam_data.clip_end = 100.0
-cam = bpy.data.objects.new("camera", cam_data)
-cam.location = (0.0, -4.0, 2.0)
-cam.rotation_euler = (math.radians(70.0), 0.0, 0.0)  # looking along +y, 20° down
-scene.collection.objects.link(cam)
-scene.camera = cam
+blender_cycles.camera(scene, (0.0, -4.0, 2.0), (70.0, 0.0, 0.0), SIZE)  # looking along +y, 20° down
 
-scene.render.resolution_x = SIZE
-scene.render.resolution_y = SIZE
-scene.render.resolution_percentage = 100
-
-bpy.ops.export_scene.gltf(
-    filepath=os.path.join(HERE, "textured.gltf"),
-    export_format="GLTF_SEPARATE",
-    export_cameras=True,
-    export_lights=True,
-    export_extras=True,
-    export_apply=True,
-)
+blender_cycles.export_gltf(os.path.join(HERE, "textured.gltf"))
 
 info = blender_cycles.render_reference(scene, HERE, SIZE, SEEDS, SPP, BOUNCES)
 print(json.dumps(info, indent=2))
