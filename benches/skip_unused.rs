@@ -21,7 +21,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use divan::Bencher;
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec3};
 use illum::raster::{RasterOptions, Renderer};
 use illum::scene::texture::{ColorSpace, MaterialTextures, Sampler, Texture, TextureImage};
 use illum::scene::{
@@ -86,7 +86,7 @@ fn scene(variant: &str, width: u32, height: u32) -> Scene {
             for o in &mut scene.objects {
                 let d = o.material.front.diffuse.extend(o.material.front.alpha);
                 let mut mesh = (*o.mesh).clone();
-                mesh.colors = Some(vec![Vec4::from(d); mesh.positions.len()]);
+                mesh.colors = Some(vec![d; mesh.positions.len()]);
                 o.mesh = Arc::new(mesh);
             }
         }
