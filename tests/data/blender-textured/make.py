@@ -18,8 +18,8 @@ The texture is scenes/assets/checker.png (64 × 64, 8-pixel squares, made by
 scripts/assets/npm_meshes.py), read with Blender's "Closest" interpolation, which the exporter
 writes as a NEAREST sampler: Cycles and illum then look up the same texel at a hit, with no
 question of how either interpolates or filters. 8-pixel squares stay pure in mip levels 1 to 3,
-should illum's ray cones pick one: a square is about 4 to 8 image pixels wide in the render, so
-a texel is at least half a pixel and the level at most about 1.
+should illum's ray cones pick one: a square is at least about 3 image pixels wide or tall in
+the render, so a texel is at least ⅜ of a pixel and the level stays within those.
 """
 
 import json
