@@ -7,6 +7,10 @@
 //! of quaternions: the camera turns at a constant rate along the shortest arc, roll included,
 //! with no flip where the view direction passes the up vector. The target of an in-between frame
 //! lies on the interpolated view direction at the interpolated eye–target distance.
+//!
+//! Time is optional: with `fps`, frame `f` is at `f / fps` seconds, and a keyframe or the frame
+//! range may be given in seconds; a keyframe's `frame` is then `time · fps`. What the file said
+//! (frames or seconds) is kept so that the scene writer writes it back unchanged.
 //! `docs/scene-format.md` ("Animation") documents the file keys.
 
 use glam::{DMat3, Mat3, Quat, Vec3};
@@ -18,6 +22,12 @@ pub struct Animation {
     /// The frames the scene defines, half-open: `first..first + count`.
     pub first_frame: u32,
     pub frame_count: u32,
+    /// Frames per second: frame `f` is at time `f / fps`. `None`: the animation counts frames
+    /// only.
+    pub fps: Option<f64>,
+    /// The range as the file gave it in seconds (`start_time`, `end_time`), from which
+    /// `first_frame` and `frame_count` were derived; `None` when it gave frames.
+    pub time_range: Option<(f64, f64)>,
     pub path: CameraPath,
 }
 
@@ -46,6 +56,8 @@ pub struct Orbit {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Keyframe {
     pub frame: f32,
+    /// The time the file gave (seconds), where it gave one: `frame` is then `time · fps`.
+    pub time: Option<f64>,
     pub eye: Vec3,
     pub target: Vec3,
     pub up: Vec3,
@@ -105,6 +117,7 @@ impl Orbit {
         let turn = DMat3::from_axis_angle(axis, degrees.to_radians());
         Keyframe {
             frame: frame as f32,
+            time: None,
             eye: (centre + turn * offset).as_vec3(),
             target: (centre + turn * (target.as_dvec3() - centre)).as_vec3(),
             up: (turn * up.as_dvec3()).as_vec3(),
@@ -134,6 +147,7 @@ fn interpolate(keys: &[Keyframe], frame: f32) -> Keyframe {
     let distance = lerp(a.eye.distance(a.target), b.eye.distance(b.target), t);
     Keyframe {
         frame,
+        time: None,
         eye,
         target: eye + turn * Vec3::NEG_Z * distance,
         up: turn * Vec3::Y,
@@ -161,6 +175,7 @@ mod tests {
     fn key(frame: f32, eye: Vec3, target: Vec3, up: Vec3, fovy_deg: f32) -> Keyframe {
         Keyframe {
             frame,
+            time: None,
             eye,
             target,
             up,
@@ -172,6 +187,8 @@ mod tests {
         Animation {
             first_frame: 0,
             frame_count: 100,
+            fps: None,
+            time_range: None,
             path,
         }
     }

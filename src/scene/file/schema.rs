@@ -325,12 +325,16 @@ impl ColorMaterialSpec {
     }
 }
 
-/// `[animation]`: a frame range and either `orbit = { .. }` or `[[animation.keyframe]]`s.
+/// `[animation]`: a frame range (in frames, or in seconds with `fps`) and either
+/// `orbit = { .. }` or `[[animation.keyframe]]`s.
 #[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct AnimationSpec {
+    pub fps: Option<f64>,
     pub first_frame: Option<u32>,
     pub frame_count: Option<u32>,
+    pub start_time: Option<f64>,
+    pub end_time: Option<f64>,
     pub orbit: Option<OrbitSpec>,
     #[serde(default, rename = "keyframe", skip_serializing_if = "Vec::is_empty")]
     pub keyframes: Vec<KeyframeSpec>,
@@ -346,11 +350,13 @@ pub struct OrbitSpec {
     pub frames_per_turn: Option<f64>,
 }
 
-/// Keys left out take the previous keyframe's value (the first's: the scene camera's).
+/// Keys left out take the previous keyframe's value (the first's: the scene camera's). Exactly
+/// one of `frame` and `time` (seconds, with the animation's `fps`).
 #[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct KeyframeSpec {
-    pub frame: f32,
+    pub frame: Option<f32>,
+    pub time: Option<f64>,
     pub eye: Option<[f32; 3]>,
     pub target: Option<[f32; 3]>,
     pub up: Option<[f32; 3]>,

@@ -288,7 +288,9 @@ fn animation_spec(a: &Animation) -> AnimationSpec {
             None,
             keys.iter()
                 .map(|k| KeyframeSpec {
-                    frame: k.frame,
+                    // A keyframe given in seconds goes back in seconds (its frame follows).
+                    frame: k.time.is_none().then_some(k.frame),
+                    time: k.time,
                     eye: Some(k.eye.to_array()),
                     target: Some(k.target.to_array()),
                     up: Some(k.up.to_array()),
@@ -297,9 +299,16 @@ fn animation_spec(a: &Animation) -> AnimationSpec {
                 .collect(),
         ),
     };
+    let (frames, seconds) = match a.time_range {
+        None => (Some((a.first_frame, a.frame_count)), None),
+        Some(range) => (None, Some(range)),
+    };
     AnimationSpec {
-        first_frame: Some(a.first_frame),
-        frame_count: Some(a.frame_count),
+        fps: a.fps,
+        first_frame: frames.map(|f| f.0),
+        frame_count: frames.map(|f| f.1),
+        start_time: seconds.map(|s| s.0),
+        end_time: seconds.map(|s| s.1),
         orbit,
         keyframes,
     }
