@@ -59,6 +59,7 @@ pub mod benchmark;
 pub mod check;
 pub mod compare;
 pub mod image;
+pub mod manifest;
 pub mod raster;
 pub mod scene;
 pub mod shading;

@@ -10,10 +10,9 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use super::Mode;
+pub use crate::manifest::ManifestError;
+use crate::manifest::{self as shared, invalid};
 use crate::testing::Metric;
-
-/// The largest image side a test may ask for, as for `illum render`.
-const MAX_SIDE: u32 = 16384;
 
 /// One test of a suite, with every default filled in.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,32 +36,6 @@ pub struct Manifest {
     pub tests: Vec<TestCase>,
 }
 
-#[derive(Debug, thiserror::Error)]
-pub enum ManifestError {
-    #[error("{}: {source}", path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
-    /// Syntax, a type or an unknown key, as toml reports it (with line and column).
-    #[error("{}: {message}", path.display())]
-    Parse { path: PathBuf, message: String },
-    #[error("{}: `{field}`: {message}", path.display())]
-    Invalid {
-        path: PathBuf,
-        field: String,
-        message: String,
-    },
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ManifestFile {
-    #[serde(default, rename = "test")]
-    tests: Vec<TestSpec>,
-}
-
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct TestSpec {
@@ -83,38 +56,25 @@ impl Manifest {
     /// The tests of shard `index` of `count` (`illum check --shard I/N`), with their indices
     /// in the suite.
     pub fn shard(&self, index: u32, count: u32) -> impl Iterator<Item = (usize, &TestCase)> {
-        self.tests
-            .iter()
-            .enumerate()
-            .filter(move |(i, _)| *i as u64 % u64::from(count) == u64::from(index))
+        shared::shard(&self.tests, index, count)
     }
 }
 
 /// Reads and checks the suite at `path`.
 pub fn load_manifest(path: &Path) -> Result<Manifest, ManifestError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ManifestError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    parse_manifest(&text, path)
+    let specs = shared::read_tables(path, "test")?;
+    manifest_from(specs, path)
 }
 
 /// Parses suite text; `path` names it in errors and its folder anchors relative paths.
 pub fn parse_manifest(text: &str, path: &Path) -> Result<Manifest, ManifestError> {
-    let file: ManifestFile = toml::from_str(text).map_err(|e| ManifestError::Parse {
-        path: path.to_path_buf(),
-        message: e.to_string().trim_end().to_owned(),
-    })?;
-    if file.tests.is_empty() {
-        return Err(invalid(
-            path,
-            "test",
-            "no [[test]] tables: the suite is empty",
-        ));
-    }
-    let dir = path.parent().unwrap_or(Path::new(""));
-    let tests: Vec<TestCase> = file
-        .tests
+    let specs = shared::parse_tables(text, path, "test")?;
+    manifest_from(specs, path)
+}
+
+fn manifest_from(specs: Vec<TestSpec>, path: &Path) -> Result<Manifest, ManifestError> {
+    let dir = shared::folder(path);
+    let tests: Vec<TestCase> = specs
         .into_iter()
         .enumerate()
         .map(|(i, spec)| test_case(spec, i, dir, path))
@@ -154,14 +114,6 @@ impl TestCase {
     }
 }
 
-fn invalid(path: &Path, field: impl Into<String>, message: impl Into<String>) -> ManifestError {
-    ManifestError::Invalid {
-        path: path.to_path_buf(),
-        field: field.into(),
-        message: message.into(),
-    }
-}
-
 fn test_case(spec: TestSpec, i: usize, dir: &Path, path: &Path) -> Result<TestCase, ManifestError> {
     let field = |key: &str| format!("test[{i}].{key}");
     let mode = match spec.mode.as_deref() {
@@ -197,15 +149,7 @@ fn test_case(spec: TestSpec, i: usize, dir: &Path, path: &Path) -> Result<TestCa
             "the statistical test needs path-traced output: mode = \"global\"",
         ));
     }
-    for (key, side) in [("width", spec.width), ("height", spec.height)] {
-        if side.is_some_and(|s| s == 0 || s > MAX_SIDE) {
-            return Err(invalid(
-                path,
-                field(key),
-                format!("{} is outside 1..={MAX_SIDE}", side.unwrap_or(0)),
-            ));
-        }
-    }
+    shared::check_sides(path, &format!("test[{i}]"), spec.width, spec.height)?;
     let name = spec.name.unwrap_or_else(|| {
         spec.reference
             .file_stem()
@@ -254,21 +198,7 @@ mod tests {
     }
 
     #[test]
-    fn the_shards_of_a_suite_hold_every_test_once() {
-        for n in [1usize, 2, 5, 7] {
-            let m = suite(n);
-            for count in 1..=4u32 {
-                let mut seen: Vec<usize> = (0..count)
-                    .flat_map(|index| m.shard(index, count).map(|(i, _)| i).collect::<Vec<_>>())
-                    .collect();
-                seen.sort_unstable();
-                assert_eq!(
-                    seen,
-                    (0..n).collect::<Vec<_>>(),
-                    "{n} tests, {count} shards"
-                );
-            }
-        }
+    fn a_shard_holds_every_nth_test() {
         let m = suite(5);
         let names: Vec<&str> = m.shard(1, 2).map(|(_, t)| t.name.as_str()).collect();
         assert_eq!(names, ["r1", "r3"]);

@@ -99,10 +99,12 @@ pub enum Command {
     View(super::view::ViewArgs),
 }
 
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 pub struct RenderArgs {
-    /// Scene file: .toml (illum's format), .obj (+ .mtl), .gltf or .glb.
-    pub scene: PathBuf,
+    /// Scene file: .toml (illum's format), .obj (+ .mtl), .gltf or .glb (or a list of jobs:
+    /// --manifest).
+    #[arg(required_unless_present = "manifest")]
+    pub scene: Option<PathBuf>,
     #[command(flatten)]
     pub set: super::scene_flags::SetFlags,
     /// More scenes, rendered one after another with the same options (`-o` then needs
@@ -155,6 +157,20 @@ pub struct RenderArgs {
     /// (out/frame-####.png).
     #[arg(long, value_name = "A..B|all", value_parser = super::frames::parse_frames, help_heading = "Animation")]
     pub frames: Option<super::frames::Frames>,
+
+    /// A list of renders instead of SCENE: `[[job]]` tables of scene, output, frames, mode,
+    /// width, height, spp, seed and set (docs/distributed.md, "Render manifests").
+    #[arg(
+        long,
+        conflicts_with_all = [
+            "scene", "more_scenes", "output", "frames", "mode", "width", "height", "spp", "seed",
+        ],
+        help_heading = "Manifests"
+    )]
+    pub manifest: Option<PathBuf>,
+    /// Render only the manifest's jobs whose index i (0-based, in file order) has i mod N = I.
+    #[arg(long, value_name = "I/N", value_parser = values::tile, requires = "manifest", help_heading = "Manifests")]
+    pub shard: Option<(u32, u32)>,
 
     #[command(flatten)]
     pub display: super::display::DisplayArgs,

@@ -40,17 +40,20 @@ fn refuse(message: String) -> anyhow::Error {
 }
 
 /// One image to render: a scene (with its frame's camera) and where it goes.
-struct Task {
-    scene: Scene,
-    output: Option<PathBuf>,
-    default_name: String,
+pub(super) struct Task {
+    pub scene: Scene,
+    pub output: Option<PathBuf>,
+    pub default_name: String,
 }
 
 /// Renders every scene of the command line, and with `--frames` every frame of each; the exit
 /// status is the worst of them.
 pub fn render_batch(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
-    let paths: Vec<&Path> = std::iter::once(args.scene.as_path())
-        .chain(args.more_scenes.iter().map(PathBuf::as_path))
+    let paths: Vec<&Path> = args
+        .scene
+        .iter()
+        .chain(&args.more_scenes)
+        .map(PathBuf::as_path)
         .collect();
     let pattern = output_pattern(args, paths.len() > 1)?;
     let mut tasks = Vec::new();
@@ -68,8 +71,13 @@ pub fn render_batch(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> 
         }
         tasks.extend(scene_tasks(scene, path, args, pattern.as_deref())?);
     }
+    run(&tasks, args, quiet)
+}
+
+/// Renders `tasks` with `args`'s options, one after another; the exit status is the worst.
+pub(super) fn run(tasks: &[Task], args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     let mut status = ExitCode::SUCCESS;
-    for task in &tasks {
+    for task in tasks {
         if interrupt::interrupted() {
             eprintln!("illum: interrupted: the remaining images are not rendered");
             return Ok(ExitCode::from(interrupt::EXIT_INTERRUPTED as u8));
@@ -89,7 +97,7 @@ pub fn render_batch(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> 
 }
 
 /// The images of one scene: itself, or with `--frames` one per frame.
-fn scene_tasks(
+pub(super) fn scene_tasks(
     scene: Scene,
     path: &Path,
     args: &RenderArgs,
@@ -156,7 +164,7 @@ fn frame_range(scene: &Scene, path: &Path, frames: Frames) -> anyhow::Result<Ran
 
 /// `-o` as a pattern, checked: with `--frames` it needs one run of `#` in the file name, with
 /// several scenes `{scene}`.
-fn output_pattern(args: &RenderArgs, several: bool) -> anyhow::Result<Option<String>> {
+pub(super) fn output_pattern(args: &RenderArgs, several: bool) -> anyhow::Result<Option<String>> {
     let Some(output) = &args.output else {
         return Ok(None);
     };

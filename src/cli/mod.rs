@@ -13,6 +13,7 @@ mod interrupt;
 mod output;
 mod render;
 mod render_flags;
+mod render_manifest;
 mod scene_flags;
 mod shard;
 mod values;

@@ -81,16 +81,32 @@ fn exit_status(failed: bool) -> ExitCode {
 /// status is 1.
 pub fn render(args: &RenderArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     args.check_combinations()?;
+    if let Some(manifest) = &args.manifest {
+        return super::render_manifest::render_manifest(args, manifest, quiet);
+    }
     if !args.more_scenes.is_empty() || args.frames.is_some() {
         return super::frames::render_batch(args, quiet);
     }
-    let scene = load(&args.scene, args)?;
+    let path = args
+        .scene
+        .as_deref()
+        .expect("clap requires SCENE without --manifest");
+    let scene = load(path, args)?;
     render_scene(&scene, args, args.output.as_deref(), &scene.name, quiet)
 }
 
 /// Loads `path` with the command line's `--set` overrides, size and render flags on top.
 pub(super) fn load(path: &Path, args: &RenderArgs) -> anyhow::Result<Scene> {
-    let mut scene = args.set.load(Some("render"), Some(path))?;
+    let scene = args.set.load(Some("render"), Some(path))?;
+    apply_flags(scene, path, args)
+}
+
+/// A scene loaded from `path` (with the `--set`s) with the size and render flags on top.
+pub(super) fn apply_flags(
+    mut scene: Scene,
+    path: &Path,
+    args: &RenderArgs,
+) -> anyhow::Result<Scene> {
     values::apply_size("render", &mut scene, args.width, args.height)?;
     render_flags::apply(&mut scene, &args.local, &args.path);
     // The loader validated everything; only the settings changed since.
@@ -215,6 +231,12 @@ fn explicit_outputs(file: &Path, mode: Mode) -> Outputs {
             global: vec![suffixed("global")],
         },
     }
+}
+
+/// Every file that rendering into `-o file` with `mode` writes.
+pub(super) fn output_files(file: &Path, mode: Mode) -> Vec<PathBuf> {
+    let outputs = explicit_outputs(file, mode);
+    outputs.local.into_iter().chain(outputs.global).collect()
 }
 
 fn render_local(
