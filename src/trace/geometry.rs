@@ -1,11 +1,16 @@
 //! The scene as the tracer sees it: one world-space triangle soup in BVH order, each triangle
-//! knowing its object, plus each object's two faces read physically (BSDF and emission).
+//! knowing its object, plus each object's two faces read physically (BSDF and emission). Rays
+//! are traced through [`Geometry::closest_hit`] and [`Geometry::occluded`], which skip the
+//! holes of cut-outs where a scene has any and are the plain BVH queries where it has none.
 
 use glam::Vec3;
 
 use super::TraceError;
 use super::accel::triangle::{double_area, hit_point};
 use super::accel::{Accel, Hit};
+use super::cutout::SceneCutouts;
+use super::emission::SceneEmission;
+use super::uvs::TriangleUvs;
 use super::bsdf::Bsdf;
 use super::once::first_time;
 use crate::scene::{EnergyNote, Scene, Shading};
@@ -61,6 +66,12 @@ pub struct Geometry {
     pub textures: Option<super::texture::SceneTextures>,
     /// Vertex colours read through colour material; `None` where no object has any.
     pub colors: Option<super::vertex_color::SceneColors>,
+    /// Cut-outs; `None` where no object has one, and rays then meet every triangle.
+    pub cutouts: Option<SceneCutouts>,
+    /// Emission textures; `None` where no emitting side has one.
+    pub emission: Option<SceneEmission>,
+    /// Texture coordinates per triangle, where cut-outs or emission textures read them.
+    uvs: Option<TriangleUvs>,
 }
 
 impl Geometry {
@@ -163,6 +174,10 @@ impl Geometry {
         let tris = order.iter().map(|&i| tris[i as usize].clone()).collect();
         let textures = super::texture::SceneTextures::new(scene, &order);
         let colors = super::vertex_color::SceneColors::new(scene, &order);
+        let cutouts = SceneCutouts::new(scene);
+        let emission = SceneEmission::new(scene);
+        let uvs = (emission.is_some() || cutouts.as_ref().is_some_and(SceneCutouts::needs_uvs))
+            .then(|| TriangleUvs::new(scene, &order));
         Ok(Self {
             accel,
             tris,
@@ -170,7 +185,54 @@ impl Geometry {
             two_sided: lm.two_sided,
             textures,
             colors,
+            cutouts,
+            emission,
+            uvs,
         })
+    }
+
+    /// Whether a hit of triangle `prim` at barycentrics `b` on its `front` side counts under
+    /// the cut-outs `c`.
+    #[inline]
+    fn keeps(&self, c: &SceneCutouts, prim: u32, b: [f32; 3], front: bool) -> bool {
+        let object = self.tris[prim as usize].object;
+        c.keeps(object, prim, b, front, self.uvs.as_ref(), self.colors.as_ref())
+    }
+
+    /// Whether a hit of triangle `prim` by a ray along `dir` lands on its front side (as
+    /// [`Self::surface`] decides).
+    #[inline]
+    fn front_towards(&self, prim: u32, dir: Vec3) -> bool {
+        let ng = self.tris[prim as usize].ng;
+        ng == Vec3::ZERO || ng.dot(dir) < 0.0
+    }
+
+    /// The closest hit along `origin + t·dir`, `0 < t < t_max`, holes of cut-outs skipped.
+    pub fn closest_hit(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<Hit> {
+        match &self.cutouts {
+            None => self.accel.closest_hit(origin, dir, t_max),
+            Some(c) => self.accel.closest_hit_where(origin, dir, t_max, |prim, b| {
+                self.keeps(c, prim, b, self.front_towards(prim, dir))
+            }),
+        }
+    }
+
+    /// [`Self::closest_hit`] for eight rays, as a packet where the scene has no cut-outs.
+    pub fn closest_hit8(&self, rays: &[(Vec3, Vec3); 8], t_max: f32) -> [Option<Hit>; 8] {
+        if self.cutouts.is_none() {
+            return self.accel.closest_hit8(rays, t_max);
+        }
+        rays.map(|(o, d)| self.closest_hit(o, d, t_max))
+    }
+
+    /// True when something that counts lies along `origin + t·dir` for `0 < t < t_max`.
+    pub fn occluded(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
+        match &self.cutouts {
+            None => self.accel.occluded(origin, dir, t_max),
+            Some(c) => self.accel.occluded_where(origin, dir, t_max, |prim, b| {
+                self.keeps(c, prim, b, self.front_towards(prim, dir))
+            }),
+        }
     }
 
     /// Resolves a hit of the ray with direction `dir`.
@@ -234,29 +296,39 @@ impl Geometry {
 
     /// Radiance the `front` (or back) side of triangle `prim` (BVH order) emits at
     /// barycentrics `b`: its vertex colour under colour material's emission mode, else its
-    /// material's.
+    /// material's, times its emission texture; nothing in a cut-out's hole.
     pub fn emission_at(&self, prim: u32, b: [f32; 3], front: bool) -> Vec3 {
-        if let Some(e) = self
-            .colors
-            .as_ref()
-            .and_then(|c| c.emission(prim, b, front))
-        {
+        let object = self.tris[prim as usize].object;
+        let e = self.colors.as_ref().and_then(|c| c.emission(prim, b, front));
+        let f = &self.faces[object as usize];
+        let mut e = e.unwrap_or(if front { f.emit_front } else { f.emit_back });
+        if e == Vec3::ZERO {
             return e;
         }
-        let f = &self.faces[self.tris[prim as usize].object as usize];
-        if front { f.emit_front } else { f.emit_back }
+        if let (Some(t), Some(uvs)) = (&self.emission, &self.uvs)
+            && let Some(texel) = t.texel(object, front, prim, b, uvs)
+        {
+            e *= texel;
+        }
+        if let Some(c) = &self.cutouts
+            && c.cuts(object)
+            && !self.keeps(c, prim, b, front)
+        {
+            return Vec3::ZERO;
+        }
+        e
     }
 
-    /// [`Self::emission_at`] averaged over the triangle, for choosing emitters by power.
+    /// [`Self::emission_at`] averaged over the triangle, for choosing emitters by power (the
+    /// emission texture counted by its mean texel, cut-outs not at all).
     pub fn mean_emission(&self, prim: u32, front: bool) -> Vec3 {
-        if let Some(e) = self
-            .colors
-            .as_ref()
-            .and_then(|c| c.mean_emission(prim, front))
-        {
-            return e;
+        let object = self.tris[prim as usize].object;
+        let e = self.colors.as_ref().and_then(|c| c.mean_emission(prim, front));
+        let f = &self.faces[object as usize];
+        let e = e.unwrap_or(if front { f.emit_front } else { f.emit_back });
+        match self.emission.as_ref().and_then(|t| t.mean(object, front)) {
+            Some(mean) => e * mean,
+            None => e,
         }
-        let f = &self.faces[self.tris[prim as usize].object as usize];
-        if front { f.emit_front } else { f.emit_back }
     }
 }

@@ -88,7 +88,7 @@ impl<'a> Integrator<'a> {
 
     /// Traces one camera path; `sampler` has already given the pixel position.
     pub fn trace(&self, o: Vec3, d: Vec3, sampler: &mut Sampler) -> PathSample {
-        let first = self.geo.accel.closest_hit(o, d, f32::INFINITY);
+        let first = self.geo.closest_hit(o, d, f32::INFINITY);
         self.trace_from(o, d, first, sampler)
     }
 
@@ -113,7 +113,7 @@ impl<'a> Integrator<'a> {
             out.rays += 1;
             let hit = match first.take() {
                 Some(known) => known,
-                None => geo.accel.closest_hit(o, d, f32::INFINITY),
+                None => geo.closest_hit(o, d, f32::INFINITY),
             };
             let Some(hit) = hit else {
                 if depth == 1 {
@@ -229,7 +229,7 @@ impl<'a> Integrator<'a> {
                     f32::INFINITY
                 };
                 out.rays += 1;
-                if !geo.accel.occluded(po, inc.wi, t_max) {
+                if !geo.occluded(po, inc.wi, t_max) {
                     direct += c;
                 }
             }
@@ -247,9 +247,7 @@ impl<'a> Integrator<'a> {
                     let w = power_heuristic(ls.pdf, bsdf.pdf(n, wo, ls.wi));
                     out.rays += 1;
                     if dist > 0.0
-                        && !geo
-                            .accel
-                            .occluded(po, v * inv_dist, dist * (1.0 - SHADOW_EPSILON))
+                        && !geo.occluded(po, v * inv_dist, dist * (1.0 - SHADOW_EPSILON))
                     {
                         direct += f * ls.le * (ls.wi.dot(n) * w / ls.pdf);
                     }

@@ -9,7 +9,7 @@
 //! - `simd`: eight-lane AVX types shared by the packets and the lanes.
 //! - At the top, the integrator: `integrator` (one path at a time) and `lanes` (eight in SIMD
 //!   lanes, on top of it), chosen between by `paths`; `geometry`, `bsdf`, `lights`, `texture`,
-//!   `sampler` and `camera` feed them; `render` runs the passes into the `film`, `shard` and
+//!   `cutout`, `emission`, `uvs`, `sampler` and `camera` feed them; `render` runs the passes into the `film`, `shard` and
 //!   `sums` split and merge them, and `allocate`, `memory` and `progress` plan and report.
 //!
 //! ```no_run
@@ -26,6 +26,8 @@ mod accel;
 mod allocate;
 mod bsdf;
 mod camera;
+mod cutout;
+mod emission;
 mod film;
 mod geometry;
 mod integrator;
@@ -43,6 +45,7 @@ mod shard;
 mod simd;
 mod sums;
 mod texture;
+mod uvs;
 mod vertex_color;
 
 use std::sync::Arc;

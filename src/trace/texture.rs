@@ -43,17 +43,13 @@ pub struct TexturedHit {
 }
 
 impl SceneTextures {
-    /// `None` when no object has a diffuse texture. `order` maps BVH order to the triangles
+    /// `None` when no object has a diffuse texture (emission textures are `super::emission`'s,
+    /// cut-outs `super::cutout`'s). `order` maps BVH order to the triangles
     /// in scene order (objects' triangles one after another).
     pub fn new(scene: &Scene, order: &[u32]) -> Option<Self> {
         let lm = &scene.light_model;
         let side = |m: &Material| {
             let t = m.textures.as_ref()?;
-            if t.emission.is_some() && crate::trace::once::first_time("emission textures") {
-                log::warn!(
-                    "the path tracer does not draw emission textures yet: emission is uniform"
-                );
-            }
             t.diffuse.as_ref()?;
             Some(Side {
                 material: m.clone(),
@@ -72,12 +68,7 @@ impl SceneTextures {
         for o in &scene.objects {
             let mesh = &o.mesh;
             for (ti, idx) in mesh.indices.iter().enumerate() {
-                let st = idx.map(|i| {
-                    mesh.uvs
-                        .as_ref()
-                        .and_then(|u| u.get(i as usize).copied())
-                        .unwrap_or_default()
-                });
+                let st = super::uvs::corner_uvs(mesh, *idx);
                 let p = mesh.triangle(ti).map(|v| o.transform.transform_point3(v));
                 let world = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length();
                 let uv = 0.5 * (st[1] - st[0]).perp_dot(st[2] - st[0]).abs();

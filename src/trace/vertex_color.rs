@@ -79,6 +79,18 @@ impl SceneColors {
         Some(c[0] * b[0] + c[1] * b[1] + c[2] * b[2])
     }
 
+    /// The alpha of triangle `prim`'s colour at barycentrics `b` where colour material makes it
+    /// the `front` (or back) side's diffuse alpha, as OpenGL's lit colour takes it; `None`
+    /// where that side keeps its material's.
+    pub fn alpha(&self, front: bool, prim: u32, b: [f32; 3]) -> Option<f32> {
+        let cm = self.color_material?;
+        let use_back = !front && self.two_sided;
+        if !cm.replaces_diffuse() || !cm.affects(!use_back) {
+            return None;
+        }
+        Some(self.color(prim, b)?.w)
+    }
+
     /// The material a hit of `object` on its `front` side reads at colour `color`: the side's
     /// material with colour material applied, `None` where the colour does not change it.
     fn material(&self, object: u32, front: bool, color: Vec4) -> Option<Material> {

@@ -7,6 +7,7 @@
 
 use glam::{BVec4A, Vec3A, Vec4};
 
+use super::hit::Accept;
 use super::triangle::{RayFrame, gamma};
 
 /// `v[vertex][axis]` holds that coordinate of the four triangles; `prim[lane]` is the
@@ -162,6 +163,67 @@ impl TriangleBlock {
     #[inline(always)]
     pub fn any<const KZ: usize>(&self, ray: &RayFrame, t_max: f32) -> bool {
         self.test::<KZ>(ray, t_max).is_some()
+    }
+
+    /// [`Self::closest`] among the hits that `accept` keeps (a cut-out's holes are not hits):
+    /// the nearest accepted lane, the lowest of equal distances as there.
+    #[inline(always)]
+    pub fn closest_accepted<const KZ: usize>(
+        &self,
+        ray: &RayFrame,
+        t_max: f32,
+        accept: &impl Accept,
+    ) -> Option<BlockHit> {
+        let (mut hit, t, e, inv_det) = self.test::<KZ>(ray, t_max)?;
+        let mut best: Option<BlockHit> = None;
+        while hit != 0 {
+            let lane = hit.trailing_zeros() as usize;
+            hit &= hit - 1;
+            let nearer = best.is_none_or(|b| t[lane] < b.t);
+            // Padding lanes repeat the last triangle: asked about once.
+            let repeated = lane > 0 && self.prim[lane] == self.prim[lane - 1];
+            if !nearer || repeated {
+                continue;
+            }
+            let inv = inv_det[lane];
+            let b = [e[0][lane] * inv, e[1][lane] * inv, e[2][lane] * inv];
+            if accept.accepts(self.prim[lane], b) {
+                best = Some(BlockHit {
+                    prim: self.prim[lane],
+                    t: t[lane],
+                    b,
+                });
+            }
+        }
+        best
+    }
+
+    /// [`Self::any`] among the hits that `accept` keeps.
+    #[inline(always)]
+    pub fn any_accepted<const KZ: usize>(
+        &self,
+        ray: &RayFrame,
+        t_max: f32,
+        accept: &impl Accept,
+    ) -> bool {
+        let Some((mut hit, _, e, inv_det)) = self.test::<KZ>(ray, t_max) else {
+            return false;
+        };
+        while hit != 0 {
+            let lane = hit.trailing_zeros() as usize;
+            hit &= hit - 1;
+            if lane > 0 && self.prim[lane] == self.prim[lane - 1] {
+                continue;
+            }
+            let inv = inv_det[lane];
+            if accept.accepts(
+                self.prim[lane],
+                [e[0][lane] * inv, e[1][lane] * inv, e[2][lane] * inv],
+            ) {
+                return true;
+            }
+        }
+        false
     }
 
     /// The scalar test on one lane (for tests).

@@ -47,6 +47,7 @@ use duplicates::group_identical;
 #[cfg(target_arch = "x86_64")]
 use flat::{FlatSet, MAX_FLAT_TRIANGLES};
 pub use hit::Hit;
+use hit::{Accept, Every, Where};
 use node::NodeRay;
 use triangle::RayFrame;
 use wide::WideBvh;
@@ -215,12 +216,32 @@ impl Accel {
     /// A ray with a non-finite origin or direction, a zero direction or a NaN `t_max` hits
     /// nothing.
     pub fn closest_hit(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<Hit> {
+        self.closest(origin, dir, t_max, &Every)
+    }
+
+    /// [`Self::closest_hit`] among the hits that `accept(prim, barycentrics)` keeps: the
+    /// nearest kept one (a cut-out's holes are not hits). Traced through the BVH, one ray at a
+    /// time; the plain queries never pay for it.
+    pub fn closest_hit_where(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        t_max: f32,
+        accept: impl Fn(u32, [f32; 3]) -> bool,
+    ) -> Option<Hit> {
+        self.closest(origin, dir, t_max, &Where(accept))
+    }
+
+    #[inline(always)]
+    fn closest<A: Accept>(&self, origin: Vec3, dir: Vec3, t_max: f32, a: &A) -> Option<Hit> {
         if self.bvh.nodes.is_empty() || !self.traceable(origin, dir, t_max) {
             return None;
         }
         let t = t_max * self.scale;
         #[cfg(target_arch = "x86_64")]
-        if let Some(flat) = &self.flat {
+        if A::ALL
+            && let Some(flat) = &self.flat
+        {
             // SAFETY: `flat` is built only where the CPU reports AVX.
             let hit = unsafe { flat.closest(&self.frame(origin, dir), t) };
             return hit.map(|h| Hit {
@@ -233,14 +254,14 @@ impl Accel {
         let hit = match (self.avx, frame.kz) {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `avx` is set only where the CPU reports AVX.
-            (true, 0) => unsafe { traverse::closest_avx::<0>(b, &node_ray, &frame, t) },
+            (true, 0) => unsafe { traverse::closest_avx::<0, A>(b, &node_ray, &frame, t, a) },
             #[cfg(target_arch = "x86_64")]
-            (true, 1) => unsafe { traverse::closest_avx::<1>(b, &node_ray, &frame, t) },
+            (true, 1) => unsafe { traverse::closest_avx::<1, A>(b, &node_ray, &frame, t, a) },
             #[cfg(target_arch = "x86_64")]
-            (true, _) => unsafe { traverse::closest_avx::<2>(b, &node_ray, &frame, t) },
-            (_, 0) => traverse::closest_portable::<0>(b, &node_ray, &frame, t),
-            (_, 1) => traverse::closest_portable::<1>(b, &node_ray, &frame, t),
-            _ => traverse::closest_portable::<2>(b, &node_ray, &frame, t),
+            (true, _) => unsafe { traverse::closest_avx::<2, A>(b, &node_ray, &frame, t, a) },
+            (_, 0) => traverse::closest_portable::<0, A>(b, &node_ray, &frame, t, a),
+            (_, 1) => traverse::closest_portable::<1, A>(b, &node_ray, &frame, t, a),
+            _ => traverse::closest_portable::<2, A>(b, &node_ray, &frame, t, a),
         };
         hit.map(|h| Hit {
             t: h.t * self.inv_scale,
@@ -343,12 +364,31 @@ impl Accel {
     /// True when anything lies along `origin + t·dir` for `0 < t < t_max`; false for the rays
     /// that [`Self::closest_hit`] does not trace.
     pub fn occluded(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
+        self.any(origin, dir, t_max, &Every)
+    }
+
+    /// [`Self::occluded`] by the hits that `accept(prim, barycentrics)` keeps, as
+    /// [`Self::closest_hit_where`].
+    pub fn occluded_where(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        t_max: f32,
+        accept: impl Fn(u32, [f32; 3]) -> bool,
+    ) -> bool {
+        self.any(origin, dir, t_max, &Where(accept))
+    }
+
+    #[inline(always)]
+    fn any<A: Accept>(&self, origin: Vec3, dir: Vec3, t_max: f32, a: &A) -> bool {
         if self.bvh.nodes.is_empty() || !self.traceable(origin, dir, t_max) {
             return false;
         }
         let t = t_max * self.scale;
         #[cfg(target_arch = "x86_64")]
-        if let Some(flat) = &self.flat {
+        if A::ALL
+            && let Some(flat) = &self.flat
+        {
             // SAFETY: `flat` is built only where the CPU reports AVX.
             return unsafe { flat.any(&self.frame(origin, dir), t) };
         }
@@ -357,14 +397,14 @@ impl Accel {
         match (self.avx, frame.kz) {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `avx` is set only where the CPU reports AVX.
-            (true, 0) => unsafe { traverse::any_avx::<0>(b, &node_ray, &frame, t) },
+            (true, 0) => unsafe { traverse::any_avx::<0, A>(b, &node_ray, &frame, t, a) },
             #[cfg(target_arch = "x86_64")]
-            (true, 1) => unsafe { traverse::any_avx::<1>(b, &node_ray, &frame, t) },
+            (true, 1) => unsafe { traverse::any_avx::<1, A>(b, &node_ray, &frame, t, a) },
             #[cfg(target_arch = "x86_64")]
-            (true, _) => unsafe { traverse::any_avx::<2>(b, &node_ray, &frame, t) },
-            (_, 0) => traverse::any_portable::<0>(b, &node_ray, &frame, t),
-            (_, 1) => traverse::any_portable::<1>(b, &node_ray, &frame, t),
-            _ => traverse::any_portable::<2>(b, &node_ray, &frame, t),
+            (true, _) => unsafe { traverse::any_avx::<2, A>(b, &node_ray, &frame, t, a) },
+            (_, 0) => traverse::any_portable::<0, A>(b, &node_ray, &frame, t, a),
+            (_, 1) => traverse::any_portable::<1, A>(b, &node_ray, &frame, t, a),
+            _ => traverse::any_portable::<2, A>(b, &node_ray, &frame, t, a),
         }
     }
 }

@@ -229,6 +229,64 @@ fn grouped_copies_trace_like_brute_force() {
     assert!(hits > 300, "{hits}");
 }
 
+/// The queries that skip rejected hits (a cut-out's holes) find what a brute-force loop over
+/// all triangles finds when it skips the same ones: the nearest kept hit, and occlusion by a
+/// kept one, through the tree and in a scene small enough for the flat set (which they
+/// bypass), for copies of one mesh on top of each other too (one copy kept, another not).
+#[test]
+fn accepted_hits_trace_like_brute_force() {
+    let m = crate::scene::primitives::uv_sphere(6, 12, 1.0);
+    let mut big: Vec<[Vec3; 3]> = Vec::new();
+    for _ in 0..3 {
+        big.extend((0..m.triangle_count()).map(|t| m.triangle(t)));
+    }
+    big.extend(test_mesh().into_iter().map(|t| t.map(|p| p * 0.5 + Vec3::X)));
+    let small: Vec<[Vec3; 3]> = big.iter().rev().take(40).copied().collect();
+    // Kept: two triangles in three, and the third where the hit is near its first vertex.
+    let keep = |input: usize, b: [f32; 3]| input % 3 != 0 || b[0] > 0.5;
+    for tris in [big, small] {
+        let (accel, order) = Accel::build(&tris);
+        let r = |k: u32| super::super::sampler::hash(k ^ 0x5eed_1234) as f32 / u32::MAX as f32;
+        let (mut hits, mut rejected) = (0, 0);
+        for i in 0..1500u32 {
+            let o = Vec3::new(r(i * 6), r(i * 6 + 1), r(i * 6 + 2)) * 6.0 - 3.0;
+            let aim = Vec3::new(r(i * 6 + 3), r(i * 6 + 4), r(i * 6 + 5)) * 2.0 - 1.0;
+            let d = (aim - o).normalize();
+            let t_max = if i % 4 == 0 { 3.0 } else { f32::INFINITY };
+            let frame = RayFrame::new(Vec3A::from(o), Vec3A::from(d));
+            let all: Vec<(usize, f32, [f32; 3])> = tris
+                .iter()
+                .enumerate()
+                .filter_map(|(j, t)| {
+                    let h = super::triangle::intersect(&frame, &t.map(Vec3A::from), t_max)?;
+                    Some((j, h.t, h.b))
+                })
+                .collect();
+            let brute = all
+                .iter()
+                .filter(|&&(j, _, b)| keep(j, b))
+                .map(|h| h.1)
+                .fold(f32::INFINITY, f32::min);
+            rejected += all.iter().filter(|&&(j, _, b)| !keep(j, b)).count();
+            let accept = |prim: u32, b: [f32; 3]| keep(order[prim as usize] as usize, b);
+            match accel.closest_hit_where(o, d, t_max, accept) {
+                Some(h) => {
+                    hits += 1;
+                    assert!((h.t - brute).abs() <= 1e-5 * brute, "ray {i}: {} vs {brute}", h.t);
+                    assert!(accept(h.prim, h.b), "ray {i}: a rejected hit");
+                }
+                None => assert!(brute.is_infinite(), "ray {i} missed a kept hit at {brute}"),
+            }
+            assert_eq!(
+                accel.occluded_where(o, d, t_max, accept),
+                brute.is_finite(),
+                "ray {i}: occlusion"
+            );
+        }
+        assert!(hits > 200 && rejected > 200, "{hits} hits, {rejected} rejected");
+    }
+}
+
 /// A scene small enough for the flat set finds, ray by ray, what the BVH finds: the same
 /// distances and barycentrics for closest hits (the primitive too, except at exact ties on
 /// a shared edge) and the same occlusion, including rays aimed at shared edges and vertices.

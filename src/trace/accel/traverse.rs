@@ -1,8 +1,9 @@
 //! The single-ray traversals of [`super::Accel`]: closest hit (children visited near to
 //! far, culled by the best distance so far) and occlusion (stops at the first hit), each
-//! generated with the AVX and with the portable node test of [`super::node`].
+//! generated with the AVX and with the portable node test of [`super::node`], and each for the
+//! hits that an [`Accept`] keeps (every hit, or a cut-out's).
 
-use super::hit::Hit;
+use super::hit::{Accept, Hit};
 use super::node::NodeRay;
 use super::stack::{Entered, Entry, Stack};
 use super::triangle::RayFrame;
@@ -40,11 +41,12 @@ fn prefetch(bvh: &WideBvh, child: u32) {
 macro_rules! traversals {
     ($closest:ident, $any:ident, $hits:ident $(, #[$feature:meta])?) => {
         $(#[$feature])?
-        pub(super) fn $closest<const KZ: usize>(
+        pub(super) fn $closest<const KZ: usize, A: Accept>(
             bvh: &WideBvh,
             node_ray: &NodeRay,
             frame: &RayFrame,
             mut t_max: f32,
+            accept: &A,
         ) -> Option<Hit> {
             let mut best: Option<Hit> = None;
             let mut stack = Stack::new();
@@ -81,7 +83,12 @@ macro_rules! traversals {
                 } else {
                     let (first, count) = leaf_blocks(current);
                     for block in &bvh.blocks[first..first + count] {
-                        if let Some(h) = block.closest::<KZ>(frame, t_max) {
+                        let found = if A::ALL {
+                            block.closest::<KZ>(frame, t_max)
+                        } else {
+                            block.closest_accepted::<KZ>(frame, t_max, accept)
+                        };
+                        if let Some(h) = found {
                             t_max = h.t;
                             best = Some(Hit { prim: h.prim, t: h.t, b: h.b });
                         }
@@ -95,11 +102,12 @@ macro_rules! traversals {
         }
 
         $(#[$feature])?
-        pub(super) fn $any<const KZ: usize>(
+        pub(super) fn $any<const KZ: usize, A: Accept>(
             bvh: &WideBvh,
             node_ray: &NodeRay,
             frame: &RayFrame,
             t_max: f32,
+            accept: &A,
         ) -> bool {
             let mut stack = Stack::new();
             let mut current = 0u32;
@@ -126,7 +134,13 @@ macro_rules! traversals {
                     let (first, count) = leaf_blocks(current);
                     if bvh.blocks[first..first + count]
                         .iter()
-                        .any(|b| b.any::<KZ>(frame, t_max))
+                        .any(|b| {
+                            if A::ALL {
+                                b.any::<KZ>(frame, t_max)
+                            } else {
+                                b.any_accepted::<KZ>(frame, t_max, accept)
+                            }
+                        })
                     {
                         return true;
                     }

@@ -5,7 +5,8 @@
 //! It is the scalar integrator ([`Integrator::trace_from`]) written for lanes: the same random
 //! numbers ([`Sampler8`] draws exactly what the scalar sampler draws), the same operations in
 //! the same order, so a lane's path is the scalar path up to the rare rounding difference that
-//! flips a branch. Rays are still traced one at a time; what runs eight-wide is everything
+//! flips a branch. Rays are still traced one at a time (through [`Geometry`]'s queries, so
+//! cut-outs' holes are skipped as in the scalar path); what runs eight-wide is everything
 //! around them (hit points, normals, emission and MIS weights, light samples, the BSDF sample,
 //! throughput and Russian roulette), which took about two thirds of a path's time.
 
@@ -59,6 +60,14 @@ impl LaneScene {
             && lighting
             && !geo.tris.is_empty()
             && geo.textures.is_none()
+            && geo.emission.is_none()
+            // The lanes take an emitter's radiance from its faces, which know no holes; rays
+            // go through `Geometry`'s queries, which do.
+            && geo.cutouts.as_ref().is_none_or(|c| {
+                geo.faces.iter().enumerate().all(|(i, f)| {
+                    !c.cuts(i as u32) || (f.emit_front == Vec3::ZERO && f.emit_back == Vec3::ZERO)
+                })
+            })
             && geo.colors.is_none()
             // Gather indices are `i32`.
             && geo.tris.len() < (i32::MAX as u32 / TRI_FLOATS) as usize
@@ -191,7 +200,7 @@ pub fn trace8(
         if depth > 1 {
             let (os, ds) = (o.to_lanes(), d.to_lanes());
             lanes_of(alive, |k| {
-                hits[k] = geo.accel.closest_hit(os[k], ds[k], f32::INFINITY);
+                hits[k] = geo.closest_hit(os[k], ds[k], f32::INFINITY);
             });
         }
         rays = rays.wrapping_add(U8::splat(1).and_mask(alive));
@@ -374,7 +383,7 @@ pub fn trace8(
                 let mut seen = 0;
                 rays = rays.wrapping_add(U8::splat(1).and_mask(ok));
                 lanes_of(ok, |k| {
-                    if d2l[k] > 0.0 && !geo.accel.occluded(po[k], dl[k], tl[k]) {
+                    if d2l[k] > 0.0 && !geo.occluded(po[k], dl[k], tl[k]) {
                         seen |= 1 << k;
                     }
                 });
