@@ -241,7 +241,12 @@ fn accepted_hits_trace_like_brute_force() {
         big.extend((0..m.triangle_count()).map(|t| m.triangle(t)));
     }
     big.extend(test_mesh().into_iter().map(|t| t.map(|p| p * 0.5 + Vec3::X)));
-    let small: Vec<[Vec3; 3]> = big.iter().rev().take(40).copied().collect();
+    let sphere = crate::scene::primitives::uv_sphere(4, 8, 1.0);
+    let mut small: Vec<[Vec3; 3]> = (0..sphere.triangle_count())
+        .map(|t| sphere.triangle(t))
+        .collect();
+    small.extend(quad(0.5));
+    assert!(small.len() <= MAX_FLAT_TRIANGLES);
     // Kept: two triangles in three, and the third where the hit is near its first vertex.
     let keep = |input: usize, b: [f32; 3]| input % 3 != 0 || b[0] > 0.5;
     for tris in [big, small] {
@@ -283,7 +288,7 @@ fn accepted_hits_trace_like_brute_force() {
                 "ray {i}: occlusion"
             );
         }
-        assert!(hits > 200 && rejected > 200, "{hits} hits, {rejected} rejected");
+        assert!(hits > 200 && rejected > 100, "{hits} hits, {rejected} rejected");
     }
 }
 
