@@ -1,7 +1,8 @@
 //! glTF textures: baseColorTexture and emissiveTexture with their samplers, an image in a
 //! `data:` URI and one in a file next to the document, KHR_texture_transform's offset and
-//! scale (and its rotation refused by name), a second texCoord set refused by name, and
-//! alphaMode MASK / BLEND as the cut-out.
+//! scale (its rotation and TEXCOORD_1: tests/gltf_texture_rotation.rs), a third texCoord set
+//! and a material whose textures read two sets refused by name, and alphaMode MASK / BLEND as
+//! the cut-out.
 
 mod gltf_support;
 
@@ -91,23 +92,21 @@ fn emissive_texture_from_a_file_next_to_the_document_and_blend_as_mask() {
 }
 
 #[test]
-fn a_transform_rotation_and_a_second_uv_set_are_refused_by_name() {
-    let (field, message) = invalid_field(load_edited(|j| {
-        j["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = json!({
-            "index": 0,
-            "extensions": {"KHR_texture_transform": {"rotation": 0.5}}
-        });
-        j["textures"] = json!([{"source": 0}]);
-        j["images"] = json!([{"uri": png_data_uri()}]);
-    }));
-    assert!(field.ends_with("KHR_texture_transform.rotation"), "{field}");
-    assert!(message.contains("KHR_texture_transform"), "{message}");
+fn a_third_uv_set_and_mixed_sets_are_refused_by_name() {
     let (field, message) = invalid_field(load_edited(|j| {
         j["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] =
-            json!({"index": 0, "texCoord": 1});
+            json!({"index": 0, "texCoord": 2});
         j["textures"] = json!([{"source": 0}]);
         j["images"] = json!([{"uri": png_data_uri()}]);
     }));
     assert!(field.ends_with("baseColorTexture.texCoord"), "{field}");
-    assert!(message.contains("TEXCOORD_1"), "{message}");
+    assert!(message.contains("TEXCOORD_2"), "{message}");
+    let (field, message) = invalid_field(load_edited(|j| {
+        j["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = json!({"index": 0});
+        j["materials"][0]["emissiveTexture"] = json!({"index": 0, "texCoord": 1});
+        j["textures"] = json!([{"source": 0}]);
+        j["images"] = json!([{"uri": png_data_uri()}]);
+    }));
+    assert!(field.ends_with("emissiveTexture.texCoord"), "{field}");
+    assert!(message.contains("TEXCOORD_1") && message.contains("TEXCOORD_0"), "{message}");
 }

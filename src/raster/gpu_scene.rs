@@ -215,7 +215,7 @@ fn unit(n: glam::Vec3) -> [f32; 3] {
 ///   (`normalize` false), where their length is part of the lighting.
 ///
 /// With `texture`, each vertex goes on with its texture coordinates after the texture matrix
-/// (`uv · scale + offset`, as OpenGL transforms them per vertex); with `colors`, it ends with
+/// ([`Texture::transform`], as OpenGL transforms them per vertex); with `colors`, it ends with
 /// its RGBA colour (flat face-normal shading, lit once at the centroid, gives every corner the
 /// mean of the three).
 pub fn vertex_data(
@@ -230,9 +230,7 @@ pub fn vertex_data(
     let st = |v: usize| -> Option<[u32; 2]> {
         let t = texture?;
         let uv = mesh.uvs.as_ref().map(|u| u[v]).unwrap_or_default();
-        let [sx, sy] = t.uv_scale;
-        let [ox, oy] = t.uv_offset;
-        Some([(uv.x * sx + ox).to_bits(), (uv.y * sy + oy).to_bits()])
+        Some(t.transform(uv).to_array().map(f32::to_bits))
     };
     let rgba = |c: glam::Vec4| c.to_array().map(f32::to_bits);
     if shading == Shading::Flat && flat == FlatSource::FaceNormal {

@@ -176,8 +176,8 @@ fn sample_level(t: &Texture, level: usize, st: Vec2, linear: bool) -> [f32; 4] {
 /// `lod_uv`, the log2 footprint in units of the whole texture (add log2 of its size for texels).
 pub fn sample(texture: &Texture, uv: Vec2, lod_uv: f32) -> [f32; 4] {
     let [sx, sy] = texture.uv_scale;
-    let [ox, oy] = texture.uv_offset;
-    let st = Vec2::new(uv.x * sx + ox, uv.y * sy + oy);
+    // A rotation keeps areas: the footprint scales by the scale's determinant alone.
+    let st = texture.transform(uv);
     let img = &texture.image;
     let size = (img.width() as f32 * img.height() as f32 * (sx * sy).abs()).max(1e-30);
     let lambda = lod_uv + 0.5 * size.log2();

@@ -239,6 +239,7 @@ fn textures(
             uv_set: 0,
             uv_scale: t.scale.unwrap_or([1.0, 1.0]),
             uv_offset: t.offset.unwrap_or([0.0, 0.0]),
+            uv_rotation: 0.0,
         }))
     };
     if let Some(c) = spec.alpha_cutoff

@@ -218,6 +218,14 @@ fn texture_spec(t: &Texture, at: &str) -> Result<TextureSpec, FieldError> {
             format!("the texture reads UV set {}; a TOML mesh has one", t.uv_set),
         ));
     }
+    if t.uv_rotation != 0.0 {
+        return Err((
+            format!("{at}.rotation"),
+            "the texture matrix has a rotation (glTF's KHR_texture_transform); a TOML texture \
+             has scale and offset only"
+                .into(),
+        ));
+    }
     let file = std::path::absolute(&t.image.source).map_err(|e| {
         (
             format!("{at}.file"),

@@ -1,5 +1,5 @@
-//! glTF primitives → [`Mesh`]: triangles (lists, strips and fans), positions, normals, UVs and
-//! `COLOR_0` vertex colours.
+//! glTF primitives → [`Mesh`]: triangles (lists, strips and fans), positions, normals, UVs (the
+//! one `TEXCOORD_n` set that the primitive's material reads) and `COLOR_0` vertex colours.
 
 use std::path::Path;
 
@@ -11,12 +11,14 @@ use gltf::mesh::Mode;
 use super::super::{Mesh, SceneError};
 use super::data::{Document, Want, read_accessor};
 
-/// Converts one primitive; `Ok(None)` for primitives we skip (points and lines).
+/// Converts one primitive, its UVs from `TEXCOORD_{uv_set}`; `Ok(None)` for primitives we skip
+/// (points and lines).
 pub(super) fn convert(
     doc: &Document,
     path: &Path,
     field: &str,
     primitive: &gltf::Primitive,
+    uv_set: u32,
 ) -> Result<Option<Mesh>, SceneError> {
     let mode = primitive.mode();
     if !matches!(
@@ -40,7 +42,7 @@ pub(super) fn convert(
         match semantic {
             Semantic::Positions => positions_accessor = Some(accessor),
             Semantic::Normals => normals_accessor = Some(accessor),
-            Semantic::TexCoords(0) => uv_accessor = Some(accessor),
+            Semantic::TexCoords(set) if set == uv_set => uv_accessor = Some(accessor),
             Semantic::Colors(0) => color_accessor = Some(accessor),
             Semantic::Colors(set) => {
                 log::warn!(
@@ -113,12 +115,13 @@ pub(super) fn convert(
         }
         None => None,
     };
+    let texcoord = format!("TEXCOORD_{uv_set}");
     let uvs = match uv_accessor {
         Some(a) => {
             let raw = read_accessor(
                 doc,
                 path,
-                &attr("TEXCOORD_0"),
+                &attr(&texcoord),
                 &a,
                 Dimensions::Vec2,
                 Want::FloatOrUnorm,
@@ -126,7 +129,7 @@ pub(super) fn convert(
             if raw.iter().any(|v| !v.is_finite()) {
                 return Err(SceneError::invalid(
                     path,
-                    attr("TEXCOORD_0"),
+                    attr(&texcoord),
                     "non-finite value",
                 ));
             }
@@ -134,7 +137,7 @@ pub(super) fn convert(
                 .chunks_exact(2)
                 .map(|c| Vec2::new(c[0] as f32, c[1] as f32))
                 .collect();
-            same_count("TEXCOORD_0", uvs.len())?;
+            same_count(&texcoord, uvs.len())?;
             Some(uvs)
         }
         None => None,

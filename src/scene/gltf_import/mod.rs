@@ -177,7 +177,8 @@ impl Importer<'_> {
                 Some(m) => Some(m.clone()),
                 None => {
                     let field = format!("meshes[{}].primitives[{}]", key.0, key.1);
-                    let m = mesh::convert(self.doc, self.path, &field, &primitive)?
+                    let set = texture::uv_set(&primitive.material());
+                    let m = mesh::convert(self.doc, self.path, &field, &primitive, set)?
                         .map(|m| Arc::new(tint_by_material(m, &material, opaque)));
                     if let Some(m) = &m {
                         self.meshes.insert(key, m.clone());

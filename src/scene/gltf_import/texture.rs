@@ -1,12 +1,15 @@
 //! glTF textures: `baseColorTexture` (× `baseColorFactor`, through the diffuse slot) and
 //! `emissiveTexture` (× `emissiveFactor` × KHR_materials_emissive_strength), their samplers
-//! (all of glTF's filters and wraps are OpenGL's), KHR_texture_transform's offset and scale,
-//! and `alphaMode`: `MASK` with `alphaCutoff` becomes the cut-out; `BLEND`, which illum does not
+//! (all of glTF's filters and wraps are OpenGL's), KHR_texture_transform's offset, scale and
+//! rotation, and `alphaMode`: `MASK` with `alphaCutoff` becomes the cut-out; `BLEND`, which illum does not
 //! draw, is treated as `MASK` at 0.5 with one warning. Images are PNG or JPEG, from a buffer
 //! view, a `data:` URI or a file next to the document; each is decoded once per colour space.
 //!
-//! Refused by name: a second texture coordinate set (`texCoord` ≠ 0; meshes keep `TEXCOORD_0`
-//! only) and a KHR_texture_transform rotation.
+//! Texture coordinate sets: a material's textures read `TEXCOORD_0` or `TEXCOORD_1` (a
+//! `texCoord`, or KHR_texture_transform's override), and the mesh keeps the one set they read as
+//! its UVs, so a texture reads set 0 of the scene model and a mesh never carries a set nobody
+//! reads. Refused by name: a set above 1, and a material whose base colour and emission
+//! textures read different sets.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -45,6 +48,20 @@ pub(super) fn material_textures(
             texture(doc, path, &at, &info, ColorSpace::Srgb, cache)
         })
         .transpose()?;
+    if let (Some(d), Some(e)) = (&diffuse, &emission)
+        && d.1 != e.1
+    {
+        return Err(SceneError::invalid(
+            path,
+            format!("{field}.emissiveTexture.texCoord"),
+            format!(
+                "reads TEXCOORD_{} while baseColorTexture reads TEXCOORD_{}: illum keeps one \
+                 texture coordinate set per mesh",
+                e.1, d.1
+            ),
+        ));
+    }
+    let (diffuse, emission) = (diffuse.map(|t| t.0), emission.map(|t| t.0));
     let alpha_cutoff = match material.alpha_mode() {
         gltf::material::AlphaMode::Opaque => None,
         gltf::material::AlphaMode::Mask => Some(material.alpha_cutoff().unwrap_or(0.5)),
@@ -66,6 +83,25 @@ pub(super) fn material_textures(
     Ok((!t.is_empty()).then(|| Arc::new(t)))
 }
 
+/// The texture coordinate set that `info` reads: its `texCoord`, or KHR_texture_transform's.
+fn info_set(info: &gltf::texture::Info) -> u32 {
+    let set = info.tex_coord();
+    info.texture_transform()
+        .and_then(|t| t.tex_coord())
+        .unwrap_or(set)
+}
+
+/// The texture coordinate set that `material`'s drawn textures read (its base colour
+/// texture's, else its emissive texture's; 0 without either). [`material_textures`] refuses
+/// a material whose two read different sets.
+pub(super) fn uv_set(material: &gltf::Material) -> u32 {
+    let pbr = material.pbr_metallic_roughness();
+    pbr.base_color_texture()
+        .or_else(|| material.emissive_texture())
+        .map_or(0, |info| info_set(&info))
+}
+
+/// The texture and the coordinate set it reads.
 fn texture(
     doc: &Document,
     path: &Path,
@@ -73,36 +109,40 @@ fn texture(
     info: &gltf::texture::Info,
     space: ColorSpace,
     cache: &mut ImageCache,
-) -> Result<Texture, SceneError> {
-    let (mut scale, mut offset, mut set) = ([1.0, 1.0], [0.0, 0.0], info.tex_coord());
+) -> Result<(Texture, u32), SceneError> {
+    let (mut scale, mut offset, set) = ([1.0, 1.0], [0.0, 0.0], info_set(info));
+    let mut rotation = 0.0;
     if let Some(t) = info.texture_transform() {
-        if t.rotation() != 0.0 {
-            return Err(SceneError::invalid(
-                path,
-                format!("{field}.extensions.KHR_texture_transform.rotation"),
-                "KHR_texture_transform with a rotation is not supported (offset and scale are)",
-            ));
-        }
         scale = t.scale();
         offset = t.offset();
-        set = t.tex_coord().unwrap_or(set);
+        rotation = t.rotation();
+        if !rotation.is_finite() || !scale.iter().chain(&offset).all(|v| v.is_finite()) {
+            return Err(SceneError::invalid(
+                path,
+                format!("{field}.extensions.KHR_texture_transform"),
+                "a value is not a finite number",
+            ));
+        }
     }
-    if set != 0 {
+    if set > 1 {
         return Err(SceneError::invalid(
             path,
             format!("{field}.texCoord"),
-            format!("TEXCOORD_{set} is not supported: illum reads TEXCOORD_0 only"),
+            format!("TEXCOORD_{set} is not supported: illum reads TEXCOORD_0 and TEXCOORD_1"),
         ));
     }
     let tex = info.texture();
     let image = image(doc, path, field, &tex.source(), space, cache)?;
-    Ok(Texture {
+    let texture = Texture {
         image,
         sampler: sampler(&tex.sampler()),
+        // The mesh's UVs are this set (see the module's comment).
         uv_set: 0,
         uv_scale: scale,
         uv_offset: offset,
-    })
+        uv_rotation: rotation,
+    };
+    Ok((texture, set))
 }
 
 /// glTF leaves an absent filter to the implementation: linear and trilinear, as Blender and

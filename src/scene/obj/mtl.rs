@@ -209,6 +209,7 @@ impl Reader<'_> {
                     uv_set: 0,
                     uv_scale: map.scale,
                     uv_offset: map.offset,
+                    uv_rotation: 0.0,
                 });
                 let t = &mut self.material(&w)?.textures;
                 match keyword {

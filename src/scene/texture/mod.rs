@@ -160,12 +160,33 @@ pub enum TexEnv {
 pub struct Texture {
     pub image: Arc<TextureImage>,
     pub sampler: Sampler,
-    /// Which UV set of the mesh it reads (only set 0 is kept by meshes today).
+    /// Which UV set of the mesh it reads (only set 0 is kept by meshes today: glTF's importer
+    /// keeps the `TEXCOORD_n` that a material's textures read as the mesh's UVs).
     pub uv_set: u32,
-    /// The texture matrix, as `glMatrixMode(GL_TEXTURE)` with a scale then a translation:
-    /// `st = uv · scale + offset`.
+    /// The texture matrix, as `glMatrixMode(GL_TEXTURE)` with a scale, a rotation and then a
+    /// translation (KHR_texture_transform's `T · R · S`): see [`Texture::transform`].
     pub uv_scale: [f32; 2],
     pub uv_offset: [f32; 2],
+    /// KHR_texture_transform's `rotation` in radians (0 for files without one).
+    pub uv_rotation: f32,
+}
+
+impl Texture {
+    /// The texture coordinates `st` of mesh coordinates `uv` through the texture matrix:
+    /// `st = offset + R · (scale ⊙ uv)` with KHR_texture_transform's rotation
+    /// `R = [[cos r, sin r], [−sin r, cos r]]` (rows), so that a positive `r` turns the
+    /// coordinates counter-clockwise and the image clockwise on the surface.
+    #[inline]
+    pub fn transform(&self, uv: glam::Vec2) -> glam::Vec2 {
+        let [sx, sy] = self.uv_scale;
+        let [ox, oy] = self.uv_offset;
+        let (x, y) = (uv.x * sx, uv.y * sy);
+        if self.uv_rotation == 0.0 {
+            return glam::Vec2::new(x + ox, y + oy);
+        }
+        let (sin, cos) = self.uv_rotation.sin_cos();
+        glam::Vec2::new(cos * x + sin * y + ox, -sin * x + cos * y + oy)
+    }
 }
 
 /// The textures of one material. Colour slots (diffuse, emission) are sRGB, opacity linear.
