@@ -108,5 +108,8 @@ fn a_third_uv_set_and_mixed_sets_are_refused_by_name() {
         j["images"] = json!([{"uri": png_data_uri()}]);
     }));
     assert!(field.ends_with("emissiveTexture.texCoord"), "{field}");
-    assert!(message.contains("TEXCOORD_1") && message.contains("TEXCOORD_0"), "{message}");
+    assert!(
+        message.contains("TEXCOORD_1") && message.contains("TEXCOORD_0"),
+        "{message}"
+    );
 }

@@ -131,6 +131,8 @@ fn mtl_maps_load_relative_to_the_mtl_folder_and_vt_is_flipped() {
     );
     let d = t.opacity.as_ref().unwrap();
     assert_eq!(d.image.color_space, ColorSpace::Linear);
+    // `map_d` is a cut-out at half (illum does not blend).
+    assert_eq!(t.alpha_cutoff, Some(0.5));
     assert_eq!(d.sampler.wrap_s, Wrap::ClampToEdge);
     let uvs = o.mesh.uvs.as_ref().unwrap();
     let t_of = |v: f32| uvs.iter().any(|uv| (uv.y - v).abs() < 1e-6);

@@ -52,7 +52,11 @@ fn write_mask(dir: &std::path::Path) {
     .save(dir.join("mask.png"))
     .unwrap();
     image::RgbImage::from_fn(2, 2, |x, y| {
-        image::Rgb(if open(x, y) { [0, 255, 255] } else { [255, 0, 0] })
+        image::Rgb(if open(x, y) {
+            [0, 255, 255]
+        } else {
+            [255, 0, 0]
+        })
     })
     .save(dir.join("opacity.png"))
     .unwrap();
@@ -116,7 +120,10 @@ fn open_fraction(light: &str, mask: &str, spp: u32, lanes: bool) -> f64 {
     write_mask(dir.path());
     let (masked, used_lanes) = trace_lanes(&floor_scene(light, mask, spp), dir.path(), lanes);
     assert_eq!(used_lanes, lanes && has_avx2(), "lanes where asked for");
-    let gone = mask.replace("diffuse = [0.0, 0.0, 0.0]", "diffuse = [0.0, 0.0, 0.0], alpha = 0.0");
+    let gone = mask.replace(
+        "diffuse = [0.0, 0.0, 0.0]",
+        "diffuse = [0.0, 0.0, 0.0], alpha = 0.0",
+    );
     let open = trace(&floor_scene(light, &gone, spp), dir.path(), lanes);
     let (m, o) = (mean_red(&masked), mean_red(&open));
     assert!(o > 0.05, "the floor is lit: {o}");
@@ -202,7 +209,10 @@ spp = 16
     let green = img.pixels.iter().map(|p| p.y as f64).sum::<f64>() / n;
     assert!((red - 0.75).abs() < 0.03, "mask {red}, expected 0.75");
     assert!((green - 0.25).abs() < 0.03, "floor {green}, expected 0.25");
-    assert!((red + green - 1.0).abs() < 1e-6, "every pixel sees one of the two");
+    assert!(
+        (red + green - 1.0).abs() < 1e-6,
+        "every pixel sees one of the two"
+    );
 }
 
 /// A 2×1 emission texture (left texel A, right texel B) on an emitter that fills the view:
@@ -262,8 +272,15 @@ fn a_finely_textured_emitter_lights_like_its_mean() {
     .unwrap();
     let mean = 0.5 * (srgb_decode(a) + srgb_decode(b));
     let scene = |material: &str| {
-        floor_scene(&QUAD.replace("emission = [4.0, 4.0, 4.0]", material), "diffuse = [0.0, 0.0, 0.0]", 64)
-            .replace("translate = [0.0, 1.0, 0.0]", "translate = [0.0, -1.0, 0.0]")
+        floor_scene(
+            &QUAD.replace("emission = [4.0, 4.0, 4.0]", material),
+            "diffuse = [0.0, 0.0, 0.0]",
+            64,
+        )
+        .replace(
+            "translate = [0.0, 1.0, 0.0]",
+            "translate = [0.0, -1.0, 0.0]",
+        )
     };
     let textured = scene(
         r#"emission = [4.0, 4.0, 4.0], emission_texture = { file = "emit.png", min_filter = "nearest", mag_filter = "nearest", scale = [64.0, 64.0] }"#,
@@ -274,5 +291,8 @@ fn a_finely_textured_emitter_lights_like_its_mean() {
         mean_red(&trace(&constant, dir.path(), false)),
     );
     assert!(c > 0.01, "the floor is lit: {c}");
-    assert!((t / c - 1.0).abs() < 0.03, "textured {t} against its mean {c}");
+    assert!(
+        (t / c - 1.0).abs() < 0.03,
+        "textured {t} against its mean {c}"
+    );
 }

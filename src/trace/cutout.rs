@@ -75,10 +75,10 @@ impl SceneCutouts {
             .iter()
             .map(|o| Cutout::of(o, two_sided))
             .collect();
-        objects.iter().any(Option::is_some).then_some(Self {
-            objects,
-            two_sided,
-        })
+        objects
+            .iter()
+            .any(Option::is_some)
+            .then_some(Self { objects, two_sided })
     }
 
     /// True when some cut-out needs texture coordinates.

@@ -8,11 +8,11 @@ use glam::Vec3;
 use super::TraceError;
 use super::accel::triangle::{double_area, hit_point};
 use super::accel::{Accel, Hit};
+use super::bsdf::Bsdf;
 use super::cutout::SceneCutouts;
 use super::emission::SceneEmission;
-use super::uvs::TriangleUvs;
-use super::bsdf::Bsdf;
 use super::once::first_time;
+use super::uvs::TriangleUvs;
 use crate::scene::{EnergyNote, Scene, Shading};
 
 /// Per-triangle data, in BVH order.
@@ -196,7 +196,14 @@ impl Geometry {
     #[inline]
     fn keeps(&self, c: &SceneCutouts, prim: u32, b: [f32; 3], front: bool) -> bool {
         let object = self.tris[prim as usize].object;
-        c.keeps(object, prim, b, front, self.uvs.as_ref(), self.colors.as_ref())
+        c.keeps(
+            object,
+            prim,
+            b,
+            front,
+            self.uvs.as_ref(),
+            self.colors.as_ref(),
+        )
     }
 
     /// Whether a hit of triangle `prim` by a ray along `dir` lands on its front side (as
@@ -299,7 +306,10 @@ impl Geometry {
     /// material's, times its emission texture; nothing in a cut-out's hole.
     pub fn emission_at(&self, prim: u32, b: [f32; 3], front: bool) -> Vec3 {
         let object = self.tris[prim as usize].object;
-        let e = self.colors.as_ref().and_then(|c| c.emission(prim, b, front));
+        let e = self
+            .colors
+            .as_ref()
+            .and_then(|c| c.emission(prim, b, front));
         let f = &self.faces[object as usize];
         let mut e = e.unwrap_or(if front { f.emit_front } else { f.emit_back });
         if e == Vec3::ZERO {
@@ -323,7 +333,10 @@ impl Geometry {
     /// emission texture counted by its mean texel, cut-outs not at all).
     pub fn mean_emission(&self, prim: u32, front: bool) -> Vec3 {
         let object = self.tris[prim as usize].object;
-        let e = self.colors.as_ref().and_then(|c| c.mean_emission(prim, front));
+        let e = self
+            .colors
+            .as_ref()
+            .and_then(|c| c.mean_emission(prim, front));
         let f = &self.faces[object as usize];
         let e = e.unwrap_or(if front { f.emit_front } else { f.emit_back });
         match self.emission.as_ref().and_then(|t| t.mean(object, front)) {

@@ -246,8 +246,7 @@ impl<'a> Integrator<'a> {
                     let inv_dist = 1.0 / dist;
                     let w = power_heuristic(ls.pdf, bsdf.pdf(n, wo, ls.wi));
                     out.rays += 1;
-                    if dist > 0.0
-                        && !geo.occluded(po, v * inv_dist, dist * (1.0 - SHADOW_EPSILON))
+                    if dist > 0.0 && !geo.occluded(po, v * inv_dist, dist * (1.0 - SHADOW_EPSILON))
                     {
                         direct += f * ls.le * (ls.wi.dot(n) * w / ls.pdf);
                     }

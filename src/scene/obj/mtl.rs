@@ -215,7 +215,12 @@ impl Reader<'_> {
                 match keyword {
                     "map_Kd" => t.diffuse = texture,
                     "map_Ke" => t.emission = texture,
-                    _ => t.opacity = texture,
+                    _ => {
+                        t.opacity = texture;
+                        // illum does not blend: a dissolve map is a cut-out at half, as glTF's
+                        // BLEND is drawn as MASK at 0.5.
+                        t.alpha_cutoff = Some(0.5);
+                    }
                 }
             }
             k if k.starts_with("map_")

@@ -95,13 +95,20 @@ fn walks_end_for_nan_rays_that_enter_every_child() {
         traverse::closest_portable::<2, _>(b, &node_ray, &frame, INF, &Every),
         None
     );
-    assert!(!traverse::any_portable::<2, _>(b, &node_ray, &frame, INF, &Every));
+    assert!(!traverse::any_portable::<2, _>(
+        b, &node_ray, &frame, INF, &Every
+    ));
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx") {
         // SAFETY: AVX is present.
         unsafe {
-            assert_eq!(traverse::closest_avx::<2, _>(b, &node_ray, &frame, INF, &Every), None);
-            assert!(!traverse::any_avx::<2, _>(b, &node_ray, &frame, INF, &Every));
+            assert_eq!(
+                traverse::closest_avx::<2, _>(b, &node_ray, &frame, INF, &Every),
+                None
+            );
+            assert!(!traverse::any_avx::<2, _>(
+                b, &node_ray, &frame, INF, &Every
+            ));
             let rays = [(Vec3::splat(NAN), -Vec3::Z); 8];
             let (kz, packet) = super::packet::prepare(&rays, accel.scale, INF)
                 .expect("NaN rays share the fallback axis");

@@ -240,7 +240,11 @@ fn accepted_hits_trace_like_brute_force() {
     for _ in 0..3 {
         big.extend((0..m.triangle_count()).map(|t| m.triangle(t)));
     }
-    big.extend(test_mesh().into_iter().map(|t| t.map(|p| p * 0.5 + Vec3::X)));
+    big.extend(
+        test_mesh()
+            .into_iter()
+            .map(|t| t.map(|p| p * 0.5 + Vec3::X)),
+    );
     let sphere = crate::scene::primitives::uv_sphere(4, 8, 1.0);
     let mut small: Vec<[Vec3; 3]> = (0..sphere.triangle_count())
         .map(|t| sphere.triangle(t))
@@ -277,7 +281,11 @@ fn accepted_hits_trace_like_brute_force() {
             match accel.closest_hit_where(o, d, t_max, accept) {
                 Some(h) => {
                     hits += 1;
-                    assert!((h.t - brute).abs() <= 1e-5 * brute, "ray {i}: {} vs {brute}", h.t);
+                    assert!(
+                        (h.t - brute).abs() <= 1e-5 * brute,
+                        "ray {i}: {} vs {brute}",
+                        h.t
+                    );
                     assert!(accept(h.prim, h.b), "ray {i}: a rejected hit");
                 }
                 None => assert!(brute.is_infinite(), "ray {i} missed a kept hit at {brute}"),
@@ -288,7 +296,10 @@ fn accepted_hits_trace_like_brute_force() {
                 "ray {i}: occlusion"
             );
         }
-        assert!(hits > 200 && rejected > 100, "{hits} hits, {rejected} rejected");
+        assert!(
+            hits > 200 && rejected > 100,
+            "{hits} hits, {rejected} rejected"
+        );
     }
 }
 
