@@ -252,7 +252,7 @@ fn accepted_hits_trace_like_brute_force() {
     small.extend(quad(0.5));
     assert!(small.len() <= MAX_FLAT_TRIANGLES);
     // Kept: two triangles in three, and the third where the hit is near its first vertex.
-    let keep = |input: usize, b: [f32; 3]| input % 3 != 0 || b[0] > 0.5;
+    let keep = |input: usize, b: [f32; 3]| !input.is_multiple_of(3) || b[0] > 0.5;
     for tris in [big, small] {
         let (accel, order) = Accel::build(&tris);
         let r = |k: u32| super::super::sampler::hash(k ^ 0x5eed_1234) as f32 / u32::MAX as f32;
