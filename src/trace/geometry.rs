@@ -215,13 +215,21 @@ impl Geometry {
     }
 
     /// The closest hit along `origin + t·dir`, `0 < t < t_max`, holes of cut-outs skipped.
+    /// Small enough to inline where the caller was inlining the plain query: the cut-out
+    /// traversal is a call of its own.
+    #[inline]
     pub fn closest_hit(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<Hit> {
         match &self.cutouts {
             None => self.accel.closest_hit(origin, dir, t_max),
-            Some(c) => self.accel.closest_hit_where(origin, dir, t_max, |prim, b| {
-                self.keeps(c, prim, b, self.front_towards(prim, dir))
-            }),
+            Some(c) => self.closest_hit_cut(c, origin, dir, t_max),
         }
+    }
+
+    #[inline(never)]
+    fn closest_hit_cut(&self, c: &SceneCutouts, origin: Vec3, dir: Vec3, t: f32) -> Option<Hit> {
+        self.accel.closest_hit_where(origin, dir, t, |prim, b| {
+            self.keeps(c, prim, b, self.front_towards(prim, dir))
+        })
     }
 
     /// [`Self::closest_hit`] for eight rays, as a packet where the scene has no cut-outs.
@@ -233,13 +241,19 @@ impl Geometry {
     }
 
     /// True when something that counts lies along `origin + t·dir` for `0 < t < t_max`.
+    #[inline]
     pub fn occluded(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
         match &self.cutouts {
             None => self.accel.occluded(origin, dir, t_max),
-            Some(c) => self.accel.occluded_where(origin, dir, t_max, |prim, b| {
-                self.keeps(c, prim, b, self.front_towards(prim, dir))
-            }),
+            Some(c) => self.occluded_cut(c, origin, dir, t_max),
         }
+    }
+
+    #[inline(never)]
+    fn occluded_cut(&self, c: &SceneCutouts, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
+        self.accel.occluded_where(origin, dir, t_max, |prim, b| {
+            self.keeps(c, prim, b, self.front_towards(prim, dir))
+        })
     }
 
     /// Resolves a hit of the ray with direction `dir`.
