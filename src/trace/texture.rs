@@ -43,17 +43,13 @@ pub struct TexturedHit {
 }
 
 impl SceneTextures {
-    /// `None` when no object has a diffuse texture. `order` maps BVH order to the triangles
+    /// `None` when no object has a diffuse texture (emission textures are `super::emission`'s,
+    /// cut-outs `super::cutout`'s). `order` maps BVH order to the triangles
     /// in scene order (objects' triangles one after another).
     pub fn new(scene: &Scene, order: &[u32]) -> Option<Self> {
         let lm = &scene.light_model;
         let side = |m: &Material| {
             let t = m.textures.as_ref()?;
-            if t.emission.is_some() && crate::trace::once::first_time("emission textures") {
-                log::warn!(
-                    "the path tracer does not draw emission textures yet: emission is uniform"
-                );
-            }
             t.diffuse.as_ref()?;
             Some(Side {
                 material: m.clone(),
@@ -72,12 +68,7 @@ impl SceneTextures {
         for o in &scene.objects {
             let mesh = &o.mesh;
             for (ti, idx) in mesh.indices.iter().enumerate() {
-                let st = idx.map(|i| {
-                    mesh.uvs
-                        .as_ref()
-                        .and_then(|u| u.get(i as usize).copied())
-                        .unwrap_or_default()
-                });
+                let st = super::uvs::corner_uvs(mesh, *idx);
                 let p = mesh.triangle(ti).map(|v| o.transform.transform_point3(v));
                 let world = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length();
                 let uv = 0.5 * (st[1] - st[0]).perp_dot(st[2] - st[0]).abs();
@@ -185,8 +176,8 @@ fn sample_level(t: &Texture, level: usize, st: Vec2, linear: bool) -> [f32; 4] {
 /// `lod_uv`, the log2 footprint in units of the whole texture (add log2 of its size for texels).
 pub fn sample(texture: &Texture, uv: Vec2, lod_uv: f32) -> [f32; 4] {
     let [sx, sy] = texture.uv_scale;
-    let [ox, oy] = texture.uv_offset;
-    let st = Vec2::new(uv.x * sx + ox, uv.y * sy + oy);
+    // A rotation keeps areas: the footprint scales by the scale's determinant alone.
+    let st = texture.transform(uv);
     let img = &texture.image;
     let size = (img.width() as f32 * img.height() as f32 * (sx * sy).abs()).max(1e-30);
     let lambda = lod_uv + 0.5 * size.log2();

@@ -209,12 +209,18 @@ impl Reader<'_> {
                     uv_set: 0,
                     uv_scale: map.scale,
                     uv_offset: map.offset,
+                    uv_rotation: 0.0,
                 });
                 let t = &mut self.material(&w)?.textures;
                 match keyword {
                     "map_Kd" => t.diffuse = texture,
                     "map_Ke" => t.emission = texture,
-                    _ => t.opacity = texture,
+                    _ => {
+                        t.opacity = texture;
+                        // illum does not blend: a dissolve map is a cut-out at half, as glTF's
+                        // BLEND is drawn as MASK at 0.5.
+                        t.alpha_cutoff = Some(0.5);
+                    }
                 }
             }
             k if k.starts_with("map_")
