@@ -71,6 +71,7 @@ fn scene(variant: &str, width: u32, height: u32) -> Scene {
                         uv_set: 0,
                         uv_scale: [1.0, 1.0],
                         uv_offset: [0.0, 0.0],
+                        uv_rotation: 0.0,
                     }),
                     ..MaterialTextures::default()
                 });

@@ -176,7 +176,7 @@ fn a_quarter_turn_maps_each_texel_where_the_extension_says_in_both_renderers() {
         check(&traced, &scene, rotation, &format!("path tracer, {set:?}"));
         if let Some(r) = renderer.as_mut() {
             let gpu = r.upload(&scene).expect("upload");
-            let local = r.render(&gpu).expect("render").color;
+            let local = r.render(&gpu).expect("render").rendered.color;
             check(&local, &scene, rotation, &format!("local, {set:?}"));
         }
     }
