@@ -37,7 +37,7 @@ use std::sync::Arc;
 use divan::Bencher;
 use glam::Vec3;
 use illum::raster::{ColorFormat, GpuScene, RasterOptions, Renderer};
-use illum::scene::{Light, Mesh, Scene, Shading};
+use illum::scene::{Camera, Light, Mesh, Scene, Shading};
 
 fn main() {
     divan::main();
@@ -134,11 +134,35 @@ fn frame_gouraud_unculled(bencher: Bencher, triangles: usize) {
     bencher.bench_local(|| r.draw(&gpu).expect("frame"));
 }
 
+/// Upload of a mesh never uploaded before (a new `Arc<Mesh>` each time, the same renderer):
+/// range check, closed-mesh test, vertex order, vertex words and buffers.
 #[divan::bench(args = TRIANGLES, sample_count = 5, sample_size = 1)]
 fn upload(bencher: Bencher, triangles: usize) {
     let scene = sphere_scene(triangles, 1, Shading::Gouraud);
     let mut r = Renderer::new(&options(false)).expect("Vulkan renderer");
-    bencher.bench_local(|| r.upload(&scene).expect("upload"));
+    bencher
+        .with_inputs(|| {
+            let mut s = scene.clone();
+            s.objects[0].mesh = Arc::new((*scene.objects[0].mesh).clone());
+            s
+        })
+        .bench_local_refs(|s| r.upload(s).expect("upload"));
+}
+
+/// Upload of the same scene again with another camera (what `illum view` does every frame of
+/// an orbit): the renderer's mesh cache keeps the checks, the vertex order and the buffers,
+/// so only lights, matrices, materials and the near-plane test are redone.
+#[divan::bench(args = TRIANGLES, sample_count = 5, sample_size = 1)]
+fn upload_again(bencher: Bencher, triangles: usize) {
+    let mut scene = sphere_scene(triangles, 1, Shading::Gouraud);
+    let mut r = Renderer::new(&options(false)).expect("Vulkan renderer");
+    r.upload(&scene).expect("first upload");
+    bencher.bench_local(|| {
+        if let Camera::LookAt { eye, .. } = &mut scene.camera {
+            *eye = glam::Mat3::from_rotation_y(0.02) * *eye;
+        }
+        r.upload(&scene).expect("upload")
+    });
 }
 
 /// Readback of a 1920x1080 frame (RGBA16, the default for clamped output) into an `Image`.

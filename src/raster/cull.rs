@@ -112,19 +112,47 @@ fn signed_volume(mesh: &Mesh) -> f64 {
         .sum()
 }
 
+/// What culling needs to know of a mesh whatever the camera: whether it is closed and
+/// consistently oriented with a usable signed volume, and that volume's sign. Computed once
+/// per mesh and kept by the renderer's mesh cache.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshShape {
+    /// Six times the signed volume when the mesh qualifies (closed, volume finite and not 0).
+    volume: Option<f64>,
+}
+
+impl MeshShape {
+    pub fn of(mesh: &Mesh) -> Self {
+        if mesh.indices.is_empty() {
+            return Self { volume: None };
+        }
+        let volume = signed_volume(mesh);
+        let usable = volume != 0.0 && volume.is_finite() && closed(mesh, &weld(mesh));
+        Self {
+            volume: usable.then_some(volume),
+        }
+    }
+}
+
 /// The faces of `mesh` that its own front faces hide, drawn with `mvp` (model → GL clip).
+#[cfg(test)]
 pub fn hidden_faces(mesh: &Mesh, mvp: DMat4) -> HiddenFaces {
+    hidden_faces_of(mesh, || MeshShape::of(mesh), mvp)
+}
+
+/// [`hidden_faces`] with the mesh's [`MeshShape`] from `shape` (asked for only when the
+/// camera allows culling at all).
+pub fn hidden_faces_of(mesh: &Mesh, shape: impl FnOnce() -> MeshShape, mvp: DMat4) -> HiddenFaces {
     if mesh.indices.is_empty() || !beyond_near_plane(mesh, mvp) {
         return HiddenFaces::None;
     }
-    let volume = signed_volume(mesh);
     let det = mvp.determinant();
-    if volume == 0.0 || !volume.is_finite() || det == 0.0 || !det.is_finite() {
+    if det == 0.0 || !det.is_finite() {
         return HiddenFaces::None;
     }
-    if !closed(mesh, &weld(mesh)) {
+    let Some(volume) = shape().volume else {
         return HiddenFaces::None;
-    }
+    };
     // OpenGL's projections have det < 0: an outward mesh then hides its back faces.
     if (volume < 0.0) == (det < 0.0) {
         HiddenFaces::Front

@@ -61,6 +61,7 @@ impl ColorFormat {
     }
 
     /// Decodes one pixel's bytes (native byte order, as the device wrote them).
+    #[inline]
     pub(crate) fn decode(self, p: &[u8]) -> glam::Vec4 {
         match self {
             ColorFormat::Auto | ColorFormat::Rgba32F => {

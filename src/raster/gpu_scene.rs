@@ -12,10 +12,11 @@ use super::cull::HiddenFaces;
 use super::cull_state::Culling;
 use super::error::RasterError;
 use super::memory::Buffer;
+use super::mesh_cache::MeshBuffers;
 use super::variant::Variant;
 use super::vertex_order;
 use crate::scene::texture::Texture;
-use crate::scene::{ColorMaterial, FlatSource, Material, Mesh, Object, Scene, Shading};
+use crate::scene::{ColorMaterial, Material, Mesh, Object, Scene};
 use crate::shading::EyeLight;
 
 /// Floats per light in the shader's `Light` struct (six vec4).
@@ -205,12 +206,12 @@ fn unit(n: glam::Vec3) -> [f32; 3] {
 }
 
 /// Vertex words and index list for one object in its shading mode. Indexed meshes are drawn
-/// in [`vertex_order::cache_friendly`] order.
+/// in `order` ([`vertex_order::cache_friendly`]; computed here when `None`).
 ///
-/// * Flat, last vertex (OpenGL's default): each triangle `(a, b, c)` is drawn as `(c, a, b)`,
-///   which keeps its winding and makes `c` Vulkan's provoking (first) vertex.
-/// * Flat, face normal: every corner gets its own vertex carrying the geometric face normal
-///   and the triangle's centroid, where the colour is lit once.
+/// * Flat, last vertex (OpenGL's default; `last_first`): each triangle `(a, b, c)` is drawn as
+///   `(c, a, b)`, which keeps its winding and makes `c` Vulkan's provoking (first) vertex.
+/// * Flat, face normal (`face_normals`): every corner gets its own vertex carrying the
+///   geometric face normal and the triangle's centroid, where the colour is lit once.
 /// * Vertex normals upload as unit vectors, or as they are without `GL_NORMALIZE`
 ///   (`normalize` false), where their length is part of the lighting.
 ///
@@ -220,8 +221,9 @@ fn unit(n: glam::Vec3) -> [f32; 3] {
 /// mean of the three).
 pub fn vertex_data(
     mesh: &Mesh,
-    shading: Shading,
-    flat: FlatSource,
+    face_normals: bool,
+    last_first: bool,
+    order: Option<&vertex_order::VertexOrder>,
     normalize: bool,
     texture: Option<&Texture>,
     colors: Option<&[glam::Vec4]>,
@@ -235,7 +237,7 @@ pub fn vertex_data(
         Some([(uv.x * sx + ox).to_bits(), (uv.y * sy + oy).to_bits()])
     };
     let rgba = |c: glam::Vec4| c.to_array().map(f32::to_bits);
-    if shading == Shading::Flat && flat == FlatSource::FaceNormal {
+    if face_normals {
         let mut words = Vec::with_capacity(mesh.indices.len() * 27);
         for t in 0..mesh.indices.len() {
             let corners = mesh.triangle(t);
@@ -260,16 +262,22 @@ pub fn vertex_data(
         let indices = (0..mesh.indices.len() as u32 * 3).collect();
         return (words, indices);
     }
-    let (order, triangles) = vertex_order::cache_friendly(mesh);
+    let computed;
+    let (order, triangles) = match order {
+        Some(o) => o,
+        None => {
+            computed = vertex_order::cache_friendly(mesh);
+            &computed
+        }
+    };
     let mut words = Vec::with_capacity(order.len() * 6);
-    for &v in &order {
+    for &v in order {
         words.extend(bits(mesh.positions[v as usize].to_array()));
         let n = mesh.normals[v as usize];
         words.extend(bits(if normalize { unit(n) } else { n.to_array() }));
         words.extend(st(v as usize).into_iter().flatten());
         words.extend(colors.map(|cs| rgba(cs[v as usize])).into_iter().flatten());
     }
-    let last_first = shading == Shading::Flat && flat == FlatSource::LastVertex;
     let indices = triangles
         .iter()
         .flat_map(|&[a, b, c]| if last_first { [c, a, b] } else { [a, b, c] })
@@ -288,8 +296,9 @@ pub(crate) struct GpuObject {
     pub hidden: HiddenFaces,
     /// The scene's culling composed with `hidden`.
     pub culling: Culling,
-    pub vertices: Buffer,
-    pub indices: Buffer,
+    /// Vertices and indices, shared with the renderer's mesh cache.
+    pub mesh: Arc<MeshBuffers>,
+    /// Indices drawn: all of `mesh`'s, or 0 when a cut-out leaves nothing.
     pub index_count: u32,
 }
 

@@ -96,9 +96,13 @@ impl HostBuffer {
 
 /// Swaps bytes 0 and 2 of each 4-byte pixel while copying (RGBA <-> BGRA).
 pub(super) fn copy_swapping_red_blue(dst: &mut [u8], src: &[u8]) {
-    for (o, i) in dst.chunks_exact_mut(4).zip(src.chunks_exact(4)) {
-        let v = u32::from_le_bytes([i[0], i[1], i[2], i[3]]);
-        let v = (v & 0xFF00_FF00) | ((v & 0xFF) << 16) | ((v >> 16) & 0xFF);
-        o.copy_from_slice(&v.to_le_bytes());
-    }
+    use rayon::prelude::*;
+    dst.par_chunks_exact_mut(4)
+        .zip(src.par_chunks_exact(4))
+        .with_min_len(4096)
+        .for_each(|(o, i)| {
+            let v = u32::from_le_bytes([i[0], i[1], i[2], i[3]]);
+            let v = (v & 0xFF00_FF00) | ((v & 0xFF) << 16) | ((v >> 16) & 0xFF);
+            o.copy_from_slice(&v.to_le_bytes());
+        });
 }

@@ -34,6 +34,7 @@ mod format;
 mod gpu_scene;
 mod host_buffer;
 mod memory;
+mod mesh_cache;
 mod overlay_ui;
 mod pipeline;
 mod present;

@@ -13,6 +13,7 @@
 //!   where no surface is seen.
 
 use glam::{DVec3, Vec4};
+use rayon::prelude::*;
 
 use super::error::RasterError;
 use super::format::ColorFormat;
@@ -20,10 +21,27 @@ use super::gpu_scene::GpuScene;
 use super::target::Target;
 use crate::image::{Image, Layer, Rendered};
 
-fn pixels(bytes: &[u8], format: ColorFormat) -> impl Iterator<Item = Vec4> + '_ {
-    bytes
-        .chunks_exact(format.bytes())
-        .map(move |p| format.decode(p))
+/// The pixels of `bytes` in `format`, decoded as [`ColorFormat::decode`] does, with the format
+/// matched once, a fixed pixel size per loop and the rows shared out over rayon's threads: at
+/// 1280x720 a per-pixel match on one thread was the largest part of the viewer's frame.
+fn pixels(bytes: &[u8], format: ColorFormat) -> Vec<Vec4> {
+    fn each<const N: usize>(
+        bytes: &[u8],
+        decode: impl Fn(&[u8; N]) -> Vec4 + Sync + Send,
+    ) -> Vec<Vec4> {
+        bytes
+            .par_chunks_exact(N)
+            .with_min_len(4096)
+            .map(|p| decode(p.try_into().expect("chunk of N bytes")))
+            .collect()
+    }
+    match format {
+        ColorFormat::Auto | ColorFormat::Rgba32F => {
+            each::<16>(bytes, |p| ColorFormat::Rgba32F.decode(p))
+        }
+        ColorFormat::Rgba16 => each::<8>(bytes, |p| ColorFormat::Rgba16.decode(p)),
+        ColorFormat::Rgba8 => each::<4>(bytes, |p| ColorFormat::Rgba8.decode(p)),
+    }
 }
 
 fn layer(name: &str, channels: &[&str], data: Vec<f32>) -> Layer {
@@ -53,7 +71,7 @@ pub(crate) fn decode(
     let color = Image {
         width: scene.width,
         height: scene.height,
-        pixels: pixels(&bytes[..color_bytes], target.color).collect(),
+        pixels: pixels(&bytes[..color_bytes], target.color),
     };
     let mut layers = Vec::new();
     if aov {
@@ -64,8 +82,8 @@ pub(crate) fn decode(
         let normal_to_world = view.transpose();
         let f32s = ColorFormat::Rgba32F;
         let (p0, p1) = (color_bytes, color_bytes + aov_bytes);
-        let positions: Vec<Vec4> = pixels(&bytes[p0..p1], f32s).collect();
-        let normals: Vec<Vec4> = pixels(&bytes[p1..p1 + aov_bytes], f32s).collect();
+        let positions = pixels(&bytes[p0..p1], f32s);
+        let normals = pixels(&bytes[p1..p1 + aov_bytes], f32s);
         let mut eye = Vec::with_capacity(3 * n);
         let mut world = Vec::with_capacity(3 * n);
         let mut normal = Vec::with_capacity(3 * n);

@@ -13,6 +13,7 @@ use super::cull_state::Culling;
 use super::error::{RasterError, VkContext};
 use super::gpu_scene::{self, GpuObject, GpuScene, LIGHT_FLOATS, OBJECT_FLOATS};
 use super::memory::Buffer;
+use super::mesh_cache::{Layout, MeshCache};
 use super::pipeline::{PUSH_CONSTANT_BYTES, Pipelines};
 use super::readback;
 use super::target::{self, Target};
@@ -28,6 +29,8 @@ pub struct Renderer {
     fence: vk::Fence,
     target: Option<Target>,
     pipelines: Pipelines,
+    /// What uploads keep of each mesh for the next (see [`MeshCache`]).
+    meshes: MeshCache,
     ctx: Arc<Context>,
 }
 
@@ -82,6 +85,7 @@ impl Renderer {
             fence: vk::Fence::null(),
             target: None,
             pipelines,
+            meshes: MeshCache::default(),
             ctx: ctx.clone(),
         };
         this.command_buffer = unsafe {
@@ -112,6 +116,12 @@ impl Renderer {
         self.pipelines.len()
     }
 
+    /// Meshes whose checks, vertex order and buffers the next upload can reuse: those of the
+    /// last scene uploaded.
+    pub fn cached_meshes(&self) -> usize {
+        self.meshes.len()
+    }
+
     pub fn options(&self) -> &RasterOptions {
         &self.opts
     }
@@ -135,8 +145,11 @@ impl Renderer {
         let mut objects = Vec::with_capacity(scene.objects.len());
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let mut textures = Vec::new();
+        self.meshes.begin();
         for (i, object) in scene.objects.iter().enumerate() {
-            gpu_scene::check_mesh(scene, i, &object.mesh)?;
+            self.meshes.check(&object.mesh, || {
+                gpu_scene::check_mesh(scene, i, &object.mesh)
+            })?;
             let normals = gpu_scene::NormalState {
                 normalize: s.normalize,
                 rescale: s.rescale_normal,
@@ -166,19 +179,17 @@ impl Renderer {
                 self.opts.aovs,
                 self.opts.all_features,
             );
-            let colors = object
-                .mesh
-                .colors
-                .as_deref()
-                .filter(|_| object_features.vertex_colors);
-            let (vertices, indices) = gpu_scene::vertex_data(
-                &object.mesh,
+            let layout = Layout::new(
                 shading,
                 s.flat_source,
                 s.normalize,
                 diffuse,
-                colors,
+                object_features.vertex_colors && object.mesh.colors.is_some(),
             );
+            let cull = self.opts.cull_hidden_faces;
+            let (mesh, shape) = self
+                .meshes
+                .get(&self.ctx, &object.mesh, layout, diffuse, cull)?;
             if let Some(t) = diffuse {
                 let gpu = GpuTexture::upload(
                     &self.ctx,
@@ -189,12 +200,19 @@ impl Renderer {
                 )?;
                 textures.push((i, gpu));
             }
-            let hidden = if self.opts.cull_hidden_faces {
-                let mvp = gpu_scene::model_view_projection(object, view.as_dmat4(), projection);
-                cull::hidden_faces(&object.mesh, mvp)
-            } else {
-                HiddenFaces::None
+            let hidden = match shape {
+                Some(shape) => {
+                    let mvp = gpu_scene::model_view_projection(object, view.as_dmat4(), projection);
+                    cull::hidden_faces_of(&object.mesh, || shape, mvp)
+                }
+                None => HiddenFaces::None,
             };
+            // A cut-out below the material's own alpha, with no texture to raise it, leaves
+            // nothing to draw.
+            let cut_out = diffuse.is_none()
+                && front_textures
+                    .and_then(|t| t.alpha_cutoff)
+                    .is_some_and(|c| m.front.alpha < c);
             objects.push(GpuObject {
                 variant,
                 texture: None,
@@ -202,31 +220,11 @@ impl Renderer {
                 alpha_cutoff: front_textures.and_then(|t| t.alpha_cutoff).unwrap_or(-1.0),
                 hidden,
                 culling: Culling::new(hidden, s.cull_face, s.front_face),
-                vertices: Buffer::with_words(
-                    &self.ctx,
-                    "vertices",
-                    &vertices,
-                    vk::BufferUsageFlags::VERTEX_BUFFER,
-                )?,
-                // A cut-out below the material's own alpha, with no texture to raise it, leaves
-                // nothing to draw.
-                index_count: if diffuse.is_none()
-                    && front_textures
-                        .and_then(|t| t.alpha_cutoff)
-                        .is_some_and(|c| m.front.alpha < c)
-                {
-                    0
-                } else {
-                    indices.len() as u32
-                },
-                indices: Buffer::with_words(
-                    &self.ctx,
-                    "indices",
-                    &indices,
-                    vk::BufferUsageFlags::INDEX_BUFFER,
-                )?,
+                index_count: if cut_out { 0 } else { mesh.len },
+                mesh,
             });
         }
+        self.meshes.finish();
         let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
         let lights = Buffer::with_words(&self.ctx, "lights", &bits(&lights), storage)?;
         let objects_buffer =
@@ -472,8 +470,8 @@ impl Renderer {
                     0,
                     &push,
                 );
-                d.cmd_bind_vertex_buffers(cb, 0, &[o.vertices.buffer], &[0]);
-                d.cmd_bind_index_buffer(cb, o.indices.buffer, 0, vk::IndexType::UINT32);
+                d.cmd_bind_vertex_buffers(cb, 0, &[o.mesh.vertices.buffer], &[0]);
+                d.cmd_bind_index_buffer(cb, o.mesh.indices.buffer, 0, vk::IndexType::UINT32);
                 d.cmd_draw_indexed(cb, o.index_count, 1, 0, 0, 0);
             }
             d.cmd_end_render_pass(cb);

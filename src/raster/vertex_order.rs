@@ -103,11 +103,15 @@ fn tipsify(mesh: &Mesh) -> Vec<u32> {
     order
 }
 
+/// New vertex `k` is old vertex `.0[k]`; `.1` holds the triangles in drawing order, in the new
+/// numbering (see [`cache_friendly`]).
+pub type VertexOrder = (Vec<u32>, Vec<[u32; 3]>);
+
 /// The mesh's triangles reordered ([`tipsify`]) and renumbered by first use: `(vertices,
 /// triangles)` where new vertex `k` is old vertex `vertices[k]` and `triangles` index the new
 /// numbering. Vertices no triangle uses are left out. Indices must be in range (see
 /// `gpu_scene::check_mesh`).
-pub fn cache_friendly(mesh: &Mesh) -> (Vec<u32>, Vec<[u32; 3]>) {
+pub fn cache_friendly(mesh: &Mesh) -> VertexOrder {
     let order = tipsify(mesh);
     let mut new_id = vec![u32::MAX; mesh.positions.len()];
     let mut vertices = Vec::with_capacity(mesh.positions.len());

@@ -275,7 +275,7 @@ impl App {
             .filter(|g| g.generation == self.state.generation)
     }
 
-    fn picture(&self) -> Option<ViewPicture> {
+    fn picture(&self) -> Option<ViewPicture<'_>> {
         let local = self.local.as_ref()?;
         let global = self.current_global().map(|g| &g.rendered.color);
         Some(composite::view_picture(
@@ -286,7 +286,7 @@ impl App {
         ))
     }
 
-    fn legend(&self, picture: &ViewPicture) -> Vec<(String, [u8; 3])> {
+    fn legend(&self, picture: &ViewPicture<'_>) -> Vec<(String, [u8; 3])> {
         let s = &self.state;
         let lm = &s.scene.light_model;
         let white = [230, 230, 230];
@@ -373,7 +373,7 @@ impl App {
     }
 
     /// The window's frame: the picture, display-transformed, with the legend.
-    fn frame(&self, picture: &ViewPicture) -> Vec<u8> {
+    fn frame(&self, picture: &ViewPicture<'_>) -> Vec<u8> {
         let display = picture.png_options(&self.state).display();
         let mut frame = composite::to_rgba8(&picture.image, &display);
         let (w, h) = (picture.image.width, picture.image.height);
@@ -391,7 +391,9 @@ impl App {
         let Some(picture) = self.picture() else {
             return Ok(());
         };
+        let (w, h) = (picture.image.width, picture.image.height);
         let frame = self.frame(&picture);
+        drop(picture);
         // The panel shows this state; its edits show in the next frame.
         let mut ui = match (&mut self.panel, &self.window) {
             (Some(panel), Some(window)) if panel.open => {
@@ -406,7 +408,6 @@ impl App {
             _ => None,
         };
         let t2 = Instant::now();
-        let (w, h) = (picture.image.width, picture.image.height);
         if let Some(p) = &mut self.presenter {
             let capture = self.capture.is_some();
             let shown = p.present_with(&frame, w, h, ui.as_mut(), capture)?;
@@ -435,6 +436,7 @@ impl App {
         let picture = self
             .picture()
             .ok_or_else(|| ViewError::Window("no frame yet".into()))?;
+        let png = picture.png_options(&self.state);
         let rendered = match self.state.view {
             super::ViewMode::Local => self.local.clone(),
             super::ViewMode::Global => self
@@ -444,10 +446,10 @@ impl App {
             _ => None,
         }
         .unwrap_or_else(|| Rendered {
-            color: picture.image.clone(),
+            color: picture.image.into_owned(),
             layers: Vec::new(),
         });
-        write_file(file, &rendered, &picture.png_options(&self.state))
+        write_file(file, &rendered, &png)
     }
 
     /// `P`: the current view into `file`; the outcome goes to the log (stderr).

@@ -5,23 +5,27 @@
 //! map) exactly as a PNG does, so the window shows a screenshot's bytes; the difference and
 //! FLIP pictures are display values already (the compare report's conventions).
 
+use std::borrow::Cow;
+
 use glam::Vec4;
+use rayon::prelude::*;
 
 use super::state::{ViewMode, ViewState};
 use crate::image::metrics::{FlipOptions, flip, flip_heatmap, signed_difference};
 use crate::image::{DisplayTransform, Encoding, Image, PngOptions, Tonemap};
 
-/// A view's picture and how to turn it into display values.
+/// A view's picture and how to turn it into display values. The local and full-resolution
+/// global views borrow the renderer's image (a frame copies no image it does not change).
 #[derive(Debug, Clone)]
-pub struct ViewPicture {
-    pub image: Image,
+pub struct ViewPicture<'a> {
+    pub image: Cow<'a, Image>,
     /// True for linear pictures (display transform applies), false for display values.
     pub linear: bool,
     /// A line for the legend (difference scale, FLIP mean).
     pub note: Option<String>,
 }
 
-impl ViewPicture {
+impl ViewPicture<'_> {
     /// PNG options that write this picture as the window shows it.
     pub fn png_options(&self, state: &ViewState) -> PngOptions {
         if self.linear {
@@ -32,14 +36,15 @@ impl ViewPicture {
     }
 }
 
-/// `image` resized to `width` x `height` by nearest neighbour (the tracer's preview).
-pub fn resize_nearest(image: &Image, width: u32, height: u32) -> Image {
+/// `image` resized to `width` x `height` by nearest neighbour (the tracer's preview); the
+/// image itself when it has that size.
+pub fn resize_nearest(image: &Image, width: u32, height: u32) -> Cow<'_, Image> {
     if (image.width, image.height) == (width, height) {
-        return image.clone();
+        return Cow::Borrowed(image);
     }
     let mut out = Image::new(width, height, Vec4::ZERO);
     if image.width == 0 || image.height == 0 {
-        return out;
+        return Cow::Owned(out);
     }
     for y in 0..height {
         let sy = (y as u64 * image.height as u64 / height as u64) as u32;
@@ -48,23 +53,23 @@ pub fn resize_nearest(image: &Image, width: u32, height: u32) -> Image {
             out.set(x, y, image.get(sx, sy));
         }
     }
-    out
+    Cow::Owned(out)
 }
 
 /// The picture of `view` from the local image and the path tracer's (if any yet): views that
 /// need the global image show black until it arrives.
-pub fn view_picture(
+pub fn view_picture<'a>(
     view: ViewMode,
     split: f32,
-    local: &Image,
-    global: Option<&Image>,
-) -> ViewPicture {
+    local: &'a Image,
+    global: Option<&'a Image>,
+) -> ViewPicture<'a> {
     let (w, h) = (local.width, local.height);
     let global = global.map(|g| resize_nearest(g, w, h));
-    let black = || Image::new(w, h, Vec4::new(0.0, 0.0, 0.0, 1.0));
+    let black = || Cow::Owned(Image::new(w, h, Vec4::new(0.0, 0.0, 0.0, 1.0)));
     match view {
         ViewMode::Local => ViewPicture {
-            image: local.clone(),
+            image: Cow::Borrowed(local),
             linear: true,
             note: None,
         },
@@ -84,15 +89,16 @@ pub fn view_picture(
                 }
             }
             ViewPicture {
-                image,
+                image: Cow::Owned(image),
                 linear: true,
                 note: None,
             }
         }
         ViewMode::Difference => match &global {
             Some(g) => {
-                let (image, scale) =
-                    signed_difference(g, local, None).unwrap_or_else(|_| (black(), 0.0));
+                let (image, scale) = signed_difference(g, local, None)
+                    .map(|(d, scale)| (Cow::Owned(d), scale))
+                    .unwrap_or_else(|_| (black(), 0.0));
                 ViewPicture {
                     image,
                     linear: false,
@@ -108,7 +114,7 @@ pub fn view_picture(
         ViewMode::Flip => match &global {
             Some(g) => match flip(local, g, &FlipOptions::default()) {
                 Ok(f) => ViewPicture {
-                    image: flip_heatmap(&f.map),
+                    image: Cow::Owned(flip_heatmap(&f.map)),
                     linear: false,
                     note: Some(format!("FLIP mean {:.4}", f.mean)),
                 },
@@ -133,7 +139,8 @@ pub fn split_column(split: f32, width: u32) -> u32 {
 }
 
 /// 8-bit RGBA of `image`, as the 8-bit PNG writer quantises it (the same float operations as
-/// [`DisplayTransform::apply`], with a fast path for the default clamp and linear encoding).
+/// [`DisplayTransform::apply`], with a fast path for the default clamp and linear encoding),
+/// the pixels shared out over rayon's threads.
 pub fn to_rgba8(image: &Image, display: &DisplayTransform) -> Vec<u8> {
     let mut out = vec![255u8; image.pixels.len() * 4];
     if display.tonemap == Tonemap::Clamp && display.encoding == Encoding::Linear {
@@ -141,20 +148,35 @@ pub fn to_rgba8(image: &Image, display: &DisplayTransform) -> Vec<u8> {
         let q = |x: f32| {
             let t = x * scale;
             let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
-            (t * 255.0).round() as u8
+            round_0_255(t * 255.0)
         };
-        for (o, p) in out.chunks_exact_mut(4).zip(&image.pixels) {
-            o[0] = q(p.x);
-            o[1] = q(p.y);
-            o[2] = q(p.z);
-        }
+        out.par_chunks_exact_mut(4)
+            .zip(&image.pixels)
+            .with_min_len(4096)
+            .for_each(|(o, p)| {
+                o[0] = q(p.x);
+                o[1] = q(p.y);
+                o[2] = q(p.z);
+            });
     } else {
-        for (o, p) in out.chunks_exact_mut(4).zip(&image.pixels) {
-            let d = display.apply(p.truncate());
-            o[..3].copy_from_slice(&[d.x, d.y, d.z].map(|v| (v * 255.0).round() as u8));
-        }
+        out.par_chunks_exact_mut(4)
+            .zip(&image.pixels)
+            .with_min_len(4096)
+            .for_each(|(o, p)| {
+                let d = display.apply(p.truncate());
+                o[..3].copy_from_slice(&[d.x, d.y, d.z].map(|v| (v * 255.0).round() as u8));
+            });
     }
     out
+}
+
+/// `v.round() as u8` for `v` in [0, 255], without the call to `roundf` (which x86-64 has no
+/// instruction for, so the loop above could not vectorise). `v + 0.5` is exact for every `v`
+/// in the range except `0.5 - 2⁻²⁵`, the largest float below one half, where it rounds up to
+/// 1; so truncating it rounds half away from zero as `round` does once values below one half
+/// go to 0.
+fn round_0_255(v: f32) -> u8 {
+    if v < 0.5 { 0 } else { (v + 0.5) as u8 }
 }
 
 /// Draws the legend lines over the top-left of the frame on a darkened band (from column
@@ -268,6 +290,28 @@ mod tests {
                 })
                 .collect();
             assert!(to_rgba8(&img, &d) == general, "exposure {exposure}");
+        }
+    }
+
+    #[test]
+    fn rounding_without_roundf_is_round() {
+        // Every half-integer and integer with the floats next to them, and a dense sweep.
+        let mut values = vec![0.5 - 2f32.powi(-25), 0.5 - 2f32.powi(-24)];
+        for n in 0..=255 {
+            for centre in [n as f32, n as f32 + 0.5] {
+                let mut v = centre;
+                for _ in 0..4 {
+                    v = f32::from_bits(v.to_bits().saturating_sub(1));
+                }
+                for _ in 0..9 {
+                    values.push(v);
+                    v = f32::from_bits(v.to_bits() + 1);
+                }
+            }
+        }
+        values.extend((0..=1_000_000).map(|i| i as f32 * 255.0 / 1e6));
+        for v in values.into_iter().filter(|v| (0.0..=255.0).contains(v)) {
+            assert_eq!(round_0_255(v), v.round() as u8, "{v:e}");
         }
     }
 

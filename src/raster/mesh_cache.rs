@@ -1,0 +1,201 @@
+//! What an upload keeps of a mesh for the next one, by mesh identity (the scene's `Arc<Mesh>`,
+//! held here so that its address cannot be reused while cached): the range check, the
+//! closed-mesh test behind culling ([`cull::MeshShape`]), the cache-friendly vertex order and
+//! the vertex and index buffers of each vertex layout. A camera, light or material change then
+//! uploads only the lights and per-object data; a mesh seen before costs only its near-plane
+//! test. Entries the last upload did not use are dropped, so the cache holds one scene.
+//!
+//! Buffers are never written after creation, so scenes share them (`Arc`) safely.
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::context::Context;
+use super::cull::MeshShape;
+use super::error::RasterError;
+use super::gpu_scene;
+use super::memory::Buffer;
+use super::vertex_order::{self, VertexOrder};
+use crate::scene::texture::Texture;
+use crate::scene::{FlatSource, Mesh, Shading};
+
+/// A mesh's vertices and indices on the GPU in one layout.
+pub(crate) struct MeshBuffers {
+    pub vertices: Buffer,
+    pub indices: Buffer,
+    /// Indices in `indices`.
+    pub len: u32,
+}
+
+/// What decides a mesh's vertex words and index list (see [`gpu_scene::vertex_data`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub(crate) struct Layout {
+    /// Flat shading lit at the centroid with the face normal: three vertices a triangle.
+    face_normals: bool,
+    /// Flat shading from the last vertex: each triangle drawn as `(c, a, b)`.
+    last_first: bool,
+    normalize: bool,
+    /// The texture matrix's scale and offset (bits) when the object is textured.
+    uv: Option<[u32; 4]>,
+    colors: bool,
+}
+
+impl Layout {
+    pub fn new(
+        shading: Shading,
+        flat: FlatSource,
+        normalize: bool,
+        texture: Option<&Texture>,
+        colors: bool,
+    ) -> Self {
+        let is_flat = shading == Shading::Flat;
+        Self {
+            face_normals: is_flat && flat == FlatSource::FaceNormal,
+            last_first: is_flat && flat == FlatSource::LastVertex,
+            normalize,
+            uv: texture.map(|t| {
+                let [sx, sy] = t.uv_scale;
+                let [ox, oy] = t.uv_offset;
+                [sx, sy, ox, oy].map(f32::to_bits)
+            }),
+            colors,
+        }
+    }
+}
+
+struct Entry {
+    mesh: Arc<Mesh>,
+    /// The upload that last used it.
+    used: u64,
+    /// `check_mesh` passed.
+    checked: bool,
+    shape: Option<MeshShape>,
+    order: Option<Arc<VertexOrder>>,
+    buffers: HashMap<Layout, Arc<MeshBuffers>>,
+}
+
+/// The cache, owned by a [`Renderer`](super::Renderer).
+#[derive(Default)]
+pub(crate) struct MeshCache {
+    entries: HashMap<usize, Entry>,
+    upload: u64,
+}
+
+fn key(mesh: &Arc<Mesh>) -> usize {
+    Arc::as_ptr(mesh) as usize
+}
+
+impl MeshCache {
+    /// Starts an upload: entries used from now on are kept by [`MeshCache::finish`].
+    pub fn begin(&mut self) {
+        self.upload += 1;
+    }
+
+    /// Drops the entries the current upload did not use.
+    pub fn finish(&mut self) {
+        let upload = self.upload;
+        self.entries.retain(|_, e| e.used == upload);
+    }
+
+    fn entry(&mut self, mesh: &Arc<Mesh>) -> &mut Entry {
+        let upload = self.upload;
+        let e = self.entries.entry(key(mesh)).or_insert_with(|| Entry {
+            mesh: mesh.clone(),
+            used: upload,
+            checked: false,
+            shape: None,
+            order: None,
+            buffers: HashMap::new(),
+        });
+        debug_assert!(Arc::ptr_eq(&e.mesh, mesh));
+        e.used = upload;
+        e
+    }
+
+    /// Runs `check` (the range check) once per mesh; only a pass is remembered.
+    pub fn check(
+        &mut self,
+        mesh: &Arc<Mesh>,
+        check: impl FnOnce() -> Result<(), RasterError>,
+    ) -> Result<(), RasterError> {
+        let e = self.entry(mesh);
+        if !e.checked {
+            check()?;
+            e.checked = true;
+        }
+        Ok(())
+    }
+
+    /// The mesh's buffers in `layout` and, with `shape`, its closed-mesh test; what is not
+    /// cached yet is computed (the two in parallel when both are missing).
+    pub fn get(
+        &mut self,
+        ctx: &Arc<Context>,
+        mesh: &Arc<Mesh>,
+        layout: Layout,
+        texture: Option<&Texture>,
+        want_shape: bool,
+    ) -> Result<(Arc<MeshBuffers>, Option<MeshShape>), RasterError> {
+        let e = self.entry(mesh);
+        let need_shape = want_shape && e.shape.is_none();
+        let cached = e.buffers.get(&layout).cloned();
+        let need_order = cached.is_none() && !layout.face_normals && e.order.is_none();
+        let (shape, order) = match (need_shape, need_order) {
+            (true, true) => {
+                let (s, o) = rayon::join(
+                    || MeshShape::of(mesh),
+                    || vertex_order::cache_friendly(mesh),
+                );
+                (Some(s), Some(o))
+            }
+            (true, false) => (Some(MeshShape::of(mesh)), None),
+            (false, true) => (None, Some(vertex_order::cache_friendly(mesh))),
+            (false, false) => (None, None),
+        };
+        if let Some(s) = shape {
+            e.shape = Some(s);
+        }
+        if let Some(o) = order {
+            e.order = Some(Arc::new(o));
+        }
+        let buffers = match cached {
+            Some(b) => b,
+            None => {
+                let (vertices, indices) = gpu_scene::vertex_data(
+                    mesh,
+                    layout.face_normals,
+                    layout.last_first,
+                    e.order.as_deref(),
+                    layout.normalize,
+                    texture.filter(|_| layout.uv.is_some()),
+                    mesh.colors.as_deref().filter(|_| layout.colors),
+                );
+                let b = Arc::new(MeshBuffers {
+                    vertices: Buffer::with_words(
+                        ctx,
+                        "vertices",
+                        &vertices,
+                        vk::BufferUsageFlags::VERTEX_BUFFER,
+                    )?,
+                    len: indices.len() as u32,
+                    indices: Buffer::with_words(
+                        ctx,
+                        "indices",
+                        &indices,
+                        vk::BufferUsageFlags::INDEX_BUFFER,
+                    )?,
+                });
+                e.buffers.insert(layout, b.clone());
+                b
+            }
+        };
+        Ok((buffers, e.shape.filter(|_| want_shape)))
+    }
+
+    /// Meshes cached.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+}

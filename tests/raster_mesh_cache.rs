@@ -1,0 +1,102 @@
+//! One renderer uploading a sequence of related scenes (as `illum view` does every frame)
+//! reuses each mesh's checks, vertex order and buffers: every frame must still equal, pixel
+//! for pixel and in what it culls, a fresh renderer's upload of the same scene (which has
+//! nothing cached), and the cache holds the last scene's meshes only.
+
+mod common;
+
+use std::sync::Arc;
+
+use glam::{Mat3, Mat4, Vec3};
+use illum::raster::{RasterOptions, Renderer};
+use illum::scene::{Camera, FlatSource, Scene, Shading};
+
+/// The lit sphere on a floor (a closed mesh that is culled and an open one that is not).
+fn scene() -> Scene {
+    let mut s = common::lit_sphere(48, Shading::Gouraud);
+    let mut floor = s.objects[0].clone();
+    floor.mesh = Arc::new(illum::scene::primitives::plane(4, 4, 4.0));
+    floor.transform = Mat4::from_translation(Vec3::new(0.0, -1.0, 0.0));
+    s.objects.push(floor);
+    s
+}
+
+fn orbit(s: &mut Scene, degrees: f32) {
+    if let Camera::LookAt { eye, .. } = &mut s.camera {
+        *eye = Mat3::from_rotation_y(degrees.to_radians()) * *eye;
+    }
+}
+
+fn move_eye(s: &mut Scene, to: Vec3) {
+    if let Camera::LookAt { eye, .. } = &mut s.camera {
+        *eye = to;
+    }
+}
+
+/// Draws `scene` with the long-lived `cached` renderer and with a fresh one; both must agree.
+fn assert_as_fresh(cached: &mut Renderer, scene: &Scene, opts: &RasterOptions, step: &str) {
+    let gpu = cached.upload(scene).expect("upload");
+    let image = cached.render(&gpu).expect("render").color;
+    let mut fresh = Renderer::new(opts).expect("renderer");
+    let reference_gpu = fresh.upload(scene).expect("upload");
+    let reference = fresh.render(&reference_gpu).expect("render").color;
+    assert_eq!(gpu.hidden_faces(), reference_gpu.hidden_faces(), "{step}");
+    assert_eq!(gpu.variant_names(), reference_gpu.variant_names(), "{step}");
+    let differing = image
+        .pixels
+        .iter()
+        .zip(&reference.pixels)
+        .filter(|(a, b)| a != b)
+        .count();
+    assert_eq!(
+        differing, 0,
+        "{step}: {differing} pixels differ from a fresh upload"
+    );
+}
+
+#[test]
+fn every_upload_of_a_changing_scene_equals_a_fresh_one() {
+    let opts = common::options();
+    let Some(mut r) = common::renderer(&opts) else {
+        return;
+    };
+    let mut s = scene();
+    assert_as_fresh(&mut r, &s, &opts, "first upload");
+    assert_eq!(r.cached_meshes(), 2);
+    orbit(&mut s, 30.0);
+    assert_as_fresh(&mut r, &s, &opts, "orbit");
+    s.objects[0].material.front.shininess = 100.0;
+    s.lights[0].diffuse = Vec3::new(0.2, 0.9, 0.3);
+    assert_as_fresh(&mut r, &s, &opts, "material and light");
+    for (shading, flat) in [
+        (Shading::Flat, FlatSource::LastVertex),
+        (Shading::Flat, FlatSource::FaceNormal),
+        (Shading::Phong, FlatSource::LastVertex),
+    ] {
+        s.settings.shading = shading;
+        s.settings.flat_source = flat;
+        assert_as_fresh(&mut r, &s, &opts, &format!("{shading:?} {flat:?}"));
+    }
+    // A mirroring transform hides the front faces instead; inside the sphere nothing is culled.
+    s.objects[0].transform = Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0));
+    assert_as_fresh(&mut r, &s, &opts, "mirrored");
+    move_eye(&mut s, Vec3::new(0.0, 0.0, 0.5));
+    assert_as_fresh(&mut r, &s, &opts, "eye inside the sphere");
+    assert_eq!(r.cached_meshes(), 2);
+}
+
+#[test]
+fn a_new_mesh_is_uploaded_and_the_old_one_forgotten() {
+    let opts = common::options();
+    let Some(mut r) = common::renderer(&opts) else {
+        return;
+    };
+    let mut s = scene();
+    assert_as_fresh(&mut r, &s, &opts, "first upload");
+    // Another mesh (as a hot reload makes): drawn as itself, not as the cached sphere.
+    s.objects[0].mesh = Arc::new(common::uv_sphere(6, 8, 1.2));
+    assert_as_fresh(&mut r, &s, &opts, "new sphere");
+    s.objects.truncate(1);
+    assert_as_fresh(&mut r, &s, &opts, "floor removed");
+    assert_eq!(r.cached_meshes(), 1);
+}
