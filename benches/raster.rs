@@ -28,6 +28,12 @@
 //!
 //! Now, Gouraud 1 light 100k / 1M: every triangle drawn 29.1 / 112.2; RGBA8 14.0 / 70.1;
 //! RGBA32F 22.5 / 85.5.
+//!
+//! `upload` is a mesh never uploaded before, `upload_again` the same scene with another camera
+//! (the renderer's mesh cache keeps checks, vertex order and buffers; issue 16's targets
+//! ≤ 150 ms and ≤ 50 ms for 1M triangles). Session 10, thin-LTO bench build, load 3.6, fastest
+//! of 5: upload 100k / 1M 17.7 / 276.7 ms (main's binary in the same minute 20.1 / 225.6),
+//! upload_again 0.21 / 1.98 ms.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
