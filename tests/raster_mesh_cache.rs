@@ -36,10 +36,10 @@ fn move_eye(s: &mut Scene, to: Vec3) {
 /// Draws `scene` with the long-lived `cached` renderer and with a fresh one; both must agree.
 fn assert_as_fresh(cached: &mut Renderer, scene: &Scene, opts: &RasterOptions, step: &str) {
     let gpu = cached.upload(scene).expect("upload");
-    let image = cached.render(&gpu).expect("render").color;
+    let image = cached.render(&gpu).expect("render").rendered.color;
     let mut fresh = Renderer::new(opts).expect("renderer");
     let reference_gpu = fresh.upload(scene).expect("upload");
-    let reference = fresh.render(&reference_gpu).expect("render").color;
+    let reference = fresh.render(&reference_gpu).expect("render").rendered.color;
     assert_eq!(gpu.hidden_faces(), reference_gpu.hidden_faces(), "{step}");
     assert_eq!(gpu.variant_names(), reference_gpu.variant_names(), "{step}");
     let differing = image
