@@ -26,6 +26,7 @@
 //! and any message it reports makes the frame fail with [`RasterError::Validation`].
 
 mod budget;
+mod commands;
 mod context;
 mod cull;
 mod cull_state;

@@ -11,6 +11,7 @@
 use ash::vk;
 use raw_window_handle::{RawDisplayHandle, RawWindowHandle};
 
+use super::commands::{ImageUse, begin_one_time, color_copy, color_range, transition};
 use super::context::{candidates, choose};
 use super::error::{RasterError, VkContext};
 use super::host_buffer::{HostBuffer, copy_swapping_red_blue};
@@ -452,48 +453,20 @@ impl Presenter {
         let image = self.images[index as usize];
         let staging = self.staging.as_ref().expect("just made").buffer;
         let cb = self.command_buffer;
-        let range = vk::ImageSubresourceRange::default()
-            .aspect_mask(vk::ImageAspectFlags::COLOR)
-            .level_count(1)
-            .layer_count(1);
-        let barrier = |old, new, src, dst| {
-            vk::ImageMemoryBarrier::default()
-                .old_layout(old)
-                .new_layout(new)
-                .src_access_mask(src)
-                .dst_access_mask(dst)
-                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .image(image)
-                .subresource_range(range)
-        };
+        let range = color_range(1);
         let copy_w = width.min(self.extent.width);
         let copy_h = height.min(self.extent.height);
         // SAFETY: the command buffer is idle (fence waited); every handle is live.
         unsafe {
             d.reset_fences(&[self.fence]).call("vkResetFences")?;
-            d.reset_command_buffer(cb, vk::CommandBufferResetFlags::empty())
-                .call("vkResetCommandBuffer")?;
-            d.begin_command_buffer(
-                cb,
-                &vk::CommandBufferBeginInfo::default()
-                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
-            )
-            .call("vkBeginCommandBuffer")?;
-            d.cmd_pipeline_barrier(
-                cb,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[],
-                &[barrier(
-                    vk::ImageLayout::UNDEFINED,
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                    vk::AccessFlags::empty(),
-                    vk::AccessFlags::TRANSFER_WRITE,
-                )],
-            );
+            begin_one_time(&d, cb)?;
+            // The acquire semaphore is waited for at the transfer stage: the transition out
+            // of UNDEFINED must come after it, so its first scope is that stage too.
+            let acquired = ImageUse {
+                stage: vk::PipelineStageFlags::TRANSFER,
+                ..ImageUse::DISCARD
+            };
+            transition(&d, cb, image, range, acquired, ImageUse::TRANSFER_DST);
             if copy_w < self.extent.width || copy_h < self.extent.height {
                 d.cmd_clear_color_image(
                     cb,
@@ -504,34 +477,17 @@ impl Presenter {
                     },
                     &[range],
                 );
-                d.cmd_pipeline_barrier(
+                transition(
+                    &d,
                     cb,
-                    vk::PipelineStageFlags::TRANSFER,
-                    vk::PipelineStageFlags::TRANSFER,
-                    vk::DependencyFlags::empty(),
-                    &[],
-                    &[],
-                    &[barrier(
-                        vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                        vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                        vk::AccessFlags::TRANSFER_WRITE,
-                        vk::AccessFlags::TRANSFER_WRITE,
-                    )],
+                    image,
+                    range,
+                    ImageUse::TRANSFER_DST,
+                    ImageUse::TRANSFER_DST,
                 );
             }
             if copy_w > 0 && copy_h > 0 {
-                let region = vk::BufferImageCopy::default()
-                    .buffer_row_length(width)
-                    .image_subresource(
-                        vk::ImageSubresourceLayers::default()
-                            .aspect_mask(vk::ImageAspectFlags::COLOR)
-                            .layer_count(1),
-                    )
-                    .image_extent(vk::Extent3D {
-                        width: copy_w,
-                        height: copy_h,
-                        depth: 1,
-                    });
+                let region = color_copy(0, 0, width, (copy_w, copy_h));
                 d.cmd_copy_buffer_to_image(
                     cb,
                     staging,
@@ -541,41 +497,14 @@ impl Presenter {
                 );
             }
             // Where the image is now: copied into, or drawn over by the panel.
-            let mut layout = vk::ImageLayout::TRANSFER_DST_OPTIMAL;
-            let mut stage = vk::PipelineStageFlags::TRANSFER;
-            let mut access = vk::AccessFlags::TRANSFER_WRITE;
+            let mut now = ImageUse::TRANSFER_DST;
             if let (Some(ui), Some(overlay)) = (ui.as_deref(), self.overlay.as_mut()) {
                 overlay.record(cb, index as usize, self.extent, ui)?;
-                layout = vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL;
-                stage = vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT;
-                access = vk::AccessFlags::COLOR_ATTACHMENT_WRITE;
+                now = ImageUse::COLOR_ATTACHMENT;
             }
             if let Some(target) = self.capture.as_ref().filter(|_| capture) {
-                d.cmd_pipeline_barrier(
-                    cb,
-                    stage,
-                    vk::PipelineStageFlags::TRANSFER,
-                    vk::DependencyFlags::empty(),
-                    &[],
-                    &[],
-                    &[barrier(
-                        layout,
-                        vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                        access,
-                        vk::AccessFlags::TRANSFER_READ,
-                    )],
-                );
-                let region = vk::BufferImageCopy::default()
-                    .image_subresource(
-                        vk::ImageSubresourceLayers::default()
-                            .aspect_mask(vk::ImageAspectFlags::COLOR)
-                            .layer_count(1),
-                    )
-                    .image_extent(vk::Extent3D {
-                        width: full_w,
-                        height: full_h,
-                        depth: 1,
-                    });
+                transition(&d, cb, image, range, now, ImageUse::TRANSFER_SRC);
+                let region = color_copy(0, 0, 0, (full_w, full_h));
                 d.cmd_copy_image_to_buffer(
                     cb,
                     image,
@@ -583,24 +512,13 @@ impl Presenter {
                     target.buffer,
                     &[region],
                 );
-                layout = vk::ImageLayout::TRANSFER_SRC_OPTIMAL;
-                stage = vk::PipelineStageFlags::TRANSFER;
-                access = vk::AccessFlags::empty();
+                // The copy is made visible to the host by the fence; nothing else reads.
+                now = ImageUse {
+                    access: vk::AccessFlags::empty(),
+                    ..ImageUse::TRANSFER_SRC
+                };
             }
-            d.cmd_pipeline_barrier(
-                cb,
-                stage,
-                vk::PipelineStageFlags::BOTTOM_OF_PIPE,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[],
-                &[barrier(
-                    layout,
-                    vk::ImageLayout::PRESENT_SRC_KHR,
-                    access,
-                    vk::AccessFlags::empty(),
-                )],
-            );
+            transition(&d, cb, image, range, now, ImageUse::PRESENT);
             d.end_command_buffer(cb).call("vkEndCommandBuffer")?;
             let waits = [self.acquired];
             let stages = [vk::PipelineStageFlags::TRANSFER];

@@ -6,6 +6,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::commands::{begin_one_time, color_copy, submit_and_wait};
 use super::context::{Context, DeviceInfo};
 use super::cull::{self, HiddenFaces};
 use super::cull_state::Culling;
@@ -391,14 +392,7 @@ impl Renderer {
         // SAFETY: the command buffer is idle (every submit waits on the fence); all handles
         // recorded belong to this device and outlive the submission.
         unsafe {
-            d.reset_command_buffer(cb, vk::CommandBufferResetFlags::empty())
-                .call("vkResetCommandBuffer")?;
-            d.begin_command_buffer(
-                cb,
-                &vk::CommandBufferBeginInfo::default()
-                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
-            )
-            .call("vkBeginCommandBuffer")?;
+            begin_one_time(d, cb)?;
             let clears = target.clear_values(scene.background);
             let area = vk::Rect2D {
                 offset: vk::Offset2D::default(),
@@ -476,18 +470,7 @@ impl Renderer {
             }
             d.cmd_end_render_pass(cb);
             for (k, img) in target.readable.iter().enumerate() {
-                let region = vk::BufferImageCopy::default()
-                    .buffer_offset(target.layer_offset(k))
-                    .image_subresource(
-                        vk::ImageSubresourceLayers::default()
-                            .aspect_mask(vk::ImageAspectFlags::COLOR)
-                            .layer_count(1),
-                    )
-                    .image_extent(vk::Extent3D {
-                        width: w,
-                        height: h,
-                        depth: 1,
-                    });
+                let region = color_copy(target.layer_offset(k), 0, 0, (w, h));
                 d.cmd_copy_image_to_buffer(
                     cb,
                     img.image,
@@ -512,17 +495,7 @@ impl Renderer {
                 &[to_host],
                 &[],
             );
-            d.end_command_buffer(cb).call("vkEndCommandBuffer")?;
-            let cbs = [cb];
-            d.queue_submit(
-                self.ctx.queue,
-                &[vk::SubmitInfo::default().command_buffers(&cbs)],
-                self.fence,
-            )
-            .call("vkQueueSubmit")?;
-            let waited = d.wait_for_fences(&[self.fence], true, u64::MAX);
-            d.reset_fences(&[self.fence]).call("vkResetFences")?;
-            waited.call("vkWaitForFences")?;
+            submit_and_wait(d, self.ctx.queue, cb, self.fence)?;
         }
         self.check_validation()
     }

@@ -10,6 +10,9 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 
+use super::commands::{
+    ImageUse, begin_one_time, color_copy, color_range, submit_and_wait, transition,
+};
 use super::context::Context;
 use super::error::{RasterError, VkContext};
 use super::memory::Buffer;
@@ -154,10 +157,7 @@ impl GpuTexture {
         let bound = unsafe { d.bind_image_memory(image, allocation.memory(), allocation.offset()) };
         this.allocation = Some(allocation);
         bound.call("vkBindImageMemory")?;
-        let range = vk::ImageSubresourceRange::default()
-            .aspect_mask(vk::ImageAspectFlags::COLOR)
-            .level_count(levels)
-            .layer_count(1);
+        let range = color_range(levels);
         this.view = unsafe {
             d.create_image_view(
                 &vk::ImageViewCreateInfo::default()
@@ -193,57 +193,21 @@ impl GpuTexture {
             .iter()
             .enumerate()
             .map(|(i, l)| {
-                let region = vk::BufferImageCopy::default()
-                    .buffer_offset(offset)
-                    .image_subresource(
-                        vk::ImageSubresourceLayers::default()
-                            .aspect_mask(vk::ImageAspectFlags::COLOR)
-                            .mip_level(i as u32)
-                            .layer_count(1),
-                    )
-                    .image_extent(vk::Extent3D {
-                        width: l.width,
-                        height: l.height,
-                        depth: 1,
-                    });
+                let region = color_copy(offset, i as u32, 0, (l.width, l.height));
                 offset += l.rgba8.len() as u64;
                 region
             })
             .collect();
-        let barrier = |from, to, src, dst| {
-            vk::ImageMemoryBarrier::default()
-                .old_layout(from)
-                .new_layout(to)
-                .src_access_mask(src)
-                .dst_access_mask(dst)
-                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .image(image)
-                .subresource_range(range)
-        };
         // SAFETY: `cb` is idle; the submission is waited for before `staging` drops.
         unsafe {
-            d.reset_command_buffer(cb, vk::CommandBufferResetFlags::empty())
-                .call("vkResetCommandBuffer")?;
-            d.begin_command_buffer(
+            begin_one_time(d, cb)?;
+            transition(
+                d,
                 cb,
-                &vk::CommandBufferBeginInfo::default()
-                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
-            )
-            .call("vkBeginCommandBuffer")?;
-            d.cmd_pipeline_barrier(
-                cb,
-                vk::PipelineStageFlags::TOP_OF_PIPE,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[],
-                &[barrier(
-                    vk::ImageLayout::UNDEFINED,
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                    vk::AccessFlags::empty(),
-                    vk::AccessFlags::TRANSFER_WRITE,
-                )],
+                image,
+                range,
+                ImageUse::DISCARD,
+                ImageUse::TRANSFER_DST,
             );
             d.cmd_copy_buffer_to_image(
                 cb,
@@ -252,31 +216,15 @@ impl GpuTexture {
                 vk::ImageLayout::TRANSFER_DST_OPTIMAL,
                 &regions,
             );
-            d.cmd_pipeline_barrier(
+            transition(
+                d,
                 cb,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::PipelineStageFlags::FRAGMENT_SHADER,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[],
-                &[barrier(
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                    vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-                    vk::AccessFlags::TRANSFER_WRITE,
-                    vk::AccessFlags::SHADER_READ,
-                )],
+                image,
+                range,
+                ImageUse::TRANSFER_DST,
+                ImageUse::FRAGMENT_SAMPLED,
             );
-            d.end_command_buffer(cb).call("vkEndCommandBuffer")?;
-            let cbs = [cb];
-            d.queue_submit(
-                ctx.queue,
-                &[vk::SubmitInfo::default().command_buffers(&cbs)],
-                fence,
-            )
-            .call("vkQueueSubmit")?;
-            let waited = d.wait_for_fences(&[fence], true, u64::MAX);
-            d.reset_fences(&[fence]).call("vkResetFences")?;
-            waited.call("vkWaitForFences")?;
+            submit_and_wait(d, ctx.queue, cb, fence)?;
         }
         Ok(this)
     }
