@@ -6,8 +6,7 @@
 
 mod blender_support;
 
-use blender_support::{cycles_mean, data, load_at_reference_size, mean, statistical};
-use glam::Vec3;
+use blender_support::{assert_matches_cycles, data, load_at_reference_size, mean, statistical};
 use illum::scene::SpotFalloff;
 
 const SPP: u32 = 128;
@@ -29,16 +28,7 @@ fn path_tracer_matches_cycles_on_blenders_gltf_export() {
         SpotFalloff::Smooth { inner_deg } if (inner_deg - 21.0).abs() < 1e-3
     )));
     let rendered = trace(&scene, 1);
-    let (got, want) = (mean(&rendered.color), cycles_mean(&data("blender-lambert")));
-    let ratio = got / want;
-    eprintln!("illum {got}, Cycles {want}, ratio {ratio}");
-    assert!(
-        (ratio - Vec3::ONE).abs().max_element() < 0.02,
-        "image mean {got} vs Cycles {want}: ratio {ratio}"
-    );
-    let outcome = statistical(&rendered, &data("blender-lambert"));
-    eprintln!("{outcome}");
-    assert!(outcome.passed, "{outcome}");
+    assert_matches_cycles(&rendered, &data("blender-lambert"));
 }
 
 /// The test can fail: with the old units (÷ 683, π times too bright) or the old OpenGL

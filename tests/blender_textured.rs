@@ -9,7 +9,9 @@ mod blender_support;
 
 use std::sync::Arc;
 
-use blender_support::{cycles_mean, data, load_at_reference_size, mean, statistical, trace};
+use blender_support::{
+    assert_matches_cycles, cycles_mean, data, load_at_reference_size, mean, statistical, trace,
+};
 use glam::Vec3;
 use illum::scene::Scene;
 use illum::scene::texture::{MaterialTextures, MinFilter};
@@ -53,16 +55,7 @@ fn path_tracer_matches_cycles_on_a_textured_blender_export() {
         "{samplers:?}"
     );
     let rendered = trace(&scene, SPP, 1);
-    let (got, want) = (mean(&rendered.color), cycles_mean(&dir));
-    let ratio = got / want;
-    eprintln!("illum {got}, Cycles {want}, ratio {ratio}");
-    assert!(
-        (ratio - Vec3::ONE).abs().max_element() < 0.02,
-        "image mean {got} vs Cycles {want}: ratio {ratio}"
-    );
-    let outcome = statistical(&rendered, &dir);
-    eprintln!("{outcome}");
-    assert!(outcome.passed, "{outcome}");
+    assert_matches_cycles(&rendered, &dir);
 }
 
 /// The test can fail: without the texture (the base colour factor, white, alone) the mean is

@@ -69,3 +69,18 @@ pub fn statistical(rendered: &Rendered, dir: &Path) -> StatisticalComparison {
     };
     check_statistical(rendered, dir.join("cycles.exr"), &options).unwrap()
 }
+
+/// Asserts what every Blender reference asks of `rendered`: the image mean within 2 % of
+/// Cycles' per channel, and the per-pixel statistical test against cycles.exr in `dir` passing.
+pub fn assert_matches_cycles(rendered: &Rendered, dir: &Path) {
+    let (got, want) = (mean(&rendered.color), cycles_mean(dir));
+    let ratio = got / want;
+    eprintln!("illum {got}, Cycles {want}, ratio {ratio}");
+    assert!(
+        (ratio - Vec3::ONE).abs().max_element() < 0.02,
+        "image mean {got} vs Cycles {want}: ratio {ratio}"
+    );
+    let outcome = statistical(rendered, dir);
+    eprintln!("{outcome}");
+    assert!(outcome.passed, "{outcome}");
+}
