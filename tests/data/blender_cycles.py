@@ -1,7 +1,8 @@
 """What the Blender references of illum's tests share: Lambertian materials, point and sun
 lights, the camera, the glTF export, the Cycles settings and the seed-averaged reference EXR.
 
-Used by the make.py of tests/data/blender-lambert and tests/data/blender-textured. `render_reference` renders the scene `seeds` times at `spp` samples each, with
+Used by the make.py of tests/data/blender-lambert, tests/data/blender-textured and
+tests/data/blender-colors. `render_reference` renders the scene `seeds` times at `spp` samples each, with
 8-ish bounces of every kind, no clamping, light threshold 0, a box pixel filter of width 1, no
 denoising, a black world and linear float32 output, and writes next to the caller:
 
