@@ -31,6 +31,14 @@ use crate::raster::{GpuScene, Presenter, RasterOptions, Renderer};
 use crate::scene;
 
 const IDLE_POLL: Duration = Duration::from_millis(30);
+/// How soon a script that waits (for the tracer, a reload) looks again: often enough to add
+/// nothing noticeable, without spinning on a core the tracer needs.
+const SCRIPT_POLL: Duration = Duration::from_millis(2);
+
+/// Sent by the tracer's worker when an image is ready, so the window shows it at once
+/// instead of at its next idle wake-up.
+#[derive(Debug, Clone, Copy)]
+struct TracerReady;
 
 /// Opens the viewer and runs until the window closes or the script quits.
 pub fn run(opts: ViewOptions) -> Result<(), ViewError> {
@@ -55,9 +63,14 @@ pub fn run(opts: ViewOptions) -> Result<(), ViewError> {
     };
     // The local renderer first: no Vulkan device fails here as `illum render` does.
     let renderer = Renderer::new(&raster_options(&opts, false))?;
-    let event_loop = EventLoop::new().map_err(|e| ViewError::Window(e.to_string()))?;
+    let event_loop = EventLoop::<TracerReady>::with_user_event()
+        .build()
+        .map_err(|e| ViewError::Window(e.to_string()))?;
+    let proxy = event_loop.create_proxy();
     let mut app = App {
-        tracer: Tracer::new(opts.threads),
+        tracer: Tracer::new(opts.threads, move || {
+            let _ = proxy.send_event(TracerReady);
+        }),
         state: ViewState::new(scene),
         script: script.into_iter().enumerate().collect(),
         scripted: opts.script.is_some(),
@@ -627,7 +640,10 @@ pub(super) fn next_free_name(ext: &str) -> PathBuf {
         .expect("some number is free")
 }
 
-impl ApplicationHandler for App {
+impl ApplicationHandler<TracerReady> for App {
+    /// Waking the loop is all it takes: `about_to_wait` picks the image up.
+    fn user_event(&mut self, _event_loop: &ActiveEventLoop, _event: TracerReady) {}
+
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {
         if self.window.is_some() {
             return;
@@ -698,9 +714,10 @@ impl ApplicationHandler for App {
                 w.request_redraw();
             }
         }
-        let busy = needs_frame || self.scripted;
-        event_loop.set_control_flow(if busy {
+        event_loop.set_control_flow(if needs_frame {
             ControlFlow::Poll
+        } else if self.scripted {
+            ControlFlow::WaitUntil(Instant::now() + SCRIPT_POLL)
         } else {
             ControlFlow::WaitUntil(Instant::now() + IDLE_POLL)
         });

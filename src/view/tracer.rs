@@ -63,8 +63,9 @@ pub fn stages(target: u32) -> Vec<u32> {
 
 impl Tracer {
     /// `threads`: the tracer's rayon pool size (`None`: every core but one, at least one, so
-    /// the window keeps a core).
-    pub fn new(threads: Option<usize>) -> Self {
+    /// the window keeps a core). `wake` is called after each image (or error) is sent, from
+    /// the worker thread: the window's event loop wakes to show it.
+    pub fn new(threads: Option<usize>, wake: impl Fn() + Send + 'static) -> Self {
         let threads = threads.unwrap_or_else(|| {
             std::thread::available_parallelism()
                 .map(|n| n.get().saturating_sub(1).max(1))
@@ -74,7 +75,7 @@ impl Tracer {
         let (result_tx, results) = mpsc::channel();
         let worker = std::thread::Builder::new()
             .name("illum-view-tracer".into())
-            .spawn(move || work(job_rx, result_tx, threads))
+            .spawn(move || work(job_rx, result_tx, threads, &wake))
             .ok();
         Self {
             jobs: Some(jobs),
@@ -119,7 +120,12 @@ impl Drop for Tracer {
     }
 }
 
-fn work(jobs: Receiver<Job>, results: Sender<Result<GlobalImage, String>>, threads: usize) {
+fn work(
+    jobs: Receiver<Job>,
+    results: Sender<Result<GlobalImage, String>>,
+    threads: usize,
+    wake: &dyn Fn(),
+) {
     let mut next = jobs.recv().ok();
     while let Some(mut job) = next.take() {
         // Skip to the newest scene.
@@ -168,11 +174,13 @@ fn work(jobs: Receiver<Job>, results: Sender<Result<GlobalImage, String>>, threa
                     if results.send(Ok(image)).is_err() {
                         return;
                     }
+                    wake();
                 }
                 Err(e) => {
                     if results.send(Err(e.to_string())).is_err() {
                         return;
                     }
+                    wake();
                     break;
                 }
             }
@@ -201,13 +209,18 @@ mod tests {
         scene.settings.width = 16;
         scene.settings.height = 16;
         scene.settings.samples_per_pixel = 4;
-        let mut tracer = Tracer::new(Some(1));
+        let wakes = Arc::new(std::sync::atomic::AtomicUsize::new(0));
+        let counter = wakes.clone();
+        let mut tracer = Tracer::new(Some(1), move || {
+            counter.fetch_add(1, Ordering::Relaxed);
+        });
         tracer.restart(&scene, 1);
         tracer.restart(&scene, 2);
         let deadline = Instant::now() + Duration::from_secs(60);
-        let mut last = None;
+        let (mut last, mut arrivals) = (None, 0);
         while Instant::now() < deadline {
             if let Some(r) = tracer.poll() {
+                arrivals += 1;
                 let image = r.expect("the default scene traces");
                 let done = image.full_resolution && image.spp == 4;
                 last = Some(image);
@@ -223,5 +236,10 @@ mod tests {
             (2, 4, true)
         );
         assert_eq!(last.rendered.color.width, 16);
+        // Every image sent woke the window (a poll sees one or more of them).
+        assert!(
+            wakes.load(Ordering::Relaxed) >= arrivals,
+            "{arrivals} arrivals"
+        );
     }
 }
