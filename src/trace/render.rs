@@ -329,6 +329,7 @@ impl Pass<'_> {
     /// packets once cancelled, so a pixel keeps a contiguous prefix of its samples.
     fn tile(&self, tile: &mut Tile, converged: Option<&[bool]>) -> (u64, u64, u64) {
         let mut acc = (0u64, 0u64, 0u64);
+        let mut pieces = Pieces::new(self.done);
         for k in 0..tile.pixels.len() {
             if converged.is_some_and(|c| c[k]) {
                 continue;
@@ -336,7 +337,7 @@ impl Pass<'_> {
             let index = tile.first + k;
             let (x, y) = ((index % self.width) as u32, (index / self.width) as u32);
             let end = self.planned.map_or(self.end, |t| t[index]);
-            let mut pieces = Pieces::new(self.done);
+            pieces.restart(self.done);
             let stopped = self.pixel(&mut pieces, [x, y, index as u32], self.done, end, &mut acc);
             // The canonical pieces of the samples traced, folded in order into the film.
             for (_, sums) in pieces.pieces() {

@@ -147,10 +147,11 @@ pub fn render_shard(
             .enumerate()
             .map(|(t, chunk)| {
                 let mut acc = (0, 0, 0);
+                let mut pieces = Pieces::new(a);
                 for (k, out) in chunk.chunks_mut(p).enumerate() {
                     let index = first + t * w * TILE_ROWS + k;
                     let (x, y) = ((index % w) as u32, (index / w) as u32);
-                    let mut pieces = Pieces::new(a);
+                    pieces.restart(a);
                     pass.pixel(&mut pieces, [x, y, index as u32], a, b, &mut acc);
                     for (o, (_, s)) in out.iter_mut().zip(pieces.pieces()) {
                         *o = *s;

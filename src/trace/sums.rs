@@ -119,6 +119,16 @@ impl Pieces {
         }
     }
 
+    /// Empties the stack for samples from `start` on, keeping its storage: a worker makes one
+    /// `Pieces` (8.7 KB) and restarts it for each pixel, instead of building, zeroing and
+    /// moving a fresh one per pixel (which an optimised build did as memset + memcpy, most of
+    /// a 1-spp render's time).
+    #[inline]
+    pub fn restart(&mut self, start: u32) {
+        self.len = 0;
+        self.next = start;
+    }
+
     /// Appends sample `self.next` (a zero leaf for a dropped sample).
     #[inline]
     pub fn push(&mut self, leaf: Sums) {
@@ -267,6 +277,24 @@ mod tests {
                 done = end;
             }
             assert_eq!(acc, reference(n), "n {n}");
+        }
+    }
+
+    /// A `Pieces` restarted after other samples gives what a fresh one gives, bit for bit.
+    #[test]
+    fn a_restarted_stack_is_a_fresh_one() {
+        let mut reused = Pieces::new(0);
+        (0..37).for_each(|i| reused.push(leaf(i + 1000)));
+        for (start, end) in [(0u32, 5u32), (8, 16), (13, 100)] {
+            reused.restart(start);
+            let mut fresh = Pieces::new(start);
+            for i in start..end {
+                reused.push(leaf(i));
+                fresh.push(leaf(i));
+            }
+            let a: Vec<(Span, Sums)> = reused.pieces().map(|(s, v)| (s, *v)).collect();
+            let b: Vec<(Span, Sums)> = fresh.pieces().map(|(s, v)| (s, *v)).collect();
+            assert_eq!(a, b, "{start}..{end}");
         }
     }
 
