@@ -100,3 +100,41 @@ fn a_new_mesh_is_uploaded_and_the_old_one_forgotten() {
     assert_as_fresh(&mut r, &s, &opts, "floor removed");
     assert_eq!(r.cached_meshes(), 1);
 }
+
+/// A textured scene's texture is copied to the GPU once: a new camera or shininess binds it
+/// again and still draws a fresh renderer's image; a scene without it drops it.
+#[test]
+fn textures_are_uploaded_once_per_scene() {
+    let opts = common::options();
+    let Some(mut r) = common::renderer(&opts) else {
+        return;
+    };
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/textured.toml");
+    let mut s = illum::scene::load_scene(path).expect("scenes/textured.toml");
+    (s.settings.width, s.settings.height) = (48, 32);
+    let textures = |s: &Scene| {
+        let images: Vec<_> = s
+            .objects
+            .iter()
+            .filter_map(|o| o.material.front.textures.as_ref()?.diffuse.as_ref())
+            .map(|t| (Arc::as_ptr(&t.image), t.sampler))
+            .collect();
+        // Distinct (image, sampler) pairs: what the renderer uploads.
+        (0..images.len())
+            .filter(|&i| !images[..i].contains(&images[i]))
+            .count()
+    };
+    let count = textures(&s);
+    assert!(count > 0, "textured.toml has textures");
+    assert_as_fresh(&mut r, &s, &opts, "first upload");
+    assert_eq!(r.cached_textures(), count);
+    orbit(&mut s, 25.0);
+    s.objects[0].material.front.shininess = 90.0;
+    assert_as_fresh(&mut r, &s, &opts, "orbit and shininess");
+    assert_eq!(r.cached_textures(), count);
+    for o in &mut s.objects {
+        o.material.front.textures = None;
+    }
+    assert_as_fresh(&mut r, &s, &opts, "textures removed");
+    assert_eq!(r.cached_textures(), 0);
+}

@@ -286,7 +286,7 @@ pub fn vertex_data(
 pub(crate) struct GpuObject {
     pub variant: Variant,
     /// The front material's diffuse texture and the set 1 that binds it, when it has one.
-    pub texture: Option<(super::texture::GpuTexture, vk::DescriptorSet)>,
+    pub texture: Option<(Arc<super::texture::GpuTexture>, vk::DescriptorSet)>,
     /// `pc.texture_env` (see `texture::env_code`).
     pub texture_env: u32,
     /// `pc.alpha_cutoff`: the front material's cut-out, -1 without one.

@@ -17,7 +17,7 @@ use super::mesh_cache::{Layout, MeshCache};
 use super::pipeline::{PUSH_CONSTANT_BYTES, Pipelines};
 use super::readback;
 use super::target::{self, Target};
-use super::texture::{self, GpuTexture};
+use super::texture::{self, TextureCache};
 use super::variant::Variant;
 use super::{LocalRender, LocalStats, RasterOptions};
 use crate::image::Rendered;
@@ -32,6 +32,8 @@ pub struct Renderer {
     pipelines: Pipelines,
     /// What uploads keep of each mesh for the next (see [`MeshCache`]).
     meshes: MeshCache,
+    /// The textures the last upload bound, for the next one.
+    textures: TextureCache,
     ctx: Arc<Context>,
 }
 
@@ -87,6 +89,7 @@ impl Renderer {
             target: None,
             pipelines,
             meshes: MeshCache::default(),
+            textures: TextureCache::default(),
             ctx: ctx.clone(),
         };
         this.command_buffer = unsafe {
@@ -123,6 +126,12 @@ impl Renderer {
         self.meshes.len()
     }
 
+    /// Textures the next upload can bind without copying them again: those of the last scene
+    /// uploaded.
+    pub fn cached_textures(&self) -> usize {
+        self.textures.len()
+    }
+
     pub fn options(&self) -> &RasterOptions {
         &self.opts
     }
@@ -147,6 +156,7 @@ impl Renderer {
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let mut textures = Vec::new();
         self.meshes.begin();
+        self.textures.begin();
         for (i, object) in scene.objects.iter().enumerate() {
             self.meshes.check(&object.mesh, || {
                 gpu_scene::check_mesh(scene, i, &object.mesh)
@@ -192,7 +202,7 @@ impl Renderer {
                 .meshes
                 .get(&self.ctx, &object.mesh, layout, diffuse, cull)?;
             if let Some(t) = diffuse {
-                let gpu = GpuTexture::upload(
+                let gpu = self.textures.get(
                     &self.ctx,
                     self.command_buffer,
                     self.fence,
@@ -226,6 +236,7 @@ impl Renderer {
             });
         }
         self.meshes.finish();
+        self.textures.finish();
         let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
         let lights = Buffer::with_words(&self.ctx, "lights", &bits(&lights), storage)?;
         let objects_buffer =

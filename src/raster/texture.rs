@@ -245,6 +245,68 @@ impl Drop for GpuTexture {
     }
 }
 
+/// What an upload keeps of its textures for the next one, by image identity (the scene's
+/// `Arc<TextureImage>`, held here so that its address cannot be reused while cached) and
+/// sampler: a camera, light or material change then binds the textures already on the GPU
+/// instead of copying every texel again. Entries the last upload did not use are dropped, as
+/// the mesh cache does, so the cache holds one scene. Uploaded textures are never written
+/// again, so scenes share them (`Arc`) safely.
+#[derive(Default)]
+pub(crate) struct TextureCache {
+    entries: Vec<CachedTexture>,
+}
+
+struct CachedTexture {
+    image: Arc<TextureImage>,
+    sampler: Sampler,
+    gpu: Arc<GpuTexture>,
+    used: bool,
+}
+
+impl TextureCache {
+    /// Starts an upload: entries used from now on are kept by [`TextureCache::finish`].
+    pub fn begin(&mut self) {
+        self.entries.iter_mut().for_each(|e| e.used = false);
+    }
+
+    /// Drops the entries this upload did not use.
+    pub fn finish(&mut self) {
+        self.entries.retain(|e| e.used);
+    }
+
+    /// `image` with `sampler` on the GPU, uploaded now unless an earlier upload did.
+    pub fn get(
+        &mut self,
+        ctx: &Arc<Context>,
+        cb: vk::CommandBuffer,
+        fence: vk::Fence,
+        image: &Arc<TextureImage>,
+        sampler: &Sampler,
+    ) -> Result<Arc<GpuTexture>, RasterError> {
+        let found = self
+            .entries
+            .iter_mut()
+            .find(|e| Arc::ptr_eq(&e.image, image) && e.sampler == *sampler);
+        if let Some(e) = found {
+            e.used = true;
+            return Ok(e.gpu.clone());
+        }
+        let gpu = Arc::new(GpuTexture::upload(ctx, cb, fence, image, sampler)?);
+        self.entries.push(CachedTexture {
+            image: image.clone(),
+            sampler: *sampler,
+            gpu: gpu.clone(),
+            used: true,
+        });
+        Ok(gpu)
+    }
+
+    /// Textures held (for tests).
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
