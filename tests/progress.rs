@@ -48,8 +48,10 @@ fn percentages(transcript: &str) -> Vec<u32> {
 #[test]
 fn on_a_terminal_the_bar_moves_between_pass_ends_with_an_eta() {
     let dir = tempfile::tempdir().unwrap();
+    // Large enough that the render lasts well over a second: the bar redraws a few times a
+    // second, and a render of a fraction of one may be drawn only at its pass ends.
     let command = format!(
-        "'{}' render '{}' --mode global --spp 64 --width 160 --height 120 -o x.png",
+        "'{}' render '{}' --mode global --spp 64 --width 320 --height 240 -o x.png",
         env!("CARGO_BIN_EXE_illum"),
         scene("default.toml")
     );
