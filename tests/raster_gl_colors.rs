@@ -1,9 +1,9 @@
 //! Vertex colours through `GL_COLOR_MATERIAL` against Mesa's real fixed-function OpenGL
 //! (tests/data/gl-colors/, made by its make_references.py with OSMesa + PyOpenGL): each
-//! `glColorMaterial` mode, the front, back and both faces with two-sided lighting, Gouraud and
-//! flat shading, the colours read from OBJ's `v x y z r g b`. Each must have at least 99 % of
-//! pixels within 2/255 and none off by more than 4/255, in an 8-bit target as GL's, and must
-//! not match with colour material turned off.
+//! `glColorMaterial` mode, the front, back and both faces with two-sided lighting (`GL_BACK`
+//! in every mode), Gouraud and flat shading, the colours read from OBJ's `v x y z r g b`. Each
+//! must have at least 99 % of pixels within 2/255 and none off by more than 4/255, in an 8-bit
+//! target as GL's, and must not match with colour material turned off.
 
 mod common;
 
@@ -135,6 +135,37 @@ fn back_face_colour_material_with_two_sided_lighting_matches_opengl() {
     both.settings.color_material.as_mut().expect("on").face =
         illum::scene::ColorMaterialFace::FrontAndBack;
     if let Some((within, _, _)) = compare("back_two_sided_bowl", &both, "both") {
+        assert!(within < 0.9, "the front face tracks the colour: {within}");
+    }
+}
+
+// GL_BACK in the modes Mesa 22.3.6 renders wrongly directly: the references are Mesa's renders
+// of the mirrored scene (GL_FRONT on reversed triangles with negated normals, the same colours
+// by OpenGL 2.1 §2.14.1; see tests/data/gl-colors/README.md).
+
+#[test]
+fn back_face_ambient_colour_material_matches_opengl() {
+    check("back_ambient_bowl");
+}
+
+#[test]
+fn back_face_diffuse_colour_material_matches_opengl() {
+    check("back_diffuse_bowl");
+}
+
+#[test]
+fn back_face_specular_colour_material_matches_opengl() {
+    check("back_specular_bowl");
+}
+
+#[test]
+fn back_face_ambient_and_diffuse_colour_material_matches_opengl() {
+    check("back_ambient_and_diffuse_bowl");
+    // Only the back material tracks the colour: tracking the front one too changes the outside.
+    let mut both = load("back_ambient_and_diffuse_bowl");
+    both.settings.color_material.as_mut().expect("on").face =
+        illum::scene::ColorMaterialFace::FrontAndBack;
+    if let Some((within, _, _)) = compare("back_ambient_and_diffuse_bowl", &both, "both") {
         assert!(within < 0.9, "the front face tracks the colour: {within}");
     }
 }

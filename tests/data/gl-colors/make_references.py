@@ -133,6 +133,29 @@ SCENES = {
         mode="emission", face="back", two_sided=True, lights=[POINT, FILL, BELOW],
         material=dict(BASE, diffuse=(0.45, 0.45, 0.45), specular=(0.2, 0.2, 0.2)),
         eye=(0.3, -1.2, 3.0), global_ambient=(0.2, 0.2, 0.2)),
+    # GL_BACK in the modes Mesa 22.3.6 renders wrongly (README.md), rendered by Mesa through
+    # the specification's symmetry instead ("mirror", see render()): only the inside tracks
+    # the colour.
+    "back_ambient_bowl": dict(
+        mesh=sphere(stacks=8, slices=24, theta_max=100.0), mode="ambient", face="back",
+        two_sided=True, lights=[POINT, FILL, BELOW],
+        material=dict(BASE, diffuse=(0.3, 0.3, 0.3), specular=(0.2, 0.2, 0.2)),
+        eye=(0.3, -1.2, 3.0), global_ambient=(0.6, 0.6, 0.6), mirror=True),
+    "back_diffuse_bowl": dict(
+        mesh=sphere(stacks=8, slices=24, theta_max=100.0), mode="diffuse", face="back",
+        two_sided=True, lights=[POINT, FILL, BELOW],
+        material=dict(BASE, diffuse=(0.45, 0.45, 0.45), specular=(0.2, 0.2, 0.2)),
+        eye=(0.3, -1.2, 3.0), global_ambient=(0.2, 0.2, 0.2), mirror=True),
+    "back_specular_bowl": dict(
+        mesh=sphere(stacks=8, slices=24, theta_max=100.0, color=saturated), mode="specular",
+        face="back", two_sided=True, lights=[POINT, FILL, BELOW],
+        material=dict(BASE, diffuse=(0.3, 0.3, 0.3), shininess=6.0),
+        eye=(0.3, -1.2, 3.0), global_ambient=(0.2, 0.2, 0.2), mirror=True),
+    "back_ambient_and_diffuse_bowl": dict(
+        mesh=sphere(stacks=8, slices=24, theta_max=100.0), mode="ambient_and_diffuse",
+        face="back", two_sided=True, lights=[POINT, FILL, BELOW],
+        material=dict(BASE, diffuse=(0.45, 0.45, 0.45), specular=(0.2, 0.2, 0.2)),
+        eye=(0.3, -1.2, 3.0), global_ambient=(0.3, 0.3, 0.3), mirror=True),
     # Flat shading: each triangle shows its last vertex's colour, lit there.
     "flat_sphere": dict(
         mesh=sphere(stacks=8, slices=16), mode="ambient_and_diffuse", face="front_and_back",
@@ -147,7 +170,10 @@ def f32(v):
     return tuple(float(F(x)) for x in v)
 
 
-def render(name, s):
+def render(name, s, mirror=None):
+    """Renders scene `s` (in its mirrored form with `mirror`, by default the scene's own
+    choice) and writes its files as case `name`, or without a name returns the pixels."""
+    mirror = s.get("mirror", False) if mirror is None else mirror
     w = h = SIZE
     ctx = osmesa.OSMesaCreateContextExt(osmesa.OSMESA_RGBA, 24, 0, 0, None)
     buf = arrays.GLubyteArray.zeros((h, w, 4))
@@ -186,19 +212,30 @@ def render(name, s):
                        ("specular", gl.GL_SPECULAR), ("emission", gl.GL_EMISSION)):
         gl.glMaterialfv(gl.GL_FRONT_AND_BACK, pname, (*m[key], 1.0))
     gl.glMaterialf(gl.GL_FRONT_AND_BACK, gl.GL_SHININESS, m["shininess"])
-    # glColorMaterial before glEnable, as the specification recommends.
-    gl.glColorMaterial(FACES[s["face"]], MODES[s["mode"]])
-    gl.glEnable(gl.GL_COLOR_MATERIAL)
-
     mesh = s["mesh"]
     pos = [f32(p) for p in mesh["positions"]]
     nrm = [f32(n) for n in mesh["normals"]]
     col = [f32(c) for c in mesh["colors"]]
+    face, triangles, drawn_normals = FACES[s["face"]], mesh["triangles"], nrm
+    if mirror:
+        # OpenGL 2.1 §2.14.1 lights a back face with the back material and the negated normal.
+        # So with both faces' materials equal, tracking GL_BACK on triangles (a, b, c) with
+        # normals n draws what tracking GL_FRONT draws on (b, a, c) with normals -n: every
+        # front face of one is a back face of the other, lit with the same material and
+        # normal, and c stays the last vertex. Mesa renders GL_FRONT right.
+        assert s["face"] == "back" and s["two_sided"]
+        face = gl.GL_FRONT
+        triangles = [(b, a, c) for a, b, c in triangles]
+        drawn_normals = [tuple(float(F(-x)) for x in n) for n in nrm]
+    # glColorMaterial before glEnable, as the specification recommends.
+    gl.glColorMaterial(face, MODES[s["mode"]])
+    gl.glEnable(gl.GL_COLOR_MATERIAL)
+
     gl.glBegin(gl.GL_TRIANGLES)
-    for tri in mesh["triangles"]:
+    for tri in triangles:
         for i in tri:
             gl.glColor4f(*col[i], 1.0)
-            gl.glNormal3f(*nrm[i])
+            gl.glNormal3f(*drawn_normals[i])
             gl.glVertex3f(*pos[i])
     gl.glEnd()
     gl.glFinish()
@@ -208,6 +245,8 @@ def render(name, s):
         gl.glReadPixels(0, 0, w, h, gl.GL_RGBA, gl.GL_UNSIGNED_BYTE), np.uint8
     ).reshape(h, w, 4)[::-1]
     osmesa.OSMesaDestroyContext(ctx)
+    if name is None:
+        return pixels[:, :, :3]
 
     out = os.path.join(HERE, name)
     os.makedirs(out, exist_ok=True)
@@ -253,6 +292,16 @@ color_material = {{ face = "{s['face']}", mode = "{s['mode']}" }}
     return info
 
 
+def check_mirror():
+    """The mirrored form must draw what Mesa draws directly where Mesa is right: GL_BACK with
+    GL_EMISSION (the bowl) gives the same bytes both ways."""
+    s = SCENES["back_two_sided_bowl"]
+    direct, mirrored = render(None, s, False), render(None, s, True)
+    worst = int(np.abs(direct.astype(int) - mirrored.astype(int)).max())
+    assert worst == 0, f"the mirrored emission bowl differs by {worst}/255"
+
+
 if __name__ == "__main__":
+    check_mirror()
     infos = {name: render(name, s) for name, s in SCENES.items()}
     print(json.dumps(next(iter(infos.values()))))
