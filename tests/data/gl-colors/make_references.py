@@ -7,12 +7,13 @@ matrices GL used, read back; lights in eye space; `color_material`), `mesh.obj` 
 at the top, no gamma).
 
 Run from anywhere: `PYOPENGL_PLATFORM=osmesa python3 make_references.py` (Debian: libosmesa6,
-python3-opengl, python3-numpy).
+python3-opengl, python3-numpy); with `--probe` it prints README.md's GL_BACK probe instead.
 """
 import json
 import math
 import os
 import struct
+import sys
 import zlib
 
 os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
@@ -300,6 +301,51 @@ def check_mirror():
     worst = int(np.abs(direct.astype(int) - mirrored.astype(int)).max())
     assert worst == 0, f"the mirrored emission bowl differs by {worst}/255"
 
+
+def probe(face, mode, how):
+    """README.md's probe: the inside colour of a back-facing quad under two-sided lighting, one
+    black light, global ambient 0.2 and the constant colour (0.25, 0.5, 0.75) tracked by
+    colour material (`how = "color_material"`) or set by glMaterialfv(face, mode) before each
+    vertex inside glBegin/glEnd with colour material off (`"material"`)."""
+    w = h = 8
+    ctx = osmesa.OSMesaCreateContextExt(osmesa.OSMESA_RGBA, 24, 0, 0, None)
+    buf = arrays.GLubyteArray.zeros((h, w, 4))
+    assert osmesa.OSMesaMakeCurrent(ctx, buf, gl.GL_UNSIGNED_BYTE, w, h)
+    gl.glViewport(0, 0, w, h)
+    gl.glDisable(gl.GL_DITHER)
+    gl.glClear(gl.GL_COLOR_BUFFER_BIT)
+    gl.glEnable(gl.GL_LIGHTING)
+    gl.glEnable(gl.GL_LIGHT0)
+    gl.glLightfv(gl.GL_LIGHT0, gl.GL_DIFFUSE, (0.0, 0.0, 0.0, 1.0))
+    gl.glLightfv(gl.GL_LIGHT0, gl.GL_SPECULAR, (0.0, 0.0, 0.0, 1.0))
+    gl.glLightModelfv(gl.GL_LIGHT_MODEL_AMBIENT, (0.2, 0.2, 0.2, 1.0))
+    gl.glLightModeli(gl.GL_LIGHT_MODEL_TWO_SIDE, 1)
+    color = (0.25, 0.5, 0.75, 1.0)
+    if how == "color_material":
+        gl.glColorMaterial(face, mode)
+        gl.glEnable(gl.GL_COLOR_MATERIAL)
+    gl.glBegin(gl.GL_TRIANGLES)
+    for x, y in [(-1, -1), (-1, 1), (1, 1), (-1, -1), (1, 1), (1, -1)]:  # clockwise: back
+        if how == "color_material":
+            gl.glColor4f(*color)
+        else:
+            gl.glMaterialfv(face, mode, color)
+        gl.glNormal3f(0.0, 0.0, -1.0)
+        gl.glVertex3f(0.9 * x, 0.9 * y, 0.0)
+    gl.glEnd()
+    gl.glFinish()
+    px = np.frombuffer(gl.glReadPixels(0, 0, w, h, gl.GL_RGBA, gl.GL_UNSIGNED_BYTE), np.uint8)
+    osmesa.OSMesaDestroyContext(ctx)
+    return tuple(int(v) for v in px.reshape(h, w, 4)[h // 2, w // 2, :3])
+
+
+if __name__ == "__main__" and sys.argv[1:] == ["--probe"]:
+    for mode in ("ambient", "diffuse", "specular", "ambient_and_diffuse", "emission"):
+        for face in ("back", "front_and_back"):
+            got = {how: probe(FACES[face], MODES[mode], how)
+                   for how in ("color_material", "material")}
+            print(f"{mode:20} {face:15} {got}")
+    sys.exit(0)
 
 if __name__ == "__main__":
     check_mirror()
