@@ -2,12 +2,17 @@
 // Fragment stage of the local model (see local.vert for the modes). PHONG_SHADING lights each
 // pixel with the interpolated normal; the other modes show the interpolated (or flat) colour,
 // front or back by gl_FrontFacing. AOV adds the eye-space position and the normal each pixel
-// saw, so a test can evaluate the f64 equation at exactly those inputs.
+// saw, so a test can evaluate the f64 equation at exactly those inputs. OPACITY multiplies the
+// alpha by the opacity texture's red channel before the alpha test (see opacity.glsl).
 
 #include "lighting.glsl"
 #ifdef TEXTURE
 #include "texture.glsl"
 layout(location = 4) in vec2 v_uv;
+#endif
+#ifdef OPACITY
+#include "opacity.glsl"
+layout(location = 8) in vec2 v_opacity_uv;
 #endif
 
 #ifdef PHONG_SHADING
@@ -83,11 +88,14 @@ void main() {
 #ifdef TEXTURE
     o_color = apply_texture(o_color, v_uv);
 #endif
+#ifdef OPACITY
+    o_color.a *= opacity(v_opacity_uv);
+#endif
 #ifdef SEPARATE_SPECULAR
     // OpenGL's colour sum (§3.9): the secondary colour after texturing.
     o_color = finish(vec4(o_color.rgb + secondary, o_color.a));
 #endif
-#ifdef TEXTURE
+#if defined(TEXTURE) || defined(OPACITY)
     // The alpha test (§4.1.4) as glAlphaFunc(GL_GEQUAL, cutoff): glTF's MASK.
     if (o_color.a < pc.alpha_cutoff) {
         discard;

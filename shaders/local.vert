@@ -6,8 +6,9 @@
 // With TWO_SIDED the front and back colours are both computed, as OpenGL does, and the
 // fragment stage picks one by window-space winding. Without it there is no back colour
 // (OpenGL then lights back faces like front faces). TEXTURE passes the texture coordinates
-// on; SEPARATE_SPECULAR passes the clamped specular sum (the secondary colour) apart from the
-// primary colour, for the fragment stage to add after texturing. VERTEX_COLOR reads a colour per
+// on, OPACITY the opacity texture's own (after its own texture matrix); SEPARATE_SPECULAR
+// passes the clamped specular sum (the secondary colour) apart from the primary colour, for
+// the fragment stage to add after texturing. VERTEX_COLOR reads a colour per
 // vertex: lit through GL_COLOR_MATERIAL (PHONG_SHADING passes it on to light per pixel), or
 // shown as it is when UNLIT, as OpenGL shows the current colour with lighting off.
 
@@ -21,6 +22,10 @@ layout(location = 2) in vec3 a_centroid;
 #ifdef TEXTURE
 layout(location = 3) in vec2 a_uv;
 layout(location = 4) out vec2 v_uv;
+#endif
+#ifdef OPACITY
+layout(location = 5) in vec2 a_opacity_uv;
+layout(location = 8) out vec2 v_opacity_uv;
 #endif
 #ifdef VERTEX_COLOR
 layout(location = 4) in vec4 a_color;
@@ -71,6 +76,9 @@ void main() {
     vec3 n = mat3(objects[index].normal_matrix) * a_normal;
 #ifdef TEXTURE
     v_uv = a_uv;
+#endif
+#ifdef OPACITY
+    v_opacity_uv = a_opacity_uv;
 #endif
 #ifdef VERTEX_COLOR
     vertex_color = a_color;

@@ -205,6 +205,13 @@ fn unit(n: glam::Vec3) -> [f32; 3] {
     u.as_vec3().to_array()
 }
 
+/// The textures whose coordinates the vertices carry, each after its own texture matrix.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct VertexTextures<'a> {
+    pub diffuse: Option<&'a Texture>,
+    pub opacity: Option<&'a Texture>,
+}
+
 /// Vertex words and index list for one object in its shading mode. Indexed meshes are drawn
 /// in `order` ([`vertex_order::cache_friendly`]; computed here when `None`).
 ///
@@ -215,24 +222,28 @@ fn unit(n: glam::Vec3) -> [f32; 3] {
 /// * Vertex normals upload as unit vectors, or as they are without `GL_NORMALIZE`
 ///   (`normalize` false), where their length is part of the lighting.
 ///
-/// With `texture`, each vertex goes on with its texture coordinates after the texture matrix
-/// ([`Texture::transform`], as OpenGL transforms them per vertex); with `colors`, it ends with
-/// its RGBA colour (flat face-normal shading, lit once at the centroid, gives every corner the
-/// mean of the three).
+/// With a diffuse texture in `textures`, each vertex goes on with its texture coordinates
+/// after the texture matrix ([`Texture::transform`], as OpenGL transforms them per vertex),
+/// then with an opacity texture the coordinates after that texture's own matrix (a second
+/// texture unit's, in OpenGL terms); with `colors`, it ends with its RGBA colour (flat
+/// face-normal shading, lit once at the centroid, gives every corner the mean of the three).
 pub fn vertex_data(
     mesh: &Mesh,
     face_normals: bool,
     last_first: bool,
     order: Option<&vertex_order::VertexOrder>,
     normalize: bool,
-    texture: Option<&Texture>,
+    textures: VertexTextures,
     colors: Option<&[glam::Vec4]>,
 ) -> (Vec<u32>, Vec<u32>) {
     let bits = |v: [f32; 3]| v.map(f32::to_bits);
-    let st = |v: usize| -> Option<[u32; 2]> {
-        let t = texture?;
+    let st = |v: usize| {
         let uv = mesh.uvs.as_ref().map(|u| u[v]).unwrap_or_default();
-        Some(t.transform(uv).to_array().map(f32::to_bits))
+        [textures.diffuse, textures.opacity]
+            .map(|t| t.map(|t| t.transform(uv).to_array().map(f32::to_bits)))
+            .into_iter()
+            .flatten()
+            .flatten()
     };
     let rgba = |c: glam::Vec4| c.to_array().map(f32::to_bits);
     if face_normals {
@@ -253,7 +264,7 @@ pub fn vertex_data(
                 words.extend(bits(p.to_array()));
                 words.extend(bits(unit(normal.as_vec3())));
                 words.extend(bits(centroid.to_array()));
-                words.extend(st(mesh.indices[t][k] as usize).into_iter().flatten());
+                words.extend(st(mesh.indices[t][k] as usize));
                 words.extend(mean.map(rgba).into_iter().flatten());
             }
         }
@@ -273,7 +284,7 @@ pub fn vertex_data(
         words.extend(bits(mesh.positions[v as usize].to_array()));
         let n = mesh.normals[v as usize];
         words.extend(bits(if normalize { unit(n) } else { n.to_array() }));
-        words.extend(st(v as usize).into_iter().flatten());
+        words.extend(st(v as usize));
         words.extend(colors.map(|cs| rgba(cs[v as usize])).into_iter().flatten());
     }
     let indices = triangles
@@ -287,6 +298,8 @@ pub(crate) struct GpuObject {
     pub variant: Variant,
     /// The front material's diffuse texture and the set 1 that binds it, when it has one.
     pub texture: Option<(Arc<super::texture::GpuTexture>, vk::DescriptorSet)>,
+    /// The front material's opacity texture and the set 2 that binds it, when it has one.
+    pub opacity: Option<(Arc<super::texture::GpuTexture>, vk::DescriptorSet)>,
     /// `pc.texture_env` (see `texture::env_code`).
     pub texture_env: u32,
     /// `pc.alpha_cutoff`: the front material's cut-out, -1 without one.

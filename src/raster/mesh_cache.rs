@@ -15,7 +15,7 @@ use ash::vk;
 use super::context::Context;
 use super::cull::MeshShape;
 use super::error::RasterError;
-use super::gpu_scene;
+use super::gpu_scene::{self, VertexTextures};
 use super::memory::Buffer;
 use super::vertex_order::{self, VertexOrder};
 use crate::scene::texture::Texture;
@@ -37,9 +37,18 @@ pub(crate) struct Layout {
     /// Flat shading from the last vertex: each triangle drawn as `(c, a, b)`.
     last_first: bool,
     normalize: bool,
-    /// The texture matrix's scale and offset (bits) when the object is textured.
-    uv: Option<[u32; 4]>,
+    /// The texture matrix (scale, offset, rotation as bits) when the object is textured.
+    uv: Option<[u32; 5]>,
+    /// The opacity texture's matrix, when it has one (its coordinates follow the diffuse ones).
+    opacity_uv: Option<[u32; 5]>,
     colors: bool,
+}
+
+/// What of a texture decides the coordinates its vertices carry: its texture matrix.
+fn matrix_key(t: &Texture) -> [u32; 5] {
+    let [sx, sy] = t.uv_scale;
+    let [ox, oy] = t.uv_offset;
+    [sx, sy, ox, oy, t.uv_rotation].map(f32::to_bits)
 }
 
 impl Layout {
@@ -47,7 +56,7 @@ impl Layout {
         shading: Shading,
         flat: FlatSource,
         normalize: bool,
-        texture: Option<&Texture>,
+        textures: VertexTextures,
         colors: bool,
     ) -> Self {
         let is_flat = shading == Shading::Flat;
@@ -55,11 +64,8 @@ impl Layout {
             face_normals: is_flat && flat == FlatSource::FaceNormal,
             last_first: is_flat && flat == FlatSource::LastVertex,
             normalize,
-            uv: texture.map(|t| {
-                let [sx, sy] = t.uv_scale;
-                let [ox, oy] = t.uv_offset;
-                [sx, sy, ox, oy].map(f32::to_bits)
-            }),
+            uv: textures.diffuse.map(matrix_key),
+            opacity_uv: textures.opacity.map(matrix_key),
             colors,
         }
     }
@@ -135,7 +141,7 @@ impl MeshCache {
         ctx: &Arc<Context>,
         mesh: &Arc<Mesh>,
         layout: Layout,
-        texture: Option<&Texture>,
+        textures: VertexTextures,
         want_shape: bool,
     ) -> Result<(Arc<MeshBuffers>, Option<MeshShape>), RasterError> {
         let e = self.entry(mesh);
@@ -169,7 +175,10 @@ impl MeshCache {
                     layout.last_first,
                     e.order.as_deref(),
                     layout.normalize,
-                    texture.filter(|_| layout.uv.is_some()),
+                    VertexTextures {
+                        diffuse: textures.diffuse.filter(|_| layout.uv.is_some()),
+                        opacity: textures.opacity.filter(|_| layout.opacity_uv.is_some()),
+                    },
                     mesh.colors.as_deref().filter(|_| layout.colors),
                 );
                 let b = Arc::new(MeshBuffers {

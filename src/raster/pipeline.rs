@@ -1,6 +1,6 @@
 //! Graphics pipelines, one per shader variant and render-target shape, created on first use
 //! and cached; the descriptor set layouts (set 0: lights, objects; set 1: a textured object's
-//! texture, see `texture.rs`) and push constants they share.
+//! texture, set 2: its opacity texture, see `texture.rs`) and push constants they share.
 
 use std::collections::HashMap;
 use std::io::Cursor;
@@ -64,7 +64,13 @@ impl Pipelines {
         let ranges = [vk::PushConstantRange::default()
             .stage_flags(stages)
             .size(PUSH_CONSTANT_BYTES)];
-        let set_layouts = [this.set_layout, this.texture_set_layout];
+        // Set 1 binds the diffuse texture, set 2 the opacity texture, each an image and its
+        // sampler; a variant that samples neither binds neither.
+        let set_layouts = [
+            this.set_layout,
+            this.texture_set_layout,
+            this.texture_set_layout,
+        ];
         this.layout = unsafe {
             d.create_pipeline_layout(
                 &vk::PipelineLayoutCreateInfo::default()
@@ -165,6 +171,17 @@ impl Pipelines {
             );
         }
         let mut stride = attribute_count * 12 + if textured { 8 } else { 0 };
+        if variant.has(super::variant::FLAG_OPACITY) {
+            // The opacity texture's coordinates after the diffuse ones, at location 5.
+            attributes.push(
+                vk::VertexInputAttributeDescription::default()
+                    .location(5)
+                    .binding(0)
+                    .format(vk::Format::R32G32_SFLOAT)
+                    .offset(stride),
+            );
+            stride += 8;
+        }
         if variant.vertex_color() {
             // The colour last, at location 4.
             attributes.push(

@@ -11,7 +11,7 @@ use super::context::{Context, DeviceInfo};
 use super::cull::{self, HiddenFaces};
 use super::cull_state::Culling;
 use super::error::{RasterError, VkContext};
-use super::gpu_scene::{self, GpuObject, GpuScene, LIGHT_FLOATS, OBJECT_FLOATS};
+use super::gpu_scene::{self, GpuObject, GpuScene, LIGHT_FLOATS, OBJECT_FLOATS, VertexTextures};
 use super::memory::Buffer;
 use super::mesh_cache::{Layout, MeshCache};
 use super::pipeline::{PUSH_CONSTANT_BYTES, Pipelines};
@@ -179,8 +179,13 @@ impl Renderer {
             object_features.specular &=
                 m.front.has_specular() || (scene.light_model.two_sided && m.back.has_specular());
             // OpenGL binds one texture per draw: the front material's diffuse texture.
+            // The opacity texture, like the tracer's cut-out, is the front material's too.
             let front_textures = m.front.textures.as_deref();
-            let diffuse = front_textures.and_then(|t| t.diffuse.as_ref());
+            let uv_textures = VertexTextures {
+                diffuse: front_textures.and_then(|t| t.diffuse.as_ref()),
+                opacity: front_textures.and_then(|t| t.opacity.as_ref()),
+            };
+            let diffuse = uv_textures.diffuse;
             object_features.textures = diffuse.is_some();
             object_features.vertex_colors = SceneFeatures::reads_vertex_colors(scene, object);
             let variant = Variant::select(
@@ -189,19 +194,21 @@ impl Renderer {
                 s.flat_source,
                 self.opts.aovs,
                 self.opts.all_features,
-            );
+            )
+            .with_opacity(uv_textures.opacity.is_some());
             let layout = Layout::new(
                 shading,
                 s.flat_source,
                 s.normalize,
-                diffuse,
+                uv_textures,
                 object_features.vertex_colors && object.mesh.colors.is_some(),
             );
             let cull = self.opts.cull_hidden_faces;
-            let (mesh, shape) = self
-                .meshes
-                .get(&self.ctx, &object.mesh, layout, diffuse, cull)?;
-            if let Some(t) = diffuse {
+            let (mesh, shape) =
+                self.meshes
+                    .get(&self.ctx, &object.mesh, layout, uv_textures, cull)?;
+            for (is_opacity, t) in [(false, diffuse), (true, uv_textures.opacity)] {
+                let Some(t) = t else { continue };
                 let gpu = self.textures.get(
                     &self.ctx,
                     self.command_buffer,
@@ -209,7 +216,7 @@ impl Renderer {
                     &t.image,
                     &t.sampler,
                 )?;
-                textures.push((i, gpu));
+                textures.push((i, is_opacity, gpu));
             }
             let hidden = match shape {
                 Some(shape) => {
@@ -218,8 +225,8 @@ impl Renderer {
                 }
                 None => HiddenFaces::None,
             };
-            // A cut-out below the material's own alpha, with no texture to raise it, leaves
-            // nothing to draw.
+            // A cut-out below the material's own alpha, with no diffuse texture to raise it
+            // (an opacity texture only lowers it), leaves nothing to draw.
             let cut_out = diffuse.is_none()
                 && front_textures
                     .and_then(|t| t.alpha_cutoff)
@@ -227,6 +234,7 @@ impl Renderer {
             objects.push(GpuObject {
                 variant,
                 texture: None,
+                opacity: None,
                 texture_env: front_textures.map_or(0, |t| texture::env_code(t.env)),
                 alpha_cutoff: front_textures.and_then(|t| t.alpha_cutoff).unwrap_or(-1.0),
                 hidden,
@@ -320,25 +328,15 @@ impl Renderer {
                     });
                 }
             };
-            for ((i, gpu), set) in textures.into_iter().zip(sets) {
-                let image = [vk::DescriptorImageInfo::default()
-                    .image_view(gpu.view)
-                    .image_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)];
-                let sampler = [vk::DescriptorImageInfo::default().sampler(gpu.sampler)];
-                let writes = [
-                    vk::WriteDescriptorSet::default()
-                        .dst_set(set)
-                        .dst_binding(0)
-                        .descriptor_type(vk::DescriptorType::SAMPLED_IMAGE)
-                        .image_info(&image),
-                    vk::WriteDescriptorSet::default()
-                        .dst_set(set)
-                        .dst_binding(1)
-                        .descriptor_type(vk::DescriptorType::SAMPLER)
-                        .image_info(&sampler),
-                ];
-                unsafe { d.update_descriptor_sets(&writes, &[]) };
-                objects[i].texture = Some((gpu, set));
+            for ((i, is_opacity, gpu), set) in textures.into_iter().zip(sets) {
+                texture::write_set(d, set, &gpu);
+                let o = &mut objects[i];
+                let slot = if is_opacity {
+                    &mut o.opacity
+                } else {
+                    &mut o.texture
+                };
+                *slot = Some((gpu, set));
             }
         }
         let a = scene.light_model.ambient;
@@ -448,15 +446,17 @@ impl Renderer {
                     d.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, p);
                     bound = p;
                 }
-                if let Some((_, set)) = &o.texture {
-                    d.cmd_bind_descriptor_sets(
-                        cb,
-                        vk::PipelineBindPoint::GRAPHICS,
-                        self.pipelines.layout,
-                        1,
-                        &[*set],
-                        &[],
-                    );
+                for (first, bound) in [(1, &o.texture), (2, &o.opacity)] {
+                    if let Some((_, set)) = bound {
+                        d.cmd_bind_descriptor_sets(
+                            cb,
+                            vk::PipelineBindPoint::GRAPHICS,
+                            self.pipelines.layout,
+                            first,
+                            &[*set],
+                            &[],
+                        );
+                    }
                 }
                 let mut push = Vec::with_capacity(PUSH_CONSTANT_BYTES as usize);
                 for x in scene.global_ambient {

@@ -2,7 +2,8 @@
 //! the scene model (Mesa's box filter, src/scene/texture/mipmap.rs), in an sRGB or UNORM
 //! format so that sampling decodes colour textures to linear before filtering, as an
 //! `GL_SRGB8_ALPHA8` texture does; a sampler with OpenGL's filters and wraps; and the
-//! descriptor set (set 1) a textured object binds. Untextured objects have none of this.
+//! descriptor set a textured object binds (set 1 for its diffuse texture, set 2 for its opacity
+//! texture, one layout). Untextured objects have none of this.
 
 use std::sync::Arc;
 
@@ -28,7 +29,7 @@ pub fn env_code(env: crate::scene::texture::TexEnv) -> u32 {
     }
 }
 
-/// The bindings of descriptor set 1: the sampled image and its sampler (fragment stage).
+/// The bindings of descriptor sets 1 and 2: the sampled image and its sampler (fragment stage).
 pub fn set_layout_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 2] {
     [
         vk::DescriptorSetLayoutBinding::default()
@@ -42,6 +43,28 @@ pub fn set_layout_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 2] {
             .descriptor_count(1)
             .stage_flags(vk::ShaderStageFlags::FRAGMENT),
     ]
+}
+
+/// Points descriptor set `set` (of [`set_layout_bindings`]) at `texture`'s view and sampler.
+pub(crate) fn write_set(d: &ash::Device, set: vk::DescriptorSet, texture: &GpuTexture) {
+    let image = [vk::DescriptorImageInfo::default()
+        .image_view(texture.view)
+        .image_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)];
+    let sampler = [vk::DescriptorImageInfo::default().sampler(texture.sampler)];
+    let writes = [
+        vk::WriteDescriptorSet::default()
+            .dst_set(set)
+            .dst_binding(0)
+            .descriptor_type(vk::DescriptorType::SAMPLED_IMAGE)
+            .image_info(&image),
+        vk::WriteDescriptorSet::default()
+            .dst_set(set)
+            .dst_binding(1)
+            .descriptor_type(vk::DescriptorType::SAMPLER)
+            .image_info(&sampler),
+    ];
+    // SAFETY: `set` is a live set of this layout, not in use by a pending command buffer.
+    unsafe { d.update_descriptor_sets(&writes, &[]) };
 }
 
 fn address_mode(w: Wrap) -> vk::SamplerAddressMode {

@@ -93,6 +93,19 @@ impl Variant {
         Self { mode, flags }
     }
 
+    /// This variant with the opacity texture's code (`FLAG_OPACITY`) when `on`: what the
+    /// object's front material decides, whatever the scene's other features.
+    pub fn with_opacity(self, on: bool) -> Self {
+        Self {
+            flags: if on {
+                self.flags | FLAG_OPACITY
+            } else {
+                self.flags
+            },
+            ..self
+        }
+    }
+
     pub fn name(&self) -> String {
         variant_name(self.mode, self.flags)
     }

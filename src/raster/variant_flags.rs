@@ -6,7 +6,7 @@
 pub const MODES: [&str; 5] = ["UNLIT", "FLAT", "FLAT_FACE", "GOURAUD", "PHONG_SHADING"];
 
 /// Feature flags, bit `i` of a variant's flag set is `FLAGS[i]`.
-pub const FLAGS: [&str; 10] = [
+pub const FLAGS: [&str; 11] = [
     "SPOT",
     "ATTENUATION",
     "SPECULAR",
@@ -17,6 +17,7 @@ pub const FLAGS: [&str; 10] = [
     "TEXTURE",
     "SEPARATE_SPECULAR",
     "VERTEX_COLOR",
+    "OPACITY",
 ];
 
 pub const FLAG_SPOT: u32 = 1 << 0;
@@ -33,6 +34,9 @@ pub const FLAG_SEPARATE_SPECULAR: u32 = 1 << 8;
 /// The object's mesh has vertex colours that its shading reads: through `GL_COLOR_MATERIAL`
 /// when lit, as they are when unlit (a vec4 attribute at location 4).
 pub const FLAG_VERTEX_COLOR: u32 = 1 << 9;
+/// The object's front material has an opacity texture: its red channel multiplies the alpha
+/// before the alpha test (descriptor set 2, texture coordinates of its own).
+pub const FLAG_OPACITY: u32 = 1 << 10;
 
 /// Flags that change lighting; the unlit mode takes none of them.
 pub const LIGHTING_FLAGS: u32 = FLAG_SPOT

@@ -56,6 +56,17 @@ def pattern_texture(n=32):
     return t
 
 
+def mask_texture(n=16, levels=(0, 60, 120, 170, 230, 255)):
+    """An opacity mask: diagonal stripes of `levels` in the red channel. Green and blue are not
+    the red (the opacity is the red channel alone), alpha is opaque."""
+    t = np.zeros((n, n, 4), np.uint8)
+    for y in range(n):
+        for x in range(n):
+            r = levels[((x // 2) + (y // 2)) % len(levels)]
+            t[y, x] = (r, 255 - r, 77, 255)
+    return t
+
+
 def checker_texture(n=256, squares=16):
     t = np.zeros((n, n, 4), np.uint8)
     for y in range(n):
@@ -87,6 +98,10 @@ QUAD = {
     "st": [(-0.5, 1.5), (1.5, 1.5), (1.5, -0.5), (-0.5, -0.5)],
     "triangles": [(0, 1, 2), (0, 2, 3)],
 }
+
+
+# The same quad with texture coordinates in [0, 1]: each texture once, magnified.
+QUAD_ONCE = dict(QUAD, st=[(0.0, 1.0), (1.0, 1.0), (1.0, 0.0), (0.0, 0.0)])
 
 
 def floor(size=16.0, cells=8, repeats=4.0):
@@ -139,6 +154,43 @@ SCENES = {
         mesh=QUAD, texture="pattern", env="modulate", min="nearest", mag="nearest", wrap="repeat",
         size=(64, 64), eye=(0.1, 0.2, 3.0), color_control="single-color", cutoff=0.6,
     ),
+    # Opacity textures (illum's `opacity_texture`, MTL's `map_d`): the mask's red channel
+    # multiplies the alpha before the alpha test. An OpenGL 2.1 program does this in one of two
+    # ways, both here: baked into the diffuse texture's alpha (`baked`: only right for
+    # MODULATE with one sampler and texel grid), or on a second texture unit holding the red
+    # channel as a GL_ALPHA8 texture with GL_MODULATE (`unit`: Av = Ap·At after unit 0, with
+    # its own sampler and texture matrix), which is what illum's second sampler does. Nearest
+    # texels, with no product within 1/255 of the cutoff (checked below).
+    "opacity_baked_modulate": dict(
+        mesh=QUAD, texture="pattern", env="modulate", min="nearest", mag="nearest", wrap="repeat",
+        size=(64, 64), eye=(0.1, 0.2, 3.0), color_control="single-color", cutoff=0.405,
+        opacity=dict(how="baked", size=32, min="nearest", mag="nearest", wrap="repeat",
+                     levels=(0, 90, 170, 255)),
+    ),
+    "opacity_unit_decal": dict(
+        mesh=QUAD, texture="pattern", env="decal", min="nearest", mag="nearest",
+        wrap="mirrored-repeat", size=(64, 64), eye=(-0.2, 0.1, 3.0),
+        color_control="single-color", cutoff=0.5, alpha=0.9,
+        opacity=dict(how="unit", size=16, min="nearest", mag="nearest", wrap="mirrored-repeat",
+                     scale=(0.75, 1.25)),
+    ),
+    "opacity_only": dict(
+        mesh=QUAD, texture=None, env="modulate", min="nearest", mag="nearest", wrap="repeat",
+        size=(64, 64), eye=(0.3, -0.2, 3.0), color_control="single-color",
+        cutoff=0.5, opacity=dict(how="unit", size=16, min="nearest", mag="nearest",
+                                 wrap="clamp-to-edge", scale=(1.0, 1.0)),
+    ),
+    # An OBJ whose MTL has `map_Kd` and `map_d`, loaded as illum loads MTL maps: OpenGL's
+    # default sampler (nearest-mipmap-linear / linear, repeat) and a cut-out at 0.5. Linear
+    # filtering puts some fragments' alpha within rounding of the cutoff (the test allows those
+    # pixels only).
+    "mtl_map_d": dict(
+        mesh=QUAD_ONCE, texture="pattern", env="modulate", min="nearest-mipmap-linear",
+        mag="linear", wrap="repeat", size=(64, 64), eye=(0.2, -0.1, 3.0),
+        color_control="single-color", cutoff=0.5, mtl=True,
+        opacity=dict(how="unit", size=16, min="nearest-mipmap-linear", mag="linear",
+                     wrap="repeat"),
+    ),
     "floor_nearest_mipmap": dict(
         mesh=floor(), texture="checker", env="modulate", min="nearest-mipmap-nearest",
         mag="nearest", wrap="repeat", size=(128, 96), eye=(0.0, 0.6, 7.5),
@@ -147,6 +199,37 @@ SCENES = {
 }
 
 LIGHT_EYE_POSITION = (0.3, 0.5, 1.0, 0.0)  # directional, in eye space
+
+
+def bind_texture(unit, texels, internal, fmt, s, env):
+    """Texture unit `unit`: `texels` (rows in file order: t = 0 is the image's top row, as illum
+    reads it) with Mesa's mipmaps, the sampler state of `s` and texture environment `env`."""
+    th, tw = texels.shape[:2]
+    gl.glActiveTexture(gl.GL_TEXTURE0 + unit)
+    gl.glEnable(gl.GL_TEXTURE_2D)
+    gl.glBindTexture(gl.GL_TEXTURE_2D, gl.glGenTextures(1))
+    gl.glTexImage2D(gl.GL_TEXTURE_2D, 0, internal, tw, th, 0, fmt, gl.GL_UNSIGNED_BYTE,
+                    texels.tobytes())
+    gl.glGenerateMipmap(gl.GL_TEXTURE_2D)
+    gl.glTexParameteri(gl.GL_TEXTURE_2D, gl.GL_TEXTURE_MIN_FILTER, MIN[s["min"]])
+    gl.glTexParameteri(gl.GL_TEXTURE_2D, gl.GL_TEXTURE_MAG_FILTER, MAG[s["mag"]])
+    gl.glTexParameteri(gl.GL_TEXTURE_2D, gl.GL_TEXTURE_WRAP_S, WRAP[s["wrap"]])
+    gl.glTexParameteri(gl.GL_TEXTURE_2D, gl.GL_TEXTURE_WRAP_T, WRAP[s["wrap"]])
+    gl.glTexEnvi(gl.GL_TEXTURE_ENV, gl.GL_TEXTURE_ENV_MODE, env)
+
+
+def check_cutoff_margin(s, tex, mask, alpha):
+    """With nearest texels every fragment's alpha is one of a few products: none may lie within
+    1/255 of the cutoff, where the last bits (and, baked, the 8-bit rounding) would decide."""
+    ops = {int(v) for v in mask[:, :, 0].ravel()}
+    if tex is None or s["env"] == "decal":
+        bases = {alpha}
+    elif s["env"] == "replace":
+        bases = {int(a) / 255 for a in tex[:, :, 3].ravel()}
+    else:
+        bases = {alpha * int(a) / 255 for a in tex[:, :, 3].ravel()}
+    closest = min(abs(b * o / 255 - s["cutoff"]) for b in bases for o in ops)
+    assert closest > 1 / 255, f"an alpha within {closest} of the cutoff"
 
 
 def render(name, s):
@@ -183,26 +266,43 @@ def render(name, s):
     proj = np.array(gl.glGetFloatv(gl.GL_PROJECTION_MATRIX), np.float32).reshape(16)
 
     m = MATERIAL
+    alpha = s.get("alpha", 1.0)
     for key, pname in (("ambient", gl.GL_AMBIENT), ("diffuse", gl.GL_DIFFUSE),
                        ("specular", gl.GL_SPECULAR)):
-        gl.glMaterialfv(gl.GL_FRONT_AND_BACK, pname, (*m[key], 1.0))
+        # The lit colour's alpha is the diffuse material's (§2.14.1).
+        gl.glMaterialfv(gl.GL_FRONT_AND_BACK, pname, (*m[key], alpha))
     gl.glMaterialf(gl.GL_FRONT_AND_BACK, gl.GL_SHININESS, m["shininess"])
 
-    tex = pattern_texture() if s["texture"] == "pattern" else checker_texture()
-    th, tw, _ = tex.shape
-    gl.glEnable(gl.GL_TEXTURE_2D)
-    tid = gl.glGenTextures(1)
-    gl.glBindTexture(gl.GL_TEXTURE_2D, tid)
+    tex = {"pattern": pattern_texture, "checker": checker_texture,
+           None: lambda: None}[s["texture"]]()
+    op = s.get("opacity")
+    mask = None
+    if op:
+        mask = mask_texture(op["size"], op.get("levels", (0, 60, 120, 170, 230, 255)))
+        if op["mag"] == "nearest":
+            check_cutoff_margin(s, tex, mask, alpha)
     gl.glPixelStorei(gl.GL_UNPACK_ALIGNMENT, 1)
-    # Rows in file order: t = 0 is the image's top row, as illum reads it.
-    gl.glTexImage2D(gl.GL_TEXTURE_2D, 0, gl.GL_SRGB8_ALPHA8, tw, th, 0, gl.GL_RGBA,
-                    gl.GL_UNSIGNED_BYTE, tex.tobytes())
-    gl.glGenerateMipmap(gl.GL_TEXTURE_2D)
-    gl.glTexParameteri(gl.GL_TEXTURE_2D, gl.GL_TEXTURE_MIN_FILTER, MIN[s["min"]])
-    gl.glTexParameteri(gl.GL_TEXTURE_2D, gl.GL_TEXTURE_MAG_FILTER, MAG[s["mag"]])
-    gl.glTexParameteri(gl.GL_TEXTURE_2D, gl.GL_TEXTURE_WRAP_S, WRAP[s["wrap"]])
-    gl.glTexParameteri(gl.GL_TEXTURE_2D, gl.GL_TEXTURE_WRAP_T, WRAP[s["wrap"]])
-    gl.glTexEnvi(gl.GL_TEXTURE_ENV, gl.GL_TEXTURE_ENV_MODE, ENV[s["env"]])
+    unit = 0
+    if tex is not None:
+        uploaded = tex
+        if op and op["how"] == "baked":
+            # Alpha × the mask's red, rounded to 8 bits as an OpenGL 2.1 program would store it.
+            assert mask.shape == tex.shape and s["env"] == "modulate"
+            uploaded = tex.copy()
+            uploaded[:, :, 3] = (tex[:, :, 3].astype(np.uint32) * mask[:, :, 0] + 127) // 255
+        bind_texture(unit, uploaded, gl.GL_SRGB8_ALPHA8, gl.GL_RGBA, s, ENV[s["env"]])
+        unit += 1
+    if op and op["how"] == "unit":
+        # The red channel as an alpha texture: GL_MODULATE then gives Av = Ap·At, Cv = Cp.
+        red = np.ascontiguousarray(mask[:, :, 0])
+        bind_texture(unit, red, gl.GL_ALPHA8, gl.GL_ALPHA, op, gl.GL_MODULATE)
+        sx, sy = op.get("scale", (1.0, 1.0))
+        gl.glMatrixMode(gl.GL_TEXTURE)
+        gl.glLoadIdentity()
+        gl.glScalef(sx, sy, 1.0)
+        gl.glMatrixMode(gl.GL_MODELVIEW)
+        unit += 1
+    gl.glActiveTexture(gl.GL_TEXTURE0)
     cutoff = ""
     if "cutoff" in s:
         # glTF's MASK: kept where alpha >= cutoff.
@@ -216,7 +316,8 @@ def render(name, s):
     for tri in mesh["triangles"]:
         for i in tri:
             gl.glNormal3f(*normal)
-            gl.glTexCoord2f(*mesh["st"][i])
+            for k in range(unit):
+                gl.glMultiTexCoord2f(gl.GL_TEXTURE0 + k, *mesh["st"][i])
             gl.glVertex3f(*mesh["positions"][i])
     gl.glEnd()
     gl.glFinish()
@@ -230,9 +331,14 @@ def render(name, s):
     out = os.path.join(HERE, name)
     os.makedirs(out, exist_ok=True)
     write_png(os.path.join(out, "render.png"), pixels, 3)
-    write_png(os.path.join(out, "texture.png"), tex, 4)
+    if tex is not None:
+        write_png(os.path.join(out, "texture.png"), tex, 4)
+    if mask is not None:
+        write_png(os.path.join(out, "opacity.png"), mask, 4)
     with open(os.path.join(out, "mesh.obj"), "w") as f:
         f.write(f"# {name}: written by make_references.py\n")
+        if s.get("mtl"):
+            f.write("mtllib mesh.mtl\nusemtl textured\n")
         for p in mesh["positions"]:
             f.write("v %r %r %r\n" % tuple(float(np.float32(x)) for x in p))
         for st in mesh["st"]:
@@ -242,6 +348,26 @@ def render(name, s):
         for a, b, c in mesh["triangles"]:
             f.write(f"f {a+1}/{a+1}/1 {b+1}/{b+1}/1 {c+1}/{c+1}/1\n")
     fmt = lambda v: "[" + ", ".join(repr(float(x)) for x in v) + "]"  # noqa: E731
+    textures = ""
+    if tex is not None:
+        textures += (f', texture = {{ file = "texture.png", min_filter = "{s["min"]}", '
+                     f'mag_filter = "{s["mag"]}", wrap = "{s["wrap"]}" }}')
+    if op:
+        scale = "" if op["how"] == "baked" else f', scale = {fmt(op.get("scale", (1, 1)))}'
+        textures += (f', opacity_texture = {{ file = "opacity.png", min_filter = "{op["min"]}", '
+                     f'mag_filter = "{op["mag"]}", wrap = "{op["wrap"]}"{scale} }}')
+    alpha_key = f", alpha = {alpha!r}" if alpha != 1.0 else ""
+    material = f"""material = {{ ambient = {fmt(m['ambient'])}, diffuse = {fmt(m['diffuse'])}, specular = {fmt(m['specular'])}, shininess = {m['shininess']!r}{alpha_key}, texture_env = "{s['env']}"{cutoff}{textures} }}\n"""
+    use_mtl = ", use_mtl = false"
+    if s.get("mtl"):
+        # The MTL's own material, its maps with OpenGL's default sampler and a 0.5 cut-out.
+        assert s["min"] == op["min"] == "nearest-mipmap-linear" and s["cutoff"] == 0.5
+        material, use_mtl = "", ""
+        with open(os.path.join(out, "mesh.mtl"), "w") as f:
+            f.write(f"# {name}: written by make_references.py\nnewmtl textured\n")
+            for key, stmt in (("ambient", "Ka"), ("diffuse", "Kd"), ("specular", "Ks")):
+                f.write(f"{stmt} %r %r %r\n" % tuple(float(x) for x in m[key]))
+            f.write(f"Ns {m['shininess']!r}\nmap_Kd texture.png\nmap_d opacity.png\n")
     with open(os.path.join(out, "scene.toml"), "w") as f:
         f.write(f"""# {name}: OpenGL reference scene, written by make_references.py; render.png is
 # Mesa's fixed-function output ({info['GL_RENDERER']}, {info['GL_VERSION']}).
@@ -258,9 +384,8 @@ ambient = [0.2, 0.2, 0.2]
 color_control = "{s['color_control']}"
 
 [[object]]
-mesh = {{ kind = "obj", file = "mesh.obj", use_mtl = false }}
-material = {{ ambient = {fmt(m['ambient'])}, diffuse = {fmt(m['diffuse'])}, specular = {fmt(m['specular'])}, shininess = {m['shininess']!r}, texture_env = "{s['env']}"{cutoff}, texture = {{ file = "texture.png", min_filter = "{s['min']}", mag_filter = "{s['mag']}", wrap = "{s['wrap']}" }} }}
-
+mesh = {{ kind = "obj", file = "mesh.obj"{use_mtl} }}
+{material}
 [render]
 width = {w}
 height = {h}
