@@ -138,3 +138,34 @@ fn textures_are_uploaded_once_per_scene() {
     assert_as_fresh(&mut r, &s, &opts, "textures removed");
     assert_eq!(r.cached_textures(), 0);
 }
+
+/// Texture coordinates are part of a mesh's cached buffers: changing a texture's matrix (its
+/// rotation too) or adding and removing the opacity texture, whose coordinates the vertices
+/// carry after the diffuse ones, must draw as a fresh upload does.
+#[test]
+fn texture_matrix_and_opacity_changes_upload_new_coordinates() {
+    let opts = common::options();
+    let Some(mut r) = common::renderer(&opts) else {
+        return;
+    };
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/gl-textures/opacity_unit_decal/scene.toml");
+    let mut s = illum::scene::load_scene(path).expect("scene");
+    assert_as_fresh(&mut r, &s, &opts, "first upload");
+    fn textures(s: &mut Scene) -> &mut illum::scene::texture::MaterialTextures {
+        let t = s.objects[0].material.front.textures.as_mut();
+        Arc::make_mut(t.expect("textured"))
+    }
+    let diffuse = textures(&mut s).diffuse.as_mut().expect("diffuse");
+    diffuse.uv_rotation = 0.4;
+    assert_as_fresh(&mut r, &s, &opts, "diffuse rotation");
+    let opacity = textures(&mut s).opacity.as_mut().expect("opacity");
+    opacity.uv_rotation = -0.3;
+    assert_as_fresh(&mut r, &s, &opts, "opacity rotation");
+    textures(&mut s).opacity.as_mut().expect("opacity").uv_scale = [2.0, 0.5];
+    assert_as_fresh(&mut r, &s, &opts, "opacity scale");
+    let kept = textures(&mut s).opacity.take();
+    assert_as_fresh(&mut r, &s, &opts, "opacity removed");
+    textures(&mut s).opacity = kept;
+    assert_as_fresh(&mut r, &s, &opts, "opacity back");
+}
