@@ -274,3 +274,62 @@ fn opacity_cuts_out_the_same_pixels_in_every_shading_mode() {
         );
     }
 }
+
+/// Both renderers cut the same holes (the tracer's rule in src/trace/cutout.rs, the local
+/// model's in shaders/include/opacity.glsl): away from the holes' edges, a pixel the local
+/// model keeps is one whose camera rays all hit in the path tracer, and a pixel it cuts is one
+/// they all miss. Alpha is the tracer's share of hits (the background's alpha 0), and the
+/// local model's fragment alpha (0 where nothing was drawn).
+#[test]
+fn the_path_tracer_cuts_the_same_holes() {
+    // Nearest texels only: with linear ones the tracer's samples, spread over the pixel, can
+    // cross the filtered alpha's contour inside a pixel the local model keeps whole (6 of 3,331
+    // interior pixels in `mtl_map_d`).
+    for name in [
+        "opacity_baked_modulate",
+        "opacity_unit_decal",
+        "opacity_only",
+    ] {
+        let mut scene = load(name);
+        scene.settings.background.w = 0.0;
+        let Some((local, _)) = render(&scene) else {
+            return;
+        };
+        let opts = illum::trace::TraceOptions {
+            spp: 8,
+            max_depth: 1,
+            threads: Some(2),
+            ..illum::trace::TraceOptions::from_scene(&scene)
+        };
+        let traced = illum::trace::render(&scene, &opts)
+            .expect("trace")
+            .rendered
+            .color;
+        let (w, h) = (local.width as i64, local.height as i64);
+        let kept = |x: i64, y: i64| local.pixels[(y * w + x) as usize].w > 0.0;
+        let (mut interior, mut disagree) = (0, 0);
+        for y in 1..h - 1 {
+            for x in 1..w - 1 {
+                let k = kept(x, y);
+                let uniform = (-1..=1).all(|dy| (-1..=1).all(|dx| kept(x + dx, y + dy) == k));
+                if !uniform {
+                    continue;
+                }
+                interior += 1;
+                let a = traced.pixels[(y * w + x) as usize].w;
+                if (k && a < 1.0) || (!k && a > 0.0) {
+                    disagree += 1;
+                }
+            }
+        }
+        eprintln!("{name}: {disagree} of {interior} interior pixels disagree");
+        assert!(
+            interior > (w * h / 4) as usize,
+            "{name}: {interior} interior pixels"
+        );
+        assert_eq!(
+            disagree, 0,
+            "{name}: {disagree} of {interior} interior pixels disagree"
+        );
+    }
+}
