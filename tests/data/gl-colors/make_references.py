@@ -7,12 +7,13 @@ matrices GL used, read back; lights in eye space; `color_material`), `mesh.obj` 
 at the top, no gamma).
 
 Run from anywhere: `PYOPENGL_PLATFORM=osmesa python3 make_references.py` (Debian: libosmesa6,
-python3-opengl, python3-numpy).
+python3-opengl, python3-numpy); with `--probe` it prints README.md's GL_BACK probe instead.
 """
 import json
 import math
 import os
 import struct
+import sys
 import zlib
 
 os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
@@ -133,6 +134,29 @@ SCENES = {
         mode="emission", face="back", two_sided=True, lights=[POINT, FILL, BELOW],
         material=dict(BASE, diffuse=(0.45, 0.45, 0.45), specular=(0.2, 0.2, 0.2)),
         eye=(0.3, -1.2, 3.0), global_ambient=(0.2, 0.2, 0.2)),
+    # GL_BACK in the modes Mesa 22.3.6 renders wrongly (README.md), rendered by Mesa through
+    # the specification's symmetry instead ("mirror", see render()): only the inside tracks
+    # the colour.
+    "back_ambient_bowl": dict(
+        mesh=sphere(stacks=8, slices=24, theta_max=100.0), mode="ambient", face="back",
+        two_sided=True, lights=[POINT, FILL, BELOW],
+        material=dict(BASE, diffuse=(0.3, 0.3, 0.3), specular=(0.2, 0.2, 0.2)),
+        eye=(0.3, -1.2, 3.0), global_ambient=(0.6, 0.6, 0.6), mirror=True),
+    "back_diffuse_bowl": dict(
+        mesh=sphere(stacks=8, slices=24, theta_max=100.0), mode="diffuse", face="back",
+        two_sided=True, lights=[POINT, FILL, BELOW],
+        material=dict(BASE, diffuse=(0.45, 0.45, 0.45), specular=(0.2, 0.2, 0.2)),
+        eye=(0.3, -1.2, 3.0), global_ambient=(0.2, 0.2, 0.2), mirror=True),
+    "back_specular_bowl": dict(
+        mesh=sphere(stacks=8, slices=24, theta_max=100.0, color=saturated), mode="specular",
+        face="back", two_sided=True, lights=[POINT, FILL, BELOW],
+        material=dict(BASE, diffuse=(0.3, 0.3, 0.3), shininess=6.0),
+        eye=(0.3, -1.2, 3.0), global_ambient=(0.2, 0.2, 0.2), mirror=True),
+    "back_ambient_and_diffuse_bowl": dict(
+        mesh=sphere(stacks=8, slices=24, theta_max=100.0), mode="ambient_and_diffuse",
+        face="back", two_sided=True, lights=[POINT, FILL, BELOW],
+        material=dict(BASE, diffuse=(0.45, 0.45, 0.45), specular=(0.2, 0.2, 0.2)),
+        eye=(0.3, -1.2, 3.0), global_ambient=(0.3, 0.3, 0.3), mirror=True),
     # Flat shading: each triangle shows its last vertex's colour, lit there.
     "flat_sphere": dict(
         mesh=sphere(stacks=8, slices=16), mode="ambient_and_diffuse", face="front_and_back",
@@ -147,7 +171,10 @@ def f32(v):
     return tuple(float(F(x)) for x in v)
 
 
-def render(name, s):
+def render(name, s, mirror=None):
+    """Renders scene `s` (in its mirrored form with `mirror`, by default the scene's own
+    choice) and writes its files as case `name`, or without a name returns the pixels."""
+    mirror = s.get("mirror", False) if mirror is None else mirror
     w = h = SIZE
     ctx = osmesa.OSMesaCreateContextExt(osmesa.OSMESA_RGBA, 24, 0, 0, None)
     buf = arrays.GLubyteArray.zeros((h, w, 4))
@@ -186,19 +213,30 @@ def render(name, s):
                        ("specular", gl.GL_SPECULAR), ("emission", gl.GL_EMISSION)):
         gl.glMaterialfv(gl.GL_FRONT_AND_BACK, pname, (*m[key], 1.0))
     gl.glMaterialf(gl.GL_FRONT_AND_BACK, gl.GL_SHININESS, m["shininess"])
-    # glColorMaterial before glEnable, as the specification recommends.
-    gl.glColorMaterial(FACES[s["face"]], MODES[s["mode"]])
-    gl.glEnable(gl.GL_COLOR_MATERIAL)
-
     mesh = s["mesh"]
     pos = [f32(p) for p in mesh["positions"]]
     nrm = [f32(n) for n in mesh["normals"]]
     col = [f32(c) for c in mesh["colors"]]
+    face, triangles, drawn_normals = FACES[s["face"]], mesh["triangles"], nrm
+    if mirror:
+        # OpenGL 2.1 §2.14.1 lights a back face with the back material and the negated normal.
+        # So with both faces' materials equal, tracking GL_BACK on triangles (a, b, c) with
+        # normals n draws what tracking GL_FRONT draws on (b, a, c) with normals -n: every
+        # front face of one is a back face of the other, lit with the same material and
+        # normal, and c stays the last vertex. Mesa renders GL_FRONT right.
+        assert s["face"] == "back" and s["two_sided"]
+        face = gl.GL_FRONT
+        triangles = [(b, a, c) for a, b, c in triangles]
+        drawn_normals = [tuple(float(F(-x)) for x in n) for n in nrm]
+    # glColorMaterial before glEnable, as the specification recommends.
+    gl.glColorMaterial(face, MODES[s["mode"]])
+    gl.glEnable(gl.GL_COLOR_MATERIAL)
+
     gl.glBegin(gl.GL_TRIANGLES)
-    for tri in mesh["triangles"]:
+    for tri in triangles:
         for i in tri:
             gl.glColor4f(*col[i], 1.0)
-            gl.glNormal3f(*nrm[i])
+            gl.glNormal3f(*drawn_normals[i])
             gl.glVertex3f(*pos[i])
     gl.glEnd()
     gl.glFinish()
@@ -208,6 +246,8 @@ def render(name, s):
         gl.glReadPixels(0, 0, w, h, gl.GL_RGBA, gl.GL_UNSIGNED_BYTE), np.uint8
     ).reshape(h, w, 4)[::-1]
     osmesa.OSMesaDestroyContext(ctx)
+    if name is None:
+        return pixels[:, :, :3]
 
     out = os.path.join(HERE, name)
     os.makedirs(out, exist_ok=True)
@@ -253,6 +293,61 @@ color_material = {{ face = "{s['face']}", mode = "{s['mode']}" }}
     return info
 
 
+def check_mirror():
+    """The mirrored form must draw what Mesa draws directly where Mesa is right: GL_BACK with
+    GL_EMISSION (the bowl) gives the same bytes both ways."""
+    s = SCENES["back_two_sided_bowl"]
+    direct, mirrored = render(None, s, False), render(None, s, True)
+    worst = int(np.abs(direct.astype(int) - mirrored.astype(int)).max())
+    assert worst == 0, f"the mirrored emission bowl differs by {worst}/255"
+
+
+def probe(face, mode, how):
+    """README.md's probe: the inside colour of a back-facing quad under two-sided lighting, one
+    black light, global ambient 0.2 and the constant colour (0.25, 0.5, 0.75) tracked by
+    colour material (`how = "color_material"`) or set by glMaterialfv(face, mode) before each
+    vertex inside glBegin/glEnd with colour material off (`"material"`)."""
+    w = h = 8
+    ctx = osmesa.OSMesaCreateContextExt(osmesa.OSMESA_RGBA, 24, 0, 0, None)
+    buf = arrays.GLubyteArray.zeros((h, w, 4))
+    assert osmesa.OSMesaMakeCurrent(ctx, buf, gl.GL_UNSIGNED_BYTE, w, h)
+    gl.glViewport(0, 0, w, h)
+    gl.glDisable(gl.GL_DITHER)
+    gl.glClear(gl.GL_COLOR_BUFFER_BIT)
+    gl.glEnable(gl.GL_LIGHTING)
+    gl.glEnable(gl.GL_LIGHT0)
+    gl.glLightfv(gl.GL_LIGHT0, gl.GL_DIFFUSE, (0.0, 0.0, 0.0, 1.0))
+    gl.glLightfv(gl.GL_LIGHT0, gl.GL_SPECULAR, (0.0, 0.0, 0.0, 1.0))
+    gl.glLightModelfv(gl.GL_LIGHT_MODEL_AMBIENT, (0.2, 0.2, 0.2, 1.0))
+    gl.glLightModeli(gl.GL_LIGHT_MODEL_TWO_SIDE, 1)
+    color = (0.25, 0.5, 0.75, 1.0)
+    if how == "color_material":
+        gl.glColorMaterial(face, mode)
+        gl.glEnable(gl.GL_COLOR_MATERIAL)
+    gl.glBegin(gl.GL_TRIANGLES)
+    for x, y in [(-1, -1), (-1, 1), (1, 1), (-1, -1), (1, 1), (1, -1)]:  # clockwise: back
+        if how == "color_material":
+            gl.glColor4f(*color)
+        else:
+            gl.glMaterialfv(face, mode, color)
+        gl.glNormal3f(0.0, 0.0, -1.0)
+        gl.glVertex3f(0.9 * x, 0.9 * y, 0.0)
+    gl.glEnd()
+    gl.glFinish()
+    px = np.frombuffer(gl.glReadPixels(0, 0, w, h, gl.GL_RGBA, gl.GL_UNSIGNED_BYTE), np.uint8)
+    osmesa.OSMesaDestroyContext(ctx)
+    return tuple(int(v) for v in px.reshape(h, w, 4)[h // 2, w // 2, :3])
+
+
+if __name__ == "__main__" and sys.argv[1:] == ["--probe"]:
+    for mode in ("ambient", "diffuse", "specular", "ambient_and_diffuse", "emission"):
+        for face in ("back", "front_and_back"):
+            got = {how: probe(FACES[face], MODES[mode], how)
+                   for how in ("color_material", "material")}
+            print(f"{mode:20} {face:15} {got}")
+    sys.exit(0)
+
 if __name__ == "__main__":
+    check_mirror()
     infos = {name: render(name, s) for name, s in SCENES.items()}
     print(json.dumps(next(iter(infos.values()))))
