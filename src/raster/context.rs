@@ -1,13 +1,18 @@
 //! The Vulkan context: loader, instance (with the Khronos validation layer and a messenger
 //! that records its messages when asked), device choice, logical device, queue and memory
 //! allocator. Destroyed in reverse order after `device_wait_idle`.
+//!
+//! Headless (every command but `illum view`) it enables no extension beyond the validation
+//! layer's; for a window it adds the window system's surface extensions and
+//! `VK_KHR_swapchain`, so the viewer's presenter shares the renderer's device.
 
-use std::ffi::{CStr, c_void};
+use std::ffi::{CStr, c_char, c_void};
 use std::mem::ManuallyDrop;
 use std::sync::Mutex;
 
 use ash::vk;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+use raw_window_handle::RawDisplayHandle;
 
 use super::error::{RasterError, VkContext};
 
@@ -110,7 +115,7 @@ struct Messenger {
 }
 
 pub(crate) struct Context {
-    _entry: ash::Entry,
+    pub(super) entry: ash::Entry,
     pub instance: ash::Instance,
     messenger: Option<Messenger>,
     messages: Box<MessageSink>,
@@ -120,6 +125,8 @@ pub(crate) struct Context {
     pub queue_family: u32,
     pub info: DeviceInfo,
     pub allocator: ManuallyDrop<Mutex<Allocator>>,
+    /// Made with the surface and swapchain extensions (see [`Context::new`]).
+    pub(super) presents: bool,
 }
 
 pub(super) fn load_entry() -> Result<ash::Entry, RasterError> {
@@ -131,6 +138,7 @@ fn create_instance(
     entry: &ash::Entry,
     validation: bool,
     sink: &MessageSink,
+    window_extensions: &[*const c_char],
 ) -> Result<(ash::Instance, bool), RasterError> {
     // SAFETY: plain queries on a loaded entry.
     let version = unsafe { entry.try_enumerate_instance_version() }
@@ -161,13 +169,17 @@ fn create_instance(
         .engine_name(c"illum")
         .api_version(NEEDED_API);
     let layers = [VALIDATION_LAYER.as_ptr()];
-    let extensions = [ash::ext::debug_utils::NAME.as_ptr()];
+    let mut extensions = window_extensions.to_vec();
+    if use_layer {
+        extensions.push(ash::ext::debug_utils::NAME.as_ptr());
+    }
     let mut messenger_info = messenger_create_info(sink);
-    let mut info = vk::InstanceCreateInfo::default().application_info(&app);
+    let mut info = vk::InstanceCreateInfo::default()
+        .application_info(&app)
+        .enabled_extension_names(&extensions);
     if use_layer {
         info = info
             .enabled_layer_names(&layers)
-            .enabled_extension_names(&extensions)
             .push_next(&mut messenger_info);
     }
     // SAFETY: all pointers in `info` live until the call returns.
@@ -175,6 +187,10 @@ fn create_instance(
         Ok(instance) => instance,
         // The loader's answer when it finds no driver (ICD) at all: no device, in effect.
         Err(vk::Result::ERROR_INCOMPATIBLE_DRIVER) => return Err(RasterError::NoDevice),
+        // The window system's surface extensions come from the drivers: none offers them.
+        Err(vk::Result::ERROR_EXTENSION_NOT_PRESENT) if !window_extensions.is_empty() => {
+            return Err(RasterError::NoDevice);
+        }
         Err(result) => {
             return Err(RasterError::Vulkan {
                 call: "vkCreateInstance",
@@ -263,7 +279,7 @@ pub fn validation_layer_installed() -> bool {
 pub fn devices() -> Result<Vec<DeviceInfo>, RasterError> {
     let entry = load_entry()?;
     let sink = MessageSink::default();
-    let (instance, _) = create_instance(&entry, false, &sink)?;
+    let (instance, _) = create_instance(&entry, false, &sink, &[])?;
     let list = candidates(&instance).map(|c| c.into_iter().map(|c| c.info).collect());
     // SAFETY: nothing else uses the instance.
     unsafe { instance.destroy_instance(None) };
@@ -315,10 +331,23 @@ pub(super) fn choose(all: Vec<Candidate>, wanted: Option<&str>) -> Result<Candid
 }
 
 impl Context {
-    pub fn new(wanted: Option<&str>, validation: bool) -> Result<Self, RasterError> {
+    /// A context on device `wanted` (see [`choose`]); with `window`, one that can also
+    /// present to that display's windows (surface extensions, `VK_KHR_swapchain`).
+    pub fn new(
+        wanted: Option<&str>,
+        validation: bool,
+        window: Option<RawDisplayHandle>,
+    ) -> Result<Self, RasterError> {
         let entry = load_entry()?;
         let messages = Box::<MessageSink>::default();
-        let (instance, layer_on) = create_instance(&entry, validation, &messages)?;
+        let window_extensions = match window {
+            Some(display) => ash_window::enumerate_required_extensions(display)
+                .call("vkEnumerateInstanceExtensionProperties (window surface)")?
+                .to_vec(),
+            None => Vec::new(),
+        };
+        let (instance, layer_on) =
+            create_instance(&entry, validation, &messages, &window_extensions)?;
         // From here on, failures must destroy what exists: build a partial context.
         let messenger = if layer_on {
             let loader = ash::ext::debug_utils::Instance::new(&entry, &instance);
@@ -355,12 +384,22 @@ impl Context {
         let queues = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(queue_family)
             .queue_priorities(&priorities)];
-        let device_info = vk::DeviceCreateInfo::default().queue_create_infos(&queues);
+        let swapchain = [ash::khr::swapchain::NAME.as_ptr()];
+        let device_extensions: &[*const c_char] = if window.is_some() { &swapchain } else { &[] };
+        let device_info = vk::DeviceCreateInfo::default()
+            .queue_create_infos(&queues)
+            .enabled_extension_names(device_extensions);
         // SAFETY: valid create info for a physical device of this instance.
         let device = match unsafe { instance.create_device(chosen.physical, &device_info, None) } {
             Ok(d) => d,
             Err(e) => {
                 destroy_instance(&messenger);
+                if e == vk::Result::ERROR_EXTENSION_NOT_PRESENT && window.is_some() {
+                    return Err(RasterError::Option(format!(
+                        "`{}` cannot present to windows (no VK_KHR_swapchain)",
+                        chosen.info.name
+                    )));
+                }
                 return Err(RasterError::Vulkan {
                     call: "vkCreateDevice",
                     result: e,
@@ -393,7 +432,7 @@ impl Context {
             if layer_on { "on" } else { "off" }
         );
         Ok(Self {
-            _entry: entry,
+            entry,
             instance,
             messenger,
             messages,
@@ -403,6 +442,7 @@ impl Context {
             queue_family,
             info: chosen.info,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            presents: window.is_some(),
         })
     }
 

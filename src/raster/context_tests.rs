@@ -5,7 +5,7 @@ use super::*;
 /// The messenger really records validation errors: an invalid fence flag must show up.
 #[test]
 fn validation_messages_are_recorded() {
-    let ctx = match Context::new(None, true) {
+    let ctx = match Context::new(None, true, None) {
         Ok(c) => c,
         Err(e) if std::env::var_os("CI").is_some() => panic!("CI without Vulkan: {e}"),
         Err(e) => {

@@ -1,36 +1,48 @@
-//! Presentation for `illum view`: a Vulkan surface and swapchain for a window, into which an
-//! already rendered 8-bit RGBA frame (row 0 at the top) is copied and presented.
+//! Presentation for `illum view`: a Vulkan surface and swapchain for a window, on the
+//! renderer's own device ([`Renderer::for_window`]), into which each frame goes on the GPU.
 //!
-//! The renderer itself stays offscreen ([`Renderer`](super::Renderer)); the presenter only
-//! uploads the frame into a host-visible staging buffer and records a buffer-to-image copy into
-//! the acquired swapchain image, so what the window shows is byte for byte what a PNG written
-//! with the same display transform holds. It has its own instance and device (with the surface
-//! and swapchain extensions the offscreen renderer does not need); on lavapipe both are the
-//! same CPU device. One frame is in flight at a time.
+//! A frame ([`Frame`]) is the renderer's last image blitted into the acquired swapchain image
+//! (converted to its 8-bit format, nothing read back), and/or 8-bit RGBA pixels from the host
+//! copied over it (the whole picture composed on the CPU, or just the legend's band), then
+//! the editing panel drawn on top, and the image read back when a capture is asked for. One
+//! frame is in flight at a time (see src/raster/present_record.rs for the commands).
+
+use std::sync::Arc;
 
 use ash::vk;
 use raw_window_handle::{RawDisplayHandle, RawWindowHandle};
 
-use super::commands::{ImageUse, begin_one_time, color_copy, color_range, transition};
-use super::context::{candidates, choose};
+use super::context::Context;
 use super::error::{RasterError, VkContext};
 use super::host_buffer::{HostBuffer, copy_swapping_red_blue};
 use super::overlay_ui::{Overlay, UiFrame};
+use super::present_record::Recording;
 use super::present_surface::{Base, create_base};
+use super::renderer::Renderer;
+use super::swapchain::Swapchain;
 
-/// A window's swapchain and what it takes to copy frames into it.
+/// What one frame shows, from the top-left corner; the rest of the window is black.
+pub struct Frame<'a> {
+    /// The renderer's last frame ([`Renderer::draw_on_gpu`] or [`Renderer::draw`]), blitted
+    /// into the window on the GPU: see [`Presenter::can_show`].
+    pub local: Option<&'a Renderer>,
+    /// 8-bit RGBA pixels copied over it.
+    pub patch: Option<Patch<'a>>,
+}
+
+/// 8-bit RGBA pixels, row 0 at the top, for the rectangle at (`x`, `y`) of the window.
+pub struct Patch<'a> {
+    pub rgba: &'a [u8],
+    pub x: u32,
+    pub y: u32,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// A window's swapchain and what it takes to put frames into it.
 pub struct Presenter {
-    physical: vk::PhysicalDevice,
-    device: ash::Device,
-    queue: vk::Queue,
-    swapchain_loader: ash::khr::swapchain::Device,
-    swapchain: vk::SwapchainKHR,
-    images: Vec<vk::Image>,
-    /// One per swapchain image: the copy's completion, waited on by the present.
-    copied: Vec<vk::Semaphore>,
-    extent: vk::Extent2D,
-    /// A B8G8R8A8 swapchain: red and blue swap on upload.
-    bgra: bool,
+    loader: ash::khr::swapchain::Device,
+    swapchain: Option<Swapchain>,
     command_pool: vk::CommandPool,
     command_buffer: vk::CommandBuffer,
     acquired: vk::Semaphore,
@@ -38,38 +50,33 @@ pub struct Presenter {
     staging: Option<HostBuffer>,
     /// A window capture's read back.
     capture: Option<HostBuffer>,
-    format: vk::Format,
-    /// The swapchain images can be read back (`TRANSFER_SRC` usage).
-    can_capture: bool,
     /// The editing panel's renderer, made at the first frame that draws it.
     overlay: Option<Overlay>,
     /// The swapchain no longer matches the window: recreate before the next frame.
     stale: bool,
     wanted: vk::Extent2D,
-    device_name: String,
     base: Base,
 }
 
 impl Presenter {
     /// Creates a surface for the window and a swapchain of `width` x `height` (the window's
-    /// inner size in pixels). `device`: as [`RasterOptions::device`](super::RasterOptions).
-    /// With `validation`, the Khronos layer's messages fail [`Presenter::present`].
+    /// inner size in pixels) on `renderer`'s device, which must come from
+    /// [`Renderer::for_window`] with the same `display`. With validation on (the renderer's),
+    /// the layer's messages fail [`Presenter::present`].
     pub fn new(
+        renderer: &Renderer,
         display: RawDisplayHandle,
         window: RawWindowHandle,
         width: u32,
         height: u32,
-        device: Option<&str>,
-        validation: bool,
     ) -> Result<Self, RasterError> {
-        let base = create_base(display, window, validation)?;
-        let chosen = choose(candidates(&base.instance)?, device)?;
-        let family = chosen.queue_family.expect("checked by choose");
+        let ctx = renderer.context();
+        let base = create_base(ctx, display, window)?;
         // SAFETY: a query on a live instance and surface.
         let presents = unsafe {
             base.surface_loader.get_physical_device_surface_support(
-                chosen.physical,
-                family,
+                ctx.physical,
+                ctx.queue_family,
                 base.surface,
             )
         }
@@ -77,53 +84,31 @@ impl Presenter {
         if !presents {
             return Err(RasterError::Option(format!(
                 "`{}` cannot present to this window",
-                chosen.info.name
+                ctx.info.name
             )));
         }
-        let priorities = [1.0f32];
-        let queues = [vk::DeviceQueueCreateInfo::default()
-            .queue_family_index(family)
-            .queue_priorities(&priorities)];
-        let device_extensions = [ash::khr::swapchain::NAME.as_ptr()];
-        let info = vk::DeviceCreateInfo::default()
-            .queue_create_infos(&queues)
-            .enabled_extension_names(&device_extensions);
-        // SAFETY: valid create info for a physical device of this instance.
-        let device = unsafe { base.instance.create_device(chosen.physical, &info, None) }
-            .call("vkCreateDevice (window)")?;
-        let queue = unsafe { device.get_device_queue(family, 0) };
-        let swapchain_loader = ash::khr::swapchain::Device::new(&base.instance, &device);
+        let loader = ash::khr::swapchain::Device::new(&ctx.instance, &ctx.device);
         let mut this = Self {
-            physical: chosen.physical,
-            queue,
-            swapchain_loader,
-            swapchain: vk::SwapchainKHR::null(),
-            images: Vec::new(),
-            copied: Vec::new(),
-            extent: vk::Extent2D::default(),
-            bgra: true,
+            loader,
+            swapchain: None,
             command_pool: vk::CommandPool::null(),
             command_buffer: vk::CommandBuffer::null(),
             acquired: vk::Semaphore::null(),
             fence: vk::Fence::null(),
             staging: None,
             capture: None,
-            format: vk::Format::UNDEFINED,
-            can_capture: false,
             overlay: None,
             stale: true,
             wanted: vk::Extent2D { width, height },
-            device_name: chosen.info.name.clone(),
-            device,
             base,
         };
-        let d = &this.device;
+        let d = &this.base.ctx.device;
         // SAFETY: valid create infos on a live device; Drop destroys them.
         unsafe {
             this.command_pool = d
                 .create_command_pool(
                     &vk::CommandPoolCreateInfo::default()
-                        .queue_family_index(family)
+                        .queue_family_index(ctx.queue_family)
                         .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER),
                     None,
                 )
@@ -150,15 +135,21 @@ impl Presenter {
         Ok(this)
     }
 
-    /// The device presenting, for logs.
-    pub fn device_name(&self) -> &str {
-        &self.device_name
+    fn ctx(&self) -> &Arc<Context> {
+        &self.base.ctx
     }
 
-    /// The swapchain's size in pixels: frames of another size are copied into its top-left
-    /// corner, the rest cleared to black.
+    /// The device presenting, for logs.
+    pub fn device_name(&self) -> &str {
+        &self.ctx().info.name
+    }
+
+    /// The swapchain's size in pixels: frames of another size go into its top-left corner,
+    /// the rest cleared to black.
     pub fn extent(&self) -> (u32, u32) {
-        (self.extent.width, self.extent.height)
+        self.swapchain
+            .as_ref()
+            .map_or((0, 0), |s| (s.extent.width, s.extent.height))
     }
 
     /// The window changed size: the next frame recreates the swapchain.
@@ -167,138 +158,34 @@ impl Presenter {
         self.stale = true;
     }
 
-    fn destroy_swapchain(&mut self) {
-        // SAFETY: the device is idle (callers wait) and nothing else uses these.
-        unsafe {
-            for s in self.copied.drain(..) {
-                self.device.destroy_semaphore(s, None);
-            }
-            self.swapchain_loader
-                .destroy_swapchain(self.swapchain, None);
-        }
-        self.swapchain = vk::SwapchainKHR::null();
-        self.images.clear();
+    /// Whether [`Frame::local`] can show `renderer`'s frames here: it shares this device and
+    /// the device blits its colour format into the swapchain's. Otherwise compose on the CPU.
+    pub fn can_show(&self, renderer: &Renderer) -> bool {
+        let (Some(swapchain), Some(drawn)) = (&self.swapchain, renderer.drawn_color()) else {
+            return false;
+        };
+        Arc::ptr_eq(renderer.context(), self.ctx())
+            && swapchain.can_blit_from(&self.base, drawn.format)
     }
 
     fn recreate(&mut self) -> Result<(), RasterError> {
         // SAFETY: waiting for idle before destroying what the GPU may still use.
-        unsafe { self.device.device_wait_idle() }.call("vkDeviceWaitIdle")?;
-        self.destroy_swapchain();
-        let (surface, loader) = (self.base.surface, &self.base.surface_loader);
-        // SAFETY: queries on a live physical device and surface.
-        let caps =
-            unsafe { loader.get_physical_device_surface_capabilities(self.physical, surface) }
-                .call("vkGetPhysicalDeviceSurfaceCapabilitiesKHR")?;
-        let formats = unsafe { loader.get_physical_device_surface_formats(self.physical, surface) }
-            .call("vkGetPhysicalDeviceSurfaceFormatsKHR")?;
-        // UNORM, not SRGB: the frame's bytes are already display values (as in a PNG).
-        let format = formats
-            .iter()
-            .find(|f| f.format == vk::Format::B8G8R8A8_UNORM)
-            .or_else(|| {
-                formats
-                    .iter()
-                    .find(|f| f.format == vk::Format::R8G8B8A8_UNORM)
-            })
-            .copied()
-            .ok_or_else(|| {
-                RasterError::Option(format!(
-                    "the window surface offers no 8-bit UNORM format on `{}` (has {:?})",
-                    self.device_name,
-                    formats.iter().map(|f| f.format).collect::<Vec<_>>()
-                ))
-            })?;
-        if !caps
-            .supported_usage_flags
-            .contains(vk::ImageUsageFlags::TRANSFER_DST)
-        {
-            return Err(RasterError::Option(format!(
-                "the window surface on `{}` cannot be copied into (no TRANSFER_DST usage)",
-                self.device_name
-            )));
-        }
-        self.bgra = format.format == vk::Format::B8G8R8A8_UNORM;
+        unsafe { self.ctx().device.device_wait_idle() }.call("vkDeviceWaitIdle")?;
+        let old = self.swapchain.take();
+        let swapchain = Swapchain::create(&self.base, &self.loader, old, self.wanted)?;
         if self
             .overlay
             .as_ref()
-            .is_some_and(|o| !o.fits(format.format))
+            .is_some_and(|o| !o.fits(swapchain.format))
         {
             self.overlay = None;
         }
-        self.format = format.format;
-        self.can_capture = caps
-            .supported_usage_flags
-            .contains(vk::ImageUsageFlags::TRANSFER_SRC);
-        let mut usage = vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::COLOR_ATTACHMENT;
-        if self.can_capture {
-            usage |= vk::ImageUsageFlags::TRANSFER_SRC;
-        }
-        let extent = if caps.current_extent.width != u32::MAX {
-            caps.current_extent
-        } else {
-            vk::Extent2D {
-                width: self
-                    .wanted
-                    .width
-                    .clamp(caps.min_image_extent.width, caps.max_image_extent.width),
-                height: self
-                    .wanted
-                    .height
-                    .clamp(caps.min_image_extent.height, caps.max_image_extent.height),
-            }
-        };
-        if extent.width == 0 || extent.height == 0 {
-            // Minimised: nothing to present until the window has a size again.
-            self.extent = extent;
-            return Ok(());
-        }
-        let mut count = caps.min_image_count + 1;
-        if caps.max_image_count > 0 {
-            count = count.min(caps.max_image_count);
-        }
-        let info = vk::SwapchainCreateInfoKHR::default()
-            .surface(surface)
-            .min_image_count(count)
-            .image_format(format.format)
-            .image_color_space(format.color_space)
-            .image_extent(extent)
-            .image_array_layers(1)
-            .image_usage(usage)
-            .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
-            .pre_transform(caps.current_transform)
-            .composite_alpha(vk::CompositeAlphaFlagsKHR::OPAQUE)
-            .present_mode(vk::PresentModeKHR::FIFO)
-            .clipped(true);
-        // SAFETY: valid create info for this device's surface.
-        self.swapchain = unsafe { self.swapchain_loader.create_swapchain(&info, None) }
-            .call("vkCreateSwapchainKHR")?;
-        self.images = unsafe { self.swapchain_loader.get_swapchain_images(self.swapchain) }
-            .call("vkGetSwapchainImagesKHR")?;
-        for _ in 0..self.images.len() {
-            let s = unsafe {
-                self.device
-                    .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
-            }
-            .call("vkCreateSemaphore")?;
-            self.copied.push(s);
-        }
         if let Some(o) = &mut self.overlay {
-            o.set_images(&self.images, extent)?;
+            o.set_images(&swapchain.images, swapchain.extent)?;
         }
-        self.extent = extent;
-        self.stale = false;
+        self.stale = swapchain.handle == vk::SwapchainKHR::null();
+        self.swapchain = Some(swapchain);
         Ok(())
-    }
-
-    fn ensure_staging(&mut self, size: u64) -> Result<*mut u8, RasterError> {
-        if let Some(s) = &self.staging
-            && s.size >= size
-        {
-            return Ok(s.mapped);
-        }
-        self.free_staging();
-        let buffer = self.host_buffer(size, vk::BufferUsageFlags::TRANSFER_SRC)?;
-        Ok(self.staging.insert(buffer).mapped)
     }
 
     fn host_buffer(
@@ -306,48 +193,48 @@ impl Presenter {
         size: u64,
         usage: vk::BufferUsageFlags,
     ) -> Result<HostBuffer, RasterError> {
+        let ctx = self.ctx();
         HostBuffer::new(
-            &self.base.instance,
-            self.physical,
-            &self.device,
+            &ctx.instance,
+            ctx.physical,
+            &ctx.device,
             size,
             usage,
-            &self.device_name,
+            &ctx.info.name,
         )
     }
 
-    fn free_staging(&mut self) {
-        // The fence was waited on, so no copy uses them.
-        for b in [self.staging.take(), self.capture.take()]
-            .into_iter()
-            .flatten()
-        {
-            b.destroy(&self.device);
+    /// `slot` holding a buffer of at least `size` bytes (made anew when smaller); the fence
+    /// was waited on, so no command uses the old one.
+    fn ensure(
+        &self,
+        slot: &mut Option<HostBuffer>,
+        size: u64,
+        usage: vk::BufferUsageFlags,
+    ) -> Result<(), RasterError> {
+        if slot.as_ref().is_none_or(|b| b.size < size) {
+            if let Some(old) = slot.take() {
+                old.destroy(&self.ctx().device);
+            }
+            *slot = Some(self.host_buffer(size.max(1), usage)?);
         }
+        Ok(())
     }
 
     /// Makes the panel's renderer for the current swapchain, once.
     fn ensure_overlay(&mut self) -> Result<&mut Overlay, RasterError> {
         if self.overlay.is_none() {
-            let mut o = Overlay::new(
-                &self.base.instance,
-                self.physical,
-                &self.device,
-                self.format,
-            )?;
-            o.set_images(&self.images, self.extent)?;
+            let ctx = self.base.ctx.clone();
+            let swapchain = self.swapchain.as_ref().expect("made in new");
+            let mut o = Overlay::new(&ctx.instance, ctx.physical, &ctx.device, swapchain.format)?;
+            o.set_images(&swapchain.images, swapchain.extent)?;
             self.overlay = Some(o);
         }
         Ok(self.overlay.as_mut().expect("just made"))
     }
 
     fn check_validation(&self) -> Result<(), RasterError> {
-        let messages = self
-            .base
-            .messages
-            .lock()
-            .map(|mut m| std::mem::take(&mut *m))
-            .unwrap_or_default();
+        let messages = self.ctx().take_messages();
         if messages.is_empty() {
             Ok(())
         } else {
@@ -359,58 +246,73 @@ impl Presenter {
     /// `Ok(false)` when nothing could be shown this time (minimised window, or a swapchain
     /// that went stale and is recreated on the next call).
     pub fn present(&mut self, rgba: &[u8], width: u32, height: u32) -> Result<bool, RasterError> {
-        Ok(self
-            .present_with(rgba, width, height, None, false)?
-            .is_some())
+        let patch = Patch {
+            rgba,
+            x: 0,
+            y: 0,
+            width,
+            height,
+        };
+        let frame = Frame {
+            local: None,
+            patch: Some(patch),
+        };
+        Ok(self.present_with(&frame, None, false)?.is_some())
     }
 
-    /// As [`Presenter::present`], with egui's panel drawn over the frame when `ui` is given;
-    /// with `capture`, the swapchain image as presented is read back and returned as 8-bit
-    /// RGBA of the swapchain's size (see [`Presenter::extent`]), else an empty vector.
-    /// `Ok(None)` when nothing could be shown this time.
+    /// Shows `frame`, with egui's panel drawn over it when `ui` is given; with `capture`, the
+    /// swapchain image as presented is read back and returned as 8-bit RGBA of the
+    /// swapchain's size (see [`Presenter::extent`]), else an empty vector. `Ok(None)` when
+    /// nothing could be shown this time.
     pub fn present_with(
         &mut self,
-        rgba: &[u8],
-        width: u32,
-        height: u32,
+        frame: &Frame<'_>,
         mut ui: Option<&mut UiFrame>,
         capture: bool,
     ) -> Result<Option<Vec<u8>>, RasterError> {
-        let bytes = width as u64 * height as u64 * 4;
-        if rgba.len() as u64 != bytes {
-            return Err(RasterError::Option(format!(
-                "a {width}x{height} frame needs {bytes} bytes, not {}",
-                rgba.len()
-            )));
+        if let Some(p) = &frame.patch {
+            let bytes = p.width as u64 * p.height as u64 * 4;
+            if p.rgba.len() as u64 != bytes {
+                return Err(RasterError::Option(format!(
+                    "a {}x{} patch needs {bytes} bytes, not {}",
+                    p.width,
+                    p.height,
+                    p.rgba.len()
+                )));
+            }
+        }
+        if frame.local.is_some_and(|r| !self.can_show(r)) {
+            return Err(RasterError::Option(
+                "this renderer's frames cannot be blitted into the window".into(),
+            ));
         }
         if self.stale {
             self.recreate()?;
         }
-        let d = self.device.clone();
-        // SAFETY: the fence guards the one command buffer, the staging buffer and the
-        // panel's textures.
-        unsafe {
-            d.wait_for_fences(&[self.fence], true, u64::MAX)
-                .call("vkWaitForFences")?;
-        }
+        let d = self.ctx().device.clone();
+        // SAFETY: the fence guards the one command buffer, the host buffers and the panel's
+        // textures.
+        unsafe { d.wait_for_fences(&[self.fence], true, u64::MAX) }.call("vkWaitForFences")?;
         // The panel's texture changes first, whether or not this frame can be shown: egui
         // sends each only once.
         if let Some(ui) = ui.as_deref_mut() {
-            let (queue, pool) = (self.queue, self.command_pool);
+            let (queue, pool) = (self.ctx().queue, self.command_pool);
             self.ensure_overlay()?.prepare(queue, pool, ui)?;
         }
-        if self.swapchain == vk::SwapchainKHR::null() || bytes == 0 {
+        let swapchain = self.swapchain.as_ref().expect("made in new");
+        if swapchain.handle == vk::SwapchainKHR::null() {
             return Ok(None);
         }
-        if capture && !self.can_capture {
+        if capture && !swapchain.can_capture {
             return Err(RasterError::Option(format!(
                 "the window surface on `{}` cannot be read back (no TRANSFER_SRC usage)",
-                self.device_name
+                self.device_name()
             )));
         }
+        // SAFETY: a live swapchain; the semaphore is unsignalled (its last wait completed).
         let acquired = unsafe {
-            self.swapchain_loader.acquire_next_image(
-                self.swapchain,
+            self.loader.acquire_next_image(
+                swapchain.handle,
                 u64::MAX,
                 self.acquired,
                 vk::Fence::null(),
@@ -419,7 +321,7 @@ impl Presenter {
         let index = match acquired {
             Ok((i, suboptimal)) => {
                 self.stale |= suboptimal;
-                i
+                i as usize
             }
             Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => {
                 self.stale = true;
@@ -432,100 +334,51 @@ impl Presenter {
                 });
             }
         };
-        let mapped = self.ensure_staging(bytes)?;
-        // SAFETY: `mapped` holds at least `bytes` bytes and no copy is reading it.
-        let dst = unsafe { std::slice::from_raw_parts_mut(mapped, bytes as usize) };
-        if self.bgra {
-            copy_swapping_red_blue(dst, rgba);
-        } else {
-            dst.copy_from_slice(rgba);
-        }
-        let (full_w, full_h) = (self.extent.width, self.extent.height);
+        let (full_w, full_h) = self.extent();
         let capture_bytes = full_w as u64 * full_h as u64 * 4;
-        if capture && self.capture.as_ref().is_none_or(|c| c.size < capture_bytes) {
-            if let Some(old) = self.capture.take() {
-                old.destroy(&self.device);
+        let mut staging = self.staging.take();
+        let mut captured = self.capture.take();
+        if let Some(p) = &frame.patch {
+            let bytes = p.rgba.len() as u64;
+            self.ensure(&mut staging, bytes, vk::BufferUsageFlags::TRANSFER_SRC)?;
+            let buffer = staging.as_ref().expect("just made");
+            // SAFETY: the buffer holds at least `bytes` bytes and no copy is reading it.
+            let dst = unsafe { std::slice::from_raw_parts_mut(buffer.mapped, bytes as usize) };
+            if self.swapchain.as_ref().expect("made in new").bgra {
+                copy_swapping_red_blue(dst, p.rgba);
+            } else {
+                dst.copy_from_slice(p.rgba);
             }
-            self.capture =
-                Some(self.host_buffer(capture_bytes, vk::BufferUsageFlags::TRANSFER_DST)?);
         }
-
-        let image = self.images[index as usize];
-        let staging = self.staging.as_ref().expect("just made").buffer;
-        let cb = self.command_buffer;
-        let range = color_range(1);
-        let copy_w = width.min(self.extent.width);
-        let copy_h = height.min(self.extent.height);
+        if capture {
+            self.ensure(
+                &mut captured,
+                capture_bytes,
+                vk::BufferUsageFlags::TRANSFER_DST,
+            )?;
+        }
+        self.staging = staging;
+        self.capture = captured;
+        let swapchain = self.swapchain.as_ref().expect("made in new");
+        let recording = Recording {
+            d: &d,
+            cb: self.command_buffer,
+            image: swapchain.images[index],
+            extent: swapchain.extent,
+        };
         // SAFETY: the command buffer is idle (fence waited); every handle is live.
         unsafe {
             d.reset_fences(&[self.fence]).call("vkResetFences")?;
-            begin_one_time(&d, cb)?;
-            // The acquire semaphore is waited for at the transfer stage: the transition out
-            // of UNDEFINED must come after it, so its first scope is that stage too.
-            let acquired = ImageUse {
-                stage: vk::PipelineStageFlags::TRANSFER,
-                ..ImageUse::DISCARD
-            };
-            transition(&d, cb, image, range, acquired, ImageUse::TRANSFER_DST);
-            if copy_w < self.extent.width || copy_h < self.extent.height {
-                d.cmd_clear_color_image(
-                    cb,
-                    image,
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                    &vk::ClearColorValue {
-                        float32: [0.0, 0.0, 0.0, 1.0],
-                    },
-                    &[range],
-                );
-                transition(
-                    &d,
-                    cb,
-                    image,
-                    range,
-                    ImageUse::TRANSFER_DST,
-                    ImageUse::TRANSFER_DST,
-                );
-            }
-            if copy_w > 0 && copy_h > 0 {
-                let region = color_copy(0, 0, width, (copy_w, copy_h));
-                d.cmd_copy_buffer_to_image(
-                    cb,
-                    staging,
-                    image,
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                    &[region],
-                );
-            }
-            // Where the image is now: copied into, or drawn over by the panel.
-            let mut now = ImageUse::TRANSFER_DST;
-            if let (Some(ui), Some(overlay)) = (ui.as_deref(), self.overlay.as_mut()) {
-                overlay.record(cb, index as usize, self.extent, ui)?;
-                now = ImageUse::COLOR_ATTACHMENT;
-            }
-            if let Some(target) = self.capture.as_ref().filter(|_| capture) {
-                transition(&d, cb, image, range, now, ImageUse::TRANSFER_SRC);
-                let region = color_copy(0, 0, 0, (full_w, full_h));
-                d.cmd_copy_image_to_buffer(
-                    cb,
-                    image,
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    target.buffer,
-                    &[region],
-                );
-                // The copy is made visible to the host by the fence; nothing else reads.
-                now = ImageUse {
-                    access: vk::AccessFlags::empty(),
-                    ..ImageUse::TRANSFER_SRC
-                };
-            }
-            transition(&d, cb, image, range, now, ImageUse::PRESENT);
-            d.end_command_buffer(cb).call("vkEndCommandBuffer")?;
+            let staging = self.staging.as_ref().map(|b| b.buffer);
+            let target = self.capture.as_ref().filter(|_| capture).map(|b| b.buffer);
+            let ui = ui.as_deref().zip(self.overlay.as_mut());
+            recording.record(frame, staging, ui.map(|(u, o)| (u, o, index)), target)?;
             let waits = [self.acquired];
             let stages = [vk::PipelineStageFlags::TRANSFER];
-            let cbs = [cb];
-            let signals = [self.copied[index as usize]];
+            let cbs = [self.command_buffer];
+            let signals = [swapchain.ready[index]];
             d.queue_submit(
-                self.queue,
+                self.ctx().queue,
                 &[vk::SubmitInfo::default()
                     .wait_semaphores(&waits)
                     .wait_dst_stage_mask(&stages)
@@ -534,10 +387,10 @@ impl Presenter {
                 self.fence,
             )
             .call("vkQueueSubmit (frame)")?;
-            let swapchains = [self.swapchain];
-            let indices = [index];
-            let presented = self.swapchain_loader.queue_present(
-                self.queue,
+            let swapchains = [swapchain.handle];
+            let indices = [index as u32];
+            let presented = self.loader.queue_present(
+                self.ctx().queue,
                 &vk::PresentInfoKHR::default()
                     .wait_semaphores(&signals)
                     .swapchains(&swapchains)
@@ -560,13 +413,11 @@ impl Presenter {
         };
         // SAFETY: the fence signals when the copy into `target` is done; it holds
         // `capture_bytes` bytes.
-        unsafe {
-            d.wait_for_fences(&[self.fence], true, u64::MAX)
-                .call("vkWaitForFences (capture)")?;
-        }
+        unsafe { d.wait_for_fences(&[self.fence], true, u64::MAX) }
+            .call("vkWaitForFences (capture)")?;
         let src = unsafe { std::slice::from_raw_parts(target.mapped, capture_bytes as usize) };
         let mut out = vec![0u8; capture_bytes as usize];
-        if self.bgra {
+        if self.swapchain.as_ref().expect("made in new").bgra {
             copy_swapping_red_blue(&mut out, src);
         } else {
             out.copy_from_slice(src);
@@ -577,20 +428,26 @@ impl Presenter {
 
 impl Drop for Presenter {
     fn drop(&mut self) {
-        // SAFETY: wait for the GPU, then destroy device-level objects; `base` (instance,
-        // surface) drops after this.
+        // SAFETY: wait for the GPU, then destroy what this made; `base` (the surface, then
+        // the shared context's Arc) drops after this.
+        let d = self.base.ctx.device.clone();
         unsafe {
-            let _ = self.device.device_wait_idle();
+            let _ = d.device_wait_idle();
         }
         self.overlay = None;
-        self.free_staging();
-        self.destroy_swapchain();
+        for b in [self.staging.take(), self.capture.take()]
+            .into_iter()
+            .flatten()
+        {
+            b.destroy(&d);
+        }
+        if let Some(s) = self.swapchain.take() {
+            s.destroy(&d, &self.loader);
+        }
         unsafe {
-            let d = &self.device;
             d.destroy_fence(self.fence, None);
             d.destroy_semaphore(self.acquired, None);
             d.destroy_command_pool(self.command_pool, None);
-            d.destroy_device(None);
         }
     }
 }

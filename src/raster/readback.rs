@@ -24,7 +24,7 @@ use crate::image::{Image, Layer, Rendered};
 /// The pixels of `bytes` in `format`, decoded as [`ColorFormat::decode`] does, with the format
 /// matched once, a fixed pixel size per loop and the rows shared out over rayon's threads: at
 /// 1280x720 a per-pixel match on one thread was the largest part of the viewer's frame.
-fn pixels(bytes: &[u8], format: ColorFormat) -> Vec<Vec4> {
+pub(super) fn pixels(bytes: &[u8], format: ColorFormat) -> Vec<Vec4> {
     fn each<const N: usize>(
         bytes: &[u8],
         decode: impl Fn(&[u8; N]) -> Vec4 + Sync + Send,

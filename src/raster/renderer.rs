@@ -5,8 +5,9 @@
 use std::sync::Arc;
 
 use ash::vk;
+use raw_window_handle::RawDisplayHandle;
 
-use super::commands::{begin_one_time, color_copy, submit_and_wait};
+use super::commands::{begin_one_time, submit_and_wait};
 use super::context::{Context, DeviceInfo};
 use super::cull::{self, HiddenFaces};
 use super::cull_state::Culling;
@@ -23,12 +24,17 @@ use super::{LocalRender, LocalStats, RasterOptions};
 use crate::image::Rendered;
 use crate::scene::{Scene, SceneFeatures};
 
+#[path = "frame_copy.rs"]
+mod frame_copy;
+
 pub struct Renderer {
     opts: RasterOptions,
     command_pool: vk::CommandPool,
     command_buffer: vk::CommandBuffer,
     fence: vk::Fence,
     target: Option<Target>,
+    /// The readback buffer holds the target's last frame (see [`Renderer::draw_on_gpu`]).
+    copied: bool,
     pipelines: Pipelines,
     /// What uploads keep of each mesh for the next (see [`MeshCache`]).
     meshes: MeshCache,
@@ -39,28 +45,36 @@ pub struct Renderer {
 
 impl Renderer {
     pub fn new(opts: &RasterOptions) -> Result<Self, RasterError> {
-        if ![1, 2, 4, 8, 16].contains(&opts.msaa) {
-            return Err(RasterError::Option(format!(
-                "--msaa {}: use 1, 4 or 8",
-                opts.msaa
-            )));
-        }
-        if opts.clamp_required() && !opts.clamp {
-            return Err(RasterError::Option(format!(
-                "colour format {:?} holds only [0, 1]: HDR (--hdr) needs rgba32f",
-                opts.color_format
-            )));
-        }
-        if opts.aovs && opts.msaa > 1 {
-            return Err(RasterError::Option(
-                "AOVs need --msaa 1 (averaged positions and normals are meaningless)".into(),
-            ));
-        }
-        let opts = &RasterOptions {
-            color_format: opts.color_format.resolve(opts.clamp),
-            ..opts.clone()
+        let opts = checked(opts)?;
+        let ctx = Context::new(opts.device.as_deref(), opts.validation, None)?;
+        Self::on_context(Arc::new(ctx), opts)
+    }
+
+    /// A renderer whose device can also present to windows of `display`: the viewer's
+    /// [`Presenter`](super::Presenter) shares it and shows its frames without reading them
+    /// back.
+    pub fn for_window(
+        opts: &RasterOptions,
+        display: RawDisplayHandle,
+    ) -> Result<Self, RasterError> {
+        let opts = checked(opts)?;
+        let ctx = Context::new(opts.device.as_deref(), opts.validation, Some(display))?;
+        Self::on_context(Arc::new(ctx), opts)
+    }
+
+    /// A renderer with other options on this one's device (`opts.device` and
+    /// `opts.validation` are this one's): a presenter made for this renderer shows its frames
+    /// too.
+    pub fn with_options(&self, opts: &RasterOptions) -> Result<Self, RasterError> {
+        let opts = RasterOptions {
+            device: self.opts.device.clone(),
+            validation: self.opts.validation,
+            ..checked(opts)?
         };
-        let ctx = Arc::new(Context::new(opts.device.as_deref(), opts.validation)?);
+        Self::on_context(self.ctx.clone(), opts)
+    }
+
+    fn on_context(ctx: Arc<Context>, opts: RasterOptions) -> Result<Self, RasterError> {
         let supported = target::supported_samples(&ctx);
         if !supported.contains(&opts.msaa) {
             return Err(RasterError::Msaa {
@@ -82,11 +96,12 @@ impl Renderer {
         }
         .call("vkCreateCommandPool")?;
         let mut this = Self {
-            opts: opts.clone(),
+            opts,
             command_pool,
             command_buffer: vk::CommandBuffer::null(),
             fence: vk::Fence::null(),
             target: None,
+            copied: false,
             pipelines,
             meshes: MeshCache::default(),
             textures: TextureCache::default(),
@@ -371,6 +386,17 @@ impl Renderer {
     /// Draws one frame of `scene` and copies it into the host-visible readback buffer; returns
     /// when the GPU is done.
     pub fn draw(&mut self, scene: &GpuScene) -> Result<(), RasterError> {
+        self.draw_frame(scene, true)
+    }
+
+    /// Draws one frame of `scene` and leaves it on the GPU, for a
+    /// [`Presenter`](super::Presenter) to show; returns when the GPU is done.
+    /// [`Renderer::copy_back`] or [`Renderer::read_region`] bring it to the host.
+    pub fn draw_on_gpu(&mut self, scene: &GpuScene) -> Result<(), RasterError> {
+        self.draw_frame(scene, false)
+    }
+
+    fn draw_frame(&mut self, scene: &GpuScene, copy: bool) -> Result<(), RasterError> {
         if !Arc::ptr_eq(&scene.ctx, &self.ctx) {
             return Err(RasterError::Option(
                 "a GpuScene can only be drawn by the Renderer that uploaded it".into(),
@@ -385,6 +411,11 @@ impl Renderer {
             .as_ref()
             .is_some_and(|t| t.matches(w, h, msaa, aov, format))
         {
+            if self.target.is_some() {
+                // A presenter's blit of the last frame may still read the old image.
+                // SAFETY: a plain wait on a live device.
+                unsafe { self.ctx.device.device_wait_idle() }.call("vkDeviceWaitIdle")?;
+            }
             self.target = None;
             self.target = Some(Target::new(&self.ctx, w, h, msaa, aov, format)?);
         }
@@ -480,44 +511,26 @@ impl Renderer {
                 d.cmd_draw_indexed(cb, o.index_count, 1, 0, 0, 0);
             }
             d.cmd_end_render_pass(cb);
-            for (k, img) in target.readable.iter().enumerate() {
-                let region = color_copy(target.layer_offset(k), 0, 0, (w, h));
-                d.cmd_copy_image_to_buffer(
-                    cb,
-                    img.image,
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    target.readback.buffer,
-                    &[region],
-                );
+            if copy {
+                frame_copy::record_whole(d, cb, target);
             }
-            let to_host = vk::BufferMemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-                .dst_access_mask(vk::AccessFlags::HOST_READ)
-                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .buffer(target.readback.buffer)
-                .size(vk::WHOLE_SIZE);
-            d.cmd_pipeline_barrier(
-                cb,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::PipelineStageFlags::HOST,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[to_host],
-                &[],
-            );
             submit_and_wait(d, self.ctx.queue, cb, self.fence)?;
         }
+        self.copied = copy;
         self.check_validation()
     }
 
     /// The last frame drawn, as an [`Image`](crate::image::Image) (row 0 at the top) plus the
-    /// AOV layers when they were asked for.
+    /// AOV layers when they were asked for. After [`Renderer::draw_on_gpu`], call
+    /// [`Renderer::copy_back`] first.
     pub fn read_back(&self, scene: &GpuScene) -> Result<Rendered, RasterError> {
         let target = self
             .target
             .as_ref()
-            .ok_or_else(|| RasterError::Option("read_back before draw".into()))?;
+            .filter(|_| self.copied)
+            .ok_or_else(|| {
+                RasterError::Option("read_back before draw (or copy_back after draw_on_gpu)".into())
+            })?;
         target.readback.sync_host(false)?;
         readback::decode(target.readback.mapped()?, scene, target)
     }
@@ -537,6 +550,31 @@ impl Renderer {
             },
         })
     }
+}
+
+/// `opts` with its colour format resolved, or the reason it cannot render.
+fn checked(opts: &RasterOptions) -> Result<RasterOptions, RasterError> {
+    if ![1, 2, 4, 8, 16].contains(&opts.msaa) {
+        return Err(RasterError::Option(format!(
+            "--msaa {}: use 1, 4 or 8",
+            opts.msaa
+        )));
+    }
+    if opts.clamp_required() && !opts.clamp {
+        return Err(RasterError::Option(format!(
+            "colour format {:?} holds only [0, 1]: HDR (--hdr) needs rgba32f",
+            opts.color_format
+        )));
+    }
+    if opts.aovs && opts.msaa > 1 {
+        return Err(RasterError::Option(
+            "AOVs need --msaa 1 (averaged positions and normals are meaningless)".into(),
+        ));
+    }
+    Ok(RasterOptions {
+        color_format: opts.color_format.resolve(opts.clamp),
+        ..opts.clone()
+    })
 }
 
 impl Drop for Renderer {

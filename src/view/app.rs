@@ -1,5 +1,6 @@
-//! The viewer's event loop: window, presenter, local renderer, tracer, watcher and script, and
-//! what one frame does.
+//! The viewer's event loop: window, presenter, local renderer, tracer, watcher and script.
+//! What one frame does is in app/frame.rs, the legend in app/legend.rs, screenshots and other
+//! files in app/output.rs.
 //!
 //! A frame is drawn when something changed (input, a new tracer image, a reload, a script
 //! step); the local image is re-rendered whenever the state's generation moved. Idle, the loop
@@ -10,7 +11,6 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use glam::Vec4;
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalSize;
 use winit::event::WindowEvent;
@@ -18,7 +18,6 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use winit::window::{Window, WindowId};
 
-use super::composite::{self, ViewPicture};
 use super::input::Input;
 use super::panel::Panel;
 use super::reload::SceneWatcher;
@@ -26,9 +25,16 @@ use super::script::{self, Event};
 use super::state::ViewState;
 use super::tracer::{GlobalImage, Tracer};
 use super::{ViewError, ViewOptions, display_available};
-use crate::image::{ExrOptions, Image, PngOptions, Rendered, write_image};
+use crate::image::Rendered;
 use crate::raster::{GpuScene, Presenter, RasterOptions, Renderer};
 use crate::scene;
+
+mod frame;
+mod legend;
+mod output;
+
+pub(super) use output::next_free_name;
+use output::write_rgba8_png;
 
 const IDLE_POLL: Duration = Duration::from_millis(30);
 /// How soon a script that waits (for the tracer, a reload) looks again: often enough to add
@@ -61,11 +67,16 @@ pub fn run(opts: ViewOptions) -> Result<(), ViewError> {
         Some(p) => Some(SceneWatcher::new(p)?),
         None => None,
     };
-    // The local renderer first: no Vulkan device fails here as `illum render` does.
-    let renderer = Renderer::new(&raster_options(&opts, false))?;
     let event_loop = EventLoop::<TracerReady>::with_user_event()
         .build()
         .map_err(|e| ViewError::Window(e.to_string()))?;
+    // The local renderer before the window, on a device that can also present to this
+    // display: no Vulkan device fails here as `illum render` does.
+    let display = event_loop
+        .display_handle()
+        .map_err(|e| ViewError::Window(e.to_string()))?
+        .as_raw();
+    let renderer = Renderer::for_window(&raster_options(&opts, false), display)?;
     let proxy = event_loop.create_proxy();
     let mut app = App {
         tracer: Tracer::new(opts.threads, move || {
@@ -143,7 +154,10 @@ pub(super) struct App {
     capture: Option<PathBuf>,
     presenter: Option<Presenter>,
     gpu: Option<GpuScene>,
+    /// The local image on the host: read back only for screenshots and the views composed
+    /// on the CPU (see app/frame.rs); `None` until then after each draw.
     local: Option<Rendered>,
+    /// The state generation the renderer's last frame (on the GPU) shows.
     local_generation: u64,
     traced_generation: Option<u64>,
     global: Option<GlobalImage>,
@@ -181,14 +195,7 @@ impl App {
         let display = window.display_handle().map_err(handle_error)?.as_raw();
         let raw = window.window_handle().map_err(handle_error)?.as_raw();
         let size = window.inner_size();
-        let presenter = Presenter::new(
-            display,
-            raw,
-            size.width,
-            size.height,
-            self.opts.device.as_deref(),
-            self.opts.validation,
-        )?;
+        let presenter = Presenter::new(&self.renderer, display, raw, size.width, size.height)?;
         log::info!("view: presenting on {}", presenter.device_name());
         self.state.set_size(size.width.max(1), size.height.max(1));
         self.presenter = Some(presenter);
@@ -217,29 +224,6 @@ impl App {
             }
         }
         self.redraw = true;
-    }
-
-    fn render_local(&mut self) -> Result<(), ViewError> {
-        if self.local_generation == self.state.generation && self.local.is_some() {
-            return Ok(());
-        }
-        if self.renderer.options().clamp == self.state.hdr {
-            self.gpu = None;
-            self.renderer = Renderer::new(&raster_options(&self.opts, self.state.hdr))?;
-        }
-        self.gpu = None;
-        let t = Instant::now();
-        let gpu = self.renderer.upload(&self.state.scene)?;
-        let uploaded = t.elapsed();
-        self.local = Some(self.renderer.render(&gpu)?.rendered);
-        log::debug!(
-            "view: local: upload {:.1} ms, draw + read back {:.1} ms",
-            uploaded.as_secs_f64() * 1e3,
-            (t.elapsed() - uploaded).as_secs_f64() * 1e3
-        );
-        self.gpu = Some(gpu);
-        self.local_generation = self.state.generation;
-        Ok(())
     }
 
     fn update_global(&mut self) {
@@ -282,195 +266,10 @@ impl App {
     }
 
     /// The current global image, if it shows the current state.
-    fn current_global(&self) -> Option<&GlobalImage> {
+    pub(super) fn current_global(&self) -> Option<&GlobalImage> {
         self.global
             .as_ref()
             .filter(|g| g.generation == self.state.generation)
-    }
-
-    fn picture(&self) -> Option<ViewPicture<'_>> {
-        let local = self.local.as_ref()?;
-        let global = self.current_global().map(|g| &g.rendered.color);
-        Some(composite::view_picture(
-            self.state.view,
-            self.state.split,
-            &local.color,
-            global,
-        ))
-    }
-
-    fn legend(&self, picture: &ViewPicture<'_>) -> Vec<(String, [u8; 3])> {
-        let s = &self.state;
-        let lm = &s.scene.light_model;
-        let white = [230, 230, 230];
-        let mut lines = vec![(
-            format!(
-                "view: {}   1 local 2 global 3 split 4 diff 5 FLIP",
-                s.view.name()
-            ),
-            white,
-        )];
-        let lights: String = s
-            .scene
-            .lights
-            .iter()
-            .map(|l| if l.enabled { '+' } else { '-' })
-            .collect();
-        lines.push((
-            format!(
-                "local: {:?}, {:?}, {}, {} viewer, {}",
-                s.scene.settings.shading,
-                lm.specular_model,
-                if lm.two_sided {
-                    "two-sided"
-                } else {
-                    "one-sided"
-                },
-                if lm.local_viewer { "local" } else { "infinite" },
-                if s.hdr { "hdr" } else { "clamped" },
-            )
-            .to_lowercase(),
-            white,
-        ));
-        lines.push((
-            format!(
-                "lights [{lights}] picked {}  exposure {:+.1}  tone map {:?}",
-                s.selected_light, s.exposure, s.tonemap
-            )
-            .to_lowercase(),
-            white,
-        ));
-        let global = match (&self.global_error, self.current_global()) {
-            (Some(e), _) => (format!("global: {e}"), [255, 120, 120]),
-            (None, Some(g)) => (
-                format!(
-                    "global: {} spp{}, rel. error {:.1e}, {:.2} s",
-                    g.spp,
-                    if g.full_resolution { "" } else { " (1/4 res)" },
-                    g.rel_error,
-                    g.since_restart.as_secs_f64()
-                ),
-                white,
-            ),
-            (None, None) if s.view.needs_global() => ("global: tracing...".into(), white),
-            (None, None) => ("global: off in the local view".into(), white),
-        };
-        lines.push(global);
-        if let Some(note) = &picture.note {
-            lines.push((note.clone(), white));
-        }
-        let grey = [180, 180, 180];
-        for keys in [
-            "drag orbit  shift/right-drag pan  wheel dolly",
-            "F frame  R reset  F1-F8 lights  L pick, ctrl-drag move",
-            "P shot  ctrl-S save  N edit panel  Q quit",
-            "S shading  B blinn/phong  T two-sided  V viewer",
-            "H hdr  E/W exposure  M tone map  [ ] shininess",
-        ] {
-            lines.push((keys.into(), grey));
-        }
-        if let Some(e) = &s.edit_error {
-            lines.push((format!("edit refused: {e}"), [255, 120, 120]));
-        }
-        if let Some(e) = &s.reload_error {
-            for (i, line) in e.lines().enumerate() {
-                let prefix = if i == 0 {
-                    "reload failed (last good scene kept): "
-                } else {
-                    "  "
-                };
-                lines.push((format!("{prefix}{line}"), [255, 120, 120]));
-            }
-        }
-        lines
-    }
-
-    /// The window's frame: the picture, display-transformed, with the legend.
-    fn frame(&self, picture: &ViewPicture<'_>) -> Vec<u8> {
-        let display = picture.png_options(&self.state).display();
-        let mut frame = composite::to_rgba8(&picture.image, &display);
-        let (w, h) = (picture.image.width, picture.image.height);
-        let divider = (self.state.view == super::ViewMode::Split)
-            .then(|| composite::split_column(self.state.split, w));
-        let left = self.panel.as_ref().map_or(0, Panel::covered_width);
-        composite::draw_overlay(&mut frame, w, h, &self.legend(picture), left, divider);
-        frame
-    }
-
-    fn draw(&mut self) -> Result<(), ViewError> {
-        let t0 = Instant::now();
-        self.render_local()?;
-        let t1 = Instant::now();
-        let Some(picture) = self.picture() else {
-            return Ok(());
-        };
-        let (w, h) = (picture.image.width, picture.image.height);
-        let frame = self.frame(&picture);
-        drop(picture);
-        // The panel shows this state; its edits show in the next frame.
-        let mut ui = match (&mut self.panel, &self.window) {
-            (Some(panel), Some(window)) if panel.open => {
-                let out = panel.run(window, &self.state);
-                for edit in &out.edits {
-                    // A refused edit is shown (state.edit_error) and changes nothing.
-                    let _ = self.state.apply_edit(edit);
-                }
-                self.redraw |= out.repaint || !out.edits.is_empty();
-                Some(out.frame)
-            }
-            _ => None,
-        };
-        let t2 = Instant::now();
-        if let Some(p) = &mut self.presenter {
-            let capture = self.capture.is_some();
-            let shown = p.present_with(&frame, w, h, ui.as_mut(), capture)?;
-            if let (Some(file), Some(rgba)) = (self.capture.as_ref(), shown.filter(|_| capture)) {
-                let (cw, ch) = p.extent();
-                write_rgba8_png(file, &rgba, cw, ch)?;
-                self.capture = None;
-            }
-        }
-        log::debug!(
-            "view: frame: local {:.1} ms, compose {:.1} ms, present {:.1} ms",
-            (t1 - t0).as_secs_f64() * 1e3,
-            (t2 - t1).as_secs_f64() * 1e3,
-            t2.elapsed().as_secs_f64() * 1e3
-        );
-        self.frames += 1;
-        if self.first_frame.is_none() {
-            self.first_frame = Some(Instant::now());
-        }
-        Ok(())
-    }
-
-    /// Writes the current view (without legend): the renderer's own image for the local and
-    /// full-resolution global views (with its layers in an EXR), else the composed picture.
-    fn screenshot(&self, file: &Path) -> Result<(), ViewError> {
-        let picture = self
-            .picture()
-            .ok_or_else(|| ViewError::Window("no frame yet".into()))?;
-        let png = picture.png_options(&self.state);
-        let rendered = match self.state.view {
-            super::ViewMode::Local => self.local.clone(),
-            super::ViewMode::Global => self
-                .current_global()
-                .filter(|g| g.full_resolution)
-                .map(|g| g.rendered.clone()),
-            _ => None,
-        }
-        .unwrap_or_else(|| Rendered {
-            color: picture.image.into_owned(),
-            layers: Vec::new(),
-        });
-        write_file(file, &rendered, &png)
-    }
-
-    /// `P`: the current view into `file`; the outcome goes to the log (stderr).
-    pub(super) fn user_screenshot(&mut self, file: &Path) {
-        match self.screenshot(file) {
-            Ok(()) => log::warn!("view: wrote {}", file.display()),
-            Err(e) => log::error!("view: screenshot {}: {e}", file.display()),
-        }
     }
 
     /// Ctrl + `S`: the edited scene into `file`; the outcome goes to the log (stderr).
@@ -481,19 +280,10 @@ impl App {
         }
     }
 
-    fn save(&self, file: &Path) -> Result<(), ViewError> {
+    pub(super) fn save(&self, file: &Path) -> Result<(), ViewError> {
         scene::save_scene(&self.state.edited_scene(), file)?;
         log::info!("view: saved {}", file.display());
         Ok(())
-    }
-
-    /// Writes the window as shown (legend included) as a PNG.
-    fn window_shot(&self, file: &Path) -> Result<(), ViewError> {
-        let picture = self
-            .picture()
-            .ok_or_else(|| ViewError::Window("no frame yet".into()))?;
-        let frame = self.frame(&picture);
-        write_rgba8_png(file, &frame, picture.image.width, picture.image.height)
     }
 
     /// Carries out script events until one has to wait for a later frame; `Ok(true)` at quit.
@@ -586,58 +376,6 @@ impl App {
         }
         Ok(false)
     }
-}
-
-/// An 8-bit RGBA frame as the window shows it, written as an opaque PNG.
-fn write_rgba8_png(file: &Path, rgba: &[u8], w: u32, h: u32) -> Result<(), ViewError> {
-    let pixels = rgba
-        .chunks_exact(4)
-        .map(|p| {
-            Vec4::new(
-                p[0] as f32 / 255.0,
-                p[1] as f32 / 255.0,
-                p[2] as f32 / 255.0,
-                1.0,
-            )
-        })
-        .collect();
-    let color = Image {
-        width: w,
-        height: h,
-        pixels,
-    };
-    write_file(
-        file,
-        &Rendered {
-            color,
-            layers: Vec::new(),
-        },
-        &PngOptions::default(),
-    )
-}
-
-fn write_file(file: &Path, rendered: &Rendered, png: &PngOptions) -> Result<(), ViewError> {
-    if let Some(dir) = file.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| {
-            ViewError::Image(crate::image::ImageError::Io {
-                path: dir.to_path_buf(),
-                action: "creating the folder of",
-                source: e,
-            })
-        })?;
-    }
-    write_image(rendered, file, png, &ExrOptions::default())?;
-    log::info!("view: wrote {}", file.display());
-    Ok(())
-}
-
-/// A file name that does not exist yet, `illum-view-N.EXT` in the working folder: where `P`
-/// writes screenshots and ctrl + `S` the edited scene.
-pub(super) fn next_free_name(ext: &str) -> PathBuf {
-    (1..)
-        .map(|n| PathBuf::from(format!("illum-view-{n}.{ext}")))
-        .find(|p| !p.exists())
-        .expect("some number is free")
 }
 
 impl ApplicationHandler<TracerReady> for App {

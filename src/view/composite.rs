@@ -179,6 +179,30 @@ fn round_0_255(v: f32) -> u8 {
     if v < 0.5 { 0 } else { (v + 0.5) as u8 }
 }
 
+/// Pixel rows per legend line (8 of glyph, 2 of gap).
+const LINE_HEIGHT: u32 = 10;
+
+/// Where the legend of `lines` goes in a `width` x `height` frame whose columns before `left`
+/// are covered: its first column, width and height from row 0. [`draw_overlay`] reads and
+/// writes no pixel outside it (except the divider), so drawing it into a frame of just that
+/// band (`left` 0) gives the same bytes there.
+pub fn legend_band(
+    lines: &[(String, [u8; 3])],
+    width: u32,
+    height: u32,
+    left: u32,
+) -> (u32, u32, u32) {
+    let left = left.min(width);
+    let band_h = (lines.len() as u32 * LINE_HEIGHT + 4).min(height);
+    let band_w = lines
+        .iter()
+        .map(|(l, _)| l.chars().count() as u32 * 8 + 8)
+        .max()
+        .unwrap_or(0)
+        .min(width - left);
+    (left, band_w, band_h)
+}
+
 /// Draws the legend lines over the top-left of the frame on a darkened band (from column
 /// `left`, so that an open editing panel does not hide it), and the split divider when there
 /// is one.
@@ -190,16 +214,8 @@ pub fn draw_overlay(
     left: u32,
     divider: Option<u32>,
 ) {
-    let left = left.min(width);
-    let scale = 1u32;
-    let line_h = 10 * scale;
-    let band_h = (lines.len() as u32 * line_h + 4).min(height);
-    let band_w = lines
-        .iter()
-        .map(|(l, _)| l.chars().count() as u32 * 8 * scale + 8)
-        .max()
-        .unwrap_or(0)
-        .min(width - left);
+    let (left, band_w, band_h) = legend_band(lines, width, height, left);
+    let line_h = LINE_HEIGHT;
     for y in 0..band_h {
         for x in left..left + band_w {
             let i = ((y * width + x) * 4) as usize;
@@ -214,7 +230,7 @@ pub fn draw_overlay(
             let Some(glyph) = font8x8::legacy::BASIC_LEGACY.get(ch as usize) else {
                 continue;
             };
-            let x0 = left + 4 + k as u32 * 8 * scale;
+            let x0 = left + 4 + k as u32 * 8;
             for (gy, bits) in glyph.iter().enumerate() {
                 for gx in 0..8u32 {
                     if bits >> gx & 1 == 0 {
@@ -312,6 +328,61 @@ mod tests {
         values.extend((0..=1_000_000).map(|i| i as f32 * 255.0 / 1e6));
         for v in values.into_iter().filter(|v| (0.0..=255.0).contains(v)) {
             assert_eq!(round_0_255(v), v.round() as u8, "{v:e}");
+        }
+    }
+
+    #[test]
+    fn the_legend_drawn_into_its_band_alone_matches_the_whole_frame() {
+        // What the window shows when the local view goes to it on the GPU: only the band is
+        // composed on the CPU and copied over the blitted frame.
+        let (w, h) = (120, 40);
+        let pixels = (0..w * h)
+            .map(|i| {
+                let v = (i % 251) as f32 / 250.0;
+                Vec4::new(v, 1.0 - v, (i % 7) as f32 / 6.0, 1.0)
+            })
+            .collect();
+        let image = Image {
+            width: w,
+            height: h,
+            pixels,
+        };
+        let lines = vec![
+            ("view: local".to_string(), [230, 230, 230]),
+            (
+                "a line longer than the frame is wide".to_string(),
+                [255, 120, 120],
+            ),
+            ("x".to_string(), [180, 180, 180]),
+        ];
+        let display = DisplayTransform::default();
+        for left in [0, 17, 119, 200] {
+            let mut whole = to_rgba8(&image, &display);
+            draw_overlay(&mut whole, w, h, &lines, left, None);
+            let (x0, bw, bh) = legend_band(&lines, w, h, left);
+            assert_eq!(bh, (3 * 10 + 4).min(h));
+            let mut band = Image::new(bw, bh, Vec4::ZERO);
+            for y in 0..bh {
+                for x in 0..bw {
+                    band.set(x, y, image.get(x0 + x, y));
+                }
+            }
+            let mut patch = to_rgba8(&band, &display);
+            draw_overlay(&mut patch, bw, bh, &lines, 0, None);
+            let mut composed = to_rgba8(&image, &display);
+            for y in 0..bh {
+                let (from, to) = (
+                    ((y * w + x0) * 4) as usize,
+                    ((y * w + x0 + bw) * 4) as usize,
+                );
+                composed[from..to]
+                    .copy_from_slice(&patch[(y * bw * 4) as usize..((y + 1) * bw * 4) as usize]);
+            }
+            assert!(composed == whole, "left {left}");
+            assert!(
+                left >= w || whole != to_rgba8(&image, &display),
+                "left {left}"
+            );
         }
     }
 

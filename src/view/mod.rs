@@ -3,10 +3,12 @@
 //! controls, view modes, live edits of the lighting state, hot reload of the scene file and a
 //! scripted mode for tests.
 //!
-//! Presentation is [`raster::Presenter`](crate::raster::Presenter): the frame is rendered
-//! offscreen by the same [`Renderer`](crate::raster::Renderer) as `illum render`, composed on
-//! the CPU (views, legend) and copied into the window's swapchain. winit opens the window
-//! (X11, whose libraries it loads at run time: the headless commands need none).
+//! Presentation is [`raster::Presenter`](crate::raster::Presenter), on the device of the same
+//! [`Renderer`](crate::raster::Renderer) as `illum render`: the local view goes from the
+//! renderer's image to the window's swapchain on the GPU (a blit, the legend's band copied
+//! over it), the other views and display transforms are composed on the CPU and copied in.
+//! winit opens the window (X11, whose libraries it loads at run time: the headless commands
+//! need none).
 
 mod app;
 pub mod camera;
