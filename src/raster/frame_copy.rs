@@ -108,7 +108,8 @@ impl Renderer {
     }
 
     /// The colour of the last frame's rectangle from (`x`, `y`), `width` x `height` pixels
-    /// (clipped to the frame), read back alone: as [`Renderer::read_back`]'s image there.
+    /// (clipped to the frame; 0 x 0 when nothing is left), read back alone: as
+    /// [`Renderer::read_back`]'s image there.
     pub fn read_region(
         &mut self,
         x: u32,
@@ -122,8 +123,8 @@ impl Renderer {
         let (width, height) = (width.min(extent.width - x), height.min(extent.height - y));
         if width == 0 || height == 0 {
             return Ok(Image {
-                width,
-                height,
+                width: 0,
+                height: 0,
                 pixels: Vec::new(),
             });
         }

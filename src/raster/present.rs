@@ -289,6 +289,7 @@ impl Presenter {
         if self.stale {
             self.recreate()?;
         }
+        let t0 = std::time::Instant::now();
         let d = self.ctx().device.clone();
         // SAFETY: the fence guards the one command buffer, the host buffers and the panel's
         // textures.
@@ -334,6 +335,7 @@ impl Presenter {
                 });
             }
         };
+        let t1 = std::time::Instant::now();
         let (full_w, full_h) = self.extent();
         let capture_bytes = full_w as u64 * full_h as u64 * 4;
         let mut staging = self.staging.take();
@@ -387,6 +389,7 @@ impl Presenter {
                 self.fence,
             )
             .call("vkQueueSubmit (frame)")?;
+            let t2 = std::time::Instant::now();
             let swapchains = [swapchain.handle];
             let indices = [index as u32];
             let presented = self.loader.queue_present(
@@ -395,6 +398,12 @@ impl Presenter {
                     .wait_semaphores(&signals)
                     .swapchains(&swapchains)
                     .image_indices(&indices),
+            );
+            log::trace!(
+                "present: wait + acquire {:.1} ms, record + submit {:.1} ms, present {:.1} ms",
+                (t1 - t0).as_secs_f64() * 1e3,
+                (t2 - t1).as_secs_f64() * 1e3,
+                t2.elapsed().as_secs_f64() * 1e3
             );
             match presented {
                 Ok(suboptimal) => self.stale |= suboptimal,

@@ -52,6 +52,11 @@ impl Swapchain {
                     formats.iter().map(|f| f.format).collect::<Vec<_>>()
                 ))
             })?;
+        // SAFETY: a query on a live physical device and surface.
+        let modes =
+            unsafe { surfaces.get_physical_device_surface_present_modes(physical, surface) }
+                .call("vkGetPhysicalDeviceSurfacePresentModesKHR")?;
+        log::debug!("window surface: present modes {modes:?}");
         let usable = caps.supported_usage_flags;
         if !usable.contains(vk::ImageUsageFlags::TRANSFER_DST) {
             return Err(RasterError::Option(format!(
