@@ -1,6 +1,7 @@
 //! `illum view` frames per second at 1280×720 while orbiting (every frame a new camera: upload,
-//! draw, read back, compose, present), in a real window under Xvfb on lavapipe, for the
-//! default scene, the 37k-triangle spotlight scene and a 1M-triangle sphere.
+//! draw, blit into the swapchain with the legend's band over it, present), in a real window
+//! under Xvfb on lavapipe, for the default scene, the 37k-triangle spotlight scene and a
+//! 1M-triangle sphere.
 //!
 //! `cargo bench --bench view` (starts its own Xvfb; needs `bash scripts/setup.sh`). The viewer
 //! logs `view: N frames in T s` from the end of its first frame to quit; this prints that rate.

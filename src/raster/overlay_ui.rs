@@ -1,7 +1,8 @@
 //! The viewer's editing panel on screen: egui's triangles, drawn by `egui-ash-renderer` into
-//! the swapchain image over the frame the [`Presenter`](super::Presenter) copied there.
+//! the swapchain image over the frame the [`Presenter`](super::Presenter) blitted and copied
+//! there.
 //!
-//! One render pass loads the copied frame (`LOAD_OP_LOAD`, from `TRANSFER_DST_OPTIMAL`) and
+//! One render pass loads that frame (`LOAD_OP_LOAD`, from `TRANSFER_DST_OPTIMAL`) and
 //! leaves the image in `COLOR_ATTACHMENT_OPTIMAL`, from where the presenter moves it on (to be
 //! read back for a capture, or presented). The swapchain images
 //! are UNORM and egui's colours are sRGB-encoded: the renderer is told the framebuffer is not
