@@ -1,14 +1,15 @@
 //! What one frame of the window does: the local image drawn on the GPU when the state
 //! changed, then one of two ways to the window.
 //!
-//! * **On the GPU** (the local view with the identity display transform — exposure 0, clamp,
-//!   linear — on a device that blits the renderer's colour format into the swapchain's): the
+//! * **On the GPU** (the local view, clamped, with the identity display transform — exposure
+//!   0, clamp, linear — on a device that blits the renderer's colour format into the
+//!   swapchain's): the
 //!   presenter blits the renderer's image into the swapchain image, and only the legend's
 //!   band is read back, darkened and written over on the CPU and copied on top. No read back
 //!   of the frame, no CPU quantisation; the bytes are those of the CPU path (the GPU rounds
 //!   to nearest as the PNG writer does; tests/view.rs compares a capture with the composed
 //!   frame).
-//! * **On the CPU** (every other view, or an exposure or tone map): the local image is read
+//! * **On the CPU** (every other view, HDR, or an exposure or tone map): the local image is read
 //!   back, the view composed with the path tracer's image, display-transformed and quantised
 //!   as a PNG, the legend drawn over it, and the frame copied into the swapchain.
 //!
@@ -94,7 +95,12 @@ impl App {
             tonemap: Tonemap::Clamp,
             encoding: Encoding::Linear,
         };
+        // With HDR the colour is RGBA32F, whose values can lie within an ulp of a rounding
+        // tie of the 8-bit conversion, where the GPU's rounding and the PNG writer's may
+        // part (lavapipe differed by one on one pixel of 30 000 in tests/view_present.rs);
+        // 16-bit UNORM values lie at least 1/514 of a step away from every tie.
         self.state.view == ViewMode::Local
+            && !self.state.hdr
             && self.state.png_options().display() == identity
             && self
                 .presenter
