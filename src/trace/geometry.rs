@@ -3,6 +3,8 @@
 //! are traced through [`Geometry::closest_hit`] and [`Geometry::occluded`], which skip the
 //! holes of cut-outs where a scene has any and are the plain BVH queries where it has none.
 
+use std::sync::Arc;
+
 use glam::Vec3;
 
 use super::TraceError;
@@ -12,8 +14,9 @@ use super::bsdf::Bsdf;
 use super::cutout::SceneCutouts;
 use super::emission::SceneEmission;
 use super::once::first_time;
+use super::shape::Shape;
 use super::uvs::TriangleUvs;
-use crate::scene::{EnergyNote, Scene, Shading};
+use crate::scene::{EnergyNote, Object, Scene, Shading};
 
 /// Per-triangle data, in BVH order.
 #[derive(Debug, Clone)]
@@ -58,8 +61,9 @@ pub struct Surface {
 }
 
 pub struct Geometry {
-    pub accel: Accel,
-    pub tris: Vec<Triangle>,
+    /// Shared with the [`Shape`] it came from, and so with later renders of the same meshes.
+    pub accel: Arc<Accel>,
+    pub tris: Arc<Vec<Triangle>>,
     pub faces: Vec<Faces>,
     pub two_sided: bool,
     /// Texture coordinates and textured materials; `None` for an untextured scene.
@@ -75,120 +79,33 @@ pub struct Geometry {
 }
 
 impl Geometry {
+    /// Everything built anew from `scene`, the BVH included.
     pub fn new(scene: &Scene) -> Result<Self, TraceError> {
+        Ok(Self::over(scene, &Shape::new(scene)?))
+    }
+
+    /// `scene`'s materials over triangles and a BVH already built (`shape`, which must
+    /// [fit](Shape::fits) `scene`): what a camera, light or material change costs.
+    pub fn over(scene: &Scene, shape: &Shape) -> Self {
         let lm = &scene.light_model;
-        let mut tris = Vec::with_capacity(scene.features().triangle_count);
-        let mut faces = Vec::with_capacity(scene.objects.len());
-        for (oi, obj) in scene.objects.iter().enumerate() {
-            let m = &obj.material;
-            let face = |mat, side: &'static str| {
-                let (bsdf, _) = Bsdf::from_material(mat, lm.specular_model);
-                if let Some(note) = EnergyNote::of(&obj.name, side, mat) {
-                    // An info line, not a warning: most gallery scenes use such materials on
-                    // purpose (`illum info` lists them). Once per process, as `illum bench` and
-                    // `compare` render one scene many times.
-                    let message = note.to_string();
-                    if first_time(&message) {
-                        log::info!("{message}");
-                    } else {
-                        log::debug!("{message}");
-                    }
-                }
-                bsdf
-            };
-            let front = face(&m.front, "front");
-            let back = if lm.two_sided {
-                face(&m.back, "back")
-            } else {
-                front.clone()
-            };
-            faces.push(Faces {
-                front,
-                back,
-                emit_front: m.front.emission.max(Vec3::ZERO),
-                emit_back: if lm.two_sided {
-                    m.back.emission.max(Vec3::ZERO)
-                } else {
-                    Vec3::ZERO
-                },
-                ambient_front: m.front.ambient,
-                ambient_back: if lm.two_sided {
-                    m.back.ambient
-                } else {
-                    m.front.ambient
-                },
-            });
-            let flat = obj.shading.unwrap_or(scene.settings.shading) == Shading::Flat;
-            let mesh = &obj.mesh;
-            let nm = obj.normal_matrix();
-            let world: Vec<Vec3> = mesh
-                .positions
-                .iter()
-                .map(|&p| obj.transform.transform_point3(p))
-                .collect();
-            let has_normals = mesh.normals.len() == mesh.positions.len();
-            for (ti, idx) in mesh.indices.iter().enumerate() {
-                let mut p = [Vec3::ZERO; 3];
-                for k in 0..3 {
-                    let i = idx[k] as usize;
-                    p[k] = *world.get(i).ok_or_else(|| TraceError::Geometry {
-                        object: obj.name.clone(),
-                        message: format!(
-                            "triangle {ti} uses vertex {i} of {}",
-                            mesh.positions.len()
-                        ),
-                    })?;
-                }
-                if !p.iter().all(|v| v.is_finite()) {
-                    return Err(TraceError::Geometry {
-                        object: obj.name.clone(),
-                        message: format!("triangle {ti} has a non-finite vertex"),
-                    });
-                }
-                let area = (0.5 * double_area(&p)) as f32;
-                let ng = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
-                let n = if flat || !has_normals {
-                    [ng; 3]
-                } else {
-                    idx.map(|i| {
-                        let v = (nm * mesh.normals[i as usize]).normalize_or_zero();
-                        if v == Vec3::ZERO || !v.is_finite() {
-                            ng
-                        } else {
-                            v
-                        }
-                    })
-                };
-                tris.push(Triangle {
-                    p,
-                    n,
-                    smooth: n != [ng; 3],
-                    ng,
-                    area,
-                    object: oi as u32,
-                });
-            }
-        }
-        let soup: Vec<[Vec3; 3]> = tris.iter().map(|t| t.p).collect();
-        let (accel, order) = Accel::build(&soup);
-        let tris = order.iter().map(|&i| tris[i as usize].clone()).collect();
-        let textures = super::texture::SceneTextures::new(scene, &order);
-        let colors = super::vertex_color::SceneColors::new(scene, &order);
+        let order = &shape.order;
+        let textures = super::texture::SceneTextures::new(scene, order);
+        let colors = super::vertex_color::SceneColors::new(scene, order);
         let cutouts = SceneCutouts::new(scene);
         let emission = SceneEmission::new(scene);
         let uvs = (emission.is_some() || cutouts.as_ref().is_some_and(SceneCutouts::needs_uvs))
-            .then(|| TriangleUvs::new(scene, &order));
-        Ok(Self {
-            accel,
-            tris,
-            faces,
+            .then(|| TriangleUvs::new(scene, order));
+        Self {
+            accel: shape.accel.clone(),
+            tris: shape.tris.clone(),
+            faces: faces(scene),
             two_sided: lm.two_sided,
             textures,
             colors,
             cutouts,
             emission,
             uvs,
-        })
+        }
     }
 
     /// Whether a hit of triangle `prim` at barycentrics `b` on its `front` side counts under
@@ -358,4 +275,112 @@ impl Geometry {
             None => e,
         }
     }
+}
+
+/// Each object's two faces, read physically.
+fn faces(scene: &Scene) -> Vec<Faces> {
+    let lm = &scene.light_model;
+    let mut faces = Vec::with_capacity(scene.objects.len());
+    for obj in &scene.objects {
+        let m = &obj.material;
+        let face = |mat, side: &'static str| {
+            let (bsdf, _) = Bsdf::from_material(mat, lm.specular_model);
+            if let Some(note) = EnergyNote::of(&obj.name, side, mat) {
+                // An info line, not a warning: most gallery scenes use such materials on
+                // purpose (`illum info` lists them). Once per process, as `illum bench` and
+                // `compare` render one scene many times.
+                let message = note.to_string();
+                if first_time(&message) {
+                    log::info!("{message}");
+                } else {
+                    log::debug!("{message}");
+                }
+            }
+            bsdf
+        };
+        let front = face(&m.front, "front");
+        let back = if lm.two_sided {
+            face(&m.back, "back")
+        } else {
+            front.clone()
+        };
+        faces.push(Faces {
+            front,
+            back,
+            emit_front: m.front.emission.max(Vec3::ZERO),
+            emit_back: if lm.two_sided {
+                m.back.emission.max(Vec3::ZERO)
+            } else {
+                Vec3::ZERO
+            },
+            ambient_front: m.front.ambient,
+            ambient_back: if lm.two_sided {
+                m.back.ambient
+            } else {
+                m.front.ambient
+            },
+        });
+    }
+    faces
+}
+
+/// Whether `obj` of `scene` is drawn with flat shading (its face normals).
+pub(super) fn is_flat(scene: &Scene, obj: &Object) -> bool {
+    obj.shading.unwrap_or(scene.settings.shading) == Shading::Flat
+}
+
+/// The world-space triangles of `scene`, object after object, with the normals its shading
+/// asks for.
+pub(super) fn triangles(scene: &Scene) -> Result<Vec<Triangle>, TraceError> {
+    let mut tris = Vec::with_capacity(scene.features().triangle_count);
+    for (oi, obj) in scene.objects.iter().enumerate() {
+        let flat = is_flat(scene, obj);
+        let mesh = &obj.mesh;
+        let nm = obj.normal_matrix();
+        let world: Vec<Vec3> = mesh
+            .positions
+            .iter()
+            .map(|&p| obj.transform.transform_point3(p))
+            .collect();
+        let has_normals = mesh.normals.len() == mesh.positions.len();
+        for (ti, idx) in mesh.indices.iter().enumerate() {
+            let mut p = [Vec3::ZERO; 3];
+            for k in 0..3 {
+                let i = idx[k] as usize;
+                p[k] = *world.get(i).ok_or_else(|| TraceError::Geometry {
+                    object: obj.name.clone(),
+                    message: format!("triangle {ti} uses vertex {i} of {}", mesh.positions.len()),
+                })?;
+            }
+            if !p.iter().all(|v| v.is_finite()) {
+                return Err(TraceError::Geometry {
+                    object: obj.name.clone(),
+                    message: format!("triangle {ti} has a non-finite vertex"),
+                });
+            }
+            let area = (0.5 * double_area(&p)) as f32;
+            let ng = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+            let n = if flat || !has_normals {
+                [ng; 3]
+            } else {
+                idx.map(|i| {
+                    let v = (nm * mesh.normals[i as usize]).normalize_or_zero();
+                    if v == Vec3::ZERO || !v.is_finite() {
+                        ng
+                    } else {
+                        v
+                    }
+                })
+            };
+            tris.push(Triangle {
+                p,
+                n,
+                smooth: n != [ng; 3],
+                ng,
+                area,
+                object: oi as u32,
+            });
+        }
+    }
+    Ok(tris)
 }

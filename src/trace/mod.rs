@@ -7,8 +7,10 @@
 //!   8-wide nodes, single-ray and packet traversals, small scenes without a tree, and the
 //!   watertight triangle tests.
 //! - `simd`: eight-lane AVX types shared by the packets and the lanes.
+//! - `shape`: the triangles in BVH order and their BVH, which [`GeometryCache`] keeps for the
+//!   next render of the same meshes and transforms ([`render_cached`]).
 //! - At the top, the integrator: `integrator` (one path at a time) and `lanes` (eight in SIMD
-//!   lanes, on top of it), chosen between by `paths`; `geometry`, `bsdf`, `lights`, `texture`,
+//!   lanes, on top of it), chosen between by `paths`; `geometry` (materials over a shape), `bsdf`, `lights`, `texture`,
 //!   `cutout`, `emission`, `uvs`, `sampler` and `camera` feed them; `render` runs the passes into the `film`, `shard` and
 //!   `sums` split and merge them, and `allocate`, `memory` and `progress` plan and report.
 //!
@@ -40,6 +42,7 @@ mod paths;
 mod progress;
 mod render;
 mod sampler;
+mod shape;
 mod shard;
 #[cfg(target_arch = "x86_64")]
 mod simd;
@@ -53,7 +56,8 @@ use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
 pub use accel::{Accel, Hit};
-pub use render::render;
+pub use render::{render, render_cached};
+pub use shape::GeometryCache;
 pub use shard::{ShardOutput, ShardSpec, render_shard, rendered_from_sums};
 pub use sums::{Span, Sums, canonical_spans, rebuild};
 
@@ -101,6 +105,10 @@ pub struct TraceOptions {
     /// Without them the film keeps 40 bytes a pixel instead of 120: turn this off when only
     /// colour and alpha will be used (a PNG).
     pub layers: bool,
+    /// What a cancelled render returns: the image it has (true, the default: what Ctrl-C
+    /// wants), or [`TraceError::Cancelled`] at once, without turning the film into an image
+    /// (the viewer, which never shows a cancelled stage).
+    pub image_if_cancelled: bool,
 }
 
 impl Default for TraceOptions {
@@ -136,6 +144,7 @@ impl TraceOptions {
             distribute: false,
             lanes: true,
             layers: true,
+            image_if_cancelled: true,
         }
     }
 }
@@ -189,6 +198,7 @@ pub struct TraceStats {
     pub passes: u32,
     /// Wall time of the whole render, BVH build included.
     pub time: Duration,
+    /// Time this render spent building the BVH (zero when [`render_cached`] reused one).
     pub build_time: Duration,
     pub triangles: usize,
     pub bvh_bytes: usize,
@@ -237,6 +247,9 @@ pub enum TraceError {
     /// The render needs more memory than this process can have.
     #[error("not enough memory: {message}")]
     Memory { message: String },
+    /// Cancelled, with [`TraceOptions::image_if_cancelled`] off: no image.
+    #[error("the render was cancelled")]
+    Cancelled,
     #[error("path tracer thread pool: {0}")]
     ThreadPool(#[from] rayon::ThreadPoolBuildError),
 }

@@ -31,6 +31,7 @@ use super::memory::{self, MemoryNeed};
 use super::paths::Paths;
 use super::progress::{Goal, Progress};
 use super::sampler::Sampler;
+use super::shape::{GeometryCache, Shape};
 use super::sums::{Pieces, Sums};
 use super::{GlobalRender, StopReason, TraceError, TraceOptions, TraceStats};
 use crate::scene::Scene;
@@ -97,6 +98,19 @@ fn film_layers(opts: &TraceOptions) -> FilmLayers {
 /// tracer unless it is asked for. A render that needs more memory than the process can have is
 /// refused before anything is allocated ([`TraceError::Memory`]).
 pub fn render(scene: &Scene, opts: &TraceOptions) -> Result<GlobalRender, TraceError> {
+    render_cached(scene, opts, &mut GeometryCache::default())
+}
+
+/// [`render`] for a caller that renders one scene again and again (the viewer's progressive
+/// stages, and every camera, light, material or shading change): the triangles and BVH are
+/// `cache`'s when `scene` has the meshes (the same `Arc`s) and transforms of the last render
+/// through it, and are built and kept there otherwise. The image is the one [`render`] makes
+/// of `scene`, bit for bit.
+pub fn render_cached(
+    scene: &Scene,
+    opts: &TraceOptions,
+    cache: &mut GeometryCache,
+) -> Result<GlobalRender, TraceError> {
     validate(scene, opts)?;
     let (w, h) = (scene.settings.width, scene.settings.height);
     let extra = if opts.adaptive.is_some() { 1 } else { 0 } + if opts.distribute { 4 } else { 0 };
@@ -112,7 +126,11 @@ pub fn render(scene: &Scene, opts: &TraceOptions) -> Result<GlobalRender, TraceE
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
         .build()?;
-    pool.install(|| render_in_pool(scene, opts))
+    pool.install(|| {
+        let start = Instant::now();
+        let (shape, built) = cache.shape(scene)?;
+        render_in_pool(scene, &shape, built, start, opts)
+    })
 }
 
 /// The worker count asked for, capped at the cores this process may use: more threads make
@@ -141,10 +159,16 @@ fn is_set(flag: Option<&AtomicBool>) -> bool {
     flag.is_some_and(|c| c.load(Ordering::Relaxed))
 }
 
-fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<GlobalRender, TraceError> {
-    let start = Instant::now();
+/// The render of `scene` over its `shape` (`built` for this render, at `start`).
+fn render_in_pool(
+    scene: &Scene,
+    shape: &Shape,
+    built: bool,
+    start: Instant,
+    opts: &TraceOptions,
+) -> Result<GlobalRender, TraceError> {
     let cancel = opts.cancel.as_deref();
-    let geo = Geometry::new(scene)?;
+    let geo = Geometry::over(scene, shape);
     let lights = Lights::new(scene, &geo);
     let tracer = Paths::new(
         scene,
@@ -266,6 +290,9 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<GlobalRender, Tr
         }
     };
     progress.finish();
+    if stop == StopReason::Cancelled && !opts.image_if_cancelled {
+        return Err(TraceError::Cancelled);
+    }
     if dropped > 0 {
         log::warn!("path tracer dropped {dropped} NaN/Inf samples");
     }
@@ -281,7 +308,11 @@ fn render_in_pool(scene: &Scene, opts: &TraceOptions) -> Result<GlobalRender, Tr
             spp_mean,
             passes,
             time: start.elapsed(),
-            build_time: geo.accel.build_time,
+            build_time: if built {
+                geo.accel.build_time
+            } else {
+                Duration::ZERO
+            },
             triangles: geo.accel.triangle_count(),
             bvh_bytes: geo.accel.memory_bytes(),
             rays,

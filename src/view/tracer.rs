@@ -5,7 +5,10 @@
 //! `variance` and `samples` layers: first a quarter-resolution 1-spp preview (on screen within
 //! a few tens of milliseconds on the default scene), then full resolution at 1, 4, 16, … spp up
 //! to the scene's `samples_per_pixel`. A new scene cancels the render in flight (its cancel
-//! flag) and starts again from the preview; the window thread never waits for the tracer.
+//! flag; a cancelled stage returns at once, without an image) and starts again from the
+//! preview; the window thread never waits for the tracer. The triangles and BVH are built once
+//! and kept ([`trace::GeometryCache`]) until an object, mesh or transform changes: the stages,
+//! and a camera, light, material or shading change, reuse them.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -15,7 +18,7 @@ use std::time::{Duration, Instant};
 
 use crate::image::Rendered;
 use crate::scene::Scene;
-use crate::trace::{self, StopReason, TraceOptions};
+use crate::trace::{self, GeometryCache, TraceError, TraceOptions};
 
 /// One finished stage.
 #[derive(Debug, Clone)]
@@ -31,6 +34,8 @@ pub struct GlobalImage {
     pub rel_error: f64,
     /// From the restart to this image.
     pub since_restart: Duration,
+    /// BVHs the tracer has built so far (one per scene whose meshes or transforms changed).
+    pub bvh_builds: u64,
 }
 
 struct Job {
@@ -126,6 +131,7 @@ fn work(
     threads: usize,
     wake: &dyn Fn(),
 ) {
+    let mut geometry = GeometryCache::default();
     let mut next = jobs.recv().ok();
     while let Some(mut job) = next.take() {
         // Skip to the newest scene.
@@ -158,10 +164,11 @@ fn work(
                 progress: false,
                 cancel: Some(job.cancel.clone()),
                 layers: true,
+                image_if_cancelled: false,
                 ..TraceOptions::from_scene(&scene)
             };
-            match trace::render(&scene, &opts) {
-                Ok(out) if out.stats.stop == StopReason::Cancelled => break,
+            match trace::render_cached(&scene, &opts, &mut geometry) {
+                Err(TraceError::Cancelled) => break,
                 Ok(out) => {
                     let image = GlobalImage {
                         generation: job.generation,
@@ -170,6 +177,7 @@ fn work(
                         full_resolution: !preview,
                         rel_error: out.stats.rel_error,
                         since_restart: job.started.elapsed(),
+                        bvh_builds: geometry.bvh_builds(),
                     };
                     if results.send(Ok(image)).is_err() {
                         return;
@@ -241,5 +249,43 @@ mod tests {
             wakes.load(Ordering::Relaxed) >= arrivals,
             "{arrivals} arrivals"
         );
+    }
+
+    /// Waits for the full-resolution image of `generation` at `spp`.
+    fn image_of(tracer: &Tracer, generation: u64, spp: u32) -> GlobalImage {
+        let deadline = Instant::now() + Duration::from_secs(60);
+        while Instant::now() < deadline {
+            if let Some(r) = tracer.poll() {
+                let image = r.expect("the scene traces");
+                if image.generation == generation && image.full_resolution && image.spp == spp {
+                    return image;
+                }
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        panic!("no {spp} spp image of generation {generation}");
+    }
+
+    /// The stages and a camera, light or material change trace over the BVH built for the
+    /// first scene; a moved object builds a new one.
+    #[test]
+    fn the_bvh_is_built_once_until_an_object_moves() {
+        let mut scene = crate::scene::default_scene();
+        scene.settings.width = 16;
+        scene.settings.height = 16;
+        scene.settings.samples_per_pixel = 4;
+        let mut tracer = Tracer::new(Some(1), || {});
+        tracer.restart(&scene, 1);
+        // The preview and two full-resolution stages, one build.
+        assert_eq!(image_of(&tracer, 1, 4).bvh_builds, 1);
+        let mut edited = scene.clone();
+        edited.camera = crate::view::camera::orbit(&scene.camera, 30.0, 10.0);
+        edited.objects[0].material.front.shininess = 200.0;
+        edited.lights[0].diffuse *= 0.5;
+        tracer.restart(&edited, 2);
+        assert_eq!(image_of(&tracer, 2, 4).bvh_builds, 1);
+        edited.objects[0].transform *= glam::Mat4::from_translation(glam::Vec3::Y);
+        tracer.restart(&edited, 3);
+        assert_eq!(image_of(&tracer, 3, 4).bvh_builds, 2);
     }
 }
