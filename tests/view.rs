@@ -485,3 +485,75 @@ do = "quit"
             .any(|p| (*p - red).abs().max_element() < 1e-6)
     );
 }
+
+/// The panel's shininess widget dragged with the pointer (window events through the window's
+/// own input path, as a user's drag arrives): 40 pixels right at the widget's speed of 0.5 a
+/// pixel take the sphere's shininess from 10 to 30, the camera stays (the panel took the
+/// drag), and the view is then `illum render` of the scene with shininess 30, byte for byte.
+#[test]
+fn dragging_the_panels_shininess_changes_the_scene() {
+    let x = Xvfb::start();
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let eye = [0.0, 1.0, 5.0];
+    std::fs::write(d.join("scene.toml"), scene_text(10.0, eye)).unwrap();
+    std::fs::write(
+        d.join("events.toml"),
+        r#"
+[[event]]
+do = "screenshot"
+file = "before.png"
+[[event]]
+do = "panel"
+open = true
+[[event]]
+do = "drag"
+widget = "objects[0].material.shininess"
+dx = 40.0
+steps = 4
+[[event]]
+do = "screenshot"
+file = "after.png"
+[[event]]
+do = "save"
+file = "dragged.toml"
+[[event]]
+do = "quit"
+"#,
+    )
+    .unwrap();
+    let size = ["--width", "400", "--height", "640"];
+    run(view(
+        &x,
+        d,
+        &[&["scene.toml", "--script", "events.toml"][..], &size[..]].concat(),
+    ));
+
+    let original = illum::scene::load_scene(d.join("scene.toml")).unwrap();
+    let dragged = illum::scene::load_scene(d.join("dragged.toml")).unwrap();
+    let m = &dragged.objects[0].material;
+    assert_eq!(
+        (m.front.shininess, m.back.shininess),
+        (30.0, 30.0),
+        "the drag did not set the shininess it moved to"
+    );
+    assert_eq!(dragged.objects[1].material, original.objects[1].material);
+    assert_eq!(
+        dragged.camera, original.camera,
+        "the drag reached the camera"
+    );
+
+    std::fs::write(d.join("ref.toml"), scene_text(30.0, eye)).unwrap();
+    run({
+        let mut c = illum(d);
+        c.args(["render", "ref.toml", "--mode", "local", "-o", "ref.png"])
+            .args(size);
+        c
+    });
+    let after = std::fs::read(d.join("after.png")).unwrap();
+    assert_ne!(after, std::fs::read(d.join("before.png")).unwrap());
+    assert!(
+        after == std::fs::read(d.join("ref.png")).unwrap(),
+        "the dragged view differs from `illum render` with shininess 30"
+    );
+}

@@ -21,6 +21,7 @@ use winit::window::{Window, WindowId};
 use super::composite::{self, ViewPicture};
 use super::input::Input;
 use super::panel::Panel;
+use super::pointer::ScriptedPointer;
 use super::reload::SceneWatcher;
 use super::script::{self, Event};
 use super::state::ViewState;
@@ -89,6 +90,7 @@ pub fn run(opts: ViewOptions) -> Result<(), ViewError> {
         global_error: None,
         reloads: 0,
         wait: Wait::None,
+        pointer: ScriptedPointer::default(),
         input: Input::default(),
         redraw: true,
         frames: 0,
@@ -150,6 +152,8 @@ pub(super) struct App {
     global_error: Option<String>,
     reloads: u64,
     wait: Wait,
+    /// A script's `drag`, as window events still to come.
+    pointer: ScriptedPointer,
     pub(super) input: Input,
     pub(super) redraw: bool,
     frames: u64,
@@ -496,8 +500,29 @@ impl App {
         write_rgba8_png(file, &frame, picture.image.width, picture.image.height)
     }
 
+    /// A window's input event (or a script's pointer event): to the open panel where it takes
+    /// it, else to the camera and keys; true to quit.
+    fn input_event(&mut self, event: &WindowEvent) -> bool {
+        if let (Some(panel), Some(window)) = (&mut self.panel, &self.window)
+            && panel.on_event(window, event)
+        {
+            self.redraw = true;
+            return false;
+        }
+        super::input::window_input(self, event)
+    }
+
     /// Carries out script events until one has to wait for a later frame; `Ok(true)` at quit.
     fn step_script(&mut self) -> Result<bool, ViewError> {
+        if let Some(event) = self.pointer.next(self.frames) {
+            self.input_event(&event);
+            // The next event waits for this frame.
+            self.redraw = true;
+            return Ok(false);
+        }
+        if self.pointer.busy(self.frames) {
+            return Ok(false);
+        }
         while let Some((index, event)) = self.script.front().cloned() {
             let fail = |message: String| ViewError::ScriptStep {
                 index: index + 1,
@@ -517,6 +542,20 @@ impl App {
                     }
                     self.script.pop_front();
                     self.redraw = true;
+                    return Ok(false);
+                }
+                Event::Drag {
+                    widget,
+                    dx,
+                    dy,
+                    steps,
+                } => {
+                    let panel = self.panel.as_ref().ok_or_else(|| fail("no panel".into()))?;
+                    let Some(from) = panel.widget_position(widget).map_err(fail)? else {
+                        return Ok(false); // until the panel's first frame
+                    };
+                    self.pointer.drag(from, (*dx, *dy), *steps);
+                    self.script.pop_front();
                     return Ok(false);
                 }
                 Event::WindowCapture { file } => {
@@ -669,14 +708,7 @@ impl ApplicationHandler<TracerReady> for App {
                 }
             }
             other => {
-                if let (Some(panel), Some(window)) = (&mut self.panel, &self.window)
-                    && panel.on_event(window, &other)
-                {
-                    self.redraw = true;
-                    return;
-                }
-                let quit = super::input::window_input(self, &other);
-                if quit {
+                if self.input_event(&other) {
                     event_loop.exit();
                 }
             }

@@ -87,6 +87,7 @@ pub fn apply_event(state: &mut ViewState, event: &Event) -> Result<(), String> {
         | Event::Save { .. }
         | Event::Panel { .. }
         | Event::WindowCapture { .. }
+        | Event::Drag { .. }
         | Event::Quit => {}
     }
     Ok(())

@@ -14,6 +14,7 @@ pub mod composite;
 pub mod edit;
 mod input;
 pub mod panel;
+mod pointer;
 pub mod reload;
 pub mod script;
 pub mod state;

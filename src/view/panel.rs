@@ -5,11 +5,14 @@
 //! applies through [`ViewState::apply_edit`] as the script's `edit` event does: validated as
 //! the loader validates, a refused value snaps back and the message shows at the panel's top
 //! (and in the legend). egui-winit turns the window's events into egui's input; the painted
-//! triangles go to the presenter ([`UiFrame`]), which draws them over the frame.
+//! triangles go to the presenter ([`UiFrame`]), which draws them over the frame. Where each
+//! field's widget was laid out is kept for a script's `drag`, which presses and drags it with
+//! pointer events as a user would.
 
+use std::collections::HashMap;
 use std::time::Duration;
 
-use egui::{Color32, ComboBox, DragValue, Ui};
+use egui::{Color32, ComboBox, DragValue, Rect, Response, Ui};
 use glam::{Vec3, Vec4};
 use toml::Value;
 use winit::event::WindowEvent;
@@ -28,6 +31,9 @@ pub struct Panel {
     ctx: egui::Context,
     input: egui_winit::State,
     pub open: bool,
+    /// Each field's widget in the last frame (points), by field name (a colour's or a
+    /// position's component `k` as `FIELD[k]`); `None` where it was scrolled out of view.
+    widgets: HashMap<String, Option<Rect>>,
 }
 
 /// What one run of the panel produced.
@@ -62,6 +68,29 @@ impl Panel {
             ctx,
             input,
             open: false,
+            widgets: HashMap::new(),
+        }
+    }
+
+    /// Where a pointer presses the widget of `field` (as a script's `edit` names fields, a
+    /// component `k` of a colour or position as `FIELD[k]`): its centre in window pixels, as
+    /// the last frame laid it out; `None` before the panel's first frame.
+    pub fn widget_position(&self, field: &str) -> Result<Option<(f64, f64)>, String> {
+        if !self.open {
+            return Err("the panel is not open".into());
+        }
+        if self.widgets.is_empty() {
+            return Ok(None);
+        }
+        match self.widgets.get(field) {
+            Some(Some(rect)) => {
+                let c = rect.center() * self.ctx.pixels_per_point();
+                Ok(Some((c.x as f64, c.y as f64)))
+            }
+            Some(None) => Err(format!(
+                "the widget of {field} is scrolled out of view (a taller window shows it)"
+            )),
+            None => Err(format!("the panel has no widget for {field}")),
         }
     }
 
@@ -80,11 +109,17 @@ impl Panel {
     pub fn run(&mut self, window: &Window, state: &ViewState) -> PanelOutput {
         let raw = self.input.take_egui_input(window);
         let mut edits = Vec::new();
+        let widgets = &mut self.widgets;
         let output = self.ctx.run_ui(raw, |ui| {
+            widgets.clear();
+            let mut e = Edits {
+                edits: &mut edits,
+                widgets: &mut *widgets,
+            };
             egui::Panel::left("illum-edit")
                 .default_size(PANEL_WIDTH)
                 .show(ui, |ui| {
-                    egui::ScrollArea::vertical().show(ui, |ui| panel_ui(ui, state, &mut edits))
+                    egui::ScrollArea::vertical().show(ui, |ui| panel_ui(ui, state, &mut e))
                 });
         });
         self.input
@@ -110,14 +145,26 @@ fn f64s(values: &[f32]) -> Value {
     Value::Array(values.iter().map(|&x| Value::Float(x as f64)).collect())
 }
 
-/// Collects the panel's edits, each a field path and its new value.
-struct Edits<'a>(&'a mut Vec<Edit>);
+/// Collects the panel's edits, each a field path and its new value, and where each field's
+/// widget is.
+struct Edits<'a> {
+    edits: &'a mut Vec<Edit>,
+    widgets: &'a mut HashMap<String, Option<Rect>>,
+}
 
 impl Edits<'_> {
     fn push(&mut self, field: String, value: Value) {
         if let Ok(edit) = Edit::new(&field, value) {
-            self.0.push(edit);
+            self.edits.push(edit);
         }
+    }
+
+    /// Notes where `field`'s widget is (`None` when its centre is out of view), and passes the
+    /// response on.
+    fn place(&mut self, ui: &Ui, field: String, r: Response) -> Response {
+        let shown = ui.clip_rect().contains(r.rect.center());
+        self.widgets.insert(field, shown.then_some(r.rect));
+        r
     }
 
     fn values(&mut self, ui: &mut Ui, label: &str, field: String, values: &[f32], speed: f32) {
@@ -125,8 +172,9 @@ impl Edits<'_> {
         let mut changed = false;
         ui.horizontal(|ui| {
             ui.label(label);
-            for v in &mut edited {
-                changed |= ui.add(DragValue::new(v).speed(speed)).changed();
+            for (k, v) in edited.iter_mut().enumerate() {
+                let r = ui.add(DragValue::new(v).speed(speed));
+                changed |= self.place(ui, format!("{field}[{k}]"), r).changed();
             }
         });
         if changed {
@@ -143,7 +191,8 @@ impl Edits<'_> {
         let changed = ui
             .horizontal(|ui| {
                 ui.label(label);
-                ui.add(DragValue::new(&mut x).speed(speed)).changed()
+                let r = ui.add(DragValue::new(&mut x).speed(speed));
+                self.place(ui, field.clone(), r).changed()
             })
             .inner;
         if changed {
@@ -153,7 +202,8 @@ impl Edits<'_> {
 
     fn flag(&mut self, ui: &mut Ui, label: &str, field: String, v: bool) {
         let mut on = v;
-        if ui.checkbox(&mut on, label).changed() {
+        let r = ui.checkbox(&mut on, label);
+        if self.place(ui, field.clone(), r).changed() {
             self.push(field, Value::Boolean(on));
         }
     }
@@ -176,8 +226,7 @@ impl Edits<'_> {
     }
 }
 
-fn panel_ui(ui: &mut Ui, state: &ViewState, edits: &mut Vec<Edit>) {
-    let mut e = Edits(edits);
+fn panel_ui(ui: &mut Ui, state: &ViewState, e: &mut Edits) {
     let scene = &state.scene;
     ui.heading("Edit (N hides)");
     if let Some(msg) = &state.edit_error {
@@ -284,18 +333,12 @@ fn panel_ui(ui: &mut Ui, state: &ViewState, edits: &mut Vec<Edit>) {
             .show(ui, |ui| {
                 let (front, back) = (&o.material.front, &o.material.back);
                 if front == back && !scene.light_model.two_sided {
-                    material_ui(
-                        ui,
-                        &mut e,
-                        &format!("objects[{i}].material"),
-                        front,
-                        &presets,
-                    );
+                    material_ui(ui, e, &format!("objects[{i}].material"), front, &presets);
                 } else {
                     ui.label("front");
                     material_ui(
                         ui,
-                        &mut e,
+                        e,
                         &format!("objects[{i}].material.front"),
                         front,
                         &presets,
@@ -303,7 +346,7 @@ fn panel_ui(ui: &mut Ui, state: &ViewState, edits: &mut Vec<Edit>) {
                     ui.label("back");
                     material_ui(
                         ui,
-                        &mut e,
+                        e,
                         &format!("objects[{i}].material.back"),
                         back,
                         &presets,

@@ -13,6 +13,13 @@
 //! field = "lights[0].diffuse"
 //! value = [1.0, 0.5, 0.5]
 //! [[event]]
+//! do = "panel"
+//! open = true
+//! [[event]]
+//! do = "drag"            # press the panel's widget and drag it with the pointer
+//! widget = "objects[0].material.shininess"
+//! dx = 40.0              # window pixels; a number moves by its speed a pixel
+//! [[event]]
 //! do = "view"
 //! view = "split"
 //! [[event]]
@@ -150,6 +157,19 @@ pub enum Event {
     Panel {
         open: bool,
     },
+    /// Press the open panel's widget of `widget` (a field as `edit` names it; a colour's or a
+    /// position's component `k` as `FIELD[k]`) with the left button, move `dx`, `dy` window
+    /// pixels in `steps` equal moves and release: pointer events through the window's own
+    /// input path, one a frame (a number's widget changes by its speed a pixel, right or up).
+    Drag {
+        widget: String,
+        #[serde(default)]
+        dx: f64,
+        #[serde(default)]
+        dy: f64,
+        #[serde(default = "default_drag_steps")]
+        steps: u32,
+    },
     /// Read back the window's image as presented (the panel included) into a PNG.
     WindowCapture {
         file: PathBuf,
@@ -163,6 +183,10 @@ pub enum Event {
 
 fn default_reload_timeout() -> f64 {
     10.0
+}
+
+fn default_drag_steps() -> u32 {
+    8
 }
 
 /// Reads a script; errors name the file, line and field.
