@@ -3,7 +3,9 @@
 // pixel with the interpolated normal; the other modes show the interpolated (or flat) colour,
 // front or back by gl_FrontFacing. AOV adds the eye-space position and the normal each pixel
 // saw, so a test can evaluate the f64 equation at exactly those inputs. OPACITY multiplies the
-// alpha by the opacity texture's red channel before the alpha test (see opacity.glsl).
+// alpha by the opacity texture's red channel before the alpha test (see opacity.glsl), which
+// runs where the alpha can vary over a face: TEXTURE, OPACITY and VERTEX_COLOR. Gouraud's
+// SEPARATE_SPECULAR adds the interpolated secondary colour after texturing, or after nothing.
 
 #include "lighting.glsl"
 #ifdef TEXTURE
@@ -95,8 +97,11 @@ void main() {
     // OpenGL's colour sum (§3.9): the secondary colour after texturing.
     o_color = finish(vec4(o_color.rgb + secondary, o_color.a));
 #endif
-#if defined(TEXTURE) || defined(OPACITY)
-    // The alpha test (§4.1.4) as glAlphaFunc(GL_GEQUAL, cutoff): glTF's MASK.
+#if defined(TEXTURE) || defined(OPACITY) || defined(VERTEX_COLOR)
+    // The alpha test (§4.1.4) as glAlphaFunc(GL_GEQUAL, cutoff): glTF's MASK, in the variants
+    // whose alpha varies over a face (a vertex colour's alpha, as glTF's COLOR_0 multiplies
+    // the base alpha); pc.alpha_cutoff is -1 without a cut-out. A constant alpha below the
+    // cutoff culls the side instead (src/raster/cutout.rs).
     if (o_color.a < pc.alpha_cutoff) {
         discard;
     }

@@ -30,6 +30,7 @@ mod commands;
 mod context;
 mod cull;
 mod cull_state;
+mod cutout;
 mod error;
 mod format;
 mod gpu_scene;

@@ -10,6 +10,7 @@ use super::commands::{begin_one_time, color_copy, submit_and_wait};
 use super::context::{Context, DeviceInfo};
 use super::cull::{self, HiddenFaces};
 use super::cull_state::Culling;
+use super::cutout;
 use super::error::{RasterError, VkContext};
 use super::gpu_scene::{self, GpuObject, GpuScene, LIGHT_FLOATS, OBJECT_FLOATS, VertexTextures};
 use super::memory::Buffer;
@@ -21,7 +22,7 @@ use super::texture::{self, TextureCache};
 use super::variant::Variant;
 use super::{LocalRender, LocalStats, RasterOptions};
 use crate::image::Rendered;
-use crate::scene::{Scene, SceneFeatures};
+use crate::scene::{FlatSource, Scene, SceneFeatures};
 
 pub struct Renderer {
     opts: RasterOptions,
@@ -196,14 +197,22 @@ impl Renderer {
                 self.opts.all_features,
             )
             .with_opacity(uv_textures.opacity.is_some());
+            // Only the FLAT_FACE variant reads the centroid attribute: unlit, flat face-normal
+            // shading draws the plain layout its pipeline expects.
+            let flat_source = match s.flat_source {
+                FlatSource::FaceNormal if !variant.face_normal() => FlatSource::LastVertex,
+                source => source,
+            };
             let layout = Layout::new(
                 shading,
-                s.flat_source,
+                flat_source,
                 s.normalize,
                 uv_textures,
                 object_features.vertex_colors && object.mesh.colors.is_some(),
             );
-            let cull = self.opts.cull_hidden_faces;
+            let cutout = cutout::object_cutout(scene, object);
+            // Through a cut-out's holes the object's own hidden faces can show.
+            let cull = self.opts.cull_hidden_faces && !cutout.has_holes;
             let (mesh, shape) =
                 self.meshes
                     .get(&self.ctx, &object.mesh, layout, uv_textures, cull)?;
@@ -225,12 +234,6 @@ impl Renderer {
                 }
                 None => HiddenFaces::None,
             };
-            // A cut-out below the material's own alpha, with no diffuse texture to raise it
-            // (an opacity texture only lowers it), leaves nothing to draw.
-            let cut_out = diffuse.is_none()
-                && front_textures
-                    .and_then(|t| t.alpha_cutoff)
-                    .is_some_and(|c| m.front.alpha < c);
             objects.push(GpuObject {
                 variant,
                 texture: None,
@@ -238,8 +241,8 @@ impl Renderer {
                 texture_env: front_textures.map_or(0, |t| texture::env_code(t.env)),
                 alpha_cutoff: front_textures.and_then(|t| t.alpha_cutoff).unwrap_or(-1.0),
                 hidden,
-                culling: Culling::new(hidden, s.cull_face, s.front_face),
-                index_count: if cut_out { 0 } else { mesh.len },
+                culling: Culling::new(hidden, cutout.cull, s.front_face),
+                index_count: if cutout.nothing_left { 0 } else { mesh.len },
                 mesh,
             });
         }

@@ -84,9 +84,11 @@ impl Variant {
             FLAG_PHONG_SPECULAR,
         );
         set(&mut flags, features.two_sided, FLAG_TWO_SIDED);
+        // Only texturing and Gouraud interpolation tell the two colour controls apart.
+        let separable = features.textures || shading == Shading::Gouraud;
         set(
             &mut flags,
-            features.textures && specular && features.separate_specular,
+            separable && specular && features.separate_specular,
             FLAG_SEPARATE_SPECULAR,
         );
         set(&mut flags, features.textures, FLAG_TEXTURE);
@@ -163,5 +165,30 @@ mod tests {
             }
         }
         assert_eq!(n, compiled_variant_count());
+    }
+
+    /// GL_SEPARATE_SPECULAR_COLOR changes an untextured object's colour only where colours are
+    /// interpolated: its variant goes to Gouraud shading alone (and to textured objects).
+    #[test]
+    fn separate_specular_goes_where_it_changes_the_colour() {
+        let features = SceneFeatures {
+            lighting: true,
+            specular: true,
+            separate_specular: true,
+            ..SceneFeatures::default()
+        };
+        let pick = |shading, textures| {
+            let f = SceneFeatures {
+                textures,
+                ..features.clone()
+            };
+            Variant::select(&f, shading, FlatSource::LastVertex, false, false)
+                .has(FLAG_SEPARATE_SPECULAR)
+        };
+        assert!(pick(Shading::Gouraud, false));
+        assert!(!pick(Shading::Phong, false));
+        assert!(!pick(Shading::Flat, false));
+        assert!(pick(Shading::Phong, true));
+        assert!(pick(Shading::Flat, true));
     }
 }

@@ -29,7 +29,7 @@ pub const FLAG_TWO_SIDED: u32 = 1 << 5;
 pub const FLAG_AOV: u32 = 1 << 6;
 /// The object's front material has a diffuse texture (descriptor set 1, texture coordinates).
 pub const FLAG_TEXTURE: u32 = 1 << 7;
-/// `GL_SEPARATE_SPECULAR_COLOR` on a textured, specular object.
+/// `GL_SEPARATE_SPECULAR_COLOR` on a specular object that is textured or Gouraud-shaded.
 pub const FLAG_SEPARATE_SPECULAR: u32 = 1 << 8;
 /// The object's mesh has vertex colours that its shading reads: through `GL_COLOR_MATERIAL`
 /// when lit, as they are when unlit (a vec4 attribute at location 4).
@@ -48,8 +48,11 @@ pub const LIGHTING_FLAGS: u32 = FLAG_SPOT
     | FLAG_SEPARATE_SPECULAR;
 
 /// True for the combinations build.rs compiles: the view-vector flags need specular, the
-/// separate specular colour needs specular and a texture (without one it sums to the same
-/// colour), and the unlit mode has no lighting flags.
+/// separate specular colour needs specular and either a texture or Gouraud shading (GL clamps
+/// the primary and secondary colours apart per vertex and interpolates them apart, so where the
+/// per-vertex sum clamps, their interpolated sum differs from the interpolated clamped sum;
+/// lit per pixel or flat, with no texture, both sum to the same colour), and the unlit mode
+/// has no lighting flags.
 #[allow(dead_code)]
 pub fn variant_is_valid(mode: usize, flags: u32) -> bool {
     let view_flags = FLAG_LOCAL_VIEWER | FLAG_PHONG_SPECULAR;
@@ -57,7 +60,8 @@ pub fn variant_is_valid(mode: usize, flags: u32) -> bool {
         && flags < (1 << FLAGS.len())
         && (flags & view_flags == 0 || flags & FLAG_SPECULAR != 0)
         && (flags & FLAG_SEPARATE_SPECULAR == 0
-            || flags & (FLAG_SPECULAR | FLAG_TEXTURE) == FLAG_SPECULAR | FLAG_TEXTURE)
+            || (flags & FLAG_SPECULAR != 0
+                && (flags & FLAG_TEXTURE != 0 || MODES[mode] == "GOURAUD")))
         && (MODES[mode] != "UNLIT" || flags & LIGHTING_FLAGS == 0)
 }
 

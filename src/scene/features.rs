@@ -35,7 +35,8 @@ pub struct SceneFeatures {
     /// Some object's mesh has vertex colours that shading reads: lit through
     /// `GL_COLOR_MATERIAL`, or shown as they are with lighting off (OpenGL's current colour).
     pub vertex_colors: bool,
-    /// `GL_SEPARATE_SPECULAR_COLOR` is set (it changes only textured, specular surfaces).
+    /// `GL_SEPARATE_SPECULAR_COLOR` is set (it changes only specular surfaces that are textured
+    /// or Gouraud-shaded).
     pub separate_specular: bool,
     pub object_count: usize,
     pub triangle_count: usize,

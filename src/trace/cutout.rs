@@ -69,7 +69,9 @@ pub struct SceneCutouts {
 impl SceneCutouts {
     /// `None` when no object has a cut-out that can remove anything.
     pub fn new(scene: &Scene) -> Option<Self> {
-        let two_sided = scene.light_model.two_sided;
+        // Two-sided lighting is lighting: unlit, both sides show the front material's alpha.
+        let lm = &scene.light_model;
+        let two_sided = lm.two_sided && lm.lighting;
         let objects: Vec<Option<Cutout>> = scene
             .objects
             .iter()

@@ -80,10 +80,14 @@ impl SceneColors {
     }
 
     /// The alpha of triangle `prim`'s colour at barycentrics `b` where colour material makes it
-    /// the `front` (or back) side's diffuse alpha, as OpenGL's lit colour takes it; `None`
-    /// where that side keeps its material's.
+    /// the `front` (or back) side's diffuse alpha, as OpenGL's lit colour takes it, or where
+    /// lighting is off (OpenGL then shows the colour as it is, alpha included); `None` where
+    /// that side keeps its material's.
     pub fn alpha(&self, front: bool, prim: u32, b: [f32; 3]) -> Option<f32> {
-        let cm = self.color_material?;
+        let Some(cm) = self.color_material else {
+            // Lighting off (with it on, colours without colour material have no corners).
+            return Some(self.color(prim, b)?.w);
+        };
         let use_back = !front && self.two_sided;
         if !cm.replaces_diffuse() || !cm.affects(!use_back) {
             return None;
