@@ -3,9 +3,12 @@
 //! `glColorMaterial` mode, the front, back and both faces with two-sided lighting (`GL_BACK`
 //! in every mode), Gouraud and flat shading, the colours read from OBJ's `v x y z r g b`. Each
 //! must have at least 99 % of pixels within 2/255 and none off by more than 4/255, in an 8-bit
-//! target as GL's, and must not match with colour material turned off.
+//! target as GL's, and must not match with colour material turned off. Cut-outs by the vertex
+//! colour's alpha (glTF's MASK with `COLOR_0`), lit and unlit, against Mesa's alpha test, in
+//! every shading mode, in the path tracer and from a glTF file.
 
 mod common;
+mod gltf_support;
 
 use std::path::PathBuf;
 
@@ -71,25 +74,9 @@ fn compare(name: &str, scene: &Scene, label: &str) -> Option<(f64, f32, Vec<Stri
 }
 
 fn check(name: &str) {
-    let scene = load(name);
-    assert!(scene.objects[0].mesh.colors.is_some(), "{name}: no colours");
-    let Some((within, worst, variants)) = compare(name, &scene, "actual") else {
+    let Some(scene) = check_matches(name) else {
         return;
     };
-    assert!(
-        variants.iter().all(|v| v.contains("+vertex_color")),
-        "{variants:?}"
-    );
-    assert!(
-        within >= 0.99,
-        "{name}: {:.3}% within 2/255",
-        within * 100.0
-    );
-    assert!(
-        worst <= 4.0 / 255.0 + 1e-6,
-        "{name}: max {}/255",
-        worst * 255.0
-    );
     // Without colour material the colours are ignored (OpenGL's default), and the vertex
     // colour code is not even in the shader.
     let mut off = scene.clone();
@@ -104,6 +91,20 @@ fn check(name: &str) {
             "{name} matches without colour material: {within}"
         );
     }
+}
+
+/// Case `name` matches Mesa's render with its vertex colours read; its scene, `None` without
+/// a Vulkan device.
+fn check_matches(name: &str) -> Option<Scene> {
+    let scene = load(name);
+    assert!(scene.objects[0].mesh.colors.is_some(), "{name}: no colours");
+    let (within, worst, variants) = compare(name, &scene, "actual")?;
+    assert!(
+        variants.iter().all(|v| v.contains("+vertex_color")),
+        "{variants:?}"
+    );
+    common::assert_matches_mesa_8bit(name, within, worst);
+    Some(scene)
 }
 
 #[test]
@@ -240,4 +241,175 @@ fn phong_face_normal_and_unlit_variants_read_the_colours() {
         );
     }
     assert!(shown > 1000, "{shown} pixels drawn");
+}
+
+/// Case `name` without its cut-out (`alpha_cutoff` removed).
+fn uncut(name: &str) -> Scene {
+    let mut scene = load(name);
+    let m = &mut scene.objects[0].material.front;
+    assert!(
+        m.textures
+            .as_ref()
+            .is_some_and(|t| t.alpha_cutoff.is_some())
+    );
+    m.textures = None;
+    scene
+}
+
+/// Whether each pixel of `img` shows something: not the background colour (Mesa's render),
+/// or a fragment alpha above 0 where `background.w` was 0 (illum's).
+fn kept_by_colour(img: &Image, background: Vec4) -> Vec<bool> {
+    let bg = background.truncate();
+    img.pixels
+        .iter()
+        .map(|p| (p.truncate() - bg).abs().max_element() >= 1.0 / 255.0)
+        .collect()
+}
+
+fn kept_by_alpha(img: &Image) -> Vec<bool> {
+    img.pixels.iter().map(|p| p.w > 0.0).collect()
+}
+
+fn count_differing(a: &[bool], b: &[bool]) -> usize {
+    a.iter().zip(b).filter(|(a, b)| a != b).count()
+}
+
+/// glTF's MASK by `COLOR_0`'s alpha, as OpenGL cuts it: under a diffuse colour-material mode the
+/// vertex colour's alpha is the lit alpha (and with lighting off the colour is shown as it is,
+/// alpha included), and `glAlphaFunc(GL_GEQUAL, 0.5)` cuts the third of the triangles whose
+/// alpha is below it. Both cases match Mesa, and neither matches without the cut-out.
+#[test]
+fn vertex_colour_alpha_cuts_out_as_opengl() {
+    for name in ["mask_quad", "mask_unlit_quad"] {
+        if check_matches(name).is_none() {
+            return;
+        }
+        let (within, _, _) = compare(name, &uncut(name), "uncut").expect("renders");
+        assert!(within < 0.9, "{name} matches without its cut-out: {within}");
+    }
+}
+
+/// The vertex-alpha cut-out in the other shading modes (per-pixel Phong, flat from the last
+/// vertex and from the face normal) and in the path tracer cuts the triangles Mesa's Gouraud
+/// render cuts: each triangle's alpha lies on one side of the cutoff.
+#[test]
+fn vertex_colour_alpha_cuts_the_same_holes_in_every_mode_and_in_the_path_tracer() {
+    use illum::scene::{FlatSource, Shading};
+    for name in ["mask_quad", "mask_unlit_quad"] {
+        let mut scene = load(name);
+        let expected = kept_by_colour(&reference(name), scene.settings.background);
+        let holes = expected.iter().filter(|&&k| !k).count();
+        assert!(holes > expected.len() / 5, "{name}: {holes} holes");
+        scene.settings.background.w = 0.0;
+        for (shading, source) in [
+            (Shading::Gouraud, FlatSource::LastVertex),
+            (Shading::Phong, FlatSource::LastVertex),
+            (Shading::Flat, FlatSource::LastVertex),
+            (Shading::Flat, FlatSource::FaceNormal),
+        ] {
+            let mut s = scene.clone();
+            s.settings.shading = shading;
+            s.settings.flat_source = source;
+            let Some((img, _)) = render(&s) else {
+                return;
+            };
+            let differ = count_differing(&kept_by_alpha(&img), &expected);
+            assert!(
+                differ <= 2,
+                "{name} {shading:?} {source:?}: {differ} pixels cut differently"
+            );
+            if shading == Shading::Gouraud {
+                // Radius 2: the triangles' 45° corners (see tests/common/holes.rs).
+                common::holes::assert_same_holes(name, &s, &img, 2, 0);
+            }
+        }
+    }
+}
+
+/// A glTF file with `alphaMode: MASK` whose holes come from `COLOR_0`'s alpha alone (no
+/// texture; base alpha = baseColorFactor.a × COLOR_0.a), imported as it is: both renderers cut
+/// the triangles Mesa cuts in `mask_quad`, drawn from the same camera.
+#[test]
+fn a_gltf_mask_by_color_0_alpha_cuts_out_in_both_renderers() {
+    let toml = load("mask_quad");
+    let mesh = &toml.objects[0].mesh;
+    let colors = mesh.colors.as_ref().expect("colours");
+    let factor = 0.9;
+    let mut bin = Vec::new();
+    let floats = |bin: &mut Vec<u8>, v: &[f32]| bin.extend(v.iter().flat_map(|x| x.to_le_bytes()));
+    for p in &mesh.positions {
+        floats(&mut bin, &p.to_array());
+    }
+    for n in &mesh.normals {
+        floats(&mut bin, &n.to_array());
+    }
+    for c in colors {
+        floats(&mut bin, &c.to_array());
+    }
+    for t in &mesh.indices {
+        bin.extend(t.iter().flat_map(|i| i.to_le_bytes()));
+    }
+    let n = mesh.positions.len();
+    let json = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"name": "mask", "mesh": 0}],
+        "materials": [{"alphaMode": "MASK", "alphaCutoff": 0.5,
+            "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, factor],
+                                     "metallicFactor": 0.0, "roughnessFactor": 0.5}}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "COLOR_0": 2},
+                                    "indices": 3, "material": 0}]}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": n, "type": "VEC3",
+             "min": [-1.0, -1.0, 0.0], "max": [1.0, 1.0, 0.0]},
+            {"bufferView": 1, "componentType": 5126, "count": n, "type": "VEC3"},
+            {"bufferView": 2, "componentType": 5126, "count": n, "type": "VEC4"},
+            {"bufferView": 3, "componentType": 5125, "count": 3 * mesh.indices.len(),
+             "type": "SCALAR"}
+        ],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 12 * n},
+            {"buffer": 0, "byteOffset": 12 * n, "byteLength": 12 * n},
+            {"buffer": 0, "byteOffset": 24 * n, "byteLength": 16 * n},
+            {"buffer": 0, "byteOffset": 40 * n, "byteLength": 12 * mesh.indices.len()}
+        ],
+        "buffers": [{"byteLength": bin.len()}]
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("mask.glb");
+    std::fs::write(&path, gltf_support::glb(&json, &bin)).unwrap();
+    let mut scene = illum::scene::load_gltf(&path).expect("loads");
+    let imported = &scene.objects[0];
+    assert_eq!(
+        imported
+            .material
+            .front
+            .textures
+            .as_ref()
+            .and_then(|t| t.alpha_cutoff),
+        Some(0.5)
+    );
+    let alphas: Vec<f32> = imported
+        .mesh
+        .colors
+        .as_ref()
+        .expect("COLOR_0")
+        .iter()
+        .map(|c| c.w)
+        .collect();
+    for (got, c) in alphas.iter().zip(colors) {
+        assert!((got - factor * c.w).abs() < 1e-6, "{got} for {}", c.w);
+    }
+    scene.camera = toml.camera.clone();
+    scene.settings.width = toml.settings.width;
+    scene.settings.height = toml.settings.height;
+    scene.settings.background = toml.settings.background.truncate().extend(0.0);
+    let expected = kept_by_colour(&reference("mask_quad"), toml.settings.background);
+    let Some((img, variants)) = render(&scene) else {
+        return;
+    };
+    assert!(variants[0].contains("+vertex_color"), "{variants:?}");
+    let differ = count_differing(&kept_by_alpha(&img), &expected);
+    assert!(differ <= 2, "{differ} pixels cut differently from Mesa's");
+    common::holes::assert_same_holes("gltf mask", &scene, &img, 2, 0);
 }

@@ -77,16 +77,7 @@ fn compare(name: &str, scene: &Scene, label: &str) -> Option<(Image, f64, f32, V
 
 fn check(name: &str) -> Option<Vec<String>> {
     let (_, within, worst, variants) = compare(name, &load(name), "actual")?;
-    assert!(
-        within >= 0.99,
-        "{name}: {:.3}% within 2/255",
-        within * 100.0
-    );
-    assert!(
-        worst <= 4.0 / 255.0 + 1e-6,
-        "{name}: max {}/255",
-        worst * 255.0
-    );
+    common::assert_matches_mesa_8bit(name, within, worst);
     Some(variants)
 }
 
@@ -275,11 +266,7 @@ fn opacity_cuts_out_the_same_pixels_in_every_shading_mode() {
     }
 }
 
-/// Both renderers cut the same holes (the tracer's rule in src/trace/cutout.rs, the local
-/// model's in shaders/include/opacity.glsl): away from the holes' edges, a pixel the local
-/// model keeps is one whose camera rays all hit in the path tracer, and a pixel it cuts is one
-/// they all miss. Alpha is the tracer's share of hits (the background's alpha 0), and the
-/// local model's fragment alpha (0 where nothing was drawn).
+/// Both renderers cut the same holes (tests/common/holes.rs).
 #[test]
 fn the_path_tracer_cuts_the_same_holes() {
     // Nearest texels only: with linear ones the tracer's samples, spread over the pixel, can
@@ -295,41 +282,6 @@ fn the_path_tracer_cuts_the_same_holes() {
         let Some((local, _)) = render(&scene) else {
             return;
         };
-        let opts = illum::trace::TraceOptions {
-            spp: 8,
-            max_depth: 1,
-            threads: Some(2),
-            ..illum::trace::TraceOptions::from_scene(&scene)
-        };
-        let traced = illum::trace::render(&scene, &opts)
-            .expect("trace")
-            .rendered
-            .color;
-        let (w, h) = (local.width as i64, local.height as i64);
-        let kept = |x: i64, y: i64| local.pixels[(y * w + x) as usize].w > 0.0;
-        let (mut interior, mut disagree) = (0, 0);
-        for y in 1..h - 1 {
-            for x in 1..w - 1 {
-                let k = kept(x, y);
-                let uniform = (-1..=1).all(|dy| (-1..=1).all(|dx| kept(x + dx, y + dy) == k));
-                if !uniform {
-                    continue;
-                }
-                interior += 1;
-                let a = traced.pixels[(y * w + x) as usize].w;
-                if (k && a < 1.0) || (!k && a > 0.0) {
-                    disagree += 1;
-                }
-            }
-        }
-        eprintln!("{name}: {disagree} of {interior} interior pixels disagree");
-        assert!(
-            interior > (w * h / 4) as usize,
-            "{name}: {interior} interior pixels"
-        );
-        assert_eq!(
-            disagree, 0,
-            "{name}: {disagree} of {interior} interior pixels disagree"
-        );
+        common::holes::assert_same_holes(name, &scene, &local, 1, 0);
     }
 }

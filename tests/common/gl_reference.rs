@@ -6,9 +6,10 @@ use std::sync::Arc;
 
 use glam::{Mat4, Vec3, Vec4};
 use illum::image::Image;
+use illum::scene::texture::MaterialTextures;
 use illum::scene::{
-    Attenuation, Camera, CullFace, FacedMaterial, FlatSource, FrontFace, Light, LightModel,
-    LightSpace, Material, Mesh, Object, Scene, Shading, Spot,
+    Attenuation, Camera, ColorControl, CullFace, FacedMaterial, FlatSource, FrontFace, Light,
+    LightModel, LightSpace, Material, Mesh, Object, Scene, Shading, Spot,
 };
 use serde_json::Value;
 
@@ -93,7 +94,8 @@ pub fn load(name: &str) -> Scene {
 }
 
 /// The reference scene `name` of the reference folder `root` (its meshes relative to `root`),
-/// with the GL state of tests/data/gl-state (culling, normals) where the file records it.
+/// with the GL state of tests/data/gl-state (culling, normals, the alpha test, the colour
+/// control) where the file records it.
 pub fn load_in(root: &Path, name: &str) -> Scene {
     let dir = root.join(name);
     let text = std::fs::read_to_string(dir.join("scene.json")).expect("scene.json");
@@ -189,6 +191,19 @@ pub fn load_in(root: &Path, name: &str) -> Scene {
     };
     if j["front_face"] == "CW" {
         scene.settings.front_face = FrontFace::Cw;
+    }
+    if lm["color_control"] == "GL_SEPARATE_SPECULAR_COLOR" {
+        scene.light_model.color_control = ColorControl::SeparateSpecularColor;
+    }
+    // glAlphaFunc(GL_GEQUAL, ref) is illum's `alpha_cutoff` (held by the front material).
+    if let Some(cutoff) = j["alpha_test"]["ref"].as_f64() {
+        assert_eq!(j["alpha_test"]["func"], "GL_GEQUAL");
+        for o in &mut scene.objects {
+            o.material.front.textures = Some(Arc::new(MaterialTextures {
+                alpha_cutoff: Some(cutoff as f32),
+                ..MaterialTextures::default()
+            }));
+        }
     }
     scene.settings.normalize = j["normalize"].as_bool().unwrap_or(true);
     scene.settings.rescale_normal = j["rescale_normal"].as_bool().unwrap_or(false);

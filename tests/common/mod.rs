@@ -4,6 +4,7 @@
 
 pub mod aov;
 pub mod gl_reference;
+pub mod holes;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -182,4 +183,38 @@ pub fn fraction_within(reference: &Image, test: &Image, tol: f32) -> f64 {
 /// Every channel of every pixel is finite.
 pub fn all_finite(img: &Image) -> bool {
     img.pixels.iter().all(|p| p.is_finite())
+}
+
+/// The threshold of the 8-bit Mesa reference tests (gl-colors, gl-textures): at least 99 % of
+/// pixels within 2/255 (`within`) and none beyond 4/255 (`worst`, the largest difference).
+pub fn assert_matches_mesa_8bit(name: &str, within: f64, worst: f32) {
+    assert!(
+        within >= 0.99,
+        "{name}: {:.3}% within 2/255",
+        within * 100.0
+    );
+    assert!(
+        worst <= 4.0 / 255.0 + 1e-6,
+        "{name}: max {}/255",
+        worst * 255.0
+    );
+}
+
+/// `scene` rendered with and without `cull_hidden_faces` (which must not change the image):
+/// each render's hidden faces per object and image; `None` without a Vulkan device.
+pub fn with_and_without_hidden_face_culling(
+    scene: &Scene,
+) -> Option<Vec<(Vec<illum::raster::HiddenFaces>, Image)>> {
+    let mut out = Vec::new();
+    for hidden in [true, false] {
+        let opts = RasterOptions {
+            cull_hidden_faces: hidden,
+            ..options()
+        };
+        let mut r = renderer(&opts)?;
+        let gpu = r.upload(scene).expect("upload");
+        let image = r.render(&gpu).expect("render").rendered.color;
+        out.push((gpu.hidden_faces(), image));
+    }
+    Some(out)
 }

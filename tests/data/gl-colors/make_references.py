@@ -83,6 +83,30 @@ def quad(cells=6, color=gradient):
             "colors": [color(p) for p in pos], "triangles": tris}
 
 
+def mask_quad(cells=6):
+    """A quad whose triangles have corners of their own, so that each triangle's alpha stays on
+    one side of the 0.5 cutoff (Gouraud interpolation cannot cross it): about a third of them
+    are cut (alpha 0.05-0.3 varying over the quad), the rest kept (0.7-0.95). RGB is the
+    gradient. Mesa and illum then cut exactly the same triangles, whatever their last bits."""
+    pos, tris, col = [], [], []
+    for k in range(cells):
+        for i in range(cells):
+            x0, x1 = 2 * i / cells - 1, 2 * (i + 1) / cells - 1
+            y0, y1 = 2 * k / cells - 1, 2 * (k + 1) / cells - 1
+            corners = [(x0, y0, 0.0), (x1, y0, 0.0), (x1, y1, 0.0), (x0, y1, 0.0)]
+            for j, tri in enumerate(((0, 1, 2), (0, 2, 3))):
+                cut = (i + 2 * k + j) % 3 == 0
+                base = len(pos)
+                for c in tri:
+                    p = corners[c]
+                    a = 0.05 + 0.125 * (p[1] + 1) if cut else 0.7 + 0.125 * (p[0] + 1)
+                    pos.append(p)
+                    col.append((*gradient(p), a))
+                tris.append((base, base + 1, base + 2))
+    return {"positions": pos, "normals": [(0.0, 0.0, 1.0)] * len(pos), "colors": col,
+            "triangles": tris}
+
+
 def saturated(p):
     x, y, _ = p
     return (0.9 if x > 0 else 0.15, 0.2 + 0.6 * (0.5 + 0.5 * y), 0.85 if x <= 0 else 0.1)
@@ -157,6 +181,16 @@ SCENES = {
         face="back", two_sided=True, lights=[POINT, FILL, BELOW],
         material=dict(BASE, diffuse=(0.45, 0.45, 0.45), specular=(0.2, 0.2, 0.2)),
         eye=(0.3, -1.2, 3.0), global_ambient=(0.3, 0.3, 0.3), mirror=True),
+    # Cut-outs by the vertex colour's alpha (glTF's MASK with COLOR_0's alpha): the diffuse
+    # modes make it the lit alpha, and glAlphaFunc(GL_GEQUAL, 0.5) cuts a third of the
+    # triangles; lit, and unlit (the colour as it is, alpha included).
+    "mask_quad": dict(
+        mesh=mask_quad(), mode="ambient_and_diffuse", face="front_and_back", lights=[POINT, FILL],
+        material=BASE, eye=(0.3, -0.2, 3.0), global_ambient=(0.2, 0.2, 0.2), cutoff=0.5),
+    "mask_unlit_quad": dict(
+        mesh=mask_quad(), mode="ambient_and_diffuse", face="front_and_back", lights=[POINT, FILL],
+        material=BASE, eye=(-0.2, 0.3, 3.0), global_ambient=(0.2, 0.2, 0.2), cutoff=0.5,
+        lighting=False),
     # Flat shading: each triangle shows its last vertex's colour, lit there.
     "flat_sphere": dict(
         mesh=sphere(stacks=8, slices=16), mode="ambient_and_diffuse", face="front_and_back",
@@ -194,7 +228,12 @@ def render(name, s, mirror=None):
     glu.gluPerspective(40.0, w / h, 0.5, 40.0)
     gl.glMatrixMode(gl.GL_MODELVIEW)
     gl.glLoadIdentity()
-    gl.glEnable(gl.GL_LIGHTING)
+    lighting = s.get("lighting", True)
+    (gl.glEnable if lighting else gl.glDisable)(gl.GL_LIGHTING)
+    cutoff = s.get("cutoff")
+    if cutoff is not None:
+        gl.glEnable(gl.GL_ALPHA_TEST)
+        gl.glAlphaFunc(gl.GL_GEQUAL, cutoff)
     # Identity modelview: the light positions are in eye space.
     for i, light in enumerate(s["lights"]):
         gl.glEnable(gl.GL_LIGHT0 + i)
@@ -235,7 +274,7 @@ def render(name, s, mirror=None):
     gl.glBegin(gl.GL_TRIANGLES)
     for tri in triangles:
         for i in tri:
-            gl.glColor4f(*col[i], 1.0)
+            gl.glColor4f(*col[i], *([] if len(col[i]) == 4 else [1.0]))
             gl.glNormal3f(*drawn_normals[i])
             gl.glVertex3f(*pos[i])
     gl.glEnd()
@@ -252,15 +291,23 @@ def render(name, s, mirror=None):
     out = os.path.join(HERE, name)
     os.makedirs(out, exist_ok=True)
     write_png(os.path.join(out, "render.png"), pixels)
-    with open(os.path.join(out, "mesh.obj"), "w") as f:
-        f.write(f"# {name}: written by make_references.py (v x y z r g b)\n")
-        for p, c in zip(pos, col):
-            f.write("v %r %r %r %r %r %r\n" % (*p, *c))
-        for n in nrm:
-            f.write("vn %r %r %r\n" % n)
-        for a, b, c in mesh["triangles"]:
-            f.write(f"f {a+1}//{a+1} {b+1}//{b+1} {c+1}//{c+1}\n")
     fmt = lambda v: "[" + ", ".join(repr(float(x)) for x in v) + "]"  # noqa: E731
+    if len(col[0]) == 4:
+        # OBJ's colours have no alpha: the mesh goes into scene.toml, colours as RGBA.
+        rows = lambda vs: "[" + ", ".join(fmt(v) for v in vs) + "]"  # noqa: E731
+        tris = "[" + ", ".join(f"[{a}, {b}, {c}]" for a, b, c in mesh["triangles"]) + "]"
+        mesh_toml = (f'{{ kind = "triangles", positions = {rows(pos)}, normals = {rows(nrm)}, '
+                     f'colors = {rows(col)}, indices = {tris} }}')
+    else:
+        mesh_toml = '{ kind = "obj", file = "mesh.obj", use_mtl = false }'
+        with open(os.path.join(out, "mesh.obj"), "w") as f:
+            f.write(f"# {name}: written by make_references.py (v x y z r g b)\n")
+            for p, c in zip(pos, col):
+                f.write("v %r %r %r %r %r %r\n" % (*p, *c))
+            for n in nrm:
+                f.write("vn %r %r %r\n" % n)
+            for a, b, c in mesh["triangles"]:
+                f.write(f"f {a+1}//{a+1} {b+1}//{b+1} {c+1}//{c+1}\n")
     lights = "".join(f"""
 [[light]]
 position = {fmt(light['position'])}
@@ -277,11 +324,11 @@ projection = {fmt(proj)}
 {lights}
 [light_model]
 ambient = {fmt(s['global_ambient'])}
-two_sided = {str(two_sided).lower()}
+two_sided = {str(two_sided).lower()}{'' if lighting else chr(10) + 'lighting = false'}
 
 [[object]]
-mesh = {{ kind = "obj", file = "mesh.obj", use_mtl = false }}
-material = {{ ambient = {fmt(m['ambient'])}, diffuse = {fmt(m['diffuse'])}, specular = {fmt(m['specular'])}, emission = {fmt(m['emission'])}, shininess = {m['shininess']!r} }}
+mesh = {mesh_toml}
+material = {{ ambient = {fmt(m['ambient'])}, diffuse = {fmt(m['diffuse'])}, specular = {fmt(m['specular'])}, emission = {fmt(m['emission'])}, shininess = {m['shininess']!r}{'' if cutoff is None else f', alpha_cutoff = {cutoff!r}'} }}
 
 [render]
 width = {w}

@@ -17,6 +17,13 @@ Cases:
                     now its front (front material, unflipped normal)
   normalize_off     GL_NORMALIZE off: a sphere scaled by 0.6 and mesh normals of length 0.8
   rescale_normal    GL_NORMALIZE off, GL_RESCALE_NORMAL on: the same scene
+  (the alpha cases: GL_ALPHA_TEST, glAlphaFunc(GL_GEQUAL, 0.5), two-sided lighting)
+  back_alpha_cut    the bowl's back material has diffuse alpha 0.3: its inside is cut away
+  front_alpha_cut   the front materials have alpha 0.3, the back ones 1: the bowl's outside and
+                    the floor are cut away
+  separate_specular_gouraud  GL_SEPARATE_SPECULAR_COLOR with no texture on a coarse Gouraud
+                    sphere whose per-vertex sum clamps: the primary and secondary colours are
+                    clamped and interpolated apart, then added
 """
 
 import json
@@ -107,6 +114,7 @@ MESHES = {
     "sphere": ("sphere_16x32.obj", sphere(16, 32)),
     "sphere_short": ("sphere_16x32_n08.obj", sphere(16, 32, 0.8)),
     "bowl": ("bowl_8x32.obj", bowl(8, 32)),
+    "sphere_coarse": ("sphere_6x12.obj", sphere(6, 12)),
     "plane": ("plane_8x8.obj", plane(8, 6.0)),
 }
 
@@ -117,10 +125,10 @@ def read_back(path):
     return np.float32(v), np.float32(n), f
 
 
-def mat(ambient, diffuse, specular, shininess, emission=(0, 0, 0)):
+def mat(ambient, diffuse, specular, shininess, emission=(0, 0, 0), alpha=1.0):
     return {
         "ambient": list(ambient) + [1.0],
-        "diffuse": list(diffuse) + [1.0],
+        "diffuse": list(diffuse) + [alpha],
         "specular": list(specular) + [1.0],
         "emission": list(emission) + [1.0],
         "shininess": shininess,
@@ -180,6 +188,17 @@ BOWL_LIGHTS = [
     light((0.4, -1.0, -0.6, 0.0), (0.5, 0.45, 0.4)),
 ]
 
+def with_alpha(m, alpha):
+    return dict(m, diffuse=m["diffuse"][:3] + [alpha])
+
+
+# Two-sided lighting with one side's lit alpha (its diffuse alpha, §2.14.1) below the cutoff.
+BACK_CUT_OBJECTS = [("bowl", "bowl", BRASS, with_alpha(BLUE, 0.3), BOWL_OBJECTS[0][4]), BOWL_OBJECTS[1]]
+FRONT_CUT_OBJECTS = [("bowl", "bowl", with_alpha(BRASS, 0.3), BLUE, BOWL_OBJECTS[0][4]),
+                     ("floor", "plane", with_alpha(GREY, 0.3), GREY, BOWL_OBJECTS[1][4])]
+# Bright enough that diffuse + specular passes 1 at the vertices round the highlight.
+WHITE = mat((0.2, 0.2, 0.2), (0.75, 0.7, 0.65), (0.8, 0.8, 0.8), 4.0)
+
 CASES = {
     "dir_cone": dict(
         objects=[
@@ -212,6 +231,13 @@ CASES = {
         lights=[light((2.0, 3.0, 4.0, 1.0), (0.6, 0.6, 0.6))],
         normalize=False,
         rescale_normal=True,
+    ),
+    "back_alpha_cut": dict(objects=BACK_CUT_OBJECTS, lights=BOWL_LIGHTS, two_side=True, alpha_test=0.5),
+    "front_alpha_cut": dict(objects=FRONT_CUT_OBJECTS, lights=BOWL_LIGHTS, two_side=True, alpha_test=0.5),
+    "separate_specular_gouraud": dict(
+        objects=[("sphere", "sphere_coarse", WHITE, WHITE, translate_scale((0, 0.3, 0), 1.6))],
+        lights=[light((2.0, 4.0, 5.0, 1.0), (0.9, 0.9, 0.9))],
+        color_control="SEPARATE_SPECULAR_COLOR",
     ),
 }
 
@@ -254,6 +280,14 @@ def render(name, case, ctx_buf):
         GL.glCullFace(GL_FACE[cull])
     else:
         GL.glDisable(GL.GL_CULL_FACE)
+    alpha_test = case.get("alpha_test")
+    if alpha_test is not None:
+        GL.glEnable(GL.GL_ALPHA_TEST)
+        GL.glAlphaFunc(GL.GL_GEQUAL, alpha_test)
+    else:
+        GL.glDisable(GL.GL_ALPHA_TEST)
+    color_control = "GL_" + case.get("color_control", "SINGLE_COLOR")
+    GL.glLightModeli(GL.GL_LIGHT_MODEL_COLOR_CONTROL, getattr(GL, color_control))
     front = case.get("front_face", "CCW")
     GL.glFrontFace(GL.GL_CW if front == "CW" else GL.GL_CCW)
     for i in range(8):  # no light left on from the previous case
@@ -322,7 +356,8 @@ def render(name, case, ctx_buf):
         "rescale_normal": rescale,
         "cull_face": cull,
         "front_face": front,
-        "light_model": {"ambient": ambient, "local_viewer": False, "two_side": two_side, "color_control": "GL_SINGLE_COLOR"},
+        "alpha_test": None if alpha_test is None else {"func": "GL_GEQUAL", "ref": alpha_test},
+        "light_model": {"ambient": ambient, "local_viewer": False, "two_side": two_side, "color_control": color_control},
         "lights": lights,
         "objects": objects,
     }
