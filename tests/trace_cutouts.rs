@@ -7,7 +7,11 @@
 //! packets of eight). A constant alpha below the cutoff removes the surface, one above keeps
 //! it whole. An emitter with a two-colour emission texture, seen directly, shows each colour
 //! times its factor; with a fine pattern, it lights a floor as a constant emitter of its mean
-//! does.
+//! does. Seen strongly minified by camera rays, textures are read at the level their ray cone
+//! picks: a one-texel checkerboard emitter shows its mean in every pixel, and a one-texel
+//! checkerboard fence (alpha 0 and 1, mean 0.5) is whole under a cutoff of 0.3 and gone under
+//! 0.7, as OpenGL's alpha test after the trilinear fetch makes it in the local model (read
+//! unfiltered, both would be a scatter of texels in every pixel).
 
 use illum::image::Image;
 use illum::scene::parse_scene;
@@ -295,4 +299,126 @@ fn a_finely_textured_emitter_lights_like_its_mean() {
         (t / c - 1.0).abs() < 0.03,
         "textured {t} against its mean {c}"
     );
+}
+
+/// A 256×256 one-texel checkerboard (black and white), saved as `name`; with `alpha`, white
+/// everywhere with the pattern in the alpha channel instead.
+fn write_checker(dir: &std::path::Path, name: &str, alpha: bool) {
+    let on = |x: u32, y: u32| (x + y) % 2 == 0;
+    let n = 256;
+    let img = image::RgbaImage::from_fn(n, n, |x, y| {
+        let v = if on(x, y) { 255 } else { 0 };
+        image::Rgba(if alpha {
+            [255, 255, 255, v]
+        } else {
+            [v, v, v, 255]
+        })
+    });
+    img.save(dir.join(name)).unwrap();
+}
+
+/// A one-texel checkerboard emitter seen from far (about 13 texels a pixel, max_depth 1):
+/// every pixel is the texture's mean times the factor, because the camera ray's cone picks a
+/// level where the box filter has averaged the pattern (at the finest level, 4 samples a pixel
+/// land on a few random black and white texels).
+#[test]
+fn a_minified_checkerboard_emitter_shows_its_mean_in_every_pixel() {
+    let dir = tempfile::tempdir().unwrap();
+    write_checker(dir.path(), "emit.png", false);
+    let text = r#"
+[camera]
+eye = [0.0, 3.0, 0.0]
+target = [0.0, 0.0, 0.0]
+up = [0.0, 0.0, -1.0]
+fovy = 30.0
+
+[[object]]
+mesh = { kind = "plane", size = 2.0 }
+material = { diffuse = [0.0, 0.0, 0.0], emission = [2.0, 1.0, 0.5], emission_texture = { file = "emit.png", min_filter = "linear-mipmap-linear" } }
+
+[render]
+width = 16
+height = 16
+spp = 4
+max_depth = 1
+"#;
+    let img = trace(text, dir.path(), false);
+    // Mesa's box filter averages in linear light: 0.5, stored as sRGB 188 (0.503).
+    let mean = srgb_decode(188);
+    let worst = img
+        .pixels
+        .iter()
+        .map(|p| {
+            [p.x / 2.0, p.y, p.z / 0.5]
+                .iter()
+                .map(|v| (v - mean).abs())
+                .fold(0.0f32, f32::max)
+        })
+        .fold(0.0f32, f32::max);
+    assert!(worst < 0.01, "a pixel is {worst} from the mean {mean}");
+}
+
+/// A red fence plane (a one-texel alpha checkerboard, 1024 texels across 4 units: about 17 a
+/// pixel) above a green floor, seen from above, unlit. OpenGL tests the alpha of the filtered
+/// fetch: every level from the first down is the mean alpha 128/255, so a cutoff of 0.3 keeps
+/// the whole fence and 0.7 removes it. The path tracer, its camera rays in packets of eight,
+/// and the local model (where Vulkan runs) show exactly that in every pixel.
+#[test]
+fn a_minified_fence_is_cut_by_its_filtered_alpha() {
+    let dir = tempfile::tempdir().unwrap();
+    write_checker(dir.path(), "fence.png", true);
+    let text = r#"
+[camera]
+eye = [0.0, 3.0, 0.0]
+target = [0.0, 0.0, 0.0]
+up = [0.0, 0.0, -1.0]
+fovy = 30.0
+
+[light_model]
+lighting = false
+
+[[object]]
+mesh = { kind = "plane", size = 4.0 }
+material = { diffuse = [0.0, 1.0, 0.0] }
+
+[[object]]
+mesh = { kind = "plane", size = 4.0 }
+translate = [0.0, 1.0, 0.0]
+material = { diffuse = [1.0, 0.0, 0.0], alpha_cutoff = CUTOFF, texture = { file = "fence.png", min_filter = "linear-mipmap-linear", scale = [4.0, 4.0] } }
+
+[render]
+width = 16
+height = 16
+spp = 8
+"#;
+    let local_runs = illum::raster::Renderer::new(&illum::raster::RasterOptions::default())
+        .map_err(|e| {
+            assert!(std::env::var_os("CI").is_none(), "CI and no Vulkan: {e}");
+            eprintln!("skipping the local half: no Vulkan here ({e})");
+        })
+        .is_ok();
+    for (cutoff, fence) in [("0.3", true), ("0.7", false)] {
+        let text = text.replace("CUTOFF", cutoff);
+        let scene = parse_scene(&text, &dir.path().join("s.toml")).unwrap();
+        let traced = trace(&text, dir.path(), false);
+        let mut images = vec![("path tracer", traced)];
+        if local_runs {
+            let local = illum::raster::render(&scene, &illum::raster::RasterOptions::default())
+                .unwrap()
+                .rendered
+                .color;
+            images.push(("local model", local));
+        }
+        let want = if fence { [1.0, 0.0] } else { [0.0, 1.0] };
+        for (who, img) in images {
+            for (i, p) in img.pixels.iter().enumerate() {
+                assert!(
+                    (p.x - want[0]).abs() < 1e-3 && (p.y - want[1]).abs() < 1e-3,
+                    "{who}, cutoff {cutoff}: pixel {i} is {p:?}, expected red {} green {}",
+                    want[0],
+                    want[1]
+                );
+            }
+        }
+    }
 }

@@ -8,9 +8,16 @@
 //! with the diffuse texture's alpha by the texture environment (`modulate` multiplies,
 //! `replace` takes the texel's, `decal` keeps the material's), times the opacity texture's red
 //! channel. As in the local model the front material's textures and cutoff serve both faces.
-//! Textures are read at their finest level with the magnification filter, whatever the ray: a
-//! hole is a property of the surface, the same for every ray that reaches it (pbrt-v4 reads its
-//! alpha textures without filter footprints too).
+//!
+//! OpenGL 2.1 tests alpha after texturing (§4.1.4 after §3.8): the texel is filtered first —
+//! a mipmapped texture's trilinear fetch — and the hard `alpha >= cutoff` threshold applies to
+//! that filtered alpha. Camera rays do the same with the level their ray cone picks (the level
+//! the diffuse texture's colour is read at, `super::texture`), so a minified fence is solid or
+//! gone as in the local model, not a random scatter of holes. Bounces and shadow rays read the
+//! finest level with the magnification filter: MIS combines the emitters bounce rays find with
+//! light samples reached by shadow rays, and both must see the same holes; a hole is then one
+//! function of the surface point for every ray but the camera's (pbrt-v4 reads its alpha
+//! textures without filter footprints for all rays).
 //!
 //! Scenes without cut-outs build none of this ([`SceneCutouts::new`] returns `None`), and their
 //! rays are traced by the plain traversals.
@@ -53,11 +60,6 @@ impl Cutout {
     }
 }
 
-/// Texel at `uv` on the texture's finest level.
-fn finest(t: &Texture, uv: glam::Vec2) -> [f32; 4] {
-    sample(t, uv, f32::NEG_INFINITY)
-}
-
 /// The cut-outs of a scene for the tracer.
 #[derive(Debug, Clone)]
 pub struct SceneCutouts {
@@ -96,7 +98,9 @@ impl SceneCutouts {
 
     /// Whether a hit of triangle `prim` (BVH order) of `object` at barycentrics `b`, on its
     /// `front` side, counts: its alpha is at least the cutoff. `uvs` must be given where
-    /// [`Self::needs_uvs`].
+    /// [`Self::needs_uvs`]; `lod` gives the level of detail the textures are read at
+    /// (`super::texture::FINEST` for all but camera rays), asked for only where one is read.
+    #[allow(clippy::too_many_arguments)]
     pub fn keeps(
         &self,
         object: u32,
@@ -105,6 +109,7 @@ impl SceneCutouts {
         front: bool,
         uvs: Option<&TriangleUvs>,
         colors: Option<&SceneColors>,
+        lod: impl Fn() -> f32,
     ) -> bool {
         let Some(c) = &self.objects[object as usize] else {
             return true;
@@ -116,8 +121,9 @@ impl SceneCutouts {
         let mut alpha = base;
         if let Some(uvs) = uvs.filter(|_| c.diffuse.is_some() || c.opacity.is_some()) {
             let uv = uvs.at(prim, b);
+            let lod = lod();
             if let Some(t) = &c.diffuse {
-                let at = finest(t, uv)[3];
+                let at = sample(t, uv, lod)[3];
                 alpha = match c.env {
                     TexEnv::Modulate => base * at,
                     TexEnv::Replace => at,
@@ -125,7 +131,7 @@ impl SceneCutouts {
                 };
             }
             if let Some(t) = &c.opacity {
-                alpha *= finest(t, uv)[0];
+                alpha *= sample(t, uv, lod)[0];
             }
         }
         alpha >= c.cutoff

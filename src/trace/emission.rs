@@ -1,10 +1,15 @@
 //! Emission textures in the path tracer: the radiance a side emits at a point is its emission
 //! (the material's, glTF's `emissiveFactor × emissiveStrength`, or a vertex colour's) times the
-//! emission texture's texel there. The texel is read at the texture's finest level with the
-//! magnification filter for every ray, the camera's, a bounce's and a light sample's alike:
-//! the emitted radiance must be one function of the surface point, or light sampling and BSDF
-//! sampling would estimate different images and their MIS combination would be biased. A
-//! pixel's samples average the texels under it, so a minified emitter converges to its mean.
+//! emission texture's texel there.
+//!
+//! Camera rays read the texel filtered by their ray cone, as the diffuse texture is read
+//! (`super::texture`): a minified emitter seen directly shows its mean instead of aliasing.
+//! Every other look-up — a bounce's, a light sample's — reads the finest level with the
+//! magnification filter: emission found by BSDF sampling is combined by MIS with emission
+//! found by light sampling (which has no cone), and the two must estimate one function of the
+//! surface point or their combination is biased. A camera ray's emission has no such partner
+//! (its MIS weight is 1), so filtering it changes only how a pixel averages the texels under
+//! it.
 //!
 //! Emitters are chosen by power with the texture's mean texel (over its whole image) as the
 //! factor, so a texture darker than its factor is sampled less; any texel above zero keeps the
@@ -13,10 +18,9 @@
 //! Scenes without emission textures build none of this ([`SceneEmission::new`] returns
 //! `None`).
 
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Vec2, Vec3};
 
 use super::texture::sample;
-use super::uvs::TriangleUvs;
 use crate::scene::texture::Texture;
 use crate::scene::{Material, Scene};
 
@@ -75,18 +79,11 @@ impl SceneEmission {
     }
 
     /// The texel that multiplies the emission of the `front` (or back) side of `object` at
-    /// texture coordinates `uv` of triangle `prim` and barycentrics `b`; `None` where that side
-    /// has no emission texture.
-    pub fn texel(
-        &self,
-        object: u32,
-        front: bool,
-        prim: u32,
-        b: [f32; 3],
-        uvs: &TriangleUvs,
-    ) -> Option<Vec3> {
+    /// texture coordinates `uv`, read at level of detail `lod` (`super::texture::FINEST` for
+    /// all but camera rays); `None` where that side has no emission texture.
+    pub fn texel(&self, object: u32, front: bool, uv: Vec2, lod: f32) -> Option<Vec3> {
         let side = self.sides[object as usize][usize::from(!front)].as_ref()?;
-        let [r, g, bl, _] = sample(&side.texture, uvs.at(prim, b), f32::NEG_INFINITY);
+        let [r, g, bl, _] = sample(&side.texture, uv, lod);
         Some(Vec3::new(r, g, bl))
     }
 

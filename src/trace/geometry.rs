@@ -12,8 +12,9 @@ use super::bsdf::Bsdf;
 use super::cutout::SceneCutouts;
 use super::emission::SceneEmission;
 use super::once::first_time;
-use super::uvs::TriangleUvs;
-use crate::scene::{EnergyNote, Scene, Shading};
+use super::texture::{FINEST, TexturedHit};
+use super::uvs::{Cone, TriangleUvs};
+use crate::scene::{EnergyNote, Material, Scene, Shading};
 
 /// Per-triangle data, in BVH order.
 #[derive(Debug, Clone)]
@@ -70,7 +71,8 @@ pub struct Geometry {
     pub cutouts: Option<SceneCutouts>,
     /// Emission textures; `None` where no emitting side has one.
     pub emission: Option<SceneEmission>,
-    /// Texture coordinates per triangle, where cut-outs or emission textures read them.
+    /// Texture coordinates per triangle, where textures, cut-outs or emission textures read
+    /// them.
     uvs: Option<TriangleUvs>,
 }
 
@@ -171,13 +173,15 @@ impl Geometry {
         }
         let soup: Vec<[Vec3; 3]> = tris.iter().map(|t| t.p).collect();
         let (accel, order) = Accel::build(&soup);
-        let tris = order.iter().map(|&i| tris[i as usize].clone()).collect();
-        let textures = super::texture::SceneTextures::new(scene, &order);
+        let tris: Vec<Triangle> = order.iter().map(|&i| tris[i as usize].clone()).collect();
+        let textures = super::texture::SceneTextures::new(scene);
         let colors = super::vertex_color::SceneColors::new(scene, &order);
         let cutouts = SceneCutouts::new(scene);
         let emission = SceneEmission::new(scene);
-        let uvs = (emission.is_some() || cutouts.as_ref().is_some_and(SceneCutouts::needs_uvs))
-            .then(|| TriangleUvs::new(scene, &order));
+        let uvs = (textures.is_some()
+            || emission.is_some()
+            || cutouts.as_ref().is_some_and(SceneCutouts::needs_uvs))
+        .then(|| TriangleUvs::new(scene, &order, &tris));
         Ok(Self {
             accel,
             tris,
@@ -192,9 +196,22 @@ impl Geometry {
     }
 
     /// Whether a hit of triangle `prim` at barycentrics `b` on its `front` side counts under
-    /// the cut-outs `c`.
+    /// the cut-outs `c`, its textures read at the finest level (any ray but the camera's).
     #[inline]
     fn keeps(&self, c: &SceneCutouts, prim: u32, b: [f32; 3], front: bool) -> bool {
+        self.keeps_at(c, prim, b, front, || FINEST)
+    }
+
+    /// [`Self::keeps`] with the textures read at level of detail `lod()`.
+    #[inline]
+    fn keeps_at(
+        &self,
+        c: &SceneCutouts,
+        prim: u32,
+        b: [f32; 3],
+        front: bool,
+        lod: impl Fn() -> f32,
+    ) -> bool {
         let object = self.tris[prim as usize].object;
         c.keeps(
             object,
@@ -203,7 +220,32 @@ impl Geometry {
             front,
             self.uvs.as_ref(),
             self.colors.as_ref(),
+            lod,
         )
+    }
+
+    /// The level of detail of `cone` on triangle `prim` (`FINEST` where the scene has no
+    /// texture coordinates, which then no texture reads).
+    #[inline]
+    pub fn lod(&self, prim: u32, cone: Cone) -> f32 {
+        match &self.uvs {
+            Some(uvs) => uvs.lod(prim, cone, self.tris[prim as usize].ng),
+            None => FINEST,
+        }
+    }
+
+    /// The diffuse-textured BSDF at `hit`, resolved as `s`, read at level of detail `lod`;
+    /// `None` where the scene or that side has no diffuse texture. `material` as in
+    /// [`super::texture::SceneTextures::at`].
+    pub fn textured(
+        &self,
+        s: &Surface,
+        hit: &Hit,
+        lod: f32,
+        material: Option<&Material>,
+    ) -> Option<TexturedHit> {
+        let (t, uvs) = (self.textures.as_ref()?, self.uvs.as_ref()?);
+        t.at(s.object, s.front, uvs.at(hit.prim, hit.b), lod, material)
     }
 
     /// Whether a hit of triangle `prim` by a ray along `dir` lands on its front side (as
@@ -232,12 +274,43 @@ impl Geometry {
         })
     }
 
-    /// [`Self::closest_hit`] for eight rays, as a packet where the scene has no cut-outs.
-    pub fn closest_hit8(&self, rays: &[(Vec3, Vec3); 8], t_max: f32) -> [Option<Hit>; 8] {
-        if self.cutouts.is_none() {
-            return self.accel.closest_hit8(rays, t_max);
+    /// The first hit of a camera ray: [`Self::closest_hit`] with no end, where cut-outs read
+    /// their textures at the level of the ray's cone (`spread` radians wide, from `origin`).
+    #[inline]
+    pub fn camera_hit(&self, origin: Vec3, dir: Vec3, spread: f32) -> Option<Hit> {
+        match &self.cutouts {
+            None => self.accel.closest_hit(origin, dir, f32::INFINITY),
+            Some(c) => self.camera_hit_cut(c, origin, dir, spread),
         }
-        rays.map(|(o, d)| self.closest_hit(o, d, t_max))
+    }
+
+    #[inline(never)]
+    fn camera_hit_cut(
+        &self,
+        c: &SceneCutouts,
+        origin: Vec3,
+        dir: Vec3,
+        spread: f32,
+    ) -> Option<Hit> {
+        self.accel
+            .closest_hit_where(origin, dir, f32::INFINITY, |prim, b| {
+                let lod = || {
+                    let p = &self.tris[prim as usize].p;
+                    let at = p[0] * b[0] + p[1] * b[1] + p[2] * b[2];
+                    let width = spread * (at - origin).length();
+                    self.lod(prim, Cone { width, dir })
+                };
+                self.keeps_at(c, prim, b, self.front_towards(prim, dir), lod)
+            })
+    }
+
+    /// [`Self::camera_hit`] for eight camera rays, as a packet where the scene has no
+    /// cut-outs.
+    pub fn camera_hits8(&self, rays: &[(Vec3, Vec3); 8], spread: f32) -> [Option<Hit>; 8] {
+        if self.cutouts.is_none() {
+            return self.accel.closest_hit8(rays, f32::INFINITY);
+        }
+        rays.map(|(o, d)| self.camera_hit(o, d, spread))
     }
 
     /// True when something that counts lies along `origin + t·dir` for `0 < t < t_max`.
@@ -310,15 +383,25 @@ impl Geometry {
         }
     }
 
-    /// Radiance emitted by the surface towards the ray that hit it at barycentrics `b`.
-    pub fn emitted(&self, s: &Surface, b: [f32; 3]) -> Vec3 {
-        self.emission_at(s.prim, b, s.front)
+    /// Radiance emitted by the surface towards the ray that hit it at barycentrics `b`; `seen`
+    /// is a camera ray's cone there, which filters the emission and opacity textures (`None`
+    /// for every other ray: see `super::emission`).
+    pub fn emitted(&self, s: &Surface, b: [f32; 3], seen: Option<Cone>) -> Vec3 {
+        self.emission_at_lod(s.prim, b, s.front, || {
+            seen.map_or(FINEST, |cone| self.lod(s.prim, cone))
+        })
     }
 
     /// Radiance the `front` (or back) side of triangle `prim` (BVH order) emits at
     /// barycentrics `b`: its vertex colour under colour material's emission mode, else its
     /// material's, times its emission texture; nothing in a cut-out's hole.
     pub fn emission_at(&self, prim: u32, b: [f32; 3], front: bool) -> Vec3 {
+        self.emission_at_lod(prim, b, front, || FINEST)
+    }
+
+    /// [`Self::emission_at`] with the textures read at level of detail `lod()`, asked for
+    /// only where one is read.
+    fn emission_at_lod(&self, prim: u32, b: [f32; 3], front: bool, lod: impl Fn() -> f32) -> Vec3 {
         let object = self.tris[prim as usize].object;
         let e = self
             .colors
@@ -330,13 +413,13 @@ impl Geometry {
             return e;
         }
         if let (Some(t), Some(uvs)) = (&self.emission, &self.uvs)
-            && let Some(texel) = t.texel(object, front, prim, b, uvs)
+            && let Some(texel) = t.texel(object, front, uvs.at(prim, b), lod())
         {
             e *= texel;
         }
         if let Some(c) = &self.cutouts
             && c.cuts(object)
-            && !self.keeps(c, prim, b, front)
+            && !self.keeps_at(c, prim, b, front, &lod)
         {
             return Vec3::ZERO;
         }

@@ -15,6 +15,7 @@ use super::accel::triangle::offset_ray_origin;
 use super::geometry::Geometry;
 use super::lights::Lights;
 use super::sampler::Sampler;
+use super::uvs::Cone;
 use crate::scene::Scene;
 
 /// pbrt's shadow-ray shortening, relative to the distance between offset end points.
@@ -88,7 +89,7 @@ impl<'a> Integrator<'a> {
 
     /// Traces one camera path; `sampler` has already given the pixel position.
     pub fn trace(&self, o: Vec3, d: Vec3, sampler: &mut Sampler) -> PathSample {
-        let first = self.geo.closest_hit(o, d, f32::INFINITY);
+        let first = self.geo.camera_hit(o, d, self.spread);
         self.trace_from(o, d, first, sampler)
     }
 
@@ -128,11 +129,17 @@ impl<'a> Integrator<'a> {
                 .colors
                 .as_ref()
                 .and_then(|c| c.at(s.object, s.front, hit.prim, hit.b));
-            let textured = geo.textures.as_ref().and_then(|t| {
-                let width = self.spread * travelled;
+            let cone = Cone {
+                width: self.spread * travelled,
+                dir: d,
+            };
+            let textured = geo.textures.as_ref().and_then(|_| {
                 let material = colored.as_ref().map(|c| &c.material);
-                t.at(s.object, s.front, hit.prim, hit.b, width, d, s.ns, material)
+                geo.textured(&s, &hit, geo.lod(hit.prim, cone), material)
             });
+            // Camera rays see emission filtered by their cone; other rays meet it unfiltered,
+            // as light samples do (see `super::emission`).
+            let le = geo.emitted(&s, hit.b, (depth == 1).then_some(cone));
             let bsdf = match (&textured, &colored) {
                 (Some(t), _) => &t.bsdf,
                 (None, Some(c)) => &c.bsdf,
@@ -143,7 +150,6 @@ impl<'a> Integrator<'a> {
                 out.normal = s.ns;
                 out.position = s.p;
                 out.depth = (s.p - self.eye).length();
-                let le = geo.emitted(&s, hit.b);
                 out.albedo = if bsdf.is_black() { le } else { bsdf.albedo() };
                 if !self.lighting {
                     // OpenGL shows the current colour unlit: the vertex colour where there is
@@ -158,7 +164,6 @@ impl<'a> Integrator<'a> {
                     break;
                 }
             }
-            let le = geo.emitted(&s, hit.b);
             if le != Vec3::ZERO {
                 let w = match prev_pdf {
                     None => 1.0,

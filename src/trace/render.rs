@@ -406,7 +406,7 @@ impl Pass<'_> {
                 std::array::from_fn(|j| Sampler::new(index, s + j as u32, seed));
             let rays: [(Vec3, Vec3); 8] =
                 std::array::from_fn(|j| self.camera.ray(x, y, samplers[j].next_2d()));
-            let first = integ.geo.closest_hit8(&rays, f32::INFINITY);
+            let first = integ.geo.camera_hits8(&rays, integ.spread);
             self.tracer
                 .trace8(&rays, &first, &mut samplers)
                 .into_iter()

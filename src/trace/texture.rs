@@ -1,11 +1,10 @@
 //! Textures in the path tracer: each hit's diffuse albedo multiplied by the material's diffuse
 //! texture, filtered so that primary hits do not alias. The mip level comes from a ray cone
-//! (Akenine-Möller et al., "Texture Level of Detail Strategies for Real-Time Ray Tracing", Ray
-//! Tracing Gems 2019, ch. 20): the cone starts at the camera with one pixel's spread angle,
-//! its width at a hit is `spread · distance travelled`, and
-//! `λ = ½·log2(texel area / world area of the triangle) + log2(width / |n·d|)`.
-//! Levels are the scene model's (Mesa's box-filtered chain), sampled with the sampler's own
-//! filters and wraps, as the GPU does: bilinear within a level, linear between levels.
+//! (`super::uvs` has the level of detail): the cone starts at the camera with one pixel's
+//! spread angle and its width at a hit is `spread · distance travelled`. Levels are the scene
+//! model's (Mesa's box-filtered chain), sampled with the sampler's own filters and wraps, as
+//! the GPU does: bilinear within a level, linear between levels. [`sample`] serves the
+//! emission and opacity textures too (`super::emission`, `super::cutout`).
 //!
 //! Scenes without textures build none of this ([`SceneTextures::new`] returns `None`), and the
 //! integrator then runs exactly as before.
@@ -25,14 +24,11 @@ struct Side {
     textures: Arc<MaterialTextures>,
 }
 
-/// The texture data of a scene for the tracer.
+/// The diffuse textures of a scene for the tracer.
 #[derive(Debug, Clone)]
 pub struct SceneTextures {
     /// Per object: front and back side (`None` where untextured).
     sides: Vec<[Option<Side>; 2]>,
-    /// Per triangle in BVH order: its three texture coordinates and `½·log2(1 / world area)`
-    /// plus `½·log2(uv area)`, the texture-independent part of the level of detail.
-    uvs: Vec<([Vec2; 3], f32)>,
     model: SpecularModel,
     two_sided: bool,
 }
@@ -44,9 +40,8 @@ pub struct TexturedHit {
 
 impl SceneTextures {
     /// `None` when no object has a diffuse texture (emission textures are `super::emission`'s,
-    /// cut-outs `super::cutout`'s). `order` maps BVH order to the triangles
-    /// in scene order (objects' triangles one after another).
-    pub fn new(scene: &Scene, order: &[u32]) -> Option<Self> {
+    /// cut-outs `super::cutout`'s).
+    pub fn new(scene: &Scene) -> Option<Self> {
         let lm = &scene.light_model;
         let side = |m: &Material| {
             let t = m.textures.as_ref()?;
@@ -64,46 +59,23 @@ impl SceneTextures {
         if sides.iter().all(|s| s[0].is_none() && s[1].is_none()) {
             return None;
         }
-        let mut uvs = Vec::new();
-        for o in &scene.objects {
-            let mesh = &o.mesh;
-            for (ti, idx) in mesh.indices.iter().enumerate() {
-                let st = super::uvs::corner_uvs(mesh, *idx);
-                let p = mesh.triangle(ti).map(|v| o.transform.transform_point3(v));
-                let world = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length();
-                let uv = 0.5 * (st[1] - st[0]).perp_dot(st[2] - st[0]).abs();
-                let base = if world > 0.0 && uv > 0.0 {
-                    0.5 * (uv / world).log2()
-                } else {
-                    0.0
-                };
-                uvs.push((st, base));
-            }
-        }
-        let uvs = order.iter().map(|&i| uvs[i as usize]).collect();
         Some(Self {
             sides,
-            uvs,
             model: lm.specular_model,
             two_sided: lm.two_sided,
         })
     }
 
-    /// The textured BSDF at a hit of triangle `prim` (BVH order) of `object` with barycentrics
-    /// `b`, on the `front` side, seen along `dir` (unit) by a cone `width` wide there, with
-    /// shading normal `n`; `None` where that side has no texture. `material`, where given, is
-    /// the side's material with its vertex colour in place (colour material), which the texture
-    /// then modulates as OpenGL's does.
-    #[allow(clippy::too_many_arguments)]
+    /// The textured BSDF at texture coordinates `uv` of a hit on the `front` side of `object`,
+    /// read at level of detail `lod` (`super::uvs::TriangleUvs::lod`); `None` where that side
+    /// has no texture. `material`, where given, is the side's material with its vertex colour
+    /// in place (colour material), which the texture then modulates as OpenGL's does.
     pub fn at(
         &self,
         object: u32,
         front: bool,
-        prim: u32,
-        b: [f32; 3],
-        width: f32,
-        dir: Vec3,
-        n: Vec3,
+        uv: Vec2,
+        lod: f32,
         material: Option<&Material>,
     ) -> Option<TexturedHit> {
         let sides = &self.sides[object as usize];
@@ -113,10 +85,6 @@ impl SceneTextures {
             sides[1].as_ref()?
         };
         let texture = side.textures.diffuse.as_ref()?;
-        let (st, base) = self.uvs[prim as usize];
-        let uv = st[0] * b[0] + st[1] * b[1] + st[2] * b[2];
-        let cos = n.dot(dir).abs().max(1e-6);
-        let lod = base + (width / cos).max(f32::MIN_POSITIVE).log2();
         let c = sample(texture, uv, lod);
         let mut m = material.unwrap_or(&side.material).clone();
         m.diffuse *= Vec3::new(c[0], c[1], c[2]);
@@ -171,6 +139,10 @@ fn sample_level(t: &Texture, level: usize, st: Vec2, linear: bool) -> [f32; 4] {
         top + (bottom - top) * fy
     })
 }
+
+/// The level of detail that reads a texture's finest level with its magnification filter: a
+/// ray with no footprint (a bounce's or a light sample's look-up of emission or opacity).
+pub const FINEST: f32 = f32::NEG_INFINITY;
 
 /// `texture` at mesh coordinates `uv` (before the texture matrix) and level of detail
 /// `lod_uv`, the log2 footprint in units of the whole texture (add log2 of its size for texels).
