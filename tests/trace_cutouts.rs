@@ -304,7 +304,7 @@ fn a_finely_textured_emitter_lights_like_its_mean() {
 /// A 256×256 one-texel checkerboard (black and white), saved as `name`; with `alpha`, white
 /// everywhere with the pattern in the alpha channel instead.
 fn write_checker(dir: &std::path::Path, name: &str, alpha: bool) {
-    let on = |x: u32, y: u32| (x + y) % 2 == 0;
+    let on = |x: u32, y: u32| (x + y).is_multiple_of(2);
     let n = 256;
     let img = image::RgbaImage::from_fn(n, n, |x, y| {
         let v = if on(x, y) { 255 } else { 0 };

@@ -386,7 +386,18 @@ impl Geometry {
     /// Radiance emitted by the surface towards the ray that hit it at barycentrics `b`; `seen`
     /// is a camera ray's cone there, which filters the emission and opacity textures (`None`
     /// for every other ray: see `super::emission`).
+    #[inline]
     pub fn emitted(&self, s: &Surface, b: [f32; 3], seen: Option<Cone>) -> Vec3 {
+        // The plain case inline, from the object the hit already knows: no vertex colour can
+        // emit, and the side emits nothing or nothing textures or cuts it. It was a call and a
+        // triangle look-up per hit (callgrind: 3 % of an untextured scene's paths).
+        let f = &self.faces[s.object as usize];
+        let e = if s.front { f.emit_front } else { f.emit_back };
+        if self.colors.is_none()
+            && (e == Vec3::ZERO || (self.emission.is_none() && self.cutouts.is_none()))
+        {
+            return e;
+        }
         self.emission_at_lod(s.prim, b, s.front, || {
             seen.map_or(FINEST, |cone| self.lod(s.prim, cone))
         })
@@ -401,6 +412,7 @@ impl Geometry {
 
     /// [`Self::emission_at`] with the textures read at level of detail `lod()`, asked for
     /// only where one is read.
+    #[inline(never)]
     fn emission_at_lod(&self, prim: u32, b: [f32; 3], front: bool, lod: impl Fn() -> f32) -> Vec3 {
         let object = self.tris[prim as usize].object;
         let e = self
