@@ -32,6 +32,8 @@ struct Object {
                          // normalise the normal (GL_NORMALIZE), 0 to light with it as it is
     Material front;
     Material back;
+    uvec4 lights;        // x: the object's first light in lights[] (pc.light_count of them: the
+                         // lights that can reach it, src/raster/light_reach.rs)
 };
 
 layout(std430, set = 0, binding = 0) readonly buffer Lights {
@@ -45,7 +47,7 @@ layout(std430, set = 0, binding = 1) readonly buffer Objects {
 layout(push_constant) uniform Push {
     vec4 global_ambient;  // rgb
     uint object_index;
-    uint light_count;
+    uint light_count;     // lights that can reach this object, from objects[i].lights.x on
     uint clamp_color;     // 1: clamp to [0, 1] as OpenGL does
     uint texture_env;     // with TEXTURE: 0 MODULATE, 1 REPLACE, 2 DECAL
     float alpha_cutoff;   // with TEXTURE: fragments with alpha below it are discarded; -1: none
@@ -138,7 +140,8 @@ vec4 shade(vec3 p, vec3 normal, bool front_facing) {
     vec3 v = vec3(0.0, 0.0, 1.0);
 #endif
 #endif
-    for (uint i = 0u; i < pc.light_count; i++) {
+    uint first_light = objects[index].lights.x;
+    for (uint i = first_light; i < first_light + pc.light_count; i++) {
         vec4 position = lights[i].position;
         vec3 l = position.xyz;
         float factor = 1.0;

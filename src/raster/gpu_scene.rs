@@ -21,8 +21,9 @@ use crate::shading::EyeLight;
 
 /// Floats per light in the shader's `Light` struct (six vec4).
 pub const LIGHT_FLOATS: usize = 24;
-/// Floats per object in the shader's `Object` struct (three mat4, two materials of four vec4).
-pub const OBJECT_FLOATS: usize = 3 * 16 + 2 * 16;
+/// Floats per object in the shader's `Object` struct (three mat4, two materials of four vec4,
+/// the uvec4 whose x is the object's first light).
+pub const OBJECT_FLOATS: usize = 3 * 16 + 2 * 16 + 4;
 
 /// GL clip space (y up, z in [-w, w]) to Vulkan's (y down, z in [0, w]): the image then shows
 /// what OpenGL shows, row 0 at the top, with the same window-space winding and depth values.
@@ -127,12 +128,14 @@ pub fn model_view_projection(object: &Object, view: DMat4, projection: DMat4) ->
     projection * view * object.transform.as_dmat4()
 }
 
-/// The shader's `Object` for one object.
+/// The shader's `Object` for one object, whose lights start at row `first_light` of the
+/// lights buffer (see `light_reach`).
 pub fn pack_object(
     object: &Object,
     view: DMat4,
     projection: DMat4,
     normals: NormalState,
+    first_light: u32,
     out: &mut Vec<f32>,
 ) {
     let modelview = view * object.transform.as_dmat4();
@@ -142,6 +145,8 @@ pub fn pack_object(
     }
     pack_material(&object.material.front, out);
     pack_material(&object.material.back, out);
+    // A uvec4 in a float buffer: the bits travel unchanged.
+    out.extend([first_light, 0, 0, 0].map(f32::from_bits));
 }
 
 /// `pc.color_material`: the mode in bits 0-2, bit 3 when the front material tracks the vertex
@@ -298,14 +303,16 @@ pub(crate) struct GpuObject {
     pub mesh: Arc<MeshBuffers>,
     /// Indices drawn: all of `mesh`'s, or 0 when a cut-out leaves nothing.
     pub index_count: u32,
+    /// `pc.light_count`: the lights that can reach the object, from its `first_light` on.
+    pub light_count: u32,
 }
 
 /// A scene uploaded once and drawable many times by the [`super::Renderer`] that made it.
 pub struct GpuScene {
     pub(crate) ctx: Arc<Context>,
     /// Bound through the descriptor set; kept alive here.
+    /// Every object's run of lights (see `light_reach`).
     pub(crate) _lights: Buffer,
-    pub(crate) light_count: u32,
     pub(crate) _objects_buffer: Buffer,
     pub(crate) objects: Vec<GpuObject>,
     pub(crate) descriptor_pool: vk::DescriptorPool,
@@ -328,6 +335,11 @@ impl GpuScene {
     /// Which faces each object culls (hidden by the object itself).
     pub fn hidden_faces(&self) -> Vec<HiddenFaces> {
         self.objects.iter().map(|o| o.hidden).collect()
+    }
+
+    /// How many lights each object is lit by: those that can reach it.
+    pub fn lights_per_object(&self) -> Vec<u32> {
+        self.objects.iter().map(|o| o.light_count).collect()
     }
 
     pub fn variants(&self) -> Vec<Variant> {

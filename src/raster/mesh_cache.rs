@@ -11,11 +11,13 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use ash::vk;
+use glam::Vec3;
 
 use super::context::Context;
 use super::cull::MeshShape;
 use super::error::RasterError;
 use super::gpu_scene;
+use super::light_reach;
 use super::memory::Buffer;
 use super::vertex_order::{self, VertexOrder};
 use crate::scene::texture::Texture;
@@ -73,6 +75,8 @@ struct Entry {
     checked: bool,
     shape: Option<MeshShape>,
     order: Option<Arc<VertexOrder>>,
+    /// Model-space bounds, once asked for (see [`light_reach::model_bounds`]).
+    bounds: Option<Option<(Vec3, Vec3)>>,
     buffers: HashMap<Layout, Arc<MeshBuffers>>,
 }
 
@@ -107,11 +111,20 @@ impl MeshCache {
             checked: false,
             shape: None,
             order: None,
+            bounds: None,
             buffers: HashMap::new(),
         });
         debug_assert!(Arc::ptr_eq(&e.mesh, mesh));
         e.used = upload;
         e
+    }
+
+    /// The mesh's model-space bounds, computed once.
+    pub fn bounds(&mut self, mesh: &Arc<Mesh>) -> Option<(Vec3, Vec3)> {
+        *self
+            .entry(mesh)
+            .bounds
+            .get_or_insert_with(|| light_reach::model_bounds(mesh))
     }
 
     /// Runs `check` (the range check) once per mesh; only a pass is remembered.

@@ -34,6 +34,7 @@ mod error;
 mod format;
 mod gpu_scene;
 mod host_buffer;
+mod light_reach;
 mod memory;
 mod mesh_cache;
 mod overlay_ui;
@@ -86,6 +87,10 @@ pub struct RasterOptions {
     /// Cull the faces of closed meshes that the mesh itself hides (see [`HiddenFaces`]): the
     /// image does not change, lavapipe draws about half the triangles. Off draws everything.
     pub cull_hidden_faces: bool,
+    /// Light each object only with the lights that can reach it (a spotlight whose cone
+    /// misses the object's bounding sphere adds exactly 0): the image does not change, many
+    /// such lights then cost nothing. Off evaluates every light everywhere.
+    pub cull_lights: bool,
 }
 
 impl RasterOptions {
@@ -106,6 +111,7 @@ impl Default for RasterOptions {
             all_features: false,
             color_format: ColorFormat::Auto,
             cull_hidden_faces: true,
+            cull_lights: true,
         }
     }
 }

@@ -12,6 +12,7 @@ use super::cull::{self, HiddenFaces};
 use super::cull_state::Culling;
 use super::error::{RasterError, VkContext};
 use super::gpu_scene::{self, GpuObject, GpuScene, LIGHT_FLOATS, OBJECT_FLOATS};
+use super::light_reach::{self, LightRuns, Sphere};
 use super::memory::Buffer;
 use super::mesh_cache::{Layout, MeshCache};
 use super::pipeline::{PUSH_CONSTANT_BYTES, Pipelines};
@@ -21,7 +22,7 @@ use super::texture::{self, TextureCache};
 use super::variant::Variant;
 use super::{LocalRender, LocalStats, RasterOptions};
 use crate::image::Rendered;
-use crate::scene::{Scene, SceneFeatures};
+use crate::scene::{Scene, SceneFeatures, Shading};
 
 pub struct Renderer {
     opts: RasterOptions,
@@ -151,6 +152,12 @@ impl Renderer {
         let projection = scene.camera.projection(s.aspect()).as_dmat4();
         let lights = gpu_scene::pack_lights(scene);
         let light_count = (lights.len() / LIGHT_FLOATS) as u32;
+        let mut runs = LightRuns::new(&lights);
+        // Only a point spotlight's reach depends on where the object is.
+        let point_spots = self.opts.cull_lights
+            && lights
+                .chunks(LIGHT_FLOATS)
+                .any(|row| row[3] == 1.0 && row[19] > -1.0);
         let mut object_words = Vec::with_capacity(scene.objects.len() * OBJECT_FLOATS);
         let mut objects = Vec::with_capacity(scene.objects.len());
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
@@ -165,14 +172,27 @@ impl Renderer {
                 normalize: s.normalize,
                 rescale: s.rescale_normal,
             };
+            let shading = object.shading.unwrap_or(s.shading);
+            // Per-pixel positions stay on their triangle, in the bounds, except under MSAA,
+            // which interpolates at the pixel's centre even where only a sample is covered.
+            let bounded = point_spots && !(shading == Shading::Phong && self.opts.msaa > 1);
+            let sphere = bounded
+                .then(|| self.meshes.bounds(&object.mesh))
+                .flatten()
+                .and_then(|b| Sphere::around(b, view.as_dmat4() * object.transform.as_dmat4()));
+            let (first_light, object_lights) = if self.opts.cull_lights {
+                runs.run(|row| light_reach::reaches(row, sphere))
+            } else {
+                (0, light_count)
+            };
             gpu_scene::pack_object(
                 object,
                 view.as_dmat4(),
                 projection,
                 normals,
+                first_light,
                 &mut object_words,
             );
-            let shading = object.shading.unwrap_or(s.shading);
             // Specular code only for objects whose materials have some (on a visible face).
             let mut object_features = features.clone();
             let m = &object.material;
@@ -232,13 +252,14 @@ impl Renderer {
                 hidden,
                 culling: Culling::new(hidden, s.cull_face, s.front_face),
                 index_count: if cut_out { 0 } else { mesh.len },
+                light_count: object_lights,
                 mesh,
             });
         }
         self.meshes.finish();
         self.textures.finish();
         let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
-        let lights = Buffer::with_words(&self.ctx, "lights", &bits(&lights), storage)?;
+        let lights = Buffer::with_words(&self.ctx, "lights", &bits(&runs.words), storage)?;
         let objects_buffer =
             Buffer::with_words(&self.ctx, "objects", &bits(&object_words), storage)?;
         let d = &self.ctx.device;
@@ -345,7 +366,6 @@ impl Renderer {
         Ok(GpuScene {
             ctx: self.ctx.clone(),
             _lights: lights,
-            light_count,
             _objects_buffer: objects_buffer,
             objects,
             descriptor_pool,
@@ -463,7 +483,7 @@ impl Renderer {
                     push.extend(x.to_ne_bytes());
                 }
                 let clamp = self.opts.clamp as u32;
-                for x in [i as u32, scene.light_count, clamp, o.texture_env] {
+                for x in [i as u32, o.light_count, clamp, o.texture_env] {
                     push.extend(x.to_ne_bytes());
                 }
                 push.extend(o.alpha_cutoff.to_ne_bytes());
