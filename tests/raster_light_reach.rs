@@ -32,8 +32,9 @@ fn spot(position: Vec4, direction: Vec3, cutoff_deg: f32, falloff: SpotFalloff) 
     }
 }
 
-/// Two spheres on a floor: a white point light, a narrow spot on each sphere (each misses the
-/// other sphere), and three spots that miss everything (one up into the sky, a smooth one
+/// Two spheres on a floor and a small one aside: a white point light, a narrow spot on each
+/// of the two (each misses the other sphere and the small one), and three spots that miss
+/// everything (one up into the sky, a smooth one
 /// away from the scene, a directional one whose cone faces away from its own direction).
 fn scene(shading: Shading) -> Scene {
     let mut scene = common::lit_sphere(96, shading);
@@ -59,7 +60,10 @@ fn scene(shading: Shading) -> Scene {
         common::brass(),
         Mat4::from_translation(Vec3::new(0.0, -0.7, 0.0)),
     );
-    scene.objects = vec![ball(-1.5), ball(1.5), floor];
+    let mut aside = ball(3.0);
+    aside.transform =
+        Mat4::from_translation(Vec3::new(3.0, 1.2, -1.0)) * Mat4::from_scale(Vec3::splat(0.5));
+    scene.objects = vec![ball(-1.5), ball(1.5), floor, aside];
     let down = Vec3::NEG_Y;
     let smooth = SpotFalloff::Smooth { inner_deg: 20.0 };
     scene.lights = vec![
@@ -106,6 +110,14 @@ fn render(scene: &Scene, msaa: u32, cull_lights: bool) -> Option<(Image, Vec<u32
     Some((r.render(&gpu).expect("render").rendered.color, counts))
 }
 
+fn differing(a: &Image, b: &Image) -> usize {
+    a.pixels
+        .iter()
+        .zip(&b.pixels)
+        .filter(|(a, b)| a != b)
+        .count()
+}
+
 #[test]
 fn lights_that_cannot_reach_are_skipped_and_the_image_is_unchanged() {
     for (shading, msaa) in [
@@ -114,41 +126,69 @@ fn lights_that_cannot_reach_are_skipped_and_the_image_is_unchanged() {
         (Shading::Flat, 1),
         (Shading::Phong, 4),
     ] {
-        let scene = scene(shading);
-        let Some((culled, counts)) = render(&scene, msaa, true) else {
-            return;
-        };
-        let (every, all_counts) = render(&scene, msaa, false).expect("a renderer");
-        let name = format!("{shading:?}, msaa {msaa}");
-        assert_eq!(all_counts, [6, 6, 6], "{name}");
-        // Under MSAA a pixel's position may lie off its triangle: only the directional
-        // light's cone (the same for every point) is judged there.
-        let expected = if msaa == 1 { [2, 2, 3] } else { [5, 5, 5] };
-        assert_eq!(
-            counts, expected,
-            "{name}: lights per object (spheres, floor)"
-        );
-        let differing = culled
-            .pixels
-            .iter()
-            .zip(&every.pixels)
-            .filter(|(a, b)| a != b)
-            .count();
-        if differing > 0 {
-            common::save_png(&culled, "light_reach_culled");
-            common::save_png(&every, "light_reach_every");
+        // Every light, then the spots alone (the small sphere is then lit by none).
+        for point_light in [true, false] {
+            let mut scene = scene(shading);
+            if !point_light {
+                scene.lights.remove(0);
+            }
+            let n = scene.lights.len() as u32;
+            let name = format!("{shading:?}, msaa {msaa}, {n} lights");
+            let Some((culled, counts)) = render(&scene, msaa, true) else {
+                return;
+            };
+            let (every, all_counts) = render(&scene, msaa, false).expect("a renderer");
+            assert_eq!(all_counts, [n; 4], "{name}");
+            // Under MSAA a pixel's position may lie off its triangle: only the directional
+            // light's cone (the same for every point) is judged there.
+            let p = point_light as u32;
+            let expected = if msaa == 1 {
+                [1 + p, 1 + p, 2 + p, p]
+            } else {
+                [n - 1; 4]
+            };
+            assert_eq!(counts, expected, "{name}: lights per object");
+            let changed = differing(&culled, &every);
+            if changed > 0 {
+                common::save_png(&culled, "light_reach_culled");
+                common::save_png(&every, "light_reach_every");
+            }
+            assert_eq!(
+                changed, 0,
+                "{name}: pixels that change when lights are culled"
+            );
+            // The spots do light the scene: without them it is another image.
+            let mut point_only = scene.clone();
+            point_only.lights.truncate(p as usize);
+            let (plain, _) = render(&point_only, msaa, true).expect("a renderer");
+            assert_ne!(
+                plain.pixels, culled.pixels,
+                "{name}: the spots light nothing"
+            );
         }
-        assert_eq!(
-            differing, 0,
-            "{name}: pixels that change when lights are culled"
-        );
-        // The spots do light the scene: without them it is another image.
-        let mut point_only = scene.clone();
-        point_only.lights.truncate(1);
-        let (plain, _) = render(&point_only, msaa, true).expect("a renderer");
-        assert_ne!(
-            plain.pixels, culled.pixels,
-            "{name}: the spots light nothing"
-        );
     }
+}
+
+/// An object no light reaches is drawn without the per-light code (lavapipe would run the
+/// loop's body once, masked, for no light at all).
+#[test]
+fn an_object_no_light_reaches_gets_the_variant_without_light_code() {
+    let mut scene = scene(Shading::Phong);
+    scene.lights.remove(0);
+    let opts = RasterOptions {
+        validation: false,
+        ..RasterOptions::default()
+    };
+    let Some(mut r) = common::renderer(&opts) else {
+        return;
+    };
+    let names = r.upload(&scene).expect("upload").variant_names();
+    assert!(
+        names[0].contains("spot") && names[0].contains("specular"),
+        "{names:?}"
+    );
+    assert!(
+        !names[3].contains("spot") && !names[3].contains("specular"),
+        "{names:?}"
+    );
 }

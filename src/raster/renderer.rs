@@ -203,6 +203,16 @@ impl Renderer {
             let diffuse = front_textures.and_then(|t| t.diffuse.as_ref());
             object_features.textures = diffuse.is_some();
             object_features.vertex_colors = SceneFeatures::reads_vertex_colors(scene, object);
+            if object_lights == 0
+                && !(object_features.textures && object_features.separate_specular)
+            {
+                // Code that runs only per light: none of it is needed, and lavapipe runs a
+                // loop's body once (masked) even for no iterations, so leave it out. (The
+                // separate specular colour also changes the colour sum after texturing.)
+                object_features.spot_lights = 0;
+                object_features.attenuation = false;
+                object_features.specular = false;
+            }
             let variant = Variant::select(
                 &object_features,
                 shading,
