@@ -43,7 +43,7 @@ use std::sync::Arc;
 use divan::Bencher;
 use glam::Vec3;
 use illum::raster::{ColorFormat, GpuScene, RasterOptions, Renderer};
-use illum::scene::{Camera, Light, Mesh, Scene, Shading};
+use illum::scene::{Camera, Light, Mesh, Scene, Shading, Spot};
 
 fn main() {
     divan::main();
@@ -198,6 +198,40 @@ fn skip(bencher: Bencher, config: &str) {
         _ => {}
     }
     let (mut r, gpu) = setup(&scene, config == "all-features");
+    bencher.bench_local(|| r.draw(&gpu).expect("frame"));
+}
+
+/// Lights that cannot reach the object cost nothing (`RasterOptions::cull_lights`): Phong,
+/// 100k triangles, the benchmark's 64 lights made 30° spotlights, each pointing away from the
+/// sphere (`unreachable`; `unreachable-evaluated` with culling off, every light evaluated at
+/// every pixel as before) or at it (`reaching`), against no light at all (`none`).
+#[divan::bench(
+    args = ["none", "unreachable", "unreachable-evaluated", "reaching"],
+    sample_count = 5,
+    sample_size = 1
+)]
+fn unreached_lights(bencher: Bencher, config: &str) {
+    let mut scene = sphere_scene(100_000, 64, Shading::Phong);
+    for light in &mut scene.lights {
+        let outwards = light.position.truncate().normalize();
+        light.spot = Spot {
+            direction: if config == "reaching" {
+                -outwards
+            } else {
+                outwards
+            },
+            cutoff_deg: 30.0,
+            ..Spot::default()
+        };
+    }
+    if config == "none" {
+        scene.lights.clear();
+    }
+    let opts = RasterOptions {
+        cull_lights: config != "unreachable-evaluated",
+        ..options(false)
+    };
+    let (mut r, gpu) = setup_with(&scene, opts);
     bencher.bench_local(|| r.draw(&gpu).expect("frame"));
 }
 
