@@ -6,7 +6,10 @@
 //! an `Image` is measured separately. `skip` compares the smallest shader variant a scene needs
 //! (one light, no spot/attenuation/specular) against the all-features variant.
 //! `frame_gouraud_format` runs each explicit colour format (RGBA32F is what `--hdr` uses),
-//! `frame_gouraud_unculled` draws every triangle.
+//! `frame_gouraud_unculled` draws every triangle. `unreached_lights` shows that 64 spotlights
+//! that miss the object cost nothing next to none (session 11, thin LTO, load 6-8: none 147 ms,
+//! unreachable 262 ms before the lightless variant, every light evaluated 12.4 s); Mesa's
+//! fixed-function GL on the same frame is `benches/mesa/local_frame.py`.
 //!
 //! Run: `cargo bench --bench raster` (targets on lavapipe: 100k Gouraud 1 light ≤ 40 ms,
 //! 1M ≤ 165 ms). Fastest of 5, release, on the shared 2-core machine (Mesa 22.3.6 lavapipe,

@@ -76,7 +76,8 @@ fn weld(mesh: &Mesh) -> Vec<u32> {
 /// corners welded together) cover no pixel and are left out. Every directed edge `u -> v` must
 /// occur exactly once, and so must its reverse `v -> u`. The edges are bucketed by their
 /// start (compressed rows, by counting), so each check scans one vertex's few edges: linear
-/// time, about 3x faster than sorting the edge lists for a million triangles.
+/// time, where sorting the two edge lists was `n log n` (not yet timed apart: see
+/// docs/performance.md, session 11).
 fn closed(mesh: &Mesh, ids: &[u32]) -> bool {
     let welded = ids.iter().max().map_or(0, |&m| m as usize + 1);
     let edges = |t: &[u32; 3]| {

@@ -86,7 +86,7 @@ pub fn reaches(light: &[f32], sphere: Option<Sphere>) -> bool {
         let Some(s) = sphere else { return true };
         let to_center = s.center - position;
         let distance = to_center.length();
-        if !(distance > s.radius) || !distance.is_finite() {
+        if !distance.is_finite() || distance <= s.radius {
             return true; // the light is inside (or on) the sphere
         }
         // The smallest angle between the axis and a ray from the light to a point of the
@@ -99,7 +99,8 @@ pub fn reaches(light: &[f32], sphere: Option<Sphere>) -> bool {
             (angle - half_width).cos()
         }
     };
-    !(closest_cos < cos_cutoff - COS_MARGIN)
+    // NaN (from a non-finite light) keeps the light.
+    closest_cos.is_nan() || closest_cos >= cos_cutoff - COS_MARGIN
 }
 
 /// The lights buffer with a run for each object: `lights` (packed rows, the scene's enabled
