@@ -73,38 +73,31 @@ fn weld(mesh: &Mesh) -> Vec<u32> {
 }
 
 /// Closed and consistently oriented (see the module comment); degenerate triangles (two
-/// corners welded together) cover no pixel and are left out. Every directed edge `u -> v` must
-/// occur exactly once, and so must its reverse `v -> u`. The edges are bucketed by their
-/// start (compressed rows, by counting), so each check scans one vertex's few edges: linear
-/// time, where sorting the two edge lists was `n log n` (not yet timed apart: see
-/// docs/performance.md, session 11).
+/// corners welded together) cover no pixel and are left out. Each edge `(u, v)` goes to
+/// `rising` (`u < v`) or `falling` as the pair `(min, max)`: the mesh qualifies when neither
+/// list repeats an edge and both hold the same edges.
 fn closed(mesh: &Mesh, ids: &[u32]) -> bool {
-    let welded = ids.iter().max().map_or(0, |&m| m as usize + 1);
-    let edges = |t: &[u32; 3]| {
+    let mut rising: Vec<u64> = Vec::with_capacity(mesh.indices.len() * 3 / 2 + 1);
+    let mut falling: Vec<u64> = Vec::with_capacity(mesh.indices.len() * 3 / 2 + 1);
+    for t in &mesh.indices {
         let [a, b, c] = t.map(|i| ids[i as usize]);
-        let degenerate = a == b || b == c || c == a;
-        (!degenerate).then_some([(a, b), (b, c), (c, a)])
-    };
-    let mut start = vec![0u32; welded + 1];
-    for (u, _) in mesh.indices.iter().filter_map(edges).flatten() {
-        start[u as usize + 1] += 1;
+        if a == b || b == c || c == a {
+            continue;
+        }
+        for (u, v) in [(a, b), (b, c), (c, a)] {
+            if u < v {
+                rising.push((u as u64) << 32 | v as u64);
+            } else {
+                falling.push((v as u64) << 32 | u as u64);
+            }
+        }
     }
-    for v in 0..welded {
-        start[v + 1] += start[v];
-    }
-    let total = start[welded] as usize;
-    if total == 0 {
+    if rising.is_empty() || rising.len() != falling.len() {
         return false;
     }
-    let mut fill = start.clone();
-    let mut ends = vec![0u32; total];
-    for (u, v) in mesh.indices.iter().filter_map(edges).flatten() {
-        ends[fill[u as usize] as usize] = v;
-        fill[u as usize] += 1;
-    }
-    let out = |u: u32| &ends[start[u as usize] as usize..start[u as usize + 1] as usize];
-    let once = |from: u32, to: u32| out(from).iter().filter(|&&x| x == to).count() == 1;
-    (0..welded as u32).all(|u| out(u).iter().all(|&v| once(u, v) && once(v, u)))
+    rising.sort_unstable();
+    falling.sort_unstable();
+    rising == falling && !rising.windows(2).any(|w| w[0] == w[1])
 }
 
 /// Six times the signed volume (positive for faces wound counter-clockwise seen from outside).
