@@ -6,7 +6,10 @@
 //! an `Image` is measured separately. `skip` compares the smallest shader variant a scene needs
 //! (one light, no spot/attenuation/specular) against the all-features variant.
 //! `frame_gouraud_format` runs each explicit colour format (RGBA32F is what `--hdr` uses),
-//! `frame_gouraud_unculled` draws every triangle.
+//! `frame_gouraud_unculled` draws every triangle. `unreached_lights` shows that 64 spotlights
+//! that miss the object cost nothing next to none (session 11, thin LTO, load 6-8: none 147 ms,
+//! unreachable 262 ms before the lightless variant, every light evaluated 12.4 s); Mesa's
+//! fixed-function GL on the same frame is `benches/mesa/local_frame.py`.
 //!
 //! Run: `cargo bench --bench raster` (targets on lavapipe: 100k Gouraud 1 light ≤ 40 ms,
 //! 1M ≤ 165 ms). Fastest of 5, release, on the shared 2-core machine (Mesa 22.3.6 lavapipe,
@@ -43,7 +46,7 @@ use std::sync::Arc;
 use divan::Bencher;
 use glam::Vec3;
 use illum::raster::{ColorFormat, GpuScene, RasterOptions, Renderer};
-use illum::scene::{Camera, Light, Mesh, Scene, Shading};
+use illum::scene::{Camera, Light, Mesh, Scene, Shading, Spot};
 
 fn main() {
     divan::main();
@@ -198,6 +201,40 @@ fn skip(bencher: Bencher, config: &str) {
         _ => {}
     }
     let (mut r, gpu) = setup(&scene, config == "all-features");
+    bencher.bench_local(|| r.draw(&gpu).expect("frame"));
+}
+
+/// Lights that cannot reach the object cost nothing (`RasterOptions::cull_lights`): Phong,
+/// 100k triangles, the benchmark's 64 lights made 30° spotlights, each pointing away from the
+/// sphere (`unreachable`; `unreachable-evaluated` with culling off, every light evaluated at
+/// every pixel as before) or at it (`reaching`), against no light at all (`none`).
+#[divan::bench(
+    args = ["none", "unreachable", "unreachable-evaluated", "reaching"],
+    sample_count = 5,
+    sample_size = 1
+)]
+fn unreached_lights(bencher: Bencher, config: &str) {
+    let mut scene = sphere_scene(100_000, 64, Shading::Phong);
+    for light in &mut scene.lights {
+        let outwards = light.position.truncate().normalize();
+        light.spot = Spot {
+            direction: if config == "reaching" {
+                -outwards
+            } else {
+                outwards
+            },
+            cutoff_deg: 30.0,
+            ..Spot::default()
+        };
+    }
+    if config == "none" {
+        scene.lights.clear();
+    }
+    let opts = RasterOptions {
+        cull_lights: config != "unreachable-evaluated",
+        ..options(false)
+    };
+    let (mut r, gpu) = setup_with(&scene, opts);
     bencher.bench_local(|| r.draw(&gpu).expect("frame"));
 }
 

@@ -229,6 +229,21 @@ mod tests {
     }
 
     #[test]
+    fn closed_means_every_edge_once_each_way() {
+        let is_closed = |m: &Mesh| closed(m, &weld(m));
+        // The cube's faces have their own corners: closed only once welded.
+        assert!(is_closed(&primitives::cube(1.0)));
+        assert!(is_closed(&primitives::uv_sphere(6, 8, 1.0)));
+        let mut holed = primitives::uv_sphere(6, 8, 1.0);
+        holed.indices.remove(5);
+        assert!(!is_closed(&holed));
+        let mut flipped = primitives::uv_sphere(6, 8, 1.0);
+        flipped.indices[5].swap(1, 2);
+        assert!(!is_closed(&flipped));
+        assert!(!is_closed(&Mesh::default()));
+    }
+
+    #[test]
     fn duplicated_triangles_are_not_closed() {
         let mut sphere = primitives::uv_sphere(6, 8, 1.0);
         let t = sphere.indices[3];

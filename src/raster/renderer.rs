@@ -14,6 +14,7 @@ use super::cull_state::Culling;
 use super::cutout;
 use super::error::{RasterError, VkContext};
 use super::gpu_scene::{self, GpuObject, GpuScene, LIGHT_FLOATS, OBJECT_FLOATS, VertexTextures};
+use super::light_reach::{self, LightRuns, Sphere};
 use super::memory::Buffer;
 use super::mesh_cache::{Layout, MeshCache};
 use super::pipeline::{PUSH_CONSTANT_BYTES, Pipelines};
@@ -23,7 +24,7 @@ use super::texture::{self, TextureCache};
 use super::variant::Variant;
 use super::{LocalRender, LocalStats, RasterOptions};
 use crate::image::Rendered;
-use crate::scene::{FlatSource, Scene, SceneFeatures};
+use crate::scene::{FlatSource, Scene, SceneFeatures, Shading};
 
 #[path = "frame_copy.rs"]
 mod frame_copy;
@@ -167,6 +168,12 @@ impl Renderer {
         let projection = scene.camera.projection(s.aspect()).as_dmat4();
         let lights = gpu_scene::pack_lights(scene);
         let light_count = (lights.len() / LIGHT_FLOATS) as u32;
+        let mut runs = LightRuns::new(&lights);
+        // Only a point spotlight's reach depends on where the object is.
+        let point_spots = self.opts.cull_lights
+            && lights
+                .chunks(LIGHT_FLOATS)
+                .any(|row| row[3] == 1.0 && row[19] > -1.0);
         let mut object_words = Vec::with_capacity(scene.objects.len() * OBJECT_FLOATS);
         let mut objects = Vec::with_capacity(scene.objects.len());
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
@@ -181,14 +188,27 @@ impl Renderer {
                 normalize: s.normalize,
                 rescale: s.rescale_normal,
             };
+            let shading = object.shading.unwrap_or(s.shading);
+            // Per-pixel positions stay on their triangle, in the bounds, except under MSAA,
+            // which interpolates at the pixel's centre even where only a sample is covered.
+            let bounded = point_spots && !(shading == Shading::Phong && self.opts.msaa > 1);
+            let sphere = bounded
+                .then(|| self.meshes.bounds(&object.mesh))
+                .flatten()
+                .and_then(|b| Sphere::around(b, view.as_dmat4() * object.transform.as_dmat4()));
+            let (first_light, object_lights) = if self.opts.cull_lights {
+                runs.run(|row| light_reach::reaches(row, sphere))
+            } else {
+                (0, light_count)
+            };
             gpu_scene::pack_object(
                 object,
                 view.as_dmat4(),
                 projection,
                 normals,
+                first_light,
                 &mut object_words,
             );
-            let shading = object.shading.unwrap_or(s.shading);
             // Specular code only for objects whose materials have some (on a visible face).
             let mut object_features = features.clone();
             let m = &object.material;
@@ -204,6 +224,16 @@ impl Renderer {
             let diffuse = uv_textures.diffuse;
             object_features.textures = diffuse.is_some();
             object_features.vertex_colors = SceneFeatures::reads_vertex_colors(scene, object);
+            if object_lights == 0
+                && !(object_features.textures && object_features.separate_specular)
+            {
+                // Code that runs only per light: none of it is needed, and lavapipe runs a
+                // loop's body once (masked) even for no iterations, so leave it out. (The
+                // separate specular colour also changes the colour sum after texturing.)
+                object_features.spot_lights = 0;
+                object_features.attenuation = false;
+                object_features.specular = false;
+            }
             let variant = Variant::select(
                 &object_features,
                 shading,
@@ -258,13 +288,14 @@ impl Renderer {
                 hidden,
                 culling: Culling::new(hidden, cutout.cull, s.front_face),
                 index_count: if cutout.nothing_left { 0 } else { mesh.len },
+                light_count: object_lights,
                 mesh,
             });
         }
         self.meshes.finish();
         self.textures.finish();
         let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
-        let lights = Buffer::with_words(&self.ctx, "lights", &bits(&lights), storage)?;
+        let lights = Buffer::with_words(&self.ctx, "lights", &bits(&runs.words), storage)?;
         let objects_buffer =
             Buffer::with_words(&self.ctx, "objects", &bits(&object_words), storage)?;
         let d = &self.ctx.device;
@@ -361,7 +392,6 @@ impl Renderer {
         Ok(GpuScene {
             ctx: self.ctx.clone(),
             _lights: lights,
-            light_count,
             _objects_buffer: objects_buffer,
             objects,
             descriptor_pool,
@@ -497,7 +527,7 @@ impl Renderer {
                     push.extend(x.to_ne_bytes());
                 }
                 let clamp = self.opts.clamp as u32;
-                for x in [i as u32, scene.light_count, clamp, o.texture_env] {
+                for x in [i as u32, o.light_count, clamp, o.texture_env] {
                     push.extend(x.to_ne_bytes());
                 }
                 push.extend(o.alpha_cutoff.to_ne_bytes());
