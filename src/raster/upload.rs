@@ -1,0 +1,274 @@
+//! [`Renderer::upload`]: a scene's enabled lights in eye space, the lights each object can
+//! reach, its per-object data and shader variant, and its vertices, indices and textures
+//! through the mesh and texture caches.
+
+use ash::vk;
+
+use super::super::cull::{self, HiddenFaces};
+use super::super::cull_state::Culling;
+use super::super::cutout;
+use super::super::error::{RasterError, VkContext};
+use super::super::gpu_scene::{
+    self, GpuObject, GpuScene, LIGHT_FLOATS, OBJECT_FLOATS, VertexTextures,
+};
+use super::super::light_reach::{self, LightRuns, Sphere};
+use super::super::memory::Buffer;
+use super::super::mesh_cache::Layout;
+use super::super::texture;
+use super::super::variant::Variant;
+use super::Renderer;
+use crate::scene::{FlatSource, Scene, SceneFeatures, Shading};
+
+impl Renderer {
+    /// Uploads a scene: enabled lights in eye space, object data, vertices and indices.
+    pub fn upload(&mut self, scene: &Scene) -> Result<GpuScene, RasterError> {
+        let s = &scene.settings;
+        if s.width == 0 || s.height == 0 {
+            return Err(RasterError::Scene {
+                scene: scene.name.clone(),
+                field: "settings.width/height".into(),
+                message: format!("image size {}x{} is empty", s.width, s.height),
+            });
+        }
+        let features = scene.features();
+        let view = scene.camera.view();
+        let projection = scene.camera.projection(s.aspect()).as_dmat4();
+        let lights = gpu_scene::pack_lights(scene);
+        let light_count = (lights.len() / LIGHT_FLOATS) as u32;
+        let mut runs = LightRuns::new(&lights);
+        // Only a point spotlight's reach depends on where the object is.
+        let point_spots = self.opts.cull_lights
+            && lights
+                .chunks(LIGHT_FLOATS)
+                .any(|row| row[3] == 1.0 && row[19] > -1.0);
+        let mut object_words = Vec::with_capacity(scene.objects.len() * OBJECT_FLOATS);
+        let mut objects = Vec::with_capacity(scene.objects.len());
+        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let mut textures = Vec::new();
+        self.meshes.begin();
+        self.textures.begin();
+        for (i, object) in scene.objects.iter().enumerate() {
+            self.meshes.check(&object.mesh, || {
+                gpu_scene::check_mesh(scene, i, &object.mesh)
+            })?;
+            let normals = gpu_scene::NormalState {
+                normalize: s.normalize,
+                rescale: s.rescale_normal,
+            };
+            let shading = object.shading.unwrap_or(s.shading);
+            // Per-pixel positions stay on their triangle, in the bounds, except under MSAA,
+            // which interpolates at the pixel's centre even where only a sample is covered.
+            let bounded = point_spots && !(shading == Shading::Phong && self.opts.msaa > 1);
+            let sphere = bounded
+                .then(|| self.meshes.bounds(&object.mesh))
+                .flatten()
+                .and_then(|b| Sphere::around(b, view.as_dmat4() * object.transform.as_dmat4()));
+            let (first_light, object_lights) = if self.opts.cull_lights {
+                runs.run(|row| light_reach::reaches(row, sphere))
+            } else {
+                (0, light_count)
+            };
+            gpu_scene::pack_object(
+                object,
+                view.as_dmat4(),
+                projection,
+                normals,
+                first_light,
+                &mut object_words,
+            );
+            // Specular code only for objects whose materials have some (on a visible face).
+            let mut object_features = features.clone();
+            let m = &object.material;
+            object_features.specular &=
+                m.front.has_specular() || (scene.light_model.two_sided && m.back.has_specular());
+            // OpenGL binds one texture per draw: the front material's diffuse texture.
+            // The opacity texture, like the tracer's cut-out, is the front material's too.
+            let front_textures = m.front.textures.as_deref();
+            let uv_textures = VertexTextures {
+                diffuse: front_textures.and_then(|t| t.diffuse.as_ref()),
+                opacity: front_textures.and_then(|t| t.opacity.as_ref()),
+            };
+            let diffuse = uv_textures.diffuse;
+            object_features.textures = diffuse.is_some();
+            object_features.vertex_colors = SceneFeatures::reads_vertex_colors(scene, object);
+            if object_lights == 0
+                && !(object_features.textures && object_features.separate_specular)
+            {
+                // Code that runs only per light: none of it is needed, and lavapipe runs a
+                // loop's body once (masked) even for no iterations, so leave it out. (The
+                // separate specular colour also changes the colour sum after texturing.)
+                object_features.spot_lights = 0;
+                object_features.attenuation = false;
+                object_features.specular = false;
+            }
+            let variant = Variant::select(
+                &object_features,
+                shading,
+                s.flat_source,
+                self.opts.aovs,
+                self.opts.all_features,
+            )
+            .with_opacity(uv_textures.opacity.is_some());
+            // Only the FLAT_FACE variant reads the centroid attribute: unlit, flat face-normal
+            // shading draws the plain layout its pipeline expects.
+            let flat_source = match s.flat_source {
+                FlatSource::FaceNormal if !variant.face_normal() => FlatSource::LastVertex,
+                source => source,
+            };
+            let layout = Layout::new(
+                shading,
+                flat_source,
+                s.normalize,
+                uv_textures,
+                object_features.vertex_colors && object.mesh.colors.is_some(),
+            );
+            let cutout = cutout::object_cutout(scene, object);
+            // Through a cut-out's holes the object's own hidden faces can show.
+            let cull = self.opts.cull_hidden_faces && !cutout.has_holes;
+            let (mesh, shape) =
+                self.meshes
+                    .get(&self.ctx, &object.mesh, layout, uv_textures, cull)?;
+            for (is_opacity, t) in [(false, diffuse), (true, uv_textures.opacity)] {
+                let Some(t) = t else { continue };
+                let gpu = self.textures.get(
+                    &self.ctx,
+                    self.command_buffer,
+                    self.fence,
+                    &t.image,
+                    &t.sampler,
+                )?;
+                textures.push((i, is_opacity, gpu));
+            }
+            let hidden = match shape {
+                Some(shape) => {
+                    let mvp = gpu_scene::model_view_projection(object, view.as_dmat4(), projection);
+                    cull::hidden_faces_of(&object.mesh, || shape, mvp)
+                }
+                None => HiddenFaces::None,
+            };
+            objects.push(GpuObject {
+                variant,
+                texture: None,
+                opacity: None,
+                texture_env: front_textures.map_or(0, |t| texture::env_code(t.env)),
+                alpha_cutoff: front_textures.and_then(|t| t.alpha_cutoff).unwrap_or(-1.0),
+                hidden,
+                culling: Culling::new(hidden, cutout.cull, s.front_face),
+                index_count: if cutout.nothing_left { 0 } else { mesh.len },
+                light_count: object_lights,
+                mesh,
+            });
+        }
+        self.meshes.finish();
+        self.textures.finish();
+        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
+        let lights = Buffer::with_words(&self.ctx, "lights", &bits(&runs.words), storage)?;
+        let objects_buffer =
+            Buffer::with_words(&self.ctx, "objects", &bits(&object_words), storage)?;
+        let d = &self.ctx.device;
+        let textured = textures.len() as u32;
+        let mut sizes = vec![vk::DescriptorPoolSize {
+            ty: vk::DescriptorType::STORAGE_BUFFER,
+            descriptor_count: 2,
+        }];
+        if textured > 0 {
+            for ty in [
+                vk::DescriptorType::SAMPLED_IMAGE,
+                vk::DescriptorType::SAMPLER,
+            ] {
+                sizes.push(vk::DescriptorPoolSize {
+                    ty,
+                    descriptor_count: textured,
+                });
+            }
+        }
+        // SAFETY: valid create infos; the pool is destroyed by GpuScene's Drop.
+        let descriptor_pool = unsafe {
+            d.create_descriptor_pool(
+                &vk::DescriptorPoolCreateInfo::default()
+                    .max_sets(1 + textured)
+                    .pool_sizes(&sizes),
+                None,
+            )
+        }
+        .call("vkCreateDescriptorPool")?;
+        let set_layouts = [self.pipelines.set_layout];
+        let allocated = unsafe {
+            d.allocate_descriptor_sets(
+                &vk::DescriptorSetAllocateInfo::default()
+                    .descriptor_pool(descriptor_pool)
+                    .set_layouts(&set_layouts),
+            )
+        };
+        let descriptor_set = match allocated {
+            Ok(sets) => sets[0],
+            Err(e) => {
+                unsafe { d.destroy_descriptor_pool(descriptor_pool, None) };
+                return Err(RasterError::Vulkan {
+                    call: "vkAllocateDescriptorSets",
+                    result: e,
+                });
+            }
+        };
+        let infos = [&lights, &objects_buffer].map(|b| {
+            [vk::DescriptorBufferInfo {
+                buffer: b.buffer,
+                offset: 0,
+                range: vk::WHOLE_SIZE,
+            }]
+        });
+        let writes = [0, 1].map(|i| {
+            vk::WriteDescriptorSet::default()
+                .dst_set(descriptor_set)
+                .dst_binding(i as u32)
+                .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                .buffer_info(&infos[i])
+        });
+        unsafe { d.update_descriptor_sets(&writes, &[]) };
+        if textured > 0 {
+            let layouts = vec![self.pipelines.texture_set_layout; textured as usize];
+            let allocated = unsafe {
+                d.allocate_descriptor_sets(
+                    &vk::DescriptorSetAllocateInfo::default()
+                        .descriptor_pool(descriptor_pool)
+                        .set_layouts(&layouts),
+                )
+            };
+            let sets = match allocated {
+                Ok(sets) => sets,
+                Err(e) => {
+                    unsafe { d.destroy_descriptor_pool(descriptor_pool, None) };
+                    return Err(RasterError::Vulkan {
+                        call: "vkAllocateDescriptorSets",
+                        result: e,
+                    });
+                }
+            };
+            for ((i, is_opacity, gpu), set) in textures.into_iter().zip(sets) {
+                texture::write_set(d, set, &gpu);
+                let o = &mut objects[i];
+                let slot = if is_opacity {
+                    &mut o.opacity
+                } else {
+                    &mut o.texture
+                };
+                *slot = Some((gpu, set));
+            }
+        }
+        let a = scene.light_model.ambient;
+        Ok(GpuScene {
+            ctx: self.ctx.clone(),
+            _lights: lights,
+            _objects_buffer: objects_buffer,
+            objects,
+            descriptor_pool,
+            descriptor_set,
+            global_ambient: [a.x, a.y, a.z, 1.0],
+            color_material: gpu_scene::color_material_code(s.color_material),
+            width: s.width,
+            height: s.height,
+            background: s.background.to_array(),
+            view,
+        })
+    }
+}
