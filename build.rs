@@ -158,7 +158,7 @@ fn main() {
             variants.push((variant_name(mode, flags), defines));
         }
     }
-    // naga compiles one variant at a time; spread the ~3,600 of them over the cores.
+    // naga compiles one variant at a time; spread the ~3,900 of them over the cores.
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let chunk = variants.len().div_ceil(threads).max(1);
     let compiled: Vec<Vec<Result<Vec<u32>, String>>> = std::thread::scope(|scope| {

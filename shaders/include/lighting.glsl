@@ -50,7 +50,8 @@ layout(push_constant) uniform Push {
     uint light_count;     // lights that can reach this object, from objects[i].lights.x on
     uint clamp_color;     // 1: clamp to [0, 1] as OpenGL does
     uint texture_env;     // with TEXTURE: 0 MODULATE, 1 REPLACE, 2 DECAL
-    float alpha_cutoff;   // with TEXTURE: fragments with alpha below it are discarded; -1: none
+    float alpha_cutoff;   // with TEXTURE, OPACITY or VERTEX_COLOR: fragments with alpha below
+                          // it are discarded; -1: none
     uint color_material;  // with VERTEX_COLOR: bits 0-2 the glColorMaterial mode (0 ambient and
                           // diffuse, 1 diffuse, 2 ambient, 3 specular, 4 emission); bit 3: the
                           // front material tracks the colour, bit 4: the back one
