@@ -24,7 +24,7 @@ layout(location = 1) in vec3 v_normal;
 layout(location = 7) in vec4 v_color;
 #endif
 #else
-#if defined(FLAT) || defined(FLAT_FACE)
+#if defined(FLAT) || defined(FLAT_FACE) || defined(UNLIT_FLAT)
 layout(location = 0) flat in vec4 v_front;
 #ifdef TWO_SIDED
 layout(location = 1) flat in vec4 v_back;

@@ -2,7 +2,8 @@
 // Vertex stage of the local model. Modes (one define each): GOURAUD and FLAT light every
 // vertex (FLAT passes the provoking vertex's colour unchanged), FLAT_FACE lights at the
 // triangle's centroid with the face normal (both supplied per corner), PHONG_SHADING passes
-// eye position and normal on for per-pixel lighting, UNLIT passes the front diffuse colour.
+// eye position and normal on for per-pixel lighting, UNLIT passes the front diffuse colour
+// (UNLIT_FLAT the provoking vertex's, for flat shading with lighting off).
 // With TWO_SIDED the front and back colours are both computed, as OpenGL does, and the
 // fragment stage picks one by window-space winding. Without it there is no back colour
 // (OpenGL then lights back faces like front faces). TEXTURE passes the texture coordinates
@@ -38,7 +39,7 @@ layout(location = 7) out vec4 v_color;
 layout(location = 0) out vec3 v_position;
 layout(location = 1) out vec3 v_normal;
 #else
-#if defined(FLAT) || defined(FLAT_FACE)
+#if defined(FLAT) || defined(FLAT_FACE) || defined(UNLIT_FLAT)
 layout(location = 0) flat out vec4 v_front;
 #ifdef TWO_SIDED
 layout(location = 1) flat out vec4 v_back;
@@ -99,7 +100,7 @@ void main() {
 #else
     vec3 shade_point = p;
 #endif
-#ifdef UNLIT
+#if defined(UNLIT) || defined(UNLIT_FLAT)
 #ifdef VERTEX_COLOR
     v_front = finish(a_color);
 #else

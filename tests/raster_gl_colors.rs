@@ -176,6 +176,25 @@ fn flat_shading_takes_the_last_vertex_colour_as_opengl() {
     check("flat_sphere");
 }
 
+/// With lighting off, flat shading still shows one colour per triangle: its last vertex's, as
+/// it is (GL 2.1 §2.14.7), not the colours interpolated across it.
+#[test]
+fn flat_shading_with_lighting_off_takes_the_last_vertex_colour_as_opengl() {
+    let name = "flat_unlit_sphere";
+    let Some(scene) = check_matches(name) else {
+        return;
+    };
+    let mut smooth = scene.clone();
+    smooth.settings.shading = illum::scene::Shading::Gouraud;
+    if let Some((within, _, variants)) = compare(name, &smooth, "smooth") {
+        assert!(
+            variants.iter().all(|v| v.starts_with("unlit+")),
+            "{variants:?}"
+        );
+        assert!(within < 0.9, "interpolated colours match: {within}");
+    }
+}
+
 /// The other variants that read colours compile, validate and use them: per-pixel Phong and
 /// face-normal flat shading come much closer to Mesa's Gouraud render of the smooth sphere
 /// with the colours than without (they differ from Gouraud at the highlight and the facets),

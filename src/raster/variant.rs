@@ -44,8 +44,14 @@ impl Variant {
         };
         if !features.lighting {
             let texture_flag = if features.textures { FLAG_TEXTURE } else { 0 };
+            // With lighting off, flat shading still shows one colour per triangle: the
+            // provoking vertex's (GL 2.1 §2.14.7), which UNLIT_FLAT passes unchanged.
             return Self {
-                mode: mode_index("UNLIT"),
+                mode: mode_index(if shading == Shading::Flat {
+                    "UNLIT_FLAT"
+                } else {
+                    "UNLIT"
+                }),
                 flags: aov_flag | texture_flag | color_flag,
             };
         }

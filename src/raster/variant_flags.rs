@@ -3,7 +3,14 @@
 // A variant is a mode plus a set of feature flags, each passed to naga as a define.
 
 /// Shading modes, one define each.
-pub const MODES: [&str; 5] = ["UNLIT", "FLAT", "FLAT_FACE", "GOURAUD", "PHONG_SHADING"];
+pub const MODES: [&str; 6] = [
+    "UNLIT",
+    "FLAT",
+    "FLAT_FACE",
+    "GOURAUD",
+    "PHONG_SHADING",
+    "UNLIT_FLAT",
+];
 
 /// Feature flags, bit `i` of a variant's flag set is `FLAGS[i]`.
 pub const FLAGS: [&str; 11] = [
@@ -51,8 +58,8 @@ pub const LIGHTING_FLAGS: u32 = FLAG_SPOT
 /// separate specular colour needs specular and either a texture or Gouraud shading (GL clamps
 /// the primary and secondary colours apart per vertex and interpolates them apart, so where the
 /// per-vertex sum clamps, their interpolated sum differs from the interpolated clamped sum;
-/// lit per pixel or flat, with no texture, both sum to the same colour), and the unlit mode
-/// has no lighting flags.
+/// lit per pixel or flat, with no texture, both sum to the same colour), and the unlit modes
+/// have no lighting flags.
 #[allow(dead_code)]
 pub fn variant_is_valid(mode: usize, flags: u32) -> bool {
     let view_flags = FLAG_LOCAL_VIEWER | FLAG_PHONG_SPECULAR;
@@ -62,7 +69,7 @@ pub fn variant_is_valid(mode: usize, flags: u32) -> bool {
         && (flags & FLAG_SEPARATE_SPECULAR == 0
             || (flags & FLAG_SPECULAR != 0
                 && (flags & FLAG_TEXTURE != 0 || MODES[mode] == "GOURAUD")))
-        && (MODES[mode] != "UNLIT" || flags & LIGHTING_FLAGS == 0)
+        && (!MODES[mode].starts_with("UNLIT") || flags & LIGHTING_FLAGS == 0)
 }
 
 /// The file stem of a variant's SPIR-V, e.g. `gouraud+spot+specular`.

@@ -196,6 +196,11 @@ SCENES = {
         mesh=sphere(stacks=8, slices=16), mode="ambient_and_diffuse", face="front_and_back",
         lights=[POINT, FILL], material=BASE, eye=(0.4, 0.6, 3.2),
         global_ambient=(0.2, 0.2, 0.2), flat=True),
+    # Flat shading with lighting off: each triangle shows its last vertex's colour as it is.
+    "flat_unlit_sphere": dict(
+        mesh=sphere(stacks=8, slices=16), mode="ambient_and_diffuse", face="front_and_back",
+        lights=[POINT, FILL], material=BASE, eye=(-0.4, 0.5, 3.2),
+        global_ambient=(0.2, 0.2, 0.2), flat=True, lighting=False),
 }
 
 SIZE = 64
