@@ -51,11 +51,15 @@ fn gltf_spot(position: Vec4, direction: Vec3, inner: f32, outer: f32) -> Light {
 fn assert_agrees(scene: &Scene) -> Option<f64> {
     let mut r = common::renderer(&aov_options())?;
     let gpu = r.upload(scene).expect("upload");
-    assert!(
-        gpu.variant_names().iter().all(|v| v.contains("+spot")),
-        "{:?}",
-        gpu.variant_names()
-    );
+    // Objects a spotlight reaches evaluate its cone; one no light reaches (a directional
+    // light outside its own cone) is drawn without light code at all.
+    for (variant, lights) in gpu.variant_names().iter().zip(gpu.lights_per_object()) {
+        assert_eq!(
+            variant.contains("+spot"),
+            lights > 0,
+            "{variant}, {lights} lights"
+        );
+    }
     let a = compare(&mut r, scene, FLOOR);
     eprintln!("{}: {a:?}", scene.name);
     assert!(a.covered > 1000, "only {} pixels covered", a.covered);
@@ -121,9 +125,13 @@ fn directional_lights_keep_their_cone() {
     scene.lights = vec![light(30.0, SpotFalloff::Exponent, 3.0)];
     assert_agrees(&scene);
     let lit = mean(&scene);
-    // Outside a 10° cone the light is black, as in OpenGL and Mesa.
+    // Outside a 10° cone the light is black, as in OpenGL and Mesa, so it reaches nothing.
     scene.lights = vec![light(10.0, SpotFalloff::Exponent, 0.0)];
     assert_agrees(&scene);
+    if let Some(mut r) = common::renderer(&aov_options()) {
+        let gpu = r.upload(&scene).expect("upload");
+        assert!(gpu.lights_per_object().iter().all(|&n| n == 0));
+    }
     let dark = mean(&scene);
     scene.lights.clear();
     if let (Some(lit), Some(dark), Some(none)) = (lit, dark, mean(&scene)) {
