@@ -64,6 +64,12 @@ impl Sphere {
     }
 }
 
+/// True for a point spotlight (one packed row, w = 1, with a cone): the only light whose
+/// reach depends on where the object is, so the only one [`reaches`] needs a sphere for.
+pub fn needs_sphere(light: &[f32]) -> bool {
+    light[3] == 1.0 && light[19] > -1.0
+}
+
 /// False only when the light (one packed row, see [`super::gpu_scene::pack_lights`]) has a
 /// cone that no point of `sphere` lies in, beyond the margins: then its factor is 0 at every
 /// vertex and pixel of the object. A directional spotlight's cone is tested on its direction

@@ -37,10 +37,8 @@ impl Renderer {
         let light_count = (lights.len() / LIGHT_FLOATS) as u32;
         let mut runs = LightRuns::new(&lights);
         // Only a point spotlight's reach depends on where the object is.
-        let point_spots = self.opts.cull_lights
-            && lights
-                .chunks(LIGHT_FLOATS)
-                .any(|row| row[3] == 1.0 && row[19] > -1.0);
+        let point_spots =
+            self.opts.cull_lights && lights.chunks(LIGHT_FLOATS).any(light_reach::needs_sphere);
         let mut object_words = Vec::with_capacity(scene.objects.len() * OBJECT_FLOATS);
         let mut objects = Vec::with_capacity(scene.objects.len());
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
