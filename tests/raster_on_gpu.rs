@@ -7,8 +7,8 @@
 mod common;
 
 use illum::image::Image;
-use illum::raster::{ColorFormat, RasterOptions};
-use illum::scene::Shading;
+use illum::raster::{ColorFormat, RasterOptions, Region};
+use illum::scene::{Camera, Shading};
 
 fn region(image: &Image, x: u32, y: u32, w: u32, h: u32) -> Image {
     let mut out = Image::new(w, h, glam::Vec4::ZERO);
@@ -62,6 +62,81 @@ fn a_frame_on_the_gpu_reads_back_as_a_drawn_one() {
         drawn.get(0, 0),
         "the sphere is not in the picture"
     );
+}
+
+/// The viewer's frame (`Renderer::submit_on_gpu`): drawn and the band copied in one
+/// submission that the CPU does not wait for until `finish`, which returns the band as
+/// `read_region` reads it; the frame stays on the GPU for the presenter and for `copy_back`.
+#[test]
+fn a_frame_submitted_in_flight_gives_its_band_and_stays_on_the_gpu() {
+    let opts = RasterOptions {
+        validation: true,
+        ..RasterOptions::default()
+    };
+    let Some(mut r) = common::renderer(&opts) else {
+        return;
+    };
+    let scene = common::lit_sphere(48, Shading::Phong);
+    let gpu = r.upload(&scene).expect("upload");
+    let drawn = r.render(&gpu).expect("render").rendered.color;
+    let (w, h) = (drawn.width, drawn.height);
+    // A second scene with another camera, so that a band of the first frame cannot pass.
+    let mut turned = scene.clone();
+    if let Camera::LookAt { eye, .. } = &mut turned.camera {
+        *eye = glam::Vec3::new(2.0, 1.0, 2.0);
+    }
+    let gpu2 = r.upload(&turned).expect("upload");
+    let other = r.render(&gpu2).expect("render").rendered.color;
+    assert!(other != drawn, "the turned camera shows the same image");
+
+    let band = Region {
+        x: w / 4,
+        y: h / 3,
+        width: w / 2,
+        height: 7,
+    };
+    let in_flight = r.submit_on_gpu(&gpu, Some(band)).expect("submit");
+    let got = in_flight.finish().expect("finish").expect("a band");
+    assert!(
+        got == region(&drawn, w / 4, h / 3, w / 2, 7),
+        "the band differs from the drawn frame's"
+    );
+    // Clipped at the corner; none asked for; none left inside the frame.
+    let corner = Region {
+        x: w - 3,
+        y: h - 2,
+        width: 50,
+        height: 50,
+    };
+    let got = r
+        .submit_on_gpu(&gpu2, Some(corner))
+        .unwrap()
+        .finish()
+        .unwrap();
+    assert!(
+        got == Some(region(&other, w - 3, h - 2, 3, 2)),
+        "the corner differs"
+    );
+    assert!(
+        r.submit_on_gpu(&gpu, None)
+            .unwrap()
+            .finish()
+            .unwrap()
+            .is_none()
+    );
+    let past = Region { x: w, ..corner };
+    assert!(
+        r.submit_on_gpu(&gpu, Some(past))
+            .unwrap()
+            .finish()
+            .unwrap()
+            .is_none()
+    );
+    // Dropped without finish: the drop waits, and the frame is whole on the GPU.
+    drop(r.submit_on_gpu(&gpu2, Some(band)).expect("submit"));
+    assert!(r.read_back(&gpu2).is_err(), "the band is not the frame");
+    r.copy_back().expect("copy back");
+    assert!(r.read_back(&gpu2).expect("read back").color == other);
 }
 
 #[test]

@@ -1,6 +1,6 @@
 //! The command-buffer steps every submission here shares: begin a one-time recording, move a
 //! colour image from one use to the next (layout, access and stage together), the region of a
-//! buffer ↔ image copy, and submit-and-wait on a fence. The renderer's frames, texture uploads
+//! buffer ↔ image copy, and submit on a fence, waiting for it at once or later. The renderer's frames, texture uploads
 //! and the viewer's presentation record through these, so a barrier is spelled one way.
 
 use ash::vk;
@@ -164,6 +164,24 @@ pub(super) unsafe fn submit_and_wait(
 ) -> Result<(), RasterError> {
     // SAFETY: the caller's contract.
     unsafe {
+        submit(d, queue, cb, fence)?;
+        wait_and_reset(d, fence)
+    }
+}
+
+/// Ends `cb` and submits it alone on `queue`, signalling `fence` (unsignalled on entry) when
+/// it completes; returns without waiting (see [`wait_and_reset`]).
+///
+/// # Safety
+/// `cb` is recording on `d`; `queue` and `fence` belong to `d`.
+pub(super) unsafe fn submit(
+    d: &ash::Device,
+    queue: vk::Queue,
+    cb: vk::CommandBuffer,
+    fence: vk::Fence,
+) -> Result<(), RasterError> {
+    // SAFETY: the caller's contract.
+    unsafe {
         d.end_command_buffer(cb).call("vkEndCommandBuffer")?;
         let cbs = [cb];
         d.queue_submit(
@@ -171,7 +189,17 @@ pub(super) unsafe fn submit_and_wait(
             &[vk::SubmitInfo::default().command_buffers(&cbs)],
             fence,
         )
-        .call("vkQueueSubmit")?;
+        .call("vkQueueSubmit")
+    }
+}
+
+/// Waits for `fence` of a [`submit`] and unsignals it again (also when the wait fails).
+///
+/// # Safety
+/// `fence` belongs to `d` and was submitted.
+pub(super) unsafe fn wait_and_reset(d: &ash::Device, fence: vk::Fence) -> Result<(), RasterError> {
+    // SAFETY: the caller's contract.
+    unsafe {
         let waited = d.wait_for_fences(&[fence], true, u64::MAX);
         d.reset_fences(&[fence]).call("vkResetFences")?;
         waited.call("vkWaitForFences")

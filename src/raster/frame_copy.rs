@@ -2,26 +2,27 @@
 //! frame (colour and AOVs) copied into the readback buffer after a draw or later on demand,
 //! one rectangle of the colour alone (what the viewer's legend darkens and writes over), and
 //! the colour image itself, which the [`Presenter`](crate::raster::Presenter) blits into the
-//! window without any read back.
+//! window without any read back. [`Renderer::submit_on_gpu`] draws a frame and copies such a
+//! rectangle in one submission and returns without waiting for it ([`InFlight`]).
 
 use std::sync::Arc;
 
 use ash::vk;
 
-use super::super::commands::{begin_one_time, color_copy, submit_and_wait};
+use super::super::commands::{begin_one_time, color_copy, submit, submit_and_wait, wait_and_reset};
 use super::super::context::Context;
 use super::super::error::RasterError;
+use super::super::gpu_scene::GpuScene;
 use super::super::readback;
 use super::super::target::Target;
 use super::Renderer;
 use crate::image::Image;
 
-/// The colour image of the renderer's last frame, in `TRANSFER_SRC_OPTIMAL`, complete (the
-/// draw waited for the GPU).
+/// The colour image of the renderer's last frame, in `TRANSFER_SRC_OPTIMAL` once its draw
+/// (submitted earlier on the device's one queue, perhaps still running) is done.
 pub(in crate::raster) struct DrawnColor {
     pub(in crate::raster) image: vk::Image,
     pub(in crate::raster) extent: vk::Extent2D,
-    pub(in crate::raster) format: vk::Format,
 }
 
 /// Records the copy of every readable image of `target` into its readback buffer, made
@@ -46,6 +47,96 @@ pub(super) unsafe fn record_whole(d: &ash::Device, cb: vk::CommandBuffer, target
     }
     // SAFETY: the caller's contract.
     unsafe { record_to_host(d, cb, target.readback.buffer) };
+}
+
+/// A rectangle of the colour image: first column, first row, width and height.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Region {
+    pub x: u32,
+    pub y: u32,
+    pub width: u32,
+    pub height: u32,
+}
+
+impl Region {
+    /// This rectangle clipped to an image of `extent`; `None` when nothing is left.
+    fn clipped(self, extent: vk::Extent2D) -> Option<Region> {
+        let x = self.x.min(extent.width);
+        let y = self.y.min(extent.height);
+        let width = self.width.min(extent.width - x);
+        let height = self.height.min(extent.height - y);
+        (width > 0 && height > 0).then_some(Region {
+            x,
+            y,
+            width,
+            height,
+        })
+    }
+}
+
+/// Records the copy of `region` (inside the image) of `target`'s colour to the start of its
+/// readback buffer, made visible to the host.
+///
+/// # Safety
+/// As [`record_whole`].
+unsafe fn record_region(d: &ash::Device, cb: vk::CommandBuffer, target: &Target, r: Region) {
+    let copy = color_copy(0, 0, 0, (r.width, r.height)).image_offset(vk::Offset3D {
+        x: r.x as i32,
+        y: r.y as i32,
+        z: 0,
+    });
+    // SAFETY: the caller's contract.
+    unsafe {
+        d.cmd_copy_image_to_buffer(
+            cb,
+            target.readable[0].image,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            target.readback.buffer,
+            &[copy],
+        );
+        record_to_host(d, cb, target.readback.buffer);
+    }
+}
+
+/// A frame that [`Renderer::submit_on_gpu`] submitted and that may still be drawing: the
+/// renderer and the scene stay borrowed until [`InFlight::finish`] (or the drop) waited for
+/// it. Commands submitted on the device's queue meanwhile (the presenter's blit of this
+/// frame) run after it.
+pub struct InFlight<'a> {
+    renderer: &'a mut Renderer,
+    _scene: &'a GpuScene,
+    region: Option<Region>,
+    waited: bool,
+}
+
+impl InFlight<'_> {
+    /// Waits for the frame; returns the rectangle asked for, read back (as
+    /// [`Renderer::read_region`] reads it), or `None` when none was asked for or nothing of
+    /// it lies inside the frame.
+    pub fn finish(mut self) -> Result<Option<Image>, RasterError> {
+        self.wait()?;
+        let Some(r) = self.region else {
+            return Ok(None);
+        };
+        self.renderer.decode_region(r).map(Some)
+    }
+
+    fn wait(&mut self) -> Result<(), RasterError> {
+        if !self.waited {
+            self.waited = true;
+            // SAFETY: the fence was submitted by `submit_on_gpu` and not waited since.
+            unsafe { wait_and_reset(&self.renderer.ctx.device, self.renderer.fence)? };
+            self.renderer.check_validation()?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for InFlight<'_> {
+    fn drop(&mut self) {
+        // The command buffer, the target and the scene's buffers are in use until then.
+        let _ = self.wait();
+    }
 }
 
 /// # Safety
@@ -118,43 +209,76 @@ impl Renderer {
         height: u32,
     ) -> Result<Image, RasterError> {
         let extent = self.drawn_target()?.extent;
-        let x = x.min(extent.width);
-        let y = y.min(extent.height);
-        let (width, height) = (width.min(extent.width - x), height.min(extent.height - y));
-        if width == 0 || height == 0 {
+        let asked = Region {
+            x,
+            y,
+            width,
+            height,
+        };
+        let Some(r) = asked.clipped(extent) else {
             return Ok(Image {
                 width: 0,
                 height: 0,
                 pixels: Vec::new(),
             });
-        }
-        self.copy_now(|d, cb, target| {
-            let region = color_copy(0, 0, 0, (width, height)).image_offset(vk::Offset3D {
-                x: x as i32,
-                y: y as i32,
-                z: 0,
-            });
-            // SAFETY: as `copy_now` records it; the rectangle lies inside the image.
-            unsafe {
-                d.cmd_copy_image_to_buffer(
-                    cb,
-                    target.readable[0].image,
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    target.readback.buffer,
-                    &[region],
-                );
-                record_to_host(d, cb, target.readback.buffer);
+        };
+        // SAFETY: as `copy_now` records it; the rectangle lies inside the image.
+        self.copy_now(|d, cb, target| unsafe { record_region(d, cb, target, r) })?;
+        self.decode_region(r)
+    }
+
+    /// Draws one frame of `scene` (as [`Renderer::draw_on_gpu`], left on the GPU for a
+    /// [`Presenter`](crate::raster::Presenter)) and, in the same submission, copies `region`
+    /// of its colour (clipped to the frame) for the host, without waiting for either: the
+    /// CPU goes on while the device draws, and [`InFlight::finish`] waits and returns the
+    /// rectangle.
+    pub fn submit_on_gpu<'a>(
+        &'a mut self,
+        scene: &'a GpuScene,
+        region: Option<Region>,
+    ) -> Result<InFlight<'a>, RasterError> {
+        let extent = vk::Extent2D {
+            width: scene.width,
+            height: scene.height,
+        };
+        let region = region.and_then(|r| r.clipped(extent));
+        self.record_frame(scene, |d, cb, target| {
+            if let Some(r) = region {
+                // SAFETY: `record_frame`'s contract for `then`; `r` lies inside the image.
+                unsafe { record_region(d, cb, target, r) };
             }
         })?;
+        // The readback buffer's start will hold the rectangle, not the frame.
+        self.copied = false;
+        // SAFETY: the command buffer is recording (above); queue and fence are this device's;
+        // the InFlight waits for the fence before the renderer or the scene is used again.
+        unsafe {
+            submit(
+                &self.ctx.device,
+                self.ctx.queue,
+                self.command_buffer,
+                self.fence,
+            )?
+        };
+        Ok(InFlight {
+            renderer: self,
+            _scene: scene,
+            region,
+            waited: false,
+        })
+    }
+
+    /// The rectangle `r` that was just copied to the readback buffer's start, decoded.
+    fn decode_region(&mut self, r: Region) -> Result<Image, RasterError> {
         // The buffer's start now holds the rectangle, not the frame.
         self.copied = false;
         let target = self.drawn_target()?;
         target.readback.sync_host(false)?;
-        let bytes = width as usize * height as usize * target.color.bytes();
+        let bytes = r.width as usize * r.height as usize * target.color.bytes();
         let pixels = readback::pixels(&target.readback.mapped()?[..bytes], target.color);
         Ok(Image {
-            width,
-            height,
+            width: r.width,
+            height: r.height,
             pixels,
         })
     }
@@ -164,7 +288,6 @@ impl Renderer {
         self.target.as_ref().map(|t| DrawnColor {
             image: t.readable[0].image,
             extent: t.extent,
-            format: t.color.vk(),
         })
     }
 

@@ -58,7 +58,7 @@ pub use format::ColorFormat;
 pub use gpu_scene::{GpuScene, gl_to_vulkan_clip, pack_lights};
 pub use overlay_ui::UiFrame;
 pub use present::{Frame, Patch, Presenter};
-pub use renderer::Renderer;
+pub use renderer::{InFlight, Region, Renderer};
 pub use variant::Variant;
 
 use std::time::{Duration, Instant};

@@ -160,12 +160,13 @@ impl Presenter {
 
     /// Whether [`Frame::local`] can show `renderer`'s frames here: it shares this device and
     /// the device blits its colour format into the swapchain's. Otherwise compose on the CPU.
+    /// Asked before the renderer's first frame too: it depends on its colour format alone.
     pub fn can_show(&self, renderer: &Renderer) -> bool {
-        let (Some(swapchain), Some(drawn)) = (&self.swapchain, renderer.drawn_color()) else {
+        let Some(swapchain) = &self.swapchain else {
             return false;
         };
-        Arc::ptr_eq(renderer.context(), self.ctx())
-            && swapchain.can_blit_from(&self.base, drawn.format)
+        let format = renderer.options().color_format.vk();
+        Arc::ptr_eq(renderer.context(), self.ctx()) && swapchain.can_blit_from(&self.base, format)
     }
 
     fn recreate(&mut self) -> Result<(), RasterError> {

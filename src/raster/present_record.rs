@@ -4,9 +4,10 @@
 //! copied over it, the editing panel's render pass, the capture's copy back, and the move to
 //! `PRESENT_SRC_KHR`.
 //!
-//! The renderer's image needs no barrier here: its draw waited for the GPU, and its render
-//! pass's external dependency orders this frame's transfer reads after the colour writes (and
-//! the next draw's writes after them).
+//! The renderer's image needs no barrier here: its draw was submitted before this frame on
+//! the same queue (it may still be running), and its render pass's external dependencies
+//! order this frame's transfer reads after the colour writes (and the next draw's writes
+//! after them).
 
 use ash::vk;
 

@@ -24,6 +24,8 @@ mod frame_copy;
 #[path = "upload.rs"]
 mod upload;
 
+pub use frame_copy::{InFlight, Region};
+
 pub struct Renderer {
     opts: RasterOptions,
     command_pool: vk::CommandPool,
@@ -171,6 +173,34 @@ impl Renderer {
     }
 
     fn draw_frame(&mut self, scene: &GpuScene, copy: bool) -> Result<(), RasterError> {
+        self.record_frame(scene, |d, cb, target| {
+            if copy {
+                // SAFETY: `record_frame`'s contract for `then`.
+                unsafe { frame_copy::record_whole(d, cb, target) };
+            }
+        })?;
+        // SAFETY: the command buffer is recording (above); queue and fence are this device's.
+        unsafe {
+            submit_and_wait(
+                &self.ctx.device,
+                self.ctx.queue,
+                self.command_buffer,
+                self.fence,
+            )?
+        };
+        self.copied = copy;
+        self.check_validation()
+    }
+
+    /// Begins the command buffer and records one frame of `scene` into the target (made
+    /// anew when its size changed), then `then` (called with the device, the command buffer
+    /// recording outside a render pass, and the target, whose images are in
+    /// `TRANSFER_SRC_OPTIMAL`); the caller ends and submits it.
+    fn record_frame(
+        &mut self,
+        scene: &GpuScene,
+        then: impl FnOnce(&ash::Device, vk::CommandBuffer, &Target),
+    ) -> Result<(), RasterError> {
         if !Arc::ptr_eq(&scene.ctx, &self.ctx) {
             return Err(RasterError::Option(
                 "a GpuScene can only be drawn by the Renderer that uploaded it".into(),
@@ -287,13 +317,9 @@ impl Renderer {
                 d.cmd_draw_indexed(cb, o.index_count, 1, 0, 0, 0);
             }
             d.cmd_end_render_pass(cb);
-            if copy {
-                frame_copy::record_whole(d, cb, target);
-            }
-            submit_and_wait(d, self.ctx.queue, cb, self.fence)?;
         }
-        self.copied = copy;
-        self.check_validation()
+        then(d, cb, target);
+        Ok(())
     }
 
     /// The last frame drawn, as an [`Image`](crate::image::Image) (row 0 at the top) plus the

@@ -14,21 +14,29 @@
 //!   as a PNG, the legend drawn over it, and the frame copied into the swapchain.
 //!
 //! Either way egui's panel is drawn over it on the GPU.
+//!
+//! On the GPU path a new local image is submitted with the legend band's copy and not waited
+//! for: the panel's CPU work runs while the device draws, then the band is read, and the
+//! presenter's blit follows the draw on the device's queue (see docs/viewer.md).
 
 use std::time::Instant;
 
+use winit::window::Window;
+
 use super::{App, raster_options, write_rgba8_png};
-use crate::image::{DisplayTransform, Encoding, Tonemap};
-use crate::raster::{Frame, Patch};
+use crate::image::{DisplayTransform, Encoding, Image, Tonemap};
+use crate::raster::{Frame, Patch, Region, UiFrame};
 use crate::view::composite::{self, ViewPicture};
 use crate::view::panel::Panel;
+use crate::view::state::ViewState;
 use crate::view::{ViewError, ViewMode};
 
 impl App {
-    /// Draws the local image (on the GPU) when the state changed since the last one.
-    pub(super) fn render_local(&mut self) -> Result<(), ViewError> {
+    /// Uploads the state's scene when it changed since the last local image (with a renderer
+    /// for the state's HDR setting); returns whether a new image is to be drawn.
+    fn upload_if_changed(&mut self) -> Result<bool, ViewError> {
         if self.local_generation == self.state.generation && self.gpu.is_some() {
-            return Ok(());
+            return Ok(false);
         }
         if self.renderer.options().clamp == self.state.hdr {
             self.gpu = None;
@@ -38,22 +46,27 @@ impl App {
         self.gpu = None;
         self.local = None;
         let t = Instant::now();
-        let gpu = self.renderer.upload(&self.state.scene)?;
-        let uploaded = t.elapsed();
-        self.renderer.draw_on_gpu(&gpu)?;
+        self.gpu = Some(self.renderer.upload(&self.state.scene)?);
         log::debug!(
-            "view: local: upload {:.1} ms, draw {:.1} ms",
-            uploaded.as_secs_f64() * 1e3,
-            (t.elapsed() - uploaded).as_secs_f64() * 1e3
+            "view: local: upload {:.1} ms",
+            t.elapsed().as_secs_f64() * 1e3
         );
-        self.gpu = Some(gpu);
-        self.local_generation = self.state.generation;
-        Ok(())
+        Ok(true)
     }
 
-    /// Reads the local image back to the host, once per state drawn.
+    /// Reads the local image back to the host, once per state drawn (drawing it first, and
+    /// copying it back in the same submission, when the state changed).
     pub(super) fn read_local(&mut self) -> Result<(), ViewError> {
-        self.render_local()?;
+        if self.upload_if_changed()? {
+            let t = Instant::now();
+            let gpu = self.gpu.as_ref().expect("uploaded above");
+            self.renderer.draw(gpu)?;
+            self.local_generation = self.state.generation;
+            log::debug!(
+                "view: local: draw + copy back {:.1} ms",
+                t.elapsed().as_secs_f64() * 1e3
+            );
+        }
         if self.local.is_none() {
             let gpu = self.gpu.as_ref().expect("drawn above");
             self.renderer.copy_back()?;
@@ -108,49 +121,104 @@ impl App {
                 .is_some_and(|p| p.can_show(&self.renderer))
     }
 
-    /// The legend's band over the local image, composed on the CPU from that band alone:
-    /// its first column, width, height and 8-bit RGBA pixels.
-    fn legend_patch(&mut self) -> Result<(u32, u32, u32, Vec<u8>), ViewError> {
-        let s = &self.state.scene.settings;
-        let (w, h) = (s.width, s.height);
-        let left = self.panel.as_ref().map_or(0, Panel::covered_width);
-        let legend = self.legend(None);
-        let (x, bw, bh) = composite::legend_band(&legend, w, h, left);
-        let band = self.renderer.read_region(x, 0, bw, bh)?;
-        let (bw, bh) = (band.width, band.height);
-        let mut rgba = composite::to_rgba8(&band, &DisplayTransform::default());
-        composite::draw_overlay(&mut rgba, bw, bh, &legend, 0, None);
-        Ok((x, bw, bh, rgba))
+    /// The legend's band over the local image (whose colour `band` is), composed on the CPU
+    /// from that band alone as [`App::frame`] composes it: 8-bit RGBA pixels.
+    fn band_patch(band: &Image, legend: &[(String, [u8; 3])]) -> Vec<u8> {
+        let mut rgba = composite::to_rgba8(band, &DisplayTransform::default());
+        composite::draw_overlay(&mut rgba, band.width, band.height, legend, 0, None);
+        rgba
+    }
+
+    /// The panel's frame for this state when it is open; its edits apply to the state (and
+    /// show in the next frame). Fields, not `&mut self`: it runs while the renderer is
+    /// borrowed by a frame in flight.
+    fn run_panel(
+        panel: &mut Option<Panel>,
+        window: Option<&Window>,
+        state: &mut ViewState,
+        redraw: &mut bool,
+    ) -> Option<UiFrame> {
+        match (panel, window) {
+            (Some(panel), Some(window)) if panel.open => {
+                let out = panel.run(window, state);
+                for edit in &out.edits {
+                    // A refused edit is shown (state.edit_error) and changes nothing.
+                    let _ = state.apply_edit(edit);
+                }
+                *redraw |= out.repaint || !out.edits.is_empty();
+                Some(out.frame)
+            }
+            _ => None,
+        }
     }
 
     pub(super) fn draw(&mut self) -> Result<(), ViewError> {
         let t0 = Instant::now();
-        self.render_local()?;
-        let t1 = Instant::now();
+        let fresh = self.upload_if_changed()?;
         let on_gpu = self.shown_on_gpu();
-        let (x, width, height, rgba) = if on_gpu {
-            self.legend_patch()?
+        let window = self.window.clone();
+        let (x, width, height, rgba, mut ui, t1);
+        if on_gpu {
+            let s = &self.state.scene.settings;
+            let left = self.panel.as_ref().map_or(0, Panel::covered_width);
+            let legend = self.legend(None);
+            let (bx, bw, bh) = composite::legend_band(&legend, s.width, s.height, left);
+            let band = if fresh {
+                // The panel's edits below move the generation on: this frame shows the one
+                // before them.
+                let generation = self.state.generation;
+                let gpu = self.gpu.as_ref().expect("uploaded above");
+                let region = Region {
+                    x: bx,
+                    y: 0,
+                    width: bw,
+                    height: bh,
+                };
+                let in_flight = self.renderer.submit_on_gpu(gpu, Some(region))?;
+                // The panel's CPU work while the device draws.
+                ui = Self::run_panel(
+                    &mut self.panel,
+                    window.as_deref(),
+                    &mut self.state,
+                    &mut self.redraw,
+                );
+                let band = in_flight.finish()?;
+                self.local_generation = generation;
+                band.unwrap_or(Image {
+                    width: 0,
+                    height: 0,
+                    pixels: Vec::new(),
+                })
+            } else {
+                ui = None;
+                self.renderer.read_region(bx, 0, bw, bh)?
+            };
+            t1 = Instant::now();
+            (x, width, height) = (bx, band.width, band.height);
+            rgba = Self::band_patch(&band, &legend);
+            if !fresh {
+                ui = Self::run_panel(
+                    &mut self.panel,
+                    window.as_deref(),
+                    &mut self.state,
+                    &mut self.redraw,
+                );
+            }
         } else {
             self.read_local()?;
+            t1 = Instant::now();
             let Some(picture) = self.picture() else {
                 return Ok(());
             };
-            let (w, h) = (picture.image.width, picture.image.height);
-            (0, w, h, self.frame(&picture))
-        };
-        // The panel shows this state; its edits show in the next frame.
-        let mut ui = match (&mut self.panel, &self.window) {
-            (Some(panel), Some(window)) if panel.open => {
-                let out = panel.run(window, &self.state);
-                for edit in &out.edits {
-                    // A refused edit is shown (state.edit_error) and changes nothing.
-                    let _ = self.state.apply_edit(edit);
-                }
-                self.redraw |= out.repaint || !out.edits.is_empty();
-                Some(out.frame)
-            }
-            _ => None,
-        };
+            (x, width, height) = (0, picture.image.width, picture.image.height);
+            rgba = self.frame(&picture);
+            ui = Self::run_panel(
+                &mut self.panel,
+                window.as_deref(),
+                &mut self.state,
+                &mut self.redraw,
+            );
+        }
         let t2 = Instant::now();
         if let Some(p) = &mut self.presenter {
             let capture = self.capture.is_some();
