@@ -48,8 +48,10 @@ fn beyond_near_plane(mesh: &Mesh, mvp: DMat4) -> bool {
     })
 }
 
-/// Welded vertex ids, one per position: sorted by (position bits, index) packed in a `u128`,
-/// which is several times faster than hashing or a comparator sort for a million vertices.
+/// Welded vertex ids, one per position: the smallest index with the same position bits.
+/// Found by sorting (position bits, index) packed in a `u128`, which is several times faster
+/// than hashing or a comparator sort for a million vertices. Ids that are indices keep the
+/// locality of the mesh's own numbering, which [`closed`] relies on.
 fn weld(mesh: &Mesh) -> Vec<u32> {
     let mut order: Vec<u128> = mesh
         .positions
@@ -62,42 +64,78 @@ fn weld(mesh: &Mesh) -> Vec<u32> {
         .collect();
     order.sort_unstable();
     let mut ids = vec![0u32; mesh.positions.len()];
-    let mut id = 0;
+    let mut first = 0;
     for (k, packed) in order.iter().enumerate() {
-        if k > 0 && order[k - 1] >> 32 != packed >> 32 {
-            id += 1;
+        let i = (packed & 0xffff_ffff) as u32;
+        if k == 0 || order[k - 1] >> 32 != packed >> 32 {
+            first = i;
         }
-        ids[(packed & 0xffff_ffff) as usize] = id;
+        ids[i as usize] = first;
     }
     ids
 }
 
-/// Closed and consistently oriented (see the module comment); degenerate triangles (two
-/// corners welded together) cover no pixel and are left out. Each edge `(u, v)` goes to
-/// `rising` (`u < v`) or `falling` as the pair `(min, max)`: the mesh qualifies when neither
-/// list repeats an edge and both hold the same edges.
+/// The welded corners of each triangle that covers pixels (two corners welded together: a
+/// degenerate triangle, left out).
+fn solid_triangles<'a>(mesh: &'a Mesh, ids: &'a [u32]) -> impl Iterator<Item = [u32; 3]> + 'a {
+    mesh.indices
+        .iter()
+        .map(|t| t.map(|i| ids[i as usize]))
+        .filter(|&[a, b, c]| a != b && b != c && c != a)
+}
+
+/// Closed and consistently oriented (see the module comment): every undirected edge occurs
+/// exactly twice, once each way. The edges are bucketed by their smaller vertex by counting
+/// (each entry the larger vertex and a bit for the direction), and each small bucket is
+/// sorted: it must hold pairs `(w, rising)`, `(w, falling)` with no `w` twice. With welded ids
+/// that follow the mesh's numbering the buckets are filled almost in order: about 6x faster
+/// for a 1M-triangle sphere than sorting the 3M edges (whose random welded ids made the same
+/// bucketing no faster in session 11).
 fn closed(mesh: &Mesh, ids: &[u32]) -> bool {
-    let mut rising: Vec<u64> = Vec::with_capacity(mesh.indices.len() * 3 / 2 + 1);
-    let mut falling: Vec<u64> = Vec::with_capacity(mesh.indices.len() * 3 / 2 + 1);
-    for t in &mesh.indices {
-        let [a, b, c] = t.map(|i| ids[i as usize]);
-        if a == b || b == c || c == a {
-            continue;
-        }
+    let n = ids.len();
+    // Entries carry an index and a bit in a u32; no mesh is that large, and "not closed" only
+    // means no culling.
+    if n >= 1 << 31 {
+        return false;
+    }
+    let mut start = vec![0u32; n + 1];
+    let (mut rising, mut falling) = (0usize, 0usize);
+    for [a, b, c] in solid_triangles(mesh, ids) {
         for (u, v) in [(a, b), (b, c), (c, a)] {
+            start[u.min(v) as usize + 1] += 1;
             if u < v {
-                rising.push((u as u64) << 32 | v as u64);
+                rising += 1;
             } else {
-                falling.push((v as u64) << 32 | u as u64);
+                falling += 1;
             }
         }
     }
-    if rising.is_empty() || rising.len() != falling.len() {
+    if rising == 0 || rising != falling {
         return false;
     }
-    rising.sort_unstable();
-    falling.sort_unstable();
-    rising == falling && !rising.windows(2).any(|w| w[0] == w[1])
+    for v in 0..n {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start[..n].to_vec();
+    let mut entries = vec![0u32; rising + falling];
+    for [a, b, c] in solid_triangles(mesh, ids) {
+        for (u, v) in [(a, b), (b, c), (c, a)] {
+            let f = &mut fill[u.min(v) as usize];
+            entries[*f as usize] = u.max(v) << 1 | u32::from(u > v);
+            *f += 1;
+        }
+    }
+    (0..n).all(|v| {
+        let bucket = &mut entries[start[v] as usize..start[v + 1] as usize];
+        bucket.sort_unstable();
+        bucket.len() % 2 == 0
+            && bucket.chunks_exact(2).enumerate().all(|(k, pair)| {
+                let w = pair[0] >> 1;
+                pair[0] & 1 == 0
+                    && pair[1] == pair[0] | 1
+                    && (k == 0 || bucket[2 * k - 1] >> 1 != w)
+            })
+    })
 }
 
 /// Six times the signed volume (positive for faces wound counter-clockwise seen from outside).
@@ -241,6 +279,84 @@ mod tests {
         flipped.indices[5].swap(1, 2);
         assert!(!is_closed(&flipped));
         assert!(!is_closed(&Mesh::default()));
+    }
+
+    /// The module comment's definition counted directly: weld by position bits in a hash map,
+    /// then every directed edge of a non-degenerate triangle once, and its reverse once.
+    fn closed_by_counting(mesh: &Mesh) -> bool {
+        use std::collections::HashMap;
+        let mut welded = HashMap::new();
+        let ids: Vec<usize> = mesh
+            .positions
+            .iter()
+            .map(|&p| {
+                let next = welded.len();
+                *welded.entry(key(p)).or_insert(next)
+            })
+            .collect();
+        let mut edges: HashMap<(usize, usize), u32> = HashMap::new();
+        for t in &mesh.indices {
+            let [a, b, c] = t.map(|i| ids[i as usize]);
+            if a == b || b == c || c == a {
+                continue;
+            }
+            for e in [(a, b), (b, c), (c, a)] {
+                *edges.entry(e).or_default() += 1;
+            }
+        }
+        !edges.is_empty()
+            && edges
+                .iter()
+                .all(|(&(u, v), &k)| k == 1 && edges.get(&(v, u)) == Some(&1))
+    }
+
+    #[test]
+    fn bucketed_edges_agree_with_counting_them() {
+        let sphere = || primitives::uv_sphere(7, 11, 1.0);
+        let mut meshes = vec![
+            primitives::cube(1.0),
+            sphere(),
+            primitives::open_sphere(7, 11, 1.0, 40.0),
+            Mesh::default(),
+        ];
+        // Holes, a flipped triangle, a duplicate, a degenerate triangle added (still closed).
+        for t in [0, 5, 40, 100] {
+            let mut m = sphere();
+            m.indices.remove(t);
+            meshes.push(m);
+            let mut m = sphere();
+            m.indices[t].swap(0, 2);
+            meshes.push(m);
+            let mut m = sphere();
+            m.indices.push(m.indices[t]);
+            meshes.push(m);
+        }
+        let mut degenerate = sphere();
+        degenerate.indices.push([3, 3, 4]);
+        meshes.push(degenerate);
+        // A second sphere with one edge's corners moved onto an edge of the first: that edge
+        // now has four triangles (and the moved corners open cracks).
+        let mut glued = sphere();
+        let other = sphere();
+        let base = glued.positions.len() as u32;
+        let [a, b, _] = glued.indices[30];
+        glued
+            .positions
+            .extend(other.positions.iter().map(|p| *p + glam::Vec3::X * 3.0));
+        glued.normals.extend(other.normals.iter().copied());
+        glued
+            .indices
+            .extend(other.indices.iter().map(|t| t.map(|i| i + base)));
+        let [c, d, _] = other.indices[30].map(|i| i + base);
+        glued.positions[c as usize] = glued.positions[a as usize];
+        glued.positions[d as usize] = glued.positions[b as usize];
+        meshes.push(glued);
+        let answers: Vec<bool> = meshes.iter().map(closed_by_counting).collect();
+        for (i, m) in meshes.iter().enumerate() {
+            assert_eq!(closed(m, &weld(m)), answers[i], "mesh {i}");
+        }
+        // Both answers occur, so the comparison can fail either way.
+        assert!(answers.contains(&true) && answers.contains(&false));
     }
 
     #[test]
