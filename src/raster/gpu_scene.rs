@@ -14,7 +14,6 @@ use super::error::RasterError;
 use super::memory::Buffer;
 use super::mesh_cache::MeshBuffers;
 use super::variant::Variant;
-use super::vertex_order;
 use crate::scene::texture::Texture;
 use crate::scene::{ColorMaterial, Material, Mesh, Object, Scene};
 use crate::shading::EyeLight;
@@ -217,27 +216,88 @@ pub struct VertexTextures<'a> {
     pub opacity: Option<&'a Texture>,
 }
 
-/// Vertex words and index list for one object in its shading mode. Indexed meshes are drawn
-/// in `order` ([`vertex_order::cache_friendly`]; computed here when `None`).
-///
-/// * Flat, last vertex (OpenGL's default; `last_first`): each triangle `(a, b, c)` is drawn as
-///   `(c, a, b)`, which keeps its winding and makes `c` Vulkan's provoking (first) vertex.
-/// * Flat, face normal (`face_normals`): every corner gets its own vertex carrying the
-///   geometric face normal and the triangle's centroid, where the colour is lit once.
-/// * Vertex normals upload as unit vectors, or as they are without `GL_NORMALIZE`
-///   (`normalize` false), where their length is part of the lighting.
-///
-/// With a diffuse texture in `textures`, each vertex goes on with its texture coordinates
-/// after the texture matrix ([`Texture::transform`], as OpenGL transforms them per vertex),
-/// then with an opacity texture the coordinates after that texture's own matrix (a second
-/// texture unit's, in OpenGL terms); with `colors`, it ends with its RGBA colour (flat
-/// face-normal shading, lit once at the centroid, gives every corner the mean of the three).
-pub fn vertex_data(
+/// Words per vertex in an indexed layout ([`write_vertices`]): position and normal, two
+/// texture coordinates per texture in `textures`, and the RGBA colour with `colors`.
+pub fn words_per_vertex(textures: VertexTextures, colors: bool) -> usize {
+    let uvs = [textures.diffuse, textures.opacity]
+        .iter()
+        .flatten()
+        .count();
+    6 + 2 * uvs + if colors { 4 } else { 0 }
+}
+
+/// Vertices written per parallel task: enough to outweigh a task's cost, few enough that
+/// both threads get work for meshes of some 10k vertices.
+const CHUNK: usize = 1 << 13;
+
+/// The vertex words of an indexed draw into `out` (4 bytes a word, [`words_per_vertex`]
+/// words a vertex; the buffer's mapped memory, written once without a copy in between), the
+/// vertices in drawing numbering: new vertex `k` is `mesh`'s vertex `vertices[k]` (see
+/// [`super::vertex_order::cache_friendly`]). Each vertex is its position, its normal as a unit
+/// vector or as it is without `GL_NORMALIZE` (`normalize` false, where its length is part of
+/// the lighting), with a diffuse texture in `textures` its texture coordinates after the
+/// texture matrix ([`Texture::transform`], as OpenGL transforms them per vertex), then with an
+/// opacity texture the coordinates after that texture's own matrix (a second texture unit's,
+/// in OpenGL terms), and with `colors` its RGBA colour. Written in parallel chunks.
+pub fn write_vertices(
     mesh: &Mesh,
-    face_normals: bool,
-    last_first: bool,
-    order: Option<&vertex_order::VertexOrder>,
+    vertices: &[u32],
     normalize: bool,
+    textures: VertexTextures,
+    colors: Option<&[glam::Vec4]>,
+    out: &mut [u8],
+) {
+    use rayon::prelude::*;
+    let stride = words_per_vertex(textures, colors.is_some()) * 4;
+    let write = |v: usize, dst: &mut [u8]| {
+        let n = mesh.normals[v];
+        let normal = if normalize { unit(n) } else { n.to_array() };
+        let uv = mesh.uvs.as_ref().map(|u| u[v]).unwrap_or_default();
+        let st = [textures.diffuse, textures.opacity]
+            .into_iter()
+            .flatten()
+            .flat_map(|t| t.transform(uv).to_array());
+        let rgba = colors.map(|cs| cs[v].to_array()).into_iter().flatten();
+        let words = mesh.positions[v].to_array().into_iter().chain(normal);
+        for (d, w) in dst.chunks_exact_mut(4).zip(words.chain(st).chain(rgba)) {
+            d.copy_from_slice(&w.to_bits().to_ne_bytes());
+        }
+    };
+    out[..vertices.len() * stride]
+        .par_chunks_mut(stride * CHUNK)
+        .zip(vertices.par_chunks(CHUNK))
+        .for_each(|(out, vs)| {
+            for (dst, &v) in out.chunks_exact_mut(stride).zip(vs) {
+                write(v as usize, dst);
+            }
+        });
+}
+
+/// The index list of an indexed draw into `out` (4 bytes an index), in parallel chunks. Flat
+/// shading from the last vertex (OpenGL's default; `last_first`) draws each triangle
+/// `(a, b, c)` as `(c, a, b)`, which keeps its winding and makes `c` Vulkan's provoking
+/// (first) vertex.
+pub fn write_indices(triangles: &[[u32; 3]], last_first: bool, out: &mut [u8]) {
+    use rayon::prelude::*;
+    out[..triangles.len() * 12]
+        .par_chunks_mut(12 * CHUNK)
+        .zip(triangles.par_chunks(CHUNK))
+        .for_each(|(out, ts)| {
+            for (dst, &[a, b, c]) in out.chunks_exact_mut(12).zip(ts) {
+                let corners = if last_first { [c, a, b] } else { [a, b, c] };
+                for (d, i) in dst.chunks_exact_mut(4).zip(corners) {
+                    d.copy_from_slice(&i.to_ne_bytes());
+                }
+            }
+        });
+}
+
+/// Vertex words and index list for flat shading lit at the centroid with the face normal:
+/// every corner gets its own vertex carrying the geometric face normal and the triangle's
+/// centroid, where the colour is lit once, then the texture coordinates as in
+/// [`write_vertices`] and with `colors` the mean of the three corners' colours.
+pub fn face_vertex_data(
+    mesh: &Mesh,
     textures: VertexTextures,
     colors: Option<&[glam::Vec4]>,
 ) -> (Vec<u32>, Vec<u32>) {
@@ -251,51 +311,28 @@ pub fn vertex_data(
             .flatten()
     };
     let rgba = |c: glam::Vec4| c.to_array().map(f32::to_bits);
-    if face_normals {
-        let mut words = Vec::with_capacity(mesh.indices.len() * 27);
-        for t in 0..mesh.indices.len() {
-            let corners = mesh.triangle(t);
-            let [a, b, c] = corners.map(|p| p.as_dvec3());
-            let normal = (b - a).cross(c - a);
-            let centroid = ((a + b + c) / 3.0).as_vec3();
-            let mean = colors.map(|cs| {
-                let sum: glam::DVec4 = mesh.indices[t]
-                    .iter()
-                    .map(|&v| cs[v as usize].as_dvec4())
-                    .sum();
-                (sum / 3.0).as_vec4()
-            });
-            for (k, p) in corners.into_iter().enumerate() {
-                words.extend(bits(p.to_array()));
-                words.extend(bits(unit(normal.as_vec3())));
-                words.extend(bits(centroid.to_array()));
-                words.extend(st(mesh.indices[t][k] as usize));
-                words.extend(mean.map(rgba).into_iter().flatten());
-            }
+    let mut words = Vec::with_capacity(mesh.indices.len() * 27);
+    for t in 0..mesh.indices.len() {
+        let corners = mesh.triangle(t);
+        let [a, b, c] = corners.map(|p| p.as_dvec3());
+        let normal = (b - a).cross(c - a);
+        let centroid = ((a + b + c) / 3.0).as_vec3();
+        let mean = colors.map(|cs| {
+            let sum: glam::DVec4 = mesh.indices[t]
+                .iter()
+                .map(|&v| cs[v as usize].as_dvec4())
+                .sum();
+            (sum / 3.0).as_vec4()
+        });
+        for (k, p) in corners.into_iter().enumerate() {
+            words.extend(bits(p.to_array()));
+            words.extend(bits(unit(normal.as_vec3())));
+            words.extend(bits(centroid.to_array()));
+            words.extend(st(mesh.indices[t][k] as usize));
+            words.extend(mean.map(rgba).into_iter().flatten());
         }
-        let indices = (0..mesh.indices.len() as u32 * 3).collect();
-        return (words, indices);
     }
-    let computed;
-    let (order, triangles) = match order {
-        Some(o) => o,
-        None => {
-            computed = vertex_order::cache_friendly(mesh);
-            &computed
-        }
-    };
-    let mut words = Vec::with_capacity(order.len() * 6);
-    for &v in order {
-        words.extend(bits(mesh.positions[v as usize].to_array()));
-        let n = mesh.normals[v as usize];
-        words.extend(bits(if normalize { unit(n) } else { n.to_array() }));
-        words.extend(st(v as usize));
-        words.extend(colors.map(|cs| rgba(cs[v as usize])).into_iter().flatten());
-    }
-    let indices = triangles
-        .iter()
-        .flat_map(|&[a, b, c]| if last_first { [c, a, b] } else { [a, b, c] })
-        .collect();
+    let indices = (0..mesh.indices.len() as u32 * 3).collect();
     (words, indices)
 }
 

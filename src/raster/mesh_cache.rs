@@ -12,6 +12,7 @@ use std::sync::Arc;
 
 use ash::vk;
 use glam::Vec3;
+use gpu_allocator::MemoryLocation;
 
 use super::context::Context;
 use super::cull::MeshShape;
@@ -91,6 +92,58 @@ struct Entry {
 pub(crate) struct MeshCache {
     entries: HashMap<usize, Entry>,
     upload: u64,
+}
+
+const VERTICES: vk::BufferUsageFlags = vk::BufferUsageFlags::VERTEX_BUFFER;
+const INDICES: vk::BufferUsageFlags = vk::BufferUsageFlags::INDEX_BUFFER;
+
+/// The vertex and index buffers of an indexed layout in `order`, written straight into their
+/// mapped memory (no vectors to copy from), vertices and indices side by side in parallel.
+fn indexed_buffers(
+    ctx: &Arc<Context>,
+    mesh: &Mesh,
+    (vertices, triangles): &VertexOrder,
+    layout: Layout,
+    textures: VertexTextures,
+    colors: Option<&[glam::Vec4]>,
+) -> Result<MeshBuffers, RasterError> {
+    let stride = gpu_scene::words_per_vertex(textures, colors.is_some()) * 4;
+    let size = |bytes: usize| bytes as u64;
+    let mut vertex_buffer = Buffer::new(
+        ctx,
+        "vertices",
+        size(vertices.len() * stride),
+        VERTICES,
+        MemoryLocation::CpuToGpu,
+    )?;
+    let mut index_buffer = Buffer::new(
+        ctx,
+        "indices",
+        size(triangles.len() * 12),
+        INDICES,
+        MemoryLocation::CpuToGpu,
+    )?;
+    let (vertex_bytes, index_bytes) = (vertex_buffer.mapped_mut()?, index_buffer.mapped_mut()?);
+    rayon::join(
+        || {
+            gpu_scene::write_vertices(
+                mesh,
+                vertices,
+                layout.normalize,
+                textures,
+                colors,
+                vertex_bytes,
+            )
+        },
+        || gpu_scene::write_indices(triangles, layout.last_first, index_bytes),
+    );
+    vertex_buffer.sync_host(true)?;
+    index_buffer.sync_host(true)?;
+    Ok(MeshBuffers {
+        vertices: vertex_buffer,
+        indices: index_buffer,
+        len: triangles.len() as u32 * 3,
+    })
 }
 
 fn key(mesh: &Arc<Mesh>) -> usize {
@@ -182,32 +235,23 @@ impl MeshCache {
         let buffers = match cached {
             Some(b) => b,
             None => {
-                let (vertices, indices) = gpu_scene::vertex_data(
-                    mesh,
-                    layout.face_normals,
-                    layout.last_first,
-                    e.order.as_deref(),
-                    layout.normalize,
-                    VertexTextures {
-                        diffuse: textures.diffuse.filter(|_| layout.uv.is_some()),
-                        opacity: textures.opacity.filter(|_| layout.opacity_uv.is_some()),
-                    },
-                    mesh.colors.as_deref().filter(|_| layout.colors),
-                );
-                let b = Arc::new(MeshBuffers {
-                    vertices: Buffer::with_words(
-                        ctx,
-                        "vertices",
-                        &vertices,
-                        vk::BufferUsageFlags::VERTEX_BUFFER,
-                    )?,
-                    len: indices.len() as u32,
-                    indices: Buffer::with_words(
-                        ctx,
-                        "indices",
-                        &indices,
-                        vk::BufferUsageFlags::INDEX_BUFFER,
-                    )?,
+                let textures = VertexTextures {
+                    diffuse: textures.diffuse.filter(|_| layout.uv.is_some()),
+                    opacity: textures.opacity.filter(|_| layout.opacity_uv.is_some()),
+                };
+                let colors = mesh.colors.as_deref().filter(|_| layout.colors);
+                let b = Arc::new(if layout.face_normals {
+                    let (vertices, indices) = gpu_scene::face_vertex_data(mesh, textures, colors);
+                    MeshBuffers {
+                        vertices: Buffer::with_words(ctx, "vertices", &vertices, VERTICES)?,
+                        len: indices.len() as u32,
+                        indices: Buffer::with_words(ctx, "indices", &indices, INDICES)?,
+                    }
+                } else {
+                    let order = e
+                        .order
+                        .get_or_insert_with(|| Arc::new(vertex_order::cache_friendly(mesh)));
+                    indexed_buffers(ctx, mesh, order, layout, textures, colors)?
                 });
                 e.buffers.insert(layout, b.clone());
                 b
