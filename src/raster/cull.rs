@@ -128,7 +128,7 @@ fn closed(mesh: &Mesh, ids: &[u32]) -> bool {
     (0..n).all(|v| {
         let bucket = &mut entries[start[v] as usize..start[v + 1] as usize];
         bucket.sort_unstable();
-        bucket.len() % 2 == 0
+        bucket.len().is_multiple_of(2)
             && bucket.chunks_exact(2).enumerate().all(|(k, pair)| {
                 let w = pair[0] >> 1;
                 pair[0] & 1 == 0

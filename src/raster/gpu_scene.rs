@@ -249,17 +249,25 @@ pub fn write_vertices(
 ) {
     use rayon::prelude::*;
     let stride = words_per_vertex(textures, colors.is_some()) * 4;
+    let uv_textures = [textures.diffuse, textures.opacity];
     let write = |v: usize, dst: &mut [u8]| {
+        // At most position, normal, two texture coordinate pairs and a colour.
+        let mut words = [0f32; 14];
+        words[..3].copy_from_slice(&mesh.positions[v].to_array());
         let n = mesh.normals[v];
-        let normal = if normalize { unit(n) } else { n.to_array() };
-        let uv = mesh.uvs.as_ref().map(|u| u[v]).unwrap_or_default();
-        let st = [textures.diffuse, textures.opacity]
-            .into_iter()
-            .flatten()
-            .flat_map(|t| t.transform(uv).to_array());
-        let rgba = colors.map(|cs| cs[v].to_array()).into_iter().flatten();
-        let words = mesh.positions[v].to_array().into_iter().chain(normal);
-        for (d, w) in dst.chunks_exact_mut(4).zip(words.chain(st).chain(rgba)) {
+        words[3..6].copy_from_slice(&if normalize { unit(n) } else { n.to_array() });
+        let mut k = 6;
+        if textures.diffuse.is_some() || textures.opacity.is_some() {
+            let uv = mesh.uvs.as_ref().map(|u| u[v]).unwrap_or_default();
+            for t in uv_textures.iter().flatten() {
+                words[k..k + 2].copy_from_slice(&t.transform(uv).to_array());
+                k += 2;
+            }
+        }
+        if let Some(cs) = colors {
+            words[k..k + 4].copy_from_slice(&cs[v].to_array());
+        }
+        for (d, w) in dst.chunks_exact_mut(4).zip(words) {
             d.copy_from_slice(&w.to_bits().to_ne_bytes());
         }
     };
