@@ -36,7 +36,10 @@
 //! (the renderer's mesh cache keeps checks, vertex order and buffers; issue 16's targets
 //! ≤ 150 ms and ≤ 50 ms for 1M triangles). Session 10, thin-LTO bench build, load 3.6, fastest
 //! of 5: upload 100k / 1M 17.7 / 276.7 ms (main's binary in the same minute 20.1 / 225.6),
-//! upload_again 0.21 / 1.98 ms.
+//! upload_again 0.21 / 1.98 ms. Session 12 (linear closed-mesh test, leaner Tipsify, vertices
+//! written straight into mapped memory), same build, load 11, alternating with main's binary:
+//! upload 1M 278–285 ms against 447–492, 100k 21–25 against 47–51, upload_again 1M 2.0–2.1 ms
+//! both (docs/performance.md).
 
 #[path = "../tests/common/mod.rs"]
 mod common;
