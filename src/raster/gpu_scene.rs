@@ -422,3 +422,110 @@ impl Drop for GpuScene {
         };
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::primitives;
+    use crate::scene::texture::{ColorSpace, Sampler, TextureImage};
+    use glam::{Vec2, Vec4};
+
+    fn texture(scale: [f32; 2], offset: [f32; 2], rotation: f32) -> Texture {
+        let image = TextureImage::new("t.png".into(), ColorSpace::Srgb, 1, 1, vec![255; 4]);
+        Texture {
+            image: Arc::new(image),
+            sampler: Sampler::default(),
+            uv_set: 0,
+            uv_scale: scale,
+            uv_offset: offset,
+            uv_rotation: rotation,
+        }
+    }
+
+    fn words(bytes: &[u8]) -> Vec<u32> {
+        bytes
+            .chunks_exact(4)
+            .map(|w| u32::from_ne_bytes(w.try_into().unwrap()))
+            .collect()
+    }
+
+    /// Every vertex and index lands where the draw reads it, across several parallel chunks,
+    /// for each layout: the words built one vertex at a time from the mesh.
+    #[test]
+    fn vertices_and_indices_are_written_in_drawing_order() {
+        let mut mesh = primitives::uv_sphere(140, 140, 1.0);
+        assert!(mesh.positions.len() > 2 * CHUNK);
+        for (i, n) in mesh.normals.iter_mut().enumerate() {
+            *n *= 1.0 + (i % 3) as f32;
+        }
+        mesh.uvs = Some(
+            (0..mesh.positions.len())
+                .map(|i| Vec2::new(i as f32 * 1e-4, 0.5))
+                .collect(),
+        );
+        let colors: Vec<Vec4> = (0..mesh.positions.len())
+            .map(|i| Vec4::new(i as f32, 0.25, 0.5, 1.0))
+            .collect();
+        let (diffuse, opacity) = (
+            texture([2.0, 3.0], [0.5, -1.0], 0.3),
+            texture([1.0; 2], [0.0; 2], 0.0),
+        );
+        let (vertices, triangles) = super::super::vertex_order::cache_friendly(&mesh);
+        for (textures, colors, normalize) in [
+            (VertexTextures::default(), None, true),
+            (VertexTextures::default(), None, false),
+            (
+                VertexTextures {
+                    diffuse: Some(&diffuse),
+                    opacity: None,
+                },
+                Some(&colors[..]),
+                true,
+            ),
+            (
+                VertexTextures {
+                    diffuse: Some(&diffuse),
+                    opacity: Some(&opacity),
+                },
+                Some(&colors[..]),
+                false,
+            ),
+        ] {
+            let stride = words_per_vertex(textures, colors.is_some());
+            let mut out = vec![0u8; vertices.len() * stride * 4 + 8];
+            write_vertices(&mesh, &vertices, normalize, textures, colors, &mut out);
+            let mut expected = Vec::new();
+            for &v in &vertices {
+                let v = v as usize;
+                let n = mesh.normals[v];
+                let n = if normalize {
+                    n.as_dvec3().normalize().as_vec3()
+                } else {
+                    n
+                };
+                let uv = mesh.uvs.as_ref().unwrap()[v];
+                expected.extend(mesh.positions[v].to_array());
+                expected.extend(n.to_array());
+                for t in [textures.diffuse, textures.opacity].into_iter().flatten() {
+                    expected.extend(t.transform(uv).to_array());
+                }
+                expected.extend(colors.map(|c| c[v].to_array()).into_iter().flatten());
+            }
+            assert_eq!(expected.len(), vertices.len() * stride);
+            let expected: Vec<u32> = expected.into_iter().map(f32::to_bits).collect();
+            let written = words(&out);
+            assert_eq!(written[..expected.len()], expected[..]);
+            // Nothing past the vertices is touched (mapped memory can be larger).
+            assert_eq!(written[expected.len()..], [0, 0]);
+        }
+        for last_first in [false, true] {
+            let mut out = vec![0u8; triangles.len() * 12];
+            write_indices(&triangles, last_first, &mut out);
+            let expected: Vec<u32> = triangles
+                .iter()
+                .flat_map(|&[a, b, c]| if last_first { [c, a, b] } else { [a, b, c] })
+                .collect();
+            assert_eq!(words(&out), expected);
+        }
+    }
+}
