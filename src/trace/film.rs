@@ -149,12 +149,37 @@ pub struct Film {
     pub aovs: Vec<Aov>,
 }
 
-/// A zeroed vector of `n` values, or `None` when the allocator refuses it.
-fn zeroed<T: Clone + Default>(n: usize) -> Option<Vec<T>> {
-    let mut v = Vec::new();
-    v.try_reserve_exact(n).ok()?;
-    v.resize(n, T::default());
-    Some(v)
+/// Plain sums whose all-zero bytes are their `Default` (floats 0.0, integers 0, no padding
+/// that matters, no pointers): what [`zeroed`] may hand out without writing them.
+///
+/// # Safety
+/// Every field is a float or an integer (or an array or struct of them) and `Default` is zero.
+unsafe trait ZeroIsDefault: Default + Copy {}
+
+// SAFETY: f64, u32 fields, defaults 0.
+unsafe impl ZeroIsDefault for Pixel {}
+// SAFETY: f64s.
+unsafe impl ZeroIsDefault for [f64; 3] {}
+// SAFETY: f64, f32 and glam's f32 vectors, defaults 0.
+unsafe impl ZeroIsDefault for Aov {}
+
+/// A zeroed vector of `n` values, or `None` when the allocator refuses it. The memory comes
+/// zeroed from the allocator (fresh pages, not written): a 1280×720 film with every layer is
+/// 110 MB, whose writing took 0.1–0.4 s on a loaded machine before the first sample, and a
+/// render cancelled at once (the viewer's) never touches most of it.
+fn zeroed<T: ZeroIsDefault>(n: usize) -> Option<Vec<T>> {
+    if n == 0 || size_of::<T>() == 0 {
+        return Some(Vec::new());
+    }
+    let layout = std::alloc::Layout::array::<T>(n).ok()?;
+    // SAFETY: the layout has a non-zero size (checked above).
+    let ptr = unsafe { std::alloc::alloc_zeroed(layout) }.cast::<T>();
+    if ptr.is_null() {
+        return None;
+    }
+    // SAFETY: allocated by the global allocator with `T`'s alignment and room for `n`; all-zero
+    // bytes are a valid `T` (ZeroIsDefault), so all `n` are initialised.
+    Some(unsafe { Vec::from_raw_parts(ptr, n, n) })
 }
 
 impl Film {
@@ -423,5 +448,41 @@ mod tests {
         let out = film.into_rendered(0.25, DMat4::IDENTITY);
         assert!(out.layers.is_empty());
         assert_eq!(out.color.pixels[0], Vec4::new(1.0, 1.0, 1.0, 0.625));
+    }
+
+    /// Minor page faults of the calling thread so far.
+    fn page_faults() -> i64 {
+        let mut usage = std::mem::MaybeUninit::<libc::rusage>::zeroed();
+        // SAFETY: getrusage fills the struct it is given.
+        let usage = unsafe {
+            assert_eq!(libc::getrusage(libc::RUSAGE_THREAD, usage.as_mut_ptr()), 0);
+            usage.assume_init()
+        };
+        usage.ru_minflt
+    }
+
+    /// A film comes zeroed from the allocator without being written: making a 192 MB one (the
+    /// viewer's full-resolution stage, cancelled before it traces) touches almost none of its
+    /// 47 000 pages; and it reads as the default film. (Each of its vectors is over glibc's
+    /// largest mmap threshold, 32 MB, so they are fresh pages whatever other tests freed.)
+    #[test]
+    fn a_new_film_is_zero_and_not_written() {
+        let before = page_faults();
+        let film = Film::new(1500, 1000, ALL).unwrap();
+        let faults = page_faults() - before;
+        assert!(faults < 1000, "{faults} page faults making a 192 MB film");
+        drop(film);
+        let film = Film::new(7, 5, ALL).unwrap();
+        assert!(film.pixels.iter().all(|p| p.sum == [0.0; 3]
+            && p.lum_sq == 0.0
+            && p.count == 0
+            && p.hits == 0));
+        assert!(film.sum_sq.iter().all(|q| *q == [0.0; 3]));
+        assert!(film.aovs.iter().all(|a| a.direct == [0.0; 3]
+            && a.albedo == Vec3::ZERO
+            && a.normal == Vec3::ZERO
+            && a.position == Vec3::ZERO
+            && a.depth == 0.0));
+        assert_eq!((film.pixels.len(), film.aovs.len()), (35, 35));
     }
 }
