@@ -200,6 +200,11 @@ pub struct TraceStats {
     pub time: Duration,
     /// Time this render spent building the BVH (zero when [`render_cached`] reused one).
     pub build_time: Duration,
+    /// From the start to the first pass: the BVH when built, the materials and the lights.
+    pub setup_time: Duration,
+    /// The passes alone (what follows them, until [`Self::time`], is the film's conversion
+    /// to an image).
+    pub trace_time: Duration,
     pub triangles: usize,
     pub bvh_bytes: usize,
     pub rays: u64,

@@ -31,7 +31,7 @@ use super::memory::{self, MemoryNeed};
 use super::paths::Paths;
 use super::progress::{Goal, Progress};
 use super::sampler::Sampler;
-use super::shape::{GeometryCache, Shape};
+use super::shape::GeometryCache;
 use super::sums::{Pieces, Sums};
 use super::{GlobalRender, StopReason, TraceError, TraceOptions, TraceStats};
 use crate::scene::Scene;
@@ -122,14 +122,18 @@ pub fn render_cached(
         scene.features().triangle_count,
     );
     memory::check(w, h, &need, memory::available())?;
+    let start = Instant::now();
     let threads = worker_threads(opts.threads);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
         .build()?;
     pool.install(|| {
-        let start = Instant::now();
-        let (shape, built) = cache.shape(scene)?;
-        render_in_pool(scene, &shape, built, start, opts)
+        let (geo, built) = cache.geometry(scene)?;
+        // Cancelled during the build: no film of every layer to allocate for nothing.
+        if is_set(opts.cancel.as_deref()) && !opts.image_if_cancelled {
+            return Err(TraceError::Cancelled);
+        }
+        render_in_pool(scene, &geo, built, start, opts)
     })
 }
 
@@ -159,20 +163,20 @@ fn is_set(flag: Option<&AtomicBool>) -> bool {
     flag.is_some_and(|c| c.load(Ordering::Relaxed))
 }
 
-/// The render of `scene` over its `shape` (`built` for this render, at `start`).
+/// The render of `scene` over its geometry `geo` (its BVH `built` for this render, at
+/// `start`).
 fn render_in_pool(
     scene: &Scene,
-    shape: &Shape,
+    geo: &Geometry,
     built: bool,
     start: Instant,
     opts: &TraceOptions,
 ) -> Result<GlobalRender, TraceError> {
     let cancel = opts.cancel.as_deref();
-    let geo = Geometry::over(scene, shape);
-    let lights = Lights::new(scene, &geo);
+    let lights = Lights::new(scene, geo);
     let tracer = Paths::new(
         scene,
-        &geo,
+        geo,
         &lights,
         opts.max_depth,
         opts.keep_ambient,
@@ -213,6 +217,7 @@ fn render_in_pool(
         start.elapsed().as_secs_f64()
     );
     let render_start = Instant::now();
+    let setup_time = render_start - start;
     let (mut done, mut passes, mut rays, mut paths, mut dropped) = (0u32, 0u32, 0u64, 0u64, 0u64);
     let stop = loop {
         if is_set(cancel) {
@@ -298,7 +303,8 @@ fn render_in_pool(
     }
     let (spp_min, spp_max, spp_mean) = film.spp_range();
     let rel_error = film.relative_error();
-    let trace_secs = render_start.elapsed().as_secs_f64().max(1e-9);
+    let trace_time = render_start.elapsed();
+    let trace_secs = trace_time.as_secs_f64().max(1e-9);
     let rendered = film.into_rendered(alpha_miss, scene.camera.view().as_dmat4());
     Ok(GlobalRender {
         rendered,
@@ -313,6 +319,8 @@ fn render_in_pool(
             } else {
                 Duration::ZERO
             },
+            setup_time,
+            trace_time,
             triangles: geo.accel.triangle_count(),
             bvh_bytes: geo.accel.memory_bytes(),
             rays,

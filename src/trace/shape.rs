@@ -2,17 +2,22 @@
 //! a render that depends only on the meshes and their transforms (and, for the normals, on the
 //! shading). [`GeometryCache`] keeps the last one, so that a caller rendering one scene again
 //! and again (the viewer's progressive stages, each camera, light or material change) builds
-//! the BVH only when an object, a mesh or a transform changed.
+//! the BVH only when an object, a mesh or a transform changed; and it keeps the materials over
+//! it (the [`Geometry`]: BSDFs, textures, vertex colours, cut-outs, emission, texture
+//! coordinates per triangle), made again only when a material, the light model or colour
+//! material changed, so that a camera or light change and the stages after the first reuse
+//! them too.
 //!
 //! Meshes are told apart by identity (the scene's `Arc<Mesh>`, held here so that its address
-//! cannot be reused while cached), transforms by their bits.
+//! cannot be reused while cached), transforms by their bits, textures by identity (the
+//! material's `Arc`, held in the cached material) and the rest of a material by value.
 
 use std::sync::Arc;
 
 use super::TraceError;
 use super::accel::Accel;
-use super::geometry::{Triangle, is_flat, triangles};
-use crate::scene::{Mesh, Scene};
+use super::geometry::{Geometry, Triangle, is_flat, triangles};
+use crate::scene::{ColorMaterial, LightModel, Material, Mesh, Scene};
 
 /// One object's part of the key: its mesh and its transform's bits.
 #[derive(Clone)]
@@ -100,16 +105,100 @@ impl Shape {
     }
 }
 
+/// What [`Geometry::over`] reads of a scene besides its shape.
+struct Surfaces {
+    /// Per object, front and back.
+    materials: Vec<[Material; 2]>,
+    light_model: LightModel,
+    color_material: Option<ColorMaterial>,
+}
+
+impl Surfaces {
+    fn of(scene: &Scene) -> Self {
+        Self {
+            materials: scene
+                .objects
+                .iter()
+                .map(|o| [o.material.front.clone(), o.material.back.clone()])
+                .collect(),
+            light_model: scene.light_model.clone(),
+            color_material: scene.settings.color_material,
+        }
+    }
+
+    fn fit(&self, scene: &Scene) -> bool {
+        self.light_model == scene.light_model
+            && self.color_material == scene.settings.color_material
+            && self.materials.len() == scene.objects.len()
+            && self.materials.iter().zip(&scene.objects).all(|(m, o)| {
+                same_material(&m[0], &o.material.front) && same_material(&m[1], &o.material.back)
+            })
+    }
+}
+
+/// Equal materials, their textures the same `Arc`s (comparing the texels of every level on
+/// each render would cost more than what the cache saves).
+fn same_material(a: &Material, b: &Material) -> bool {
+    let textures = match (&a.textures, &b.textures) {
+        (None, None) => true,
+        (Some(x), Some(y)) => Arc::ptr_eq(x, y),
+        _ => false,
+    };
+    let untextured = |m: &Material| Material {
+        textures: None,
+        ..m.clone()
+    };
+    textures && untextured(a) == untextured(b)
+}
+
+/// The materials over a shape, with what they were made from.
+struct Dressed {
+    shape: Arc<Shape>,
+    surfaces: Surfaces,
+    geometry: Arc<Geometry>,
+}
+
 /// The triangles and BVH of the last scene rendered through it
 /// ([`render_cached`](super::render_cached)), for the next render of a scene with the same
-/// meshes and transforms. Holds one scene's geometry at a time.
+/// meshes and transforms, and the materials over them for the next render with the same
+/// materials too. Holds one scene's geometry at a time.
 #[derive(Default)]
 pub struct GeometryCache {
     last: Option<Arc<Shape>>,
+    dressed: Option<Dressed>,
     bvh_builds: u64,
+    material_builds: u64,
 }
 
 impl GeometryCache {
+    /// The geometry of `scene` (materials over its shape) and whether its BVH was built just
+    /// now: the last one when `scene` has its shape and materials; else the materials made
+    /// again over [`Self::shape`]'s shape.
+    pub(super) fn geometry(&mut self, scene: &Scene) -> Result<(Arc<Geometry>, bool), TraceError> {
+        let (shape, built) = self.shape(scene)?;
+        if let Some(d) = &self.dressed
+            && Arc::ptr_eq(&d.shape, &shape)
+            && d.surfaces.fit(scene)
+        {
+            return Ok((d.geometry.clone(), built));
+        }
+        self.dressed = None;
+        let geometry = Arc::new(Geometry::over(scene, &shape));
+        self.material_builds += 1;
+        self.dressed = Some(Dressed {
+            shape,
+            surfaces: Surfaces::of(scene),
+            geometry: geometry.clone(),
+        });
+        Ok((geometry, built))
+    }
+
+    /// Times [`Self::geometry`] made the materials (textures, vertex colours, cut-outs,
+    /// emission, texture coordinates) over a shape so far.
+    pub fn material_builds(&self) -> u64 {
+        self.material_builds
+    }
+
     /// The shape of `scene` and whether its BVH was built just now: the last one as it is
     /// when `scene` has its meshes, transforms and shading; its BVH with new normals when
     /// only the shading changed; else built anew (and kept instead of the last).
@@ -120,6 +209,7 @@ impl GeometryCache {
             _ => {
                 // The last one goes first: two BVHs of a large scene need not fit together.
                 self.last = None;
+                self.dressed = None;
                 (Shape::new(scene)?, true)
             }
         };
