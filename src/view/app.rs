@@ -24,8 +24,8 @@ use super::pointer::ScriptedPointer;
 use super::reload::SceneWatcher;
 use super::script::{self, Event};
 use super::state::ViewState;
-use super::tracer::{GlobalImage, Tracer};
-use super::{ViewError, ViewOptions, display_available};
+use super::tracer::{GlobalImage, Tracer, preview_hold, reduction_note};
+use super::{ViewError, ViewMode, ViewOptions, display_available};
 use crate::image::Rendered;
 use crate::raster::{GpuScene, Presenter, RasterOptions, Renderer};
 use crate::scene;
@@ -97,6 +97,8 @@ pub fn run(opts: ViewOptions) -> Result<(), ViewError> {
         local: None,
         local_generation: u64::MAX,
         traced_generation: None,
+        restarted: None,
+        global_unshown: None,
         global: None,
         global_error: None,
         reloads: 0,
@@ -162,7 +164,11 @@ pub(super) struct App {
     /// The state generation the renderer's last frame (on the GPU) shows.
     local_generation: u64,
     traced_generation: Option<u64>,
+    /// When the tracer was last restarted.
+    restarted: Option<Instant>,
     global: Option<GlobalImage>,
+    /// A tracer image taken up but not yet drawn: its restart and reduction (for the log).
+    global_unshown: Option<(Instant, u32)>,
     global_error: Option<String>,
     reloads: u64,
     wait: Wait,
@@ -234,23 +240,26 @@ impl App {
         let generation = self.state.generation;
         let wanted = self.state.view.needs_global() || self.script_waits_for_global();
         if wanted && self.traced_generation != Some(generation) {
-            self.tracer.restart(&self.state.scene, generation);
+            // The global view draws no local image beside the tracer (see app/frame.rs).
+            let window_idle = self.state.view == ViewMode::Global;
+            self.tracer
+                .restart(&self.state.scene, generation, window_idle);
             self.traced_generation = Some(generation);
+            self.restarted = Some(Instant::now());
             self.global_error = None;
         }
         if let Some(result) = self.tracer.poll() {
             match result {
                 Ok(image) if image.generation == generation => {
+                    // Traced by `since_restart`, taken up by the window now.
                     log::debug!(
-                        "view: global {} spp{} {:.1} ms after the change",
+                        "view: global {} spp{} {:.1} ms after the change (ready at {:.1} ms)",
                         image.spp,
-                        if image.full_resolution {
-                            ""
-                        } else {
-                            " (1/4 res)"
-                        },
+                        reduction_note(image.reduction),
+                        image.restarted.elapsed().as_secs_f64() * 1e3,
                         image.since_restart.as_secs_f64() * 1e3
                     );
+                    self.global_unshown = Some((image.restarted, image.reduction));
                     self.global = Some(image);
                     self.redraw = true;
                 }
@@ -261,6 +270,20 @@ impl App {
                 }
             }
         }
+    }
+
+    /// Until when the frame showing a change waits for the tracer's preview of it (see
+    /// [`preview_hold`]).
+    fn held_for_preview(&self) -> Option<Instant> {
+        let waiting = self.current_global().is_none()
+            && self.global_error.is_none()
+            && self.capture.is_none()
+            && self.traced_generation == Some(self.state.generation);
+        preview_hold(
+            self.state.view == ViewMode::Global,
+            waiting,
+            self.restarted,
+        )
     }
 
     fn script_waits_for_global(&self) -> bool {
@@ -418,8 +441,21 @@ impl App {
 }
 
 impl ApplicationHandler<TracerReady> for App {
-    /// Waking the loop is all it takes: `about_to_wait` picks the image up.
-    fn user_event(&mut self, _event_loop: &ActiveEventLoop, _event: TracerReady) {}
+    /// The tracer's image is taken up now and its redraw asked for, so that it is drawn in
+    /// this turn of the loop (redraws come after user events), not after `about_to_wait`.
+    fn user_event(&mut self, _event_loop: &ActiveEventLoop, _event: TracerReady) {
+        if self.window.is_none() {
+            return;
+        }
+        self.update_global();
+        if self.redraw
+            && self.held_for_preview().is_none()
+            && let Some(w) = &self.window
+        {
+            self.redraw = false;
+            w.request_redraw();
+        }
+    }
 
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {
         if self.window.is_some() {
@@ -443,6 +479,12 @@ impl ApplicationHandler<TracerReady> for App {
             WindowEvent::RedrawRequested => {
                 if let Err(e) = self.draw() {
                     self.fail(event_loop, e);
+                } else if let Some((restarted, reduction)) = self.global_unshown.take() {
+                    log::debug!(
+                        "view: global image{} on screen {:.1} ms after the change",
+                        reduction_note(reduction),
+                        restarted.elapsed().as_secs_f64() * 1e3
+                    );
                 }
             }
             other => {
@@ -478,8 +520,11 @@ impl ApplicationHandler<TracerReady> for App {
             // A scripted change restarts the tracer now, not a loop turn later.
             self.update_global();
         }
-        let needs_frame =
-            self.redraw || self.capture.is_some() || self.local_generation != self.state.generation;
+        let held = self.held_for_preview();
+        let needs_frame = held.is_none()
+            && (self.redraw
+                || self.capture.is_some()
+                || self.local_generation != self.state.generation);
         if needs_frame {
             self.redraw = false;
             if let Some(w) = &self.window {
@@ -488,6 +533,9 @@ impl ApplicationHandler<TracerReady> for App {
         }
         event_loop.set_control_flow(if needs_frame {
             ControlFlow::Poll
+        } else if let Some(until) = held {
+            // The tracer's image wakes the loop before that.
+            ControlFlow::WaitUntil(until)
         } else if self.scripted {
             ControlFlow::WaitUntil(Instant::now() + SCRIPT_POLL)
         } else {
@@ -495,3 +543,4 @@ impl ApplicationHandler<TracerReady> for App {
         });
     }
 }
+

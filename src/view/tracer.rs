@@ -2,14 +2,19 @@
 //! that renders the current scene progressively and restarts whenever the scene changes.
 //!
 //! Stages, each a complete render ([`trace::render`]) so every image shown carries consistent
-//! `variance` and `samples` layers: first a quarter-resolution 1-spp preview (on screen within
-//! a few tens of milliseconds on the default scene), then full resolution at 1, 4, 16, … spp up
-//! to the scene's `samples_per_pixel`. A new scene cancels the render in flight (its cancel
+//! `variance` and `samples` layers: first a 1-spp preview at a quarter of the resolution, then
+//! full resolution at 1, 4, 16, … spp up to the scene's `samples_per_pixel`. When the last
+//! previews say a quarter-resolution one would take longer than [`PREVIEW_BUDGET`] (a loaded
+//! machine, a large scene), an eighth-resolution one comes first, so that something is on
+//! screen within the issue's 100 ms. A new scene cancels the render in flight (its cancel
 //! flag; a cancelled stage returns at once, without an image) and starts again from the
-//! preview; the window thread never waits for the tracer. The triangles and BVH are built once
-//! and kept ([`trace::GeometryCache`]) until an object, mesh or transform changes: the stages,
-//! and a camera, light, material or shading change, reuse them.
+//! preview; the window thread never waits for the tracer. The previews run on every core
+//! when the window said it has no local image to draw beside them (the global view). The
+//! triangles and BVH are built once and kept ([`trace::GeometryCache`]) until an object, mesh
+//! or transform changes: the stages, and a camera, light, material or shading change, reuse
+//! them.
 
+use std::collections::VecDeque;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, Receiver, Sender, TryRecvError};
@@ -28,12 +33,18 @@ pub struct GlobalImage {
     pub rendered: Rendered,
     /// Samples per pixel of this stage.
     pub spp: u32,
-    /// False for the reduced-resolution preview.
+    /// False for the reduced-resolution previews.
     pub full_resolution: bool,
+    /// The resolution divided by this: 1 at full resolution, 4 or 8 for a preview.
+    pub reduction: u32,
+    /// The threads that traced it.
+    pub threads: usize,
     /// Estimated relative standard error of the image mean.
     pub rel_error: f64,
     /// From the restart to this image.
     pub since_restart: Duration,
+    /// When the restart that asked for this image happened.
+    pub restarted: Instant,
     /// BVHs the tracer has built so far (one per scene whose meshes or transforms changed).
     pub bvh_builds: u64,
 }
@@ -43,7 +54,14 @@ struct Job {
     generation: u64,
     cancel: Arc<AtomicBool>,
     started: Instant,
+    /// Threads for the previews (the full-resolution stages use the tracer's own count).
+    preview_threads: usize,
+    preview_budget: Duration,
 }
+
+/// What a quarter-resolution preview may take before an eighth-resolution one goes first:
+/// the window's pick-up and the cancelled stage's return come on top, within 100 ms.
+pub const PREVIEW_BUDGET: Duration = Duration::from_millis(50);
 
 /// The worker: send it scenes, poll it for images.
 pub struct Tracer {
@@ -51,6 +69,33 @@ pub struct Tracer {
     results: Receiver<Result<GlobalImage, String>>,
     cancel: Arc<AtomicBool>,
     worker: Option<JoinHandle<()>>,
+    threads: usize,
+    /// The previews' threads while the window draws nothing beside them.
+    idle_window_threads: usize,
+    preview_budget: Duration,
+}
+
+/// How long the global view holds back the frame that would show a change, waiting for the
+/// tracer's preview of it: the issue's 100 ms.
+pub const PREVIEW_HOLD: Duration = Duration::from_millis(100);
+
+/// Until when the window holds back a frame for the tracer's preview: in the global view, while
+/// no image of the current state has come (`waiting`), within [`PREVIEW_HOLD`] of the restart.
+/// Such a frame would show nothing new (the global view of a state without its image is black)
+/// and its local draw, composition and present would take the cores from the preview, and
+/// then keep the window busy when the preview arrives.
+pub fn preview_hold(global_view: bool, waiting: bool, restarted: Option<Instant>) -> Option<Instant> {
+    let until = restarted? + PREVIEW_HOLD;
+    (global_view && waiting && Instant::now() < until).then_some(until)
+}
+
+/// `" (1/4 res)"` for a preview at a quarter of the resolution, nothing at full resolution.
+pub fn reduction_note(reduction: u32) -> String {
+    if reduction > 1 {
+        format!(" (1/{reduction} res)")
+    } else {
+        String::new()
+    }
 }
 
 /// Samples per pixel of the full-resolution stages for a scene asking for `target`.
@@ -68,14 +113,15 @@ pub fn stages(target: u32) -> Vec<u32> {
 
 impl Tracer {
     /// `threads`: the tracer's rayon pool size (`None`: every core but one, at least one, so
-    /// the window keeps a core). `wake` is called after each image (or error) is sent, from
-    /// the worker thread: the window's event loop wakes to show it.
+    /// the window keeps a core; the previews then take every core while the window is idle).
+    /// `wake` is called after each image (or error) is sent, from the worker thread: the
+    /// window's event loop wakes to show it.
     pub fn new(threads: Option<usize>, wake: impl Fn() + Send + 'static) -> Self {
-        let threads = threads.unwrap_or_else(|| {
-            std::thread::available_parallelism()
-                .map(|n| n.get().saturating_sub(1).max(1))
-                .unwrap_or(1)
-        });
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let (threads, idle_window_threads) = match threads {
+            Some(t) => (t, t),
+            None => (cores.saturating_sub(1).max(1), cores),
+        };
         let (jobs, job_rx) = mpsc::channel::<Job>();
         let (result_tx, results) = mpsc::channel();
         let worker = std::thread::Builder::new()
@@ -87,11 +133,16 @@ impl Tracer {
             results,
             cancel: Arc::new(AtomicBool::new(false)),
             worker,
+            threads,
+            idle_window_threads,
+            preview_budget: PREVIEW_BUDGET,
         }
     }
 
-    /// Stops the render in flight and starts `scene` from the preview.
-    pub fn restart(&mut self, scene: &Scene, generation: u64) {
+    /// Stops the render in flight and starts `scene` from the preview. `window_idle`: the
+    /// window draws no local image beside the tracer (the global view), so the previews may
+    /// take every core.
+    pub fn restart(&mut self, scene: &Scene, generation: u64, window_idle: bool) {
         self.cancel.store(true, Ordering::Relaxed);
         self.cancel = Arc::new(AtomicBool::new(false));
         if let Some(jobs) = &self.jobs {
@@ -100,6 +151,12 @@ impl Tracer {
                 generation,
                 cancel: self.cancel.clone(),
                 started: Instant::now(),
+                preview_threads: if window_idle {
+                    self.idle_window_threads
+                } else {
+                    self.threads
+                },
+                preview_budget: self.preview_budget,
             });
         }
     }
@@ -125,6 +182,51 @@ impl Drop for Tracer {
     }
 }
 
+/// How long the previews took lately: whether a quarter-resolution one fits the budget.
+#[derive(Debug, Default)]
+struct PreviewPace {
+    /// What the last few quarter-resolution previews took (BVH build excluded), an
+    /// eighth-resolution one counting four times (a quarter of the pixels); newest last.
+    quarters: VecDeque<Duration>,
+}
+
+/// Previews [`PreviewPace`] remembers: on a machine whose load comes and goes, one fast
+/// preview should not drop the eighth-resolution one at once.
+const PACE_MEMORY: usize = 4;
+
+impl PreviewPace {
+    fn record(&mut self, reduction: u32, took: Duration) {
+        if self.quarters.len() == PACE_MEMORY {
+            self.quarters.pop_front();
+        }
+        self.quarters
+            .push_back(if reduction == 8 { took * 4 } else { took });
+    }
+
+    /// The previews to render, coarsest first: the eighth too when one of the last quarters
+    /// did not fit `budget`.
+    fn reductions(&self, budget: Duration) -> &'static [u32] {
+        if self.quarters.iter().any(|&q| q > budget) {
+            &[8, 4]
+        } else {
+            &[4]
+        }
+    }
+}
+
+/// `scene` with its image `reduction` times smaller on each side (rounded up).
+fn reduced(scene: &Scene, reduction: u32) -> Scene {
+    let mut scene = scene.clone();
+    let s = &mut scene.settings;
+    s.width = s.width.div_ceil(reduction).max(1);
+    s.height = s.height.div_ceil(reduction).max(1);
+    scene
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
 fn work(
     jobs: Receiver<Job>,
     results: Sender<Result<GlobalImage, String>>,
@@ -132,16 +234,27 @@ fn work(
     wake: &dyn Fn(),
 ) {
     let mut geometry = GeometryCache::default();
+    let mut pace = PreviewPace::default();
     let mut next = jobs.recv().ok();
     while let Some(mut job) = next.take() {
         // Skip to the newest scene.
         while let Ok(newer) = jobs.try_recv() {
             job = newer;
         }
+        // From the restart to here: the cancelled stage's return.
+        log::debug!(
+            "view: tracer: generation {} taken up {:.1} ms after its restart",
+            job.generation,
+            ms(job.started.elapsed())
+        );
         let target = job.scene.settings.samples_per_pixel;
-        let mut plan = vec![(true, 1)];
-        plan.extend(stages(target).into_iter().map(|s| (false, s)));
-        for (preview, spp) in plan {
+        let mut plan: Vec<(u32, u32)> = pace
+            .reductions(job.preview_budget)
+            .iter()
+            .map(|&r| (r, 1))
+            .collect();
+        plan.extend(stages(target).into_iter().map(|s| (1, s)));
+        for (reduction, spp) in plan {
             match jobs.try_recv() {
                 Ok(newer) => {
                     next = Some(newer);
@@ -150,17 +263,14 @@ fn work(
                 Err(TryRecvError::Disconnected) => return,
                 Err(TryRecvError::Empty) => {}
             }
-            let mut scene = job.scene.clone();
-            if preview {
-                let s = &mut scene.settings;
-                s.width = s.width.div_ceil(4).max(1);
-                s.height = s.height.div_ceil(4).max(1);
-            }
+            let preview = reduction > 1;
+            let scene = reduced(&job.scene, reduction);
+            let stage_threads = if preview { job.preview_threads } else { threads };
             let opts = TraceOptions {
                 spp,
                 time_budget: None,
                 target_error: None,
-                threads: Some(threads),
+                threads: Some(stage_threads),
                 progress: false,
                 cancel: Some(job.cancel.clone()),
                 layers: true,
@@ -170,13 +280,31 @@ fn work(
             match trace::render_cached(&scene, &opts, &mut geometry) {
                 Err(TraceError::Cancelled) => break,
                 Ok(out) => {
+                    let st = &out.stats;
+                    if preview {
+                        pace.record(reduction, st.time.saturating_sub(st.build_time));
+                    }
+                    log::debug!(
+                        "view: tracer: generation {} 1/{reduction} res {spp} spp on {stage_threads} \
+                         threads, {:.1} ms after its restart: setup {:.1} ms (BVH {:.1}), trace \
+                         {:.1} ms, image {:.1} ms",
+                        job.generation,
+                        ms(job.started.elapsed()),
+                        ms(st.setup_time),
+                        ms(st.build_time),
+                        ms(st.trace_time),
+                        ms(st.time.saturating_sub(st.setup_time + st.trace_time)),
+                    );
                     let image = GlobalImage {
                         generation: job.generation,
                         rendered: out.rendered,
                         spp,
                         full_resolution: !preview,
+                        reduction,
+                        threads: stage_threads,
                         rel_error: out.stats.rel_error,
                         since_restart: job.started.elapsed(),
+                        restarted: job.started,
                         bvh_builds: geometry.bvh_builds(),
                     };
                     if results.send(Ok(image)).is_err() {
@@ -222,8 +350,8 @@ mod tests {
         let mut tracer = Tracer::new(Some(1), move || {
             counter.fetch_add(1, Ordering::Relaxed);
         });
-        tracer.restart(&scene, 1);
-        tracer.restart(&scene, 2);
+        tracer.restart(&scene, 1, false);
+        tracer.restart(&scene, 2, false);
         let deadline = Instant::now() + Duration::from_secs(60);
         let (mut last, mut arrivals) = (None, 0);
         while Instant::now() < deadline {
@@ -275,17 +403,149 @@ mod tests {
         scene.settings.height = 16;
         scene.settings.samples_per_pixel = 4;
         let mut tracer = Tracer::new(Some(1), || {});
-        tracer.restart(&scene, 1);
+        tracer.restart(&scene, 1, false);
         // The preview and two full-resolution stages, one build.
         assert_eq!(image_of(&tracer, 1, 4).bvh_builds, 1);
         let mut edited = scene.clone();
         edited.camera = crate::view::camera::orbit(&scene.camera, 30.0, 10.0);
         edited.objects[0].material.front.shininess = 200.0;
         edited.lights[0].diffuse *= 0.5;
-        tracer.restart(&edited, 2);
+        tracer.restart(&edited, 2, false);
         assert_eq!(image_of(&tracer, 2, 4).bvh_builds, 1);
         edited.objects[0].transform *= glam::Mat4::from_translation(glam::Vec3::Y);
-        tracer.restart(&edited, 3);
+        tracer.restart(&edited, 3, false);
         assert_eq!(image_of(&tracer, 3, 4).bvh_builds, 2);
+    }
+
+    /// Every image of `generation` in the order sent, up to its full-resolution one at `spp`.
+    fn images_of(tracer: &Tracer, generation: u64, spp: u32) -> Vec<GlobalImage> {
+        let mut images = vec![];
+        loop {
+            let image = tracer
+                .results
+                .recv_timeout(Duration::from_secs(60))
+                .expect("an image within a minute")
+                .expect("the scene traces");
+            if image.generation != generation {
+                continue;
+            }
+            let last = image.full_resolution && image.spp == spp;
+            images.push(image);
+            if last {
+                return images;
+            }
+        }
+    }
+
+    fn bits(r: &Rendered) -> Vec<u32> {
+        let mut out: Vec<u32> = r
+            .color
+            .pixels
+            .iter()
+            .flat_map(|p| p.to_array().map(f32::to_bits))
+            .collect();
+        for layer in &r.layers {
+            out.extend(layer.data.iter().map(|x| x.to_bits()));
+        }
+        out
+    }
+
+    /// A fresh `trace::render` of `scene` at 1/`reduction` of its size, as the tracer's stages
+    /// render it.
+    fn fresh(scene: &Scene, reduction: u32, spp: u32) -> Rendered {
+        let scene = reduced(scene, reduction);
+        let opts = TraceOptions {
+            spp,
+            threads: Some(1),
+            layers: true,
+            ..TraceOptions::from_scene(&scene)
+        };
+        trace::render(&scene, &opts).unwrap().rendered
+    }
+
+    /// The quarter-resolution preview alone while it fits the budget; once one took longer,
+    /// an eighth-resolution preview comes first, and each image is the one a fresh render of
+    /// its size makes, bit for bit.
+    #[test]
+    fn an_eighth_resolution_preview_comes_first_once_a_quarter_is_too_slow() {
+        let mut scene = crate::scene::default_scene();
+        scene.settings.width = 64;
+        scene.settings.height = 40;
+        scene.settings.samples_per_pixel = 1;
+        let mut tracer = Tracer::new(Some(1), || {});
+        tracer.preview_budget = Duration::from_secs(3600);
+        tracer.restart(&scene, 1, false);
+        let first: Vec<u32> = images_of(&tracer, 1, 1).iter().map(|i| i.reduction).collect();
+        assert_eq!(first, [4, 1], "no pace yet, or a quarter that fits: no eighth");
+        tracer.preview_budget = Duration::ZERO;
+        tracer.restart(&scene, 2, false);
+        let images = images_of(&tracer, 2, 1);
+        let reductions: Vec<u32> = images.iter().map(|i| i.reduction).collect();
+        assert_eq!(reductions, [8, 4, 1]);
+        assert_eq!(images[0].rendered.color.width, 8);
+        assert_eq!(images[0].rendered.color.height, 5);
+        for image in &images {
+            assert!(
+                bits(&image.rendered) == bits(&fresh(&scene, image.reduction, 1)),
+                "the 1/{} image differs from a fresh render",
+                image.reduction
+            );
+        }
+    }
+
+    /// Without a thread count asked for, the previews take every core while the window is
+    /// idle and leave it one otherwise; the full-resolution stages always leave it one.
+    #[test]
+    fn previews_take_every_core_only_while_the_window_is_idle() {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let mut scene = crate::scene::default_scene();
+        scene.settings.width = 16;
+        scene.settings.height = 16;
+        scene.settings.samples_per_pixel = 1;
+        let mut tracer = Tracer::new(None, || {});
+        tracer.preview_budget = Duration::from_secs(3600);
+        tracer.restart(&scene, 1, true);
+        let threads: Vec<usize> = images_of(&tracer, 1, 1).iter().map(|i| i.threads).collect();
+        let rest = cores.saturating_sub(1).max(1);
+        assert_eq!(threads, [cores, rest]);
+        tracer.restart(&scene, 2, false);
+        let threads: Vec<usize> = images_of(&tracer, 2, 1).iter().map(|i| i.threads).collect();
+        assert_eq!(threads, [rest, rest]);
+        // A count asked for is kept for every stage.
+        let mut tracer = Tracer::new(Some(1), || {});
+        tracer.restart(&scene, 1, true);
+        let threads: Vec<usize> = images_of(&tracer, 1, 1).iter().map(|i| i.threads).collect();
+        assert_eq!(threads, [1, 1]);
+    }
+
+    #[test]
+    fn the_pace_of_an_eighth_counts_four_times_for_a_quarter() {
+        let budget = Duration::from_millis(50);
+        let mut pace = PreviewPace::default();
+        assert_eq!(pace.reductions(budget), [4]);
+        pace.record(4, Duration::from_millis(49));
+        assert_eq!(pace.reductions(budget), [4]);
+        pace.record(4, Duration::from_millis(51));
+        assert_eq!(pace.reductions(budget), [8, 4]);
+        // A slow one is remembered for the next few.
+        for _ in 1..PACE_MEMORY {
+            pace.record(8, Duration::from_millis(12));
+            assert_eq!(pace.reductions(budget), [8, 4]);
+        }
+        pace.record(8, Duration::from_millis(12));
+        assert_eq!(pace.reductions(budget), [4]);
+        pace.record(8, Duration::from_millis(13));
+        assert_eq!(pace.reductions(budget), [8, 4]);
+    }
+
+    #[test]
+    fn only_the_global_view_waits_for_a_preview_and_not_long() {
+        let now = Instant::now();
+        assert_eq!(preview_hold(true, true, Some(now)), Some(now + PREVIEW_HOLD));
+        assert_eq!(preview_hold(false, true, Some(now)), None, "a local image to show");
+        assert_eq!(preview_hold(true, false, Some(now)), None, "the image is here");
+        assert_eq!(preview_hold(true, true, None), None, "no restart");
+        let long_ago = now - PREVIEW_HOLD - Duration::from_millis(1);
+        assert_eq!(preview_hold(true, true, Some(long_ago)), None, "waited enough");
     }
 }
