@@ -75,7 +75,11 @@ fn kept_geometry_renders_as_fresh_and_is_rebuilt_only_when_triangles_move() {
     };
     let (builds, orbited) = cached_equals_fresh(&edited, &mut cache, "camera");
     assert_eq!(builds, 1, "a camera change built the BVH again");
-    assert_eq!(cache.material_builds(), 1, "a camera change made the materials again");
+    assert_eq!(
+        cache.material_builds(),
+        1,
+        "a camera change made the materials again"
+    );
     assert!(
         bits(&orbited) != bits(&first),
         "the camera change showed nothing"

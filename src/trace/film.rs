@@ -473,10 +473,11 @@ mod tests {
         assert!(faults < 1000, "{faults} page faults making a 192 MB film");
         drop(film);
         let film = Film::new(7, 5, ALL).unwrap();
-        assert!(film.pixels.iter().all(|p| p.sum == [0.0; 3]
-            && p.lum_sq == 0.0
-            && p.count == 0
-            && p.hits == 0));
+        assert!(
+            film.pixels
+                .iter()
+                .all(|p| p.sum == [0.0; 3] && p.lum_sq == 0.0 && p.count == 0 && p.hits == 0)
+        );
         assert!(film.sum_sq.iter().all(|q| *q == [0.0; 3]));
         assert!(film.aovs.iter().all(|a| a.direct == [0.0; 3]
             && a.albedo == Vec3::ZERO

@@ -279,11 +279,7 @@ impl App {
             && self.global_error.is_none()
             && self.capture.is_none()
             && self.traced_generation == Some(self.state.generation);
-        preview_hold(
-            self.state.view == ViewMode::Global,
-            waiting,
-            self.restarted,
-        )
+        preview_hold(self.state.view == ViewMode::Global, waiting, self.restarted)
     }
 
     fn script_waits_for_global(&self) -> bool {
@@ -543,4 +539,3 @@ impl ApplicationHandler<TracerReady> for App {
         });
     }
 }
-
