@@ -259,9 +259,11 @@ fn cbox_skips(bencher: Bencher, variant: &str) {
 fn bvh_memory_1m_triangles() -> usize {
     let a = accel("sphere");
     eprintln!(
-        "BVH for {} triangles: {:.1} MiB (nodes, indices, triangles)",
+        "BVH for {} triangles: {:.1} MiB (nodes, triangle blocks, block numbers), {:.1} bytes a \
+         triangle",
         a.triangle_count(),
-        a.memory_bytes() as f64 / (1 << 20) as f64
+        a.memory_bytes() as f64 / (1 << 20) as f64,
+        a.memory_bytes() as f64 / a.triangle_count() as f64
     );
     a.memory_bytes()
 }

@@ -2,42 +2,41 @@
 //! the same operations in the same order lane by lane (so each lane's answer is the scalar
 //! test's, bit for bit), on glam's `Vec4` (SSE2 on x86-64, NEON on aarch64).
 //!
-//! A leaf's last block is padded with copies of its last triangle, which report the same
-//! primitive and distance and so change no answer.
+//! A block may hold the triangles of several leaves (a leaf is a run of its lanes), and lanes
+//! that no leaf uses repeat the block's last triangle; every test takes the mask of the lanes
+//! it asks about and reports only those, by lane. A block stores no primitive indices: the
+//! tree numbers its triangles in block order (see [`super::wide::WideBvh::first_prim`]).
 
 use glam::{BVec4A, Vec3A, Vec4};
 
 use super::hit::Accept;
 use super::triangle::{RayFrame, gamma};
 
-/// `v[vertex][axis]` holds that coordinate of the four triangles; `prim[lane]` is the
-/// triangle's index in BVH order.
+/// `v[vertex][axis]` holds that coordinate of the four triangles.
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(16))]
 pub struct TriangleBlock {
     pub(super) v: [[Vec4; 3]; 3],
-    pub(super) prim: [u32; 4],
 }
 
-/// The closest hit in a block.
+/// The closest hit in a block: the lane, its distance and barycentrics.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BlockHit {
-    pub prim: u32,
+    pub lane: u32,
     pub t: f32,
     pub b: [f32; 3],
 }
 
 impl TriangleBlock {
-    /// One to four triangles and their primitive indices; missing lanes repeat the last.
-    pub fn new(tris: &[[Vec3A; 3]], prims: &[u32]) -> Self {
-        assert!((1..=4).contains(&tris.len()) && tris.len() == prims.len());
+    /// One to four triangles; missing lanes repeat the last.
+    pub fn new(tris: &[[Vec3A; 3]]) -> Self {
+        assert!((1..=4).contains(&tris.len()));
         let lane = |i: usize| i.min(tris.len() - 1);
         let coord = |vertex: usize, axis: usize| {
             Vec4::from_array(std::array::from_fn(|i| tris[lane(i)][vertex][axis]))
         };
         Self {
             v: std::array::from_fn(|vertex| std::array::from_fn(|axis| coord(vertex, axis))),
-            prim: std::array::from_fn(|i| prims[lane(i)]),
         }
     }
 
@@ -52,14 +51,16 @@ impl TriangleBlock {
         })
     }
 
-    /// Lanes that hit within `(0, t_max)`, their distances and edge functions. Most blocks a
-    /// ray reaches are missed, so the test stops as soon as no lane is left: after the edge
-    /// signs, then after the distance range, before the division and the error bound.
+    /// Lanes of `lanes` (a bit mask) that hit within `(0, t_max)`, their distances and edge
+    /// functions. Most blocks a ray reaches are missed, so the test stops as soon as no lane
+    /// is left: after the edge signs, then after the distance range, before the division and
+    /// the error bound.
     #[inline(always)]
     fn test<const KZ: usize>(
         &self,
         ray: &RayFrame,
         t_max: f32,
+        lanes: u32,
     ) -> Option<(u32, Vec4, [Vec4; 3], Vec4)> {
         let (kx, ky) = ((KZ + 1) % 3, (KZ + 2) % 3);
         let o = ray.origin;
@@ -97,7 +98,7 @@ impl TriangleBlock {
         let pos = e[0].cmpgt(Vec4::ZERO) | e[1].cmpgt(Vec4::ZERO) | e[2].cmpgt(Vec4::ZERO);
         let det = e[0] + e[1] + e[2];
         let inside: BVec4A = !(neg & pos) & det.cmpne(Vec4::ZERO);
-        if !inside.any() {
+        if inside.bitmask() & lanes == 0 {
             return None;
         }
         let sz = Vec4::splat(ray.sz);
@@ -110,7 +111,7 @@ impl TriangleBlock {
         let behind_pos =
             det.cmpgt(Vec4::ZERO) & (t_scaled.cmple(Vec4::ZERO) | t_scaled.cmpgt(bound));
         let in_range = inside & !behind_neg & !behind_pos;
-        if !in_range.any() {
+        if in_range.bitmask() & lanes == 0 {
             return None;
         }
         let inv_det = Vec4::ONE / det;
@@ -129,14 +130,20 @@ impl TriangleBlock {
             * (Vec4::splat(gamma(3)) * max_e * max_zt + delta_e * max_zt + delta_z * max_e)
             * inv_det.abs();
         // `t < t_max` and `t > delta_t` are false for NaN, so NaN lanes drop out here.
-        let hit = (in_range & t.cmplt(tmax) & t.cmpgt(delta_t)).bitmask();
+        let hit = (in_range & t.cmplt(tmax) & t.cmpgt(delta_t)).bitmask() & lanes;
         (hit != 0).then_some((hit, t, e, inv_det))
     }
 
-    /// The closest of the block's triangles hit within `(0, t_max)`.
+    /// The closest of the triangles in `lanes` hit within `(0, t_max)`, the lowest lane of
+    /// equal distances.
     #[inline(always)]
-    pub fn closest<const KZ: usize>(&self, ray: &RayFrame, t_max: f32) -> Option<BlockHit> {
-        let (hit, t, e, inv_det) = self.test::<KZ>(ray, t_max)?;
+    pub fn closest<const KZ: usize>(
+        &self,
+        ray: &RayFrame,
+        t_max: f32,
+        lanes: u32,
+    ) -> Option<BlockHit> {
+        let (hit, t, e, inv_det) = self.test::<KZ>(ray, t_max, lanes)?;
         let lane = if hit & (hit - 1) == 0 {
             hit.trailing_zeros() as usize
         } else {
@@ -153,43 +160,43 @@ impl TriangleBlock {
         };
         let inv = inv_det[lane];
         Some(BlockHit {
-            prim: self.prim[lane],
+            lane: lane as u32,
             t: t[lane],
             b: [e[0][lane] * inv, e[1][lane] * inv, e[2][lane] * inv],
         })
     }
 
-    /// True when any of the block's triangles is hit within `(0, t_max)`.
+    /// True when any of the triangles in `lanes` is hit within `(0, t_max)`.
     #[inline(always)]
-    pub fn any<const KZ: usize>(&self, ray: &RayFrame, t_max: f32) -> bool {
-        self.test::<KZ>(ray, t_max).is_some()
+    pub fn any<const KZ: usize>(&self, ray: &RayFrame, t_max: f32, lanes: u32) -> bool {
+        self.test::<KZ>(ray, t_max, lanes).is_some()
     }
 
     /// [`Self::closest`] among the hits that `accept` keeps (a cut-out's holes are not hits):
-    /// the nearest accepted lane, the lowest of equal distances as there.
+    /// the nearest accepted lane, the lowest of equal distances as there. Lane `l` is
+    /// primitive `first_prim + l`.
     #[inline(always)]
     pub fn closest_accepted<const KZ: usize>(
         &self,
         ray: &RayFrame,
         t_max: f32,
+        lanes: u32,
+        first_prim: u32,
         accept: &impl Accept,
     ) -> Option<BlockHit> {
-        let (mut hit, t, e, inv_det) = self.test::<KZ>(ray, t_max)?;
+        let (mut hit, t, e, inv_det) = self.test::<KZ>(ray, t_max, lanes)?;
         let mut best: Option<BlockHit> = None;
         while hit != 0 {
             let lane = hit.trailing_zeros() as usize;
             hit &= hit - 1;
-            let nearer = best.is_none_or(|b| t[lane] < b.t);
-            // Padding lanes repeat the last triangle: asked about once.
-            let repeated = lane > 0 && self.prim[lane] == self.prim[lane - 1];
-            if !nearer || repeated {
+            if best.is_some_and(|b| t[lane] >= b.t) {
                 continue;
             }
             let inv = inv_det[lane];
             let b = [e[0][lane] * inv, e[1][lane] * inv, e[2][lane] * inv];
-            if accept.accepts(self.prim[lane], b) {
+            if accept.accepts(first_prim + lane as u32, b) {
                 best = Some(BlockHit {
-                    prim: self.prim[lane],
+                    lane: lane as u32,
                     t: t[lane],
                     b,
                 });
@@ -204,20 +211,19 @@ impl TriangleBlock {
         &self,
         ray: &RayFrame,
         t_max: f32,
+        lanes: u32,
+        first_prim: u32,
         accept: &impl Accept,
     ) -> bool {
-        let Some((mut hit, _, e, inv_det)) = self.test::<KZ>(ray, t_max) else {
+        let Some((mut hit, _, e, inv_det)) = self.test::<KZ>(ray, t_max, lanes) else {
             return false;
         };
         while hit != 0 {
             let lane = hit.trailing_zeros() as usize;
             hit &= hit - 1;
-            if lane > 0 && self.prim[lane] == self.prim[lane - 1] {
-                continue;
-            }
             let inv = inv_det[lane];
             if accept.accepts(
-                self.prim[lane],
+                first_prim + lane as u32,
                 [e[0][lane] * inv, e[1][lane] * inv, e[2][lane] * inv],
             ) {
                 return true;
@@ -261,29 +267,35 @@ mod tests {
             - 1.0
     }
 
-    fn check<const KZ: usize>(block: &TriangleBlock, ray: &RayFrame, n: usize, t_max: f32) -> bool {
-        let scalar: Vec<_> = (0..n).map(|l| block.scalar::<KZ>(ray, l, t_max)).collect();
-        let best = scalar
-            .iter()
-            .enumerate()
-            .filter_map(|(l, h)| h.map(|h| (l, h)))
+    /// The block's answers for the lanes of `lanes` against the scalar test on each of them.
+    fn check<const KZ: usize>(
+        block: &TriangleBlock,
+        ray: &RayFrame,
+        lanes: u32,
+        t_max: f32,
+    ) -> bool {
+        let best = (0..4)
+            .filter(|l| lanes & (1 << l) != 0)
+            .filter_map(|l| block.scalar::<KZ>(ray, l, t_max).map(|h| (l, h)))
             .min_by(|a, b| a.1.t.total_cmp(&b.1.t));
-        let got = block.closest::<KZ>(ray, t_max);
+        let got = block.closest::<KZ>(ray, t_max, lanes);
         match (best, got) {
             (None, None) => {}
             (Some((l, h)), Some(g)) => {
                 assert_eq!(g.t, h.t);
                 assert_eq!(g.b, h.b);
-                assert_eq!(block.triangle(l), block.triangle(g.prim as usize));
+                assert_eq!(block.triangle(l), block.triangle(g.lane as usize));
+                assert!(lanes & (1 << g.lane) != 0, "{lanes:b}: lane {}", g.lane);
             }
             other => panic!("block and scalar disagree: {other:?}"),
         }
-        assert_eq!(block.any::<KZ>(ray, t_max), best.is_some());
+        assert_eq!(block.any::<KZ>(ray, t_max, lanes), best.is_some());
         best.is_some()
     }
 
-    /// Every lane agrees with the scalar test bit for bit, for full and padded blocks, random
-    /// rays of every dominant axis, and rays through shared vertices and edges.
+    /// Every lane agrees with the scalar test bit for bit, for full and padded blocks, every run
+    /// of lanes a leaf may ask about (and the lanes outside it are never reported), random rays
+    /// of every dominant axis, and rays through shared vertices and edges.
     #[test]
     fn agrees_with_the_scalar_test_lane_by_lane() {
         let mut hits = 0;
@@ -303,8 +315,11 @@ mod tests {
                 tris[1][0] = tris[0][1];
                 tris[1][1] = tris[0][2];
             }
-            let prims: Vec<u32> = (0..n as u32).collect();
-            let block = TriangleBlock::new(&tris, &prims);
+            let block = TriangleBlock::new(&tris);
+            // A run of lanes `first..first + len`, as a leaf sharing the block asks about.
+            let first = (i / 4) % 4;
+            let len = 1 + (i / 16) % (4 - first);
+            let lanes = ((1 << len) - 1) << first;
             let o = v(i ^ 0xdead) * 3.0;
             let target = if i % 5 == 0 {
                 (tris[0][1] + tris[0][2]) * 0.5
@@ -315,9 +330,9 @@ mod tests {
             let ray = RayFrame::new(o, d);
             let t_max = if i % 7 == 0 { 2.5 } else { f32::INFINITY };
             let hit = match ray.kz {
-                0 => check::<0>(&block, &ray, n, t_max),
-                1 => check::<1>(&block, &ray, n, t_max),
-                _ => check::<2>(&block, &ray, n, t_max),
+                0 => check::<0>(&block, &ray, lanes, t_max),
+                1 => check::<1>(&block, &ray, lanes, t_max),
+                _ => check::<2>(&block, &ray, lanes, t_max),
             };
             hits += usize::from(hit);
         }

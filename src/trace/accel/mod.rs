@@ -1,7 +1,8 @@
 //! The acceleration structure: a BVH built by obvhs (PLOC, reinsertion and SAH leaf collapse,
-//! in parallel), collapsed into 8-wide nodes with full-precision SoA child boxes and leaves of
-//! 4-triangle SoA blocks ([`wide`]), traversed here with SIMD node and triangle tests ([`node`],
-//! [`block`]) and the watertight triangle test of [`triangle`]. Scenes of up to
+//! in parallel), collapsed into 8-wide nodes with full-precision SoA child boxes and leaves in
+//! 4-triangle SoA blocks that sibling leaves share ([`wide`]), traversed here with SIMD node
+//! and triangle tests ([`node`], [`block`]) and the watertight triangle test of [`triangle`].
+//! Scenes of up to
 //! [`flat::MAX_FLAT_TRIANGLES`] triangles trace single rays through [`flat`] instead, which
 //! tests every triangle, and packets from one origin through [`flat_packet`], which tests those
 //! the packet's frustum does not cull.
@@ -70,7 +71,8 @@ fn build_params(triangles: usize) -> BvhBuildParams {
     params
 }
 
-/// Largest leaf obvhs's SAH collapse may make (two 4-triangle blocks).
+/// Largest leaf obvhs's SAH collapse may make: a block's four lanes (leaves of one node share
+/// blocks, [`wide`]).
 const MAX_LEAF_TRIANGLES: u32 = 4;
 
 pub struct Accel {
@@ -171,7 +173,8 @@ impl Accel {
         self.triangles
     }
 
-    /// Bytes held by the BVH nodes and triangle blocks.
+    /// Bytes held by the BVH nodes, triangle blocks and block numbers (and a small scene's
+    /// flat set).
     pub fn memory_bytes(&self) -> usize {
         #[cfg(target_arch = "x86_64")]
         let flat = self.flat.as_ref().map_or(0, FlatSet::memory_bytes);

@@ -16,7 +16,7 @@ use glam::Vec3;
 use super::hit::Hit;
 use super::stack::{Entered, Entry, Stack};
 use super::triangle::gamma;
-use super::wide::{LEAF, WIDTH, WideBvh, leaf_blocks};
+use super::wide::{LEAF, WIDTH, WideBvh, leaf_lanes};
 use super::woop8::{Hits8, woop8};
 use crate::trace::simd::F8;
 
@@ -189,52 +189,49 @@ fn walk<const KZ: usize, const ANY: bool>(bvh: &WideBvh, p: &Packet) -> Found {
                 continue;
             }
         } else {
-            let (first, count) = leaf_blocks(current);
-            for block in &bvh.blocks[first..first + count] {
-                for lane in 0..4 {
-                    // Padding repeats the last triangle.
-                    if lane > 0 && block.prim[lane] == block.prim[lane - 1] {
-                        continue;
+            let (index, mut lanes) = leaf_lanes(current);
+            let block = &bvh.blocks[index];
+            while lanes != 0 {
+                let lane = lanes.trailing_zeros() as usize;
+                lanes &= lanes - 1;
+                // The test expanded here: as a function it returned through memory.
+                let vertex = |i: usize, a: usize| F8::splat(block.v[i][axes[a]][lane]);
+                let Some(Hits8 {
+                    mask: hit,
+                    t,
+                    e,
+                    inv_det,
+                }) = woop8!(vertex, o_frame, r.s, tmax)
+                else {
+                    continue;
+                };
+                mask |= hit.bits() as u8;
+                if ANY {
+                    if mask == u8::MAX {
+                        return Found {
+                            mask,
+                            t: tmax,
+                            prim,
+                            bary,
+                        };
                     }
-                    // The test expanded here: as a function it returned through memory.
-                    let vertex = |i: usize, a: usize| F8::splat(block.v[i][axes[a]][lane]);
-                    let Some(Hits8 {
-                        mask: hit,
-                        t,
-                        e,
-                        inv_det,
-                    }) = woop8!(vertex, o_frame, r.s, tmax)
-                    else {
-                        continue;
-                    };
-                    mask |= hit.bits() as u8;
-                    if ANY {
-                        if mask == u8::MAX {
-                            return Found {
-                                mask,
-                                t: tmax,
-                                prim,
-                                bary,
-                            };
-                        }
-                        tmax = tmax.blend(done, hit);
-                    } else {
-                        tmax = tmax.blend(t, hit);
-                        let (e, inv_det) = (e.map(|a| a.to_array()), inv_det.to_array());
-                        let mut m = hit.bits();
-                        while m != 0 {
-                            let l = m.trailing_zeros() as usize;
-                            m &= m - 1;
-                            prim[l] = block.prim[lane];
-                            bary[l] = [
-                                e[0][l] * inv_det[l],
-                                e[1][l] * inv_det[l],
-                                e[2][l] * inv_det[l],
-                            ];
-                        }
+                    tmax = tmax.blend(done, hit);
+                } else {
+                    tmax = tmax.blend(t, hit);
+                    let (e, inv_det) = (e.map(|a| a.to_array()), inv_det.to_array());
+                    let mut m = hit.bits();
+                    while m != 0 {
+                        let l = m.trailing_zeros() as usize;
+                        m &= m - 1;
+                        prim[l] = bvh.first_prim[index] + lane as u32;
+                        bary[l] = [
+                            e[0][l] * inv_det[l],
+                            e[1][l] * inv_det[l],
+                            e[2][l] * inv_det[l],
+                        ];
                     }
-                    tmax_max = tmax.max_lane();
                 }
+                tmax_max = tmax.max_lane();
             }
         }
         let Some(child) = stack.pop_within(tmax_max) else {

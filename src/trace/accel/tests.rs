@@ -369,3 +369,65 @@ fn empty_scene_misses() {
     );
     assert!(!accel.occluded(Vec3::ZERO, Vec3::X, f32::INFINITY));
 }
+
+/// The memory a UV sphere's tree takes is what its layout says: 224-byte nodes, 144-byte blocks
+/// (no stored indices) and one 4-byte number per block, with sibling leaves sharing blocks so
+/// that almost every lane holds a triangle of its own. Fails if padding or indices come back.
+#[test]
+fn memory_per_triangle_is_what_the_layout_says() {
+    assert_eq!(size_of::<wide::WideNode>(), 224);
+    assert_eq!(size_of::<block::TriangleBlock>(), 144);
+    let m = crate::scene::primitives::uv_sphere(100, 200, 1.0);
+    let tris: Vec<[Vec3; 3]> = (0..m.triangle_count()).map(|t| m.triangle(t)).collect();
+    let (accel, order) = Accel::build(&tris);
+    let b = &accel.bvh;
+    assert_eq!(
+        accel.memory_bytes(),
+        224 * b.nodes.len() + (144 + 4) * b.blocks.len()
+    );
+    // Every triangle is in exactly one lane of one leaf, and lane `l` of block `k` is
+    // triangle `first_prim[k] + l` of `order`.
+    let mut seen = vec![false; tris.len()];
+    let mut leaves = 0;
+    for node in &b.nodes {
+        for (slot, &c) in node.child.iter().enumerate() {
+            if c & wide::LEAF == 0 || node.planes[0][slot] > node.planes[3][slot] {
+                continue;
+            }
+            leaves += 1;
+            let (k, mut lanes) = wide::leaf_lanes(c);
+            while lanes != 0 {
+                let l = lanes.trailing_zeros();
+                lanes &= lanes - 1;
+                let prim = (b.first_prim[k] + l) as usize;
+                let t = tris[order[prim] as usize];
+                for (v, p) in t.iter().enumerate() {
+                    let lane = Vec3::new(
+                        b.blocks[k].v[v][0][l as usize],
+                        b.blocks[k].v[v][1][l as usize],
+                        b.blocks[k].v[v][2][l as usize],
+                    );
+                    assert_eq!(lane, *p * accel.scale, "block {k} lane {l}");
+                }
+                assert!(!std::mem::replace(&mut seen[prim], true), "{prim} twice");
+            }
+        }
+    }
+    assert!(seen.iter().all(|&s| s));
+    let lanes = 4 * b.blocks.len();
+    let per_triangle = accel.memory_bytes() as f64 / tris.len() as f64;
+    let report = format!(
+        "{} triangles in {leaves} leaves, {} blocks ({:.1} % of lanes used), {} nodes: \
+         {per_triangle:.1} bytes a triangle",
+        tris.len(),
+        b.blocks.len(),
+        100.0 * tris.len() as f64 / lanes as f64,
+        b.nodes.len(),
+    );
+    eprintln!("{report}");
+    // Nearby leaves fill each other's blocks: with a block to each leaf, as before, this
+    // sphere used 80 % of its lanes at 73.6 bytes a triangle (now 94 %, 63.3 bytes).
+    assert!(tris.len() as f64 >= 0.9 * lanes as f64, "{report}");
+    assert!(per_triangle <= 64.0, "{report}");
+}
+

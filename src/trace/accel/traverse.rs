@@ -7,9 +7,9 @@ use super::hit::{Accept, Hit};
 use super::node::NodeRay;
 use super::stack::{Entered, Entry, Stack};
 use super::triangle::RayFrame;
-use super::wide::{LEAF, WIDTH, WideBvh, leaf_blocks};
+use super::wide::{LEAF, WIDTH, WideBvh, leaf_lanes};
 
-/// Asks the CPU to start loading a child's node or first block: in a large BVH most of a ray's
+/// Asks the CPU to start loading a child's node or block: in a large BVH most of a ray's
 /// time is spent waiting for memory, and the other children are visited after this one. (A BVH
 /// that fits in the caches gains nothing: [`WideBvh::prefetch`] is off for those.)
 #[inline(always)]
@@ -22,7 +22,7 @@ fn prefetch(bvh: &WideBvh, child: u32) {
         } else {
             bvh.blocks
                 .as_ptr()
-                .wrapping_add(leaf_blocks(child).0)
+                .wrapping_add(leaf_lanes(child).0)
                 .cast::<i8>()
         };
         // SAFETY: a prefetch is a hint that never faults, whatever the address; the pointer
@@ -81,21 +81,27 @@ macro_rules! traversals {
                         }
                     }
                 } else {
-                    let (first, count) = leaf_blocks(current);
-                    for block in &bvh.blocks[first..first + count] {
-                        let found = if A::ALL {
-                            block.closest::<KZ>(frame, t_max)
-                        } else {
-                            block.closest_accepted::<KZ>(frame, t_max, accept)
-                        };
-                        if let Some(h) = found {
-                            t_max = h.t;
-                            best = Some(Hit { prim: h.prim, t: h.t, b: h.b });
-                        }
+                    let (index, lanes) = leaf_lanes(current);
+                    let block = &bvh.blocks[index];
+                    let found = if A::ALL {
+                        block.closest::<KZ>(frame, t_max, lanes)
+                    } else {
+                        let first = bvh.first_prim[index];
+                        block.closest_accepted::<KZ>(frame, t_max, lanes, first, accept)
+                    };
+                    if let Some(h) = found {
+                        t_max = h.t;
+                        // The block's number is looked up once, at the end.
+                        best = Some(Hit { prim: index as u32 * 4 + h.lane, t: h.t, b: h.b });
                     }
                 }
                 match stack.pop_within(t_max) {
-                    None => return best,
+                    None => {
+                        return best.map(|h| {
+                            let (index, lane) = (h.prim as usize / 4, h.prim % 4);
+                            Hit { prim: bvh.first_prim[index] + lane, ..h }
+                        });
+                    }
                     Some(child) => current = child,
                 }
             }
@@ -131,17 +137,15 @@ macro_rules! traversals {
                         continue;
                     }
                 } else {
-                    let (first, count) = leaf_blocks(current);
-                    if bvh.blocks[first..first + count]
-                        .iter()
-                        .any(|b| {
-                            if A::ALL {
-                                b.any::<KZ>(frame, t_max)
-                            } else {
-                                b.any_accepted::<KZ>(frame, t_max, accept)
-                            }
-                        })
-                    {
+                    let (index, lanes) = leaf_lanes(current);
+                    let block = &bvh.blocks[index];
+                    let found = if A::ALL {
+                        block.any::<KZ>(frame, t_max, lanes)
+                    } else {
+                        let first = bvh.first_prim[index];
+                        block.any_accepted::<KZ>(frame, t_max, lanes, first, accept)
+                    };
+                    if found {
                         return true;
                     }
                 }
