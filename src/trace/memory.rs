@@ -10,9 +10,9 @@ use super::TraceError;
 use super::film::FilmLayers;
 
 /// Scene triangles, the BVH over them and its build's working memory, per triangle: 96 bytes of
-/// triangle data, about 70 of nodes and blocks (measured: 65 on the 37k-triangle spotlight
-/// scene, 72 on the default scene), and a generous bound for obvhs's build arrays, which are
-/// freed when the build ends.
+/// triangle data, about 64 of nodes and blocks (measured: 62.5 on the 1M-triangle sphere, 63.3
+/// on a 40k one; 74.7 and 73.6 before leaves shared blocks), and a generous bound for obvhs's
+/// build arrays, which are freed when the build ends.
 pub const SCENE_BYTES_PER_TRIANGLE: u64 = 400;
 
 /// The memory a render needs, by part.

@@ -430,4 +430,3 @@ fn memory_per_triangle_is_what_the_layout_says() {
     assert!(tris.len() as f64 >= 0.9 * lanes as f64, "{report}");
     assert!(per_triangle <= 64.0, "{report}");
 }
-

@@ -99,7 +99,7 @@ impl WideBvh {
             groups,
             nodes: Vec::with_capacity(bvh2.nodes.len() / 4 + 1),
             lanes: Vec::with_capacity(triangles.len() / 4 + 1),
-            open: Vec::with_capacity(OPEN_BLOCKS + 1),
+            open: Default::default(),
         };
         if bvh2.nodes.is_empty() || triangles.is_empty() {
             return (Self::default(), Vec::new());
@@ -108,8 +108,28 @@ impl WideBvh {
         out.nodes.push(WideNode::EMPTY);
         let root = &bvh2.nodes[0];
         if root.is_leaf() {
-            let tris = out.leaf_triangles(0);
-            out.fill(0, vec![(0, *root.aabb(), tris)], Vec::new());
+            let first = root.first_index as usize;
+            let prims = &bvh2.primitive_indices[first..first + root.prim_count as usize];
+            let tris: Vec<u32> = match groups {
+                None => prims.to_vec(),
+                Some(g) => prims.iter().flat_map(|&p| g.members(p)).copied().collect(),
+            };
+            let child = match SmallLeaf::of(0, *root.aabb(), &tris) {
+                Some(leaf) => {
+                    out.pack(0, &mut [leaf]);
+                    None
+                }
+                None => Some(out.subtree(&tris, *root.aabb())),
+            };
+            if let Some(child) = child {
+                set_child(
+                    &mut out.nodes[0],
+                    0,
+                    root.aabb().min,
+                    root.aabb().max,
+                    child,
+                );
+            }
         } else {
             out.inner(0, 0);
         }
@@ -141,15 +161,22 @@ fn set_child(node: &mut WideNode, slot: usize, lo: Vec3A, hi: Vec3A, child: u32)
     node.child[slot] = child;
 }
 
-/// A leaf child before layout: its slot, box and triangles (input indices).
-type LeafKid = (usize, Aabb, Vec<u32>);
+/// A leaf child of at most four triangles before layout: its slot, box and triangles (input
+/// indices, the first `n`).
+#[derive(Clone, Copy)]
+struct SmallLeaf {
+    slot: usize,
+    aabb: Aabb,
+    tris: [u32; 4],
+    n: usize,
+}
 
 /// A block before layout: its lanes' input triangles and how many are used.
 type BlockLanes = ([u32; 4], usize);
 
-/// Blocks with free lanes that later leaves may still go into: the most recently opened
-/// ones, so that a block's leaves lie near each other in the tree.
-const OPEN_BLOCKS: usize = 32;
+/// How far back (in blocks opened) a block with free lanes may still take a leaf, so that a
+/// block's leaves lie near each other in the tree.
+const OPEN_WINDOW: usize = 32;
 
 /// The blocks of `lanes`, each block's first triangle number and the triangle order: block
 /// triangle `i` is input triangle `order[i]`.
@@ -177,8 +204,8 @@ struct Collapse<'a> {
     groups: Option<&'a Groups>,
     nodes: Vec<WideNode>,
     lanes: Vec<BlockLanes>,
-    /// Indices into `lanes` of the blocks with free lanes, oldest first.
-    open: Vec<usize>,
+    /// `open[f]`: the blocks with `f` free lanes (`1..=3`), most recently opened last.
+    open: [Vec<usize>; 4],
 }
 
 impl Collapse<'_> {
@@ -187,9 +214,11 @@ impl Collapse<'_> {
     fn inner(&mut self, at: usize, id: usize) {
         let nodes = &self.bvh2.nodes;
         let first = nodes[id].first_index as usize;
-        let mut kids: Vec<usize> = vec![first, first + 1];
-        while kids.len() < WIDTH {
-            let widest = kids
+        let mut kids = [0usize; WIDTH];
+        (kids[0], kids[1]) = (first, first + 1);
+        let mut count = 2;
+        while count < WIDTH {
+            let widest = kids[..count]
                 .iter()
                 .enumerate()
                 .filter(|(_, k)| !nodes[**k].is_leaf())
@@ -203,98 +232,131 @@ impl Collapse<'_> {
             let Some((slot, &open)) = widest else { break };
             let f = nodes[open].first_index as usize;
             kids[slot] = f;
-            kids.push(f + 1);
+            kids[count] = f + 1;
+            count += 1;
         }
-        let (leaves, inner): (Vec<_>, Vec<_>) = kids
-            .iter()
-            .enumerate()
-            .partition(|(_, k)| nodes[**k].is_leaf());
-        let leaves = leaves
-            .into_iter()
-            .map(|(slot, &k)| (slot, *nodes[k].aabb(), self.leaf_triangles(k)))
-            .collect();
-        let inner = inner.into_iter().map(|(slot, &k)| (slot, k)).collect();
-        self.fill(at, leaves, inner);
-    }
-
-    /// Sets the children of wide node `at`: `leaves` laid out in blocks (one leaf of more than
-    /// four triangles, which only a group of identical boxes makes, becomes a subtree of such
-    /// leaves with that same box), and the inner bvh2 nodes of `inner` (slot, id) collapsed
-    /// in turn below.
-    fn fill(&mut self, at: usize, leaves: Vec<LeafKid>, inner: Vec<(usize, usize)>) {
-        let (small, large): (Vec<_>, Vec<_>) = leaves.into_iter().partition(|l| l.2.len() <= 4);
-        for (slot, aabb, child) in self.pack(small) {
-            set_child(&mut self.nodes[at], slot, aabb.min, aabb.max, child);
+        let mut leaves = [None; WIDTH];
+        for (slot, &k) in kids[..count].iter().enumerate() {
+            let node = &nodes[k];
+            let aabb = *node.aabb();
+            if !node.is_leaf() {
+                continue;
+            }
+            let start = node.first_index as usize;
+            let prims = &self.bvh2.primitive_indices[start..start + node.prim_count as usize];
+            let small = match self.groups {
+                None => SmallLeaf::of(slot, aabb, prims),
+                Some(g) => {
+                    let tris: Vec<u32> =
+                        prims.iter().flat_map(|&p| g.members(p)).copied().collect();
+                    SmallLeaf::of(slot, aabb, &tris).or_else(|| {
+                        let child = self.subtree(&tris, aabb);
+                        set_child(&mut self.nodes[at], slot, aabb.min, aabb.max, child);
+                        None
+                    })
+                }
+            };
+            leaves[slot] = small;
         }
-        for (slot, aabb, tris) in large {
-            let index = self.nodes.len();
-            self.nodes.push(WideNode::EMPTY);
-            let per_child = tris.len().div_ceil(WIDTH);
-            let parts = tris
-                .chunks(per_child)
-                .enumerate()
-                .map(|(s, chunk)| (s, aabb, chunk.to_vec()))
-                .collect();
-            self.fill(index, parts, Vec::new());
-            set_child(&mut self.nodes[at], slot, aabb.min, aabb.max, index as u32);
-        }
-        for (slot, k) in inner {
+        let mut leaves: Vec<SmallLeaf> = leaves.into_iter().flatten().collect();
+        self.pack(at, &mut leaves);
+        for (slot, &k) in kids[..count].iter().enumerate() {
+            let node = &self.bvh2.nodes[k];
+            if node.is_leaf() {
+                continue;
+            }
             let index = self.nodes.len();
             self.nodes.push(WideNode::EMPTY);
             self.inner(index, k);
-            let aabb = self.bvh2.nodes[k].aabb();
-            set_child(&mut self.nodes[at], slot, aabb.min, aabb.max, index as u32);
+            set_child(
+                &mut self.nodes[at],
+                slot,
+                node.aabb().min,
+                node.aabb().max,
+                index as u32,
+            );
         }
     }
 
-    /// The input triangles of bvh2 leaf `id`.
-    fn leaf_triangles(&self, id: usize) -> Vec<u32> {
-        let node = &self.bvh2.nodes[id];
-        let first = node.first_index as usize;
-        let prims = &self.bvh2.primitive_indices[first..first + node.prim_count as usize];
-        match self.groups {
-            None => prims.to_vec(),
-            Some(g) => prims.iter().flat_map(|&p| g.members(p)).copied().collect(),
-        }
-    }
-
-    /// Lays out leaves of one to four triangles, each a run of one block's lanes: largest
-    /// first, each into the fullest open block it fits ([`OPEN_BLOCKS`]) or a new one.
-    /// Returns their child references.
-    fn pack(&mut self, mut leaves: Vec<LeafKid>) -> Vec<(usize, Aabb, u32)> {
-        leaves.sort_by_key(|l| std::cmp::Reverse(l.2.len()));
-        let mut refs = Vec::with_capacity(leaves.len());
-        for (slot, aabb, tris) in leaves {
-            let n = tris.len();
-            // Best fit: the fullest open block with room.
-            let fits = (0..self.open.len())
-                .filter(|&at| self.lanes[self.open[at]].1 + n <= 4)
-                .max_by_key(|&at| (self.lanes[self.open[at]].1, at));
-            let (at, block) = match fits {
-                Some(at) => (at, self.open[at]),
+    /// A leaf of more than four triangles (only a group of identical boxes makes one) as an
+    /// 8-wide subtree of leaves with that same box; returns its node's index.
+    fn subtree(&mut self, tris: &[u32], aabb: Aabb) -> u32 {
+        let index = self.nodes.len();
+        self.nodes.push(WideNode::EMPTY);
+        let per_child = tris.len().div_ceil(WIDTH);
+        let mut leaves = Vec::with_capacity(WIDTH);
+        for (slot, chunk) in tris.chunks(per_child).enumerate() {
+            match SmallLeaf::of(slot, aabb, chunk) {
+                Some(leaf) => leaves.push(leaf),
                 None => {
-                    let block = self.lanes.len();
-                    assert!(
-                        block <= BLOCK_MASK as usize,
-                        "BVH: more than 2^27 triangle blocks"
-                    );
-                    self.lanes.push(([0; 4], 0));
-                    self.open.push(block);
-                    if self.open.len() > OPEN_BLOCKS {
-                        self.open.remove(0);
-                    }
-                    (self.open.len() - 1, block)
+                    let child = self.subtree(chunk, aabb);
+                    set_child(&mut self.nodes[index], slot, aabb.min, aabb.max, child);
                 }
-            };
+            }
+        }
+        self.pack(index, &mut leaves);
+        index as u32
+    }
+
+    /// Lays out leaves of node `at`, each a run of one block's lanes: largest first, each into
+    /// the open block with the fewest free lanes that it fits (the most recent of those, and
+    /// none opened more than [`OPEN_WINDOW`] blocks ago) or a new one.
+    fn pack(&mut self, at: usize, leaves: &mut [SmallLeaf]) {
+        leaves.sort_by_key(|l| std::cmp::Reverse(l.n));
+        for leaf in leaves.iter() {
+            let n = leaf.n;
+            let recent = self.lanes.len().saturating_sub(OPEN_WINDOW);
+            let mut found = None;
+            for free in n..4 {
+                let open = &mut self.open[free];
+                if open.last().is_some_and(|&b| b < recent) {
+                    // Those below were pushed earlier: nearly all older still.
+                    open.clear();
+                }
+                if let Some(b) = open.pop() {
+                    found = Some(b);
+                    break;
+                }
+            }
+            let block = found.unwrap_or_else(|| {
+                self.lanes.push(([0; 4], 0));
+                self.lanes.len() - 1
+            });
+            assert!(
+                block <= BLOCK_MASK as usize,
+                "BVH: more than 2^27 triangle blocks"
+            );
             let (lanes, used) = &mut self.lanes[block];
-            lanes[*used..*used + n].copy_from_slice(&tris);
+            lanes[*used..*used + n].copy_from_slice(&leaf.tris[..n]);
             let mask = ((1u32 << n) - 1) << *used;
             *used += n;
-            if *used == 4 {
-                self.open.remove(at);
+            if *used < 4 {
+                self.open[4 - *used].push(block);
             }
-            refs.push((slot, aabb, LEAF | (mask << LANES_SHIFT) | block as u32));
+            let child = LEAF | (mask << LANES_SHIFT) | block as u32;
+            set_child(
+                &mut self.nodes[at],
+                leaf.slot,
+                leaf.aabb.min,
+                leaf.aabb.max,
+                child,
+            );
         }
-        refs
+    }
+}
+
+impl SmallLeaf {
+    /// The leaf of `tris` where they are at most four.
+    fn of(slot: usize, aabb: Aabb, tris: &[u32]) -> Option<Self> {
+        (tris.len() <= 4).then(|| {
+            let mut t = [0; 4];
+            t[..tris.len()].copy_from_slice(tris);
+            Self {
+                slot,
+                aabb,
+                tris: t,
+                n: tris.len(),
+            }
+        })
     }
 }
