@@ -10,7 +10,7 @@ use super::TraceError;
 use super::film::FilmLayers;
 
 /// Scene triangles, the BVH over them and its build's working memory, per triangle: 96 bytes of
-/// triangle data, about 64 of nodes and blocks (measured: 62.5 on the 1M-triangle sphere, 63.3
+/// triangle data, about 64 of nodes and blocks (measured: 62.6 on the 1M-triangle sphere, 63.4
 /// on a 40k one; 74.7 and 73.6 before leaves shared blocks), and a generous bound for obvhs's
 /// build arrays, which are freed when the build ends.
 pub const SCENE_BYTES_PER_TRIANGLE: u64 = 400;

@@ -426,7 +426,7 @@ fn memory_per_triangle_is_what_the_layout_says() {
     );
     eprintln!("{report}");
     // Nearby leaves fill each other's blocks: with a block to each leaf, as before, this
-    // sphere used 80 % of its lanes at 73.6 bytes a triangle (now 94 %, 63.3 bytes).
+    // sphere used 80 % of its lanes at 73.6 bytes a triangle (now 93.5 %, 63.4 bytes).
     assert!(tris.len() as f64 >= 0.9 * lanes as f64, "{report}");
     assert!(per_triangle <= 64.0, "{report}");
 }
