@@ -6,7 +6,10 @@
 //! an `Image` is measured separately. `skip` compares the smallest shader variant a scene needs
 //! (one light, no spot/attenuation/specular) against the all-features variant.
 //! `frame_gouraud_format` runs each explicit colour format (RGBA32F is what `--hdr` uses),
-//! `frame_gouraud_unculled` draws every triangle. `unreached_lights` shows that 64 spotlights
+//! `frame_gouraud_unculled` draws every triangle. `gouraud_vertex_stage` and
+//! `gouraud_compute_pass` light the Gouraud sphere in the vertex stage or in the compute pass
+//! before the draw whatever its size (`frame_gouraud` takes the pass from 20k vertices).
+//! `unreached_lights` shows that 64 spotlights
 //! that miss the object cost nothing next to none (session 11, thin LTO, load 6-8: none 147 ms,
 //! unreachable 262 ms before the lightless variant, every light evaluated 12.4 s); Mesa's
 //! fixed-function GL on the same frame is `benches/mesa/local_frame.py`.
@@ -140,6 +143,34 @@ fn frame_gouraud_unculled(bencher: Bencher, triangles: usize) {
         ..options(false)
     };
     let (mut r, gpu) = setup_with(&sphere_scene(triangles, 1, Shading::Gouraud), opts);
+    bencher.bench_local(|| r.draw(&gpu).expect("frame"));
+}
+
+/// Triangle counts for where the compute lighting pass starts to pay: ~5k, ~20k, ~50k and
+/// ~500k vertices (`frame_gouraud` takes the pass from `prelit::MIN_VERTICES` = 20k).
+const PATH_TRIANGLES: [usize; 4] = [10_000, 40_000, 100_000, 1_000_000];
+
+/// Gouraud lit in the vertex stage whatever the mesh's size (`compute_lighting: Some(false)`):
+/// beside `gouraud_compute_pass`, what the pass saves and from which size.
+#[divan::bench(args = PATH_TRIANGLES, consts = [1, 8], sample_count = 5, sample_size = 1)]
+fn gouraud_vertex_stage<const L: usize>(bencher: Bencher, triangles: usize) {
+    gouraud_lit_by(bencher, triangles, L, false);
+}
+
+/// Gouraud lit in the compute pass before the draw whatever the mesh's size
+/// (`compute_lighting: Some(true)`).
+#[divan::bench(args = PATH_TRIANGLES, consts = [1, 8], sample_count = 5, sample_size = 1)]
+fn gouraud_compute_pass<const L: usize>(bencher: Bencher, triangles: usize) {
+    gouraud_lit_by(bencher, triangles, L, true);
+}
+
+fn gouraud_lit_by(bencher: Bencher, triangles: usize, lights: usize, compute: bool) {
+    let opts = RasterOptions {
+        compute_lighting: Some(compute),
+        ..options(false)
+    };
+    let (mut r, gpu) = setup_with(&sphere_scene(triangles, lights, Shading::Gouraud), opts);
+    assert_eq!(gpu.compute_lit_objects(), compute as usize);
     bencher.bench_local(|| r.draw(&gpu).expect("frame"));
 }
 

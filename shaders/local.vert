@@ -12,8 +12,17 @@
 // the fragment stage to add after texturing. VERTEX_COLOR reads a colour per
 // vertex: lit through GL_COLOR_MATERIAL (PHONG_SHADING passes it on to light per pixel), or
 // shown as it is when UNLIT, as OpenGL shows the current colour with lighting off.
+// PRELIT (GOURAUD only) reads the colours light_vertices.comp lit for this vertex instead of
+// lighting it here.
 
 #include "lighting.glsl"
+#ifdef PRELIT
+#include "prelit.glsl"
+
+layout(std430, set = 0, binding = 2) readonly buffer Lit {
+    vec4 lit[];
+};
+#endif
 
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
@@ -105,6 +114,18 @@ void main() {
     v_front = finish(a_color);
 #else
     v_front = finish(objects[index].front.diffuse);
+#endif
+#elif defined(PRELIT)
+    uint at = (objects[index].lights.y + uint(gl_VertexIndex)) * LIT_STRIDE;
+    v_front = lit[at + LIT_FRONT];
+#ifdef SEPARATE_SPECULAR
+    v_front_secondary = lit[at + LIT_FRONT_SECONDARY].rgb;
+#endif
+#ifdef TWO_SIDED
+    v_back = lit[at + LIT_BACK];
+#ifdef SEPARATE_SPECULAR
+    v_back_secondary = lit[at + LIT_BACK_SECONDARY].rgb;
+#endif
 #endif
 #else
     v_front = finish(shade(shade_point, n, true));

@@ -33,7 +33,8 @@ struct Object {
     Material front;
     Material back;
     uvec4 lights;        // x: the object's first light in lights[] (pc.light_count of them: the
-                         // lights that can reach it, src/raster/light_reach.rs)
+                         // lights that can reach it, src/raster/light_reach.rs); y: with
+                         // PRELIT, its first vertex in lit[] (prelit.glsl)
 };
 
 layout(std430, set = 0, binding = 0) readonly buffer Lights {

@@ -22,7 +22,7 @@ use crate::shading::EyeLight;
 /// Floats per light in the shader's `Light` struct (six vec4).
 pub const LIGHT_FLOATS: usize = 24;
 /// Floats per object in the shader's `Object` struct (three mat4, two materials of four vec4,
-/// the uvec4 whose x is the object's first light).
+/// the uvec4 whose x is the object's first light, y its first lit vertex, see `prelit.rs`).
 pub const OBJECT_FLOATS: usize = 3 * 16 + 2 * 16 + 4;
 
 /// GL clip space (y up, z in [-w, w]) to Vulkan's (y down, z in [0, w]): the image then shows
@@ -330,6 +330,8 @@ pub struct GpuScene {
     pub(crate) objects: Vec<GpuObject>,
     pub(crate) descriptor_pool: vk::DescriptorPool,
     pub(crate) descriptor_set: vk::DescriptorSet,
+    /// The compute pass that lights the PRELIT objects' vertices before each frame's draws.
+    pub(crate) prelit: Option<super::prelit::PrelitPass>,
     pub(crate) global_ambient: [f32; 4],
     /// `pc.color_material` (see [`color_material_code`]).
     pub(crate) color_material: u32,
@@ -353,6 +355,12 @@ impl GpuScene {
     /// How many lights each object is lit by: those that can reach it.
     pub fn lights_per_object(&self) -> Vec<u32> {
         self.objects.iter().map(|o| o.light_count).collect()
+    }
+
+    /// How many objects the compute pass lights (their variants are PRELIT); the others are
+    /// lit in the vertex or fragment stage.
+    pub fn compute_lit_objects(&self) -> usize {
+        self.objects.iter().filter(|o| o.variant.prelit()).count()
     }
 
     pub fn variants(&self) -> Vec<Variant> {

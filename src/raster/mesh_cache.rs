@@ -199,7 +199,8 @@ impl MeshCache {
                         ctx,
                         "vertices",
                         &vertices,
-                        vk::BufferUsageFlags::VERTEX_BUFFER,
+                        // Storage too: the compute lighting pass reads them (prelit.rs).
+                        vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
                     )?,
                     len: indices.len() as u32,
                     indices: Buffer::with_words(

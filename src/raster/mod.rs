@@ -40,6 +40,7 @@ mod memory;
 mod mesh_cache;
 mod overlay_ui;
 mod pipeline;
+mod prelit;
 mod present;
 mod present_record;
 mod present_surface;
@@ -94,6 +95,11 @@ pub struct RasterOptions {
     /// misses the object's bounding sphere adds exactly 0): the image does not change, many
     /// such lights then cost nothing. Off evaluates every light everywhere.
     pub cull_lights: bool,
+    /// Gouraud lighting in a compute pass before the draw, for meshes big enough to gain (the
+    /// image does not change; lavapipe runs a dispatch on all its threads and the vertex
+    /// stage on one): `None` decides by mesh size, `Some(true)` wherever the object's
+    /// variant allows, `Some(false)` never.
+    pub compute_lighting: Option<bool>,
 }
 
 impl RasterOptions {
@@ -115,6 +121,7 @@ impl Default for RasterOptions {
             color_format: ColorFormat::Auto,
             cull_hidden_faces: true,
             cull_lights: true,
+            compute_lighting: None,
         }
     }
 }

@@ -1,6 +1,8 @@
 //! Graphics pipelines, one per shader variant and render-target shape, created on first use
-//! and cached; the descriptor set layouts (set 0: lights, objects; set 1: a textured object's
-//! texture, set 2: its opacity texture, see `texture.rs`) and push constants they share.
+//! and cached; the descriptor set layouts (set 0: lights, objects, the colours the compute
+//! pass lit; set 1: a textured object's texture, set 2: its opacity texture, see
+//! `texture.rs`) and push constants they share. Also the compute pipelines of the PRELIT
+//! variants (`prelit.rs`), whose set 1 is the object's vertices.
 
 use std::collections::HashMap;
 use std::io::Cursor;
@@ -22,28 +24,40 @@ pub(crate) struct Pipelines {
     pub set_layout: vk::DescriptorSetLayout,
     pub texture_set_layout: vk::DescriptorSetLayout,
     pub layout: vk::PipelineLayout,
+    /// The compute pass's set 1: one storage buffer, the object's vertex words.
+    pub vertex_set_layout: vk::DescriptorSetLayout,
+    /// The compute pass's layout: set 0 as the draws', set 1 the vertices.
+    pub compute_layout: vk::PipelineLayout,
     cache: vk::PipelineCache,
     pipelines: HashMap<(Variant, Culling, vk::SampleCountFlags), vk::Pipeline>,
+    compute_pipelines: HashMap<Variant, vk::Pipeline>,
 }
 
 impl Pipelines {
     pub fn new(ctx: &Arc<Context>) -> Result<Self, RasterError> {
         let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
-        let bindings = [0, 1].map(|b| {
+        let storage = |b: u32, stages| {
             vk::DescriptorSetLayoutBinding::default()
                 .binding(b)
                 .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
                 .descriptor_count(1)
                 .stage_flags(stages)
-        });
+        };
+        let compute = vk::ShaderStageFlags::COMPUTE;
+        // Binding 2, the lit colours, is written only for scenes with PRELIT objects.
+        let bindings = [0, 1, 2].map(|b| storage(b, stages | compute));
+        let vertex_bindings = [storage(0, compute)];
         let d = &ctx.device;
         let mut this = Self {
             ctx: ctx.clone(),
             set_layout: vk::DescriptorSetLayout::null(),
             texture_set_layout: vk::DescriptorSetLayout::null(),
             layout: vk::PipelineLayout::null(),
+            vertex_set_layout: vk::DescriptorSetLayout::null(),
+            compute_layout: vk::PipelineLayout::null(),
             cache: vk::PipelineCache::null(),
             pipelines: HashMap::new(),
+            compute_pipelines: HashMap::new(),
         };
         // SAFETY: valid create infos; `this` destroys whatever was created if a later step fails.
         this.set_layout = unsafe {
@@ -80,6 +94,26 @@ impl Pipelines {
             )
         }
         .call("vkCreatePipelineLayout")?;
+        this.vertex_set_layout = unsafe {
+            d.create_descriptor_set_layout(
+                &vk::DescriptorSetLayoutCreateInfo::default().bindings(&vertex_bindings),
+                None,
+            )
+        }
+        .call("vkCreateDescriptorSetLayout")?;
+        let compute_ranges = [vk::PushConstantRange::default()
+            .stage_flags(compute)
+            .size(PUSH_CONSTANT_BYTES)];
+        let compute_sets = [this.set_layout, this.vertex_set_layout];
+        this.compute_layout = unsafe {
+            d.create_pipeline_layout(
+                &vk::PipelineLayoutCreateInfo::default()
+                    .set_layouts(&compute_sets)
+                    .push_constant_ranges(&compute_ranges),
+                None,
+            )
+        }
+        .call("vkCreatePipelineLayout")?;
         this.cache =
             unsafe { d.create_pipeline_cache(&vk::PipelineCacheCreateInfo::default(), None) }
                 .call("vkCreatePipelineCache")?;
@@ -105,6 +139,35 @@ impl Pipelines {
         }
         let p = self.create(variant, culling, render_pass, samples)?;
         self.pipelines.insert((variant, culling, samples), p);
+        Ok(p)
+    }
+
+    /// The compute pipeline of a PRELIT `variant`'s lighting pass.
+    pub fn compute(&mut self, variant: Variant) -> Result<vk::Pipeline, RasterError> {
+        if let Some(&p) = self.compute_pipelines.get(&variant) {
+            return Ok(p);
+        }
+        let spirv = variant
+            .compute_spirv()
+            .ok_or_else(|| RasterError::MissingVariant(format!("{} (compute)", variant.name())))?;
+        let module = self.module(spirv)?;
+        let info = vk::ComputePipelineCreateInfo::default()
+            .stage(
+                vk::PipelineShaderStageCreateInfo::default()
+                    .stage(vk::ShaderStageFlags::COMPUTE)
+                    .module(module)
+                    .name(c"main"),
+            )
+            .layout(self.compute_layout);
+        let d = &self.ctx.device;
+        // SAFETY: every pointer in `info` lives until the call returns.
+        let result = unsafe { d.create_compute_pipelines(self.cache, &[info], None) };
+        unsafe { d.destroy_shader_module(module, None) };
+        let p = result.map_err(|(_, e)| RasterError::Vulkan {
+            call: "vkCreateComputePipelines",
+            result: e,
+        })?[0];
+        self.compute_pipelines.insert(variant, p);
         Ok(p)
     }
 
@@ -267,8 +330,13 @@ impl Drop for Pipelines {
             for (_, p) in self.pipelines.drain() {
                 d.destroy_pipeline(p, None);
             }
+            for (_, p) in self.compute_pipelines.drain() {
+                d.destroy_pipeline(p, None);
+            }
             d.destroy_pipeline_cache(self.cache, None);
             d.destroy_pipeline_layout(self.layout, None);
+            d.destroy_pipeline_layout(self.compute_layout, None);
+            d.destroy_descriptor_set_layout(self.vertex_set_layout, None);
             d.destroy_descriptor_set_layout(self.set_layout, None);
             d.destroy_descriptor_set_layout(self.texture_set_layout, None);
         }

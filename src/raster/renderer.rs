@@ -209,6 +209,12 @@ impl Renderer {
         // recorded belong to this device and outlive the submission.
         unsafe {
             begin_one_time(d, cb)?;
+            let clamp = self.opts.clamp;
+            if let Some(pass) = &scene.prelit {
+                pass.record(cb, &mut self.pipelines, scene.descriptor_set, |i| {
+                    push_constants(scene, i, clamp)
+                })?;
+            }
             let clears = target.clear_values(scene.background);
             let area = vk::Rect2D {
                 offset: vk::Offset2D::default(),
@@ -265,22 +271,12 @@ impl Renderer {
                         );
                     }
                 }
-                let mut push = Vec::with_capacity(PUSH_CONSTANT_BYTES as usize);
-                for x in scene.global_ambient {
-                    push.extend(x.to_ne_bytes());
-                }
-                let clamp = self.opts.clamp as u32;
-                for x in [i as u32, o.light_count, clamp, o.texture_env] {
-                    push.extend(x.to_ne_bytes());
-                }
-                push.extend(o.alpha_cutoff.to_ne_bytes());
-                push.extend(scene.color_material.to_ne_bytes());
                 d.cmd_push_constants(
                     cb,
                     self.pipelines.layout,
                     vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
                     0,
-                    &push,
+                    &push_constants(scene, i, clamp),
                 );
                 d.cmd_bind_vertex_buffers(cb, 0, &[o.mesh.vertices.buffer], &[0]);
                 d.cmd_bind_index_buffer(cb, o.mesh.indices.buffer, 0, vk::IndexType::UINT32);
@@ -326,6 +322,22 @@ impl Renderer {
             },
         })
     }
+}
+
+/// Object `i`'s push constants (`pc` in shaders/include/lighting.glsl), for its draw and its
+/// compute lighting pass alike.
+fn push_constants(scene: &GpuScene, i: usize, clamp: bool) -> Vec<u8> {
+    let o = &scene.objects[i];
+    let mut push = Vec::with_capacity(PUSH_CONSTANT_BYTES as usize);
+    for x in scene.global_ambient {
+        push.extend(x.to_ne_bytes());
+    }
+    for x in [i as u32, o.light_count, clamp as u32, o.texture_env] {
+        push.extend(x.to_ne_bytes());
+    }
+    push.extend(o.alpha_cutoff.to_ne_bytes());
+    push.extend(scene.color_material.to_ne_bytes());
+    push
 }
 
 /// `opts` with its colour format resolved, or the reason it cannot render.

@@ -14,6 +14,7 @@ use super::super::gpu_scene::{
 use super::super::light_reach::{self, LightRuns, Sphere};
 use super::super::memory::Buffer;
 use super::super::mesh_cache::Layout;
+use super::super::prelit::{self, PrelitPass};
 use super::super::texture;
 use super::super::variant::Variant;
 use super::Renderer;
@@ -106,7 +107,11 @@ impl Renderer {
                 self.opts.aovs,
                 self.opts.all_features,
             )
-            .with_opacity(uv_textures.opacity.is_some());
+            .with_opacity(uv_textures.opacity.is_some())
+            .with_prelit(prelit::wanted(
+                self.opts.compute_lighting,
+                object.mesh.positions.len(),
+            ));
             // Only the FLAT_FACE variant reads the centroid attribute: unlit, flat face-normal
             // shading draws the plain layout its pipeline expects.
             let flat_source = match s.flat_source {
@@ -159,6 +164,18 @@ impl Renderer {
         }
         self.meshes.finish();
         self.textures.finish();
+        let vertices: Vec<usize> = scene
+            .objects
+            .iter()
+            .map(|o| o.mesh.positions.len())
+            .collect();
+        let prelit = PrelitPass::new(
+            &self.ctx,
+            &self.pipelines,
+            &objects,
+            &vertices,
+            &mut object_words,
+        )?;
         let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
         let lights = Buffer::with_words(&self.ctx, "lights", &bits(&runs.words), storage)?;
         let objects_buffer =
@@ -167,7 +184,7 @@ impl Renderer {
         let textured = textures.len() as u32;
         let mut sizes = vec![vk::DescriptorPoolSize {
             ty: vk::DescriptorType::STORAGE_BUFFER,
-            descriptor_count: 2,
+            descriptor_count: 3,
         }];
         if textured > 0 {
             for ty in [
@@ -223,6 +240,9 @@ impl Renderer {
                 .buffer_info(&infos[i])
         });
         unsafe { d.update_descriptor_sets(&writes, &[]) };
+        if let Some(p) = &prelit {
+            p.write_scene_set(descriptor_set);
+        }
         if textured > 0 {
             let layouts = vec![self.pipelines.texture_set_layout; textured as usize];
             let allocated = unsafe {
@@ -261,6 +281,7 @@ impl Renderer {
             objects,
             descriptor_pool,
             descriptor_set,
+            prelit,
             global_ambient: [a.x, a.y, a.z, 1.0],
             color_material: gpu_scene::color_material_code(s.color_material),
             width: s.width,

@@ -114,6 +114,25 @@ impl Variant {
         }
     }
 
+    /// This variant lit by the compute pass (`FLAG_PRELIT`) when `on` and it can be: a
+    /// Gouraud variant with the plain vertex layout (see [`PRELIT_EXCLUDED_FLAGS`]).
+    pub fn with_prelit(self, on: bool) -> Self {
+        let prelit = Self {
+            flags: self.flags | FLAG_PRELIT,
+            ..self
+        };
+        if on && variant_is_valid(prelit.mode, prelit.flags) {
+            prelit
+        } else {
+            self
+        }
+    }
+
+    /// Lit by the compute pass before the draw.
+    pub fn prelit(&self) -> bool {
+        self.has(FLAG_PRELIT)
+    }
+
     pub fn name(&self) -> String {
         variant_name(self.mode, self.flags)
     }
@@ -144,6 +163,15 @@ impl Variant {
             .find(|(n, _, _)| *n == name)
             .map(|(_, v, f)| (*v, *f))
     }
+
+    /// The compiled compute pass of a PRELIT variant, as bytes.
+    pub fn compute_spirv(&self) -> Option<&'static [u8]> {
+        let name = self.name();
+        table::COMPUTE_SHADERS
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, c)| *c)
+    }
 }
 
 /// Number of compiled variants (each a vertex and a fragment stage).
@@ -171,6 +199,43 @@ mod tests {
             }
         }
         assert_eq!(n, compiled_variant_count());
+    }
+
+    /// Every PRELIT variant has its compute pass; the plain Gouraud variants become PRELIT,
+    /// textured ones and other modes stay as they are.
+    #[test]
+    fn prelit_variants_have_a_compute_pass() {
+        let mut prelit = 0;
+        for mode in 0..MODES.len() {
+            for flags in 0..(1u32 << FLAGS.len()) {
+                let v = Variant { mode, flags };
+                if variant_is_valid(mode, flags) && v.prelit() {
+                    prelit += 1;
+                    let comp = v.compute_spirv().expect("compiled");
+                    assert_eq!(&comp[..4], &[0x03, 0x02, 0x23, 0x07], "{}", v.name());
+                }
+            }
+        }
+        assert_eq!(prelit, table::COMPUTE_SHADERS.len());
+        let lit = SceneFeatures {
+            lighting: true,
+            specular: true,
+            two_sided: true,
+            ..SceneFeatures::default()
+        };
+        let pick = |features: &SceneFeatures, shading| {
+            Variant::select(features, shading, FlatSource::LastVertex, false, false)
+                .with_prelit(true)
+                .prelit()
+        };
+        assert!(pick(&lit, Shading::Gouraud));
+        assert!(!pick(&lit, Shading::Phong));
+        assert!(!pick(&lit, Shading::Flat));
+        let textured = SceneFeatures {
+            textures: true,
+            ..lit.clone()
+        };
+        assert!(!pick(&textured, Shading::Gouraud));
     }
 
     /// GL_SEPARATE_SPECULAR_COLOR changes an untextured object's colour only where colours are

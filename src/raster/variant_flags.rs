@@ -13,7 +13,7 @@ pub const MODES: [&str; 6] = [
 ];
 
 /// Feature flags, bit `i` of a variant's flag set is `FLAGS[i]`.
-pub const FLAGS: [&str; 11] = [
+pub const FLAGS: [&str; 12] = [
     "SPOT",
     "ATTENUATION",
     "SPECULAR",
@@ -25,6 +25,7 @@ pub const FLAGS: [&str; 11] = [
     "SEPARATE_SPECULAR",
     "VERTEX_COLOR",
     "OPACITY",
+    "PRELIT",
 ];
 
 pub const FLAG_SPOT: u32 = 1 << 0;
@@ -44,6 +45,10 @@ pub const FLAG_VERTEX_COLOR: u32 = 1 << 9;
 /// The object's front material has an opacity texture: its red channel multiplies the alpha
 /// before the alpha test (descriptor set 2, texture coordinates of its own).
 pub const FLAG_OPACITY: u32 = 1 << 10;
+/// Gouraud colours lit by a compute pass before the draw (`shaders/light_vertices.comp`), for
+/// big meshes: the vertex stage reads them. Only for the plain vertex layout (no texture
+/// coordinates, no vertex colours) and without AOVs.
+pub const FLAG_PRELIT: u32 = 1 << 11;
 
 /// Flags that change lighting; the unlit mode takes none of them.
 pub const LIGHTING_FLAGS: u32 = FLAG_SPOT
@@ -58,8 +63,8 @@ pub const LIGHTING_FLAGS: u32 = FLAG_SPOT
 /// separate specular colour needs specular and either a texture or Gouraud shading (GL clamps
 /// the primary and secondary colours apart per vertex and interpolates them apart, so where the
 /// per-vertex sum clamps, their interpolated sum differs from the interpolated clamped sum;
-/// lit per pixel or flat, with no texture, both sum to the same colour), and the unlit modes
-/// have no lighting flags.
+/// lit per pixel or flat, with no texture, both sum to the same colour), the unlit modes
+/// have no lighting flags, and PRELIT goes with Gouraud shading of the plain vertex layout.
 #[allow(dead_code)]
 pub fn variant_is_valid(mode: usize, flags: u32) -> bool {
     let view_flags = FLAG_LOCAL_VIEWER | FLAG_PHONG_SPECULAR;
@@ -70,7 +75,13 @@ pub fn variant_is_valid(mode: usize, flags: u32) -> bool {
             || (flags & FLAG_SPECULAR != 0
                 && (flags & FLAG_TEXTURE != 0 || MODES[mode] == "GOURAUD")))
         && (!MODES[mode].starts_with("UNLIT") || flags & LIGHTING_FLAGS == 0)
+        && (flags & FLAG_PRELIT == 0
+            || (MODES[mode] == "GOURAUD" && flags & PRELIT_EXCLUDED_FLAGS == 0))
 }
+
+/// Flags a PRELIT variant cannot have: the compute pass reads only positions and normals, and
+/// its vertex stage writes no AOVs.
+pub const PRELIT_EXCLUDED_FLAGS: u32 = FLAG_AOV | FLAG_TEXTURE | FLAG_VERTEX_COLOR | FLAG_OPACITY;
 
 /// The file stem of a variant's SPIR-V, e.g. `gouraud+spot+specular`.
 #[allow(dead_code)]
