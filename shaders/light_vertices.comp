@@ -3,8 +3,11 @@
 // shade() and finish() as local.vert, front and back, with the secondary colour, written to
 // lit[] (see prelit.glsl) for the draw's vertex stage to read. lavapipe runs a dispatch on
 // all its threads, a draw's vertex stage on the submitting thread alone.
-// Vertices are local.vert's plain layout: position then normal, six floats.
+// Vertices are local.vert's plain layout: position then normal, six floats. The object and
+// its lights come in uniform buffers (objects[0], its lights from lights[0] on: see
+// lighting.glsl), the vertices and lit[] in storage buffers, all in one set per object.
 
+#define UNIFORM_DATA
 #include "lighting.glsl"
 #include "prelit.glsl"
 
@@ -14,7 +17,7 @@ layout(std430, set = 0, binding = 2) buffer Lit {
     vec4 lit[];
 };
 
-layout(std430, set = 1, binding = 0) readonly buffer Vertices {
+layout(std430, set = 0, binding = 3) readonly buffer Vertices {
     float vertex_words[];
 };
 

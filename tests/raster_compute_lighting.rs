@@ -205,3 +205,39 @@ fn only_plain_gouraud_objects_are_lit_by_the_compute_pass() {
     let (_, lit) = render(&scene, &opts).expect("a renderer");
     assert_eq!(lit, 1);
 }
+
+/// The guards of the light loop (far lights sent scaled, the safe normalisation, the
+/// attenuation floor) give the same bits in the compute pass: lights at 1e30, beyond f32
+/// after the division by w, a directional light of length 1e-30, attenuation at 1e30, HDR.
+#[test]
+fn extreme_lights_give_the_same_bits_in_the_compute_pass() {
+    let mut scene = scene(true, true, true, false);
+    let light = |position: Vec4, linear: f32| Light {
+        position,
+        diffuse: Vec3::new(0.6, 0.5, 0.4),
+        specular: Vec3::splat(0.5),
+        attenuation: Attenuation {
+            constant: 1.0,
+            linear,
+            quadratic: 0.0,
+        },
+        ..Light::default()
+    };
+    scene.lights = vec![
+        light(Vec4::new(1e30, 1e30, 1e30, 1.0), 0.0),
+        light(Vec4::new(1e10, 1e10, 1e10, 1e-30), 0.0),
+        light(Vec4::new(1e-30, 1e-30, 1e-30, 0.0), 0.0),
+        light(Vec4::new(-1e30, 1e30, 1e30, 1.0), 1e-30),
+    ];
+    let opts = |compute| RasterOptions {
+        clamp: false,
+        compute_lighting: Some(compute),
+        ..common::options()
+    };
+    let Some((vertex_stage, _)) = render(&scene, &opts(false)) else {
+        return;
+    };
+    let (compute, lit) = render(&scene, &opts(true)).expect("a renderer");
+    assert_eq!(lit, 3);
+    assert_eq!(differing(&compute, &vertex_stage), 0);
+}

@@ -37,6 +37,20 @@ struct Object {
                          // PRELIT, its first vertex in lit[] (prelit.glsl)
 };
 
+#ifdef UNIFORM_DATA
+// The compute lighting pass (light_vertices.comp) reads its one object and that object's
+// lights from uniform buffers: lavapipe loads uniform data once for a batch of invocations,
+// storage buffer data once per invocation (in the pass, 5x slower with storage buffers).
+// 170 lights of 96 bytes fit the 16 KiB every Vulkan device allows (src/raster/prelit.rs).
+const uint MAX_UNIFORM_LIGHTS = 170u;
+layout(std140, set = 0, binding = 0) uniform Lights {
+    Light lights[MAX_UNIFORM_LIGHTS];
+};
+
+layout(std140, set = 0, binding = 1) uniform Objects {
+    Object objects[1];
+};
+#else
 layout(std430, set = 0, binding = 0) readonly buffer Lights {
     Light lights[];
 };
@@ -44,6 +58,7 @@ layout(std430, set = 0, binding = 0) readonly buffer Lights {
 layout(std430, set = 0, binding = 1) readonly buffer Objects {
     Object objects[];
 };
+#endif
 
 layout(push_constant) uniform Push {
     vec4 global_ambient;  // rgb

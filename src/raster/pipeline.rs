@@ -2,7 +2,7 @@
 //! and cached; the descriptor set layouts (set 0: lights, objects, the colours the compute
 //! pass lit; set 1: a textured object's texture, set 2: its opacity texture, see
 //! `texture.rs`) and push constants they share. Also the compute pipelines of the PRELIT
-//! variants (`prelit.rs`), whose set 1 is the object's vertices.
+//! variants (`prelit.rs`), with a set of their own per object.
 
 use std::collections::HashMap;
 use std::io::Cursor;
@@ -24,9 +24,9 @@ pub(crate) struct Pipelines {
     pub set_layout: vk::DescriptorSetLayout,
     pub texture_set_layout: vk::DescriptorSetLayout,
     pub layout: vk::PipelineLayout,
-    /// The compute pass's set 1: one storage buffer, the object's vertex words.
-    pub vertex_set_layout: vk::DescriptorSetLayout,
-    /// The compute pass's layout: set 0 as the draws', set 1 the vertices.
+    /// The compute pass's one set: the object's lights and its `Object` (uniform buffers),
+    /// the lit colours and its vertex words (storage buffers).
+    pub compute_set_layout: vk::DescriptorSetLayout,
     pub compute_layout: vk::PipelineLayout,
     cache: vk::PipelineCache,
     pipelines: HashMap<(Variant, Culling, vk::SampleCountFlags), vk::Pipeline>,
@@ -36,24 +36,32 @@ pub(crate) struct Pipelines {
 impl Pipelines {
     pub fn new(ctx: &Arc<Context>) -> Result<Self, RasterError> {
         let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
-        let storage = |b: u32, stages| {
+        let binding = |b: u32, ty, stages| {
             vk::DescriptorSetLayoutBinding::default()
                 .binding(b)
-                .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                .descriptor_type(ty)
                 .descriptor_count(1)
                 .stage_flags(stages)
         };
-        let compute = vk::ShaderStageFlags::COMPUTE;
+        let (storage, uniform) = (
+            vk::DescriptorType::STORAGE_BUFFER,
+            vk::DescriptorType::UNIFORM_BUFFER,
+        );
         // Binding 2, the lit colours, is written only for scenes with PRELIT objects.
-        let bindings = [0, 1, 2].map(|b| storage(b, stages | compute));
-        let vertex_bindings = [storage(0, compute)];
+        let bindings = [0, 1, 2].map(|b| binding(b, storage, stages));
+        let compute = vk::ShaderStageFlags::COMPUTE;
+        let compute_bindings: Vec<_> = [uniform, uniform, storage, storage]
+            .into_iter()
+            .enumerate()
+            .map(|(b, ty)| binding(b as u32, ty, compute))
+            .collect();
         let d = &ctx.device;
         let mut this = Self {
             ctx: ctx.clone(),
             set_layout: vk::DescriptorSetLayout::null(),
             texture_set_layout: vk::DescriptorSetLayout::null(),
             layout: vk::PipelineLayout::null(),
-            vertex_set_layout: vk::DescriptorSetLayout::null(),
+            compute_set_layout: vk::DescriptorSetLayout::null(),
             compute_layout: vk::PipelineLayout::null(),
             cache: vk::PipelineCache::null(),
             pipelines: HashMap::new(),
@@ -94,9 +102,9 @@ impl Pipelines {
             )
         }
         .call("vkCreatePipelineLayout")?;
-        this.vertex_set_layout = unsafe {
+        this.compute_set_layout = unsafe {
             d.create_descriptor_set_layout(
-                &vk::DescriptorSetLayoutCreateInfo::default().bindings(&vertex_bindings),
+                &vk::DescriptorSetLayoutCreateInfo::default().bindings(&compute_bindings),
                 None,
             )
         }
@@ -104,7 +112,7 @@ impl Pipelines {
         let compute_ranges = [vk::PushConstantRange::default()
             .stage_flags(compute)
             .size(PUSH_CONSTANT_BYTES)];
-        let compute_sets = [this.set_layout, this.vertex_set_layout];
+        let compute_sets = [this.compute_set_layout];
         this.compute_layout = unsafe {
             d.create_pipeline_layout(
                 &vk::PipelineLayoutCreateInfo::default()
@@ -336,7 +344,7 @@ impl Drop for Pipelines {
             d.destroy_pipeline_cache(self.cache, None);
             d.destroy_pipeline_layout(self.layout, None);
             d.destroy_pipeline_layout(self.compute_layout, None);
-            d.destroy_descriptor_set_layout(self.vertex_set_layout, None);
+            d.destroy_descriptor_set_layout(self.compute_set_layout, None);
             d.destroy_descriptor_set_layout(self.set_layout, None);
             d.destroy_descriptor_set_layout(self.texture_set_layout, None);
         }

@@ -211,9 +211,7 @@ impl Renderer {
             begin_one_time(d, cb)?;
             let clamp = self.opts.clamp;
             if let Some(pass) = &scene.prelit {
-                pass.record(cb, &mut self.pipelines, scene.descriptor_set, |i| {
-                    push_constants(scene, i, clamp)
-                })?;
+                pass.record(cb, &mut self.pipelines, |i| push_constants(scene, i, clamp))?;
             }
             let clears = target.clear_values(scene.background);
             let area = vk::Rect2D {

@@ -111,6 +111,7 @@ impl Renderer {
             .with_prelit(prelit::wanted(
                 self.opts.compute_lighting,
                 object.mesh.positions.len(),
+                object_lights,
             ));
             // Only the FLAT_FACE variant reads the centroid attribute: unlit, flat face-normal
             // shading draws the plain layout its pipeline expects.
@@ -175,6 +176,7 @@ impl Renderer {
             &objects,
             &vertices,
             &mut object_words,
+            &runs.words,
         )?;
         let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
         let lights = Buffer::with_words(&self.ctx, "lights", &bits(&runs.words), storage)?;
