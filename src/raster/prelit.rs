@@ -4,7 +4,9 @@
 //! by vertex index. The arithmetic is the vertex stage's own, so the image is the same to the
 //! bit; the gain is that lavapipe runs a dispatch on all its threads and each vertex once,
 //! where a draw's vertex stage runs on the submitting thread alone and shades a vertex again
-//! whenever it falls out of the draw module's vertex cache.
+//! whenever it falls out of the draw module's vertex cache. The pass reads its object and that
+//! object's lights from uniform buffers (one set per object): llvmpipe loads storage-buffer data
+//! once per invocation, and with storage buffers the pass was slower than the vertex stage.
 
 use std::sync::Arc;
 
