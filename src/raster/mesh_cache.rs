@@ -94,7 +94,10 @@ pub(crate) struct MeshCache {
     upload: u64,
 }
 
-const VERTICES: vk::BufferUsageFlags = vk::BufferUsageFlags::VERTEX_BUFFER;
+// Storage too: the compute lighting pass reads them (prelit.rs).
+const VERTICES: vk::BufferUsageFlags = vk::BufferUsageFlags::from_raw(
+    vk::BufferUsageFlags::VERTEX_BUFFER.as_raw() | vk::BufferUsageFlags::STORAGE_BUFFER.as_raw(),
+);
 const INDICES: vk::BufferUsageFlags = vk::BufferUsageFlags::INDEX_BUFFER;
 
 /// The vertex and index buffers of an indexed layout in `order`, written straight into their
