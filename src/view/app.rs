@@ -96,6 +96,7 @@ pub fn run(opts: ViewOptions) -> Result<(), ViewError> {
         gpu: None,
         local: None,
         local_generation: u64::MAX,
+        shown_generation: u64::MAX,
         traced_generation: None,
         restarted: None,
         global_unshown: None,
@@ -163,6 +164,9 @@ pub(super) struct App {
     local: Option<Rendered>,
     /// The state generation the renderer's last frame (on the GPU) shows.
     local_generation: u64,
+    /// The state generation the window's last frame shows (the global view's draws no local
+    /// image).
+    shown_generation: u64,
     traced_generation: Option<u64>,
     /// When the tracer was last restarted.
     restarted: Option<Instant>,
@@ -339,7 +343,7 @@ impl App {
                 message,
             };
             // Screenshots and waits see the state only once the frame shows it.
-            let drawn = self.local_generation == self.state.generation;
+            let drawn = self.shown_generation == self.state.generation;
             if self.capture.is_some() {
                 // A capture waits for its frame.
                 return Ok(false);
@@ -520,7 +524,7 @@ impl ApplicationHandler<TracerReady> for App {
         let needs_frame = held.is_none()
             && (self.redraw
                 || self.capture.is_some()
-                || self.local_generation != self.state.generation);
+                || self.shown_generation != self.state.generation);
         if needs_frame {
             self.redraw = false;
             if let Some(w) = &self.window {

@@ -56,6 +56,24 @@ pub fn resize_nearest(image: &Image, width: u32, height: u32) -> Cow<'_, Image> 
     Cow::Owned(out)
 }
 
+/// The global view's picture at `width` x `height` (the window's, the local image's size):
+/// the path tracer's image scaled to it, black until it arrives. It needs no local image.
+pub fn global_picture(global: Option<&Image>, width: u32, height: u32) -> ViewPicture<'_> {
+    ViewPicture {
+        image: global.map_or_else(
+            || Cow::Owned(black(width, height)),
+            |g| resize_nearest(g, width, height),
+        ),
+        linear: true,
+        note: None,
+    }
+}
+
+/// An opaque black image: what the views that need the global image show before it.
+pub fn black(width: u32, height: u32) -> Image {
+    Image::new(width, height, Vec4::new(0.0, 0.0, 0.0, 1.0))
+}
+
 /// The picture of `view` from the local image and the path tracer's (if any yet): views that
 /// need the global image show black until it arrives.
 pub fn view_picture<'a>(
@@ -65,19 +83,18 @@ pub fn view_picture<'a>(
     global: Option<&'a Image>,
 ) -> ViewPicture<'a> {
     let (w, h) = (local.width, local.height);
+    if view == ViewMode::Global {
+        return global_picture(global, w, h);
+    }
     let global = global.map(|g| resize_nearest(g, w, h));
-    let black = || Cow::Owned(Image::new(w, h, Vec4::new(0.0, 0.0, 0.0, 1.0)));
+    let black = || Cow::Owned(black(w, h));
     match view {
         ViewMode::Local => ViewPicture {
             image: Cow::Borrowed(local),
             linear: true,
             note: None,
         },
-        ViewMode::Global => ViewPicture {
-            image: global.unwrap_or_else(black),
-            linear: true,
-            note: None,
-        },
+        ViewMode::Global => global_picture(None, w, h),
         ViewMode::Split => {
             let divider = split_column(split, w);
             let mut image = local.clone();
@@ -167,6 +184,37 @@ pub fn to_rgba8(image: &Image, display: &DisplayTransform) -> Vec<u8> {
                 o[..3].copy_from_slice(&[d.x, d.y, d.z].map(|v| (v * 255.0).round() as u8));
             });
     }
+    out
+}
+
+/// What [`to_rgba8`] gives for [`resize_nearest`]`(image, width, height)`, byte for byte, at
+/// the cost of the small image: the tracer's preview (160×90 or 320×180 for a 1280×720
+/// window) is display-transformed and quantised once, then its pixels are replicated
+/// (nearest, the same source pixel for each target pixel as [`resize_nearest`]), the rows
+/// shared out over rayon's threads.
+pub fn to_rgba8_scaled(
+    image: &Image,
+    display: &DisplayTransform,
+    width: u32,
+    height: u32,
+) -> Vec<u8> {
+    if (image.width, image.height) == (width, height) || image.width == 0 || image.height == 0 {
+        return to_rgba8(&resize_nearest(image, width, height), display);
+    }
+    let small = to_rgba8(image, display);
+    let columns: Vec<usize> = (0..width as u64)
+        .map(|x| (x * image.width as u64 / width as u64) as usize * 4)
+        .collect();
+    let mut out = vec![0u8; width as usize * height as usize * 4];
+    out.par_chunks_exact_mut(width as usize * 4)
+        .enumerate()
+        .for_each(|(y, row)| {
+            let sy = (y as u64 * image.height as u64 / height as u64) as usize;
+            let source = &small[sy * image.width as usize * 4..][..image.width as usize * 4];
+            for (o, &sx) in row.chunks_exact_mut(4).zip(&columns) {
+                o.copy_from_slice(&source[sx..sx + 4]);
+            }
+        });
     out
 }
 
@@ -384,6 +432,51 @@ mod tests {
                 "left {left}"
             );
         }
+    }
+
+    #[test]
+    fn a_scaled_preview_quantised_once_matches_the_scaled_image_quantised() {
+        // A 7x5 image with values around every tone map's knee, above one and NaN, scaled up
+        // by non-integer factors as well as the preview's own (1/4, 1/8) and down.
+        let (w, h) = (7, 5);
+        let pixels = (0..w * h)
+            .map(|i| {
+                let v = i as f32 / 9.0;
+                match i {
+                    3 => Vec4::new(f32::NAN, 0.5, -0.25, 1.0),
+                    _ => Vec4::new(v, v * 0.37, 1.0 - v * 0.2, 1.0),
+                }
+            })
+            .collect();
+        let image = Image {
+            width: w,
+            height: h,
+            pixels,
+        };
+        for tonemap in [Tonemap::Clamp, Tonemap::Reinhard, Tonemap::Aces] {
+            for encoding in [Encoding::Linear, Encoding::Srgb] {
+                for exposure in [0.0, 1.5, -0.75] {
+                    let d = DisplayTransform {
+                        exposure,
+                        tonemap,
+                        encoding,
+                    };
+                    for (tw, th) in [(28, 20), (56, 40), (30, 11), (7, 5), (3, 2)] {
+                        let old = to_rgba8(&resize_nearest(&image, tw, th), &d);
+                        assert!(
+                            to_rgba8_scaled(&image, &d, tw, th) == old,
+                            "{d:?} {tw}x{th}"
+                        );
+                    }
+                }
+            }
+        }
+        // The view's black before the first image.
+        let d = DisplayTransform::default();
+        assert_eq!(
+            to_rgba8_scaled(&black(1, 1), &d, 4, 3),
+            to_rgba8(&black(4, 3), &d)
+        );
     }
 
     #[test]

@@ -12,6 +12,10 @@
 //! * **On the CPU** (every other view, HDR, or an exposure or tone map): the local image is read
 //!   back, the view composed with the path tracer's image, display-transformed and quantised
 //!   as a PNG, the legend drawn over it, and the frame copied into the swapchain.
+//! * **The global view** draws and reads back no local image (its size is the scene's, which
+//!   the window sets): the tracer's image is display-transformed and quantised at its own
+//!   size and replicated to the window's (a 160×90 preview is quantised once, not as 1280×720
+//!   pixels; the bytes are those of the scaled image quantised), then the legend as above.
 //!
 //! Either way egui's panel is drawn over it on the GPU.
 //!
@@ -75,10 +79,28 @@ impl App {
         Ok(())
     }
 
-    /// The current view's picture, once [`App::read_local`] brought the local image back.
+    /// Whether the current view shows the local image (every view but the global one).
+    fn shows_local(&self) -> bool {
+        self.state.view != ViewMode::Global
+    }
+
+    /// [`App::read_local`] where the current view shows the local image.
+    pub(super) fn read_local_if_shown(&mut self) -> Result<(), ViewError> {
+        if self.shows_local() {
+            self.read_local()?;
+        }
+        Ok(())
+    }
+
+    /// The current view's picture, once [`App::read_local_if_shown`] brought the local image
+    /// back where the view shows it.
     pub(super) fn picture(&self) -> Option<ViewPicture<'_>> {
-        let local = self.local.as_ref()?;
         let global = self.current_global().map(|g| &g.rendered.color);
+        if !self.shows_local() {
+            let s = &self.state.scene.settings;
+            return Some(composite::global_picture(global, s.width, s.height));
+        }
+        let local = self.local.as_ref()?;
         Some(composite::view_picture(
             self.state.view,
             self.state.split,
@@ -88,17 +110,35 @@ impl App {
     }
 
     /// The window's frame composed on the CPU: the picture, display-transformed, with the
-    /// legend.
-    pub(super) fn frame(&self, picture: &ViewPicture<'_>) -> Vec<u8> {
-        let display = picture.png_options(&self.state).display();
-        let mut frame = composite::to_rgba8(&picture.image, &display);
-        let (w, h) = (picture.image.width, picture.image.height);
+    /// legend; 8-bit RGBA and its width and height. The global view's is quantised at the
+    /// tracer's size and replicated (see the module's documentation).
+    pub(super) fn frame(&mut self) -> Result<(Vec<u8>, u32, u32), ViewError> {
+        self.read_local_if_shown()?;
+        let (mut frame, w, h, note) = if self.shows_local() {
+            let picture = self.picture().expect("read back above");
+            let display = picture.png_options(&self.state).display();
+            let (w, h) = (picture.image.width, picture.image.height);
+            (
+                composite::to_rgba8(&picture.image, &display),
+                w,
+                h,
+                picture.note,
+            )
+        } else {
+            let s = &self.state.scene.settings;
+            let (w, h) = (s.width, s.height);
+            let black = composite::black(1, 1);
+            let global = self.current_global().map_or(&black, |g| &g.rendered.color);
+            let display = self.state.png_options().display();
+            let frame = composite::to_rgba8_scaled(global, &display, w, h);
+            (frame, w, h, None)
+        };
         let divider = (self.state.view == ViewMode::Split)
             .then(|| composite::split_column(self.state.split, w));
         let left = self.panel.as_ref().map_or(0, Panel::covered_width);
-        let legend = self.legend(picture.note.as_deref());
+        let legend = self.legend(note.as_deref());
         composite::draw_overlay(&mut frame, w, h, &legend, left, divider);
-        frame
+        Ok((frame, w, h))
     }
 
     /// Whether this frame goes to the window on the GPU (see the module's documentation).
@@ -154,7 +194,9 @@ impl App {
 
     pub(super) fn draw(&mut self) -> Result<(), ViewError> {
         let t0 = Instant::now();
-        let fresh = self.upload_if_changed()?;
+        // The generation this frame shows (the panel's edits below move it on).
+        let shown = self.state.generation;
+        let fresh = self.shows_local() && self.upload_if_changed()?;
         let on_gpu = self.shown_on_gpu();
         let window = self.window.clone();
         let (x, width, height, rgba, mut ui, t1);
@@ -205,13 +247,10 @@ impl App {
                 );
             }
         } else {
-            self.read_local()?;
+            self.read_local_if_shown()?;
             t1 = Instant::now();
-            let Some(picture) = self.picture() else {
-                return Ok(());
-            };
-            (x, width, height) = (0, picture.image.width, picture.image.height);
-            rgba = self.frame(&picture);
+            x = 0;
+            (rgba, width, height) = self.frame()?;
             ui = Self::run_panel(
                 &mut self.panel,
                 window.as_deref(),
@@ -246,6 +285,7 @@ impl App {
             (t2 - t1).as_secs_f64() * 1e3,
             t2.elapsed().as_secs_f64() * 1e3
         );
+        self.shown_generation = shown;
         self.frames += 1;
         if self.first_frame.is_none() {
             self.first_frame = Some(Instant::now());

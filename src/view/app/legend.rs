@@ -2,6 +2,7 @@
 //! transform, the path tracer's progress, the keys, and (in red) a refused edit or reload.
 
 use super::App;
+use crate::view::tracer::{GlobalImage, reduction_note};
 
 impl App {
     /// The legend's lines and their colours; `note`: the picture's (difference scale, FLIP
@@ -49,16 +50,7 @@ impl App {
         ));
         let global = match (&self.global_error, self.current_global()) {
             (Some(e), _) => (format!("global: {e}"), [255, 120, 120]),
-            (None, Some(g)) => (
-                format!(
-                    "global: {} spp{}, rel. error {:.1e}, {:.2} s",
-                    g.spp,
-                    if g.full_resolution { "" } else { " (1/4 res)" },
-                    g.rel_error,
-                    g.since_restart.as_secs_f64()
-                ),
-                white,
-            ),
+            (None, Some(g)) => (progress(g), white),
             (None, None) if s.view.needs_global() => ("global: tracing...".into(), white),
             (None, None) => ("global: off in the local view".into(), white),
         };
@@ -90,5 +82,60 @@ impl App {
             }
         }
         lines
+    }
+}
+
+/// The legend's line for the tracer's image: samples, the preview's resolution, error, time.
+fn progress(g: &GlobalImage) -> String {
+    format!(
+        "global: {} spp{}, rel. error {:.1e}, {:.2} s",
+        g.spp,
+        reduction_note(g.reduction),
+        g.rel_error,
+        g.since_restart.as_secs_f64()
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use std::time::{Duration, Instant};
+
+    use glam::Vec4;
+
+    use super::*;
+    use crate::image::{Image, Rendered};
+
+    fn image(reduction: u32) -> GlobalImage {
+        GlobalImage {
+            generation: 0,
+            rendered: Rendered {
+                color: Image::new(1, 1, Vec4::ONE),
+                layers: Vec::new(),
+            },
+            spp: 1,
+            full_resolution: reduction == 1,
+            reduction,
+            threads: 2,
+            rel_error: 0.05,
+            since_restart: Duration::from_millis(40),
+            restarted: Instant::now(),
+            bvh_builds: 1,
+        }
+    }
+
+    #[test]
+    fn the_legend_names_each_previews_resolution() {
+        assert_eq!(
+            progress(&image(8)),
+            "global: 1 spp (1/8 res), rel. error 5.0e-2, 0.04 s"
+        );
+        assert_eq!(
+            progress(&image(4)),
+            "global: 1 spp (1/4 res), rel. error 5.0e-2, 0.04 s"
+        );
+        assert_eq!(
+            progress(&image(1)),
+            "global: 1 spp, rel. error 5.0e-2, 0.04 s"
+        );
     }
 }

@@ -14,7 +14,7 @@ impl App {
     /// Writes the current view (without legend): the renderer's own image for the local and
     /// full-resolution global views (with its layers in an EXR), else the composed picture.
     pub(super) fn screenshot(&mut self, file: &Path) -> Result<(), ViewError> {
-        self.read_local()?;
+        self.read_local_if_shown()?;
         let picture = self
             .picture()
             .ok_or_else(|| ViewError::Window("no frame yet".into()))?;
@@ -44,12 +44,8 @@ impl App {
 
     /// Writes the window as shown (legend included) as a PNG.
     pub(super) fn window_shot(&mut self, file: &Path) -> Result<(), ViewError> {
-        self.read_local()?;
-        let picture = self
-            .picture()
-            .ok_or_else(|| ViewError::Window("no frame yet".into()))?;
-        let frame = self.frame(&picture);
-        write_rgba8_png(file, &frame, picture.image.width, picture.image.height)
+        let (frame, w, h) = self.frame()?;
+        write_rgba8_png(file, &frame, w, h)
     }
 }
 
