@@ -6,6 +6,8 @@
 //! geometry, instances all left at the origin) made the build quadratic: 32k copies took 25 s.
 //! Building over one box per group and expanding the groups afterwards keeps it linear.
 
+use std::sync::atomic::{AtomicU8, Ordering};
+
 use obvhs::aabb::Aabb;
 use rayon::prelude::*;
 
@@ -48,9 +50,31 @@ fn hash(b: &Aabb) -> u64 {
 /// tree: grouping the Cornell box's quad halves cost a fifth of its incoherent rays/s.
 const GROUP_FROM_COPIES: usize = 8;
 
+/// Whether some hash bucket holds `GROUP_FROM_COPIES` boxes, as any box with that many copies
+/// makes one: a table of saturating counters, about four buckets a box, filled in parallel.
+/// Unrelated boxes fill a bucket that far about once in a thousand 1M-triangle scenes (and
+/// then the sort below finds no group). It spares nearly every scene the sort of all keys, a
+/// tenth of a 1M-triangle build.
+fn may_have_copies(boxes: &[Aabb]) -> bool {
+    let buckets = (boxes.len() * 4).next_power_of_two();
+    let counts: Vec<AtomicU8> = (0..buckets).map(|_| AtomicU8::new(0)).collect();
+    let full = GROUP_FROM_COPIES as u8;
+    boxes.par_iter().for_each(|b| {
+        let c = &counts[hash(b) as usize & (buckets - 1)];
+        // Racing threads may both add past `full`, by at most the thread count: no wrap.
+        if c.load(Ordering::Relaxed) < full {
+            c.fetch_add(1, Ordering::Relaxed);
+        }
+    });
+    counts.par_iter().any(|c| c.load(Ordering::Relaxed) >= full)
+}
+
 /// `None` when no box has `GROUP_FROM_COPIES` copies (nearly always, and then nothing is
 /// copied); otherwise the groups, copies of one box together, every other triangle alone.
 pub fn group_identical(boxes: &[Aabb]) -> Option<Groups> {
+    if !may_have_copies(boxes) {
+        return None;
+    }
     let mut keys: Vec<(u64, u32)> = boxes
         .par_iter()
         .enumerate()
@@ -136,5 +160,15 @@ mod tests {
             all,
             vec![vec![0], vec![1], vec![2], vec![3, 4, 5, 6, 7, 8, 9, 10]]
         );
+    }
+
+    /// The counting check lets eight copies through and stops seven (with distinct others).
+    #[test]
+    fn the_bucket_count_passes_exactly_the_scenes_with_enough_copies() {
+        let distinct = (0..1000).map(|i| b(i as f32));
+        let seven: Vec<Aabb> = distinct.clone().chain([b(0.5); 7]).collect();
+        assert!(!may_have_copies(&seven));
+        let eight: Vec<Aabb> = distinct.chain([b(0.5); 8]).collect();
+        assert!(may_have_copies(&eight));
     }
 }

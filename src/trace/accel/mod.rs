@@ -96,10 +96,13 @@ impl Accel {
     /// must lay out its per-triangle data: BVH triangle `i` is input triangle `order[i]`.
     pub fn build(triangles: &[[Vec3; 3]]) -> (Self, Vec<u32>) {
         let start = Instant::now();
-        let (lo, hi) = triangles.iter().flatten().fold(
-            (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
-            |(lo, hi), &p| (lo.min(p), hi.max(p)),
-        );
+        let (lo, hi) = triangles
+            .par_iter()
+            .map(|t| (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2])))
+            .reduce(
+                || (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+                |a, b| (a.0.min(b.0), a.1.max(b.1)),
+            );
         // Far outliers: the frame fits the core, and obvhs builds in a warped space.
         let core = Core::of(triangles);
         let extent = match &core {
@@ -118,14 +121,15 @@ impl Accel {
             }
             2f32.powi(k.clamp(-100, 100))
         };
-        let scaled: Vec<[Vec3A; 3]> = triangles
-            .par_iter()
-            .map(|t| t.map(|p| Vec3A::from(p * scale)))
-            .collect();
-        let (bvh, order) = if scaled.is_empty() {
+        // The triangles in the BVH frame are computed where they are used rather than kept
+        // in an array of their own (48 MB of fresh pages for 1M triangles).
+        let scaled = |t: &[Vec3; 3]| t.map(|p| Vec3A::from(p * scale));
+        let (bvh, order) = if triangles.is_empty() {
             (WideBvh::default(), Vec::new())
         } else {
-            let boxes: Vec<Aabb> = scaled.par_iter().map(padded_bounds).collect();
+            let mut boxes: Vec<Aabb> = Vec::with_capacity(triangles.len());
+            huge_pages::advise(&boxes);
+            boxes.par_extend(triangles.par_iter().map(|t| padded_bounds(&scaled(t))));
             let groups = group_identical(&boxes);
             let unique = groups.as_ref().map_or(&boxes, |g| &g.boxes);
             let params = build_params(unique.len());
@@ -138,7 +142,7 @@ impl Accel {
                     bvh2
                 }
             };
-            WideBvh::from_bvh2(&bvh2, &scaled, groups.as_ref())
+            WideBvh::from_bvh2(&bvh2, triangles, scale, groups.as_ref())
         };
         #[cfg(target_arch = "x86_64")]
         let avx = std::arch::is_x86_feature_detected!("avx");
@@ -149,10 +153,14 @@ impl Accel {
         #[cfg(not(target_arch = "x86_64"))]
         let fma = false;
         #[cfg(target_arch = "x86_64")]
-        let flat = (avx && !scaled.is_empty() && scaled.len() <= MAX_FLAT_TRIANGLES).then(|| {
-            let ordered: Vec<[Vec3A; 3]> = order.iter().map(|&i| scaled[i as usize]).collect();
-            FlatSet::new(&ordered)
-        });
+        let flat =
+            (avx && !triangles.is_empty() && triangles.len() <= MAX_FLAT_TRIANGLES).then(|| {
+                let ordered: Vec<[Vec3A; 3]> = order
+                    .iter()
+                    .map(|&i| scaled(&triangles[i as usize]))
+                    .collect();
+                FlatSet::new(&ordered)
+            });
         (
             Self {
                 bvh,

@@ -8,7 +8,7 @@
 //! bandwidth is the limit; on a CPU the decoding costs more than the memory it saves, and
 //! obvhs's conversion to it runs on one thread (70 % of a 1M-triangle build).
 
-use glam::Vec3A;
+use glam::{Vec3, Vec3A};
 use obvhs::{aabb::Aabb, bvh2::Bvh2};
 use rayon::prelude::*;
 
@@ -86,12 +86,13 @@ pub struct WideBvh {
 }
 
 impl WideBvh {
-    /// Collapses `bvh2` (over `triangles`, already in the caller's frame, or over the boxes of
-    /// `groups` of them). Returns the tree and the triangle order its blocks use: block
-    /// triangle `i` is input triangle `order[i]`.
+    /// Collapses `bvh2` (over `triangles` scaled by `scale` into the caller's frame, or over
+    /// the boxes of `groups` of them). Returns the tree and the triangle order its blocks use:
+    /// block triangle `i` is input triangle `order[i]`.
     pub fn from_bvh2(
         bvh2: &Bvh2,
-        triangles: &[[Vec3A; 3]],
+        triangles: &[[Vec3; 3]],
+        scale: f32,
         groups: Option<&Groups>,
     ) -> (Self, Vec<u32>) {
         let mut out = Collapse {
@@ -134,7 +135,7 @@ impl WideBvh {
             out.inner(0, 0);
         }
         let Collapse { nodes, lanes, .. } = out;
-        let (blocks, first_prim, order) = lay_out(&lanes, triangles);
+        let (blocks, first_prim, order) = lay_out(&lanes, triangles, scale);
         let mut bvh = Self {
             nodes,
             blocks,
@@ -182,7 +183,8 @@ const OPEN_WINDOW: usize = 32;
 /// triangle `i` is input triangle `order[i]`.
 fn lay_out(
     lanes: &[BlockLanes],
-    triangles: &[[Vec3A; 3]],
+    triangles: &[[Vec3; 3]],
+    scale: f32,
 ) -> (Vec<TriangleBlock>, Vec<u32>, Vec<u32>) {
     let mut first_prim = Vec::with_capacity(lanes.len());
     let mut order = Vec::with_capacity(triangles.len());
@@ -193,7 +195,8 @@ fn lay_out(
     let mut blocks = Vec::with_capacity(lanes.len());
     huge_pages::advise(&blocks);
     blocks.par_extend(lanes.par_iter().map(|(tris, used)| {
-        let v: [[Vec3A; 3]; 4] = tris.map(|t| triangles[t as usize]);
+        let v: [[Vec3A; 3]; 4] =
+            tris.map(|t| triangles[t as usize].map(|p| Vec3A::from(p * scale)));
         TriangleBlock::new(&v[..*used])
     }));
     (blocks, first_prim, order)
