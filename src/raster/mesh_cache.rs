@@ -17,10 +17,10 @@ use gpu_allocator::MemoryLocation;
 use super::context::Context;
 use super::cull::MeshShape;
 use super::error::RasterError;
-use super::gpu_scene::{self, VertexTextures};
 use super::light_reach;
 use super::memory::Buffer;
 use super::vertex_order::{self, VertexOrder};
+use super::vertex_words::{self, VertexTextures};
 use crate::scene::texture::Texture;
 use crate::scene::{FlatSource, Mesh, Shading};
 
@@ -32,7 +32,7 @@ pub(crate) struct MeshBuffers {
     pub len: u32,
 }
 
-/// What decides a mesh's vertex words and index list (see [`gpu_scene::vertex_data`]).
+/// What decides a mesh's vertex words and index list (see [`vertex_words`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub(crate) struct Layout {
     /// Flat shading lit at the centroid with the face normal: three vertices a triangle.
@@ -110,7 +110,7 @@ fn indexed_buffers(
     textures: VertexTextures,
     colors: Option<&[glam::Vec4]>,
 ) -> Result<MeshBuffers, RasterError> {
-    let stride = gpu_scene::words_per_vertex(textures, colors.is_some()) * 4;
+    let stride = vertex_words::words_per_vertex(textures, colors.is_some()) * 4;
     let size = |bytes: usize| bytes as u64;
     let mut vertex_buffer = Buffer::new(
         ctx,
@@ -129,7 +129,7 @@ fn indexed_buffers(
     let (vertex_bytes, index_bytes) = (vertex_buffer.mapped_mut()?, index_buffer.mapped_mut()?);
     rayon::join(
         || {
-            gpu_scene::write_vertices(
+            vertex_words::write_vertices(
                 mesh,
                 vertices,
                 layout.normalize,
@@ -138,7 +138,7 @@ fn indexed_buffers(
                 vertex_bytes,
             )
         },
-        || gpu_scene::write_indices(triangles, layout.last_first, index_bytes),
+        || vertex_words::write_indices(triangles, layout.last_first, index_bytes),
     );
     vertex_buffer.sync_host(true)?;
     index_buffer.sync_host(true)?;
@@ -244,7 +244,8 @@ impl MeshCache {
                 };
                 let colors = mesh.colors.as_deref().filter(|_| layout.colors);
                 let b = Arc::new(if layout.face_normals {
-                    let (vertices, indices) = gpu_scene::face_vertex_data(mesh, textures, colors);
+                    let (vertices, indices) =
+                        vertex_words::face_vertex_data(mesh, textures, colors);
                     MeshBuffers {
                         vertices: Buffer::with_words(ctx, "vertices", &vertices, VERTICES)?,
                         len: indices.len() as u32,

@@ -51,6 +51,7 @@ mod target;
 mod texture;
 pub mod variant;
 mod vertex_order;
+mod vertex_words;
 
 pub use context::{DeviceInfo, devices, validation_layer_installed};
 pub use cull::HiddenFaces;

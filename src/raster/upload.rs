@@ -8,15 +8,14 @@ use super::super::cull::{self, HiddenFaces};
 use super::super::cull_state::Culling;
 use super::super::cutout;
 use super::super::error::{RasterError, VkContext};
-use super::super::gpu_scene::{
-    self, GpuObject, GpuScene, LIGHT_FLOATS, OBJECT_FLOATS, VertexTextures,
-};
+use super::super::gpu_scene::{self, GpuObject, GpuScene, LIGHT_FLOATS, OBJECT_FLOATS};
 use super::super::light_reach::{self, LightRuns, Sphere};
 use super::super::memory::Buffer;
 use super::super::mesh_cache::Layout;
 use super::super::prelit::{self, PrelitPass};
 use super::super::texture;
 use super::super::variant::Variant;
+use super::super::vertex_words::VertexTextures;
 use super::Renderer;
 use crate::scene::{FlatSource, Scene, SceneFeatures, Shading};
 
