@@ -15,6 +15,7 @@ use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 use raw_window_handle::RawDisplayHandle;
 
 use super::error::{RasterError, VkContext};
+use super::lifetimes::{LayerClaim, claim_layer};
 
 pub(super) const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 /// SPIR-V 1.3 shaders need Vulkan 1.1.
@@ -127,6 +128,9 @@ pub(crate) struct Context {
     pub allocator: ManuallyDrop<Mutex<Allocator>>,
     /// Made with the surface and swapchain extensions (see [`Context::new`]).
     pub(super) presents: bool,
+    /// Held while the validation layer is on; a field drops after `drop` has destroyed the
+    /// device and instance.
+    _layer_claim: Option<LayerClaim>,
 }
 
 pub(super) fn load_entry() -> Result<ash::Entry, RasterError> {
@@ -346,8 +350,11 @@ impl Context {
                 .to_vec(),
             None => Vec::new(),
         };
+        // Taken before the instance exists and kept for the context's life (see `lifetimes`).
+        let claim = validation.then(claim_layer);
         let (instance, layer_on) =
             create_instance(&entry, validation, &messages, &window_extensions)?;
+        let layer_claim = if layer_on { claim } else { None };
         // From here on, failures must destroy what exists: build a partial context.
         let messenger = if layer_on {
             let loader = ash::ext::debug_utils::Instance::new(&entry, &instance);
@@ -443,6 +450,7 @@ impl Context {
             info: chosen.info,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             presents: window.is_some(),
+            _layer_claim: layer_claim,
         })
     }
 

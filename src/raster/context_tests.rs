@@ -77,3 +77,43 @@ fn device_choice_prefers_gpus_and_reports_what_exists() {
         Err(RasterError::TooOld { .. })
     ));
 }
+
+/// Contexts with the validation layer on, made on many threads at once, are never alive on
+/// two threads at the same time (the layer's map has no lock: see `lifetimes`), while one
+/// thread may hold two.
+#[test]
+fn validated_contexts_never_overlap_across_threads() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let layer = match Context::new(None, true, None) {
+        Ok(c) => c.validating(),
+        Err(e) if std::env::var_os("CI").is_some() => panic!("CI without Vulkan: {e}"),
+        Err(_) => false,
+    };
+    if !layer {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI without the validation layer"
+        );
+        eprintln!("skipping: no validation layer here");
+        return;
+    }
+    let (alive, most) = (AtomicUsize::new(0), AtomicUsize::new(0));
+    std::thread::scope(|s| {
+        for _ in 0..4 {
+            s.spawn(|| {
+                for _ in 0..2 {
+                    let ctx = Context::new(None, true, None).expect("context");
+                    let now = alive.fetch_add(1, Ordering::SeqCst) + 1;
+                    most.fetch_max(now, Ordering::SeqCst);
+                    std::thread::sleep(std::time::Duration::from_millis(20));
+                    alive.fetch_sub(1, Ordering::SeqCst);
+                    drop(ctx);
+                }
+            });
+        }
+    });
+    assert_eq!(most.load(Ordering::SeqCst), 1);
+    let first = Context::new(None, true, None).expect("first");
+    let second = Context::new(None, true, None).expect("a second on the same thread");
+    assert!(first.validating() && second.validating());
+}

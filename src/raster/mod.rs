@@ -35,6 +35,7 @@ mod error;
 mod format;
 mod gpu_scene;
 mod host_buffer;
+mod lifetimes;
 mod light_reach;
 mod memory;
 mod mesh_cache;
