@@ -8,9 +8,19 @@
 //! vertex shading is cheap, it made no measurable difference. A Morton order of triangle
 //! centroids saved only about half as much.
 //!
+//! Tipsify is meshoptimizer's (`meshopt::optimize_vertex_cache_fifo`, the same algorithm and
+//! the same order as the hand-written one it replaced, at the same speed), run on runs of
+//! [`CHUNK_TRIANGLES`] consecutive triangles in parallel: on the first upload of a big mesh it
+//! is the longest step. The runs depend only on the triangle count, never on the threads, so
+//! the order is deterministic; a fan never crosses from one run into the next, which costs a
+//! few vertices shaded twice at each seam (for the 1M sphere the cache misses per triangle of
+//! a simulated 32-entry FIFO rise from 0.548 to 0.552; the mesh's own order: 1.003).
+//!
 //! Each triangle keeps its corners in order (winding and provoking vertex are unchanged); only
 //! the order in which triangles are drawn changes, which the depth test makes invisible except
 //! where two triangles of one object cover a pixel at exactly the same depth.
+
+use rayon::prelude::*;
 
 use crate::scene::Mesh;
 
@@ -18,112 +28,52 @@ use crate::scene::Mesh;
 /// for the 1M-triangle sphere with 8 lights (within noise).
 const CACHE_SIZE: u32 = 32;
 
+/// Triangles ordered apart from their neighbours in the index list: big enough that the seams
+/// cost nothing measurable and the per-run work over all vertices (meshoptimizer sizes its
+/// tables by the vertex count) stays small, small enough that a 1M-triangle mesh keeps two
+/// cores busy.
+const CHUNK_TRIANGLES: usize = 1 << 17;
+
 /// New vertex `k` is old vertex `.0[k]`; `.1` holds the triangles in drawing order, in the new
 /// numbering (see [`cache_friendly`]).
 pub type VertexOrder = (Vec<u32>, Vec<[u32; 3]>);
 
-/// Triangle order by Tipsify (Sander, Nehab and Barczak, "Fast triangle reordering for vertex
-/// locality and reduced overdraw", SIGGRAPH 2007): fan out around one vertex at a time, next
-/// the recently used vertex with triangles left that will still be in a cache of
-/// `CACHE_SIZE`, and on a dead end the most recent vertex with triangles left. Each vertex's
-/// triangles left and cache time stamp sit side by side (one cache line for both) as `u32`s.
-fn tipsify(mesh: &Mesh) -> Vec<u32> {
-    let n = mesh.positions.len();
-    let tris = &mesh.indices;
-    // Vertex -> triangles (compressed rows).
-    let mut start = vec![0u32; n + 1];
-    for &i in tris.iter().flatten() {
-        start[i as usize + 1] += 1;
-    }
-    for v in 0..n {
-        start[v + 1] += start[v];
-    }
-    // Per vertex: [triangles left, time stamp in the cache].
-    let mut state: Vec<[u32; 2]> = (0..n).map(|v| [start[v + 1] - start[v], 0]).collect();
-    let mut fill = start[..n].to_vec();
-    let mut adjacent = vec![0u32; tris.len() * 3];
-    for (t, tri) in tris.iter().enumerate() {
-        for &i in tri {
-            let f = &mut fill[i as usize];
-            adjacent[*f as usize] = t as u32;
-            *f += 1;
-        }
-    }
-    drop(fill);
-    let mut emitted = vec![false; tris.len()];
-    let mut dead_ends: Vec<u32> = Vec::with_capacity(tris.len() * 3);
-    let mut order = Vec::with_capacity(tris.len());
-    let (mut time, mut cursor) = (CACHE_SIZE + 1, 0usize);
-    let mut fan = tris.first().map(|t| t[0] as usize);
-    let mut candidates: Vec<u32> = Vec::new();
-    while let Some(f) = fan {
-        candidates.clear();
-        for &t in &adjacent[start[f] as usize..start[f + 1] as usize] {
-            let done = &mut emitted[t as usize];
-            if *done {
-                continue;
-            }
-            *done = true;
-            order.push(t);
-            for &v in &tris[t as usize] {
-                dead_ends.push(v);
-                candidates.push(v);
-                let [live, stamp] = &mut state[v as usize];
-                *live -= 1;
-                if time - *stamp > CACHE_SIZE {
-                    *stamp = time;
-                    time += 1;
-                }
-            }
-        }
-        // The candidate that stays in the cache longest once its triangles are drawn.
-        let mut best: Option<usize> = None;
-        let mut best_priority = -1i64;
-        for &v in &candidates {
-            let [live, stamp] = state[v as usize];
-            if live > 0 {
-                let age = i64::from(time - stamp);
-                let priority = if age + 2 * i64::from(live) <= i64::from(CACHE_SIZE) {
-                    age
-                } else {
-                    0
-                };
-                if priority > best_priority {
-                    best_priority = priority;
-                    best = Some(v as usize);
-                }
-            }
-        }
-        fan = best.or_else(|| {
-            while let Some(d) = dead_ends.pop() {
-                if state[d as usize][0] > 0 {
-                    return Some(d as usize);
-                }
-            }
-            while cursor < n {
-                if state[cursor][0] > 0 {
-                    return Some(cursor);
-                }
-                cursor += 1;
-            }
-            None
-        });
+/// The mesh's triangles reordered by Tipsify (Sander, Nehab and Barczak, "Fast triangle
+/// reordering for vertex locality and reduced overdraw", SIGGRAPH 2007) in runs of
+/// [`CHUNK_TRIANGLES`], and renumbered by first use: `(vertices, triangles)` where new vertex
+/// `k` is old vertex `vertices[k]` and `triangles` index the new numbering. Vertices no
+/// triangle uses are left out. Indices must be in range (see `gpu_scene::check_mesh`).
+pub fn cache_friendly(mesh: &Mesh) -> VertexOrder {
+    cache_friendly_in_runs(mesh, CHUNK_TRIANGLES)
+}
+
+/// One run's triangles in Tipsify order. meshoptimizer's tables are sized by the vertex count,
+/// so the run's indices are shifted to start at its smallest: for a mesh numbered with any
+/// locality (rows, strips) the tables then fit the run, not the mesh (for the 1M sphere in
+/// runs of 2^17 triangles about 1.5x faster than tables for all vertices).
+fn tipsify_run(triangles: &[[u32; 3]]) -> Vec<u32> {
+    let indices = triangles.as_flattened();
+    let (Some(&low), Some(&high)) = (indices.iter().min(), indices.iter().max()) else {
+        return Vec::new();
+    };
+    let shifted: Vec<u32> = indices.iter().map(|&i| i - low).collect();
+    let mut order =
+        meshopt::optimize_vertex_cache_fifo(&shifted, (high - low) as usize + 1, CACHE_SIZE);
+    for i in &mut order {
+        *i += low;
     }
     order
 }
 
-/// The mesh's triangles reordered ([`tipsify`]) and renumbered by first use: `(vertices,
-/// triangles)` where new vertex `k` is old vertex `vertices[k]` and `triangles` index the new
-/// numbering. Vertices no triangle uses are left out. Indices must be in range (see
-/// `gpu_scene::check_mesh`).
-pub fn cache_friendly(mesh: &Mesh) -> VertexOrder {
-    let order = tipsify(mesh);
-    let mut new_id = vec![u32::MAX; mesh.positions.len()];
-    let mut vertices = Vec::with_capacity(mesh.positions.len());
-    let mut triangles = Vec::with_capacity(order.len());
-    for &t in &order {
+fn cache_friendly_in_runs(mesh: &Mesh, run: usize) -> VertexOrder {
+    let n = mesh.positions.len();
+    let runs: Vec<Vec<u32>> = mesh.indices.par_chunks(run).map(tipsify_run).collect();
+    let mut new_id = vec![u32::MAX; n];
+    let mut vertices = Vec::with_capacity(n);
+    let mut triangles = Vec::with_capacity(mesh.indices.len());
+    for tri in runs.iter().flat_map(|r| r.chunks_exact(3)) {
         let mut renumbered = [0u32; 3];
-        for (new, &old) in renumbered.iter_mut().zip(&mesh.indices[t as usize]) {
+        for (new, &old) in renumbered.iter_mut().zip(tri) {
             let id = &mut new_id[old as usize];
             if *id == u32::MAX {
                 *id = vertices.len() as u32;
@@ -141,125 +91,26 @@ mod tests {
     use super::*;
     use crate::scene::primitives;
 
-    /// Tipsify and the renumbering as first written (session 10), before the `u32` state.
-    fn reference(mesh: &Mesh) -> VertexOrder {
-        const CACHE: i64 = 32;
-        let n = mesh.positions.len();
-        let mut start = vec![0u32; n + 1];
-        for &i in mesh.indices.iter().flatten() {
-            start[i as usize + 1] += 1;
-        }
-        for v in 0..n {
-            start[v + 1] += start[v];
-        }
-        let mut fill = start.clone();
-        let mut adjacent = vec![0u32; mesh.indices.len() * 3];
-        for (t, tri) in mesh.indices.iter().enumerate() {
-            for &i in tri {
-                adjacent[fill[i as usize] as usize] = t as u32;
-                fill[i as usize] += 1;
-            }
-        }
-        let mut live: Vec<i64> = (0..n).map(|v| (start[v + 1] - start[v]) as i64).collect();
-        let mut stamp = vec![0i64; n];
-        let mut emitted = vec![false; mesh.indices.len()];
-        let mut dead_ends: Vec<u32> = Vec::new();
-        let mut order = Vec::new();
-        let (mut time, mut cursor) = (CACHE + 1, 0usize);
-        let mut fan = mesh.indices.first().map(|t| t[0] as usize);
-        let mut candidates: Vec<u32> = Vec::new();
-        while let Some(f) = fan {
-            candidates.clear();
-            for &t in &adjacent[start[f] as usize..start[f + 1] as usize] {
-                if emitted[t as usize] {
-                    continue;
-                }
-                emitted[t as usize] = true;
-                order.push(t);
-                for &v in &mesh.indices[t as usize] {
-                    dead_ends.push(v);
-                    candidates.push(v);
-                    live[v as usize] -= 1;
-                    if time - stamp[v as usize] > CACHE {
-                        stamp[v as usize] = time;
-                        time += 1;
-                    }
+    /// Vertex shadings per triangle (ACMR) through a FIFO cache of `size` entries: 1 when no
+    /// vertex is ever reused from the cache, about 0.5 at best for a closed grid.
+    fn misses_per_triangle((_, triangles): &VertexOrder, size: usize) -> f64 {
+        let mut cache = std::collections::VecDeque::new();
+        let mut misses = 0;
+        for &v in triangles.iter().flatten() {
+            if !cache.contains(&v) {
+                misses += 1;
+                cache.push_back(v);
+                if cache.len() > size {
+                    cache.pop_front();
                 }
             }
-            let mut best: Option<usize> = None;
-            let mut best_priority = -1;
-            for &v in &candidates {
-                let v = v as usize;
-                if live[v] > 0 {
-                    let age = time - stamp[v];
-                    let priority = if age + 2 * live[v] <= CACHE { age } else { 0 };
-                    if priority > best_priority {
-                        best_priority = priority;
-                        best = Some(v);
-                    }
-                }
-            }
-            fan = best.or_else(|| {
-                while let Some(d) = dead_ends.pop() {
-                    if live[d as usize] > 0 {
-                        return Some(d as usize);
-                    }
-                }
-                while cursor < n {
-                    if live[cursor] > 0 {
-                        return Some(cursor);
-                    }
-                    cursor += 1;
-                }
-                None
-            });
         }
-        let mut new_id = vec![u32::MAX; n];
-        let mut vertices = Vec::new();
-        let triangles = order
-            .iter()
-            .map(|&t| {
-                mesh.indices[t as usize].map(|i| {
-                    let id = &mut new_id[i as usize];
-                    if *id == u32::MAX {
-                        *id = vertices.len() as u32;
-                        vertices.push(i);
-                    }
-                    *id
-                })
-            })
-            .collect();
-        (vertices, triangles)
+        misses as f64 / triangles.len() as f64
     }
 
-    #[test]
-    fn the_same_order_as_fanning_then_renumbering() {
-        // A sphere (poles: long fans), a cube (separate corners per face), a shuffled grid
-        // with unused vertices and a fan whose hub is used by every triangle.
-        let mut shuffled = primitives::uv_sphere(9, 13, 1.0);
-        let k = shuffled.indices.len();
-        for t in 0..k {
-            shuffled.indices.swap(t, (t * 7919 + 13) % k);
-        }
-        shuffled.positions.extend([glam::Vec3::ONE; 5]);
-        shuffled.normals.extend([glam::Vec3::Y; 5]);
-        let mut fan = primitives::uv_sphere(3, 40, 1.0);
-        fan.indices = (1..60).map(|i| [0, i, i + 1]).collect();
-        for mesh in [
-            primitives::uv_sphere(24, 48, 1.0),
-            primitives::cube(1.0),
-            shuffled,
-            fan,
-            Mesh::default(),
-        ] {
-            assert_eq!(cache_friendly(&mesh), reference(&mesh));
-        }
-    }
-
-    #[test]
-    fn same_triangles_same_corners_in_order() {
-        let mesh = primitives::uv_sphere(10, 20, 1.0);
-        let (vertices, triangles) = cache_friendly(&mesh);
+    /// Every triangle drawn exactly once, its corners in their own order (a rotated triangle
+    /// is another array), and vertices numbered by first use.
+    fn assert_same_triangles(mesh: &Mesh, (vertices, triangles): &VertexOrder) {
         assert_eq!(triangles.len(), mesh.indices.len());
         let mut before: Vec<[u32; 3]> = mesh.indices.clone();
         let mut after: Vec<[u32; 3]> = triangles
@@ -269,13 +120,80 @@ mod tests {
         before.sort_unstable();
         after.sort_unstable();
         assert_eq!(before, after);
-        // First use numbering: the first triangle is (0, 1, 2) and indices only grow by one.
-        assert_eq!(triangles[0], [0, 1, 2]);
         let mut next = 0;
         for &i in triangles.iter().flatten() {
-            assert!(i <= next);
+            assert!(i <= next, "vertex {i} used before {next}");
             next = next.max(i + 1);
         }
         assert_eq!(next as usize, vertices.len());
+    }
+
+    /// A sphere (poles: long fans), a cube (separate corners per face), a shuffled sphere with
+    /// unused vertices, a duplicated and a degenerate triangle, and a fan whose hub every
+    /// triangle uses.
+    fn meshes() -> Vec<Mesh> {
+        let mut shuffled = primitives::uv_sphere(9, 13, 1.0);
+        let k = shuffled.indices.len();
+        for t in 0..k {
+            shuffled.indices.swap(t, (t * 7919 + 13) % k);
+        }
+        shuffled.indices.push(shuffled.indices[5]);
+        shuffled.indices.push([3, 3, 4]);
+        shuffled.positions.extend([glam::Vec3::ONE; 5]);
+        shuffled.normals.extend([glam::Vec3::Y; 5]);
+        let mut fan = primitives::uv_sphere(3, 40, 1.0);
+        fan.indices = (1..60).map(|i| [0, i, i + 1]).collect();
+        vec![
+            primitives::uv_sphere(24, 48, 1.0),
+            primitives::cube(1.0),
+            shuffled,
+            fan,
+            Mesh::default(),
+        ]
+    }
+
+    #[test]
+    fn same_triangles_same_corners_in_order() {
+        for mesh in meshes() {
+            // One run, and runs far smaller than the mesh (seams everywhere).
+            for run in [CHUNK_TRIANGLES, 7, 1] {
+                assert_same_triangles(&mesh, &cache_friendly_in_runs(&mesh, run));
+            }
+        }
+        let sphere = primitives::uv_sphere(10, 20, 1.0);
+        assert_eq!(cache_friendly(&sphere).1[0], [0, 1, 2]);
+    }
+
+    #[test]
+    fn runs_keep_the_order_cache_friendly() {
+        // The sphere's own row-by-row order shades each vertex about twice; Tipsify about once
+        // (0.55 in one run, 0.60 in runs of 1000 triangles on this small sphere).
+        let mesh = primitives::uv_sphere(60, 60, 1.0);
+        let identity: VertexOrder = (
+            (0..mesh.positions.len() as u32).collect(),
+            mesh.indices.clone(),
+        );
+        assert!(misses_per_triangle(&identity, 32) > 0.95);
+        for run in [usize::MAX, 1000] {
+            let order = cache_friendly_in_runs(&mesh, run);
+            let acmr = misses_per_triangle(&order, 32);
+            assert!(acmr < 0.65, "{acmr} misses per triangle in runs of {run}");
+        }
+    }
+
+    #[test]
+    fn deterministic_whatever_the_threads() {
+        let mesh = primitives::uv_sphere(40, 40, 1.0);
+        let on = |threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| cache_friendly_in_runs(&mesh, 100))
+        };
+        let one = on(1);
+        assert_eq!(one, on(2));
+        assert_eq!(one, on(5));
+        assert_eq!(one, cache_friendly_in_runs(&mesh, 100));
     }
 }
