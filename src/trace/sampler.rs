@@ -108,8 +108,11 @@ fn hash2(a: u32, b: u32) -> u32 {
 /// The half of [`hash2`] that depends only on its second argument.
 #[inline(always)]
 pub(super) const fn half_hash(b: u32) -> u32 {
-    hash(b).wrapping_add(0x9e37_79b9)
+    hash(b).wrapping_add(HALF_HASH_OFFSET)
 }
+
+/// What [`half_hash`] adds to the hash of its argument.
+pub(super) const HALF_HASH_OFFSET: u32 = 0x9e37_79b9;
 
 #[inline(always)]
 fn to_unit(x: u32) -> f32 {

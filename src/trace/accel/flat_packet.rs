@@ -202,15 +202,58 @@ fn trace<const KZ: usize, const ANY: bool>(
     d: [F8; 3],
     t_max: F8,
 ) -> Option<Found> {
-    Frustum::new::<KZ>(set, origin, d).map(|f| walk::<KZ, ANY>(set, &f, t_max))
+    let frustum = Frustum::new::<KZ>(set, origin, d)?;
+    Some(if ANY {
+        walk_any::<KZ>(set, &frustum, t_max)
+    } else {
+        walk::<KZ>(set, &frustum, t_max)
+    })
 }
 
-/// The triangles the frustum keeps, nearest first, against the rays. With `ANY`, a lane that
-/// hits gets a negative `t_max`, which no triangle passes, and the walk ends once every lane
-/// has hit.
+/// The rays' first hits, in whatever order: any hit answers, so the triangles the frustum
+/// keeps are tested as they are found, in the set's order (largest first: most rays hit one
+/// of those), with no sort, and the blocks after the one where the last lane hit are never
+/// culled. A lane that hits gets a negative `t_max`, which no triangle passes.
 #[inline]
 #[target_feature(enable = "avx,fma")]
-fn walk<const KZ: usize, const ANY: bool>(set: &FlatSet, frustum: &Frustum, t_max: F8) -> Found {
+fn walk_any<const KZ: usize>(set: &FlatSet, frustum: &Frustum, t_max: F8) -> Found {
+    let axes = [(KZ + 1) % 3, (KZ + 2) % 3, KZ];
+    let mut tmax = t_max;
+    let mut found = M8::none();
+    'blocks: for block in set.blocks() {
+        let (mut live, _) = frustum.survivors::<KZ>(block);
+        while live != 0 {
+            let lane = live.trailing_zeros() as usize;
+            live &= live - 1;
+            // Padding repeats the last triangle.
+            if lane > 0 && block.prim[lane] == block.prim[lane - 1] {
+                continue;
+            }
+            let vertex = |i: usize, a: usize| F8::splat(block.v[i][axes[a]][lane]);
+            let Some(Hits8 { mask: hit, .. }) = woop8!(vertex, frustum.o, frustum.s, tmax) else {
+                continue;
+            };
+            found = found.or(hit);
+            if found.bits() == 0xff {
+                break 'blocks;
+            }
+            tmax = tmax.blend(F8::splat(-1.0), hit);
+        }
+    }
+    let zero = F8::splat(0.0);
+    Found {
+        mask: found.bits(),
+        t: tmax,
+        prim: zero,
+        b: [zero; 3],
+    }
+}
+
+/// The triangles the frustum keeps, nearest first, against the rays, until the rest lie beyond
+/// every lane's nearest hit.
+#[inline]
+#[target_feature(enable = "avx,fma")]
+fn walk<const KZ: usize>(set: &FlatSet, frustum: &Frustum, t_max: F8) -> Found {
     let axes = [(KZ + 1) % 3, (KZ + 2) % 3, KZ];
     // The surviving triangles as keys (nearest vertex as an order-preserving integer, then
     // index), sorted by insertion: there are a few.
@@ -265,14 +308,6 @@ fn walk<const KZ: usize, const ANY: bool>(set: &FlatSet, frustum: &Frustum, t_ma
             continue;
         };
         found = found.or(hit);
-        if ANY {
-            if found.bits() == 0xff {
-                break;
-            }
-            tmax = tmax.blend(F8::splat(-1.0), hit);
-            beyond = tmax.max_lane();
-            continue;
-        }
         tmax = tmax.blend(t, hit);
         beyond = tmax.max_lane();
         prim = prim.blend(F8::splat(f32::from_bits(block.prim[lane])), hit);

@@ -36,6 +36,8 @@ mod huge_pages;
 mod node;
 #[cfg(target_arch = "x86_64")]
 mod packet;
+#[cfg(target_arch = "x86_64")]
+mod packet_frustum;
 mod stack;
 mod traverse;
 pub(super) mod triangle;

@@ -4,19 +4,21 @@
 //! and triangles, so one node or triangle test serves eight rays, and the branches that a
 //! single-ray traversal mispredicts are taken once per packet.
 //!
-//! Every lane computes exactly what the single-ray path computes for its ray: the slab test of
-//! [`super::node`] (entry and exit as the min and max of the two planes' distances, which are
-//! the near and far plane's) and the watertight test of [`super::triangle`], operation for
-//! operation. So a packet finds the same closest distance as eight single rays; only between
-//! triangles hit at exactly the same distance (a shared edge) may it name the other one. The
-//! occlusion query walks the same way and drops each ray at its first hit.
+//! A node is tested once for the whole packet: the bounds of its rays against all eight child
+//! boxes ([`super::packet_frustum`]), which enters every child that some ray's own slab test of
+//! [`super::node`] enters (and, for a coherent packet, few others). In a leaf every lane runs
+//! the watertight test of [`super::triangle`], operation for operation, so a ray outside the
+//! leaf's box just misses its triangles, and a packet finds the same closest distance as eight
+//! single rays; only between triangles hit at exactly the same distance (a shared edge) may it
+//! name the other one. The occlusion query walks the same way and drops each ray at its first
+//! hit.
 
 use glam::Vec3;
 
 use super::hit::Hit;
+use super::packet_frustum::Frustum;
 use super::stack::{Entered, Entry, Stack};
-use super::triangle::gamma;
-use super::wide::{LEAF, WIDTH, WideBvh, leaf_lanes};
+use super::wide::{LEAF, WideBvh, leaf_lanes};
 use super::woop8::{Hits8, woop8};
 use crate::trace::simd::F8;
 
@@ -146,47 +148,29 @@ fn walk<const KZ: usize, const ANY: bool>(bvh: &WideBvh, p: &Packet) -> Found {
     let mut mask = 0u8;
     let mut prim = [u32::MAX; 8];
     let mut bary = [[0.0f32; 3]; 8];
-    let exit_scale = F8::splat(1.0 + 2.0 * gamma(3));
-    let zero = F8::splat(0.0);
     let done = F8::splat(-1.0);
-    let inf = F8::splat(f32::INFINITY);
+    let frustum = Frustum::of(&r.o, &r.inv);
     let mut stack = Stack::new();
     let mut current = 0u32;
     loop {
         if current & LEAF == 0 {
             let node = &bvh.nodes[current as usize];
-            let mut entered = Entered::new();
-            for c in 0..WIDTH {
-                if node.planes[0][c] > node.planes[3][c] {
-                    continue; // an empty slot
+            let (mut enters, t_in) = frustum.enters(node, tmax_max);
+            if enters != 0 {
+                let t_in = t_in.to_array();
+                let mut entered = Entered::new();
+                while enters != 0 {
+                    let c = enters.trailing_zeros() as usize;
+                    enters &= enters - 1;
+                    entered.insert(Entry {
+                        child: node.child[c],
+                        t: t_in[c],
+                    });
                 }
-                let slab = |axis: usize| {
-                    let a = F8::splat(node.planes[axis][c])
-                        .sub(r.o[axis])
-                        .mul(r.inv[axis]);
-                    let b = F8::splat(node.planes[3 + axis][c])
-                        .sub(r.o[axis])
-                        .mul(r.inv[axis]);
-                    (a.min(b), a.max(b))
-                };
-                let (nx, fx) = slab(0);
-                let (ny, fy) = slab(1);
-                let (nz, fz) = slab(2);
-                let t_in = nx.max(ny).max(nz.max(zero));
-                let t_out = fx.min(fy).min(fz.min(tmax)).mul(exit_scale);
-                let enters = t_in.le(t_out);
-                if enters.bits() == 0 {
+                if let Some(nearest) = entered.visit_nearest(&mut stack) {
+                    current = nearest;
                     continue;
                 }
-                // The child's key: the nearest entry among the lanes that enter it.
-                entered.insert(Entry {
-                    child: node.child[c],
-                    t: inf.blend(t_in, enters).min_lane(),
-                });
-            }
-            if let Some(nearest) = entered.visit_nearest(&mut stack) {
-                current = nearest;
-                continue;
             }
         } else {
             let (index, mut lanes) = leaf_lanes(current);

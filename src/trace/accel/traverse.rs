@@ -17,20 +17,19 @@ fn prefetch(bvh: &WideBvh, child: u32) {
     #[cfg(target_arch = "x86_64")]
     if bvh.prefetch {
         use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        let p = if child & LEAF == 0 {
-            bvh.nodes.as_ptr().wrapping_add(child as usize).cast::<i8>()
+        // A node (224 bytes at 0 or 32 past a cache line) spans four lines, its child
+        // references in the last; a block (144 bytes) three.
+        let (p, lines) = if child & LEAF == 0 {
+            let p = bvh.nodes.as_ptr().wrapping_add(child as usize).cast::<i8>();
+            (p, 4)
         } else {
-            bvh.blocks
-                .as_ptr()
-                .wrapping_add(leaf_lanes(child).0)
-                .cast::<i8>()
+            let p = bvh.blocks.as_ptr().wrapping_add(leaf_lanes(child).0);
+            (p.cast::<i8>(), 3)
         };
-        // SAFETY: a prefetch is a hint that never faults, whatever the address; the pointer
-        // is not dereferenced.
-        unsafe {
-            _mm_prefetch::<_MM_HINT_T0>(p);
-            _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(64));
-            _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(128));
+        for line in 0..lines {
+            // SAFETY: a prefetch is a hint that never faults, whatever the address; the
+            // pointer is not dereferenced.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(64 * line)) };
         }
     }
 }
