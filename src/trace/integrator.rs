@@ -87,13 +87,8 @@ impl<'a> Integrator<'a> {
         }
     }
 
-    /// Traces one camera path; `sampler` has already given the pixel position.
-    pub fn trace(&self, o: Vec3, d: Vec3, sampler: &mut Sampler) -> PathSample {
-        let first = self.geo.camera_hit(o, d, self.spread);
-        self.trace_from(o, d, first, sampler)
-    }
-
-    /// [`Self::trace`] for a camera ray whose first hit is already known (traced in a packet).
+    /// Traces one camera path whose first hit is already known (traced in a packet);
+    /// `sampler` has already given the pixel position.
     pub fn trace_from(
         &self,
         mut o: Vec3,

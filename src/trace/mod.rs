@@ -38,6 +38,7 @@ mod lanes;
 mod lights;
 mod memory;
 mod once;
+mod pass;
 mod paths;
 mod progress;
 mod render;

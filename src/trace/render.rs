@@ -5,9 +5,10 @@
 //! Pass boundaries fall on powers of two and finally `spp` (so each pass completes a stratified
 //! prefix of the low-discrepancy sequence, and the film's running value is the canonical sum of
 //! [`super::sums`], which a merge of shards reproduces bit for bit); with a time budget a pass
-//! is shortened to what fits in the time left (deterministic still, but not canonical). The first pass takes 8 samples, so that every
-//! pass can trace eight paths of a pixel at once; with a time budget it takes 1, so that a
-//! budget too short for 8 still gives an image. With error-driven allocation
+//! is shortened to what fits in the time left (deterministic still, but not canonical). The first pass takes 8 samples; with a
+//! time budget it takes 1, so that a budget too short for 8 still gives an image. Within a
+//! tile the samples stream through the SIMD lanes pixel after pixel ([`Paths::trace_jobs`]),
+//! so a pass of any length keeps the lanes busy. With error-driven allocation
 //! ([`TraceOptions::distribute`]) the passes stop at a power of two near half the budget and
 //! one last pass gives each pixel its planned share of the rest.
 //!
@@ -18,21 +19,18 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use glam::Vec3;
 use rayon::prelude::*;
 
 use super::allocate::{mark_converged, plan};
 use super::camera::Camera;
 use super::film::{Film, FilmLayers, Tile};
 use super::geometry::Geometry;
-use super::integrator::PathSample;
 use super::lights::Lights;
 use super::memory::{self, MemoryNeed};
+use super::pass::Pass;
 use super::paths::Paths;
 use super::progress::{Goal, Progress};
-use super::sampler::Sampler;
 use super::shape::GeometryCache;
-use super::sums::{Pieces, Sums};
 use super::{GlobalRender, StopReason, TraceError, TraceOptions, TraceStats};
 use crate::scene::Scene;
 
@@ -159,7 +157,7 @@ fn next_pass_end(done: u32, first: u32) -> u32 {
 }
 
 /// Whether `flag` is set.
-fn is_set(flag: Option<&AtomicBool>) -> bool {
+pub(super) fn is_set(flag: Option<&AtomicBool>) -> bool {
     flag.is_some_and(|c| c.load(Ordering::Relaxed))
 }
 
@@ -350,115 +348,6 @@ fn samples_that_fit(
     let per_spp = traced.as_secs_f64() / done as f64;
     // `as` saturates: a budget of years at nanoseconds a sample gives u32::MAX.
     Some((left / per_spp.max(1e-9)).floor() as u32)
-}
-
-/// One pass: samples `done..end` (or a pixel's planned target) of every pixel not converged.
-pub(super) struct Pass<'a> {
-    pub tracer: &'a Paths<'a>,
-    pub camera: &'a Camera,
-    pub opts: &'a TraceOptions,
-    pub width: usize,
-    pub done: u32,
-    pub end: u32,
-    pub planned: Option<&'a [u32]>,
-}
-
-impl Pass<'_> {
-    /// Traces the pass into `tile`; returns rays, paths and dropped samples. Stops between
-    /// packets once cancelled, so a pixel keeps a contiguous prefix of its samples.
-    fn tile(&self, tile: &mut Tile, converged: Option<&[bool]>) -> (u64, u64, u64) {
-        let mut acc = (0u64, 0u64, 0u64);
-        let mut pieces = Pieces::new(self.done);
-        for k in 0..tile.pixels.len() {
-            if converged.is_some_and(|c| c[k]) {
-                continue;
-            }
-            let index = tile.first + k;
-            let (x, y) = ((index % self.width) as u32, (index / self.width) as u32);
-            let end = self.planned.map_or(self.end, |t| t[index]);
-            pieces.restart(self.done);
-            let stopped = self.pixel(&mut pieces, [x, y, index as u32], self.done, end, &mut acc);
-            // The canonical pieces of the samples traced, folded in order into the film.
-            for (_, sums) in pieces.pieces() {
-                tile.add_sums(k, sums);
-            }
-            if stopped {
-                return acc;
-            }
-        }
-        acc
-    }
-
-    /// Traces samples `s..end` of the pixel at `(x, y)` (linear index `index`) in order into
-    /// `pieces`, in packets of 8 while 8 are left, adding rays, paths and dropped samples to
-    /// `acc`; true when it stopped early, cancelled.
-    pub fn pixel(
-        &self,
-        pieces: &mut Pieces,
-        [x, y, index]: [u32; 3],
-        mut s: u32,
-        end: u32,
-        acc: &mut (u64, u64, u64),
-    ) -> bool {
-        let cancel = self.opts.cancel.as_deref();
-        while s < end {
-            if is_set(cancel) {
-                return true;
-            }
-            let n = if end - s >= 8 { 8 } else { 1 };
-            let (rays, dropped) = self.samples(pieces, [x, y, index, s], n);
-            acc.0 += rays;
-            acc.1 += n as u64;
-            acc.2 += dropped;
-            s += n;
-        }
-        false
-    }
-
-    /// Traces samples `s..s + n` (`n` is 1 or 8) of the pixel at `(x, y)` (linear index
-    /// `index`, the tile's pixel `k`); returns the rays cast and the samples dropped as
-    /// non-finite. Eight samples of one pixel start with coherent camera rays, traced as one
-    /// packet.
-    fn samples(&self, pieces: &mut Pieces, [x, y, index, s]: [u32; 4], n: u32) -> (u64, u64) {
-        let (integ, seed, clamp) = (&self.tracer.integ, self.opts.seed, self.opts.clamp);
-        let (mut rays, mut dropped) = (0u64, 0u64);
-        let mut add = |mut ps: PathSample| {
-            rays += ps.rays as u64;
-            if !(ps.radiance.is_finite() && ps.direct.is_finite()) {
-                dropped += 1;
-                // A zero leaf: the summation tree depends on sample indices only.
-                pieces.push(Sums::default());
-                return;
-            }
-            if let Some(c) = clamp {
-                let m = ps.radiance.max_element();
-                if m > c {
-                    let f = c / m;
-                    ps.radiance *= f;
-                    ps.direct *= f;
-                }
-            }
-            pieces.push(Sums::leaf(&ps));
-        };
-        if n == 8 {
-            let mut samplers: [Sampler; 8] =
-                std::array::from_fn(|j| Sampler::new(index, s + j as u32, seed));
-            let rays: [(Vec3, Vec3); 8] =
-                std::array::from_fn(|j| self.camera.ray(x, y, samplers[j].next_2d()));
-            let first = integ.geo.camera_hits8(&rays, integ.spread);
-            self.tracer
-                .trace8(&rays, &first, &mut samplers)
-                .into_iter()
-                .for_each(&mut add);
-        } else {
-            for j in 0..n {
-                let mut sampler = Sampler::new(index, s + j, seed);
-                let (o, d) = self.camera.ray(x, y, sampler.next_2d());
-                add(integ.trace(o, d, &mut sampler));
-            }
-        }
-        (rays, dropped)
-    }
 }
 
 /// Where the next pass ends, given `done` samples a pixel, the first pass's length `first`, the

@@ -15,9 +15,10 @@ use super::camera::Camera;
 use super::film::{Film, FilmLayers};
 use super::geometry::Geometry;
 use super::lights::Lights;
+use super::pass::Pass;
 use super::paths::Paths;
-use super::render::{Pass, TILE_ROWS, worker_threads};
-use super::sums::{Pieces, Span, Sums, canonical_spans};
+use super::render::{TILE_ROWS, worker_threads};
+use super::sums::{Span, Sums, canonical_spans};
 use super::{TraceError, TraceOptions};
 use crate::image::Rendered;
 use crate::scene::Scene;
@@ -146,17 +147,13 @@ pub fn render_shard(
             .par_chunks_mut(p * w * TILE_ROWS)
             .enumerate()
             .map(|(t, chunk)| {
-                let mut acc = (0, 0, 0);
-                let mut pieces = Pieces::new(a);
-                for (k, out) in chunk.chunks_mut(p).enumerate() {
-                    let index = first + t * w * TILE_ROWS + k;
-                    let (x, y) = ((index % w) as u32, (index / w) as u32);
-                    pieces.restart(a);
-                    pass.pixel(&mut pieces, [x, y, index as u32], a, b, &mut acc);
+                let start = first + t * w * TILE_ROWS;
+                let (acc, _) = pass.pixels(start, chunk.len() / p, None, |k, pieces| {
+                    let out = &mut chunk[k * p..(k + 1) * p];
                     for (o, (_, s)) in out.iter_mut().zip(pieces.pieces()) {
                         *o = *s;
                     }
-                }
+                });
                 acc.0
             })
             .sum();

@@ -1,26 +1,35 @@
-//! [`Sampler`]'s streams for eight samples of one pixel at once, one per AVX2 lane, for the
-//! eight-path integrator ([`super`]).
+//! [`Sampler`]'s streams for eight samples at once, one per AVX2 lane, for the eight-path
+//! integrator ([`super`]).
 //!
-//! The samples of one pixel share every per-dimension seed (they depend on the pixel and the
-//! dimension only), so each draw hashes its seeds once for all eight lanes; only the index
-//! shuffle, the Sobol generator and the Owen scrambles run per lane. Every lane returns
+//! Each lane has its own pixel, sample index and dimension: a lane whose path ended takes the
+//! next sample (of its pixel or the next one) while the others go on, so the lanes stand at
+//! different dimensions. The per-dimension seeds are hashed in every lane. Every lane returns
 //! exactly the bits its scalar [`Sampler`] would.
 
-use crate::trace::sampler::{SEED_1D, SEED_X, SEED_Y, SOBOL1_REV, Sampler, dimension_seed, hash};
-use crate::trace::simd::{F8, U8};
+use crate::trace::sampler::{HALF_HASH_OFFSET, SEED_1D, SEED_X, SEED_Y, SOBOL1_REV, Sampler};
+use crate::trace::simd::{F8, M8, U8};
 
-/// Eight sample streams of one pixel, all at the same dimension.
+/// Eight sample streams, each at its own pixel, sample index and dimension.
 pub struct Sampler8 {
-    pixel_seed: u32,
+    pixel_seed: U8,
     index_reversed: U8,
-    dim: u32,
+    dim: U8,
 }
 
-/// [`crate::trace::sampler::laine_karras`] in every lane, with one seed for all.
+/// [`crate::trace::sampler::hash`] in every lane.
 #[inline]
 #[target_feature(enable = "avx2")]
-fn laine_karras8(x: U8, seed: u32) -> U8 {
-    let mut x = x.wrapping_add(U8::splat(seed));
+fn hash8(x: U8) -> U8 {
+    let x = x.xor(x.shr::<16>()).wrapping_mul(U8::splat(0x21f0_aaad));
+    let x = x.xor(x.shr::<15>()).wrapping_mul(U8::splat(0x735a_2d97));
+    x.xor(x.shr::<15>())
+}
+
+/// [`crate::trace::sampler::laine_karras`] in every lane, each with its own seed.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn laine_karras8(x: U8, seed: U8) -> U8 {
+    let mut x = x.wrapping_add(seed);
     for k in [0x6c50_b47c, 0xb82f_1e52, 0xc7af_e638, 0x8d22_f6e6] {
         x = x.xor(x.wrapping_mul(U8::splat(k)));
     }
@@ -45,28 +54,34 @@ fn to_unit8(x: U8) -> F8 {
 }
 
 impl Sampler8 {
-    /// The lanes continue the eight scalar streams, which must belong to one pixel and stand
-    /// at one dimension; `None` otherwise.
+    /// The lanes continue the eight scalar streams.
     #[target_feature(enable = "avx2")]
-    pub fn from_lanes(lanes: &[Sampler; 8]) -> Option<Self> {
-        let (pixel_seed, dim) = (lanes[0].pixel_seed, lanes[0].dim);
-        if lanes
-            .iter()
-            .any(|s| s.pixel_seed != pixel_seed || s.dim != dim)
-        {
-            return None;
-        }
-        Some(Self {
-            pixel_seed,
+    pub fn from_lanes(lanes: &[Sampler; 8]) -> Self {
+        Self {
+            pixel_seed: U8::from_array(std::array::from_fn(|k| lanes[k].pixel_seed)),
             index_reversed: U8::from_array(std::array::from_fn(|k| lanes[k].index_reversed)),
-            dim,
-        })
+            dim: U8::from_array(std::array::from_fn(|k| lanes[k].dim)),
+        }
     }
 
-    fn next_seed(&mut self) -> u32 {
-        let s = dimension_seed(self.pixel_seed, self.dim);
-        self.dim += 1;
-        s
+    /// The lanes of `m` continue their `streams` from now on; the other lanes (and the
+    /// other streams) are left as they are.
+    #[target_feature(enable = "avx2")]
+    pub fn set_lanes(&mut self, m: M8, streams: &[Sampler; 8]) {
+        let new = Self::from_lanes(streams);
+        self.pixel_seed = self.pixel_seed.blend(new.pixel_seed, m);
+        self.index_reversed = self.index_reversed.blend(new.index_reversed, m);
+        self.dim = self.dim.blend(new.dim, m);
+    }
+
+    /// The seed of every lane's pixel and dimension (the scalar `dimension_seed`); each lane
+    /// moves on to its next dimension.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn next_seed(&mut self) -> U8 {
+        let half = hash8(self.dim).wrapping_add(U8::splat(HALF_HASH_OFFSET));
+        self.dim = self.dim.wrapping_add(U8::splat(1));
+        hash8(self.pixel_seed.xor(half))
     }
 
     /// [`Sampler::next_2d`] in every lane.
@@ -75,8 +90,10 @@ impl Sampler8 {
         let s = self.next_seed();
         let i = laine_karras8(self.index_reversed, s).reverse_bits();
         [
-            to_unit8(laine_karras8(i, hash(s ^ SEED_X)).reverse_bits()),
-            to_unit8(laine_karras8(sobol1_reversed8(i), hash(s ^ SEED_Y)).reverse_bits()),
+            to_unit8(laine_karras8(i, hash8(s.xor(U8::splat(SEED_X)))).reverse_bits()),
+            to_unit8(
+                laine_karras8(sobol1_reversed8(i), hash8(s.xor(U8::splat(SEED_Y)))).reverse_bits(),
+            ),
         ]
     }
 
@@ -85,12 +102,13 @@ impl Sampler8 {
     pub fn next_1d(&mut self) -> F8 {
         let s = self.next_seed();
         let i = laine_karras8(self.index_reversed, s).reverse_bits();
-        to_unit8(laine_karras8(i, hash(s ^ SEED_1D)).reverse_bits())
+        to_unit8(laine_karras8(i, hash8(s.xor(U8::splat(SEED_1D)))).reverse_bits())
     }
 
-    /// [`Sampler::skip`].
+    /// [`Sampler::skip`] in every lane.
+    #[target_feature(enable = "avx2")]
     pub fn skip(&mut self) {
-        self.dim += 1;
+        self.dim = self.dim.wrapping_add(U8::splat(1));
     }
 }
 
@@ -107,7 +125,7 @@ mod tests {
     fn compare(pixel: u32, first: u32, seed: u64) {
         let mut scalar: [Sampler; 8] =
             std::array::from_fn(|k| Sampler::new(pixel, first.wrapping_add(k as u32), seed));
-        let mut lanes = Sampler8::from_lanes(&scalar).expect("one pixel");
+        let mut lanes = Sampler8::from_lanes(&scalar);
         for d in 0..300 {
             if d % 3 == 0 {
                 let got = lanes.next_1d().to_array();
@@ -147,18 +165,35 @@ mod tests {
         }
     }
 
+    /// Lanes of different pixels, sample indices and dimensions (as after a refill) draw
+    /// what their own scalar streams draw.
     #[test]
-    fn lanes_must_share_a_pixel_and_a_dimension() {
+    fn lanes_of_different_pixels_and_dimensions_draw_their_own_streams() {
         if !avx2() {
             return;
         }
-        let mut scalar: [Sampler; 8] = std::array::from_fn(|k| Sampler::new(1, k as u32, 0));
-        scalar[3] = Sampler::new(2, 3, 0);
+        let mut scalar: [Sampler; 8] =
+            std::array::from_fn(|k| Sampler::new(k as u32 * 977, k as u32 * 13 + 1, 5));
+        for (k, s) in scalar.iter_mut().enumerate() {
+            // Lanes 250 dimensions apart and more: past the scalar sampler's table.
+            (0..k * 50).for_each(|_| s.skip());
+        }
         // SAFETY: AVX2 was detected above.
-        assert!(unsafe { Sampler8::from_lanes(&scalar) }.is_none());
-        let mut scalar: [Sampler; 8] = std::array::from_fn(|k| Sampler::new(1, k as u32, 0));
-        scalar[5].skip();
-        // SAFETY: AVX2 was detected above.
-        assert!(unsafe { Sampler8::from_lanes(&scalar) }.is_none());
+        unsafe {
+            let mut lanes = Sampler8::from_lanes(&scalar);
+            let fresh: [Sampler; 8] = std::array::from_fn(|k| Sampler::new(4, k as u32, 5));
+            lanes.set_lanes(M8::from_bits(0b1000_1000), &fresh);
+            scalar[3] = fresh[3].clone();
+            scalar[7] = fresh[7].clone();
+            for d in 0..40 {
+                let [x, y] = lanes.next_2d().map(|v| v.to_array());
+                let one = lanes.next_1d().to_array();
+                for (k, s) in scalar.iter_mut().enumerate() {
+                    let [sx, sy] = s.next_2d();
+                    assert_eq!([x[k], y[k]].map(f32::to_bits), [sx, sy].map(f32::to_bits));
+                    assert_eq!(one[k].to_bits(), s.next_1d().to_bits(), "dim {d} lane {k}");
+                }
+            }
+        }
     }
 }

@@ -3,7 +3,31 @@
 use super::*;
 use crate::scene::Scene;
 use crate::trace::camera::Camera;
+use crate::trace::integrator::{Integrator, PathSample};
 use crate::trace::sampler::Sampler;
+
+/// Traces the eight camera paths whose rays are `rays` and whose first hits are known; the
+/// sampler has given the pixel positions. No lane is refilled ([`stream`] does that): the
+/// reference the stream is tested against.
+#[target_feature(enable = "avx2")]
+fn trace8(
+    integ: &Integrator,
+    lanes: &LaneScene,
+    rays: &[(Vec3, Vec3); 8],
+    first: &[Option<Hit>; 8],
+    samplers: &[Sampler; 8],
+) -> [PathSample; 8] {
+    let mut flight = Flight::new();
+    for (k, (ray, hit)) in rays.iter().zip(first).enumerate() {
+        flight.start(k, *ray, *hit, &samplers[k]);
+    }
+    let mut out = [PathSample::default(); 8];
+    while flight.busy() != 0 {
+        let ended = flight.step(integ, lanes);
+        flight.finish(ended, |k, s| out[k] = s);
+    }
+    out
+}
 
 fn cbox() -> Scene {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cbox-area.toml");
@@ -35,10 +59,7 @@ fn both_ways(scene: &Scene) -> Vec<(PathSample, PathSample)> {
             });
             let hits = geo.accel.closest_hit8(&rays, f32::INFINITY);
             // SAFETY: a `LaneScene` exists only where the CPU has AVX2.
-            let got = unsafe {
-                let mut sampler = Sampler8::from_lanes(&lanes).expect("one pixel's streams");
-                trace8(&integ, &lane_scene, &rays, &hits, &mut sampler)
-            };
+            let got = unsafe { trace8(&integ, &lane_scene, &rays, &hits, &lanes) };
             for k in 0..8 {
                 let want = integ.trace_from(rays[k].0, rays[k].1, hits[k], &mut scalar[k]);
                 pairs.push((got[k], want));
@@ -130,4 +151,122 @@ fn lanes_trace_the_scalar_paths() {
             pairs.len()
         );
     }
+}
+
+/// Jobs of every pixel of `scene`: pixel `i` gets `1 + (7 i mod 20)` samples from index 8, so
+/// that pixels end in the middle of a group of eight.
+fn jobs(scene: &Scene) -> Vec<crate::trace::paths::Job> {
+    let w = scene.settings.width;
+    (0..w * scene.settings.height)
+        .flat_map(|pixel| {
+            (8..9 + (7 * pixel) % 20).map(move |sample| crate::trace::paths::Job {
+                x: pixel % w,
+                y: pixel / w,
+                pixel,
+                sample,
+            })
+        })
+        .collect()
+}
+
+/// The paths of `jobs` through the refilling stream, handed back in order, and how busy
+/// the lanes were; with `refill` false, the stream is given eight samples at a time, so no
+/// lane ever takes a second path (the lanes before the stream).
+fn streamed(
+    scene: &Scene,
+    jobs: &[crate::trace::paths::Job],
+    refill: bool,
+) -> (Vec<PathSample>, crate::trace::paths::Occupancy) {
+    let geo = Geometry::new(scene).expect("geometry");
+    let lights = Lights::new(scene, &geo);
+    let integ = Integrator::new(scene, &geo, &lights, scene.settings.max_depth, false);
+    let lane_scene = LaneScene::new(&geo, &lights, false, scene.light_model.lighting)
+        .expect("the Cornell box runs in lanes");
+    let camera = Camera::new(scene);
+    let mut out = Vec::new();
+    let mut busy = crate::trace::paths::Occupancy::default();
+    let chunk = if refill { jobs.len() } else { 8 };
+    for part in jobs.chunks(chunk) {
+        let mut it = part.iter().copied();
+        // SAFETY: a `LaneScene` exists only where the CPU has AVX2.
+        let o = unsafe {
+            stream::trace_jobs(
+                &integ,
+                &lane_scene,
+                &camera,
+                1,
+                || it.next(),
+                |s| out.push(s),
+            )
+        };
+        busy.slots += o.slots;
+        busy.busy += o.busy;
+    }
+    (out, busy)
+}
+
+/// A sample's path is the same bits whichever lane traces it and whatever paths share the
+/// lanes with it: the refilling stream against [`trace8`] (the eight lanes started together,
+/// as before the stream), sample by sample, pixels of odd sample counts sharing groups.
+#[test]
+fn refilled_lanes_trace_the_paths_of_lanes_started_together() {
+    if !std::arch::is_x86_feature_detected!("avx2") {
+        return;
+    }
+    for scene in variations() {
+        let jobs = jobs(&scene);
+        let (got, _) = streamed(&scene, &jobs, true);
+        assert_eq!(got.len(), jobs.len());
+        let geo = Geometry::new(&scene).expect("geometry");
+        let lights = Lights::new(&scene, &geo);
+        let integ = Integrator::new(&scene, &geo, &lights, scene.settings.max_depth, false);
+        let lane_scene = LaneScene::new(&geo, &lights, false, true).expect("lanes");
+        let camera = Camera::new(&scene);
+        for (g, group) in jobs.chunks(8).enumerate() {
+            let mut samplers: [Sampler; 8] = std::array::from_fn(|k| {
+                let j = group[k.min(group.len() - 1)];
+                Sampler::new(j.pixel, j.sample, 1)
+            });
+            let rays = std::array::from_fn(|k| {
+                let j = group[k.min(group.len() - 1)];
+                camera.ray(j.x, j.y, samplers[k].next_2d())
+            });
+            let hits = geo.accel.closest_hit8(&rays, f32::INFINITY);
+            // SAFETY: a `LaneScene` exists only where the CPU has AVX2.
+            let want = unsafe { trace8(&integ, &lane_scene, &rays, &hits, &samplers) };
+            for (k, w) in want.iter().take(group.len()).enumerate() {
+                let s = &got[g * 8 + k];
+                let bits = |p: &PathSample| {
+                    format!(
+                        "{:?}",
+                        (
+                            [p.radiance, p.direct, p.albedo, p.normal, p.position]
+                                .map(|v| v.to_array().map(f32::to_bits)),
+                            p.depth.to_bits(),
+                            p.hit,
+                            p.rays
+                        )
+                    )
+                };
+                assert_eq!(bits(s), bits(w), "job {:?}", group[k]);
+            }
+        }
+    }
+}
+
+/// The point of the stream: a lane whose path ended takes the next sample, so nearly every
+/// lane slot holds a path, where eight paths started together leave about a third empty.
+#[test]
+fn refilled_lanes_are_busy() {
+    if !std::arch::is_x86_feature_detected!("avx2") {
+        return;
+    }
+    let scene = cbox();
+    let jobs = jobs(&scene);
+    let share = |o: crate::trace::paths::Occupancy| o.busy as f64 / o.slots as f64;
+    let refilled = share(streamed(&scene, &jobs, true).1);
+    let together = share(streamed(&scene, &jobs, false).1);
+    eprintln!("lane slots busy: {refilled:.3} refilled, {together:.3} started together");
+    assert!(refilled > 0.95, "{refilled}");
+    assert!(together < 0.8, "{together}");
 }
