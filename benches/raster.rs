@@ -42,7 +42,8 @@
 //! upload_again 0.21 / 1.98 ms. Session 12 (linear closed-mesh test, leaner Tipsify, vertices
 //! written straight into mapped memory), same build, load 11, alternating with main's binary:
 //! upload 1M 278–285 ms against 447–492, 100k 21–25 against 47–51, upload_again 1M 2.0–2.1 ms
-//! both (docs/performance.md).
+//! both (docs/performance.md). Session 13 (meshoptimizer's Tipsify in parallel runs of 2^17
+//! triangles), same build, load 9-10, alternating: upload 1M 266–434 ms against 297–471.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -276,5 +277,42 @@ fn unreached_lights(bencher: Bencher, config: &str) {
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn frame_fixed_cost(bencher: Bencher) {
     let (mut r, gpu) = setup(&sphere_scene(8, 1, Shading::Gouraud), false);
+    bencher.bench_local(|| r.draw(&gpu).expect("frame"));
+}
+
+/// What lights that reach the object but not a pixel cost per pixel (issue 16: they should
+/// cost nothing in Phong mode with many lights): Phong, 100k triangles, 64 lights. `reach`
+/// is the benchmark's point lights (all on the camera's side); `half-behind` moves every
+/// other one behind the sphere, where it lights only faces the camera never sees (each visible
+/// pixel has it behind its surface); `spots` aims 30° spotlights at the sphere's centre (each
+/// covers the whole sphere), `half-spots-missed` narrows every other one to 1°, so that it
+/// misses nearly every pixel. The per-object light lists (`cull_lights`) keep them all: each
+/// can reach some point of the object.
+#[divan::bench(
+    args = ["reach", "half-behind", "spots", "half-spots-missed"],
+    sample_count = 5,
+    sample_size = 1
+)]
+fn phong_lights_missing_pixels(bencher: Bencher, config: &str) {
+    let mut scene = sphere_scene(100_000, 64, Shading::Phong);
+    for (i, light) in scene.lights.iter_mut().enumerate() {
+        let p = light.position.truncate();
+        match config {
+            "half-behind" if i % 2 == 1 => light.position.z = -p.z,
+            "spots" | "half-spots-missed" => {
+                light.spot = Spot {
+                    direction: -p.normalize(),
+                    cutoff_deg: if config == "half-spots-missed" && i % 2 == 1 {
+                        1.0
+                    } else {
+                        30.0
+                    },
+                    ..Spot::default()
+                }
+            }
+            _ => {}
+        }
+    }
+    let (mut r, gpu) = setup(&scene, false);
     bencher.bench_local(|| r.draw(&gpu).expect("frame"));
 }

@@ -11,6 +11,8 @@
 //! - `rays [n] [cbox|sphere]`: `n` (default 100 000) coherent and incoherent closest-hit and
 //!   occlusion rays on the Cornell box and on a 160k-triangle sphere (the benchmark's ray sets,
 //!   scaled down), or on one of the two;
+//! - `packet-rays [n] [cbox|sphere]`: the same rays and checksums, traced eight at a time
+//!   (consecutive rays form a packet);
 //! - `build [stacks]`: the BVH of a `stacks x 2·stacks` sphere (default 200: 160k triangles);
 //! - `render [spp]`: the Cornell box at 64x64, `spp` (default 16) samples per pixel;
 //! - `incoherent`: not for callgrind: the benchmark's 1M incoherent rays against its
@@ -51,6 +53,20 @@ fn trace(name: &str, accel: &Accel, rays: &[(Vec3, Vec3)]) {
         occluded += accel.occluded(o, d, f32::INFINITY) as usize;
     }
     println!("{name}: {hits} hits, sum t {sum_t:.6}, {occluded} occluded");
+}
+
+/// [`trace`] for the rays in packets of eight ([`Accel::closest_hit8`], [`Accel::occluded8`]).
+fn trace_packets(name: &str, accel: &Accel, rays: &[(Vec3, Vec3)]) {
+    let (mut hits, mut sum_t, mut occluded) = (0usize, 0f64, 0u32);
+    for p in rays.chunks_exact(8) {
+        let p: &[(Vec3, Vec3); 8] = p.try_into().expect("8 rays");
+        for h in accel.closest_hit8(p, f32::INFINITY).into_iter().flatten() {
+            hits += 1;
+            sum_t += h.t as f64;
+        }
+        occluded += accel.occluded8(p, f32::INFINITY).count_ones();
+    }
+    println!("{name} packets: {hits} hits, sum t {sum_t:.6}, {occluded} occluded");
 }
 
 /// Millions of rays per second of the fastest of five passes of `trace` over `rays` rays (each
@@ -187,6 +203,11 @@ fn main() {
         _ => {
             let n = n.unwrap_or(100_000);
             let only = args.get(3).map(String::as_str);
+            let trace: fn(&str, &Accel, &[(Vec3, Vec3)]) = if what == "packet-rays" {
+                trace_packets
+            } else {
+                trace
+            };
             if only != Some("sphere") {
                 let cbox = Accel::build(&triangles(&common::cbox_scene(64).objects)).0;
                 let eye_box = (Vec3::new(0.0, 1.0, 3.9), Vec3::new(0.0, 1.0, 0.0));

@@ -8,6 +8,12 @@
 //! The path tracer is idle (local view), as while a user orbits in the local view. Each scene
 //! runs twice: with the editing panel closed and open (egui laid out, tessellated and drawn
 //! over every frame).
+//!
+//! Beside each rate it prints the viewer's CPU time per orbiting frame, all its threads
+//! (lavapipe's rasterizer and queue threads are the viewer's): the user + system time of the
+//! orbiting run less that of a run of the same scene that only starts, draws its first frame
+//! and quits, over the orbit's frames: the work a frame costs, which on 2 cores bounds the
+//! frame time from below by half of it (docs/performance.md, "Session 13").
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -48,12 +54,46 @@ fn start_xvfb() -> (std::process::Child, String) {
     panic!("no free X display number");
 }
 
-fn frames_per_second(display: &str, dir: &Path, scene: &Path, panel: bool) -> f64 {
+/// User + system time of the children waited for so far (this process's Xvfb is not).
+fn children_cpu_seconds() -> f64 {
+    // SAFETY: getrusage writes the struct it is given.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let rc = unsafe { libc::getrusage(libc::RUSAGE_CHILDREN, &mut usage) };
+    assert_eq!(rc, 0, "getrusage");
+    let seconds = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    seconds(usage.ru_utime) + seconds(usage.ru_stime)
+}
+
+/// The viewer's frames/s orbiting `scene` and its CPU milliseconds per orbiting frame.
+fn frames_per_second(display: &str, dir: &Path, scene: &Path, panel: bool) -> (f64, f64) {
+    let c0 = children_cpu_seconds();
+    viewer_log(display, dir, scene, panel, 0);
+    let c1 = children_cpu_seconds();
+    let log = viewer_log(display, dir, scene, panel, FRAMES);
+    let c2 = children_cpu_seconds();
+    // The orbiting run less the one that starts, draws and quits: FRAMES more frames.
+    let (start_up, orbiting) = (c1 - c0, c2 - c1);
+    let line = log
+        .lines()
+        .find(|l| l.contains(" frames in "))
+        .unwrap_or_else(|| panic!("no frame count in the log:\n{log}"));
+    let rate = line
+        .rsplit('(')
+        .next()
+        .and_then(|r| r.split(' ').next())
+        .and_then(|r| r.parse().ok())
+        .unwrap_or_else(|| panic!("cannot read the rate in `{line}`"));
+    (rate, (orbiting - start_up) * 1e3 / FRAMES as f64)
+}
+
+/// The viewer's log of a run that opens `scene`, draws its first frame, orbits `frames` + 1
+/// frames and quits.
+fn viewer_log(display: &str, dir: &Path, scene: &Path, panel: bool, frames: usize) -> String {
     let mut script = String::new();
     if panel {
         script.push_str("[[event]]\ndo = \"panel\"\nopen = true\n");
     }
-    for _ in 0..=FRAMES {
+    for _ in 0..=frames {
         script.push_str("[[event]]\ndo = \"orbit\"\nyaw_deg = 1.0\n");
     }
     script.push_str("[[event]]\ndo = \"quit\"\n");
@@ -68,17 +108,9 @@ fn frames_per_second(display: &str, dir: &Path, scene: &Path, panel: bool) -> f6
         .env("RUST_LOG", "illum::view=info")
         .output()
         .unwrap();
-    let log = String::from_utf8_lossy(&out.stderr);
+    let log = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(out.status.success(), "{log}");
-    let line = log
-        .lines()
-        .find(|l| l.contains(" frames in "))
-        .unwrap_or_else(|| panic!("no frame count in the log:\n{log}"));
-    line.rsplit('(')
-        .next()
-        .and_then(|r| r.split(' ').next())
-        .and_then(|r| r.parse().ok())
-        .unwrap_or_else(|| panic!("cannot read the rate in `{line}`"))
+    log
 }
 
 fn main() {
@@ -103,12 +135,15 @@ fn main() {
         ),
         ("sphere (1M triangles)", sphere),
     ];
-    println!("illum view, 1280x720, orbiting {FRAMES} frames, local view:");
-    println!("  {:<28} {:>14} {:>14}", "", "panel closed", "panel open");
+    println!("illum view, 1280x720, orbiting {FRAMES} frames, local view (CPU per frame):");
+    println!("  {:<28} {:>27} {:>27}", "", "panel closed", "panel open");
     for (name, scene) in &scenes {
-        let closed = frames_per_second(&display, dir.path(), scene, false);
-        let open = frames_per_second(&display, dir.path(), scene, true);
-        println!("  {name:<28} {closed:>7.1} frames/s {open:>7.1} frames/s");
+        let (closed, closed_cpu) = frames_per_second(&display, dir.path(), scene, false);
+        let (open, open_cpu) = frames_per_second(&display, dir.path(), scene, true);
+        println!(
+            "  {name:<28} {closed:>7.1} frames/s ({closed_cpu:>5.1} ms) \
+             {open:>7.1} frames/s ({open_cpu:>5.1} ms)"
+        );
     }
     let _ = xvfb.kill();
     let _ = xvfb.wait();

@@ -16,9 +16,10 @@ It prints, fastest of 5 after a warm-up (the warm-up pays for the JIT compile):
     rays with origins uniform in [-1,1]^3 / [-1,1]x[0,2]x[-1,1] and directions uniform;
   * the sphere scene's load time (Embree's BVH build included);
   * cbox-area at 256x256 with its best samplers: wall time and RMSE against the reference.
+The render alone, in one process after a warm-up; `cbox_process.py` times whole processes
+(start, import, load, render, write) of Mitsuba and of `illum render` side by side.
 """
 
-import json
 import math
 import os
 import sys
@@ -30,11 +31,12 @@ os.environ.setdefault("DRJIT_LIBLLVM_PATH", "/usr/lib/x86_64-linux-gnu/libLLVM-1
 import drjit as dr  # noqa: E402
 import mitsuba as mi  # noqa: E402
 
+import cbox_scene  # noqa: E402
+
 mi.set_variant("llvm_ad_rgb")
 dr.set_thread_count(int(os.environ.get("THREADS", "2")))
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-DATA = os.path.join(HERE, "..", "..", "tests", "data", "cbox-area")
+DATA = cbox_scene.DATA
 N = 1_000_000
 FOV = 39.3077
 
@@ -62,66 +64,7 @@ def uv_sphere(stacks=500, slices=1000):
 
 
 def cbox_dict(sampler="independent", spp=1):
-    """cbox-area as its scene.json states it (the issue's reference scene)."""
-    scene = json.load(open(os.path.join(DATA, "scene.json")))
-    cam = scene["camera"]
-    d = {
-        "type": "scene",
-        "integrator": {"type": "path", "max_depth": scene["integrator"]["mitsuba_max_depth"]},
-        "sensor": {
-            "type": "perspective",
-            "fov": cam["vfov_deg"],
-            "fov_axis": "y",
-            "to_world": mi.ScalarTransform4f().look_at(
-                origin=cam["eye"], target=cam["target"], up=cam["up"]
-            ),
-            "sampler": {"type": sampler, "sample_count": spp},
-            "film": {
-                "type": "hdrfilm",
-                "width": cam["width"],
-                "height": cam["height"],
-                "rfilter": {"type": "box"},
-                "pixel_format": "rgb",
-            },
-        },
-    }
-    # The combined OBJ has one group per object; Mitsuba's obj loader takes one mesh per file,
-    # so split it by `o`/`g` lines into temporary files.
-    groups, name, lines, verts = {}, None, [], []
-    for line in open(os.path.join(DATA, "cbox_area.obj")):
-        if line.startswith("v "):
-            verts.append(line)
-        elif line.startswith(("o ", "g ")):
-            name = line.split()[1]
-            groups.setdefault(name, [])
-        elif line.startswith("f ") and name is not None:
-            groups[name].append(line)
-    tmp = os.path.join("/tmp", "illum-side-by-side")
-    os.makedirs(tmp, exist_ok=True)
-    materials = {o["name"]: o for o in scene["objects"]}
-    for name, faces in groups.items():
-        path = os.path.join(tmp, f"{name}.obj")
-        with open(path, "w") as out:
-            out.writelines(verts)
-            out.writelines(faces)
-        o = materials[name]
-        shape = {
-            "type": "obj",
-            "filename": path,
-            "face_normals": True,
-            "bsdf": {
-                "type": "twosided",
-                "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": o["albedo_rgb"]}},
-            },
-        }
-        if any(o["emission_radiance_rgb"]):
-            shape["emitter"] = {
-                "type": "area",
-                "radiance": {"type": "rgb", "value": o["emission_radiance_rgb"]},
-            }
-            shape["bsdf"] = {"type": "diffuse", "reflectance": {"type": "rgb", "value": [0, 0, 0]}}
-        d[name] = shape
-    return d
+    return cbox_scene.cbox_dict(mi, sampler, spp)
 
 
 def rays_coherent(eye, target):
