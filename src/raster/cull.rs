@@ -19,7 +19,7 @@
 //! projection (`det < 0`) the hidden faces are the back faces; under a mirroring transform
 //! they are the front faces.
 
-use glam::{DMat4, DVec4};
+use glam::{DMat4, DVec3, DVec4, Vec3};
 
 use crate::scene::Mesh;
 
@@ -39,13 +39,18 @@ fn key(p: glam::Vec3) -> [u32; 3] {
     (p + glam::Vec3::ZERO).to_array().map(f32::to_bits)
 }
 
+/// True when `p` is strictly beyond the near plane of `mvp` (GL clip space).
+fn point_beyond_near_plane(mvp: DMat4, p: DVec3) -> bool {
+    let c: DVec4 = mvp * p.extend(1.0);
+    // A relative margin keeps vertices that only rounding puts in front out.
+    c.w > 0.0 && c.z + c.w > 1e-9 * c.w.abs() && c.is_finite()
+}
+
 /// True when every vertex is strictly beyond the near plane of `mvp` (GL clip space).
 fn beyond_near_plane(mesh: &Mesh, mvp: DMat4) -> bool {
-    mesh.positions.iter().all(|p| {
-        let c: DVec4 = mvp * p.as_dvec3().extend(1.0);
-        // A relative margin keeps vertices that only rounding puts in front out.
-        c.w > 0.0 && c.z + c.w > 1e-9 * c.w.abs() && c.is_finite()
-    })
+    mesh.positions
+        .iter()
+        .all(|p| point_beyond_near_plane(mvp, p.as_dvec3()))
 }
 
 /// Welded vertex ids, one per position: the smallest index with the same position bits.
@@ -157,40 +162,74 @@ fn signed_volume(mesh: &Mesh) -> f64 {
 pub struct MeshShape {
     /// Six times the signed volume when the mesh qualifies (closed, volume finite and not 0).
     volume: Option<f64>,
+    /// The least and greatest corner of the mesh's bounding box, when it qualifies.
+    bounds: Option<[DVec3; 2]>,
 }
 
 impl MeshShape {
     pub fn of(mesh: &Mesh) -> Self {
+        let unusable = Self {
+            volume: None,
+            bounds: None,
+        };
         if mesh.indices.is_empty() {
-            return Self { volume: None };
+            return unusable;
         }
         let volume = signed_volume(mesh);
-        let usable = volume != 0.0 && volume.is_finite() && closed(mesh, &weld(mesh));
-        Self {
-            volume: usable.then_some(volume),
+        if volume == 0.0 || !volume.is_finite() || !closed(mesh, &weld(mesh)) {
+            return unusable;
         }
+        let (lo, hi) = mesh
+            .positions
+            .iter()
+            .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| {
+                (lo.min(p), hi.max(p))
+            });
+        Self {
+            volume: Some(volume),
+            bounds: Some([lo.as_dvec3(), hi.as_dvec3()]),
+        }
+    }
+
+    /// True when all eight corners of the bounding box are beyond the near plane of `mvp`.
+    /// Then so is every vertex: `w` and `z + w` are affine in the position, so their least
+    /// value over the box is at a corner (and `w > 0` there makes the margin affine too). This
+    /// spares the per-frame loop over the vertices of a mesh seen whole (4 ms of a 1M-triangle
+    /// sphere's frame in the viewer); a box the near plane cuts falls back to that loop.
+    fn box_beyond_near_plane(&self, mvp: DMat4) -> bool {
+        let Some([lo, hi]) = self.bounds else {
+            return false;
+        };
+        (0..8).all(|k: u32| {
+            let pick = |axis: u32, lo: f64, hi: f64| if k >> axis & 1 == 0 { lo } else { hi };
+            let corner = DVec3::new(
+                pick(0, lo.x, hi.x),
+                pick(1, lo.y, hi.y),
+                pick(2, lo.z, hi.z),
+            );
+            point_beyond_near_plane(mvp, corner)
+        })
     }
 }
 
 /// The faces of `mesh` that its own front faces hide, drawn with `mvp` (model → GL clip).
 #[cfg(test)]
 pub fn hidden_faces(mesh: &Mesh, mvp: DMat4) -> HiddenFaces {
-    hidden_faces_of(mesh, || MeshShape::of(mesh), mvp)
+    hidden_faces_of(mesh, &MeshShape::of(mesh), mvp)
 }
 
-/// [`hidden_faces`] with the mesh's [`MeshShape`] from `shape` (asked for only when the
-/// camera allows culling at all).
-pub fn hidden_faces_of(mesh: &Mesh, shape: impl FnOnce() -> MeshShape, mvp: DMat4) -> HiddenFaces {
-    if mesh.indices.is_empty() || !beyond_near_plane(mesh, mvp) {
+/// [`hidden_faces`] with the mesh's [`MeshShape`] (the renderer's mesh cache keeps it).
+pub fn hidden_faces_of(mesh: &Mesh, shape: &MeshShape, mvp: DMat4) -> HiddenFaces {
+    let Some(volume) = shape.volume else {
         return HiddenFaces::None;
-    }
+    };
     let det = mvp.determinant();
     if det == 0.0 || !det.is_finite() {
         return HiddenFaces::None;
     }
-    let Some(volume) = shape().volume else {
+    if !shape.box_beyond_near_plane(mvp) && !beyond_near_plane(mesh, mvp) {
         return HiddenFaces::None;
-    };
+    }
     // OpenGL's projections have det < 0: an outward mesh then hides its back faces.
     if (volume < 0.0) == (det < 0.0) {
         HiddenFaces::Front
@@ -263,6 +302,62 @@ mod tests {
         assert_eq!(
             hidden_faces(&cracked, camera(DVec3::new(0.0, 0.0, 5.0), false)),
             HiddenFaces::None
+        );
+    }
+
+    /// A sphere seen whole is decided by its box's corners, without the vertex loop; where the
+    /// near plane cuts the box but not the sphere (an eye on the box's diagonal, outside the
+    /// sphere), the vertices still decide, and the sphere is culled.
+    #[test]
+    fn the_bounding_box_decides_only_when_the_near_plane_misses_it() {
+        let sphere = primitives::uv_sphere(12, 24, 1.0);
+        let shape = MeshShape::of(&sphere);
+        let far = camera(DVec3::new(0.0, 0.0, 5.0), false);
+        assert!(shape.box_beyond_near_plane(far));
+        let diagonal = camera(DVec3::splat(1.5 / 3f64.sqrt()), false);
+        assert!(!shape.box_beyond_near_plane(diagonal));
+        assert!(beyond_near_plane(&sphere, diagonal));
+        assert_eq!(hidden_faces(&sphere, diagonal), HiddenFaces::Back);
+    }
+
+    /// With the box's shortcut, every camera gets what the vertex loop alone gives: eyes at
+    /// distances from inside the sphere to far away, in every direction.
+    #[test]
+    fn the_box_shortcut_agrees_with_testing_every_vertex() {
+        let sphere = primitives::uv_sphere(10, 20, 1.0);
+        let shape = MeshShape::of(&sphere);
+        let mut state = 0x2545_f491_u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut shortcut, mut culled, mut kept) = (0, 0, 0);
+        for _ in 0..2000 {
+            let dir = DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize();
+            let eye = dir * (0.5 + 4.0 * next());
+            // look_at needs an up vector off the view axis.
+            if dir.cross(DVec3::Y).length() < 1e-3 {
+                continue;
+            }
+            let mvp = camera(eye, false);
+            let want = if beyond_near_plane(&sphere, mvp) {
+                HiddenFaces::Back
+            } else {
+                HiddenFaces::None
+            };
+            assert_eq!(hidden_faces_of(&sphere, &shape, mvp), want, "eye {eye}");
+            shortcut += usize::from(shape.box_beyond_near_plane(mvp));
+            match want {
+                HiddenFaces::Back => culled += 1,
+                _ => kept += 1,
+            }
+        }
+        // All three cases occur: decided by the box, culled by the vertices, not culled.
+        assert!(
+            shortcut > 100 && culled > shortcut && kept > 100,
+            "{shortcut} {culled} {kept}"
         );
     }
 

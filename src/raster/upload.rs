@@ -145,7 +145,7 @@ impl Renderer {
             let hidden = match shape {
                 Some(shape) => {
                     let mvp = gpu_scene::model_view_projection(object, view.as_dmat4(), projection);
-                    cull::hidden_faces_of(&object.mesh, || shape, mvp)
+                    cull::hidden_faces_of(&object.mesh, &shape, mvp)
                 }
                 None => HiddenFaces::None,
             };
