@@ -271,8 +271,10 @@ mod tests {
             (glam::Mat4::IDENTITY, skewed),
             (projective_view, perspective),
         ] {
-            let mut scene = Scene::default();
-            scene.camera = SceneCamera::Matrices { view, projection };
+            let scene = Scene {
+                camera: SceneCamera::Matrices { view, projection },
+                ..Scene::default()
+            };
             assert!(Camera::new(&scene).affine.is_none());
         }
     }
