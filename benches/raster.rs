@@ -45,6 +45,10 @@
 //! both (docs/performance.md). Session 13 (meshoptimizer's Tipsify in parallel runs of 2^17
 //! triangles), same build, load 9-10, alternating: upload 1M 266–434 ms against 297–471.
 
+/// The allocator of the `illum` binary (huge pages for large allocations).
+#[global_allocator]
+static ALLOC: illum::huge_pages::HugePageAlloc = illum::huge_pages::HugePageAlloc;
+
 #[path = "../tests/common/mod.rs"]
 mod common;
 

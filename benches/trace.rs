@@ -36,6 +36,10 @@
 //! occlusion 6.9 / 1.60 / 18.6 / 12.8 M, packets 8.3 and 45 M; build 0.82 s. Incoherent rays gain nothing
 //! from packets (their eight rays rarely share a dominant axis, and are traced one by one).
 
+/// The allocator of the `illum` binary (huge pages for large allocations).
+#[global_allocator]
+static ALLOC: illum::huge_pages::HugePageAlloc = illum::huge_pages::HugePageAlloc;
+
 #[path = "../tests/trace_support/mod.rs"]
 mod common;
 #[path = "support/ray_sets.rs"]

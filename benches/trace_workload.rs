@@ -25,6 +25,10 @@
 //!   `spp` (default 64), with error-driven allocation, or with one path at a time instead of
 //!   eight in SIMD lanes, printing wall time, CPU time and RMSE against Mitsuba's reference.
 
+/// The allocator of the `illum` binary (huge pages for large allocations).
+#[global_allocator]
+static ALLOC: illum::huge_pages::HugePageAlloc = illum::huge_pages::HugePageAlloc;
+
 #[path = "../tests/trace_support/mod.rs"]
 mod common;
 #[path = "support/ray_sets.rs"]

@@ -6,6 +6,10 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
+/// Huge pages for large allocations: a quarter of a 1M-triangle BVH build was page faults.
+#[global_allocator]
+static ALLOC: illum::huge_pages::HugePageAlloc = illum::huge_pages::HugePageAlloc;
+
 fn main() -> ExitCode {
     restore_default_sigpipe();
     let args =

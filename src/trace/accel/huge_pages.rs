@@ -6,7 +6,6 @@
 
 /// Below this many bytes, 4 KiB pages cost little.
 const ABOVE_BYTES: usize = 8 << 20;
-const HUGE: usize = 2 << 20;
 
 /// Advises transparent huge pages for `v`'s allocation, to take effect as its pages are first
 /// touched: call it before filling `v`. Harmless (advice only) where it does not apply.
@@ -15,44 +14,15 @@ pub fn advise<T>(v: &Vec<T>) {
     if bytes < ABOVE_BYTES {
         return;
     }
-    #[cfg(target_os = "linux")]
-    {
-        let start = v.as_ptr() as usize;
-        let first = start.next_multiple_of(HUGE);
-        let end = (start + bytes) & !(HUGE - 1);
-        if end > first {
-            // SAFETY: the range lies within `v`'s allocation; advice changes no contents.
-            unsafe {
-                libc::madvise(first as *mut libc::c_void, end - first, libc::MADV_HUGEPAGE);
-            }
-        }
-    }
+    crate::huge_pages::advise_range(v.as_ptr().cast(), bytes);
 }
 
 #[cfg(all(test, target_os = "linux"))]
 mod tests {
     use super::*;
+    use crate::huge_pages::vm_flags;
 
-    /// The `VmFlags` of the mapping of this process that holds `address`.
-    fn vm_flags(address: usize) -> Option<String> {
-        let smaps = std::fs::read_to_string("/proc/self/smaps").ok()?;
-        let mut inside = false;
-        for line in smaps.lines() {
-            let range = line
-                .split_whitespace()
-                .next()
-                .and_then(|r| r.split_once('-'));
-            if let Some((lo, hi)) = range
-                && let (Ok(lo), Ok(hi)) =
-                    (usize::from_str_radix(lo, 16), usize::from_str_radix(hi, 16))
-            {
-                inside = (lo..hi).contains(&address);
-            } else if inside && let Some(flags) = line.strip_prefix("VmFlags:") {
-                return Some(flags.trim().to_string());
-            }
-        }
-        None
-    }
+    const HUGE: usize = 2 << 20;
 
     #[test]
     fn large_arrays_are_advised_for_huge_pages_and_keep_their_contents() {
