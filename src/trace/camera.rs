@@ -86,21 +86,26 @@ impl Camera {
         let near = a - b;
         let origin = near.truncate() / near.w;
         let d = b.truncate() * a.w - a.truncate() * b.w;
-        let (origin, d) = self.to_world(origin, d);
+        let (origin, d) = (self.point_to_world(origin), self.vector_to_world(d));
         // Scaled first: the eye-space direction of a tiny field of view has huge components.
         let d = d / d.abs().max_element();
         (origin.as_vec3(), d.normalize().as_vec3())
     }
 
-    /// An eye-space point and direction in the world (unchanged with a projective view, whose
-    /// inverse already ends in the world).
-    fn to_world(&self, origin: DVec3, d: DVec3) -> (DVec3, DVec3) {
+    /// An eye-space point in the world (unchanged with a projective view, whose inverse
+    /// already ends in the world).
+    fn point_to_world(&self, p: DVec3) -> DVec3 {
         match self.inv_view_proj {
-            Some(_) => (origin, d),
-            None => (
-                self.inv_view.transform_point3(origin),
-                self.inv_view.transform_vector3(d),
-            ),
+            Some(_) => p,
+            None => self.inv_view.transform_point3(p),
+        }
+    }
+
+    /// An eye-space direction in the world (see [`Camera::point_to_world`]).
+    fn vector_to_world(&self, v: DVec3) -> DVec3 {
+        match self.inv_view_proj {
+            Some(_) => v,
+            None => self.inv_view.transform_vector3(v),
         }
     }
 
@@ -128,9 +133,8 @@ impl Camera {
             -x.truncate() * b_w,
             -y.truncate() * b_w,
         ];
-        let point = |p| self.to_world(p, DVec3::ZERO).0;
-        let vector = |v| self.to_world(DVec3::ZERO, v).1;
-        let (o, o_nx, o_ny) = (point(o[0]), vector(o[1]), vector(o[2]));
+        let vector = |v| self.vector_to_world(v);
+        let (o, o_nx, o_ny) = (self.point_to_world(o[0]), vector(o[1]), vector(o[2]));
         let (d, d_nx, d_ny) = (vector(d[0]), vector(d[1]), vector(d[2]));
         // nx = 2·px/width − 1 and ny = 1 − 2·py/height.
         let (sx, sy) = (2.0 / self.width, -2.0 / self.height);

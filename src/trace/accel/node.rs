@@ -113,6 +113,24 @@ impl NodeRay {
     }
 }
 
+/// A node of eight random boxes from `r` (uniform numbers), child 3 flat in y, for tests.
+#[cfg(test)]
+pub(super) fn random_node(r: impl Fn(u32) -> f32) -> WideNode {
+    let mut node = WideNode {
+        planes: [[0.0; WIDTH]; 6],
+        child: [0; WIDTH],
+    };
+    for c in 0..WIDTH {
+        for a in 0..3 {
+            let (x, y) = (r(c as u32 * 6 + a as u32), r(c as u32 * 6 + a as u32 + 3));
+            let flat = c == 3 && a == 1;
+            node.planes[a][c] = x.min(y);
+            node.planes[3 + a][c] = if flat { x.min(y) } else { x.max(y) };
+        }
+    }
+    node
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -156,18 +174,7 @@ mod tests {
         let mut checked = 0;
         for i in 0..20_000u32 {
             let r = |k: u32| hash(i * 64 + k) * 4.0 - 2.0;
-            let mut node = WideNode {
-                planes: [[0.0; WIDTH]; 6],
-                child: [0; WIDTH],
-            };
-            for c in 0..WIDTH {
-                for a in 0..3 {
-                    let (x, y) = (r(c as u32 * 6 + a as u32), r(c as u32 * 6 + a as u32 + 3));
-                    let flat = c == 3 && a == 1;
-                    node.planes[a][c] = x.min(y);
-                    node.planes[3 + a][c] = if flat { x.min(y) } else { x.max(y) };
-                }
-            }
+            let node = random_node(r);
             let o = Vec3A::new(r(50), r(51), r(52)) * 2.0;
             // Aim at a corner of child 0 exactly, or at a random point.
             let target = if i % 3 == 0 {

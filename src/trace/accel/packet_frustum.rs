@@ -83,6 +83,7 @@ impl Frustum {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::trace::accel::node::random_node;
     use crate::trace::accel::wide::WIDTH;
 
     /// A uniform number in [0, 1) from the sampler's integer hash.
@@ -116,17 +117,8 @@ mod tests {
         let (mut entered, mut extra, mut needed) = (0, 0, 0);
         for i in 0..4000u32 {
             let r = |k: u32| hash(i * 1024 + k) * 4.0 - 2.0;
-            let mut node = WideNode {
-                planes: [[0.0; WIDTH]; 6],
-                child: [0; WIDTH],
-            };
+            let mut node = random_node(r);
             for c in 0..WIDTH {
-                for a in 0..3 {
-                    let (x, y) = (r(c as u32 * 6 + a as u32), r(c as u32 * 6 + a as u32 + 3));
-                    let flat = c == 3 && a == 1;
-                    node.planes[a][c] = x.min(y);
-                    node.planes[3 + a][c] = if flat { x.min(y) } else { x.max(y) };
-                }
                 if (i + c as u32).is_multiple_of(7) {
                     for a in 0..3 {
                         node.planes[a][c] = f32::INFINITY;
