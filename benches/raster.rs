@@ -202,7 +202,17 @@ fn upload(bencher: Bencher, triangles: usize) {
 /// so only lights, matrices, materials and the near-plane test are redone.
 #[divan::bench(args = TRIANGLES, sample_count = 5, sample_size = 1)]
 fn upload_again(bencher: Bencher, triangles: usize) {
-    let mut scene = sphere_scene(triangles, 1, Shading::Gouraud);
+    upload_orbit(bencher, sphere_scene(triangles, 1, Shading::Gouraud));
+}
+
+/// [`upload_again`] for Phong with 64 lights: each upload also tests every light against
+/// every cluster of 64 triangles (`cluster_lights`), 1,560 clusters for 100k, 15,600 for 1M.
+#[divan::bench(args = TRIANGLES, sample_count = 5, sample_size = 1)]
+fn upload_again_phong_64_lights(bencher: Bencher, triangles: usize) {
+    upload_orbit(bencher, sphere_scene(triangles, 64, Shading::Phong));
+}
+
+fn upload_orbit(bencher: Bencher, mut scene: Scene) {
     let mut r = Renderer::new(&options(false)).expect("Vulkan renderer");
     r.upload(&scene).expect("first upload");
     bencher.bench_local(|| {
@@ -290,15 +300,31 @@ fn frame_fixed_cost(bencher: Bencher) {
 /// other one behind the sphere, where it lights only faces the camera never sees (each visible
 /// pixel has it behind its surface); `spots` aims 30° spotlights at the sphere's centre (each
 /// covers the whole sphere), `half-spots-missed` narrows every other one to 1°, so that it
-/// misses nearly every pixel. The per-object light lists (`cull_lights`) keep them all: each
-/// can reach some point of the object.
+/// misses nearly every pixel. The per-object light lists keep them all (each can reach some
+/// point of the object); the per-cluster ones (`cluster_lights`) leave each out of the
+/// clusters of 64 triangles it cannot reach. `-every` is the same frame with `cull_lights`
+/// off: every light evaluated at every pixel, as before the cluster lists. `-removed` is the
+/// frame without the lights that `half-` moves or narrows: what they should cost is the
+/// difference to it, nothing.
 #[divan::bench(
-    args = ["reach", "half-behind", "spots", "half-spots-missed"],
+    args = [
+        "reach", "reach-every", "half-behind", "half-behind-every", "half-removed",
+        "spots", "spots-every", "half-spots-missed", "half-spots-missed-every",
+        "half-spots-removed",
+    ],
     sample_count = 5,
     sample_size = 1
 )]
 fn phong_lights_missing_pixels(bencher: Bencher, config: &str) {
     let mut scene = sphere_scene(100_000, 64, Shading::Phong);
+    let every = config.ends_with("-every");
+    let config = config.trim_end_matches("-every");
+    let removed = config.ends_with("-removed");
+    let config = match config {
+        "half-removed" => "reach",
+        "half-spots-removed" => "spots",
+        c => c,
+    };
     for (i, light) in scene.lights.iter_mut().enumerate() {
         let p = light.position.truncate();
         match config {
@@ -317,6 +343,14 @@ fn phong_lights_missing_pixels(bencher: Bencher, config: &str) {
             _ => {}
         }
     }
-    let (mut r, gpu) = setup(&scene, false);
+    if removed {
+        // The even lights: those `half-` leaves as they are.
+        scene.lights = scene.lights.iter().step_by(2).cloned().collect();
+    }
+    let opts = RasterOptions {
+        cull_lights: !every,
+        ..options(false)
+    };
+    let (mut r, gpu) = setup_with(&scene, opts);
     bencher.bench_local(|| r.draw(&gpu).expect("frame"));
 }

@@ -2,7 +2,10 @@
 //! (`RasterOptions::cull_lights`, on by default) without changing a pixel: spotlights whose
 //! cone misses an object (OpenGL's exponent cone, glTF's smooth one, a directional light's
 //! cone) render the same as with every light evaluated everywhere, in every shading mode and
-//! under MSAA, and the objects they miss really are drawn with fewer lights.
+//! under MSAA, and the objects they miss really are drawn with fewer lights. A Phong object's
+//! clusters of triangles are drawn with the lights that reach some pixel of them (spots
+//! missing the cluster, lights without ambient behind every face of it), the image again
+//! unchanged to the bit.
 
 mod common;
 
@@ -191,4 +194,105 @@ fn an_object_no_light_reaches_gets_the_variant_without_light_code() {
         !names[3].contains("spot") && !names[3].contains("specular"),
         "{names:?}"
     );
+}
+
+/// A Phong sphere with lights that reach it but not every part of it: point lights on all
+/// sides and directional ones from behind, without ambient (each is behind the faces of
+/// some clusters), narrow spots that light a patch, and one light with ambient behind.
+fn clustered_scene(two_sided: bool) -> Scene {
+    let mut scene = common::lit_sphere(80, Shading::Phong);
+    scene.objects[0].mesh = std::sync::Arc::new(uv_sphere(48, 96, 1.0));
+    scene.light_model.two_sided = two_sided;
+    let point = |x: f32, y: f32, z: f32, w: f32| Light {
+        position: Vec4::new(x, y, z, w),
+        diffuse: Vec3::new(0.3, 0.25, 0.2),
+        specular: Vec3::splat(0.3),
+        ..Light::default()
+    };
+    scene.lights = vec![
+        point(-3.0, 3.0, 5.0, 1.0),
+        point(3.0, -2.0, -4.0, 1.0),
+        point(0.0, 4.0, -1.0, 1.0),
+        point(-1.0, 0.2, -1.0, 0.0),
+        point(1.0, -0.5, 0.3, 0.0),
+        Light {
+            ambient: Vec3::splat(0.05),
+            ..point(0.0, 0.0, -6.0, 1.0)
+        },
+        spot(
+            Vec4::new(0.0, 0.0, 4.0, 1.0),
+            Vec3::NEG_Z,
+            6.0,
+            SpotFalloff::Exponent,
+        ),
+        spot(
+            Vec4::new(2.0, 2.0, 3.0, 1.0),
+            Vec3::new(-2.0, -2.0, -3.0).normalize(),
+            4.0,
+            SpotFalloff::Smooth { inner_deg: 2.0 },
+        ),
+    ];
+    scene
+}
+
+/// A Phong object's clusters of triangles are drawn with the lights that reach some pixel of
+/// them, and the image does not change by a bit; with two-sided lighting only the spots'
+/// cones leave lights out, and under MSAA the object is drawn whole with all its lights.
+#[test]
+fn phong_clusters_are_drawn_with_their_own_lights_and_the_image_is_unchanged() {
+    for (two_sided, msaa) in [(false, 1), (true, 1), (false, 4)] {
+        let name = format!("two-sided {two_sided}, msaa {msaa}");
+        let scene = clustered_scene(two_sided);
+        let n = scene.lights.len() as u32;
+        let opts = |cull_lights| RasterOptions {
+            msaa,
+            cull_lights,
+            ..common::options()
+        };
+        let Some(mut r) = common::renderer(&opts(true)) else {
+            return;
+        };
+        let gpu = r.upload(&scene).expect("upload");
+        let draws = gpu.light_draws().remove(0);
+        let culled = r.render(&gpu).expect("render").rendered.color;
+        let mut every_r = common::renderer(&opts(false)).expect("a renderer");
+        let every_gpu = every_r.upload(&scene).expect("upload");
+        assert_eq!(every_gpu.light_draws()[0].len(), 1, "{name}");
+        let every = every_r.render(&every_gpu).expect("render").rendered.color;
+        let changed = differing(&culled, &every);
+        if changed > 0 {
+            common::save_png(&culled, "light_reach_clusters_culled");
+            common::save_png(&every, "light_reach_clusters_every");
+        }
+        assert_eq!(changed, 0, "{name}: pixels that change with cluster lights");
+
+        // The draws cover the object's indices in order.
+        let mut next = 0;
+        for d in &draws {
+            assert_eq!(d.first_index, next, "{name}: {draws:?}");
+            next += d.index_count;
+        }
+        assert_eq!(
+            next,
+            scene.objects[0].mesh.indices.len() as u32 * 3,
+            "{name}"
+        );
+        let fewest = draws.iter().map(|d| d.light_count).min().expect("a draw");
+        let most = draws.iter().map(|d| d.light_count).max().expect("a draw");
+        if msaa > 1 {
+            assert_eq!(draws.len(), 1, "{name}");
+            assert_eq!(most, n, "{name}");
+        } else if two_sided {
+            // The spots' patches keep them; elsewhere both are left out.
+            assert!(draws.len() > 1, "{name}: {draws:?}");
+            assert_eq!((fewest, most), (n - 2, n), "{name}: {draws:?}");
+        } else {
+            // The light with ambient lights every cluster; the others not all of them, and
+            // on average a triangle is drawn with at most 7 of the 8.
+            assert!(draws.len() > 2, "{name}: {draws:?}");
+            assert!(fewest <= n - 4 && most <= n, "{name}: {draws:?}");
+            let lit: u32 = draws.iter().map(|d| d.index_count * d.light_count).sum();
+            assert!(lit <= next * (n - 1), "{name}: {draws:?}");
+        }
+    }
 }

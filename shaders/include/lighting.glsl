@@ -32,9 +32,10 @@ struct Object {
                          // normalise the normal (GL_NORMALIZE), 0 to light with it as it is
     Material front;
     Material back;
-    uvec4 lights;        // x: the object's first light in lights[] (pc.light_count of them: the
-                         // lights that can reach it, src/raster/light_reach.rs); y: with
-                         // PRELIT, its first vertex in lit[] (prelit.glsl)
+    uvec4 lights;        // x: the object's first light in lights[] (the run its draws push
+                         // as pc.first_light, or parts of it: src/raster/light_reach.rs,
+                         // cluster_lights.rs); y: with PRELIT, its first vertex in lit[]
+                         // (prelit.glsl)
 };
 
 #ifdef UNIFORM_DATA
@@ -63,7 +64,7 @@ layout(std430, set = 0, binding = 1) readonly buffer Objects {
 layout(push_constant) uniform Push {
     vec4 global_ambient;  // rgb
     uint object_index;
-    uint light_count;     // lights that can reach this object, from objects[i].lights.x on
+    uint light_count;     // lights that can reach this draw's pixels, from first_light on
     uint clamp_color;     // 1: clamp to [0, 1] as OpenGL does
     uint texture_env;     // with TEXTURE: 0 MODULATE, 1 REPLACE, 2 DECAL
     float alpha_cutoff;   // with TEXTURE, OPACITY or VERTEX_COLOR: fragments with alpha below
@@ -71,6 +72,8 @@ layout(push_constant) uniform Push {
     uint color_material;  // with VERTEX_COLOR: bits 0-2 the glColorMaterial mode (0 ambient and
                           // diffuse, 1 diffuse, 2 ambient, 3 specular, 4 emission); bit 3: the
                           // front material tracks the colour, bit 4: the back one
+    uint first_light;     // the draw's first light in lights[]: the object's run, or the
+                          // run of its cluster's lights (src/raster/cluster_lights.rs)
 } pc;
 
 const float MIN_ATTENUATION_DENOMINATOR = 1e-30;
@@ -157,7 +160,7 @@ vec4 shade(vec3 p, vec3 normal, bool front_facing) {
     vec3 v = vec3(0.0, 0.0, 1.0);
 #endif
 #endif
-    uint first_light = objects[index].lights.x;
+    uint first_light = pc.first_light;
     for (uint i = first_light; i < first_light + pc.light_count; i++) {
         vec4 position = lights[i].position;
         vec3 l = position.xyz;

@@ -213,8 +213,11 @@ pub(crate) struct GpuObject {
     pub mesh: Arc<MeshBuffers>,
     /// Indices drawn: all of `mesh`'s, or 0 when a cut-out leaves nothing.
     pub index_count: u32,
-    /// `pc.light_count`: the lights that can reach the object, from its `first_light` on.
+    /// The lights that can reach the object, from its `first_light` on.
     pub light_count: u32,
+    /// Its draws: one for the whole object, or (Phong with several lights) consecutive
+    /// ranges of its indices, each with the lights that reach it (see `cluster_lights`).
+    pub draws: Vec<super::cluster_lights::LightDraw>,
 }
 
 /// A scene uploaded once and drawable many times by the [`super::Renderer`] that made it.
@@ -252,6 +255,12 @@ impl GpuScene {
     /// How many lights each object is lit by: those that can reach it.
     pub fn lights_per_object(&self) -> Vec<u32> {
         self.objects.iter().map(|o| o.light_count).collect()
+    }
+
+    /// Each object's draws: a range of its indices and the run of lights it is lit with
+    /// (one draw with all of the object's lights unless its clusters need fewer).
+    pub fn light_draws(&self) -> Vec<Vec<super::cluster_lights::LightDraw>> {
+        self.objects.iter().map(|o| o.draws.clone()).collect()
     }
 
     /// How many objects the compute pass lights (their variants are PRELIT); the others are

@@ -59,6 +59,12 @@ impl Sphere {
                 modelview.transform_point3(corner).distance(center)
             })
             .fold(0.0, f64::max);
+        Self::with_margin(center, radius)
+    }
+
+    /// The sphere at `center` through `radius`, plus the rounding margin; `None` when not
+    /// finite.
+    pub fn with_margin(center: DVec3, radius: f64) -> Option<Self> {
         let radius = radius + RADIUS_MARGIN * (center.length() + radius);
         (center.is_finite() && radius.is_finite()).then_some(Self { center, radius })
     }
@@ -130,25 +136,30 @@ impl LightRuns {
         }
     }
 
-    /// The run `(first, count)` of the lights that `keep` passes, in the scene's order.
-    pub fn run(&mut self, keep: impl Fn(&[f32]) -> bool) -> (u32, u32) {
-        let n = self.scene_lights;
-        let kept: Vec<u32> = (0..n as u32)
+    /// The scene's indices of the lights that `keep` passes, in order.
+    pub fn kept(&self, keep: impl Fn(&[f32]) -> bool) -> Vec<u32> {
+        (0..self.scene_lights as u32)
             .filter(|&i| keep(&self.words[i as usize * LIGHT_FLOATS..][..LIGHT_FLOATS]))
-            .collect();
+            .collect()
+    }
+
+    /// The run `(first, count)` of the scene's lights `kept` (indices, in order, e.g. from
+    /// [`LightRuns::kept`]).
+    pub fn run_of(&mut self, kept: &[u32]) -> (u32, u32) {
+        let n = self.scene_lights;
         let count = kept.len() as u32;
         if kept.len() == n || kept.is_empty() {
             return (0, count);
         }
-        if let Some(&first) = self.added.get(&kept) {
+        if let Some(&first) = self.added.get(kept) {
             return (first, count);
         }
         let first = (self.words.len() / LIGHT_FLOATS) as u32;
-        for &i in &kept {
+        for &i in kept {
             let row = i as usize * LIGHT_FLOATS;
             self.words.extend_from_within(row..row + LIGHT_FLOATS);
         }
-        self.added.insert(kept, first);
+        self.added.insert(kept.to_vec(), first);
         (first, count)
     }
 }
@@ -241,12 +252,16 @@ mod tests {
     fn runs_share_the_full_list_and_each_distinct_subset() {
         let rows: Vec<f32> = (0..4).flat_map(|i| vec![i as f32; LIGHT_FLOATS]).collect();
         let mut runs = LightRuns::new(&rows);
-        assert_eq!(runs.run(|_| true), (0, 4));
-        assert_eq!(runs.run(|_| false), (0, 0));
+        let mut run = |keep: &dyn Fn(&[f32]) -> bool| {
+            let kept = runs.kept(keep);
+            runs.run_of(&kept)
+        };
+        assert_eq!(run(&|_| true), (0, 4));
+        assert_eq!(run(&|_| false), (0, 0));
         let odd = |r: &[f32]| r[0] as u32 % 2 == 1;
-        assert_eq!(runs.run(odd), (4, 2));
-        assert_eq!(runs.run(odd), (4, 2));
-        assert_eq!(runs.run(|r| r[0] == 2.0), (6, 1));
+        assert_eq!(run(&odd), (4, 2));
+        assert_eq!(run(&odd), (4, 2));
+        assert_eq!(run(&|r| r[0] == 2.0), (6, 1));
         let firsts: Vec<f32> = runs.words.chunks(LIGHT_FLOATS).map(|r| r[0]).collect();
         assert_eq!(firsts, [0.0, 1.0, 2.0, 3.0, 1.0, 3.0, 2.0]);
     }

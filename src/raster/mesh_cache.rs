@@ -14,6 +14,7 @@ use ash::vk;
 use glam::Vec3;
 use gpu_allocator::MemoryLocation;
 
+use super::cluster_lights::Clusters;
 use super::context::Context;
 use super::cull::MeshShape;
 use super::error::RasterError;
@@ -84,6 +85,8 @@ struct Entry {
     order: Option<Arc<VertexOrder>>,
     /// Model-space bounds, once asked for (see [`light_reach::model_bounds`]).
     bounds: Option<Option<(Vec3, Vec3)>>,
+    /// The clusters of `order`, once asked for (see [`Clusters`]).
+    clusters: Option<Arc<Clusters>>,
     buffers: HashMap<Layout, Arc<MeshBuffers>>,
 }
 
@@ -174,6 +177,7 @@ impl MeshCache {
             shape: None,
             order: None,
             bounds: None,
+            clusters: None,
             buffers: HashMap::new(),
         });
         debug_assert!(Arc::ptr_eq(&e.mesh, mesh));
@@ -187,6 +191,17 @@ impl MeshCache {
             .entry(mesh)
             .bounds
             .get_or_insert_with(|| light_reach::model_bounds(mesh))
+    }
+
+    /// The mesh's clusters in the draw order of its indexed layouts, computed once; `None`
+    /// before [`MeshCache::get`] made that order.
+    pub fn clusters(&mut self, mesh: &Arc<Mesh>) -> Option<Arc<Clusters>> {
+        let e = self.entry(mesh);
+        let order = e.order.as_ref()?;
+        let clusters = e
+            .clusters
+            .get_or_insert_with(|| Arc::new(Clusters::of(mesh, order)));
+        Some(clusters.clone())
     }
 
     /// Runs `check` (the range check) once per mesh; only a pass is remembered.

@@ -26,6 +26,7 @@
 //! and any message it reports makes the frame fail with [`RasterError::Validation`].
 
 mod budget;
+mod cluster_lights;
 mod commands;
 mod context;
 mod cull;
@@ -54,6 +55,7 @@ pub mod variant;
 mod vertex_order;
 mod vertex_words;
 
+pub use cluster_lights::LightDraw;
 pub use context::{DeviceInfo, devices, validation_layer_installed};
 pub use cull::HiddenFaces;
 pub use error::RasterError;
@@ -94,8 +96,10 @@ pub struct RasterOptions {
     /// image does not change, lavapipe draws about half the triangles. Off draws everything.
     pub cull_hidden_faces: bool,
     /// Light each object only with the lights that can reach it (a spotlight whose cone
-    /// misses the object's bounding sphere adds exactly 0): the image does not change, many
-    /// such lights then cost nothing. Off evaluates every light everywhere.
+    /// misses the object's bounding sphere adds exactly 0), and a Phong object's clusters of
+    /// triangles only with the lights that can reach some pixel of them (also leaving out a
+    /// light without ambient that is behind every face of a cluster): the image does not
+    /// change, many such lights then cost nothing. Off evaluates every light everywhere.
     pub cull_lights: bool,
     /// Gouraud lighting in a compute pass before the draw, for meshes big enough to gain (the
     /// image does not change; lavapipe runs a dispatch on all its threads and the vertex

@@ -16,8 +16,8 @@ use super::error::{RasterError, VkContext};
 use super::variant::Variant;
 
 /// Push constants: `vec4 global_ambient; uint object_index; uint light_count; uint clamp;
-/// uint texture_env; float alpha_cutoff; uint color_material`.
-pub const PUSH_CONSTANT_BYTES: u32 = 40;
+/// uint texture_env; float alpha_cutoff; uint color_material; uint first_light`.
+pub const PUSH_CONSTANT_BYTES: u32 = 44;
 
 pub(crate) struct Pipelines {
     ctx: Arc<Context>,

@@ -241,7 +241,10 @@ impl Renderer {
             begin_one_time(d, cb)?;
             let clamp = self.opts.clamp;
             if let Some(pass) = &scene.prelit {
-                pass.record(cb, &mut self.pipelines, |i| push_constants(scene, i, clamp))?;
+                // The pass's uniform block holds the object's lights from row 0.
+                pass.record(cb, &mut self.pipelines, |i| {
+                    push_constants(scene, i, clamp, 0, scene.objects[i].light_count)
+                })?;
             }
             let clears = target.clear_values(scene.background);
             let area = vk::Rect2D {
@@ -299,16 +302,18 @@ impl Renderer {
                         );
                     }
                 }
-                d.cmd_push_constants(
-                    cb,
-                    self.pipelines.layout,
-                    vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
-                    0,
-                    &push_constants(scene, i, clamp),
-                );
                 d.cmd_bind_vertex_buffers(cb, 0, &[o.mesh.vertices.buffer], &[0]);
                 d.cmd_bind_index_buffer(cb, o.mesh.indices.buffer, 0, vk::IndexType::UINT32);
-                d.cmd_draw_indexed(cb, o.index_count, 1, 0, 0, 0);
+                for draw in &o.draws {
+                    d.cmd_push_constants(
+                        cb,
+                        self.pipelines.layout,
+                        vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                        0,
+                        &push_constants(scene, i, clamp, draw.first_light, draw.light_count),
+                    );
+                    d.cmd_draw_indexed(cb, draw.index_count, 1, draw.first_index, 0, 0);
+                }
             }
             d.cmd_end_render_pass(cb);
         }
@@ -348,19 +353,26 @@ impl Renderer {
     }
 }
 
-/// Object `i`'s push constants (`pc` in shaders/include/lighting.glsl), for its draw and its
-/// compute lighting pass alike.
-fn push_constants(scene: &GpuScene, i: usize, clamp: bool) -> Vec<u8> {
+/// Object `i`'s push constants (`pc` in shaders/include/lighting.glsl) for a draw or its
+/// compute lighting pass lit by `light_count` lights from row `first_light` on.
+fn push_constants(
+    scene: &GpuScene,
+    i: usize,
+    clamp: bool,
+    first_light: u32,
+    light_count: u32,
+) -> Vec<u8> {
     let o = &scene.objects[i];
     let mut push = Vec::with_capacity(PUSH_CONSTANT_BYTES as usize);
     for x in scene.global_ambient {
         push.extend(x.to_ne_bytes());
     }
-    for x in [i as u32, o.light_count, clamp as u32, o.texture_env] {
+    for x in [i as u32, light_count, clamp as u32, o.texture_env] {
         push.extend(x.to_ne_bytes());
     }
     push.extend(o.alpha_cutoff.to_ne_bytes());
     push.extend(scene.color_material.to_ne_bytes());
+    push.extend(first_light.to_ne_bytes());
     push
 }
 

@@ -4,6 +4,7 @@
 
 use ash::vk;
 
+use super::super::cluster_lights::{self, LightDraw, ObjectFrame};
 use super::super::cull::{self, HiddenFaces};
 use super::super::cull_state::Culling;
 use super::super::cutout;
@@ -61,11 +62,12 @@ impl Renderer {
                 .then(|| self.meshes.bounds(&object.mesh))
                 .flatten()
                 .and_then(|b| Sphere::around(b, view.as_dmat4() * object.transform.as_dmat4()));
-            let (first_light, object_lights) = if self.opts.cull_lights {
-                runs.run(|row| light_reach::reaches(row, sphere))
+            let kept = if self.opts.cull_lights {
+                runs.kept(|row| light_reach::reaches(row, sphere))
             } else {
-                (0, light_count)
+                (0..light_count).collect()
             };
+            let (first_light, object_lights) = runs.run_of(&kept);
             gpu_scene::pack_object(
                 object,
                 view.as_dmat4(),
@@ -149,6 +151,38 @@ impl Renderer {
                 }
                 None => HiddenFaces::None,
             };
+            let index_count = if cutout.nothing_left { 0 } else { mesh.len };
+            let whole = LightDraw {
+                first_index: 0,
+                index_count,
+                first_light,
+                light_count: object_lights,
+            };
+            // Per-pixel lighting with several lights: each cluster of triangles drawn with the
+            // lights that reach some pixel of it (not under MSAA, see cluster_lights).
+            let clustered = self.opts.cull_lights
+                && shading == Shading::Phong
+                && self.opts.msaa == 1
+                && object_lights >= 2
+                && index_count > 0;
+            let clusters = clustered
+                .then(|| self.meshes.clusters(&object.mesh))
+                .flatten();
+            let draws = match clusters {
+                Some(clusters) => {
+                    let rows = runs.words[first_light as usize * LIGHT_FLOATS..]
+                        [..object_lights as usize * LIGHT_FLOATS]
+                        .to_vec();
+                    let frame = ObjectFrame {
+                        modelview: view.as_dmat4() * object.transform.as_dmat4(),
+                        two_sided: scene.light_model.two_sided,
+                    };
+                    cluster_lights::draws(&clusters, index_count, &rows, &kept, &frame, |k| {
+                        runs.run_of(k)
+                    })
+                }
+                None => vec![whole],
+            };
             objects.push(GpuObject {
                 variant,
                 texture: None,
@@ -157,8 +191,9 @@ impl Renderer {
                 alpha_cutoff: front_textures.and_then(|t| t.alpha_cutoff).unwrap_or(-1.0),
                 hidden,
                 culling: Culling::new(hidden, cutout.cull, s.front_face),
-                index_count: if cutout.nothing_left { 0 } else { mesh.len },
+                index_count,
                 light_count: object_lights,
+                draws,
                 mesh,
             });
         }
