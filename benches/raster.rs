@@ -126,6 +126,19 @@ fn frame_phong<const L: usize>(bencher: Bencher, triangles: usize) {
     bencher.bench_local(|| r.draw(&gpu).expect("frame"));
 }
 
+/// [`frame_phong`] with `cull_lights` off: every light at every pixel, as before the lists
+/// per cluster (the per-object lists keep all of this scene's point lights), for what those
+/// save on a sphere whose lights are each behind part of it.
+#[divan::bench(args = TRIANGLES, consts = [8, 64], sample_count = 5, sample_size = 1)]
+fn frame_phong_every_light_everywhere<const L: usize>(bencher: Bencher, triangles: usize) {
+    let opts = RasterOptions {
+        cull_lights: false,
+        ..options(false)
+    };
+    let (mut r, gpu) = setup_with(&sphere_scene(triangles, L, Shading::Phong), opts);
+    bencher.bench_local(|| r.draw(&gpu).expect("frame"));
+}
+
 /// Gouraud, one light, with each explicit colour format (the default, `Auto`, is RGBA16 for
 /// this clamped output).
 #[divan::bench(args = TRIANGLES, consts = [8, 16, 32], sample_count = 5, sample_size = 1)]
