@@ -120,6 +120,15 @@ fn frame_gouraud<const L: usize>(bencher: Bencher, triangles: usize) {
     bencher.bench_local(|| r.draw(&gpu).expect("frame"));
 }
 
+/// [`frame_gouraud`] without the copy into the host-visible buffer: draw and wait
+/// (`Renderer::draw_on_gpu`, what the viewer does), the same work as the frame of
+/// `benches/mesa/local_frame.py` (glClear, glDrawElements, glFinish, no glReadPixels).
+#[divan::bench(args = TRIANGLES, consts = [1, 8], sample_count = 5, sample_size = 1)]
+fn frame_gouraud_on_gpu<const L: usize>(bencher: Bencher, triangles: usize) {
+    let (mut r, gpu) = setup(&sphere_scene(triangles, L, Shading::Gouraud), false);
+    bencher.bench_local(|| r.draw_on_gpu(&gpu).expect("frame"));
+}
+
 #[divan::bench(args = TRIANGLES, consts = LIGHTS, sample_count = 5, sample_size = 1)]
 fn frame_phong<const L: usize>(bencher: Bencher, triangles: usize) {
     let (mut r, gpu) = setup(&sphere_scene(triangles, L, Shading::Phong), false);
