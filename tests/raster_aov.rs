@@ -104,3 +104,34 @@ fn many_lights_attenuation_spots_emission_and_eye_lights() {
     });
     assert_agrees(&scene);
 }
+
+/// Phong reads a draw's lights from a uniform window of 170 rows when they fit and from the
+/// storage buffer when they do not; both agree with the f64 equation (170 and 171 dim point
+/// lights in a small cloud in front of the sphere, each lighting most of what the camera
+/// sees, their terminators near its outline).
+#[test]
+fn lights_beyond_the_uniform_window_come_from_the_storage_buffer() {
+    for (count, uniform) in [(170, true), (171, false)] {
+        let mut scene = common::lit_sphere(64, Shading::Phong);
+        scene.name = format!("{count} lights");
+        scene.lights = (0..count)
+            .map(|i| {
+                let a = i as f32 * 2.399_963;
+                let y = 1.0 - 2.0 * (i as f32 + 0.5) / count as f32;
+                let r = (1.0 - y * y).sqrt();
+                Light {
+                    position: Vec3::new(0.5 * r * a.cos(), 0.5 * y, 4.0 + r * a.sin()).extend(1.0),
+                    diffuse: Vec3::splat(2.0 / count as f32),
+                    specular: Vec3::splat(1.0 / count as f32),
+                    ..Light::default()
+                }
+            })
+            .collect();
+        let Some(mut r) = common::renderer(&aov_options()) else {
+            return;
+        };
+        let names = r.upload(&scene).expect("upload").variant_names();
+        assert_eq!(names[0].contains("+uniform_lights"), uniform, "{names:?}");
+        assert_agrees(&scene);
+    }
+}

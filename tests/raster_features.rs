@@ -68,7 +68,7 @@ fn a_scene_needing_little_gets_the_smallest_variant() {
     let gpu = r.upload(&scene).unwrap();
     assert_eq!(
         gpu.variant_names(),
-        ["phong_shading+spot+attenuation+specular+local_viewer+two_sided"]
+        ["phong_shading+spot+attenuation+specular+local_viewer+two_sided+uniform_lights"]
     );
     // Specular is skipped per object: a matte second object gets no specular code.
     let mut matte = scene.objects[0].clone();
@@ -78,8 +78,8 @@ fn a_scene_needing_little_gets_the_smallest_variant() {
     assert_eq!(
         r.upload(&scene).unwrap().variant_names(),
         [
-            "phong_shading+spot+attenuation+specular+local_viewer+two_sided",
-            "phong_shading+spot+attenuation+two_sided"
+            "phong_shading+spot+attenuation+specular+local_viewer+two_sided+uniform_lights",
+            "phong_shading+spot+attenuation+two_sided+uniform_lights"
         ]
     );
     scene.light_model.lighting = false;

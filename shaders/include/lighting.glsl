@@ -38,12 +38,12 @@ struct Object {
                          // (prelit.glsl)
 };
 
+// 170 lights of 96 bytes fit the 16 KiB every Vulkan device allows (src/raster/prelit.rs).
+const uint MAX_UNIFORM_LIGHTS = 170u;
 #ifdef UNIFORM_DATA
 // The compute lighting pass (light_vertices.comp) reads its one object and that object's
 // lights from uniform buffers: lavapipe loads uniform data once for a batch of invocations,
 // storage buffer data once per invocation (in the pass, 5x slower with storage buffers).
-// 170 lights of 96 bytes fit the 16 KiB every Vulkan device allows (src/raster/prelit.rs).
-const uint MAX_UNIFORM_LIGHTS = 170u;
 layout(std140, set = 0, binding = 0) uniform Lights {
     Light lights[MAX_UNIFORM_LIGHTS];
 };
@@ -52,9 +52,19 @@ layout(std140, set = 0, binding = 1) uniform Objects {
     Object objects[1];
 };
 #else
+#ifdef UNIFORM_LIGHTS
+// Phong's lights, per pixel, from a uniform block for the same reason (a Phong frame with 8
+// lights 2x faster, with 64 3x): the window of MAX_UNIFORM_LIGHTS rows that the draw binds at
+// its run's first row (a dynamic offset; src/raster/renderer.rs), so its lights are
+// lights[0] on.
+layout(std140, set = 0, binding = 3) uniform DrawLights {
+    Light lights[MAX_UNIFORM_LIGHTS];
+};
+#else
 layout(std430, set = 0, binding = 0) readonly buffer Lights {
     Light lights[];
 };
+#endif
 
 layout(std430, set = 0, binding = 1) readonly buffer Objects {
     Object objects[];
@@ -160,7 +170,11 @@ vec4 shade(vec3 p, vec3 normal, bool front_facing) {
     vec3 v = vec3(0.0, 0.0, 1.0);
 #endif
 #endif
+#ifdef UNIFORM_LIGHTS
+    uint first_light = 0u;
+#else
     uint first_light = pc.first_light;
+#endif
     for (uint i = first_light; i < first_light + pc.light_count; i++) {
         vec4 position = lights[i].position;
         vec3 l = position.xyz;

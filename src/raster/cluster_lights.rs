@@ -554,11 +554,12 @@ mod tests {
             shift in prop::array::uniform3(-2.0f64..2.0),
             seeds in prop::collection::vec(prop::array::uniform4(-1.0f32..1.0), 24),
         ) {
-            let mesh = uv_sphere(12, 24, 1.0);
+            let mesh = uv_sphere(16, 32, 1.0);
+            let order = super::super::vertex_order::cache_friendly(&mesh);
             let mv = DMat4::from_translation(DVec3::new(shift[0], shift[1], shift[2] - 6.0))
                 * DMat4::from_quat(DQuat::from_euler(glam::EulerRot::XYZ, angles[0], angles[1], angles[2]))
                 * DMat4::from_scale(DVec3::from(scale));
-            let lights: Vec<Vec<f32>> = seeds
+            let mut lights: Vec<Vec<f32>> = seeds
                 .iter()
                 .map(|s| {
                     let w = if s[3] > 0.5 { 0.0 } else { 1.0 };
@@ -566,17 +567,22 @@ mod tests {
                     light([s[0] * r, s[1] * r, s[2] * r - 6.0 * w, w], 0.0)
                 })
                 .collect();
-            let clusters = clusters_of(&mesh);
+            let clusters = Clusters::of(&mesh, &order);
+            // And one that the test must leave out of the first cluster: a directional light
+            // against its normals' axis (in model space; in eye space under M).
+            let axis = clusters.shapes[0].normals.expect("a compact first cluster").axis;
+            let against = (DMat3::from_mat4(mv) * -axis).normalize().as_vec3();
+            lights.push(light([against.x, against.y, against.z, 0.0], 0.0));
             let frame = ObjectFrame { modelview: mv, two_sided: false };
             let bits = kept_bits(&clusters, &lights.concat(), &frame);
-            let mut left_out = 0;
-            for (c, cluster) in mesh.indices.chunks(CLUSTER_TRIANGLES).enumerate() {
+            prop_assert!(bits[0][0] >> (lights.len() - 1) & 1 == 0);
+            for (c, cluster) in order.1.chunks(CLUSTER_TRIANGLES).enumerate() {
                 for (i, l) in lights.iter().enumerate() {
                     if bits[c][0] >> i & 1 == 1 {
                         continue;
                     }
-                    left_out += 1;
-                    for &tri in cluster {
+                    for tri in cluster {
+                        let tri = tri.map(|k| order.0[k as usize]);
                         for b in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0 / 3.0; 3], [0.5, 0.5, 0.0], [0.0, 0.5, 0.5], [0.5, 0.0, 0.5]] {
                             let d = n_dot_l(&mesh, tri, b, mv, l);
                             prop_assert!(d < 0.0, "cluster {c}, light {i}: n.l = {d}");
@@ -584,7 +590,6 @@ mod tests {
                     }
                 }
             }
-            prop_assert!(left_out > 0);
         }
     }
 }

@@ -115,8 +115,14 @@ pub fn reaches(light: &[f32], sphere: Option<Sphere>) -> bool {
     closest_cos.is_nan() || closest_cos >= cos_cutoff - COS_MARGIN
 }
 
+/// Rows a run starts at a multiple of: 8 rows of 96 bytes are 768 bytes, a multiple of every
+/// `minUniformBufferOffsetAlignment` Vulkan allows (a power of two up to 256), so a uniform
+/// window can be bound at any run (the UNIFORM_LIGHTS variants).
+pub const RUN_ALIGN_ROWS: usize = 8;
+
 /// The lights buffer with a run for each object: `lights` (packed rows, the scene's enabled
-/// lights in order) first, then every distinct proper subset that some object needs.
+/// lights in order) first, then every distinct proper subset that some object needs, each
+/// from a multiple of [`RUN_ALIGN_ROWS`] on (zero rows between).
 #[derive(Debug, Default)]
 pub struct LightRuns {
     /// Packed rows, [`LIGHT_FLOATS`] each.
@@ -154,7 +160,9 @@ impl LightRuns {
         if let Some(&first) = self.added.get(kept) {
             return (first, count);
         }
-        let first = (self.words.len() / LIGHT_FLOATS) as u32;
+        let rows = (self.words.len() / LIGHT_FLOATS).next_multiple_of(RUN_ALIGN_ROWS);
+        self.words.resize(rows * LIGHT_FLOATS, 0.0);
+        let first = rows as u32;
         for &i in kept {
             let row = i as usize * LIGHT_FLOATS;
             self.words.extend_from_within(row..row + LIGHT_FLOATS);
@@ -259,10 +267,15 @@ mod tests {
         assert_eq!(run(&|_| true), (0, 4));
         assert_eq!(run(&|_| false), (0, 0));
         let odd = |r: &[f32]| r[0] as u32 % 2 == 1;
-        assert_eq!(run(&odd), (4, 2));
-        assert_eq!(run(&odd), (4, 2));
-        assert_eq!(run(&|r| r[0] == 2.0), (6, 1));
+        assert_eq!(run(&odd), (8, 2));
+        assert_eq!(run(&odd), (8, 2));
+        assert_eq!(run(&|r| r[0] == 2.0), (16, 1));
+        // Each run from a multiple of 8 rows, zero rows between.
         let firsts: Vec<f32> = runs.words.chunks(LIGHT_FLOATS).map(|r| r[0]).collect();
-        assert_eq!(firsts, [0.0, 1.0, 2.0, 3.0, 1.0, 3.0, 2.0]);
+        let mut expected = vec![0.0; 17];
+        expected[..4].copy_from_slice(&[0.0, 1.0, 2.0, 3.0]);
+        expected[8..10].copy_from_slice(&[1.0, 3.0]);
+        expected[16] = 2.0;
+        assert_eq!(firsts, expected);
     }
 }

@@ -47,8 +47,14 @@ impl Pipelines {
             vk::DescriptorType::STORAGE_BUFFER,
             vk::DescriptorType::UNIFORM_BUFFER,
         );
-        // Binding 2, the lit colours, is written only for scenes with PRELIT objects.
-        let bindings = [0, 1, 2].map(|b| binding(b, storage, stages));
+        // Binding 2, the lit colours, is written only for scenes with PRELIT objects; binding
+        // 3 is the lights again, as a uniform window that each draw places (UNIFORM_LIGHTS).
+        let bindings = [
+            binding(0, storage, stages),
+            binding(1, storage, stages),
+            binding(2, storage, stages),
+            binding(3, vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC, stages),
+        ];
         let compute = vk::ShaderStageFlags::COMPUTE;
         let compute_bindings: Vec<_> = [uniform, uniform, storage, storage]
             .into_iter()

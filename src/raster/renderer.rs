@@ -10,7 +10,7 @@ use raw_window_handle::RawDisplayHandle;
 use super::commands::{begin_one_time, submit_and_wait};
 use super::context::{Context, DeviceInfo};
 use super::error::{RasterError, VkContext};
-use super::gpu_scene::GpuScene;
+use super::gpu_scene::{GpuScene, LIGHT_FLOATS};
 use super::mesh_cache::MeshCache;
 use super::pipeline::{PUSH_CONSTANT_BYTES, Pipelines};
 use super::readback;
@@ -273,14 +273,19 @@ impl Renderer {
                 }],
             );
             d.cmd_set_scissor(cb, 0, &[area]);
-            d.cmd_bind_descriptor_sets(
-                cb,
-                vk::PipelineBindPoint::GRAPHICS,
-                self.pipelines.layout,
-                0,
-                &[scene.descriptor_set],
-                &[],
-            );
+            // Set 0's dynamic offset places the UNIFORM_LIGHTS window at a draw's run (the
+            // runs start at multiples of 768 bytes, see light_reach::RUN_ALIGN_ROWS).
+            let bind_scene_set = |first_light: u32| {
+                d.cmd_bind_descriptor_sets(
+                    cb,
+                    vk::PipelineBindPoint::GRAPHICS,
+                    self.pipelines.layout,
+                    0,
+                    &[scene.descriptor_set],
+                    &[first_light * LIGHT_FLOATS as u32 * 4],
+                )
+            };
+            bind_scene_set(0);
             let mut bound = vk::Pipeline::null();
             for (i, (o, &p)) in scene.objects.iter().zip(&pipelines).enumerate() {
                 if o.index_count == 0 {
@@ -305,6 +310,9 @@ impl Renderer {
                 d.cmd_bind_vertex_buffers(cb, 0, &[o.mesh.vertices.buffer], &[0]);
                 d.cmd_bind_index_buffer(cb, o.mesh.indices.buffer, 0, vk::IndexType::UINT32);
                 for draw in &o.draws {
+                    if o.variant.uniform_lights() {
+                        bind_scene_set(draw.first_light);
+                    }
                     d.cmd_push_constants(
                         cb,
                         self.pipelines.layout,

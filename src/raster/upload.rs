@@ -20,6 +20,9 @@ use super::super::vertex_words::VertexTextures;
 use super::Renderer;
 use crate::scene::{FlatSource, Scene, SceneFeatures, Shading};
 
+/// The uniform window of the UNIFORM_LIGHTS variants: MAX_UNIFORM_LIGHTS rows of 96 bytes.
+const LIGHT_WINDOW_BYTES: u64 = prelit::MAX_UNIFORM_LIGHTS as u64 * LIGHT_FLOATS as u64 * 4;
+
 impl Renderer {
     /// Uploads a scene: enabled lights in eye space, object data, vertices and indices.
     pub fn upload(&mut self, scene: &Scene) -> Result<GpuScene, RasterError> {
@@ -113,7 +116,8 @@ impl Renderer {
                 self.opts.compute_lighting,
                 object.mesh.positions.len(),
                 object_lights,
-            ));
+            ))
+            .with_uniform_lights(object_lights <= prelit::MAX_UNIFORM_LIGHTS);
             // Only the FLAT_FACE variant reads the centroid attribute: unlit, flat face-normal
             // shading draws the plain layout its pipeline expects.
             let flat_source = match s.flat_source {
@@ -213,15 +217,33 @@ impl Renderer {
             &runs.words,
         )?;
         let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
-        let lights = Buffer::with_words(&self.ctx, "lights", &bits(&runs.words), storage)?;
+        // Zero rows after the last run, so that a uniform window of MAX_UNIFORM_LIGHTS rows
+        // bound at any run lies inside the buffer.
+        let mut light_words = bits(&runs.words);
+        light_words.resize(
+            light_words.len() + prelit::MAX_UNIFORM_LIGHTS as usize * LIGHT_FLOATS,
+            0,
+        );
+        let lights = Buffer::with_words(
+            &self.ctx,
+            "lights",
+            &light_words,
+            storage | vk::BufferUsageFlags::UNIFORM_BUFFER,
+        )?;
         let objects_buffer =
             Buffer::with_words(&self.ctx, "objects", &bits(&object_words), storage)?;
         let d = &self.ctx.device;
         let textured = textures.len() as u32;
-        let mut sizes = vec![vk::DescriptorPoolSize {
-            ty: vk::DescriptorType::STORAGE_BUFFER,
-            descriptor_count: 3,
-        }];
+        let mut sizes = vec![
+            vk::DescriptorPoolSize {
+                ty: vk::DescriptorType::STORAGE_BUFFER,
+                descriptor_count: 3,
+            },
+            vk::DescriptorPoolSize {
+                ty: vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC,
+                descriptor_count: 1,
+            },
+        ];
         if textured > 0 {
             for ty in [
                 vk::DescriptorType::SAMPLED_IMAGE,
@@ -275,7 +297,17 @@ impl Renderer {
                 .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
                 .buffer_info(&infos[i])
         });
-        unsafe { d.update_descriptor_sets(&writes, &[]) };
+        let window = [vk::DescriptorBufferInfo {
+            buffer: lights.buffer,
+            offset: 0,
+            range: LIGHT_WINDOW_BYTES,
+        }];
+        let window_write = vk::WriteDescriptorSet::default()
+            .dst_set(descriptor_set)
+            .dst_binding(3)
+            .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC)
+            .buffer_info(&window);
+        unsafe { d.update_descriptor_sets(&[writes[0], writes[1], window_write], &[]) };
         if let Some(p) = &prelit {
             p.write_scene_set(descriptor_set);
         }

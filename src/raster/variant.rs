@@ -133,6 +133,25 @@ impl Variant {
         self.has(FLAG_PRELIT)
     }
 
+    /// With `on` (the object's lights fit the uniform block), the variant that reads its
+    /// lights from it, where there is one (Phong); otherwise `self`.
+    pub fn with_uniform_lights(self, on: bool) -> Self {
+        let uniform = Self {
+            flags: self.flags | FLAG_UNIFORM_LIGHTS,
+            ..self
+        };
+        if on && variant_is_valid(uniform.mode, uniform.flags) {
+            uniform
+        } else {
+            self
+        }
+    }
+
+    /// Reads the draw's lights from the uniform block at its run (a dynamic offset).
+    pub fn uniform_lights(&self) -> bool {
+        self.has(FLAG_UNIFORM_LIGHTS)
+    }
+
     pub fn name(&self) -> String {
         variant_name(self.mode, self.flags)
     }

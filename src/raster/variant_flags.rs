@@ -13,7 +13,7 @@ pub const MODES: [&str; 6] = [
 ];
 
 /// Feature flags, bit `i` of a variant's flag set is `FLAGS[i]`.
-pub const FLAGS: [&str; 12] = [
+pub const FLAGS: [&str; 13] = [
     "SPOT",
     "ATTENUATION",
     "SPECULAR",
@@ -26,6 +26,7 @@ pub const FLAGS: [&str; 12] = [
     "VERTEX_COLOR",
     "OPACITY",
     "PRELIT",
+    "UNIFORM_LIGHTS",
 ];
 
 pub const FLAG_SPOT: u32 = 1 << 0;
@@ -50,6 +51,12 @@ pub const FLAG_OPACITY: u32 = 1 << 10;
 /// coordinates, no vertex colours) and without AOVs.
 pub const FLAG_PRELIT: u32 = 1 << 11;
 
+/// Phong shading reading the draw's lights from a uniform block (binding 3, at most
+/// `MAX_UNIFORM_LIGHTS` of them, bound at the run's first row) instead of the storage buffer:
+/// lavapipe loads storage-buffer data once per pixel, uniform data once per batch of them,
+/// and a Phong pixel reads six vec4s a light.
+pub const FLAG_UNIFORM_LIGHTS: u32 = 1 << 12;
+
 /// Flags that change lighting; the unlit mode takes none of them.
 pub const LIGHTING_FLAGS: u32 = FLAG_SPOT
     | FLAG_ATTENUATION
@@ -64,7 +71,8 @@ pub const LIGHTING_FLAGS: u32 = FLAG_SPOT
 /// the primary and secondary colours apart per vertex and interpolates them apart, so where the
 /// per-vertex sum clamps, their interpolated sum differs from the interpolated clamped sum;
 /// lit per pixel or flat, with no texture, both sum to the same colour), the unlit modes
-/// have no lighting flags, and PRELIT goes with Gouraud shading of the plain vertex layout.
+/// have no lighting flags, PRELIT goes with Gouraud shading of the plain vertex layout and
+/// UNIFORM_LIGHTS with Phong shading.
 #[allow(dead_code)]
 pub fn variant_is_valid(mode: usize, flags: u32) -> bool {
     let view_flags = FLAG_LOCAL_VIEWER | FLAG_PHONG_SPECULAR;
@@ -77,6 +85,7 @@ pub fn variant_is_valid(mode: usize, flags: u32) -> bool {
         && (!MODES[mode].starts_with("UNLIT") || flags & LIGHTING_FLAGS == 0)
         && (flags & FLAG_PRELIT == 0
             || (MODES[mode] == "GOURAUD" && flags & PRELIT_EXCLUDED_FLAGS == 0))
+        && (flags & FLAG_UNIFORM_LIGHTS == 0 || MODES[mode] == "PHONG_SHADING")
 }
 
 /// Flags a PRELIT variant cannot have: the compute pass reads only positions and normals, and
