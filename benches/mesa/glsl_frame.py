@@ -20,17 +20,23 @@ colour, so that a shader that failed to light anything shows.
 
 import os
 import sys
-import time
 
 os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
 
 import numpy as np  # noqa: E402
 from OpenGL import GL as gl  # noqa: E402
-from OpenGL import GLU as glu  # noqa: E402
-from OpenGL import arrays, osmesa  # noqa: E402
+from OpenGL import osmesa  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from local_frame import BRASS, FRAMES, H, W, lights, lit_fraction, uv_sphere  # noqa: E402
+from local_frame import (  # noqa: E402
+    BRASS,
+    draw_ms,
+    lights,
+    lit_fraction,
+    make_context,
+    set_camera,
+    sphere_for,
+)
 
 MAX_LIGHTS = 64
 
@@ -103,18 +109,9 @@ def program(shading):
 
 
 def frame_ms(triangles, shading, light_count):
-    n = round(np.sqrt(triangles / 2))
-    positions, tris = uv_sphere(n)
-    gl.glViewport(0, 0, W, H)
-    gl.glClearColor(0.1, 0.1, 0.15, 1.0)
-    gl.glEnable(gl.GL_DEPTH_TEST)
+    positions, tris = sphere_for(triangles)
+    set_camera()
     gl.glEnable(gl.GL_CULL_FACE)
-    gl.glMatrixMode(gl.GL_PROJECTION)
-    gl.glLoadIdentity()
-    glu.gluPerspective(30.0, W / H, 1.0, 20.0)
-    gl.glMatrixMode(gl.GL_MODELVIEW)
-    gl.glLoadIdentity()
-    glu.gluLookAt(0, 0, 5, 0, 0, 0, 0, 1, 0)
     p = program(shading)
     gl.glUseProgram(p)
     u = lambda name: gl.glGetUniformLocation(p, name)  # noqa: E731
@@ -128,24 +125,7 @@ def frame_ms(triangles, shading, light_count):
     for key in ("ambient", "diffuse", "specular"):
         gl.glUniform3f(u("m_" + key), *BRASS[key][:3])
     gl.glUniform1f(u("shininess"), BRASS["shininess"])
-    vbo, ibo = gl.glGenBuffers(2)
-    gl.glBindBuffer(gl.GL_ARRAY_BUFFER, vbo)
-    gl.glBufferData(gl.GL_ARRAY_BUFFER, positions.nbytes, positions, gl.GL_STATIC_DRAW)
-    gl.glBindBuffer(gl.GL_ELEMENT_ARRAY_BUFFER, ibo)
-    gl.glBufferData(gl.GL_ELEMENT_ARRAY_BUFFER, tris.nbytes, tris, gl.GL_STATIC_DRAW)
-    gl.glEnableClientState(gl.GL_VERTEX_ARRAY)
-    gl.glEnableClientState(gl.GL_NORMAL_ARRAY)
-    gl.glVertexPointer(3, gl.GL_FLOAT, 0, None)
-    gl.glNormalPointer(gl.GL_FLOAT, 0, None)  # unit sphere: the position is the normal
-    best = float("inf")
-    for f in range(FRAMES + 1):
-        t = time.perf_counter()
-        gl.glClear(gl.GL_COLOR_BUFFER_BIT | gl.GL_DEPTH_BUFFER_BIT)
-        gl.glDrawElements(gl.GL_TRIANGLES, tris.size, gl.GL_UNSIGNED_INT, None)
-        gl.glFinish()
-        if f > 0:
-            best = min(best, (time.perf_counter() - t) * 1e3)
-    gl.glDeleteBuffers(2, [vbo, ibo])
+    best = draw_ms(positions, tris)
     gl.glUseProgram(0)
     gl.glDeleteProgram(p)
     return best
@@ -159,11 +139,7 @@ def mean_color(buf):
 
 def main():
     sizes = [int(a) for a in sys.argv[1:]] or [100_000, 1_000_000]
-    ctx = osmesa.OSMesaCreateContextExt(osmesa.OSMESA_RGBA, 24, 0, 0, None)
-    buf = arrays.GLubyteArray.zeros((H, W, 4))
-    assert osmesa.OSMesaMakeCurrent(ctx, buf, gl.GL_UNSIGNED_BYTE, W, H)
-    print(f"renderer: {gl.glGetString(gl.GL_RENDERER).decode()}, "
-          f"LP_NUM_THREADS={os.environ.get('LP_NUM_THREADS', 'unset')}")
+    ctx, buf = make_context()
     for shading in ("gouraud", "phong"):
         for triangles in sizes:
             for light_count in (1, 8, 64):

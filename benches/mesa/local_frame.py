@@ -74,35 +74,22 @@ def lights(count):
     return out
 
 
-def frame_ms(triangles, light_count, cull):
-    n = round(math.sqrt(triangles / 2))
-    positions, tris = uv_sphere(n)
+def set_camera():
+    """The frame's viewport, background, depth test and the camera of `lit_sphere`."""
     gl.glViewport(0, 0, W, H)
     gl.glClearColor(0.1, 0.1, 0.15, 1.0)
     gl.glEnable(gl.GL_DEPTH_TEST)
-    gl.glShadeModel(gl.GL_SMOOTH)
-    gl.glEnable(gl.GL_NORMALIZE)
-    gl.glEnable(gl.GL_LIGHTING)
-    (gl.glEnable if cull else gl.glDisable)(gl.GL_CULL_FACE)
     gl.glMatrixMode(gl.GL_PROJECTION)
     gl.glLoadIdentity()
     glu.gluPerspective(30.0, W / H, 1.0, 20.0)
     gl.glMatrixMode(gl.GL_MODELVIEW)
     gl.glLoadIdentity()
     glu.gluLookAt(0, 0, 5, 0, 0, 0, 0, 1, 0)
-    gl.glLightModelfv(gl.GL_LIGHT_MODEL_AMBIENT, (0.2, 0.2, 0.2, 1.0))
-    for k in range(8):
-        gl.glDisable(gl.GL_LIGHT0 + k)
-    for k, (pos, c) in enumerate(lights(light_count)):
-        light = gl.GL_LIGHT0 + k
-        gl.glEnable(light)
-        gl.glLightfv(light, gl.GL_POSITION, pos)
-        gl.glLightfv(light, gl.GL_AMBIENT, (0, 0, 0, 1))
-        gl.glLightfv(light, gl.GL_DIFFUSE, (c, c, c, 1))
-        gl.glLightfv(light, gl.GL_SPECULAR, (c, c, c, 1))
-    for key in ("ambient", "diffuse", "specular"):
-        gl.glMaterialfv(gl.GL_FRONT_AND_BACK, getattr(gl, "GL_" + key.upper()), BRASS[key])
-    gl.glMaterialf(gl.GL_FRONT_AND_BACK, gl.GL_SHININESS, BRASS["shininess"])
+
+
+def draw_ms(positions, tris):
+    """Uploads the sphere into vertex buffer objects and times glClear + glDrawElements +
+    glFinish: the fastest of FRAMES after one warm-up frame, ms."""
     vbo, ibo = gl.glGenBuffers(2)
     gl.glBindBuffer(gl.GL_ARRAY_BUFFER, vbo)
     gl.glBufferData(gl.GL_ARRAY_BUFFER, positions.nbytes, positions, gl.GL_STATIC_DRAW)
@@ -124,19 +111,54 @@ def frame_ms(triangles, light_count, cull):
     return best
 
 
+def sphere_for(triangles):
+    """The UV sphere of about `triangles` triangles, as the bench sizes it."""
+    return uv_sphere(round(math.sqrt(triangles / 2)))
+
+
+def frame_ms(triangles, light_count, cull):
+    positions, tris = sphere_for(triangles)
+    set_camera()
+    gl.glShadeModel(gl.GL_SMOOTH)
+    gl.glEnable(gl.GL_NORMALIZE)
+    gl.glEnable(gl.GL_LIGHTING)
+    (gl.glEnable if cull else gl.glDisable)(gl.GL_CULL_FACE)
+    gl.glLightModelfv(gl.GL_LIGHT_MODEL_AMBIENT, (0.2, 0.2, 0.2, 1.0))
+    for k in range(8):
+        gl.glDisable(gl.GL_LIGHT0 + k)
+    for k, (pos, c) in enumerate(lights(light_count)):
+        light = gl.GL_LIGHT0 + k
+        gl.glEnable(light)
+        gl.glLightfv(light, gl.GL_POSITION, pos)
+        gl.glLightfv(light, gl.GL_AMBIENT, (0, 0, 0, 1))
+        gl.glLightfv(light, gl.GL_DIFFUSE, (c, c, c, 1))
+        gl.glLightfv(light, gl.GL_SPECULAR, (c, c, c, 1))
+    for key in ("ambient", "diffuse", "specular"):
+        gl.glMaterialfv(gl.GL_FRONT_AND_BACK, getattr(gl, "GL_" + key.upper()), BRASS[key])
+    gl.glMaterialf(gl.GL_FRONT_AND_BACK, gl.GL_SHININESS, BRASS["shininess"])
+    return draw_ms(positions, tris)
+
+
 def lit_fraction(buf):
     """Share of pixels that are not the background: the sphere was drawn."""
     rgb = np.asarray(buf)[:, :, :3].astype(np.int32)
     return float(np.mean(np.abs(rgb - (26, 26, 38)).sum(axis=-1) > 3))
 
 
-def main():
-    sizes = [int(a) for a in sys.argv[1:]] or [100_000, 1_000_000]
+def make_context():
+    """An OSMesa context drawing into a W x H RGBA buffer (returned with it); prints the
+    renderer."""
     ctx = osmesa.OSMesaCreateContextExt(osmesa.OSMESA_RGBA, 24, 0, 0, None)
     buf = arrays.GLubyteArray.zeros((H, W, 4))
     assert osmesa.OSMesaMakeCurrent(ctx, buf, gl.GL_UNSIGNED_BYTE, W, H)
     print(f"renderer: {gl.glGetString(gl.GL_RENDERER).decode()}, "
           f"LP_NUM_THREADS={os.environ.get('LP_NUM_THREADS', 'unset')}")
+    return ctx, buf
+
+
+def main():
+    sizes = [int(a) for a in sys.argv[1:]] or [100_000, 1_000_000]
+    ctx, buf = make_context()
     for triangles in sizes:
         for light_count in (1, 8):
             for cull in (False, True):

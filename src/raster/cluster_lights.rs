@@ -165,14 +165,22 @@ struct Frame {
     margin_sin: f64,
 }
 
-/// For each cluster of `clusters`, which of `lights` (packed rows in eye space, the object's
-/// run) reach some pixel of it, as bits (light `i` is bit `i % 64` of word `i / 64`).
-fn kept_bits(clusters: &Clusters, lights: &[f32], frame: &ObjectFrame) -> Vec<Vec<u64>> {
-    let m3 = DMat3::from_mat4(frame.modelview);
+impl TestedLight<'_> {
+    /// Whether some cluster could leave it out: a point spotlight (a directional one's cone is
+    /// the same for every cluster, judged per object) or one the behind test may leave out.
+    fn droppable(&self) -> bool {
+        light_reach::needs_sphere(self.row) || self.behind.is_some()
+    }
+}
+
+/// `lights` (packed rows in eye space, the object's run) as the tests use them, and the frame
+/// they are tested in.
+fn tested_lights<'a>(lights: &'a [f32], frame: &ObjectFrame) -> (Vec<TestedLight<'a>>, Frame) {
     let inverse = frame.modelview.inverse();
-    let stretch = frobenius(m3);
+    let inverse3 = DMat3::from_mat4(inverse);
+    let stretch = frobenius(DMat3::from_mat4(frame.modelview));
     // κ(M₃) ≤ ‖M₃‖_F ‖M₃⁻¹‖_F: the eye margin, in model space.
-    let margin_sin = EYE_DOT_MARGIN * stretch * frobenius(DMat3::from_mat4(inverse));
+    let margin_sin = EYE_DOT_MARGIN * stretch * frobenius(inverse3);
     let behind_usable =
         !frame.two_sided && margin_sin.is_finite() && margin_sin <= MAX_MODEL_MARGIN;
     let tested: Vec<TestedLight> = lights
@@ -182,7 +190,7 @@ fn kept_bits(clusters: &Clusters, lights: &[f32], frame: &ObjectFrame) -> Vec<Ve
             let no_ambient = row[4] == 0.0 && row[5] == 0.0 && row[6] == 0.0;
             let behind = (behind_usable && no_ambient)
                 .then(|| match row[3] {
-                    0.0 => Some(ModelLight::Direction(DMat3::from_mat4(inverse) * v)),
+                    0.0 => Some(ModelLight::Direction(inverse3 * v)),
                     1.0 => Some(ModelLight::Point(inverse.transform_point3(v))),
                     _ => None, // beyond 1e30, in homogeneous form
                 })
@@ -195,15 +203,28 @@ fn kept_bits(clusters: &Clusters, lights: &[f32], frame: &ObjectFrame) -> Vec<Ve
         stretch,
         margin_sin,
     };
+    (tested, f)
+}
+
+/// For each cluster of `clusters`, which of `lights` (packed rows in eye space, the object's
+/// run) reach some pixel of it, as bits (light `i` is bit `i % 64` of word `i / 64`).
+#[cfg(test)]
+fn kept_bits(clusters: &Clusters, lights: &[f32], frame: &ObjectFrame) -> Vec<Vec<u64>> {
+    let (tested, f) = tested_lights(lights, frame);
+    bits_of(clusters, &tested, &f)
+}
+
+/// [`kept_bits`] for lights already prepared by [`tested_lights`].
+fn bits_of(clusters: &Clusters, tested: &[TestedLight], f: &Frame) -> Vec<Vec<u64>> {
     let words = tested.len().div_ceil(64);
     clusters
         .shapes
         .par_iter()
         .map(|shape| {
             let mut bits = vec![0u64; words];
-            let sphere = eye_sphere(shape, &f);
+            let sphere = eye_sphere(shape, f);
             for (i, light) in tested.iter().enumerate() {
-                if reaches_cluster(light, shape, sphere, &f) {
+                if reaches_cluster(light, shape, sphere, f) {
                     bits[i / 64] |= 1 << (i % 64);
                 }
             }
@@ -287,7 +308,20 @@ pub fn draws(
     frame: &ObjectFrame,
     mut run_of: impl FnMut(&[u32]) -> (u32, u32),
 ) -> Vec<LightDraw> {
-    let mut sets = kept_bits(clusters, lights, frame);
+    let (tested, f) = tested_lights(lights, frame);
+    let total = index_count.min(clusters.triangles as u32 * 3);
+    if !tested.iter().any(TestedLight::droppable) {
+        // No cluster could leave a light out (lights with ambient and no cone, say): skip the
+        // tests, draw the object whole.
+        let (first_light, light_count) = run_of(object_lights);
+        return vec![LightDraw {
+            first_index: 0,
+            index_count: total,
+            first_light,
+            light_count,
+        }];
+    }
+    let mut sets = bits_of(clusters, &tested, &f);
     let mut size = CLUSTER_TRIANGLES;
     let mut spans = spans_of(&sets);
     while spans.len() > MAX_DRAWS {
@@ -304,7 +338,6 @@ pub fn draws(
         size *= 2;
         spans = spans_of(&sets);
     }
-    let total = index_count.min(clusters.triangles as u32 * 3);
     spans
         .into_iter()
         .map(|(start, end)| {

@@ -61,10 +61,11 @@ impl Renderer {
             // Per-pixel positions stay on their triangle, in the bounds, except under MSAA,
             // which interpolates at the pixel's centre even where only a sample is covered.
             let bounded = point_spots && !(shading == Shading::Phong && self.opts.msaa > 1);
+            let modelview = view.as_dmat4() * object.transform.as_dmat4();
             let sphere = bounded
                 .then(|| self.meshes.bounds(&object.mesh))
                 .flatten()
-                .and_then(|b| Sphere::around(b, view.as_dmat4() * object.transform.as_dmat4()));
+                .and_then(|b| Sphere::around(b, modelview));
             let kept = if self.opts.cull_lights {
                 runs.kept(|row| light_reach::reaches(row, sphere))
             } else {
@@ -178,7 +179,7 @@ impl Renderer {
                         [..object_lights as usize * LIGHT_FLOATS]
                         .to_vec();
                     let frame = ObjectFrame {
-                        modelview: view.as_dmat4() * object.transform.as_dmat4(),
+                        modelview,
                         two_sided: scene.light_model.two_sided,
                     };
                     cluster_lights::draws(&clusters, index_count, &rows, &kept, &frame, |k| {

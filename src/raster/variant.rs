@@ -117,12 +117,17 @@ impl Variant {
     /// This variant lit by the compute pass (`FLAG_PRELIT`) when `on` and it can be: a
     /// Gouraud variant with the plain vertex layout (see [`PRELIT_EXCLUDED_FLAGS`]).
     pub fn with_prelit(self, on: bool) -> Self {
-        let prelit = Self {
-            flags: self.flags | FLAG_PRELIT,
+        self.with_flag_if_valid(FLAG_PRELIT, on)
+    }
+
+    /// With `on`, this variant plus `flag` where that combination is compiled; else `self`.
+    fn with_flag_if_valid(self, flag: u32, on: bool) -> Self {
+        let with = Self {
+            flags: self.flags | flag,
             ..self
         };
-        if on && variant_is_valid(prelit.mode, prelit.flags) {
-            prelit
+        if on && variant_is_valid(with.mode, with.flags) {
+            with
         } else {
             self
         }
@@ -136,15 +141,7 @@ impl Variant {
     /// With `on` (the object's lights fit the uniform block), the variant that reads its
     /// lights from it, where there is one (Phong); otherwise `self`.
     pub fn with_uniform_lights(self, on: bool) -> Self {
-        let uniform = Self {
-            flags: self.flags | FLAG_UNIFORM_LIGHTS,
-            ..self
-        };
-        if on && variant_is_valid(uniform.mode, uniform.flags) {
-            uniform
-        } else {
-            self
-        }
+        self.with_flag_if_valid(FLAG_UNIFORM_LIGHTS, on)
     }
 
     /// Reads the draw's lights from the uniform block at its run (a dynamic offset).
