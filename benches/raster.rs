@@ -176,6 +176,29 @@ fn frame_gouraud_unculled(bencher: Bencher, triangles: usize) {
     bencher.bench_local(|| r.draw(&gpu).expect("frame"));
 }
 
+/// Gouraud (1 and 8 lights) and Phong (8 lights), giving the rasteriser every triangle
+/// (`cull_clusters: false`; the hidden faces still culled by it): beside `frame_gouraud` and
+/// `frame_phong`, what leaving out the clusters it would cull whole saves.
+#[divan::bench(args = TRIANGLES, consts = [1, 8], sample_count = 5, sample_size = 1)]
+fn frame_every_cluster<const L: usize>(bencher: Bencher, triangles: usize) {
+    let opts = RasterOptions {
+        cull_clusters: false,
+        ..options(false)
+    };
+    let (mut r, gpu) = setup_with(&sphere_scene(triangles, L, Shading::Gouraud), opts);
+    bencher.bench_local(|| r.draw(&gpu).expect("frame"));
+}
+
+#[divan::bench(args = TRIANGLES, sample_count = 5, sample_size = 1)]
+fn frame_every_cluster_phong_8_lights(bencher: Bencher, triangles: usize) {
+    let opts = RasterOptions {
+        cull_clusters: false,
+        ..options(false)
+    };
+    let (mut r, gpu) = setup_with(&sphere_scene(triangles, 8, Shading::Phong), opts);
+    bencher.bench_local(|| r.draw(&gpu).expect("frame"));
+}
+
 /// Triangle counts for where the compute lighting pass starts to pay: ~5k, ~20k, ~50k and
 /// ~500k vertices (`frame_gouraud` takes the pass from `prelit::MIN_VERTICES` = 20k).
 const PATH_TRIANGLES: [usize; 4] = [10_000, 40_000, 100_000, 1_000_000];

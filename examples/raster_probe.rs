@@ -4,7 +4,7 @@
 //! varies much less than wall time when other processes compete for the cores.
 //!
 //! `cargo run --example raster_probe -- TRIANGLES LIGHTS gouraud|phong|unlit
-//! auto|rgba32f|rgba16|rgba8 [FRAMES]`
+//! auto|rgba32f|rgba16|rgba8 [FRAMES]`; `NO_CULL_CLUSTERS=1` turns `cull_clusters` off.
 #[path = "../tests/common/mod.rs"]
 mod common;
 
@@ -75,6 +75,7 @@ fn main() -> anyhow::Result<()> {
     let opts = RasterOptions {
         validation: false,
         color_format: a[4].parse().map_err(anyhow::Error::msg)?,
+        cull_clusters: std::env::var_os("NO_CULL_CLUSTERS").is_none(),
         ..RasterOptions::default()
     };
     let mut r = Renderer::new(&opts)?;

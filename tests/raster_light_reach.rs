@@ -244,9 +244,11 @@ fn phong_clusters_are_drawn_with_their_own_lights_and_the_image_is_unchanged() {
         let name = format!("two-sided {two_sided}, msaa {msaa}");
         let scene = clustered_scene(two_sided);
         let n = scene.lights.len() as u32;
+        // The clusters' draws alone, none left out as culled (tests/raster_culled_clusters.rs).
         let opts = |cull_lights| RasterOptions {
             msaa,
             cull_lights,
+            cull_clusters: false,
             ..common::options()
         };
         let Some(mut r) = common::renderer(&opts(true)) else {

@@ -24,6 +24,8 @@
 use glam::{DMat3, DMat4, DVec3};
 use rayon::prelude::*;
 
+use super::cone::Cone;
+use super::draw_spans;
 use super::gpu_scene::LIGHT_FLOATS;
 use super::light_reach::{self, Sphere};
 use super::vertex_order::VertexOrder;
@@ -33,13 +35,6 @@ use crate::scene::Mesh;
 /// smooth mesh, big enough that the per-upload tests stay a small part of an upload.
 pub const CLUSTER_TRIANGLES: usize = 64;
 
-/// Draws an object is split into at most: consecutive clusters with the same lights share a
-/// draw, and beyond this, neighbouring clusters are merged (their lights united) until the
-/// draws fit. On lavapipe 940 draws cost no more than 341 (`phong_lights_missing_pixels`,
-/// 100k triangles), and a cap of 512, which merged that sphere's 1° spots into pairs of
-/// clusters, left them 2.5x the cost they have at this one.
-const MAX_DRAWS: usize = 4096;
-
 /// The eye-space margin on `n · l`, relative to `|n| |l|`: far above the shader's `f32`
 /// rounding of positions, normals and light vectors (about 1e-6).
 const EYE_DOT_MARGIN: f64 = 1e-3;
@@ -48,36 +43,6 @@ const EYE_DOT_MARGIN: f64 = 1e-3;
 const MAX_MODEL_MARGIN: f64 = 0.2;
 /// Relative slack on the model-space sphere's radius (positions' rounding).
 const RADIUS_SLACK: f64 = 1e-5;
-
-/// A cone holding a set of directions: its unit axis and half angle (< 90°).
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Cone {
-    axis: DVec3,
-    half_angle: f64,
-}
-
-impl Cone {
-    /// The cone around the mean of the unit directions of `normals` (zero vectors add
-    /// nothing to a positive combination and are skipped), or `None` when the directions do
-    /// not fit in one narrower than a half space, or one is not finite.
-    fn around(normals: impl Iterator<Item = DVec3> + Clone) -> Option<Self> {
-        let mut sum = DVec3::ZERO;
-        for n in normals.clone() {
-            if !n.is_finite() {
-                return None;
-            }
-            sum += n.normalize_or_zero();
-        }
-        let axis = sum.try_normalize()?;
-        let mut half_angle: f64 = 0.0;
-        for n in normals {
-            if let Some(u) = n.try_normalize() {
-                half_angle = half_angle.max(u.dot(axis).clamp(-1.0, 1.0).acos());
-            }
-        }
-        (half_angle < std::f64::consts::FRAC_PI_2).then_some(Self { axis, half_angle })
-    }
-}
 
 /// One cluster in model space: a sphere holding its triangles and a cone holding its vertex
 /// normals (`None`: they span a half space or more).
@@ -299,79 +264,49 @@ fn behind_every_normal(
 /// The draws of an object whose lights are `lights` (the object's run, packed rows) at rows
 /// `object_lights` of the scene's lights, over `index_count` indices of `clusters`' mesh:
 /// consecutive clusters with the same lights share a draw; each distinct subset gets a run
-/// from `run_of` (given the scene's indices of its lights, in order).
+/// from `run_of` (given the scene's indices of its lights, in order). Clusters that
+/// `visible` (one per cluster, when given) says are culled whole get no draw.
 pub fn draws(
     clusters: &Clusters,
     index_count: u32,
     lights: &[f32],
     object_lights: &[u32],
     frame: &ObjectFrame,
+    visible: Option<&[bool]>,
     mut run_of: impl FnMut(&[u32]) -> (u32, u32),
 ) -> Vec<LightDraw> {
     let (tested, f) = tested_lights(lights, frame);
     let total = index_count.min(clusters.triangles as u32 * 3);
-    if !tested.iter().any(TestedLight::droppable) {
+    let drawn = |k: usize| visible.is_none_or(|v| v[k]);
+    let sets: Vec<Option<Vec<u64>>> = if tested.iter().any(TestedLight::droppable) {
+        bits_of(clusters, &tested, &f)
+            .into_iter()
+            .enumerate()
+            .map(|(k, bits)| drawn(k).then_some(bits))
+            .collect()
+    } else {
         // No cluster could leave a light out (lights with ambient and no cone, say): skip the
-        // tests, draw the object whole.
-        let (first_light, light_count) = run_of(object_lights);
-        return vec![LightDraw {
-            first_index: 0,
-            index_count: total,
-            first_light,
-            light_count,
-        }];
-    }
-    let mut sets = bits_of(clusters, &tested, &f);
-    let mut size = CLUSTER_TRIANGLES;
-    let mut spans = spans_of(&sets);
-    while spans.len() > MAX_DRAWS {
-        sets = sets
-            .chunks(2)
-            .map(|pair| {
-                let mut u = pair[0].clone();
-                for (w, x) in u.iter_mut().zip(pair.get(1).unwrap_or(&pair[0])) {
-                    *w |= x;
-                }
-                u
-            })
-            .collect();
-        size *= 2;
-        spans = spans_of(&sets);
-    }
+        // tests, every drawn cluster keeps every light.
+        let all = vec![u64::MAX; tested.len().div_ceil(64)];
+        (0..clusters.shapes.len())
+            .map(|k| drawn(k).then(|| all.clone()))
+            .collect()
+    };
+    let unite = |a: &Vec<u64>, b: &Vec<u64>| a.iter().zip(b).map(|(x, y)| x | y).collect();
+    let (spans, size) = draw_spans::spans(sets, unite);
     spans
         .into_iter()
-        .map(|(start, end)| {
-            let first_index = (start * size * 3) as u32;
-            let end_index = ((end * size * 3) as u32).min(total);
-            let bits = &sets[start];
+        .map(|span| {
             let kept: Vec<u32> = object_lights
                 .iter()
                 .enumerate()
-                .filter(|&(i, _)| bits[i / 64] >> (i % 64) & 1 == 1)
+                .filter(|&(i, _)| span.set[i / 64] >> (i % 64) & 1 == 1)
                 .map(|(_, &l)| l)
                 .collect();
-            let (first_light, light_count) = run_of(&kept);
-            LightDraw {
-                first_index,
-                index_count: end_index.saturating_sub(first_index),
-                first_light,
-                light_count,
-            }
+            span.draw(size, total, run_of(&kept))
         })
         .filter(|d| d.index_count > 0)
         .collect()
-}
-
-/// Runs `(start, end)` of consecutive equal sets.
-fn spans_of(sets: &[Vec<u64>]) -> Vec<(usize, usize)> {
-    let mut spans: Vec<(usize, usize)> = Vec::new();
-    for (i, set) in sets.iter().enumerate() {
-        match spans.last_mut() {
-            Some((start, end)) if sets[*start] == *set => *end = i + 1,
-            _ => spans.push((i, i + 1)),
-        }
-    }
-    spans
 }
 
 #[cfg(test)]
@@ -471,17 +406,6 @@ mod tests {
         assert_eq!(kept(&mesh, &lights, mv, false), [true, false]);
     }
 
-    /// Light `i`'s bit set in the clusters listed, on a mesh of `n` clusters.
-    fn sets(n: usize, lit: &[usize]) -> Vec<Vec<u64>> {
-        (0..n).map(|c| vec![lit.contains(&c) as u64]).collect()
-    }
-
-    #[test]
-    fn equal_neighbours_share_a_span() {
-        let s = sets(6, &[2, 3, 5]);
-        assert_eq!(spans_of(&s), [(0, 2), (2, 4), (4, 5), (5, 6)]);
-    }
-
     #[test]
     fn draws_cover_the_indices_in_order_with_each_clusters_lights() {
         // A sphere seen from +z, lit by a point light on the eye's side and a directional one
@@ -501,7 +425,7 @@ mod tests {
         };
         let mut asked = Vec::new();
         let count = mesh.indices.len() as u32 * 3;
-        let draws = draws(&clusters, count, &rows, &[4, 5, 6], &frame, |k| {
+        let draws = draws(&clusters, count, &rows, &[4, 5, 6], &frame, None, |k| {
             asked.push(k.to_vec());
             (100 + asked.len() as u32, k.len() as u32)
         });
@@ -526,7 +450,7 @@ mod tests {
         // One light behind every other cluster's faces: a directional light along the axis
         // of strips that alternate their facing.
         let mut mesh = Mesh::default();
-        let tris = CLUSTER_TRIANGLES * (2 * MAX_DRAWS + 2);
+        let tris = CLUSTER_TRIANGLES * (2 * draw_spans::MAX_DRAWS + 2);
         for t in 0..tris {
             let z = if (t / CLUSTER_TRIANGLES).is_multiple_of(2) {
                 1.0
@@ -552,7 +476,7 @@ mod tests {
             two_sided: false,
         };
         let count = tris as u32 * 3;
-        let draws = draws(&clusters, count, &rows, &[0], &frame, |k| {
+        let draws = draws(&clusters, count, &rows, &[0], &frame, None, |k| {
             (0, k.len() as u32)
         });
         // Pairs merged: each pair holds a facing cluster, so the light stays everywhere.

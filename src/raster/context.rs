@@ -126,6 +126,9 @@ pub(crate) struct Context {
     pub queue_family: u32,
     pub info: DeviceInfo,
     pub allocator: ManuallyDrop<Mutex<Allocator>>,
+    /// `subPixelPrecisionBits`: how finely the rasteriser snaps vertices (see
+    /// `culled_clusters`).
+    pub sub_pixel_bits: u32,
     /// Made with the surface and swapchain extensions (see [`Context::new`]).
     pub(super) presents: bool,
     /// Held while the validation layer is on; a field drops after `drop` has destroyed the
@@ -430,6 +433,10 @@ impl Context {
                 return Err(e.into());
             }
         };
+        // SAFETY: a physical device of this instance.
+        let sub_pixel_bits = unsafe { instance.get_physical_device_properties(chosen.physical) }
+            .limits
+            .sub_pixel_precision_bits;
         log::info!(
             "Vulkan device [{}] {} ({}, Vulkan {}), validation {}",
             chosen.info.index,
@@ -449,6 +456,7 @@ impl Context {
             queue_family,
             info: chosen.info,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            sub_pixel_bits,
             presents: window.is_some(),
             _layer_claim: layer_claim,
         })

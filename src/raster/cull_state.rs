@@ -76,6 +76,19 @@ impl Culling {
     }
 }
 
+impl Culling {
+    /// The one GL window-space winding culled, counter-clockwise (`true`) or clockwise;
+    /// `None` when the rasteriser culls neither or both.
+    pub fn culled_winding(&self) -> Option<bool> {
+        let front_ccw = self.front_face == vk::FrontFace::COUNTER_CLOCKWISE;
+        match self.mode {
+            vk::CullModeFlags::FRONT => Some(front_ccw),
+            vk::CullModeFlags::BACK => Some(!front_ccw),
+            _ => None,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

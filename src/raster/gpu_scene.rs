@@ -218,6 +218,9 @@ pub(crate) struct GpuObject {
     /// Its draws: one for the whole object, or (Phong with several lights) consecutive
     /// ranges of its indices, each with the lights that reach it (see `cluster_lights`).
     pub draws: Vec<super::cluster_lights::LightDraw>,
+    /// The compute pass's workgroups for a PRELIT object that leaves clusters out (see
+    /// `culled_clusters`); `None`: all of its vertices.
+    pub lit_groups: Option<Vec<(u32, u32)>>,
 }
 
 /// A scene uploaded once and drawable many times by the [`super::Renderer`] that made it.
@@ -258,9 +261,22 @@ impl GpuScene {
     }
 
     /// Each object's draws: a range of its indices and the run of lights it is lit with
-    /// (one draw with all of the object's lights unless its clusters need fewer).
+    /// (one draw with all of the object's lights unless its clusters need fewer, or some of
+    /// its clusters are left out as culled).
     pub fn light_draws(&self) -> Vec<Vec<super::cluster_lights::LightDraw>> {
         self.objects.iter().map(|o| o.draws.clone()).collect()
+    }
+
+    /// Each object's index count (what a draw of the whole object covers).
+    pub fn index_counts(&self) -> Vec<u32> {
+        self.objects.iter().map(|o| o.index_count).collect()
+    }
+
+    /// The compute lighting pass's workgroups (runs of first and count) for each object whose
+    /// left-out clusters it skips (see `RasterOptions::cull_clusters`); `None`: every vertex,
+    /// or not lit by the pass.
+    pub fn compute_lit_groups(&self) -> Vec<Option<Vec<(u32, u32)>>> {
+        self.objects.iter().map(|o| o.lit_groups.clone()).collect()
     }
 
     /// How many objects the compute pass lights (their variants are PRELIT); the others are

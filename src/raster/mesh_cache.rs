@@ -17,9 +17,11 @@ use gpu_allocator::MemoryLocation;
 use super::cluster_lights::Clusters;
 use super::context::Context;
 use super::cull::MeshShape;
+use super::culled_clusters::FaceClusters;
 use super::error::RasterError;
 use super::light_reach;
 use super::memory::Buffer;
+use super::prelit;
 use super::vertex_order::{self, VertexOrder};
 use super::vertex_words::{self, VertexTextures};
 use crate::scene::texture::Texture;
@@ -56,6 +58,12 @@ fn matrix_key(t: &Texture) -> [u32; 5] {
 }
 
 impl Layout {
+    /// True when the index buffer draws the triangles in the mesh's cluster order (every
+    /// layout but flat face-normal shading, which draws three fresh vertices a triangle).
+    pub fn follows_order(&self) -> bool {
+        !self.face_normals
+    }
+
     pub fn new(
         shading: Shading,
         flat: FlatSource,
@@ -87,6 +95,8 @@ struct Entry {
     bounds: Option<Option<(Vec3, Vec3)>>,
     /// The clusters of `order`, once asked for (see [`Clusters`]).
     clusters: Option<Arc<Clusters>>,
+    /// The same clusters' faces, once asked for (see [`FaceClusters`]).
+    face_clusters: Option<Arc<FaceClusters>>,
     buffers: HashMap<Layout, Arc<MeshBuffers>>,
 }
 
@@ -178,6 +188,7 @@ impl MeshCache {
             order: None,
             bounds: None,
             clusters: None,
+            face_clusters: None,
             buffers: HashMap::new(),
         });
         debug_assert!(Arc::ptr_eq(&e.mesh, mesh));
@@ -201,6 +212,17 @@ impl MeshCache {
         let clusters = e
             .clusters
             .get_or_insert_with(|| Arc::new(Clusters::of(mesh, order)));
+        Some(clusters.clone())
+    }
+
+    /// The faces of the same clusters, computed once; `None` before [`MeshCache::get`] made
+    /// the order.
+    pub fn face_clusters(&mut self, mesh: &Arc<Mesh>) -> Option<Arc<FaceClusters>> {
+        let e = self.entry(mesh);
+        let order = e.order.as_ref()?;
+        let clusters = e
+            .face_clusters
+            .get_or_insert_with(|| Arc::new(FaceClusters::of(mesh, order, prelit::WORKGROUP)));
         Some(clusters.clone())
     }
 

@@ -28,10 +28,13 @@
 mod budget;
 mod cluster_lights;
 mod commands;
+mod cone;
 mod context;
 mod cull;
 mod cull_state;
+mod culled_clusters;
 mod cutout;
+mod draw_spans;
 mod error;
 mod format;
 mod gpu_scene;
@@ -95,6 +98,11 @@ pub struct RasterOptions {
     /// Cull the faces of closed meshes that the mesh itself hides (see [`HiddenFaces`]): the
     /// image does not change, lavapipe draws about half the triangles. Off draws everything.
     pub cull_hidden_faces: bool,
+    /// Leave out of the draw each cluster of 64 triangles that the rasteriser would cull whole
+    /// (every triangle of the culled winding by a margin beyond its sub-pixel snapping and
+    /// rounding), and the compute lighting of the vertices only those use: the image does not
+    /// change, lavapipe never sees those triangles. Off gives the rasteriser every triangle.
+    pub cull_clusters: bool,
     /// Light each object only with the lights that can reach it (a spotlight whose cone
     /// misses the object's bounding sphere adds exactly 0), and a Phong object's clusters of
     /// triangles only with the lights that can reach some pixel of them (also leaving out a
@@ -126,6 +134,7 @@ impl Default for RasterOptions {
             all_features: false,
             color_format: ColorFormat::Auto,
             cull_hidden_faces: true,
+            cull_clusters: true,
             cull_lights: true,
             compute_lighting: None,
         }

@@ -172,7 +172,9 @@ impl Pipelines {
                     .module(module)
                     .name(c"main"),
             )
-            .layout(self.compute_layout);
+            .layout(self.compute_layout)
+            // The pass dispatches the workgroups of drawn clusters only (culled_clusters).
+            .flags(vk::PipelineCreateFlags::DISPATCH_BASE);
         let d = &self.ctx.device;
         // SAFETY: every pointer in `info` lives until the call returns.
         let result = unsafe { d.create_compute_pipelines(self.cache, &[info], None) };

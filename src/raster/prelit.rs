@@ -26,7 +26,7 @@ use super::variant::{FLAG_SEPARATE_SPECULAR, FLAG_TWO_SIDED, Variant};
 pub const MIN_VERTICES: usize = 20_000;
 
 /// Invocations per workgroup, as `local_size_x` in `shaders/light_vertices.comp`.
-const WORKGROUP: u32 = 64;
+pub const WORKGROUP: u32 = 64;
 
 /// Where the object's words `lights.x` (its first light) and `lights.y` (its first vertex in
 /// the lit buffer, in units of its stride) sit in the shader's `Object` struct.
@@ -68,7 +68,8 @@ struct Dispatch {
     variant: Variant,
     /// Its lights and object (uniform), the lit buffer and its vertices (storage).
     set: vk::DescriptorSet,
-    groups: u32,
+    /// Runs `(first, count)` of workgroups: the vertices its drawn clusters use.
+    groups: Vec<(u32, u32)>,
 }
 
 /// The lit buffer (binding 2 of the draws' set 0), each PRELIT object's uniform blocks, set
@@ -208,12 +209,13 @@ impl PrelitPass {
                 .collect();
             // SAFETY: the set and buffers are live; the buffers live as long as the scene.
             unsafe { d.update_descriptor_sets(&writes, &[]) };
-            let groups = (vertices[i] as u64).div_ceil(WORKGROUP as u64);
+            let all = (vertices[i] as u64).div_ceil(WORKGROUP as u64);
+            let all = u32::try_from(all).map_err(|_| too_big(vertices[i]))?;
             this.dispatches.push(Dispatch {
                 object: i,
                 variant: o.variant,
                 set,
-                groups: u32::try_from(groups).map_err(|_| too_big(vertices[i]))?,
+                groups: o.lit_groups.clone().unwrap_or_else(|| vec![(0, all)]),
             });
         }
         Ok(Some(this))
@@ -274,7 +276,9 @@ impl PrelitPass {
                     0,
                     &push,
                 );
-                d.cmd_dispatch(cb, x.groups, 1, 1);
+                for &(first, count) in &x.groups {
+                    d.cmd_dispatch_base(cb, first, 0, 0, count, 1, 1);
+                }
             }
         }
         let barrier = vk::MemoryBarrier::default()

@@ -7,6 +7,7 @@ use ash::vk;
 use super::super::cluster_lights::{self, LightDraw, ObjectFrame};
 use super::super::cull::{self, HiddenFaces};
 use super::super::cull_state::Culling;
+use super::super::culled_clusters;
 use super::super::cutout;
 use super::super::error::{RasterError, VkContext};
 use super::super::gpu_scene::{self, GpuObject, GpuScene, LIGHT_FLOATS, OBJECT_FLOATS};
@@ -156,7 +157,25 @@ impl Renderer {
                 }
                 None => HiddenFaces::None,
             };
+            let culling = Culling::new(hidden, cutout.cull, s.front_face);
             let index_count = if cutout.nothing_left { 0 } else { mesh.len };
+            // Clusters the rasteriser would cull whole are not drawn (see culled_clusters).
+            let culled = (self.opts.cull_clusters && index_count > 0 && layout.follows_order())
+                .then(|| culling.culled_winding())
+                .flatten()
+                .and_then(|ccw_culled| {
+                    let faces = self.meshes.face_clusters(&object.mesh)?;
+                    let view = culled_clusters::View {
+                        mvp: gpu_scene::model_view_projection(object, view.as_dmat4(), projection),
+                        width: s.width,
+                        height: s.height,
+                        ccw_culled,
+                        sub_pixel_bits: self.ctx.sub_pixel_bits,
+                    };
+                    let visible = culled_clusters::visible(&faces, &view)?;
+                    visible.contains(&false).then_some((faces, visible))
+                });
+            let visible = culled.as_ref().map(|(_, v)| v.as_slice());
             let whole = LightDraw {
                 first_index: 0,
                 index_count,
@@ -182,12 +201,25 @@ impl Renderer {
                         modelview,
                         two_sided: scene.light_model.two_sided,
                     };
-                    cluster_lights::draws(&clusters, index_count, &rows, &kept, &frame, |k| {
-                        runs.run_of(k)
-                    })
+                    cluster_lights::draws(
+                        &clusters,
+                        index_count,
+                        &rows,
+                        &kept,
+                        &frame,
+                        visible,
+                        |k| runs.run_of(k),
+                    )
                 }
-                None => vec![whole],
+                None => match visible {
+                    Some(v) => culled_clusters::draws(v, index_count, whole),
+                    None => vec![whole],
+                },
             };
+            let lit_groups = culled
+                .as_ref()
+                .filter(|_| variant.prelit())
+                .map(|(faces, v)| culled_clusters::lit_groups(faces, v));
             objects.push(GpuObject {
                 variant,
                 texture: None,
@@ -195,10 +227,11 @@ impl Renderer {
                 texture_env: front_textures.map_or(0, |t| texture::env_code(t.env)),
                 alpha_cutoff: front_textures.and_then(|t| t.alpha_cutoff).unwrap_or(-1.0),
                 hidden,
-                culling: Culling::new(hidden, cutout.cull, s.front_face),
+                culling,
                 index_count,
                 light_count: object_lights,
                 draws,
+                lit_groups,
                 mesh,
             });
         }
