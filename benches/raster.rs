@@ -60,6 +60,7 @@ use illum::raster::{ColorFormat, GpuScene, RasterOptions, Renderer};
 use illum::scene::{Camera, Light, Mesh, Scene, Shading, Spot};
 
 fn main() {
+    illum::heap_tuning::keep_freed_heap();
     divan::main();
 }
 

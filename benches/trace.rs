@@ -56,6 +56,7 @@ use illum::trace::{Accel, TraceOptions, render};
 use rayon::prelude::*;
 
 fn main() {
+    illum::heap_tuning::keep_freed_heap();
     divan::main();
 }
 

@@ -86,6 +86,7 @@ fn best_rate(rays: usize, mut trace: impl FnMut() -> usize) -> f64 {
 }
 
 fn main() {
+    illum::heap_tuning::keep_freed_heap();
     let args: Vec<String> = std::env::args().collect();
     let what = args.get(1).map(String::as_str).unwrap_or("rays");
     let n: Option<usize> = args.get(2).and_then(|a| a.parse().ok());

@@ -30,6 +30,7 @@ fn cpu_ns() -> anyhow::Result<u64> {
 }
 
 fn main() -> anyhow::Result<()> {
+    illum::heap_tuning::keep_freed_heap();
     let a: Vec<String> = std::env::args().collect();
     if a.len() < 5 {
         bail!(

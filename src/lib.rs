@@ -63,6 +63,7 @@ pub struct ReadmeExample;
 pub mod benchmark;
 pub mod check;
 pub mod compare;
+pub mod heap_tuning;
 pub mod huge_pages;
 pub mod image;
 pub mod manifest;

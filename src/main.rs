@@ -11,6 +11,7 @@ use clap::Parser;
 static ALLOC: illum::huge_pages::HugePageAlloc = illum::huge_pages::HugePageAlloc;
 
 fn main() -> ExitCode {
+    illum::heap_tuning::keep_freed_heap();
     restore_default_sigpipe();
     let args =
         cli::Cli::try_parse().unwrap_or_else(|e| cli::with_usage(e, std::env::args_os()).exit());
