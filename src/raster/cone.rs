@@ -24,12 +24,14 @@ impl Cone {
             sum += n.normalize_or_zero();
         }
         let axis = sum.try_normalize()?;
-        let mut half_angle: f64 = 0.0;
+        // The widest direction has the least cosine: one arccosine for the cone.
+        let mut least: f64 = 1.0;
         for n in normals {
             if let Some(u) = n.try_normalize() {
-                half_angle = half_angle.max(u.dot(axis).clamp(-1.0, 1.0).acos());
+                least = least.min(u.dot(axis));
             }
         }
+        let half_angle = least.clamp(-1.0, 1.0).acos();
         (half_angle < std::f64::consts::FRAC_PI_2).then_some(Self { axis, half_angle })
     }
 }

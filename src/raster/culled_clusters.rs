@@ -23,7 +23,7 @@
 //! twice the viewport's half-width (where clipping could cut a sliver out of a triangle),
 //! are drawn.
 
-use glam::{DMat3, DMat4, DVec3, DVec4};
+use glam::{DMat3, DMat4, DVec3, DVec4, Vec3};
 use rayon::prelude::*;
 
 use super::cluster_lights::{CLUSTER_TRIANGLES, LightDraw};
@@ -72,39 +72,46 @@ impl FaceClusters {
         let per_cluster: Vec<(FaceShape, Vec<u32>)> = triangles
             .par_chunks(CLUSTER_TRIANGLES)
             .map(|cluster| {
-                let at = |k: u32| mesh.positions[vertices[k as usize] as usize];
-                let first = at(cluster[0][0]).as_dvec3();
-                let (lo, hi) = cluster
+                // Each corner's position looked up once (the order's indirection is random).
+                let corners: Vec<[Vec3; 3]> = cluster
+                    .iter()
+                    .map(|t| t.map(|k| mesh.positions[vertices[k as usize] as usize]))
+                    .collect();
+                let (lo, hi) = corners
                     .iter()
                     .flatten()
-                    .fold((first, first), |(lo, hi), &k| {
-                        let p = at(k).as_dvec3();
+                    .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| {
                         (lo.min(p), hi.max(p))
                     });
+                let (lo, hi) = (lo.as_dvec3(), hi.as_dvec3());
                 let center = (lo + hi) * 0.5;
                 let radius = (hi - lo).length() * 0.5 * (1.0 + 1e-12);
                 let finite = center.is_finite() && radius.is_finite();
                 // Triangles with two equal corners have no window area whatever the view.
-                let solid = cluster.iter().filter_map(|t| {
-                    let [a, b, c] = t.map(at);
-                    (a != b && b != c && c != a).then(|| [a, b, c].map(|p| p.as_dvec3()))
-                });
-                let normal = |[a, b, c]: [DVec3; 3]| (b - a).cross(c - a);
-                let inradius = solid
-                    .clone()
-                    .map(|[a, b, c]| {
+                let mut inradius = f64::INFINITY;
+                let normals: Vec<DVec3> = corners
+                    .iter()
+                    .filter(|[a, b, c]| a != b && b != c && c != a)
+                    .map(|t| {
+                        let [a, b, c] = t.map(Vec3::as_dvec3);
+                        let n = (b - a).cross(c - a);
                         let perimeter = a.distance(b) + b.distance(c) + c.distance(a);
-                        normal([a, b, c]).length() / perimeter
+                        inradius = inradius.min(n.length() / perimeter);
+                        n
                     })
-                    .fold(f64::INFINITY, f64::min);
-                let mut groups: Vec<u32> =
-                    cluster.iter().flatten().map(|&k| k / workgroup).collect();
+                    .collect();
+                // A cluster's vertices fall in a few workgroups (numbered by first use).
+                let mut groups: Vec<u32> = Vec::new();
+                for &k in cluster.iter().flatten() {
+                    if !groups.contains(&(k / workgroup)) {
+                        groups.push(k / workgroup);
+                    }
+                }
                 groups.sort_unstable();
-                groups.dedup();
                 let shape = FaceShape {
                     center: if finite { center } else { DVec3::ZERO },
                     radius: if finite { radius } else { f64::INFINITY },
-                    faces: Cone::around(solid.map(normal)),
+                    faces: Cone::around(normals.iter().copied()),
                     inradius: if inradius.is_finite() { inradius } else { 0.0 },
                 };
                 (shape, groups)
