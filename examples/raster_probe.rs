@@ -4,7 +4,8 @@
 //! varies much less than wall time when other processes compete for the cores.
 //!
 //! `cargo run --example raster_probe -- TRIANGLES LIGHTS gouraud|phong|unlit
-//! auto|rgba32f|rgba16|rgba8 [FRAMES]`; `NO_CULL_CLUSTERS=1` turns `cull_clusters` off.
+//! auto|rgba32f|rgba16|rgba8 [FRAMES]`; `NO_CULL_CLUSTERS=1` turns `cull_clusters` off,
+//! `COMPUTE_LIGHTING=1|0` forces Gouraud's compute lighting pass on or off.
 #[path = "../tests/common/mod.rs"]
 mod common;
 
@@ -77,6 +78,7 @@ fn main() -> anyhow::Result<()> {
         validation: false,
         color_format: a[4].parse().map_err(anyhow::Error::msg)?,
         cull_clusters: std::env::var_os("NO_CULL_CLUSTERS").is_none(),
+        compute_lighting: std::env::var("COMPUTE_LIGHTING").ok().map(|v| v == "1"),
         ..RasterOptions::default()
     };
     let mut r = Renderer::new(&opts)?;
