@@ -15,8 +15,10 @@
 //!
 //! The margin: the rasteriser sees each vertex moved by at most `δ` pixels (its sub-pixel
 //! snapping plus the `f32` rounding of the vertex stage, the divide and the viewport), which
-//! changes an area by less than `δ` times the perimeter (plus `2δ²`); a cluster is left out
-//! only when every triangle's window area is at least twice its perimeter times `δ`. The
+//! changes an area by less than half of `δ` times the perimeter plus `2δ²`; a cluster is
+//! left out only when every triangle's window area is at least its perimeter times `δ`
+//! (which exceeds that change whenever the perimeter is over `4δ`, and smaller triangles
+//! cannot pass it). The
 //! area is bounded below through the cone, the sphere and the cluster's smallest inradius
 //! (`perimeter = 2 area / inradius`), the perimeter above through the largest stretch of the
 //! projection over the sphere. Clusters that reach near the near or far plane, or beyond
@@ -442,7 +444,7 @@ mod tests {
         }
     }
 
-    /// Every triangle of every left-out cluster is of the culled winding, by twice the
+    /// Every triangle of every left-out cluster is of the culled winding, by the
     /// perimeter times the snapping's reach (worked out in f64 from the corners themselves),
     /// and stays so when its corners are snapped to the sub-pixel grid.
     fn assert_left_out_are_culled(mesh: &Mesh, v: &View) -> usize {
