@@ -176,16 +176,29 @@ fn tested_lights<'a>(lights: &'a [f32], frame: &ObjectFrame) -> (Vec<TestedLight
 #[cfg(test)]
 fn kept_bits(clusters: &Clusters, lights: &[f32], frame: &ObjectFrame) -> Vec<Vec<u64>> {
     let (tested, f) = tested_lights(lights, frame);
-    bits_of(clusters, &tested, &f)
+    bits_of(clusters, &tested, &f, |_| true)
+        .into_iter()
+        .map(|bits| bits.expect("every cluster drawn"))
+        .collect()
 }
 
-/// [`kept_bits`] for lights already prepared by [`tested_lights`].
-fn bits_of(clusters: &Clusters, tested: &[TestedLight], f: &Frame) -> Vec<Vec<u64>> {
+/// [`kept_bits`] for lights already prepared by [`tested_lights`], for the clusters `drawn`
+/// (by index) says are drawn; `None` for the others, whose lights are not tested.
+fn bits_of(
+    clusters: &Clusters,
+    tested: &[TestedLight],
+    f: &Frame,
+    drawn: impl Fn(usize) -> bool + Sync,
+) -> Vec<Option<Vec<u64>>> {
     let words = tested.len().div_ceil(64);
     clusters
         .shapes
         .par_iter()
-        .map(|shape| {
+        .enumerate()
+        .map(|(k, shape)| {
+            if !drawn(k) {
+                return None;
+            }
             let mut bits = vec![0u64; words];
             let sphere = eye_sphere(shape, f);
             for (i, light) in tested.iter().enumerate() {
@@ -193,7 +206,7 @@ fn bits_of(clusters: &Clusters, tested: &[TestedLight], f: &Frame) -> Vec<Vec<u6
                     bits[i / 64] |= 1 << (i % 64);
                 }
             }
-            bits
+            Some(bits)
         })
         .collect()
 }
@@ -279,11 +292,7 @@ pub fn draws(
     let total = index_count.min(clusters.triangles as u32 * 3);
     let drawn = |k: usize| visible.is_none_or(|v| v[k]);
     let sets: Vec<Option<Vec<u64>>> = if tested.iter().any(TestedLight::droppable) {
-        bits_of(clusters, &tested, &f)
-            .into_iter()
-            .enumerate()
-            .map(|(k, bits)| drawn(k).then_some(bits))
-            .collect()
+        bits_of(clusters, &tested, &f, drawn)
     } else {
         // No cluster could leave a light out (lights with ambient and no cone, say): skip the
         // tests, every drawn cluster keeps every light.

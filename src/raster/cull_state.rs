@@ -74,9 +74,7 @@ impl Culling {
             },
         }
     }
-}
 
-impl Culling {
     /// The one GL window-space winding culled, counter-clockwise (`true`) or clockwise;
     /// `None` when the rasteriser culls neither or both.
     pub fn culled_winding(&self) -> Option<bool> {

@@ -150,23 +150,21 @@ impl Renderer {
                 )?;
                 textures.push((i, is_opacity, gpu));
             }
+            let mvp = gpu_scene::model_view_projection(object, view.as_dmat4(), projection);
             let hidden = match shape {
-                Some(shape) => {
-                    let mvp = gpu_scene::model_view_projection(object, view.as_dmat4(), projection);
-                    cull::hidden_faces_of(&object.mesh, &shape, mvp)
-                }
+                Some(shape) => cull::hidden_faces_of(&object.mesh, &shape, mvp),
                 None => HiddenFaces::None,
             };
             let culling = Culling::new(hidden, cutout.cull, s.front_face);
             let index_count = if cutout.nothing_left { 0 } else { mesh.len };
             // Clusters the rasteriser would cull whole are not drawn (see culled_clusters).
-            let culled = (self.opts.cull_clusters && index_count > 0 && layout.follows_order())
-                .then(|| culling.culled_winding())
-                .flatten()
+            let culled = culling
+                .culled_winding()
+                .filter(|_| self.opts.cull_clusters && index_count > 0 && layout.follows_order())
                 .and_then(|ccw_culled| {
                     let faces = self.meshes.face_clusters(&object.mesh)?;
                     let view = culled_clusters::View {
-                        mvp: gpu_scene::model_view_projection(object, view.as_dmat4(), projection),
+                        mvp,
                         width: s.width,
                         height: s.height,
                         ccw_culled,
